@@ -1,0 +1,1 @@
+"""rolecall command line (filled in by the app issue)."""

@@ -1,0 +1,72 @@
+"""Errors that point at the place in a coach's file that caused them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Location:
+    """A place in a source file; ``line`` and ``column`` are 1-based.
+
+    Attributes:
+        file: The file name as the coach knows it (a path, or ``<editor>``).
+        line: 1-based line number.
+        column: 1-based column number.
+    """
+
+    file: str
+    line: int
+    column: int
+
+    def shifted(self, line_offset: int, column: int) -> Location:
+        """Returns a location ``line_offset`` lines below this one, at ``column``.
+
+        Used to map a position inside an expression string onto the YAML file: on the
+        expression's first line the column is relative to this location's column.
+        """
+        if line_offset == 0:
+            return Location(self.file, self.line, self.column + column - 1)
+        return Location(self.file, self.line + line_offset, column)
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line}:{self.column}"
+
+
+class RuleError(Exception):
+    """A problem in a rules or scenario file, at a known place where there is one.
+
+    ``str(error)`` reads ``file:line:column: message`` so that editors can jump to it.
+    """
+
+    def __init__(self, message: str, location: Location | None = None) -> None:
+        super().__init__(message)
+        self.message = message
+        self.location = location
+
+    def __str__(self) -> str:
+        if self.location is None:
+            return self.message
+        return f"{self.location}: {self.message}"
+
+
+class EvalError(RuleError):
+    """A rule expression failed while running (division by zero, bad index, wrong type).
+
+    Attributes:
+        context: Where the analyzer was when it failed, e.g. ``situation 'kickoff', task 2``.
+    """
+
+    def __init__(
+        self, message: str, location: Location | None = None, context: str | None = None
+    ) -> None:
+        super().__init__(message, location)
+        self.context = context
+
+    def with_context(self, context: str) -> EvalError:
+        """Returns a copy of this error that says where in the playbook it happened."""
+        return EvalError(self.message, self.location, context)
+
+    def __str__(self) -> str:
+        text = super().__str__()
+        return f"{text} (in {self.context})" if self.context else text
