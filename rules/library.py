@@ -1,0 +1,686 @@
+"""The fixed library of functions that rule expressions may call.
+
+Every function is registered in :data:`FUNCTIONS` with a one-line signature and meaning, which
+:func:`describe` renders as a markdown table for the docs. The expression compiler
+(:mod:`rules.expr`) binds arguments at compile time using each function's declared parameters.
+
+Calling convention (for :mod:`rules.expr`): ``impl(*args)`` with one value per declared
+parameter, in order (defaults filled in). A function registered with ``field=True`` gets the
+scope's ``field`` (a :class:`FieldGeometry`) as an extra first argument. A "varargs" function
+gets its positional arguments as one list. A *lazy* parameter (a special form such as ``by=``,
+``where=`` or ``to=``) gets a callable ``key(item)`` that evaluates the coach's sub-expression
+with ``it`` bound to ``item`` (or None when the argument was not given).
+
+Implementations raise :class:`FunctionError` for bad input; the compiler turns it into an
+:class:`rules.errors.EvalError` that points at the call (or the offending argument).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from numbers import Real
+from typing import Any, cast
+
+from rules.geometry import Vec
+from rules.world import Ball, FieldGeometry, Robot, Team
+
+MAX_LIST = 10_000
+"""Largest list any operation may create."""
+MAX_STRING = 10_000
+"""Longest string any operation may create."""
+MAX_RANGE = 1000
+"""Largest ``n`` for ``range(n)``."""
+
+new_vec = cast("Callable[[float, float], Vec]", Vec)
+"""The Vec constructor, typed (mypy misreads ``Vec.__rmul__ = __mul__`` as a field)."""
+
+Key = Callable[[Any], Any]
+"""A compiled special-form argument: evaluates the sub-expression with ``it`` bound to an item."""
+
+
+class FunctionError(Exception):
+    """Bad input to a library function (or an operator); carries no location yet.
+
+    Attributes:
+        message: What was expected and what was given.
+        arg: Name of the offending parameter, if known, so the error can point at it.
+    """
+
+    def __init__(self, message: str, arg: str | None = None) -> None:
+        super().__init__(message)
+        self.message = message
+        self.arg = arg
+
+
+class _Required:
+    def __repr__(self) -> str:
+        return "REQUIRED"
+
+
+REQUIRED: Any = _Required()
+"""Default of a parameter that must be given."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """One declared parameter of a library function.
+
+    Attributes:
+        name: Parameter name (also its keyword).
+        default: Default value, or :data:`REQUIRED`.
+        lazy: True for special-form parameters (keyword-only, evaluated per item with ``it``).
+    """
+
+    name: str
+    default: Any = REQUIRED
+    lazy: bool = False
+
+    @property
+    def required(self) -> bool:
+        return self.default is REQUIRED
+
+
+@dataclass(frozen=True)
+class Function:
+    """A registered library function.
+
+    Attributes:
+        name: Name coaches call it by.
+        signature: Signature as documented, e.g. ``round(x, digits=0)``.
+        summary: One-line meaning.
+        impl: The Python implementation (see the module docstring for the convention).
+        params: Declared parameters, in order.
+        varargs: True when the first parameter collects every positional argument as a list.
+        needs_field: True when ``impl`` gets the field geometry as an extra first argument.
+    """
+
+    name: str
+    signature: str
+    summary: str
+    impl: Callable[..., Any]
+    params: tuple[Param, ...]
+    varargs: bool = False
+    needs_field: bool = False
+
+    @property
+    def pure(self) -> bool:
+        """Whether the result depends only on the arguments (so constant calls can be folded)."""
+        return not self.needs_field
+
+    @property
+    def positional(self) -> tuple[Param, ...]:
+        """Parameters that may be given positionally (everything but special forms)."""
+        return tuple(p for p in self.params if not p.lazy)
+
+    @property
+    def keywords(self) -> tuple[str, ...]:
+        """Names accepted as keyword arguments."""
+        return tuple(p.name for p in self.params if not (self.varargs and p is self.params[0]))
+
+
+FUNCTIONS: dict[str, Function] = {}
+"""Every library function by name, in documentation order."""
+
+_LITERALS: dict[str, Any] = {"none": None, "true": True, "false": False}
+
+
+def _parse_default(text: str) -> tuple[Any, bool]:
+    """Parses a default written in a signature; returns (value, lazy)."""
+    if text == "expr":
+        return None, True
+    if text in _LITERALS:
+        return _LITERALS[text], False
+    if text[0] == text[-1] == "'":
+        return text[1:-1], False
+    try:
+        return int(text), False
+    except ValueError:
+        return float(text), False
+
+
+def _register(
+    signature: str, summary: str, *, field: bool = False, required: tuple[str, ...] = ()
+) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Registers a function described by ``signature`` (parameters parsed from it).
+
+    Signature syntax: ``name(a, b=default, rest..., key=expr)``; ``rest...`` collects all
+    positional arguments; ``=expr`` marks a special form (optional unless in ``required``).
+    """
+    name, _, rest = signature.partition("(")
+    params: list[Param] = []
+    varargs = False
+    for part in filter(None, (p.strip() for p in rest.rstrip(")").split(","))):
+        pname, eq, default = part.partition("=")
+        if pname.endswith("..."):
+            varargs = True
+            params.append(Param(pname[:-3]))
+        elif eq:
+            value, lazy = _parse_default(default)
+            params.append(Param(pname, REQUIRED if pname in required else value, lazy))
+        else:
+            params.append(Param(pname))
+
+    def decorate(impl: Callable[..., Any]) -> Callable[..., Any]:
+        FUNCTIONS[name] = Function(
+            name, signature, summary, impl, tuple(params), varargs=varargs, needs_field=field
+        )
+        return impl
+
+    return decorate
+
+
+def describe() -> str:
+    """Returns a markdown table of every library function: signature and meaning."""
+    lines = ["| Function | Meaning |", "|---|---|"]
+    for f in FUNCTIONS.values():
+        summary = f.summary.replace("|", "\\|")
+        lines.append(f"| `{f.signature}` | {summary} |")
+    return "\n".join(lines) + "\n"
+
+
+# --- value helpers (shared with rules.expr) ---------------------------------------------------
+
+
+def is_number(x: object) -> bool:
+    """Whether ``x`` is a number (int or float, but not bool)."""
+    t = type(x)
+    return t is float or t is int or (t is not bool and isinstance(x, Real))
+
+
+def type_name(x: object) -> str:
+    """The name coaches know a value's type by: number, bool, string, Vec, list, none, Robot..."""
+    if x is None:
+        return "none"
+    if isinstance(x, bool):
+        return "bool"
+    if is_number(x):
+        return "number"
+    if isinstance(x, str):
+        return "string"
+    if isinstance(x, Vec):
+        return "Vec"
+    if isinstance(x, list | tuple):
+        return "list"
+    return type(x).__name__
+
+
+def show(x: object) -> str:
+    """A short description of a value for error messages, e.g. ``number 3`` or ``list of 2``."""
+    if x is None:
+        return "none"
+    if isinstance(x, bool):
+        return "true" if x else "false"
+    if is_number(x):
+        return f"number {x!r}"
+    if isinstance(x, str):
+        return f"string {x[:40]!r}" + ("..." if len(x) > 40 else "")
+    if isinstance(x, Vec):
+        return f"Vec({x.x:g}, {x.y:g})"
+    if isinstance(x, list | tuple):
+        return f"list of {len(x)} item" + ("" if len(x) == 1 else "s")
+    if isinstance(x, Robot):
+        return f"Robot {x.id}"
+    if isinstance(x, Team):
+        return f"Team {x.color}"
+    return type_name(x)
+
+
+def _num(x: Any, arg: str) -> Any:
+    if is_number(x):
+        return x
+    raise FunctionError(f"expected a number for '{arg}', got {show(x)}", arg)
+
+
+def _int(x: Any, arg: str) -> int:
+    if is_number(x) and float(x).is_integer():
+        return int(x)
+    raise FunctionError(f"expected a whole number for '{arg}', got {show(x)}", arg)
+
+
+def _vec(x: Any, arg: str) -> Vec:
+    if type(x) is Vec:
+        return x
+    raise FunctionError(f"expected a Vec for '{arg}', got {show(x)}", arg)
+
+
+def _point(x: Any, arg: str) -> Vec:
+    """A Vec, or the position of anything that has one (Robot, Ball)."""
+    t = type(x)
+    if t is Vec:
+        return x
+    if t is Robot or t is Ball:
+        return x.pos
+    raise FunctionError(f"expected a point (Vec, robot or ball) for '{arg}', got {show(x)}", arg)
+
+
+def _list(x: Any, arg: str) -> list[Any] | tuple[Any, ...]:
+    t = type(x)
+    if t is list or t is tuple:
+        return x
+    raise FunctionError(f"expected a list for '{arg}', got {show(x)}", arg)
+
+
+def _str(x: Any, arg: str) -> str:
+    if isinstance(x, str):
+        return x
+    raise FunctionError(f"expected a string for '{arg}', got {show(x)}", arg)
+
+
+def truth(x: Any) -> bool:
+    """Truth value in a condition; a Vec has none (compare its parts or its norm instead)."""
+    if x is True or x is False:
+        return x
+    if type(x) is Vec:
+        raise FunctionError(f"expected a condition (true/false), got {show(x)}")
+    return bool(x)
+
+
+def _order_key(k: Any) -> Any:
+    """Checks that a by= value can be ordered."""
+    if is_number(k) or isinstance(k, bool):
+        if k != k:
+            raise FunctionError("by= gave NaN, which cannot be ordered", "by")
+        return k
+    if isinstance(k, str):
+        return k
+    raise FunctionError(f"by= must give numbers or strings, got {show(k)}", "by")
+
+
+def _values(values: list[Any], name: str) -> list[Any] | tuple[Any, ...]:
+    if len(values) == 1:
+        return _list(values[0], "values")
+    return values
+
+
+def _extreme(values: list[Any], by: Key | None, name: str, pick: Callable[..., Any]) -> Any:
+    items = _values(values, name)
+    if not items:
+        raise FunctionError(f"{name}() of an empty list")
+    if by is None:
+        if all(is_number(v) for v in items) or all(isinstance(v, str) for v in items):
+            return pick(items)
+        bad = next(v for v in items if not is_number(v))
+        raise FunctionError(f"expected numbers (or use by=...), got {show(bad)}", "values")
+    keys = [_order_key(by(v)) for v in items]
+    kinds = {isinstance(k, str) for k in keys}
+    if len(kinds) > 1:
+        raise FunctionError("by= gave both numbers and strings", "by")
+    best = pick(range(len(items)), key=keys.__getitem__)
+    return items[best]
+
+
+# --- generic ----------------------------------------------------------------------------------
+
+
+@_register("abs(x)", "Absolute value of a number (for a Vec's length use norm(v)).")
+def _abs(x: Any) -> Any:
+    return abs(_num(x, "x"))
+
+
+@_register(
+    "min(values..., by=expr)",
+    "Smallest of two or more values or of one list; with by=, the item whose key is smallest "
+    "(first on ties).",
+)
+def _min(values: list[Any], by: Key | None) -> Any:
+    return _extreme(values, by, "min", min)
+
+
+@_register(
+    "max(values..., by=expr)",
+    "Largest of two or more values or of one list; with by=, the item whose key is largest "
+    "(first on ties).",
+)
+def _max(values: list[Any], by: Key | None) -> Any:
+    return _extreme(values, by, "max", max)
+
+
+@_register("sum(list)", "Sum of a list of numbers (0 if empty) or of Vecs.")
+def _sum(xs: Any) -> Any:
+    items = _list(xs, "list")
+    if items and all(type(v) is Vec for v in items):
+        return new_vec(math.fsum(v.x for v in items), math.fsum(v.y for v in items))
+    for v in items:
+        _num(v, "list")
+    return sum(items)
+
+
+@_register("len(list)", "Number of items in a list (or characters in a string).")
+def _len(xs: Any) -> int:
+    if isinstance(xs, str):
+        return len(xs)
+    return len(_list(xs, "list"))
+
+
+@_register("sqrt(x)", "Square root; x must not be negative.")
+def _sqrt(x: Any) -> float:
+    if _num(x, "x") < 0:
+        raise FunctionError(f"square root of a negative number ({x!r})", "x")
+    return math.sqrt(x)
+
+
+@_register("sign(x)", "-1, 0 or 1 according to the sign of x.")
+def _sign(x: Any) -> int:
+    _num(x, "x")
+    return (x > 0) - (x < 0)
+
+
+@_register("clamp(x, lo, hi)", "x limited to the interval [lo, hi].")
+def _clamp(x: Any, lo: Any, hi: Any) -> Any:
+    _num(x, "x")
+    if _num(lo, "lo") > _num(hi, "hi"):
+        raise FunctionError(f"lo ({lo!r}) is greater than hi ({hi!r})", "lo")
+    return min(max(x, lo), hi)
+
+
+@_register(
+    "round(x, digits=0)",
+    "x rounded to `digits` decimals (a whole number when digits is 0; halves go to even).",
+)
+def _round(x: Any, digits: Any) -> Any:
+    _num(x, "x")
+    d = _int(digits, "digits")
+    if not -12 <= d <= 15:
+        raise FunctionError(f"digits must be between -12 and 15, got {d}", "digits")
+    if isinstance(x, float) and not math.isfinite(x):
+        raise FunctionError(f"cannot round {x!r}", "x")
+    return round(x) if d == 0 else round(x, d)
+
+
+@_register("floor(x)", "Largest whole number ≤ x.")
+def _floor(x: Any) -> int:
+    if not math.isfinite(_num(x, "x")):
+        raise FunctionError(f"cannot take floor of {x!r}", "x")
+    return math.floor(x)
+
+
+@_register("ceil(x)", "Smallest whole number ≥ x.")
+def _ceil(x: Any) -> int:
+    if not math.isfinite(_num(x, "x")):
+        raise FunctionError(f"cannot take ceil of {x!r}", "x")
+    return math.ceil(x)
+
+
+@_register("sin(rad)", "Sine of an angle in radians.")
+def _sin(a: Any) -> float:
+    return math.sin(_num(a, "rad"))
+
+
+@_register("cos(rad)", "Cosine of an angle in radians.")
+def _cos(a: Any) -> float:
+    return math.cos(_num(a, "rad"))
+
+
+@_register("atan2(y, x)", "Angle in radians of the direction (x, y), in (-pi, pi].")
+def _atan2(y: Any, x: Any) -> float:
+    return math.atan2(_num(y, "y"), _num(x, "x"))
+
+
+@_register("deg(rad)", "Radians converted to degrees.")
+def _deg(a: Any) -> float:
+    return math.degrees(_num(a, "rad"))
+
+
+@_register("rad(deg)", "Degrees converted to radians.")
+def _rad(a: Any) -> float:
+    return math.radians(_num(a, "deg"))
+
+
+@_register(
+    "sorted(list, by=expr, reverse=false)",
+    "The list sorted by the key by= (default: the items themselves); stable.",
+)
+def _sorted(xs: Any, by: Key | None, reverse: Any) -> list[Any]:
+    items = _list(xs, "list")
+    if not isinstance(reverse, bool):
+        raise FunctionError(f"expected true or false for 'reverse', got {show(reverse)}", "reverse")
+    keys = [_order_key(it if by is None else by(it)) for it in items]
+    if len({isinstance(k, str) for k in keys}) > 1:
+        raise FunctionError("cannot sort numbers and strings together", "by")
+    order = sorted(range(len(items)), key=keys.__getitem__, reverse=reverse)
+    return [items[i] for i in order]
+
+
+@_register("filter(list, where=expr)", "The items for which where= is true, in order.")
+def _filter(xs: Any, where: Key | None) -> list[Any]:
+    items = _list(xs, "list")
+    if where is None:
+        return [it for it in items if truth(it)]
+    return [it for it in items if truth(where(it))]
+
+
+@_register("count(list, where=expr)", "Number of items for which where= is true (all if omitted).")
+def _count(xs: Any, where: Key | None) -> int:
+    items = _list(xs, "list")
+    if where is None:
+        return len(items)
+    return sum(1 for it in items if truth(where(it)))
+
+
+@_register("any(list, where=expr)", "Whether where= is true for at least one item (stops early).")
+def _any(xs: Any, where: Key | None) -> bool:
+    items = _list(xs, "list")
+    return any(truth(it if where is None else where(it)) for it in items)
+
+
+@_register("all(list, where=expr)", "Whether where= is true for every item (stops early).")
+def _all(xs: Any, where: Key | None) -> bool:
+    items = _list(xs, "list")
+    return all(truth(it if where is None else where(it)) for it in items)
+
+
+@_register("map(list, to=expr)", "The list of to= evaluated for each item.", required=("to",))
+def _map(xs: Any, to: Key) -> list[Any]:
+    return [to(it) for it in _list(xs, "list")]
+
+
+@_register("first(list, default=none)", "The first item of the list, or default if it is empty.")
+def _first(xs: Any, default: Any) -> Any:
+    items = _list(xs, "list")
+    return items[0] if items else default
+
+
+@_register("range(n)", f"The list 0, 1, ..., n-1 (n at most {MAX_RANGE}).")
+def _range(n: Any) -> list[int]:
+    k = _int(n, "n")
+    if not 0 <= k <= MAX_RANGE:
+        raise FunctionError(f"n must be between 0 and {MAX_RANGE}, got {k}", "n")
+    return list(range(k))
+
+
+# --- vectors ----------------------------------------------------------------------------------
+
+
+@_register("vec(x, y)", "The vector (point) with coordinates x, y; same as (x, y).")
+def _vec_fn(x: Any, y: Any) -> Vec:
+    return new_vec(float(_num(x, "x")), float(_num(y, "y")))
+
+
+@_register("dist(a, b)", "Distance between two points (Vecs, robots or the ball).")
+def _dist(a: Any, b: Any) -> float:
+    return _point(a, "a").dist(_point(b, "b"))
+
+
+@_register("norm(v)", "Length of a vector.")
+def _norm(v: Any) -> float:
+    return _vec(v, "v").norm
+
+
+@_register("unit(v)", "The vector of length 1 in the direction of v (error for the zero vector).")
+def _unit(v: Any) -> Vec:
+    n = _vec(v, "v").norm
+    if n == 0:
+        raise FunctionError("the zero vector has no direction", "v")
+    return new_vec(v.x / n, v.y / n)
+
+
+@_register("dot(a, b)", "Dot product of two vectors.")
+def _dot(a: Any, b: Any) -> float:
+    a, b = _vec(a, "a"), _vec(b, "b")
+    return a.x * b.x + a.y * b.y
+
+
+@_register("cross(a, b)", "2-D cross product a.x*b.y - a.y*b.x (positive if b is left of a).")
+def _cross(a: Any, b: Any) -> float:
+    a, b = _vec(a, "a"), _vec(b, "b")
+    return a.x * b.y - a.y * b.x
+
+
+@_register("angle(v)", "Direction of a vector in radians, in (-pi, pi] (0 for the zero vector).")
+def _angle(v: Any) -> float:
+    v = _vec(v, "v")
+    return math.atan2(v.y, v.x)
+
+
+@_register("rotate(v, rad)", "v rotated counter-clockwise by an angle in radians.")
+def _rotate(v: Any, a: Any) -> Vec:
+    v = _vec(v, "v")
+    c, s = math.cos(_num(a, "rad")), math.sin(a)
+    return new_vec(v.x * c - v.y * s, v.x * s + v.y * c)
+
+
+@_register("lerp(a, b, t)", "a + (b - a) * t for points or numbers (t = 0 gives a, 1 gives b).")
+def _lerp(a: Any, b: Any, t: Any) -> Any:
+    _num(t, "t")
+    if is_number(a) and is_number(b):
+        return a + (b - a) * t
+    pa, pb = _point(a, "a"), _point(b, "b")
+    return new_vec(pa.x + (pb.x - pa.x) * t, pa.y + (pb.y - pa.y) * t)
+
+
+@_register(
+    "toward(a, b, d)",
+    "The point at distance d from a in the direction of b (a itself if a equals b; d may "
+    "exceed the distance or be negative).",
+)
+def _toward(a: Any, b: Any, d: Any) -> Vec:
+    pa, pb = _point(a, "a"), _point(b, "b")
+    _num(d, "d")
+    dx, dy = pb.x - pa.x, pb.y - pa.y
+    n = math.hypot(dx, dy)
+    if n == 0:
+        return pa
+    return new_vec(pa.x + dx / n * d, pa.y + dy / n * d)
+
+
+@_register("midpoint(a, b)", "The point halfway between a and b.")
+def _midpoint(a: Any, b: Any) -> Vec:
+    pa, pb = _point(a, "a"), _point(b, "b")
+    return new_vec((pa.x + pb.x) / 2, (pa.y + pb.y) / 2)
+
+
+@_register(
+    "nearest(items, point)",
+    "The item (Vec, robot or ball) closest to point (first on ties; error if empty).",
+)
+def _nearest(items: Any, point: Any) -> Any:
+    xs = _list(items, "items")
+    p = _point(point, "point")
+    if not xs:
+        raise FunctionError("no items to choose from (the list is empty)", "items")
+    return min(xs, key=lambda it: _point(it, "items").dist(p))
+
+
+@_register("pos(x)", "Position of a robot or the ball (a Vec is returned as is).")
+def _pos(x: Any) -> Vec:
+    return _point(x, "x")
+
+
+# --- field ------------------------------------------------------------------------------------
+
+
+def _side_sign(side: Any) -> int:
+    s = _str(side, "side")
+    if s == "ours":
+        return -1
+    if s == "theirs":
+        return 1
+    raise FunctionError(f"side must be 'ours' or 'theirs', got {s!r}", "side")
+
+
+@_register(
+    "in_field(p, margin=0)", "Whether p is inside the playing area grown by margin.", field=True
+)
+def _in_field(f: FieldGeometry, p: Any, margin: Any) -> bool:
+    return f.contains(_point(p, "p"), margin=_num(margin, "margin"))
+
+
+@_register(
+    "clamp_field(p, margin=0)",
+    "The nearest point to p inside the playing area grown by margin (negative: inside the lines).",
+    field=True,
+)
+def _clamp_field(f: FieldGeometry, p: Any, margin: Any) -> Vec:
+    m = _num(margin, "margin")
+    if f.half_length + m < 0 or f.half_width + m < 0:
+        raise FunctionError(f"margin {m!r} shrinks the field to nothing", "margin")
+    return f.clamp(_point(p, "p"), margin=m)
+
+
+@_register(
+    "in_defense_area(p, side='ours', margin=0)",
+    "Whether p is inside our (or 'theirs') defence area grown by margin.",
+    field=True,
+)
+def _in_defense_area(f: FieldGeometry, p: Any, side: Any, margin: Any) -> bool:
+    q = _point(p, "p")
+    sgn = _side_sign(side)
+    m = _num(margin, "margin")
+    x = q.x * -sgn  # distance towards the goal line is measured as if it were ours
+    hl = f.half_length
+    return bool(-hl - m <= x <= -hl + f.defense_depth + m and abs(q.y) <= f.defense_width / 2 + m)
+
+
+@_register(
+    "defense_edge(p, margin=0)",
+    "Where the ray from our goal centre toward p leaves our defence area grown by margin "
+    "(the classic defender spot); the middle of the front edge if p is the goal centre, the "
+    "side edge at the goal line if p is behind it.",
+    field=True,
+)
+def _defense_edge(f: FieldGeometry, p: Any, margin: Any) -> Vec:
+    q = _point(p, "p")
+    m = _num(margin, "margin")
+    depth = f.defense_depth + m
+    half = f.defense_width / 2 + m
+    if depth <= 0 or half <= 0:
+        raise FunctionError(f"margin {m!r} shrinks the defence area to nothing", "margin")
+    gx = -f.half_length
+    ux, uy = q.x - gx, q.y
+    tx = depth / ux if ux > 0 else math.inf
+    ty = half / abs(uy) if uy != 0 else math.inf
+    t = min(tx, ty)
+    if t == math.inf:  # p at the goal centre or straight behind it
+        return new_vec(gx + depth, 0.0)
+    if ux <= 0:  # behind the goal line: the side edge where it meets the goal line
+        return new_vec(gx, math.copysign(half, uy))
+    if t == tx:  # exactly on the front edge (avoid rounding in y at the corner)
+        return new_vec(gx + depth, uy * t)
+    return new_vec(gx + ux * t, math.copysign(half, uy))
+
+
+@_register("project(p, a, b)", "The point of the segment a-b closest to p.")
+def _project(p: Any, a: Any, b: Any) -> Vec:
+    q, pa, pb = _point(p, "p"), _point(a, "a"), _point(b, "b")
+    dx, dy = pb.x - pa.x, pb.y - pa.y
+    n2 = dx * dx + dy * dy
+    if n2 == 0:
+        return pa
+    t = min(max(((q.x - pa.x) * dx + (q.y - pa.y) * dy) / n2, 0.0), 1.0)
+    return new_vec(pa.x + dx * t, pa.y + dy * t)
+
+
+@_register("mirror_y(p)", "p mirrored across the x axis (y negated).")
+def _mirror_y(p: Any) -> Vec:
+    q = _point(p, "p")
+    return new_vec(q.x, -q.y)
+
+
+@_register(
+    "side(p)",
+    "'left' if p.y > 0 else 'right' (seen from our goal looking toward +x; positive y is left).",
+)
+def _side(p: Any) -> str:
+    return "left" if _point(p, "p").y > 0 else "right"
