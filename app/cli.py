@@ -1,1 +1,136 @@
-"""rolecall command line (filled in by the app issue)."""
+"""The ``rolecall`` command line: serve, check, analyze, bench."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from rules.errors import RuleError
+
+
+def _load_rules(path: str | None):  # type: ignore[no-untyped-def]
+    from rules.playbook import load_playbook
+
+    return load_playbook(path)
+
+
+def cmd_serve(args: argparse.Namespace) -> int:
+    from app.server import serve
+
+    if args.host not in ("127.0.0.1", "localhost", "::1"):
+        print(f"warning: serving on {args.host}: anyone who can reach this address can use the app", file=sys.stderr)
+    serve(
+        rules=Path(args.rules) if args.rules else None,
+        scenario=Path(args.scenario) if args.scenario else None,
+        host=args.host,
+        port=args.port,
+    )
+    return 0
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from rules.check import check_paths
+
+    try:
+        playbook = _load_rules(args.rules)
+    except RuleError as exc:
+        print(f"{exc}")
+        print("0 passed, 1 failed")
+        return 1
+    missing = [p for p in args.paths if not Path(p).exists()]
+    for p in missing:
+        print(f"{p}: no such file or folder")
+    results, skipped = check_paths([p for p in args.paths if Path(p).exists()], playbook)
+    for r in results:
+        for f in r.failures:
+            print(f"{f}  [{r.name}]")
+    if args.verbose:
+        for s in skipped:
+            print(f"{s}: no expect: block, skipped")
+    passed = sum(r.passed for r in results)
+    failed = len(results) - passed + len(missing)
+    if not results and not missing:
+        print("no expectations found (scenario files need an expect: block)")
+    print(f"{passed} passed, {failed} failed")
+    return 0 if failed == 0 and results else 1
+
+
+def cmd_analyze(args: argparse.Namespace) -> int:
+    from rules.check import analyze_json, frame_record, run_frames
+    from rules.scenario import load_scenario
+
+    try:
+        playbook = _load_rules(args.rules)
+        scenario = load_scenario(args.scenario)
+    except RuleError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    if args.json:
+        print(analyze_json(scenario, playbook, team=args.team))
+        return 0
+    for i, frame in run_frames(scenario, playbook, args.team):
+        rec = frame_record(frame)
+        head = f"frame {i + 1}: " if scenario.keyframes else ""
+        print(f"{head}situation {rec['situation']}  bottleneck {rec['bottleneck']:.3f} m  total {rec['total']:.3f} m  ({rec['hysteresis']})")
+        for rid, role in frame.roles.items():
+            target = frame.targets.get(rid)
+            where = f" -> ({target.x:.2f}, {target.y:.2f})" if target else ""
+            print(f"  robot {rid:>2}: {role}{where}")
+        for t in frame.dropped:
+            print(f"  dropped: {t.key}")
+        for e in frame.errors:
+            print(f"  error: {e}")
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from assign import bench as assign_bench
+    from rules import bench as rules_bench
+
+    code = assign_bench.main(["--quick"] if args.quick else [])
+    print()
+    code |= rules_bench.main(["--frames", "100" if args.quick else "400"])
+    return code
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="rolecall", description="Strategy board for RoboCup SSL coaches.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("serve", help="open the strategy board in the browser")
+    p.add_argument("--rules", help="rules file (default: the shipped playbook)")
+    p.add_argument("--scenario", help="scenario or sequence file (default: the paper's Fig. 6 play)")
+    p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine only)")
+    p.add_argument("--port", type=int, default=8080, help="port (default 8080)")
+    p.set_defaults(func=cmd_serve)
+
+    p = sub.add_parser("check", help="run scenario files' expectations headlessly")
+    p.add_argument("--rules", help="rules file (default: the shipped playbook)")
+    p.add_argument("-v", "--verbose", action="store_true", help="also list files without expectations")
+    p.add_argument("paths", nargs="+", metavar="PATH", help="scenario files or folders")
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser("analyze", help="print a scenario's situation, tasks and assignment")
+    p.add_argument("--rules", help="rules file (default: the shipped playbook)")
+    p.add_argument("--team", choices=("us", "them"), default="us", help="whose analyzer (default us)")
+    p.add_argument("--json", action="store_true", help="JSON output (one record per frame for a sequence)")
+    p.add_argument("scenario", metavar="SCENARIO")
+    p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser("bench", help="benchmark tables: solver and full frame")
+    p.add_argument("--quick", action="store_true", help="fewer repeats, no 1000x1000")
+    p.set_defaults(func=cmd_bench)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,66 @@
+"""rolecall's game analyzer: world model, YAML playbooks, safe expressions, headless tests.
+
+Depends on :mod:`assign` only; knows nothing of the browser app.
+"""
+
+from __future__ import annotations
+
+from rules.analyzer import Analysis, DecisionState, TaskInfo, analyze
+from rules.errors import EvalError, Location, RuleError
+from rules.geometry import Vec
+from rules.planner import FrameResult, Planner
+from rules.playbook import Playbook, Role, default_playbook_path, load_playbook, parse_playbook
+from rules.scenario import (
+    Expectation,
+    Keyframe,
+    Scenario,
+    atomic_write,
+    dump_scenario,
+    load_scenario,
+    parse_scenario,
+)
+from rules.world import (
+    DIVISION_A,
+    DIVISION_B,
+    FIELD_PRESETS,
+    REFEREE_COMMANDS,
+    Ball,
+    FieldGeometry,
+    Robot,
+    Team,
+    World,
+)
+
+__all__ = [
+    "DIVISION_A",
+    "DIVISION_B",
+    "FIELD_PRESETS",
+    "REFEREE_COMMANDS",
+    "Analysis",
+    "Ball",
+    "DecisionState",
+    "EvalError",
+    "Expectation",
+    "FieldGeometry",
+    "FrameResult",
+    "Keyframe",
+    "Location",
+    "Planner",
+    "Playbook",
+    "Robot",
+    "Role",
+    "RuleError",
+    "Scenario",
+    "TaskInfo",
+    "Team",
+    "Vec",
+    "World",
+    "analyze",
+    "atomic_write",
+    "default_playbook_path",
+    "dump_scenario",
+    "load_playbook",
+    "load_scenario",
+    "parse_playbook",
+    "parse_scenario",
+]

@@ -1,0 +1,203 @@
+"""One frame, start to end: analyze, build the cost matrix, assign with hysteresis.
+
+The :class:`Planner` is the state the app and the headless tools keep between frames: the
+assignment's hysteresis and the decisions' memory. Everything the app draws comes from here.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from assign import Hysteresis
+from rules.analyzer import Analysis, DecisionState, TaskInfo, analyze
+from rules.errors import RuleError
+from rules.geometry import Vec
+from rules.playbook import Playbook
+from rules.world import World
+
+TEAMS = ("us", "them")
+
+
+@dataclass(frozen=True)
+class FrameResult:
+    """What one frame decided, in the coordinates of the world passed to :meth:`Planner.step`.
+
+    Attributes:
+        team: Whose analyzer ran: ``us`` or ``them``.
+        situation: Matched situation, or None.
+        tasks: Kept tasks by priority (the keeper's task is not among them).
+        dropped: Tasks dropped for lack of robots.
+        assignment: Robot id -> task key, for the robots the assigner gave a task.
+        roles: Robot id -> role for every available robot of the analysed team: the keeper's
+            role, assigned roles, and the idle role for the rest.
+        targets: Robot id -> target point, for the keeper and assigned robots.
+        bottleneck: Longest trip of the executed assignment, metres.
+        total: Total distance of the executed assignment, metres.
+        optimal_bottleneck: Longest trip of this frame's optimum.
+        optimal_total: Total distance of this frame's optimum.
+        switched: The assignment changed to the optimum this frame.
+        held: The optimum differed but the margin kept the current pairs.
+        errors: Run-time rule errors this frame.
+        decisions: Value of each ``choose`` decision.
+        keeper_task: The keeper's task, if any.
+        elapsed_ms: Time this step took.
+    """
+
+    team: str
+    situation: str | None
+    tasks: list[TaskInfo]
+    dropped: list[TaskInfo]
+    assignment: dict[int, str]
+    roles: dict[int, str]
+    targets: dict[int, Vec]
+    bottleneck: float
+    total: float
+    optimal_bottleneck: float
+    optimal_total: float
+    switched: bool
+    held: bool
+    errors: list[RuleError]
+    decisions: dict[str, str] = field(default_factory=dict)
+    keeper_task: TaskInfo | None = None
+    elapsed_ms: float = 0.0
+
+    def role_counts(self) -> dict[str, int]:
+        """Number of kept tasks per role."""
+        counts: dict[str, int] = {}
+        for t in self.tasks:
+            counts[t.role] = counts.get(t.role, 0) + 1
+        return counts
+
+
+def _unmirror(p: Vec) -> Vec:
+    return Vec(-p.x, -p.y)
+
+
+class Planner:
+    """Runs frames for one team and keeps the state that makes roles steady.
+
+    Args:
+        playbook: The compiled rules.
+        team: ``us`` (the world's ``us``) or ``them`` (the world is mirrored for them).
+
+    Example:
+        >>> planner = Planner(load_playbook())
+        >>> frame = planner.step(world)
+        >>> frame.roles[3]
+        'ball_handler'
+    """
+
+    def __init__(self, playbook: Playbook, *, team: str = "us") -> None:
+        if team not in TEAMS:
+            raise ValueError(f"team must be 'us' or 'them', not {team!r}")
+        self._team = team
+        self._playbook = playbook
+        self._decisions = DecisionState()
+        self._hysteresis = Hysteresis(margin=playbook.margin, tiebreak=playbook.tiebreak)
+        self._margin_override: float | None = None
+
+    @property
+    def team(self) -> str:
+        return self._team
+
+    @property
+    def playbook(self) -> Playbook:
+        return self._playbook
+
+    @playbook.setter
+    def playbook(self, playbook: Playbook) -> None:
+        """Swaps the rules; the held assignment carries over where task keys still match."""
+        self._playbook = playbook
+        self._hysteresis.tiebreak = playbook.tiebreak
+        if self._margin_override is None:
+            self._hysteresis.margin = playbook.margin
+
+    @property
+    def margin(self) -> float:
+        """Assignment hysteresis margin in metres (the playbook's unless set here)."""
+        return self._hysteresis.margin
+
+    @margin.setter
+    def margin(self, value: float) -> None:
+        self._hysteresis.margin = value
+        self._margin_override = value
+
+    @property
+    def hysteresis(self) -> bool:
+        """Whether hysteresis is on; off, every frame takes the optimum (flicker shows)."""
+        return self._hysteresis.enabled
+
+    @hysteresis.setter
+    def hysteresis(self, on: bool) -> None:
+        self._hysteresis.enabled = bool(on)
+
+    def reset(self) -> None:
+        """Forgets the held assignment and the decisions' memory."""
+        self._hysteresis.reset()
+        self._decisions.reset()
+
+    def analyze(self, world: World) -> Analysis:
+        """The analyzer alone, for this planner's team (points in the analysed team's frame)."""
+        return analyze(self._playbook, world.for_team(self._team), state=self._decisions)
+
+    def step(self, world: World) -> FrameResult:
+        """Analyzes ``world``, assigns tasks to robots with hysteresis, and returns the frame."""
+        t0 = time.perf_counter()
+        seen = world.for_team(self._team)
+        a = analyze(self._playbook, seen, state=self._decisions)
+        players = seen.us.field_players
+        ids = [r.id for r in players]
+        keys = [t.key for t in a.tasks]
+        if players and a.tasks:
+            rp = np.array([r.pos for r in players], dtype=float)
+            tp = np.array([t.point for t in a.tasks], dtype=float)
+            cost = np.hypot(rp[:, None, 0] - tp[None, :, 0], rp[:, None, 1] - tp[None, :, 1])
+        else:
+            cost = np.zeros((len(ids), len(keys)))
+        h = self._hysteresis.update(ids, keys, cost)
+        assignment: dict[int, str] = {int(r): str(k) for r, k in h.assignment.items()}
+
+        mirror = self._team == "them"
+        tasks = [_restore(t, mirror) for t in a.tasks]
+        by_key = {t.key: t for t in tasks}
+        roles: dict[int, str] = {}
+        targets: dict[int, Vec] = {}
+        keeper_task = None if a.keeper_task is None else _restore(a.keeper_task, mirror)
+        keeper = seen.us.keeper
+        if keeper is not None:
+            roles[keeper.id] = keeper_task.role if keeper_task else self._playbook.idle_role
+            if keeper_task is not None:
+                targets[keeper.id] = keeper_task.point
+        for rid in ids:
+            key = assignment.get(rid)
+            if key is None:
+                roles[rid] = self._playbook.idle_role
+            else:
+                roles[rid] = by_key[key].role
+                targets[rid] = by_key[key].point
+        return FrameResult(
+            team=self._team,
+            situation=a.situation,
+            tasks=tasks,
+            dropped=[_restore(t, mirror) for t in a.dropped],
+            assignment=assignment,
+            roles=dict(sorted(roles.items())),
+            targets=targets,
+            bottleneck=h.bottleneck,
+            total=h.total,
+            optimal_bottleneck=h.optimal_bottleneck,
+            optimal_total=h.optimal_total,
+            switched=h.switched,
+            held=h.held,
+            errors=list(a.errors),
+            decisions=a.decisions,
+            keeper_task=keeper_task,
+            elapsed_ms=(time.perf_counter() - t0) * 1000.0,
+        )
+
+
+def _restore(t: TaskInfo, mirror: bool) -> TaskInfo:
+    return TaskInfo(t.key, t.role, _unmirror(t.point), t.priority) if mirror else t

@@ -1,0 +1,428 @@
+"""Playbooks: the coach's rules file, loaded, checked and compiled once.
+
+The format is documented in ``rules/README.md``. Loading checks everything that can be checked
+without a world (keys, role names, colours, expression syntax and names, cycles between
+definitions) and reports the first problem with its file, line and column.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from rules.errors import Location, RuleError
+from rules.expr import Expr, compile_expr
+from rules.geometry import Vec
+from rules.yamlsrc import (
+    YMap,
+    YNode,
+    YScalar,
+    YSeq,
+    expect_map,
+    expect_number,
+    expect_seq,
+    expect_str,
+    parse_yaml,
+    suggest,
+)
+
+WORLD_NAMES = frozenset({"ball", "us", "them", "field", "referee", "placement"})
+"""Names every expression can read: see the README's "Names" table."""
+
+TIEBREAKS = ("sum", "sum_squares", "lexicographic", "none")
+TOP_KEYS = frozenset({"name", "description", "roles", "idle", "keeper", "assignment", "define", "situations"})
+TASK_KEYS = frozenset({"role", "at", "when", "for_each", "key", "name"})
+SITUATION_KEYS = frozenset({"name", "when", "tasks", "description"})
+_NAME = re.compile(r"^[a-z_][a-z0-9_]*$")
+_COLOR = re.compile(r"^#[0-9a-fA-F]{6}$")
+
+
+@dataclass(frozen=True)
+class Role:
+    """A role: a name, the colour it is drawn in, and a one-line description."""
+
+    name: str
+    color: str
+    description: str
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    """One task line of a situation (or several, with ``for_each``).
+
+    Attributes:
+        name: Base of the task's stable key (the ``name`` given, else the role).
+        role: Role name.
+        at: Point expression.
+        when: Optional condition.
+        for_each: Optional list expression; one task per item, ``it`` bound to the item.
+        key: Per-item key expression (default: the item's ``id``, else its index).
+        loc: Where the task starts in the file.
+    """
+
+    name: str
+    role: str
+    at: Expr
+    when: Expr | None = None
+    for_each: Expr | None = None
+    key: Expr | None = None
+    loc: Location | None = None
+
+
+@dataclass(frozen=True)
+class Situation:
+    """A situation: tried in order; the first whose ``when`` holds decides the tasks."""
+
+    name: str
+    when: Expr | None
+    tasks: tuple[TaskSpec, ...]
+    loc: Location
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class Definition:
+    """A named definition.
+
+    Attributes:
+        name: The name expressions use.
+        kind: ``value`` (an expression), ``rank`` (a list ordered by a metric, with hysteresis)
+            or ``choose`` (one of several options, the lowest score wins, with hysteresis).
+        expr: The value expression (``value``) or the list to rank (``rank``).
+        by: The metric for ``rank`` (smaller comes first), ``it`` bound to the item.
+        options: Option name -> score expression for ``choose``.
+        margin: Hysteresis margin in the metric's units.
+        loc: Where the definition starts.
+    """
+
+    name: str
+    kind: str
+    loc: Location
+    expr: Expr | None = None
+    by: Expr | None = None
+    options: tuple[tuple[str, Expr], ...] = ()
+    margin: float = 0.0
+
+    @property
+    def exprs(self) -> list[Expr]:
+        out = [e for e in (self.expr, self.by) if e is not None]
+        return out + [e for _, e in self.options]
+
+
+@dataclass(frozen=True)
+class Playbook:
+    """A loaded and compiled rules file.
+
+    Attributes:
+        roles: Role name -> Role, in file order.
+        idle_role: Role given to robots left without a task.
+        keeper_task: The keeper's own task (outside the assignment), if any.
+        tiebreak: Assignment tie-break (see ``assign.minimax_assignment``).
+        margin: Assignment hysteresis margin in metres.
+        definitions: Named definitions, in file order.
+        situations: Situations, in the order they are tried.
+        text: The source text.
+        filename: The file name as given.
+    """
+
+    roles: dict[str, Role]
+    idle_role: str
+    keeper_task: TaskSpec | None
+    tiebreak: str
+    margin: float
+    definitions: tuple[Definition, ...]
+    situations: tuple[Situation, ...]
+    text: str = ""
+    filename: str = "<rules>"
+    name: str = ""
+    description: str = ""
+    _situation_index: dict[str, Situation] = field(default_factory=dict, repr=False, compare=False)
+
+    def situation(self, name: str) -> Situation:
+        return self._situation_index[name]
+
+
+def default_playbook_path() -> Path:
+    """The default playbook shipped with rolecall (package data)."""
+    return Path(str(resources.files("rules") / "data" / "default_playbook.yaml"))
+
+
+def load_playbook(path: str | os.PathLike[str] | None = None) -> Playbook:
+    """Reads and compiles a rules file (the default playbook when ``path`` is None).
+
+    Raises:
+        RuleError: With file, line and column of the first problem.
+    """
+    p = default_playbook_path() if path is None else Path(path)
+    name = str(p) if path is not None else "default_playbook.yaml"
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise RuleError(f"cannot read rules file: {exc.strerror}", Location(name, 1, 1)) from None
+    except UnicodeDecodeError:
+        raise RuleError("rules file is not UTF-8 text", Location(name, 1, 1)) from None
+    return parse_playbook(text, filename=name)
+
+
+class _Compiler:
+    def __init__(self, filename: str) -> None:
+        self.filename = filename
+        self.known: frozenset[str] = WORLD_NAMES
+
+    def expr(self, node: YNode | None, what: str, where: Location, *, it: bool = False) -> Expr:
+        if node is None:
+            raise RuleError(f"{what} is missing", where)
+        if isinstance(node, YSeq) and len(node) == 2 and all(
+            isinstance(i, YScalar) and isinstance(i.value, int | float) and not isinstance(i.value, bool)
+            for i in node
+        ):
+            # A YAML pair of numbers is a constant point: at: [-4, 0]
+            x, y = (expect_number(i, what, node.loc) for i in node)
+            return compile_expr(f"({x!r}, {y!r})", location=node.loc, names=())
+        if not isinstance(node, YScalar) or isinstance(node.value, list | dict) or node.value is None:
+            raise RuleError(f"{what} must be an expression, got {node.kind()}", node.loc)
+        value = node.value
+        if isinstance(value, bool):
+            text = "true" if value else "false"
+        elif isinstance(value, int | float):
+            text = repr(value)
+        else:
+            text = str(value)
+        names = self.known | {"it"} if it else self.known
+        loc = node.text_loc or node.loc
+        return compile_expr(text, location=loc, names=names)
+
+
+def _name(node: YNode | None, what: str, where: Location) -> str:
+    text = expect_str(node, what, where)
+    if not _NAME.match(text):
+        raise RuleError(
+            f"{what} {text!r} must be a lower-case name (letters, digits, underscores)",
+            node.loc if node else where,
+        )
+    return text
+
+
+def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
+    """Parses and compiles a rules file's text.
+
+    Args:
+        text: YAML text.
+        filename: Name used in error messages.
+
+    Raises:
+        RuleError: With file, line and column of the first problem.
+    """
+    root = parse_yaml(text, filename=filename)
+    start = Location(filename, 1, 1)
+    if root is None:
+        raise RuleError("the rules file is empty; it needs at least roles: and situations:", start)
+    top = expect_map(root, "a rules file", start)
+    top.check_keys(TOP_KEYS, what="the rules file")
+    c = _Compiler(filename)
+
+    # Roles
+    roles: dict[str, Role] = {}
+    rnode = expect_map(top.get("roles"), "roles (name: {color, description})", top.loc)
+    for rname, value in rnode.items():
+        kloc = rnode.key_loc(rname)
+        if not isinstance(rname, str) or not _NAME.match(rname):
+            raise RuleError(f"role name {rname!r} must be a lower-case name", kloc)
+        rm = expect_map(value, f"role {rname}", kloc)
+        rm.check_keys(frozenset({"color", "description"}), what=f"role {rname}")
+        color = expect_str(rm.get("color"), f"role {rname} color", rm.loc)
+        if not _COLOR.match(color):
+            raise RuleError(f"role {rname} color must look like \"#1f77b4\", got {color!r}", rm.get("color").loc)  # type: ignore[union-attr]
+        desc = expect_str(rm.get("description"), f"role {rname} description", rm.loc) if "description" in rm else ""
+        roles[rname] = Role(rname, color.lower(), desc)
+    if not roles:
+        raise RuleError("roles must name at least one role", rnode.loc)
+
+    def role_ref(node: YNode | None, where: Location) -> str:
+        name = expect_str(node, "role", where)
+        if name not in roles:
+            raise RuleError(
+                f"unknown role {name!r}{suggest(name, roles)}; roles are: {', '.join(roles)}",
+                node.loc if node else where,
+            )
+        return name
+
+    idle = role_ref(top.get("idle"), top.loc) if "idle" in top else None
+    if idle is None:
+        raise RuleError("idle: must name the role of robots left without a task", top.loc)
+
+    # Assignment settings
+    tiebreak, margin = "sum", 0.0
+    if "assignment" in top:
+        am = expect_map(top.get("assignment"), "assignment", top.loc)
+        am.check_keys(frozenset({"tiebreak", "hysteresis"}), what="assignment")
+        if "tiebreak" in am:
+            tiebreak = expect_str(am.get("tiebreak"), "assignment.tiebreak", am.loc)
+            if tiebreak not in TIEBREAKS:
+                raise RuleError(
+                    f"assignment.tiebreak must be one of {', '.join(TIEBREAKS)}, got {tiebreak!r}"
+                    f"{suggest(tiebreak, TIEBREAKS)}",
+                    am.get("tiebreak").loc,  # type: ignore[union-attr]
+                )
+        if "hysteresis" in am:
+            margin = expect_number(am.get("hysteresis"), "assignment.hysteresis (metres)", am.loc)
+            if margin < 0:
+                raise RuleError("assignment.hysteresis must not be negative", am.get("hysteresis").loc)  # type: ignore[union-attr]
+
+    # Definitions: names first, so that any definition may use any other (cycles are errors).
+    dnode = expect_map(top.get("define"), "define", top.loc) if "define" in top else None
+    def_names: list[str] = []
+    if dnode is not None:
+        for dname in dnode.entries:
+            kloc = dnode.key_loc(dname)
+            if not isinstance(dname, str) or not _NAME.match(dname):
+                raise RuleError(f"definition name {dname!r} must be a lower-case name", kloc)
+            if dname in WORLD_NAMES or dname == "it":
+                raise RuleError(f"{dname!r} is a built-in name; choose another name", kloc)
+            def_names.append(dname)
+    c.known = WORLD_NAMES | frozenset(def_names)
+    definitions: list[Definition] = []
+    if dnode is not None:
+        for dname, value in dnode.items():
+            definitions.append(_definition(c, dname, value, dnode.key_loc(dname)))
+    _check_cycles(definitions)
+
+    # Tasks
+    def task(node: YNode, where: str) -> TaskSpec:
+        tm = expect_map(node, where, node.loc)
+        tm.check_keys(TASK_KEYS, what=where)
+        role = role_ref(tm.get("role"), tm.loc)
+        has_each = "for_each" in tm
+        if "key" in tm and not has_each:
+            raise RuleError("key: only makes sense with for_each:", tm.key_loc("key"))
+        base = _name(tm.get("name"), "task name", tm.loc) if "name" in tm else role
+        return TaskSpec(
+            name=base,
+            role=role,
+            at=c.expr(tm.get("at"), f"{where}: at (the task's point)", tm.loc, it=has_each),
+            when=c.expr(tm.get("when"), f"{where}: when", tm.loc, it=has_each) if "when" in tm else None,
+            for_each=c.expr(tm.get("for_each"), f"{where}: for_each", tm.loc) if has_each else None,
+            key=c.expr(tm.get("key"), f"{where}: key", tm.loc, it=True) if "key" in tm else None,
+            loc=tm.loc,
+        )
+
+    keeper_task = task(top.get("keeper"), "keeper") if "keeper" in top else None  # type: ignore[arg-type]
+
+    situations: list[Situation] = []
+    seen: dict[str, Location] = {}
+    snode = expect_seq(top.get("situations"), "situations", top.loc)
+    for index, item in enumerate(snode):
+        sm = expect_map(item, f"situation {index + 1}", item.loc)
+        sm.check_keys(SITUATION_KEYS, what=f"situation {index + 1}")
+        sname = _name(sm.get("name"), f"situation {index + 1} name", sm.loc)
+        if sname in seen:
+            raise RuleError(f"situation {sname!r} is defined twice (first at line {seen[sname].line})", sm.loc)
+        seen[sname] = sm.loc
+        when = c.expr(sm.get("when"), f"situation {sname}: when", sm.loc) if "when" in sm else None
+        tasks: list[TaskSpec] = []
+        if "tasks" in sm and not (isinstance(sm.get("tasks"), YScalar) and sm.get("tasks").value is None):  # type: ignore[union-attr]
+            tnode = expect_seq(sm.get("tasks"), f"situation {sname}: tasks", sm.loc)
+            names: dict[str, int] = {}
+            for ti, t in enumerate(tnode):
+                spec = task(t, f"situation {sname}, task {ti + 1}")
+                if spec.for_each is not None:  # per-item keys tell its tasks apart
+                    tasks.append(spec)
+                    continue
+                count = names.get(spec.name, 0) + 1
+                names[spec.name] = count
+                if count > 1:  # two plain "supporter" tasks: supporter, supporter.2
+                    spec = TaskSpec(spec.name + f".{count}", spec.role, spec.at, spec.when, spec.for_each, spec.key, spec.loc)
+                tasks.append(spec)
+        desc = expect_str(sm.get("description"), "description", sm.loc) if "description" in sm else ""
+        situations.append(Situation(sname, when, tuple(tasks), sm.loc, desc))
+    if not situations:
+        raise RuleError("situations must list at least one situation", snode.loc)
+
+    return Playbook(
+        roles=roles,
+        idle_role=idle,
+        keeper_task=keeper_task,
+        tiebreak=tiebreak,
+        margin=margin,
+        definitions=tuple(definitions),
+        situations=tuple(situations),
+        text=text,
+        filename=filename,
+        name=expect_str(top.get("name"), "name", top.loc) if "name" in top else "",
+        description=expect_str(top.get("description"), "description", top.loc) if "description" in top else "",
+        _situation_index={s.name: s for s in situations},
+    )
+
+
+def _definition(c: _Compiler, name: str, node: YNode, kloc: Location) -> Definition:
+    if not isinstance(node, YMap):
+        return Definition(name, "value", kloc, expr=c.expr(node, f"definition {name}", kloc))
+    if "rank" in node:
+        node.check_keys(frozenset({"rank", "by", "margin"}), what=f"definition {name} (rank)")
+        return Definition(
+            name,
+            "rank",
+            kloc,
+            expr=c.expr(node.get("rank"), f"definition {name}: rank (the list)", node.loc),
+            by=c.expr(node.get("by"), f"definition {name}: by (the metric, smaller first)", node.loc, it=True),
+            margin=_margin(node, name),
+        )
+    if "choose" in node:
+        node.check_keys(frozenset({"choose", "margin"}), what=f"definition {name} (choose)")
+        om = expect_map(node.get("choose"), f"definition {name}: choose (option: score)", node.loc)
+        if len(om.entries) < 2:
+            raise RuleError(f"definition {name}: choose needs at least two options", om.loc)
+        options = []
+        for oname, onode in om.items():
+            if not isinstance(oname, str) or not _NAME.match(oname):
+                raise RuleError(f"option name {oname!r} must be a lower-case name", om.key_loc(oname))
+            options.append((oname, c.expr(onode, f"definition {name}: option {oname}", om.key_loc(oname))))
+        return Definition(name, "choose", kloc, options=tuple(options), margin=_margin(node, name))
+    if "value" in node:
+        node.check_keys(frozenset({"value"}), what=f"definition {name}")
+        return Definition(name, "value", kloc, expr=c.expr(node.get("value"), f"definition {name}", node.loc))
+    raise RuleError(
+        f"definition {name} must be an expression, or a mapping with rank:/by: or choose:",
+        node.loc,
+    )
+
+
+def _margin(node: YMap, name: str) -> float:
+    if "margin" not in node:
+        return 0.0
+    m = expect_number(node.get("margin"), f"definition {name}: margin", node.loc)
+    if m < 0:
+        raise RuleError(f"definition {name}: margin must not be negative", node.get("margin").loc)  # type: ignore[union-attr]
+    return m
+
+
+def _check_cycles(definitions: list[Definition]) -> None:
+    by_name = {d.name: d for d in definitions}
+    deps = {d.name: {n for e in d.exprs for n in e.names if n in by_name} for d in definitions}
+    state: dict[str, int] = {}
+
+    def visit(name: str, path: list[str]) -> None:
+        if state.get(name) == 2:
+            return
+        if state.get(name) == 1:
+            cycle = path[path.index(name):] + [name]
+            raise RuleError(f"definitions refer to each other in a circle: {' -> '.join(cycle)}", by_name[name].loc)
+        state[name] = 1
+        for dep in sorted(deps[name]):
+            visit(dep, [*path, name])
+        state[name] = 2
+
+    for d in definitions:
+        visit(d.name, [])
+
+
+def point_of(value: Any) -> Vec | None:
+    """``value`` as a point: a Vec, or anything with a ``pos`` (robot, ball); else None."""
+    if isinstance(value, Vec):
+        return value
+    pos = getattr(value, "pos", None)
+    return pos if isinstance(pos, Vec) else None

@@ -1,0 +1,576 @@
+"""Scenario files: one world (or a sequence of keyframes) plus optional expectations.
+
+See ``rules/README.md`` for the format. Every error names the file, line and column.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections.abc import Iterable
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from rules.errors import Location, RuleError
+from rules.geometry import ZERO, Vec
+from rules.world import (
+    FIELD_PRESETS,
+    REFEREE_COMMANDS,
+    Ball,
+    FieldGeometry,
+    Robot,
+    Team,
+    World,
+)
+from rules.yamlsrc import (
+    YMap,
+    YNode,
+    YScalar,
+    YSeq,
+    expect_map,
+    expect_number,
+    expect_seq,
+    expect_str,
+    parse_yaml,
+    suggest,
+)
+
+MAX_ROBOT_ID = 15
+WORLD_KEYS = frozenset({"field", "referee", "us", "them", "ball", "placement"})
+SCENARIO_KEYS = WORLD_KEYS | {"name", "description", "expect", "frames"}
+FRAME_KEYS = (WORLD_KEYS - {"field"}) | {"t", "expect", "note"}
+TEAM_KEYS = frozenset({"color", "keeper", "robots"})
+ROBOT_KEYS = frozenset({"pos", "vel", "available", "orientation"})
+EXPECT_KEYS = frozenset({"team", "situation", "tasks", "roles", "dropped", "idle"})
+FIELD_KEYS = frozenset({"base", *(f.name for f in FieldGeometry.__dataclass_fields__.values())} - {"name"})
+
+
+@dataclass(frozen=True)
+class Expectation:
+    """What a coach expects the analyzer to decide for one world.
+
+    Attributes:
+        team: Whose analyzer: ``us`` or ``them``.
+        situation: Expected situation name, or None to not check.
+        tasks: Expected number of (kept) tasks per role.
+        roles: Expected role per robot id of the analysed team.
+        dropped: Expected number of dropped tasks, or None.
+        idle: Robot ids expected to be idle, or None.
+        loc: Where the ``expect`` block starts.
+        key_locs: Where each checked key is, for failure messages.
+    """
+
+    team: str
+    situation: str | None
+    tasks: dict[str, int] | None
+    roles: dict[int, str] | None
+    dropped: int | None
+    idle: tuple[int, ...] | None
+    loc: Location
+    key_locs: dict[str, Location] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        if self.team != "us":
+            out["team"] = self.team
+        for name in ("situation", "tasks", "roles", "dropped"):
+            value = getattr(self, name)
+            if value is not None:
+                out[name] = value
+        if self.idle is not None:
+            out["idle"] = list(self.idle)
+        return out
+
+
+@dataclass(frozen=True)
+class Keyframe:
+    """One keyframe of a sequence: a time in seconds, its world, and optional expectations."""
+
+    t: float
+    world: World
+    expect: tuple[Expectation, ...] = ()
+    loc: Location | None = None
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A scenario file.
+
+    Attributes:
+        world: The world (the first keyframe's, for a sequence).
+        expectations: Expectations on ``world`` (single-world files).
+        keyframes: The keyframes of a sequence; empty for a single world.
+        path: File name as given.
+        name: Optional title.
+        description: Optional text.
+    """
+
+    world: World
+    expectations: tuple[Expectation, ...] = ()
+    keyframes: tuple[Keyframe, ...] = ()
+    path: str = "<scenario>"
+    name: str | None = None
+    description: str | None = None
+
+    @property
+    def expect(self) -> dict[str, Any] | None:
+        """The first expectation as plain data, or None."""
+        return self.expectations[0].as_dict() if self.expectations else None
+
+    @property
+    def is_sequence(self) -> bool:
+        return bool(self.keyframes)
+
+    @property
+    def duration(self) -> float:
+        """Time of the last keyframe, in seconds (0 for a single world)."""
+        return self.keyframes[-1].t if self.keyframes else 0.0
+
+    def world_at(self, t: float) -> World:
+        """The world at time ``t``: positions interpolated linearly between keyframes.
+
+        Robots in both neighbouring keyframes glide; everything discrete (referee command,
+        availability, robots appearing) follows the earlier keyframe.
+        """
+        frames = self.keyframes
+        if not frames:
+            return self.world
+        if t <= frames[0].t:
+            return frames[0].world
+        if t >= frames[-1].t:
+            return frames[-1].world
+        lo = 0
+        hi = len(frames) - 1
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if frames[mid].t <= t:
+                lo = mid
+            else:
+                hi = mid
+        a, b = frames[lo], frames[hi]
+        span = b.t - a.t
+        u = 0.0 if span <= 0 else (t - a.t) / span
+        return interpolate(a.world, b.world, u)
+
+
+def _lerp(a: Vec, b: Vec, u: float) -> Vec:
+    return Vec(a.x + (b.x - a.x) * u, a.y + (b.y - a.y) * u)
+
+
+def _lerp_team(a: Team, b: Team, u: float) -> Team:
+    robots = []
+    for r in a.all_robots:
+        other = b.robot(r.id)
+        if other is None:
+            robots.append(r)
+        else:
+            robots.append(replace(r, pos=_lerp(r.pos, other.pos, u), vel=_lerp(r.vel, other.vel, u)))
+    return replace(a, all_robots=tuple(robots))
+
+
+def interpolate(a: World, b: World, u: float) -> World:
+    """The world a fraction ``u`` of the way from ``a`` to ``b`` (discrete state from ``a``)."""
+    return replace(
+        a,
+        us=_lerp_team(a.us, b.us, u),
+        them=_lerp_team(a.them, b.them, u),
+        ball=Ball(_lerp(a.ball.pos, b.ball.pos, u), _lerp(a.ball.vel, b.ball.vel, u)),
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# Parsing
+
+
+def _vec(node: YNode | None, what: str, where: Location) -> Vec:
+    if isinstance(node, YSeq) and len(node) == 2:
+        return Vec(expect_number(node.items[0], f"{what} x", where), expect_number(node.items[1], f"{what} y", where))
+    got = "nothing" if node is None else node.kind()
+    if isinstance(node, YSeq):
+        got = f"a list of {len(node)}"
+    raise RuleError(f"{what} must be [x, y] in metres, got {got}", node.loc if node else where)
+
+
+def _parse_field(node: YNode) -> FieldGeometry:
+    if isinstance(node, YScalar):
+        name = expect_str(node, "field", node.loc)
+        if name not in FIELD_PRESETS:
+            raise RuleError(
+                f"unknown field {name!r}{suggest(name, FIELD_PRESETS)}; expected one of "
+                f"{', '.join(FIELD_PRESETS)} or a mapping of dimensions",
+                node.loc,
+            )
+        return FIELD_PRESETS[name]
+    m = expect_map(node, "field", node.loc)
+    m.check_keys(FIELD_KEYS, what="field")
+    base = FIELD_PRESETS["division_b"]
+    base_node = m.get("base")
+    if base_node is not None:
+        base = _parse_field(base_node)
+    values: dict[str, Any] = {}
+    for key, value in m.items():
+        if key == "base":
+            continue
+        if key == "max_robots":
+            n = expect_number(value, "field.max_robots", value.loc)
+            if n != int(n) or not 1 <= n <= 16:
+                raise RuleError("field.max_robots must be a whole number from 1 to 16", value.loc)
+            values[key] = int(n)
+            continue
+        v = expect_number(value, f"field.{key}", value.loc)
+        if v < 0 or (v == 0 and key in ("length", "width")):
+            raise RuleError(f"field.{key} must be positive, got {v}", value.loc)
+        values[key] = v
+    geometry = replace(base, name="custom", **values)
+    if geometry.defense_depth >= geometry.half_length or geometry.defense_width >= geometry.width:
+        raise RuleError("field: the defence area must fit in the half field", m.loc)
+    return geometry
+
+
+def _parse_robot(rid: int, node: YNode, geometry: FieldGeometry, prev: Robot | None) -> Robot:
+    if isinstance(node, YSeq):
+        pos = _vec(node, f"robot {rid} position", node.loc)
+        robot = Robot(rid, pos) if prev is None else replace(prev, pos=pos)
+    else:
+        m = expect_map(node, f"robot {rid}", node.loc)
+        m.check_keys(ROBOT_KEYS, what=f"robot {rid}")
+        pos_node = m.get("pos")
+        if pos_node is None and prev is None:
+            raise RuleError(f"robot {rid} needs a position: pos: [x, y]", m.loc)
+        robot = prev if prev is not None else Robot(rid, ZERO)
+        if pos_node is not None:
+            robot = replace(robot, pos=_vec(pos_node, f"robot {rid} pos", m.loc))
+        vel_node = m.get("vel")
+        if vel_node is not None:
+            robot = replace(robot, vel=_vec(vel_node, f"robot {rid} vel", m.loc))
+        av = m.get("available")
+        if av is not None:
+            if not (isinstance(av, YScalar) and isinstance(av.value, bool)):
+                raise RuleError(f"robot {rid} available must be true or false", av.loc)
+            robot = replace(robot, available=av.value)
+        o = m.get("orientation")
+        if o is not None:
+            robot = replace(robot, orientation=expect_number(o, f"robot {rid} orientation", o.loc))
+    _check_on_field(robot.pos, geometry, f"robot {rid}", node.loc)
+    return robot
+
+
+def _check_on_field(p: Vec, geometry: FieldGeometry, what: str, loc: Location) -> None:
+    if not geometry.contains(p, margin=geometry.boundary):
+        raise RuleError(
+            f"{what} at ({p.x:g}, {p.y:g}) is outside the field boundary "
+            f"(|x| <= {geometry.half_length + geometry.boundary:g}, "
+            f"|y| <= {geometry.half_width + geometry.boundary:g} on {geometry.name})",
+            loc,
+        )
+
+
+def _parse_team(node: YNode, name: str, geometry: FieldGeometry, prev: Team | None) -> Team:
+    m = expect_map(node, name, node.loc)
+    m.check_keys(TEAM_KEYS, what=name)
+    color = prev.color if prev else ("yellow" if name == "us" else "blue")
+    keeper = prev.keeper_id if prev else None
+    robots: dict[int, Robot] = {r.id: r for r in prev.all_robots} if prev else {}
+    cnode = m.get("color")
+    if cnode is not None:
+        color = expect_str(cnode, f"{name}.color", cnode.loc)
+        if color not in ("yellow", "blue"):
+            raise RuleError(f"{name}.color must be yellow or blue, got {color!r}", cnode.loc)
+    knode = m.get("keeper")
+    if knode is not None:
+        if isinstance(knode, YScalar) and knode.value is None:
+            keeper = None
+        else:
+            keeper = _robot_id(knode, f"{name}.keeper")
+    rnode = m.get("robots")
+    if rnode is not None:
+        rm = expect_map(rnode, f"{name}.robots (id: [x, y])", rnode.loc)
+        for rid_value, (kn, value) in rm.entries.items():
+            rid = _robot_id(kn, f"{name} robot id")
+            if isinstance(value, YScalar) and value.value is None:
+                robots.pop(rid, None)  # "3: ~" removes a robot in a later keyframe
+                continue
+            robots[rid] = _parse_robot(rid, value, geometry, robots.get(rid))
+        if len(robots) > geometry.max_robots:
+            raise RuleError(
+                f"{name} has {len(robots)} robots; {geometry.name} allows at most {geometry.max_robots}",
+                rnode.loc,
+            )
+    return Team(color, keeper, tuple(sorted(robots.values(), key=lambda r: r.id)))
+
+
+def _robot_id(node: YNode, what: str) -> int:
+    if isinstance(node, YScalar) and isinstance(node.value, int) and not isinstance(node.value, bool):
+        if 0 <= node.value <= MAX_ROBOT_ID:
+            return node.value
+        raise RuleError(f"{what} must be from 0 to {MAX_ROBOT_ID}, got {node.value}", node.loc)
+    raise RuleError(f"{what} must be a whole number, got {node.kind()}", node.loc)
+
+
+def _parse_ball(node: YNode, geometry: FieldGeometry, prev: Ball | None) -> Ball:
+    if isinstance(node, YSeq):
+        ball = Ball(_vec(node, "ball", node.loc), prev.vel if prev else ZERO)
+    else:
+        m = expect_map(node, "ball ([x, y] or {pos, vel})", node.loc)
+        m.check_keys(frozenset({"pos", "vel"}), what="ball")
+        base = prev or Ball()
+        pos_node, vel_node = m.get("pos"), m.get("vel")
+        ball = Ball(
+            _vec(pos_node, "ball pos", m.loc) if pos_node is not None else base.pos,
+            _vec(vel_node, "ball vel", m.loc) if vel_node is not None else base.vel,
+        )
+    _check_on_field(ball.pos, geometry, "the ball", node.loc)
+    return ball
+
+
+def _parse_referee(node: YNode) -> str:
+    cmd = expect_str(node, "referee", node.loc)
+    if cmd not in REFEREE_COMMANDS:
+        raise RuleError(
+            f"unknown referee command {cmd!r}{suggest(cmd, REFEREE_COMMANDS)}; expected one of: "
+            + ", ".join(REFEREE_COMMANDS),
+            node.loc,
+        )
+    return cmd
+
+
+def _parse_world(m: YMap, prev: World | None) -> World:
+    geometry = prev.field if prev else FIELD_PRESETS["division_b"]
+    fnode = m.get("field")
+    if fnode is not None:
+        geometry = _parse_field(fnode)
+    world = prev or World(field=geometry)
+    rnode = m.get("referee")
+    referee = _parse_referee(rnode) if rnode is not None else world.referee
+    us = _parse_team(m.get("us"), "us", geometry, prev.us if prev else None) if "us" in m else world.us
+    them = (
+        _parse_team(m.get("them"), "them", geometry, prev.them if prev else None) if "them" in m else world.them
+    )
+    if us.color == them.color:
+        raise RuleError(f"both teams are {us.color}; one must be yellow and the other blue", m.loc)
+    bnode = m.get("ball")
+    ball = _parse_ball(bnode, geometry, prev.ball if prev else None) if bnode is not None else world.ball
+    pnode = m.get("placement")
+    placement = world.placement
+    if pnode is not None:
+        placement = None if isinstance(pnode, YScalar) and pnode.value is None else _vec(pnode, "placement", pnode.loc)
+    return World(field=geometry, referee=referee, us=us, them=them, ball=ball, placement=placement)
+
+
+def _parse_expect(node: YNode) -> tuple[Expectation, ...]:
+    if isinstance(node, YSeq):
+        return tuple(e for item in node for e in _parse_expect(item))
+    m = expect_map(node, "expect", node.loc)
+    m.check_keys(EXPECT_KEYS, what="expect")
+    locs = {k: m.key_loc(k) for k in m.entries}
+    team = "us"
+    if "team" in m:
+        team = expect_str(m.get("team"), "expect.team", m.loc)
+        if team not in ("us", "them"):
+            raise RuleError(f"expect.team must be us or them, got {team!r}", locs["team"])
+    situation = expect_str(m.get("situation"), "expect.situation", m.loc) if "situation" in m else None
+    tasks = None
+    if "tasks" in m:
+        tm = expect_map(m.get("tasks"), "expect.tasks (role: count)", m.loc)
+        tasks = {}
+        for role, value in tm.items():
+            n = expect_number(value, f"expect.tasks.{role}", value.loc)
+            if n != int(n) or n < 0:
+                raise RuleError(f"expect.tasks.{role} must be a whole number of tasks", value.loc)
+            tasks[str(role)] = int(n)
+    roles = None
+    if "roles" in m:
+        rm = expect_map(m.get("roles"), "expect.roles (robot id: role)", m.loc)
+        roles = {}
+        for rid, (kn, value) in rm.entries.items():
+            roles[_robot_id(kn, "expect.roles robot id")] = expect_str(value, f"expect.roles.{rid}", value.loc)
+            locs[f"roles.{rid}"] = kn.loc
+    dropped = None
+    if "dropped" in m:
+        d = expect_number(m.get("dropped"), "expect.dropped", m.loc)
+        dropped = int(d)
+    idle = None
+    if "idle" in m:
+        seq = expect_seq(m.get("idle"), "expect.idle (robot ids)", m.loc)
+        idle = tuple(_robot_id(i, "expect.idle robot id") for i in seq)
+    return (Expectation(team, situation, tasks, roles, dropped, idle, m.loc, locs),)
+
+
+def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
+    """Parses a scenario file's text.
+
+    Raises:
+        RuleError: With the file, line and column of the first problem.
+    """
+    root = parse_yaml(text, filename=filename)
+    if root is None:
+        raise RuleError("the scenario file is empty", Location(filename, 1, 1))
+    m = expect_map(root, "a scenario file", root.loc)
+    m.check_keys(SCENARIO_KEYS, what="the scenario")
+    world = _parse_world(m, None)
+    name = expect_str(m.get("name"), "name", m.loc) if "name" in m else None
+    description = expect_str(m.get("description"), "description", m.loc) if "description" in m else None
+    expectations = _parse_expect(m.get("expect")) if "expect" in m else ()  # type: ignore[arg-type]
+    keyframes: list[Keyframe] = []
+    if "frames" in m:
+        frames = expect_seq(m.get("frames"), "frames", m.loc)
+        if not frames.items:
+            raise RuleError("frames must list at least one keyframe", frames.loc)
+        current = world
+        last_t = -math.inf
+        for index, fnode in enumerate(frames):
+            fm = expect_map(fnode, f"frame {index + 1}", fnode.loc)
+            fm.check_keys(FRAME_KEYS, what=f"frame {index + 1}")
+            t = float(index)
+            if "t" in fm:
+                t = expect_number(fm.get("t"), f"frame {index + 1} t (seconds)", fm.loc)
+            if t <= last_t:
+                raise RuleError(f"frame {index + 1}: t must increase (got {t:g} after {last_t:g})", fm.loc)
+            last_t = t
+            current = _parse_world(fm, current)
+            exp = _parse_expect(fm.get("expect")) if "expect" in fm else ()  # type: ignore[arg-type]
+            keyframes.append(Keyframe(t, current, exp, fm.loc))
+        world = keyframes[0].world
+    return Scenario(world, expectations, tuple(keyframes), filename, name, description)
+
+
+def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+    """Reads and parses a scenario file (see :func:`parse_scenario`)."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise RuleError(f"cannot read scenario: {exc.strerror}", Location(str(path), 1, 1)) from None
+    except UnicodeDecodeError:
+        raise RuleError("scenario is not UTF-8 text", Location(str(path), 1, 1)) from None
+    return parse_scenario(text, filename=str(path))
+
+
+# ---------------------------------------------------------------------------------------------
+# Writing
+
+
+def _num(v: float) -> str:
+    r = round(v, 3)
+    return "0" if r == 0 else f"{r:g}"
+
+
+def _vec_text(v: Vec) -> str:
+    return f"[{_num(v.x)}, {_num(v.y)}]"
+
+
+def _team_text(name: str, team: Team) -> list[str]:
+    keeper = "~" if team.keeper_id is None else str(team.keeper_id)
+    lines = [f"{name}:", f"  color: {team.color}", f"  keeper: {keeper}", "  robots:"]
+    if not team.all_robots:
+        lines[-1] = "  robots: {}"
+    for r in team.all_robots:
+        extra = []
+        if r.vel != ZERO:
+            extra.append(f"vel: {_vec_text(r.vel)}")
+        if not r.available:
+            extra.append("available: false")
+        if r.orientation is not None:
+            extra.append(f"orientation: {_num(r.orientation)}")
+        if extra:
+            lines.append(f"    {r.id}: {{pos: {_vec_text(r.pos)}, {', '.join(extra)}}}")
+        else:
+            lines.append(f"    {r.id}: {_vec_text(r.pos)}")
+    return lines
+
+
+def _field_text(f: FieldGeometry) -> str:
+    if f.name in FIELD_PRESETS and FIELD_PRESETS[f.name] == f:
+        return f.name
+    names = [n for n in FieldGeometry.__dataclass_fields__ if n != "name"]
+    return "{" + ", ".join(f"{n}: {_num(getattr(f, n))}" for n in names) + "}"
+
+
+def dump_scenario(world: World, *, expect: dict[str, Any] | Iterable[dict[str, Any]] | None = None,
+                  name: str | None = None) -> str:
+    """The scenario file text for ``world`` (positions rounded to the millimetre).
+
+    Args:
+        world: The world to write.
+        expect: One expectation (or several) as plain data: ``team``, ``situation``,
+            ``tasks`` (role: count), ``roles`` (robot id: role), ``dropped``, ``idle``.
+        name: Optional title.
+    """
+    lines = []
+    if name:
+        lines.append(f"name: {_quote(name)}")
+    lines += [f"field: {_field_text(world.field)}", f"referee: {world.referee}"]
+    lines += _team_text("us", world.us)
+    lines += _team_text("them", world.them)
+    if world.ball.vel == ZERO:
+        lines.append(f"ball: {_vec_text(world.ball.pos)}")
+    else:
+        lines.append(f"ball: {{pos: {_vec_text(world.ball.pos)}, vel: {_vec_text(world.ball.vel)}}}")
+    if world.placement is not None:
+        lines.append(f"placement: {_vec_text(world.placement)}")
+    if expect is not None:
+        blocks = [expect] if isinstance(expect, dict) else list(expect)
+        lines.append("expect:" if len(blocks) == 1 else "expect:")
+        for block in blocks:
+            indent = "  " if len(blocks) == 1 else "    "
+            body = _expect_lines(block)
+            if len(blocks) > 1:
+                body[0] = "  - " + body[0]
+                body[1:] = [indent + b for b in body[1:]]
+                lines += body
+            else:
+                lines += [indent + b for b in body]
+    return "\n".join(lines) + "\n"
+
+
+def _quote(s: str) -> str:
+    return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _expect_lines(block: dict[str, Any]) -> list[str]:
+    out = []
+    for key in ("team", "situation"):
+        if block.get(key) is not None:
+            out.append(f"{key}: {block[key]}")
+    if block.get("tasks") is not None:
+        items = ", ".join(f"{k}: {v}" for k, v in sorted(block["tasks"].items()))
+        out.append(f"tasks: {{{items}}}")
+    if block.get("roles") is not None:
+        items = ", ".join(f"{k}: {v}" for k, v in sorted(block["roles"].items()))
+        out.append(f"roles: {{{items}}}")
+    if block.get("dropped") is not None:
+        out.append(f"dropped: {int(block['dropped'])}")
+    if block.get("idle") is not None:
+        out.append(f"idle: [{', '.join(str(i) for i in block['idle'])}]")
+    return out or ["{}"]
+
+
+def atomic_write(path: str | os.PathLike[str], text: str, *, backup: bool = False) -> None:
+    """Writes ``text`` to ``path`` atomically: a temporary file in the same folder, then rename.
+
+    Args:
+        path: Destination.
+        text: UTF-8 text.
+        backup: Keep the previous version as ``<name>.bak`` (one backup).
+    """
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        if backup and p.exists():
+            # Copy rather than move the old version, so that ``path`` never goes missing.
+            bak = p.with_name(p.name + ".bak")
+            bfd, btmp = tempfile.mkstemp(prefix=f".{bak.name}.", suffix=".tmp", dir=p.parent)
+            with os.fdopen(bfd, "wb") as bh:
+                bh.write(p.read_bytes())
+            os.replace(btmp, bak)
+        os.replace(tmp, p)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

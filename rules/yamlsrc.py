@@ -1,0 +1,231 @@
+"""YAML loaded safely, with the file, line and column of every value kept.
+
+PyYAML's safe composer gives nodes with marks; this module turns them into small wrappers
+(:class:`YMap`, :class:`YSeq`, :class:`YScalar`) so that every error a coach sees can point at
+the place in the file. Duplicate keys, which PyYAML silently accepts, are errors here.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import yaml
+
+from rules.errors import Location, RuleError
+
+
+@dataclass
+class YNode:
+    """A YAML value with the place it starts at."""
+
+    loc: Location
+
+    def plain(self) -> Any:
+        """The value as plain Python data (dicts, lists, scalars)."""
+        raise NotImplementedError
+
+    def kind(self) -> str:
+        raise NotImplementedError
+
+
+@dataclass
+class YScalar(YNode):
+    value: Any
+    style: str | None = None
+    text_loc: Location | None = None
+    """Where the scalar's text itself starts (after a quote, or on the line after ``|``)."""
+
+    def plain(self) -> Any:
+        return self.value
+
+    def kind(self) -> str:
+        if self.value is None:
+            return "nothing"
+        if isinstance(self.value, bool):
+            return "true/false"
+        if isinstance(self.value, int | float):
+            return "a number"
+        return "text"
+
+
+@dataclass
+class YSeq(YNode):
+    items: list[YNode]
+
+    def plain(self) -> list[Any]:
+        return [i.plain() for i in self.items]
+
+    def kind(self) -> str:
+        return "a list"
+
+    def __iter__(self) -> Iterator[YNode]:
+        return iter(self.items)
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+
+@dataclass
+class YMap(YNode):
+    entries: dict[Any, tuple[YScalar, YNode]]
+    """key value -> (key node, value node), in file order."""
+
+    def plain(self) -> dict[Any, Any]:
+        return {k: v.plain() for k, (_, v) in self.entries.items()}
+
+    def kind(self) -> str:
+        return "a mapping"
+
+    def get(self, key: str) -> YNode | None:
+        entry = self.entries.get(key)
+        return None if entry is None else entry[1]
+
+    def key_loc(self, key: Any) -> Location:
+        return self.entries[key][0].loc
+
+    def __contains__(self, key: object) -> bool:
+        return key in self.entries
+
+    def items(self) -> Iterator[tuple[Any, YNode]]:
+        for k, (_, v) in self.entries.items():
+            yield k, v
+
+    def check_keys(self, allowed: set[str] | frozenset[str], *, what: str) -> None:
+        """Raises RuleError at the first key not in ``allowed``, suggesting the closest one."""
+        for key, (knode, _) in self.entries.items():
+            if key not in allowed:
+                raise RuleError(
+                    f"unknown key {key!r} in {what}{suggest(str(key), allowed)}; "
+                    f"expected one of: {', '.join(sorted(allowed))}",
+                    knode.loc,
+                )
+
+
+def suggest(name: str, known: Any) -> str:
+    """`` (did you mean 'x'?)`` for the closest known name, or an empty string."""
+    close = difflib.get_close_matches(name, [str(k) for k in known], n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _loc(filename: str, mark: Any) -> Location:
+    return Location(filename, mark.line + 1, mark.column + 1)
+
+
+def _text_loc(filename: str, node: yaml.ScalarNode, lines: list[str]) -> Location:
+    start = node.start_mark
+    if node.style in ("'", '"'):
+        return Location(filename, start.line + 1, start.column + 2)
+    if node.style in ("|", ">"):
+        line = start.line + 1
+        if line < len(lines):
+            text = lines[line]
+            return Location(filename, line + 1, len(text) - len(text.lstrip()) + 1)
+    return _loc(filename, start)
+
+
+def parse_yaml(text: str, *, filename: str) -> YNode | None:
+    """Parses one YAML document safely into located nodes.
+
+    Args:
+        text: The YAML text.
+        filename: Name used in error locations.
+
+    Returns:
+        The root node, or None for an empty document.
+
+    Raises:
+        RuleError: Broken YAML, anchors/aliases-bombs, duplicate keys, non-scalar keys.
+    """
+    loader = yaml.SafeLoader(text)
+    try:
+        root = loader.get_single_node()
+        lines = text.splitlines()
+        return None if root is None else _convert(root, loader, filename, lines, depth=0, budget=[_MAX_NODES])
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        what = exc.problem or "broken YAML"
+        if exc.context:
+            what = f"{what} ({exc.context})"
+        raise RuleError(f"YAML syntax error: {what}", None if mark is None else _loc(filename, mark)) from None
+    except yaml.YAMLError as exc:
+        raise RuleError(f"YAML error: {exc}", Location(filename, 1, 1)) from None
+    finally:
+        loader.dispose()
+
+
+_MAX_DEPTH = 64
+_MAX_NODES = 200_000
+
+
+def _convert(
+    node: yaml.Node,
+    loader: yaml.SafeLoader,
+    filename: str,
+    lines: list[str],
+    depth: int,
+    budget: list[int],
+) -> YNode:
+    loc = _loc(filename, node.start_mark)
+    budget[0] -= 1
+    if budget[0] < 0:
+        raise RuleError(f"YAML document too large (more than {_MAX_NODES} values, aliases expanded)", loc)
+    if depth > _MAX_DEPTH:
+        raise RuleError("YAML nested too deeply", loc)
+    if isinstance(node, yaml.ScalarNode):
+        try:
+            value = loader.construct_object(node, deep=True)
+        except yaml.constructor.ConstructorError as exc:
+            raise RuleError(f"cannot read value: {exc.problem}", loc) from None
+        return YScalar(loc, value, node.style, _text_loc(filename, node, lines))
+    if isinstance(node, yaml.SequenceNode):
+        return YSeq(loc, [_convert(i, loader, filename, lines, depth + 1, budget) for i in node.value])
+    if isinstance(node, yaml.MappingNode):
+        entries: dict[Any, tuple[YScalar, YNode]] = {}
+        for knode, vnode in node.value:
+            key = _convert(knode, loader, filename, lines, depth + 1, budget)
+            if not isinstance(key, YScalar) or isinstance(key.value, float | list | dict):
+                raise RuleError("mapping keys must be plain names or numbers", key.loc)
+            if key.value in entries:
+                first = entries[key.value][0].loc
+                raise RuleError(f"duplicate key {key.value!r} (first given at line {first.line})", key.loc)
+            entries[key.value] = (key, _convert(vnode, loader, filename, lines, depth + 1, budget))
+        return YMap(loc, entries)
+    raise RuleError("unsupported YAML node", loc)  # pragma: no cover - composer yields only these
+
+
+def expect_map(node: YNode | None, what: str, where: Location) -> YMap:
+    """``node`` as a mapping, or a RuleError saying ``what`` should be a mapping."""
+    if isinstance(node, YMap):
+        return node
+    got = "nothing" if node is None else node.kind()
+    raise RuleError(f"{what} must be a mapping, got {got}", node.loc if node else where)
+
+
+def expect_seq(node: YNode | None, what: str, where: Location) -> YSeq:
+    if isinstance(node, YSeq):
+        return node
+    got = "nothing" if node is None else node.kind()
+    raise RuleError(f"{what} must be a list, got {got}", node.loc if node else where)
+
+
+def expect_number(node: YNode | None, what: str, where: Location, *, finite: bool = True) -> float:
+    """A real number, rejecting NaN/inf (``.nan`` in YAML) and booleans with a located error."""
+    import math
+
+    if isinstance(node, YScalar) and isinstance(node.value, int | float) and not isinstance(node.value, bool):
+        v = float(node.value)
+        if finite and not math.isfinite(v):
+            raise RuleError(f"{what} must be a finite number, got {node.value}", node.loc)
+        return v
+    got = "nothing" if node is None else node.kind()
+    raise RuleError(f"{what} must be a number, got {got}", node.loc if node else where)
+
+
+def expect_str(node: YNode | None, what: str, where: Location) -> str:
+    if isinstance(node, YScalar) and isinstance(node.value, str):
+        return node.value
+    got = "nothing" if node is None else node.kind()
+    raise RuleError(f"{what} must be text, got {got}", node.loc if node else where)
