@@ -1,0 +1,397 @@
+"""The rolecall web app: a viser server around one :class:`~app.session.Session`.
+
+Threading: viser delivers drags to ``async`` callbacks on its event loop; they only store the
+latest pointer per dragged thing. One worker thread takes whatever is pending, edits the
+session, runs the planners and redraws inside ``server.atomic()``. A drag therefore never
+builds a backlog: however fast events arrive, each frame uses the newest pointer.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import math
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import viser
+
+from app.panels import Panels
+from app.scene import FieldScene
+from app.session import Entity, Frame, Session, default_world, position_of, unique_test_path
+from rules.errors import RuleError
+from rules.geometry import Vec
+
+RULES_POLL_S = 1.0
+PLAYBACK_DT = 1.0 / 30.0
+
+
+def default_scenario_path() -> Path:
+    """The paper's Fig. 6 sequence shipped in ``static/scenarios``."""
+    try:
+        base = importlib.resources.files("static")
+    except ModuleNotFoundError:  # running from a tree without static/ (no scenarios yet)
+        return (
+            Path(__file__).resolve().parent.parent / "static" / "scenarios" / "fig6_sequence.yaml"
+        )
+    return Path(str(base / "scenarios" / "fig6_sequence.yaml"))
+
+
+def default_rules_path() -> Path | None:
+    import rules
+
+    fn = getattr(rules, "default_playbook_path", None)
+    return None if fn is None else Path(fn())
+
+
+@dataclass
+class _PendingDrag:
+    pos: Vec
+    begin: bool
+
+
+def field_point(
+    pointer: tuple[float, float, float], camera: tuple[float, float, float] | None, z: float
+) -> Vec | None:
+    """The pointer brought onto the horizontal plane at height ``z``.
+
+    viser reports the pointer on a camera-aligned plane through the grab point; intersecting
+    the camera ray through it with the plane ``z`` gives the point on the field (identical for
+    a top-down camera). Returns None for non-finite input.
+    """
+    px, py, pz = pointer
+    if not all(math.isfinite(v) for v in (px, py, pz, z)):
+        return None
+    if camera is not None and all(math.isfinite(v) for v in camera):
+        cx, cy, cz = camera
+        dz = pz - cz
+        if abs(dz) > 1e-9:
+            t = (z - cz) / dz
+            if 0.0 < t < 1e4:
+                return Vec(cx + t * (px - cx), cy + t * (py - cy))
+    return Vec(px, py)
+
+
+class App:
+    """A running board: viser server, scene, panels and the frame worker.
+
+    Use :func:`serve` to make one. ``app.session`` holds all state.
+    """
+
+    def __init__(self, session: Session, *, host: str, port: int) -> None:
+        self.session = session
+        self.server = viser.ViserServer(host=host, port=port, label="rolecall", verbose=False)
+        self.host = host
+        self.port = self.server.get_port()
+        self._pending_lock = threading.Lock()
+        self._drags: dict[Entity, _PendingDrag] = {}
+        self._grab: dict[tuple[int, Entity], tuple[Vec, float]] = {}
+        self._pending_since: float | None = None
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        self.frame_ms: float | None = None
+        self.latency_ms: float | None = None
+        self.frames_drawn = 0
+        self.scene = FieldScene(self.server, session.world, on_drag=self._on_drag)
+        self.scene.reset_camera([])
+        self.panels = Panels(self)
+
+        @self.server.on_client_connect
+        def _(client: viser.ClientHandle) -> None:
+            self.scene.reset_camera([client])
+
+        self._worker = threading.Thread(target=self._run, name="rolecall-frames", daemon=True)
+        self._worker.start()
+        self.request_frame()
+
+    @property
+    def url(self) -> str:
+        host = "localhost" if self.host in ("0.0.0.0", "::") else self.host
+        return f"http://{host}:{self.port}"
+
+    # -- input ------------------------------------------------------------------------------
+
+    async def _on_drag(self, entity: Entity, event: viser.SceneNodeDragEvent[Any]) -> None:
+        """Stores the newest target of a drag; never computes a frame itself."""
+        key = (event.client_id, entity)
+        try:
+            camera = tuple(float(v) for v in event.client.camera.position)
+        except Exception:  # camera not yet known
+            camera = None
+        if event.phase == "start":
+            z = float(event.start_position[2])
+            grab = field_point(event.start_position, camera, z)  # type: ignore[arg-type]
+            pos = position_of(self.session.world, entity)
+            if grab is None or pos is None:
+                return
+            self._grab[key] = (pos - grab, z)
+        entry = self._grab.get(key)
+        if entry is None:
+            return
+        offset, z = entry
+        p = field_point(event.end_position, camera, z)  # type: ignore[arg-type]
+        if event.phase == "end":
+            self._grab.pop(key, None)
+        if p is None:
+            return
+        self.push_drag(entity, p + offset, begin=event.phase == "start")
+
+    def push_drag(self, entity: Entity, pos: Vec, *, begin: bool = False) -> None:
+        """Queues ``entity`` to move to ``pos`` on the next frame (newest wins)."""
+        with self._pending_lock:
+            old = self._drags.get(entity)
+            self._drags[entity] = _PendingDrag(pos, begin or (old is not None and old.begin))
+            if self._pending_since is None:
+                self._pending_since = time.perf_counter()
+        self._wake.set()
+
+    def request_frame(self) -> None:
+        """Asks the worker for a new frame (after any session edit)."""
+        with self._pending_lock:
+            if self._pending_since is None:
+                self._pending_since = time.perf_counter()
+        self._wake.set()
+
+    # -- worker -----------------------------------------------------------------------------
+
+    def _run(self) -> None:
+        last_tick = time.perf_counter()
+        last_poll = 0.0
+        while not self._stop.is_set():
+            playing = self.session.playback.playing
+            self._wake.wait(PLAYBACK_DT if playing else 0.25)
+            self._wake.clear()
+            if self._stop.is_set():
+                break
+            now = time.perf_counter()
+            try:
+                if now - last_poll >= RULES_POLL_S:
+                    last_poll = now
+                    self._poll_rules()
+                dirty = False
+                if playing:
+                    dirty = self.session.tick(min(now - last_tick, 0.25))
+                last_tick = now
+                self.process(force=dirty)
+            except Exception as exc:  # keep the board alive whatever happens
+                import traceback
+
+                traceback.print_exc()
+                self.notify(None, "Internal error", str(exc), error=True)
+
+    def process(self, *, force: bool = False) -> Frame | None:
+        """Applies pending drags, runs the planners and redraws; returns the frame drawn.
+
+        Called by the worker; tests may call it directly to process synchronously.
+        """
+        with self._pending_lock:
+            drags, self._drags = self._drags, {}
+            since, self._pending_since = self._pending_since, None
+        if not drags and since is None and not force:
+            return None
+        t0 = time.perf_counter()
+        s = self.session
+        for entity, d in drags.items():
+            if d.begin:
+                s.checkpoint()
+            s.move(entity, d.pos, record=False)
+        frame = s.step()
+        with self.server.atomic():
+            self.scene.update(
+                frame,
+                view=s.view_teams,
+                role_colors=self.role_colors(),
+                idle_role=getattr(s.playbook, "idle_role", None),
+            )
+            t1 = time.perf_counter()
+            self.frame_ms = (t1 - t0) * 1000.0
+            self.latency_ms = (t1 - since) * 1000.0 if since is not None else None
+            self.panels.update(frame, frame_ms=self.frame_ms, latency_ms=self.latency_ms)
+        self.frames_drawn += 1
+        return frame
+
+    def role_colors(self) -> dict[str, str]:
+        pb = self.session.playbook
+        if pb is None:
+            return {}
+        return {name: getattr(role, "color", "#999999") for name, role in pb.roles.items()}
+
+    # -- rules, files -----------------------------------------------------------------------
+
+    def notify(
+        self, client: viser.ClientHandle | None, title: str, body: str, *, error: bool = False
+    ) -> None:
+        """Shows a notification to ``client`` (or every client)."""
+        clients = [client] if client is not None else list(self.server.get_clients().values())
+        for c in clients:
+            c.add_notification(
+                title,
+                body,
+                color="red" if error else "green",
+                auto_close_seconds=None if error else 4.0,
+            )
+
+    def _rules_changed(self) -> None:
+        self.panels.legend.content = self.panels._legend()
+        self.panels.margin.value = round(self.session.margin, 2)
+
+    def apply_rules(
+        self, text: str, *, client: viser.ClientHandle | None = None, filename: str | None = None
+    ) -> RuleError | None:
+        """Applies editor text; on error notifies with file:line:col and keeps the last rules."""
+        err = self.session.apply_rules(text, filename=filename)
+        if err is not None:
+            self.notify(client, "Rules not applied", str(err), error=True)
+            return err
+        self._rules_changed()
+        self.notify(client, "Rules applied", f"{len(self.session.playbook.roles)} roles")
+        self.request_frame()
+        return None
+
+    def save_rules(
+        self, text: str, path: Path, *, client: viser.ClientHandle | None = None
+    ) -> RuleError | None:
+        """Saves valid rules to ``path`` atomically, keeping ``<name>.bak``."""
+        try:
+            err = self.session.save_rules(text, path)
+        except OSError as exc:
+            self.notify(client, "Not saved", f"{path}: {exc}", error=True)
+            return RuleError(str(exc))
+        if err is not None:
+            self.notify(client, "Not saved: rules have an error", str(err), error=True)
+            return err
+        self._rules_changed()
+        self.notify(client, "Rules saved", str(path))
+        self.request_frame()
+        return None
+
+    def _poll_rules(self) -> None:
+        change = self.session.poll_rules_file()
+        if change is None:
+            return
+        text, err = change
+        if err is not None:
+            self.notify(None, "Rules file changed but has an error", str(err), error=True)
+            return
+        self.panels.editor.value = text
+        self._rules_changed()
+        self.notify(None, "Rules reloaded", str(self.session.rules_path))
+        self.request_frame()
+
+    def load_scenario_text(
+        self, text: str, filename: str, *, client: viser.ClientHandle | None = None
+    ) -> bool:
+        import rules
+
+        try:
+            scenario = rules.parse_scenario(text, filename=filename)
+        except RuleError as err:
+            self.notify(client, "Scenario not loaded", str(err), error=True)
+            return False
+        s = self.session
+        with s.lock:
+            s.scenario = scenario
+            s.playback.playing = False
+            s.playback.time = 0.0
+            s.set_world(scenario.world)
+            s._initial_world = s.world
+            s.clear_history()
+        self.panels.time.max = max(s.duration, 0.1)
+        self.panels.time.disabled = not s.has_sequence
+        self.notify(client, "Scenario loaded", filename)
+        self.scene.reset_camera()
+        self.request_frame()
+        return True
+
+    def save_test(self, folder: Path, *, client: viser.ClientHandle | None = None) -> Path | None:
+        """Writes the current world with its expectations into ``folder`` and offers a download."""
+        import rules
+
+        try:
+            text = self.session.test_yaml()
+            exp = self.session.test_expectation() or {}
+            folder.mkdir(parents=True, exist_ok=True)
+            path = unique_test_path(folder, exp.get("situation"))
+            rules.atomic_write(path, text)
+        except (OSError, RuleError, AttributeError) as exc:
+            self.notify(client, "Test not saved", str(exc), error=True)
+            return None
+        if client is not None:
+            client.send_file_download(path.name, text.encode("utf-8"))
+        self.notify(client, "Test saved", f"{path} (run: rolecall check {path})")
+        return path
+
+    # -- lifecycle --------------------------------------------------------------------------
+
+    def wait_frame(self, count: int, timeout: float = 10.0) -> bool:
+        """Blocks until at least ``count`` frames were drawn (for tests)."""
+        deadline = time.monotonic() + timeout
+        while self.frames_drawn < count and time.monotonic() < deadline:
+            time.sleep(0.01)
+        return self.frames_drawn >= count
+
+    def stop(self) -> None:
+        """Stops the worker and the server."""
+        self._stop.set()
+        self._wake.set()
+        self._worker.join(timeout=5.0)
+        self.server.stop()
+
+
+def build_session(rules: Path | None = None, scenario: Path | None = None) -> Session:
+    """The session for ``rules`` and ``scenario`` (defaults: shipped playbook and Fig. 6)."""
+    import rules as rules_pkg
+
+    rules_path = rules if rules is not None else default_rules_path()
+    playbook = None
+    load = getattr(rules_pkg, "load_playbook", None)
+    if rules_path is not None and load is not None:
+        playbook = load(rules_path)
+    scenario_path = scenario if scenario is not None else default_scenario_path()
+    scen = None
+    world = default_world()
+    load_scen = getattr(rules_pkg, "load_scenario", None)
+    if load_scen is not None and (scenario is not None or scenario_path.exists()):
+        scen = load_scen(scenario_path)
+        world = scen.world
+    session = Session(world, playbook=playbook, rules_path=rules_path, scenario=scen)
+    if rules is None:
+        # The shipped playbook lives inside the package: watch it, but save elsewhere.
+        session.save_path = Path("playbook.yaml")
+    return session
+
+
+def serve(
+    *,
+    rules: Path | None = None,
+    scenario: Path | None = None,
+    host: str = "127.0.0.1",
+    port: int = 8080,
+    block: bool = True,
+) -> App:
+    """Starts the board and prints its URL.
+
+    Args:
+        rules: Playbook file (default: the shipped playbook).
+        scenario: Scenario or sequence file (default: the paper's Fig. 6 sequence).
+        host: Interface to bind.
+        port: TCP port (0 picks a free one).
+        block: Serve until interrupted; False returns the running app (``app.stop()``).
+
+    Returns:
+        The running :class:`App`.
+    """
+    session = build_session(rules, scenario)
+    app = App(session, host=host, port=port)
+    print(f"rolecall board at {app.url}", flush=True)
+    if block:
+        try:
+            while True:
+                time.sleep(3600)
+        except KeyboardInterrupt:
+            pass
+        finally:
+            app.stop()
+    return app

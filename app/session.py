@@ -1,0 +1,755 @@
+"""All state of one strategy board: the world, the rules, the planners, history and playback.
+
+The session is pure Python (no viser): the browser app reads and edits it, and the tests drive it
+headlessly. Every public method takes the session lock, so GUI callbacks (thread pool) and the
+frame worker can share one session.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections import Counter, deque
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any, Literal, Protocol
+
+from rules.errors import RuleError
+from rules.geometry import Vec
+from rules.world import FIELD_PRESETS, REFEREE_COMMANDS, Ball, Robot, Team, World
+
+TeamName = Literal["us", "them"]
+TEAMS: tuple[TeamName, ...] = ("us", "them")
+VIEW_MODES: dict[str, tuple[TeamName, ...]] = {
+    "ours": ("us",),
+    "theirs": ("them",),
+    "both": ("us", "them"),
+}
+"""Which team's analyzer is drawn (Fig. 3 of the paper shows both)."""
+
+MAX_ROBOT_ID = 15
+HISTORY_LENGTH = 600
+UNDO_LENGTH = 200
+
+
+class PlannerLike(Protocol):
+    """What the session needs of :class:`rules.Planner` (kept structural for tests)."""
+
+    playbook: Any
+    margin: float
+    hysteresis: bool
+
+    def step(self, world: World) -> Any: ...
+
+    def reset(self) -> None: ...
+
+
+PlannerFactory = Callable[[Any, TeamName], PlannerLike]
+
+
+def _default_planner_factory() -> PlannerFactory | None:
+    """``rules.Planner`` if the rules package provides it, else None."""
+    try:
+        import rules
+    except ImportError:  # pragma: no cover - rules is part of this repository
+        return None
+    planner = getattr(rules, "Planner", None)
+    if planner is None:
+        return None
+    return lambda playbook, team: planner(playbook, team=team)
+
+
+def _parse_playbook(text: str, filename: str) -> Any:
+    import rules
+
+    parse = getattr(rules, "parse_playbook", None)
+    if parse is None:
+        raise RuleError("the rules package cannot parse playbooks yet")
+    return parse(text, filename=filename)
+
+
+# --------------------------------------------------------------------------------------------
+# Things on the field
+
+
+@dataclass(frozen=True)
+class Entity:
+    """Something the coach can drag: the ball or one robot.
+
+    Attributes:
+        kind: ``"ball"`` or ``"robot"``.
+        team: ``"us"`` or ``"them"`` for robots; None for the ball.
+        id: Robot id; None for the ball.
+    """
+
+    kind: Literal["ball", "robot"]
+    team: TeamName | None = None
+    id: int | None = None
+
+    @staticmethod
+    def ball() -> Entity:
+        return Entity("ball")
+
+    @staticmethod
+    def robot(team: TeamName, robot_id: int) -> Entity:
+        return Entity("robot", team, robot_id)
+
+    @property
+    def label(self) -> str:
+        if self.kind == "ball":
+            return "ball"
+        return f"{self.team} {self.id}"
+
+    @staticmethod
+    def parse(label: str) -> Entity:
+        """Inverse of :attr:`label` (``"ball"``, ``"us 3"``, ``"them 0"``)."""
+        if label == "ball":
+            return Entity.ball()
+        team, _, rid = label.partition(" ")
+        if team not in TEAMS or not rid.isdigit():
+            raise ValueError(f"not a robot or the ball: {label!r}")
+        return Entity.robot(team, int(rid))  # type: ignore[arg-type]
+
+
+def team_of(world: World, team: TeamName) -> Team:
+    return world.us if team == "us" else world.them
+
+
+def with_team(world: World, team: TeamName, new: Team) -> World:
+    return replace(world, us=new) if team == "us" else replace(world, them=new)
+
+
+def position_of(world: World, entity: Entity) -> Vec | None:
+    """Where ``entity`` is in ``world`` (None if that robot does not exist)."""
+    if entity.kind == "ball":
+        return world.ball.pos
+    assert entity.team is not None and entity.id is not None
+    robot = team_of(world, entity.team).robot(entity.id)
+    return None if robot is None else robot.pos
+
+
+def finite(p: Vec) -> bool:
+    return math.isfinite(p.x) and math.isfinite(p.y)
+
+
+def clamp_to_field(world: World, p: Vec) -> Vec:
+    """``p`` kept inside the playing area plus its boundary (run-off area)."""
+    return world.field.clamp(p, margin=world.field.boundary)
+
+
+def moved(world: World, entity: Entity, pos: Vec) -> World:
+    """``world`` with ``entity`` at ``pos`` (clamped to the field; NaN leaves it unchanged)."""
+    if not finite(pos):
+        return world
+    pos = clamp_to_field(world, pos)
+    if entity.kind == "ball":
+        return replace(world, ball=replace(world.ball, pos=pos))
+    assert entity.team is not None
+    team = team_of(world, entity.team)
+    robots = tuple(replace(r, pos=pos) if r.id == entity.id else r for r in team.all_robots)
+    return with_team(world, entity.team, replace(team, all_robots=robots))
+
+
+def sanitized(world: World) -> World:
+    """``world`` with every non-finite position or velocity replaced (never NaN to the planner)."""
+
+    def fix(v: Vec, fallback: Vec) -> Vec:
+        return v if finite(v) else fallback
+
+    def fix_team(team: Team) -> Team:
+        robots = []
+        for r in team.all_robots:
+            o = r.orientation
+            if o is not None and not math.isfinite(o):
+                o = None
+            robots.append(
+                replace(
+                    r,
+                    pos=clamp_to_field(world, fix(r.pos, Vec(0.0, 0.0))),
+                    vel=fix(r.vel, Vec(0.0, 0.0)),
+                    orientation=o,
+                )
+            )
+        return replace(team, all_robots=tuple(robots))
+
+    ball = Ball(
+        clamp_to_field(world, fix(world.ball.pos, Vec(0.0, 0.0))), fix(world.ball.vel, Vec(0, 0))
+    )
+    return replace(world, us=fix_team(world.us), them=fix_team(world.them), ball=ball)
+
+
+def default_world(field_name: str = "division_b") -> World:
+    """A neutral formation used when no scenario is given or it cannot be read."""
+    geometry = FIELD_PRESETS[field_name]
+    n = geometry.max_robots
+    hl = geometry.half_length
+
+    def formation(sign: float) -> tuple[Robot, ...]:
+        robots = [Robot(0, Vec(sign * (hl - 0.3), 0.0))]
+        for i in range(1, n):
+            row, col = divmod(i - 1, 4)
+            x = sign * (hl * 0.55 - row * hl * 0.3)
+            y = (col - 1.5) * geometry.width / 5
+            robots.append(Robot(i, Vec(x, y)))
+        return tuple(robots)
+
+    return World(
+        field=geometry,
+        referee="stop",
+        us=Team("yellow", 0, formation(-1.0)),
+        them=Team("blue", 0, formation(1.0)),
+        ball=Ball(Vec(0.0, 0.0)),
+    )
+
+
+def free_spot(world: World, team: TeamName) -> Vec:
+    """A place on ``team``'s half that no robot occupies, for a robot put on the field."""
+    sign = -1.0 if team == "us" else 1.0
+    taken = [r.pos for t in (world.us, world.them) for r in t.all_robots]
+    hw = world.field.half_width
+    for k in range(40):
+        x = sign * (0.6 + 0.4 * (k // 8))
+        y = -hw * 0.8 + (k % 8) * hw * 1.6 / 7
+        p = Vec(x, y)
+        if all(p.dist(q) > 0.3 for q in taken):
+            return p
+    return Vec(sign * 0.6, 0.0)
+
+
+# --------------------------------------------------------------------------------------------
+# Frames and history
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One processed frame: the world and what each analysed team's planner made of it.
+
+    Attributes:
+        index: Running frame number.
+        time: Sequence time in seconds (0 when not playing a sequence).
+        world: The (sanitised) world that was analysed.
+        results: ``rules.FrameResult`` per analysed team (``"us"``/``"them"``).
+        errors: Run-time rule errors and planner failures, as text with file:line:col.
+        analysis_ms: Time spent in the planners.
+    """
+
+    index: int
+    time: float
+    world: World
+    results: Mapping[TeamName, Any]
+    errors: tuple[str, ...]
+    analysis_ms: float
+
+
+def expectation(result: Any) -> dict[str, Any]:
+    """The ``expect:`` block pinning a frame: situation, tasks per role, roles per robot."""
+    dropped = {t.key for t in result.dropped}
+    counts = Counter(t.role for t in result.tasks if t.key not in dropped)
+    return {
+        "situation": result.situation,
+        "tasks": dict(sorted(counts.items())),
+        "roles": {int(k): v for k, v in sorted(result.roles.items())},
+    }
+
+
+@dataclass
+class Playback:
+    """Sequence playback state.
+
+    Attributes:
+        playing: Whether time advances.
+        time: Current sequence time in seconds.
+        speed: Playback speed factor.
+        simulate: Our robots drive to their task points while the opponents follow the sequence.
+        robot_speed: Simulated robot speed in m/s.
+        loop: Start again at the end.
+    """
+
+    playing: bool = False
+    time: float = 0.0
+    speed: float = 1.0
+    simulate: bool = False
+    robot_speed: float = 1.5
+    loop: bool = True
+
+
+class Session:
+    """The strategy board's state: one world, one playbook, a planner per team, history.
+
+    Args:
+        world: The starting world.
+        playbook: A parsed ``rules.Playbook`` or None until rules are available.
+        rules_path: The rules file on disk (watched and saved to), if any.
+        scenario: A ``rules.Scenario`` whose keyframes drive playback, if any.
+        planner_factory: Builds a planner for ``(playbook, team)``; defaults to ``rules.Planner``.
+        history_length: Frames kept for the timeline.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        *,
+        playbook: Any = None,
+        rules_path: Path | None = None,
+        scenario: Any = None,
+        planner_factory: PlannerFactory | None = None,
+        history_length: int = HISTORY_LENGTH,
+    ) -> None:
+        self.lock = threading.RLock()
+        self._world = sanitized(world)
+        self._initial_world = self._world
+        self.scenario = scenario
+        self.rules_path = rules_path
+        self.save_path: Path = rules_path if rules_path is not None else Path("playbook.yaml")
+        self.playbook: Any = playbook
+        self.rules_text: str = getattr(playbook, "text", "") if playbook is not None else ""
+        self.rules_mtime: float | None = _mtime(rules_path)
+        self._factory = planner_factory or _default_planner_factory()
+        self._planners: dict[TeamName, PlannerLike] = {}
+        self._margin_override: float | None = None
+        self._hysteresis = True
+        self.view: str = "ours"
+        self.history: deque[Frame] = deque(maxlen=history_length)
+        self._undo: deque[World] = deque(maxlen=UNDO_LENGTH)
+        self._redo: list[World] = []
+        self.playback = Playback()
+        self._frame_index = 0
+        self.last_frame: Frame | None = None
+        self._build_planners()
+
+    # -- world ------------------------------------------------------------------------------
+
+    @property
+    def world(self) -> World:
+        """The current world (immutable; reading it needs no lock)."""
+        return self._world
+
+    def _set_world(self, world: World, *, record: bool) -> None:
+        if world == self._world:
+            return
+        if record:
+            self._undo.append(self._world)
+            self._redo.clear()
+        self._world = world
+
+    def checkpoint(self) -> None:
+        """Remember the current world for undo (call once at the start of a drag)."""
+        with self.lock:
+            self._undo.append(self._world)
+            self._redo.clear()
+
+    def move(self, entity: Entity, pos: Vec, *, record: bool = True) -> Vec | None:
+        """Moves the ball or a robot; returns where it ended up (clamped), None if rejected.
+
+        A non-finite position (NaN, inf) is rejected and leaves the world unchanged.
+        """
+        with self.lock:
+            if not finite(pos) or position_of(self._world, entity) is None:
+                return None
+            self._set_world(moved(self._world, entity, pos), record=record)
+            return position_of(self._world, entity)
+
+    def set_world(self, world: World, *, record: bool = True) -> None:
+        """Replaces the whole world (a loaded scenario, a playback frame)."""
+        with self.lock:
+            self._set_world(sanitized(world), record=record)
+
+    def set_referee(self, command: str) -> None:
+        if command not in REFEREE_COMMANDS:
+            raise ValueError(f"unknown referee command {command!r}")
+        with self.lock:
+            self._set_world(replace(self._world, referee=command), record=True)
+
+    def set_field(self, name: str) -> None:
+        """Switches division; robots beyond the new maximum are removed, positions clamped."""
+        geometry = FIELD_PRESETS[name]
+        with self.lock:
+            w = replace(self._world, field=geometry)
+            for team in TEAMS:
+                t = team_of(w, team)
+                keep = tuple(sorted(t.all_robots, key=lambda r: r.id)[: geometry.max_robots])
+                w = with_team(w, team, replace(t, all_robots=keep))
+            self._set_world(sanitized(w), record=True)
+
+    def set_available(self, team: TeamName, robot_id: int, available: bool) -> None:
+        """Takes a robot out (yellow card, broken) or puts it back."""
+        with self.lock:
+            t = team_of(self._world, team)
+            robots = tuple(
+                replace(r, available=available) if r.id == robot_id else r for r in t.all_robots
+            )
+            self._set_world(
+                with_team(self._world, team, replace(t, all_robots=robots)), record=True
+            )
+
+    def add_robot(self, team: TeamName) -> int | None:
+        """Adds a robot with the lowest free id; None when the team is full (``max_robots``)."""
+        with self.lock:
+            t = team_of(self._world, team)
+            if len(t.all_robots) >= self._world.field.max_robots:
+                return None
+            used = {r.id for r in t.all_robots}
+            rid = next(i for i in range(MAX_ROBOT_ID + 1) if i not in used)
+            robot = Robot(rid, free_spot(self._world, team))
+            robots = tuple(sorted((*t.all_robots, robot), key=lambda r: r.id))
+            self._set_world(
+                with_team(self._world, team, replace(t, all_robots=robots)), record=True
+            )
+            return rid
+
+    def remove_robot(self, team: TeamName, robot_id: int) -> bool:
+        with self.lock:
+            t = team_of(self._world, team)
+            robots = tuple(r for r in t.all_robots if r.id != robot_id)
+            if len(robots) == len(t.all_robots):
+                return False
+            self._set_world(
+                with_team(self._world, team, replace(t, all_robots=robots)), record=True
+            )
+            return True
+
+    def undo(self) -> bool:
+        with self.lock:
+            if not self._undo:
+                return False
+            self._redo.append(self._world)
+            self._world = self._undo.pop()
+            return True
+
+    def redo(self) -> bool:
+        with self.lock:
+            if not self._redo:
+                return False
+            self._undo.append(self._world)
+            self._world = self._redo.pop()
+            return True
+
+    @property
+    def can_undo(self) -> bool:
+        return bool(self._undo)
+
+    @property
+    def can_redo(self) -> bool:
+        return bool(self._redo)
+
+    def reset_world(self) -> None:
+        """Back to the scenario's first frame."""
+        with self.lock:
+            self._set_world(self._initial_world, record=True)
+            self.playback.time = 0.0
+
+    # -- rules and planners -----------------------------------------------------------------
+
+    @property
+    def analysis_available(self) -> bool:
+        return self._factory is not None and self.playbook is not None
+
+    def _build_planners(self) -> None:
+        self._planners = {}
+        if self._factory is None or self.playbook is None:
+            return
+        for team in TEAMS:
+            planner = self._factory(self.playbook, team)
+            planner.hysteresis = self._hysteresis
+            if self._margin_override is not None:
+                planner.margin = self._margin_override
+            self._planners[team] = planner
+
+    def enable_analysis(self, factory: PlannerFactory, playbook: Any) -> None:
+        """Wires in a planner factory and playbook (when ``rules`` lands after start-up)."""
+        with self.lock:
+            self._factory = factory
+            self.playbook = playbook
+            self.rules_text = getattr(playbook, "text", self.rules_text)
+            self._build_planners()
+
+    def apply_rules(self, text: str, *, filename: str | None = None) -> RuleError | None:
+        """Parses ``text`` and swaps it in; on error the last good rules keep running.
+
+        Returns:
+            None on success, else the :class:`RuleError` (``str`` is ``file:line:col: message``).
+        """
+        name = filename or (str(self.rules_path) if self.rules_path else "<editor>")
+        try:
+            playbook = _parse_playbook(text, name)
+        except RuleError as err:
+            return err
+        with self.lock:
+            self.playbook = playbook
+            self.rules_text = text
+            if self._planners and all(hasattr(p, "playbook") for p in self._planners.values()):
+                for p in self._planners.values():
+                    p.playbook = playbook
+                    if self._margin_override is not None:
+                        p.margin = self._margin_override
+                    else:
+                        p.margin = playbook.margin
+            else:
+                self._build_planners()
+        return None
+
+    def save_rules(self, text: str, path: Path) -> RuleError | None:
+        """Applies ``text`` and, if it is valid, writes it to ``path`` (keeping ``<name>.bak``)."""
+        import rules
+
+        err = self.apply_rules(text, filename=str(path))
+        if err is not None:
+            return err
+        atomic_write = rules.atomic_write
+        atomic_write(path, text, backup=True)
+        with self.lock:
+            self.rules_path = path
+            self.rules_mtime = _mtime(path)
+        return None
+
+    def poll_rules_file(self) -> tuple[str, RuleError | None] | None:
+        """Reloads the rules file if its mtime changed.
+
+        Returns:
+            None if nothing changed, else ``(text, error)`` where ``error`` is None when the new
+            rules were applied.
+        """
+        path = self.rules_path
+        if path is None:
+            return None
+        mtime = _mtime(path)
+        if mtime is None or mtime == self.rules_mtime:
+            return None
+        self.rules_mtime = mtime
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as exc:
+            return "", RuleError(f"{path}: cannot read: {exc}")
+        if text == self.rules_text:
+            return None
+        return text, self.apply_rules(text, filename=str(path))
+
+    @property
+    def margin(self) -> float:
+        if self._margin_override is not None:
+            return self._margin_override
+        return float(getattr(self.playbook, "margin", 0.0) or 0.0)
+
+    @margin.setter
+    def margin(self, value: float) -> None:
+        if not math.isfinite(value) or value < 0:
+            raise ValueError("margin must be a finite number >= 0")
+        with self.lock:
+            self._margin_override = float(value)
+            for p in self._planners.values():
+                p.margin = float(value)
+
+    @property
+    def hysteresis(self) -> bool:
+        return self._hysteresis
+
+    @hysteresis.setter
+    def hysteresis(self, on: bool) -> None:
+        with self.lock:
+            self._hysteresis = bool(on)
+            for p in self._planners.values():
+                p.hysteresis = bool(on)
+
+    def reset_planners(self) -> None:
+        with self.lock:
+            for p in self._planners.values():
+                p.reset()
+
+    @property
+    def view_teams(self) -> tuple[TeamName, ...]:
+        return VIEW_MODES[self.view]
+
+    def set_view(self, mode: str) -> None:
+        if mode not in VIEW_MODES:
+            raise ValueError(f"view must be one of {sorted(VIEW_MODES)}")
+        self.view = mode
+
+    # -- frames -----------------------------------------------------------------------------
+
+    def step(self) -> Frame:
+        """Analyses the current world with both teams' planners and records the frame.
+
+        Both planners run every frame so that switching the view keeps their hysteresis
+        history. Run-time rule errors and planner exceptions are collected, never raised.
+        """
+        with self.lock:
+            world = self._world
+            results: dict[TeamName, Any] = {}
+            errors: list[str] = []
+            t0 = time.perf_counter()
+            for team, planner in self._planners.items():
+                try:
+                    result = planner.step(world)
+                except Exception as exc:  # a broken rule must not stop the board
+                    errors.append(f"{team}: {exc}")
+                    continue
+                results[team] = result
+                errors.extend(f"{team}: {e}" for e in getattr(result, "errors", ()))
+            analysis_ms = (time.perf_counter() - t0) * 1000.0
+            frame = Frame(
+                index=self._frame_index,
+                time=self.playback.time,
+                world=world,
+                results=results,
+                errors=tuple(errors),
+                analysis_ms=analysis_ms,
+            )
+            self._frame_index += 1
+            self.history.append(frame)
+            self.last_frame = frame
+            return frame
+
+    def clear_history(self) -> None:
+        with self.lock:
+            self.history.clear()
+
+    # -- playback and simulation ------------------------------------------------------------
+
+    @property
+    def duration(self) -> float:
+        return float(getattr(self.scenario, "duration", 0.0) or 0.0)
+
+    @property
+    def has_sequence(self) -> bool:
+        return bool(getattr(self.scenario, "keyframes", None)) and self.duration > 0
+
+    def seek(self, t: float) -> None:
+        """Shows the sequence at time ``t`` (clamped to ``[0, duration]``)."""
+        with self.lock:
+            if not math.isfinite(t):
+                return
+            self.playback.time = min(max(t, 0.0), self.duration)
+            if self.has_sequence:
+                seq = sanitized(self.scenario.world_at(self.playback.time))
+                if self.playback.simulate:
+                    seq = with_team(seq, "us", self._world.us)
+                self._set_world(seq, record=False)
+
+    def tick(self, dt: float) -> bool:
+        """Advances playback/simulation by ``dt`` wall seconds; returns whether anything moved."""
+        with self.lock:
+            pb = self.playback
+            if not pb.playing:
+                return False
+            changed = False
+            if self.has_sequence:
+                t = pb.time + dt * pb.speed
+                if t > self.duration:
+                    if pb.loop:
+                        t = 0.0
+                    else:
+                        t = self.duration
+                        pb.playing = False
+                self.seek(t)
+                changed = True
+            if pb.simulate:
+                changed = self._drive(dt * pb.speed) or changed
+            return changed
+
+    def _drive(self, dt: float) -> bool:
+        """Moves our robots toward their task points at ``robot_speed`` for ``dt`` seconds."""
+        frame = self.last_frame
+        if frame is None or "us" not in frame.results:
+            return False
+        targets: Mapping[int, Vec] = getattr(frame.results["us"], "targets", {}) or {}
+        step = self.playback.robot_speed * dt
+        team = self._world.us
+        robots = []
+        moved_any = False
+        for r in team.all_robots:
+            target = targets.get(r.id)
+            if target is None or not r.available or not finite(target):
+                robots.append(r)
+                continue
+            d = target - r.pos
+            dist = d.norm
+            if dist < 1e-9:
+                robots.append(r)
+                continue
+            k = min(1.0, step / dist)
+            vel = d * (self.playback.robot_speed / dist) if k < 1.0 else Vec(0.0, 0.0)
+            robots.append(replace(r, pos=r.pos + d * k, vel=vel))
+            moved_any = True
+        if moved_any:
+            w = with_team(self._world, "us", replace(team, all_robots=tuple(robots)))
+            self._set_world(sanitized(w), record=False)
+        return moved_any
+
+    # -- exporting --------------------------------------------------------------------------
+
+    def test_expectation(self) -> dict[str, Any] | None:
+        """The current world's expectations for our team, computed by a fresh planner.
+
+        A fresh planner (no hysteresis history) gives what ``rolecall check`` computes for
+        the exported file, so the exported test passes.
+        """
+        with self.lock:
+            if self._factory is None or self.playbook is None:
+                return None
+            planner = self._factory(self.playbook, "us")
+            if self._margin_override is not None:
+                planner.margin = self._margin_override
+            result = planner.step(self._world)
+            return expectation(result)
+
+    def test_yaml(self) -> str:
+        """The current world and its expectations as a scenario file (``expect:`` block)."""
+        import rules
+
+        return str(rules.dump_scenario(self._world, expect=self.test_expectation()))
+
+    def scenario_yaml(self) -> str:
+        """The current world as a scenario file without expectations."""
+        import rules
+
+        return str(rules.dump_scenario(self._world))
+
+
+def _mtime(path: Path | None) -> float | None:
+    if path is None:
+        return None
+    try:
+        return path.stat().st_mtime
+    except OSError:
+        return None
+
+
+def unique_test_path(folder: Path, situation: str | None) -> Path:
+    """A new file name in ``folder`` for an exported test (``test_<situation>_<n>.yaml``)."""
+    stem = "test_" + "".join(c if c.isalnum() or c == "_" else "_" for c in (situation or "world"))
+    for n in range(1, 10_000):
+        p = folder / f"{stem}_{n}.yaml"
+        if not p.exists():
+            return p
+    raise FileExistsError(f"no free test file name in {folder}")
+
+
+def robot_ids(world: World, team: TeamName) -> list[int]:
+    return [r.id for r in team_of(world, team).all_robots]
+
+
+def entities(world: World) -> Iterable[Entity]:
+    """The ball and every robot of both teams."""
+    yield Entity.ball()
+    for team in TEAMS:
+        for rid in robot_ids(world, team):
+            yield Entity.robot(team, rid)
+
+
+__all__ = [
+    "TEAMS",
+    "VIEW_MODES",
+    "Entity",
+    "Frame",
+    "Playback",
+    "Session",
+    "clamp_to_field",
+    "default_world",
+    "entities",
+    "expectation",
+    "moved",
+    "sanitized",
+    "unique_test_path",
+]
