@@ -594,6 +594,10 @@ class _Compiler:
                 return r
             except FunctionError as e:
                 raise EvalError(e.message, loc) from None
+            except ZeroDivisionError:
+                raise EvalError("division by zero", loc) from None
+            except ArithmeticError:
+                raise EvalError("the result is too large", loc) from None
 
         return self._fold(binop, [left, right])
 
@@ -750,6 +754,9 @@ class _Compiler:
         for a in node.args:
             if isinstance(a, ast.Starred):
                 raise self.error("'*' unpacking is not allowed", a)
+        for k in node.keywords:
+            if k.arg is None:
+                raise self.error("'**' unpacking is not allowed", k)
         given = self._bind(f, node)
         loc = self.loc(node)
         arg_locs: dict[str | None, Location] = {None: loc}
@@ -857,35 +864,78 @@ def _field_of(scope: Mapping[str, Any]) -> FieldGeometry:
     return f
 
 
+def _convert(
+    e: Exception, name: str, loc: Location, arg_locs: dict[str | None, Location]
+) -> Exception:
+    """The EvalError to raise for an exception from a library call (EvalError passes through)."""
+    if isinstance(e, EvalError | RecursionError):
+        return e
+    if isinstance(e, FunctionError):
+        return EvalError(f"{name}(): {e.message}", arg_locs.get(e.arg, loc))
+    if isinstance(e, RuleError):
+        return EvalError(e.message, e.location or loc)
+    return EvalError(f"{name}(): {e}", loc)
+
+
+def _check_result(scope: Mapping[str, Any], args: tuple[Any, ...] | list[Any], r: Any) -> None:
+    """Rejects non-finite results and charges list work inside special forms."""
+    tr = type(r)
+    if tr is float or tr is Vec:
+        _fin(r)
+    if type(scope) is _ItScope:
+        n = len(r) if tr is list else 0
+        for a in args:
+            if type(a) in _LISTT:
+                n += len(a)
+        if n:
+            _charge(scope, n)
+
+
 def _call_closure(
     f: Function, thunks: list[Fn], loc: Location, arg_locs: dict[str | None, Location]
 ) -> Fn:
     impl = f.impl
     name = f.name
+
+    if not f.needs_field and len(thunks) == 1:
+        (t0,) = thunks
+
+        def call1(scope: Mapping[str, Any]) -> Any:
+            a = t0(scope)
+            try:
+                r = impl(a)
+                _check_result(scope, (a,), r)
+                return r
+            except Exception as e:
+                raise _convert(e, name, loc, arg_locs) from None
+
+        return call1
+
+    if not f.needs_field and len(thunks) == 2:
+        t0, t1 = thunks
+
+        def call2(scope: Mapping[str, Any]) -> Any:
+            a = t0(scope)
+            b = t1(scope)
+            try:
+                r = impl(a, b)
+                _check_result(scope, (a, b), r)
+                return r
+            except Exception as e:
+                raise _convert(e, name, loc, arg_locs) from None
+
+        return call2
+
     needs_field = f.needs_field
 
     def call(scope: Mapping[str, Any]) -> Any:
         args = [t(scope) for t in thunks]
         try:
             r = impl(_field_of(scope), *args) if needs_field else impl(*args)
-            tr = type(r)
-            if tr is float or tr is Vec:
-                _fin(r)
-            if type(scope) is _ItScope:
-                _charge(scope, sum(len(a) for a in args if type(a) in _LISTT))
-                if tr is list:
-                    _charge(scope, len(r))
+            _check_result(scope, args, r)
             return r
-        except FunctionError as e:
-            raise EvalError(f"{name}(): {e.message}", arg_locs.get(e.arg, loc)) from None
-        except EvalError:
-            raise
-        except RuleError as e:
-            raise EvalError(e.message, e.location or loc) from None
-        except RecursionError:
-            raise
         except Exception as e:
-            raise EvalError(f"{name}(): {e}", loc) from None
+            raise _convert(e, name, loc, arg_locs) from None
 
     return call
 
@@ -902,7 +952,7 @@ def _attr_message(obj: Any, attr: str) -> str:
 
 def _suggest(name: str, known: Collection[str], known_label: str = "known") -> str:
     """A " (did you mean 'x'?)" hint, or the list of known names when it is short."""
-    candidates = sorted(known)
+    candidates = list(known) if isinstance(known, tuple) else sorted(known)
     close = difflib.get_close_matches(name, candidates, n=1, cutoff=0.6)
     if close:
         return f" (did you mean '{close[0]}'?)"
