@@ -106,6 +106,11 @@ def analysis_markdown(
     return "\n\n".join(parts)
 
 
+def set_value(handle: Any, value: Any) -> None:
+    """Sets a GUI input's value (viser's setter; mypy sees the property as read-only)."""
+    setattr(handle, "value", value)  # noqa: B010
+
+
 def robot_options(world: Any) -> tuple[str, ...]:
     return tuple(e.label for e in entities(world) if e.kind == "robot") or ("none",)
 
@@ -271,7 +276,7 @@ class Panels:
                 )
             else:
                 self.robot.options = robot_options(s.world)
-                self.robot.value = Entity.robot(team, rid).label
+                set_value(self.robot, Entity.robot(team, rid).label)
             app.request_frame()
 
         @self.edit.on_click
@@ -294,7 +299,7 @@ class Panels:
         def _(event: viser.GuiEvent[Any]) -> None:
             f = self.upload_rules.value
             text = f.content.decode("utf-8", errors="replace")
-            self.editor.value = text
+            set_value(self.editor, text)
             app.apply_rules(text, client=event.client, filename=f.name or "<upload>")
 
         @self.upload_scenario.on_upload
@@ -388,16 +393,16 @@ class Panels:
             current = self.robot.value
             self.robot.options = options
             if current in options:
-                self.robot.value = current
+                set_value(self.robot, current)
         if self.referee.value != frame.world.referee:
-            self.referee.value = frame.world.referee
+            set_value(self.referee, frame.world.referee)
         if (
             frame.world.field.name in FIELD_PRESETS
             and self.division.value != frame.world.field.name
         ):
-            self.division.value = frame.world.field.name
+            set_value(self.division, frame.world.field.name)
         if s.has_sequence and abs(self.time.value - s.playback.time) > 1e-6:
-            self.time.value = round(s.playback.time, 2)
+            set_value(self.time, round(s.playback.time, 2))
         self._update_timeline()
 
     def _update_timeline(self) -> None:

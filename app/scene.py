@@ -144,24 +144,23 @@ def overlay_for(
 ) -> Overlay:
     """Lines from each assigned robot to its task point, task markers, roles and idle robots."""
     robots = {r.id: r for r in team_of(world, team).all_robots}
+    roles = {int(k): str(v) for k, v in result.roles.items()}
     lines: list[tuple[Vec, Vec]] = []
     line_colors: list[tuple[int, int, int]] = []
-    tasks = {t.key: t for t in result.tasks}
-    for rid, key in sorted(result.assignment.items()):
-        robot, task = robots.get(rid), tasks.get(key)
-        if robot is None or task is None:
+    targets: Mapping[int, Vec] = getattr(result, "targets", {}) or {}
+    for rid, target in sorted(targets.items()):
+        robot = robots.get(rid)
+        if robot is None:
             continue
-        lines.append((robot.pos, task.point))
-        line_colors.append(hex_to_rgb(role_colors.get(task.role, "#999999")))
-    dropped = {t.key for t in result.dropped}
-    pts = [t.point for t in result.tasks if t.key not in dropped]
-    cols = [
-        hex_to_rgb(role_colors.get(t.role, "#999999")) for t in result.tasks if t.key not in dropped
-    ]
-    roles = {int(k): str(v) for k, v in result.roles.items()}
-    assigned = set(result.assignment)
-    keeper = team_of(world, team).keeper_id
-    idle = [rid for rid in roles if rid not in assigned and rid != keeper]
+        lines.append((robot.pos, target))
+        line_colors.append(hex_to_rgb(role_colors.get(roles.get(rid, ""), "#999999")))
+    tasks = list(result.tasks)
+    keeper_task = getattr(result, "keeper_task", None)
+    if keeper_task is not None:
+        tasks.append(keeper_task)
+    pts = [t.point for t in tasks]
+    cols = [hex_to_rgb(role_colors.get(t.role, "#999999")) for t in tasks]
+    idle = [rid for rid in roles if rid not in targets]
     return Overlay(lines, line_colors, pts, cols, roles, sorted(idle))
 
 
@@ -402,11 +401,11 @@ class FieldScene:
             for rid, role in ov.roles.items():
                 shown_roles[Entity.robot(team, rid)] = role + (" (idle)" if rid in ov.idle else "")
         for entity, nodes in self.robots.items():
-            role = shown_roles.get(entity)
-            if role is None:
+            shown = shown_roles.get(entity)
+            if shown is None:
                 nodes.role_label.visible = False
             else:
-                nodes.role_label.text = role
+                nodes.role_label.text = shown
                 nodes.role_label.visible = True
 
     @staticmethod

@@ -18,7 +18,7 @@ from typing import Any
 
 import viser
 
-from app.panels import Panels
+from app.panels import Panels, set_value
 from app.scene import FieldScene
 from app.session import Entity, Frame, Session, default_world, position_of, unique_test_path
 from rules.errors import RuleError
@@ -235,7 +235,7 @@ class App:
 
     def _rules_changed(self) -> None:
         self.panels.legend.content = self.panels._legend()
-        self.panels.margin.value = round(self.session.margin, 2)
+        set_value(self.panels.margin, round(self.session.margin, 2))
 
     def apply_rules(
         self, text: str, *, client: viser.ClientHandle | None = None, filename: str | None = None
@@ -275,7 +275,7 @@ class App:
         if err is not None:
             self.notify(None, "Rules file changed but has an error", str(err), error=True)
             return
-        self.panels.editor.value = text
+        set_value(self.panels.editor, text)
         self._rules_changed()
         self.notify(None, "Rules reloaded", str(self.session.rules_path))
         self.request_frame()

@@ -110,7 +110,7 @@ class Entity:
         team, _, rid = label.partition(" ")
         if team not in TEAMS or not rid.isdigit():
             raise ValueError(f"not a robot or the ball: {label!r}")
-        return Entity.robot(team, int(rid))  # type: ignore[arg-type]
+        return Entity.robot("us" if team == "us" else "them", int(rid))
 
 
 def team_of(world: World, team: TeamName) -> Team:
@@ -245,12 +245,11 @@ class Frame:
 
 def expectation(result: Any) -> dict[str, Any]:
     """The ``expect:`` block pinning a frame: situation, tasks per role, roles per robot."""
-    dropped = {t.key for t in result.dropped}
-    counts = Counter(t.role for t in result.tasks if t.key not in dropped)
+    counts = Counter(t.role for t in result.tasks)
     return {
         "situation": result.situation,
         "tasks": dict(sorted(counts.items())),
-        "roles": {int(k): v for k, v in sorted(result.roles.items())},
+        "roles": {int(k): str(v) for k, v in sorted(result.roles.items())},
     }
 
 

@@ -1,0 +1,150 @@
+"""The board in a real headless Chromium: field renders, a mouse drag of the ball changes the
+assignment shown, a broken playbook edit is refused with file:line:col, a fix applies.
+
+The drag uses real mouse events on the canvas: the ball's screen position comes from the
+camera the browser reported to the server (position, orientation, fov, canvas size).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from app.session import Entity, position_of
+from rules.geometry import Vec
+
+SCREENSHOT = Path(__file__).resolve().parents[2] / "static" / "screenshot.png"
+
+
+def wait_until(cond: Any, timeout: float = 20.0, what: str = "condition") -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if cond():
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def status_text(page: Any) -> str:
+    return str(page.locator("body").inner_text())
+
+
+def assignment_rows(text: str) -> list[str]:
+    """The robot → role → task rows of the analysis table as the page shows them."""
+    return [line for line in text.splitlines() if line.count("\t") >= 2]
+
+
+@pytest.fixture(scope="module")
+def page(browser: Any, board: Any) -> Iterator[Any]:
+    context = browser.new_context(viewport={"width": 1400, "height": 860})
+    pg = context.new_page()
+    pg.goto(board.url)
+    pg.locator("canvas").first.wait_for(state="visible", timeout=60_000)
+    pg.get_by_text("situation:").first.wait_for(timeout=60_000)
+    wait_until(lambda: len(board.server.get_clients()) == 1, what="client connected")
+    client = next(iter(board.server.get_clients().values()))
+    wait_until(lambda: client.camera.update_timestamp != 0.0, what="camera state")
+    yield pg
+    context.close()
+
+
+def project(board: Any, point: Vec, z: float) -> tuple[float, float]:
+    """Screen position (CSS pixels in the canvas) of a world point, from the client's camera."""
+    client = next(iter(board.server.get_clients().values()))
+    cam = client.camera
+    w, x, y, zq = cam.wxyz
+    # Rotation matrix of the camera (OpenCV convention: +z forward, +y down, +x right).
+    r = np.array(
+        [
+            [1 - 2 * (y * y + zq * zq), 2 * (x * y - w * zq), 2 * (x * zq + w * y)],
+            [2 * (x * y + w * zq), 1 - 2 * (x * x + zq * zq), 2 * (y * zq - w * x)],
+            [2 * (x * zq - w * y), 2 * (y * zq + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+    pc = r.T @ (np.array([point.x, point.y, z]) - np.asarray(cam.position))
+    fy = (cam.image_height / 2) / math.tan(cam.fov / 2)
+    u = fy * pc[0] / pc[2] + cam.image_width / 2
+    v = fy * pc[1] / pc[2] + cam.image_height / 2
+    return float(u), float(v)
+
+
+def test_field_renders_with_analysis(page: Any, board: Any) -> None:
+    canvas = page.locator("canvas").first
+    assert canvas.is_visible()
+    box = canvas.bounding_box()
+    assert box["width"] > 400 and box["height"] > 300
+    text = status_text(page)
+    assert "situation:" in text and "bottleneck" in text
+    assert assignment_rows(text), text
+
+
+def test_mouse_drag_of_ball_changes_assignment(page: Any, board: Any) -> None:
+    world = board.session.world
+    before_rows = assignment_rows(status_text(page))
+    before = board.session.last_frame.results["us"].assignment
+    start = world.ball.pos
+    # Deep into our half, next to our defence area: the ball handler and markers change.
+    target = Vec(-world.field.half_length + 1.6, world.field.half_width * 0.6)
+    box = page.locator("canvas").first.bounding_box()
+    u0, v0 = project(board, start, 0.04)
+    u1, v1 = project(board, target, 0.04)
+    page.mouse.move(box["x"] + u0, box["y"] + v0)
+    page.mouse.down()
+    for k in range(1, 7):
+        f = k / 6
+        page.mouse.move(box["x"] + u0 + (u1 - u0) * f, box["y"] + v0 + (v1 - v0) * f, steps=2)
+        time.sleep(0.05)
+    page.mouse.up()
+    wait_until(
+        lambda: position_of(board.session.world, Entity.ball()).dist(target) < 0.25,
+        what="ball to follow the mouse",
+    )
+    wait_until(
+        lambda: board.session.last_frame.results["us"].assignment != before,
+        what="assignment to change",
+    )
+    wait_until(lambda: assignment_rows(status_text(page)) != before_rows, what="page to show it")
+    # The dragged ball landed where the pointer went (the grab offset is kept, no overshoot).
+    assert board.session.world.ball.pos.dist(target) < 0.25
+
+
+def test_broken_rules_are_refused_and_a_fix_applies(page: Any, board: Any) -> None:
+    good = board.session.playbook
+    page.get_by_role("tab", name="Rules").click()
+    editor = page.locator("textarea").first
+    editor.wait_for(state="visible")
+    original = editor.input_value()
+    assert "roles" in original
+    broken = original.replace("roles:", "roles: [", 1)
+    editor.fill(broken)
+    wait_until(lambda: board.panels.editor.value == broken, what="editor text to reach the server")
+    page.get_by_role("button", name="apply").click()
+    page.get_by_text("Rules not applied").first.wait_for(timeout=20_000)
+    note = status_text(page)
+    # file:line:col: message
+    assert any(part.count(":") >= 3 and "playbook.yaml" in part for part in note.splitlines()), note
+    assert board.session.playbook is good
+    assert editor.input_value() == broken  # the coach's text stays
+    editor.fill(original)
+    wait_until(lambda: board.panels.editor.value == original, what="fixed text to reach the server")
+    page.get_by_role("button", name="apply").click()
+    page.get_by_text("Rules applied").first.wait_for(timeout=20_000)
+    assert board.session.playbook is not good
+
+
+def test_screenshot_for_readme(page: Any, board: Any) -> None:
+    page.get_by_role("tab", name="Board").click()
+    for close in page.locator("button.mantine-Notification-closeButton").all():
+        with contextlib.suppress(Exception):
+            close.click(timeout=1000)
+    time.sleep(1.0)
+    SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SCREENSHOT))
+    assert SCREENSHOT.stat().st_size > 10_000
