@@ -1,0 +1,245 @@
+"""Hysteresis for minimax role assignment: keep the current pairing unless clearly beaten.
+
+Every frame :meth:`Hysteresis.update` receives the agent ids, the task keys and the cost matrix
+(rows = agents in the given order, columns = tasks). The switching rule, exactly:
+
+1. **Optimum.** ``opt = minimax_assignment(cost, tiebreak=tiebreak)``.
+2. **Still-valid pairs.** A pair held from the previous frame is still valid iff its agent and
+   its task are both present this frame and their cost is finite (not ``+inf``).
+3. **Held candidate.** Keep every still-valid pair and fill the remaining agents and tasks
+   optimally: ``minimax_assignment`` (same tie-break) on the sub-matrix of the leftover agents ×
+   leftover tasks. Vanished tasks or agents, new agents and new tasks are therefore re-filled at
+   once, without waiting for the margin. If that fill is infeasible the held candidate does
+   not exist and the optimum is taken.
+4. **Scores.** An assignment scores ``(bottleneck, total)``: its largest cost and its sum
+   (``math.fsum``, so equal multisets of costs give bit-identical totals).
+5. **Switch** to the optimum iff ``held.bottleneck - opt.bottleneck > margin`` **or**
+   ``held.total - opt.total > margin`` (strict: an improvement of exactly ``margin`` holds).
+   The second clause stops robots that are not the bottleneck from staying swapped forever.
+   Otherwise execute the held candidate. Equal scores (an optimum that flips between
+   equally good answers, as ties let it) never switch, even with ``margin = 0``.
+6. With ``enabled = False`` the optimum is always executed (this shows the flicker).
+
+Both candidates have ``min(m, n)`` pairs, so their totals are comparable. ``margin`` is in cost
+units (metres for distance costs). If the whole frame is infeasible, ``minimax_assignment``'s
+``ValueError`` propagates and the held state is left unchanged.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Hashable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from assign.solver import assignment_cost, minimax_assignment, validate_cost, validate_tiebreak
+
+__all__ = ["Hysteresis", "HysteresisStep"]
+
+
+@dataclass(frozen=True)
+class HysteresisStep:
+    """What :meth:`Hysteresis.update` decided for one frame.
+
+    Attributes:
+        assignment: Agent → task to execute this frame.
+        optimal: The frame's optimum (``minimax_assignment`` with the tie-break).
+        bottleneck: Largest cost of ``assignment``.
+        total: Sum of the costs of ``assignment``.
+        optimal_bottleneck: Largest cost of ``optimal``.
+        optimal_total: Sum of the costs of ``optimal``.
+        switched: Previously held, still-valid pairs were given up for the optimum.
+        held: The optimum differed from what was executed and the margin held it back.
+        refilled: Agents (in input order) paired anew because they had no still-valid pair:
+            their task or their own previous pair vanished, became forbidden, or they are new.
+    """
+
+    assignment: dict[Hashable, Hashable]
+    optimal: dict[Hashable, Hashable]
+    bottleneck: float
+    total: float
+    optimal_bottleneck: float
+    optimal_total: float
+    switched: bool
+    held: bool
+    refilled: tuple[Hashable, ...]
+
+
+def _check_unique(ids: list[Hashable], what: str) -> dict[Hashable, int]:
+    index: dict[Hashable, int] = {}
+    for i, key in enumerate(ids):
+        if key in index:
+            raise ValueError(f"duplicate {what} id {key!r} (positions {index[key]} and {i})")
+        index[key] = i
+    return index
+
+
+class Hysteresis:
+    """Stateful assigner that keeps its pairing unless the optimum beats it by a margin.
+
+    See the module docstring for the exact switching rule.
+
+    Args:
+        margin: Required improvement, in cost units, finite and ``>= 0``.
+        tiebreak: Tie-break of :func:`assign.minimax_assignment`.
+        enabled: ``False`` executes the optimum every frame.
+
+    Example:
+        >>> h = Hysteresis(margin=0.5)
+        >>> h.update(["r1", "r2"], ["a", "b"], [[1.0, 2.0], [2.0, 1.0]]).assignment
+        {'r1': 'a', 'r2': 'b'}
+        >>> h.update(["r1", "r2"], ["a", "b"], [[1.2, 1.0], [1.0, 1.2]]).held
+        True
+    """
+
+    def __init__(self, *, margin: float = 0.0, tiebreak: str = "sum", enabled: bool = True) -> None:
+        self.margin = margin
+        self.tiebreak = tiebreak
+        self.enabled = enabled
+        self._current: dict[Hashable, Hashable] = {}
+
+    @property
+    def margin(self) -> float:
+        """Required improvement in cost units (finite, ``>= 0``)."""
+        return self._margin
+
+    @margin.setter
+    def margin(self, value: float) -> None:
+        try:
+            margin = float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"margin must be a number, got {value!r}") from None
+        if not math.isfinite(margin) or margin < 0.0:
+            raise ValueError(f"margin must be finite and >= 0, got {value!r}")
+        self._margin = margin
+
+    @property
+    def tiebreak(self) -> str:
+        """Tie-break passed to :func:`assign.minimax_assignment`."""
+        return self._tiebreak
+
+    @tiebreak.setter
+    def tiebreak(self, value: str) -> None:
+        self._tiebreak = validate_tiebreak(value)
+
+    @property
+    def enabled(self) -> bool:
+        """``False`` = always execute the optimum."""
+        return self._enabled
+
+    @enabled.setter
+    def enabled(self, value: bool) -> None:
+        self._enabled = bool(value)
+
+    @property
+    def current(self) -> dict[Hashable, Hashable]:
+        """Agent → task held now (a copy)."""
+        return dict(self._current)
+
+    def reset(self) -> None:
+        """Forget the held pairing; the next update takes the optimum."""
+        self._current = {}
+
+    def update(
+        self, agents: Sequence[Hashable], tasks: Sequence[Hashable], cost: ArrayLike
+    ) -> HysteresisStep:
+        """Decide this frame's assignment and remember it.
+
+        Args:
+            agents: Unique agent ids, in the order of ``cost``'s rows.
+            tasks: Unique task keys, in the order of ``cost``'s columns.
+            cost: ``len(agents) × len(tasks)`` matrix; ``+inf`` forbids a pair.
+
+        Returns:
+            The frame's :class:`HysteresisStep`.
+
+        Raises:
+            ValueError: Duplicate ids, a cost matrix of the wrong shape or with invalid
+                entries, or no feasible assignment at all.
+        """
+        agent_list, task_list = list(agents), list(tasks)
+        agent_index = _check_unique(agent_list, "agent")
+        task_index = _check_unique(task_list, "task")
+        m, n = len(agent_list), len(task_list)
+        c = self._cost(cost, m, n)
+
+        rows, cols = minimax_assignment(c, tiebreak=self._tiebreak)
+        opt_b, opt_t = assignment_cost(c, rows, cols)
+        optimal = {
+            agent_list[i]: task_list[j] for i, j in zip(rows.tolist(), cols.tolist(), strict=True)
+        }
+
+        kept: dict[int, int] = {}
+        for agent, task in self._current.items():
+            i, j = agent_index.get(agent), task_index.get(task)
+            if i is not None and j is not None and c[i, j] < math.inf:
+                kept[i] = j
+        held_pairs = self._held_candidate(c, kept)
+
+        if held_pairs is None or not self._enabled:
+            take_optimum = True
+        else:
+            hr = np.fromiter(held_pairs, dtype=np.intp, count=len(held_pairs))
+            hc = np.fromiter(held_pairs.values(), dtype=np.intp, count=len(held_pairs))
+            held_b, held_t = assignment_cost(c, hr, hc)
+            take_optimum = held_b - opt_b > self._margin or held_t - opt_t > self._margin
+
+        if take_optimum:
+            assignment = optimal
+            bottleneck, total = opt_b, opt_t
+            switched = any(optimal.get(agent_list[i]) != task_list[j] for i, j in kept.items())
+            held = False
+        else:
+            assert held_pairs is not None
+            order = sorted(held_pairs)
+            assignment = {agent_list[i]: task_list[held_pairs[i]] for i in order}
+            bottleneck, total = held_b, held_t
+            switched = False
+            held = assignment != optimal
+
+        refilled = tuple(
+            agent_list[i] for i in range(m) if i not in kept and agent_list[i] in assignment
+        )
+        self._current = dict(assignment)
+        return HysteresisStep(
+            assignment=dict(assignment),
+            optimal=optimal,
+            bottleneck=bottleneck,
+            total=total,
+            optimal_bottleneck=opt_b,
+            optimal_total=opt_t,
+            switched=switched,
+            held=held,
+            refilled=refilled,
+        )
+
+    @staticmethod
+    def _cost(cost: ArrayLike, m: int, n: int) -> NDArray[np.float64]:
+        if (m == 0 or n == 0) and np.size(np.asarray(cost)) == 0:
+            return np.zeros((m, n))
+        c = validate_cost(cost)
+        if c.shape != (m, n):
+            raise ValueError(
+                f"cost has shape {c.shape}, expected ({m}, {n}) = (len(agents), len(tasks))"
+            )
+        return c
+
+    def _held_candidate(
+        self, c: NDArray[np.float64], kept: dict[int, int]
+    ) -> dict[int, int] | None:
+        """Still-valid pairs plus an optimal fill of the rest; ``None`` if that is infeasible."""
+        m, n = c.shape
+        pairs = dict(kept)
+        used = set(kept.values())
+        free_rows = [i for i in range(m) if i not in kept]
+        free_cols = [j for j in range(n) if j not in used]
+        if free_rows and free_cols:
+            try:
+                r, k = minimax_assignment(c[np.ix_(free_rows, free_cols)], tiebreak=self._tiebreak)
+            except ValueError:
+                return None
+            for i, j in zip(r.tolist(), k.tolist(), strict=True):
+                pairs[free_rows[i]] = free_cols[j]
+        return pairs
