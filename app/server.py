@@ -91,6 +91,7 @@ class App:
         self._pending_since: float | None = None
         self._wake = threading.Event()
         self._stop = threading.Event()
+        self._frame_lock = threading.Lock()
         self.frame_ms: float | None = None
         self.latency_ms: float | None = None
         self.frames_drawn = 0
@@ -186,6 +187,10 @@ class App:
 
         Called by the worker; tests may call it directly to process synchronously.
         """
+        with self._frame_lock:
+            return self._process(force=force)
+
+    def _process(self, *, force: bool) -> Frame | None:
         with self._pending_lock:
             drags, self._drags = self._drags, {}
             since, self._pending_since = self._pending_since, None

@@ -1,0 +1,216 @@
+"""The app without a browser: scene geometry, panel text, the frame worker and file actions."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rules
+from app.panels import analysis_markdown, role_legend
+from app.scene import (
+    field_segments,
+    goal_segments,
+    hex_to_rgb,
+    overlay_for,
+    to_points,
+    top_down_camera,
+)
+from app.server import App, field_point, serve
+from app.session import Entity, Session, default_world
+from app.timeline import role_changes, role_series, score_series
+from rules import FIELD_PRESETS, Vec
+from rules.check import run_scenario
+
+
+@pytest.fixture(scope="module")
+def app(tmp_path_factory: pytest.TempPathFactory) -> Iterator[App]:
+    folder = tmp_path_factory.mktemp("app")
+    rules_file = folder / "playbook.yaml"
+    rules_file.write_text(Path(rules.default_playbook_path()).read_text(encoding="utf-8"))
+    a = serve(rules=rules_file, port=0, block=False)
+    assert a.wait_frame(1)
+    yield a
+    a.stop()
+
+
+def settle(app: App) -> None:
+    """Processes whatever the worker has not drawn yet (synchronously)."""
+    app.process(force=True)
+
+
+# -- pure pieces -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["division_a", "division_b"])
+def test_field_markings_are_to_scale(name: str) -> None:
+    f = FIELD_PRESETS[name]
+    segs = field_segments(f)
+    xs = [p.x for s in segs for p in s]
+    ys = [p.y for s in segs for p in s]
+    assert max(xs) == pytest.approx(f.length / 2) and min(xs) == pytest.approx(-f.length / 2)
+    assert max(ys) == pytest.approx(f.width / 2)
+    radius = max(math.hypot(p.x, p.y) for s in segs[5:53] for p in s)
+    assert radius == pytest.approx(f.center_radius)
+    gx = max(p.x for s in goal_segments(f) for p in s)
+    assert gx == pytest.approx(f.length / 2 + f.goal_depth)
+    arr = to_points(segs, 0.0)
+    assert arr.shape == (len(segs), 2, 3) and arr.dtype == np.float32
+
+
+def test_camera_looks_down_on_the_whole_field() -> None:
+    pos, look = top_down_camera(FIELD_PRESETS["division_a"])
+    assert pos[2] > 10 and abs(pos[1]) < 0.1 and look[2] == 0.0
+
+
+def test_colors() -> None:
+    assert hex_to_rgb("#ff8000") == (255, 128, 0)
+    assert hex_to_rgb("nonsense") == (150, 150, 150)
+
+
+def test_field_point_brings_the_pointer_to_the_field_plane() -> None:
+    # Top-down: unchanged.
+    assert field_point((1.0, 2.0, 0.1), (0.0, 0.0, 10.0), 0.1) == pytest.approx(Vec(1.0, 2.0))
+    # A tilted camera: the ray through the pointer hits the plane further along.
+    p = field_point((1.0, 0.0, 1.0), (0.0, 0.0, 2.0), 0.0)
+    assert p == pytest.approx(Vec(2.0, 0.0))
+    assert field_point((math.nan, 0.0, 0.0), None, 0.0) is None
+
+
+def test_overlay_and_markdown_from_a_real_frame() -> None:
+    scenario = rules.load_scenario(
+        Path(__file__).resolve().parents[1] / "static" / "scenarios" / "fig6_sequence.yaml"
+    )
+    pb = rules.load_playbook(rules.default_playbook_path())
+    s = Session(scenario.world, playbook=pb, scenario=scenario)
+    frame = s.step()
+    result = frame.results["us"]
+    colors = {n: r.color for n, r in pb.roles.items()}
+    ov = overlay_for(frame.world, "us", result, colors, pb.idle_role)
+    assert len(ov.lines) == len(result.targets)
+    assert ov.roles == result.roles
+    assert set(ov.idle).isdisjoint(result.targets)
+    md = analysis_markdown(frame, view=("us",), role_colors=colors, frame_ms=3.0)
+    assert "defend_free_kick" in md and "frame 3.0 ms" in md
+    for rid, role in result.roles.items():
+        assert f"| {rid} |" in md and role in md
+    assert "keeper" in role_legend(pb.roles)
+    assert "unavailable" in analysis_markdown(None, view=("us",), role_colors={}, available=False)
+
+
+def test_timeline_series() -> None:
+    scenario = rules.load_scenario(
+        Path(__file__).resolve().parents[1] / "static" / "scenarios" / "fig6_sequence.yaml"
+    )
+    pb = rules.load_playbook(rules.default_playbook_path())
+    s = Session(scenario.world, playbook=pb, scenario=scenario)
+    for k in range(16):
+        s.seek(k * 0.5)
+        s.step()
+    frames = list(s.history)
+    sc = score_series(frames, "us", 0.15)
+    assert len(sc.x) == 16
+    assert np.all(sc.band == pytest.approx(sc.optimal + 0.15))
+    assert np.all(sc.held[~np.isnan(sc.held)] >= sc.optimal[~np.isnan(sc.held)] - 1e-9)
+    rs = role_series(frames, "us", list(pb.roles))
+    assert rs.robots == sorted(r.id for r in scenario.world.us.robots)
+    assert sum(rs.changes.values()) == role_changes(frames, "us") > 0
+
+
+# -- the running app ---------------------------------------------------------------------------
+
+
+def test_server_side_drag_moves_and_reanalyses(app: App) -> None:
+    settle(app)
+    n = app.session.last_frame.index  # type: ignore[union-attr]
+    app.push_drag(Entity.ball(), Vec(-3.0, 1.0), begin=True)
+    frame = app.process()
+    assert frame is not None and frame.index > n
+    assert app.session.world.ball.pos == Vec(-3.0, 1.0)
+    assert app.frame_ms is not None and app.latency_ms is not None
+    assert "frame" in app.panels.status.content
+    assert app.session.undo() and app.session.world.ball.pos != Vec(-3.0, 1.0)
+
+
+def test_drag_events_are_coalesced(app: App) -> None:
+    settle(app)
+    before = app.frames_drawn
+    for k in range(200):
+        app.push_drag(Entity.robot("us", 1), Vec(-2.0 + k * 0.005, 0.5))
+    assert app.wait_frame(before + 1)
+    time.sleep(0.3)
+    settle(app)
+    assert app.session.world.us.robot(1).pos == pytest.approx(Vec(-2.0 + 199 * 0.005, 0.5))
+    assert app.frames_drawn - before < 50  # no backlog: far fewer frames than events
+
+
+def test_robot_count_changes_create_and_remove_nodes(app: App) -> None:
+    s = app.session
+    s.remove_robot("them", 5)
+    settle(app)
+    assert Entity.robot("them", 5) not in app.scene.robots
+    assert s.add_robot("them") == 5
+    settle(app)
+    assert Entity.robot("them", 5) in app.scene.robots
+
+
+def test_apply_broken_rules_keeps_last_good(app: App) -> None:
+    good = app.session.playbook
+    err = app.apply_rules("roles: [")
+    assert err is not None and str(err).count(":") >= 3
+    assert app.session.playbook is good
+    assert app.apply_rules(good.text) is None
+
+
+def test_save_as_test_writes_a_passing_scenario(app: App, tmp_path: Path) -> None:
+    path = app.save_test(tmp_path / "scenarios")
+    assert path is not None and path.exists()
+    results = run_scenario(rules.load_scenario(path), app.session.playbook)
+    assert results and all(r.passed for r in results)
+
+
+def test_upload_scenario_text(app: App) -> None:
+    text = rules.dump_scenario(default_world("division_a"))
+    assert app.load_scenario_text(text, "uploaded.yaml")
+    settle(app)
+    assert app.session.world.field.name == "division_a"
+    assert len(app.scene.robots) == 22
+    assert not app.load_scenario_text("field: [", "bad.yaml")
+
+
+def test_frame_time_eleven_a_side(app: App) -> None:
+    """The whole drag-to-redraw path for Division A, 11 a side (reported, loosely bounded)."""
+    app.load_scenario_text(rules.dump_scenario(default_world("division_a")), "a.yaml")
+    settle(app)
+    times = []
+    for k in range(30):
+        app.push_drag(Entity.ball(), Vec(-4.0 + k * 0.25, math.sin(k) * 2.0), begin=k == 0)
+        app.process()
+        assert app.frame_ms is not None
+        times.append(app.frame_ms)
+    median = sorted(times)[len(times) // 2]
+    print(f"\nDivision A 11 v 11 drag-to-redraw: median {median:.1f} ms, max {max(times):.1f} ms")
+    assert median < 250  # the target is < 50 ms; generous here so slow CI machines pass
+
+
+def test_view_both_teams(app: App) -> None:
+    app.session.set_view("both")
+    frame = app.process(force=True)
+    assert frame is not None
+    assert app.scene.analysis_lines["them"].visible
+    assert "Theirs" in app.panels.status.content
+    app.session.set_view("ours")
+    app.process(force=True)
+    assert not app.scene.analysis_lines["them"].visible
+
+
+def test_any_frame_result_attribute_errors_do_not_crash(app: App) -> None:
+    # A NaN drag is ignored end to end.
+    before = app.session.world.ball.pos
+    app.push_drag(Entity.ball(), Vec(math.nan, 0.0))
+    app.process()
+    assert app.session.world.ball.pos == before

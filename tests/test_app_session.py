@@ -1,0 +1,253 @@
+"""The board's state logic without a browser: editing, rules, planners, history, playback."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+import rules
+from app.session import (
+    Entity,
+    Session,
+    default_world,
+    expectation,
+    moved,
+    sanitized,
+    unique_test_path,
+)
+from rules import Vec
+from rules.check import run_scenario
+
+STATIC = Path(__file__).resolve().parents[1] / "static" / "scenarios"
+
+
+@pytest.fixture
+def playbook() -> rules.Playbook:
+    return rules.load_playbook(rules.default_playbook_path())
+
+
+@pytest.fixture
+def session(playbook: rules.Playbook) -> Session:
+    return Session(default_world("division_b"), playbook=playbook)
+
+
+@pytest.fixture
+def fig6(playbook: rules.Playbook) -> Session:
+    scenario = rules.load_scenario(STATIC / "fig6_sequence.yaml")
+    return Session(scenario.world, playbook=playbook, scenario=scenario)
+
+
+def test_drag_off_the_field_is_clamped_to_the_boundary(session: Session) -> None:
+    f = session.world.field
+    got = session.move(Entity.robot("us", 1), Vec(100.0, -100.0))
+    assert got == Vec(f.half_length + f.boundary, -(f.half_width + f.boundary))
+    assert session.world.us.robot(1).pos == got
+
+
+def test_nan_never_reaches_the_world(session: Session) -> None:
+    before = session.world
+    assert session.move(Entity.ball(), Vec(math.nan, 0.0)) is None
+    assert session.move(Entity.robot("them", 2), Vec(0.0, math.inf)) is None
+    assert session.world == before
+    assert moved(before, Entity.ball(), Vec(math.nan, 1.0)) == before
+    bad = moved(before, Entity.ball(), Vec(1.0, 1.0))
+    import dataclasses
+
+    bad = dataclasses.replace(bad, ball=rules.Ball(Vec(math.nan, 2.0)))
+    assert all(math.isfinite(v) for v in sanitized(bad).ball.pos)
+
+
+def test_moving_a_robot_that_does_not_exist_is_refused(session: Session) -> None:
+    assert session.move(Entity.robot("us", 15), Vec(0.0, 0.0)) is None
+
+
+def test_add_robots_up_to_max_then_remove(session: Session) -> None:
+    session.remove_robot("us", 3)
+    assert session.world.us.robot(3) is None
+    assert session.add_robot("us") == 3  # lowest free id
+    assert session.add_robot("us") is None  # 6 is the division B maximum
+    assert len(session.world.us.all_robots) == session.world.field.max_robots
+    assert not session.remove_robot("us", 14)
+
+
+def test_take_out_and_put_back(session: Session) -> None:
+    session.set_available("them", 2, False)
+    assert not session.world.them.robot(2).available
+    assert 2 not in [r.id for r in session.world.them.robots]
+    frame = session.step()
+    assert 2 not in frame.results["them"].roles
+    session.set_available("them", 2, True)
+    assert session.world.them.robot(2).available
+
+
+def test_undo_redo_world_edits(session: Session) -> None:
+    start = session.world
+    session.move(Entity.ball(), Vec(1.0, 1.0))
+    session.set_referee("direct_free_them")
+    assert session.undo() and session.world.referee == start.referee
+    assert session.undo() and session.world == start
+    assert not session.undo()
+    assert session.redo() and session.world.ball.pos == Vec(1.0, 1.0)
+    session.move(Entity.ball(), Vec(2.0, 0.0))
+    assert not session.redo()  # a new edit clears redo
+
+
+def test_a_drag_is_one_undo_step(session: Session) -> None:
+    start = session.world
+    session.checkpoint()
+    for x in (0.2, 0.4, 0.6):
+        session.move(Entity.ball(), Vec(x, 0.0), record=False)
+    assert session.undo() and session.world == start
+
+
+def test_unknown_referee_command_is_refused(session: Session) -> None:
+    with pytest.raises(ValueError):
+        session.set_referee("kick_everyone")
+
+
+def test_division_switch_drops_extra_robots_and_clamps(playbook: rules.Playbook) -> None:
+    s = Session(default_world("division_a"), playbook=playbook)
+    assert len(s.world.us.all_robots) == 11
+    s.set_field("division_b")
+    assert len(s.world.us.all_robots) == 6
+    assert all(s.world.field.contains(r.pos, margin=0.31) for r in s.world.them.all_robots)
+
+
+def test_step_runs_both_planners_and_records_history(fig6: Session) -> None:
+    frame = fig6.step()
+    assert set(frame.results) == {"us", "them"}
+    assert frame.results["us"].situation == "defend_free_kick"
+    assert frame.errors == ()
+    assert len(fig6.history) == 1 and fig6.last_frame is frame
+    fig6.step()
+    assert [f.index for f in fig6.history] == [0, 1]
+
+
+def test_broken_rules_keep_the_last_good_ones(session: Session) -> None:
+    good = session.playbook
+    err = session.apply_rules(good.text.replace("roles:", "roles: [", 1))
+    assert isinstance(err, rules.RuleError)
+    assert err.location is not None and err.location.line >= 1
+    assert str(err).startswith("<editor>:")
+    assert session.playbook is good
+    assert session.step().results["us"].situation is not None
+    assert session.apply_rules(good.text) is None
+    assert session.playbook is not good
+
+
+def test_runtime_rule_error_is_reported_and_the_frame_still_draws(session: Session) -> None:
+    text = session.playbook.text.replace(
+        "  at: keeper_spot", "  at: (1 / (ball.pos.x - ball.pos.x), 0)", 1
+    )
+    assert text != session.playbook.text
+    assert session.apply_rules(text) is None
+    frame = session.step()
+    assert frame.errors, "a division by zero must show as a rule error"
+    assert "us" in frame.results
+
+
+def test_rules_file_is_watched(tmp_path: Path, playbook: rules.Playbook) -> None:
+    path = tmp_path / "rules.yaml"
+    path.write_text(playbook.text, encoding="utf-8")
+    s = Session(default_world(), playbook=rules.load_playbook(path), rules_path=path)
+    assert s.poll_rules_file() is None
+    changed = playbook.text.replace("hysteresis: 0.15", "hysteresis: 0.4")
+    path.write_text(changed, encoding="utf-8")
+    import os
+
+    os.utime(path, (1, 1))
+    text, err = s.poll_rules_file()  # type: ignore[misc]
+    assert err is None and text == changed and s.playbook.margin == pytest.approx(0.4)
+    path.write_text("roles: [", encoding="utf-8")
+    os.utime(path, (2, 2))
+    _, err = s.poll_rules_file()  # type: ignore[misc]
+    assert err is not None and str(path) in str(err)
+    assert s.playbook.margin == pytest.approx(0.4)  # the last good rules keep running
+
+
+def test_save_rules_is_atomic_with_backup(tmp_path: Path, session: Session) -> None:
+    path = tmp_path / "mine.yaml"
+    path.write_text("old", encoding="utf-8")
+    assert session.save_rules(session.playbook.text, path) is None
+    assert path.read_text(encoding="utf-8") == session.playbook.text
+    assert (tmp_path / "mine.yaml.bak").read_text(encoding="utf-8") == "old"
+    assert session.save_rules("roles: [", path) is not None
+    assert path.read_text(encoding="utf-8") == session.playbook.text  # broken rules not saved
+
+
+def test_margin_and_hysteresis_reach_the_planners(session: Session) -> None:
+    assert session.margin == pytest.approx(session.playbook.margin)
+    session.margin = 0.7
+    session.hysteresis = False
+    for planner in session._planners.values():
+        assert planner.margin == pytest.approx(0.7)
+        assert planner.hysteresis is False
+    with pytest.raises(ValueError):
+        session.margin = math.nan
+    # Margin survives a rules change.
+    assert session.apply_rules(session.playbook.text) is None
+    assert all(p.margin == pytest.approx(0.7) for p in session._planners.values())
+
+
+def test_exported_test_passes_rolecall_check(tmp_path: Path, fig6: Session) -> None:
+    fig6.move(Entity.ball(), Vec(-1.0, -0.5))
+    text = fig6.test_yaml()
+    path = unique_test_path(tmp_path, fig6.test_expectation()["situation"])  # type: ignore[index]
+    path.write_text(text, encoding="utf-8")
+    scenario = rules.load_scenario(path)
+    results = run_scenario(scenario, fig6.playbook)
+    assert results and all(r.passed for r in results), [str(f) for r in results for f in r.failures]
+    assert unique_test_path(tmp_path, "x") != path
+
+
+def test_expectation_counts_kept_tasks(fig6: Session) -> None:
+    result = fig6.step().results["us"]
+    exp = expectation(result)
+    assert exp["tasks"] == result.role_counts()
+    assert exp["roles"] == result.roles
+
+
+def test_sequence_playback_interpolates(fig6: Session) -> None:
+    assert fig6.has_sequence and fig6.duration == pytest.approx(7.5)
+    fig6.seek(0.75)
+    kf0, kf1 = fig6.scenario.keyframes[0].world, fig6.scenario.keyframes[1].world
+    mid = (kf0.ball.pos + kf1.ball.pos) * 0.5
+    assert fig6.world.ball.pos.dist(mid) < 1e-6
+    fig6.playback.playing = True
+    assert fig6.tick(1.0)
+    assert fig6.playback.time == pytest.approx(1.75)
+    fig6.playback.loop = False
+    fig6.tick(100.0)
+    assert fig6.playback.time == pytest.approx(7.5) and not fig6.playback.playing
+    fig6.seek(math.nan)  # ignored
+    assert fig6.playback.time == pytest.approx(7.5)
+
+
+def test_simulate_drives_our_robots_to_their_targets(fig6: Session) -> None:
+    frame = fig6.step()
+    targets = frame.results["us"].targets
+    fig6.playback.simulate = True
+    fig6.playback.playing = True
+    fig6.playback.robot_speed = 1.0
+    before = {r.id: r.pos for r in fig6.world.us.all_robots}
+    fig6.tick(0.1)
+    for r in fig6.world.us.all_robots:
+        if r.id in targets and before[r.id].dist(targets[r.id]) > 0.2:
+            assert r.pos.dist(targets[r.id]) < before[r.id].dist(targets[r.id])
+            assert r.pos.dist(before[r.id]) <= 0.1 + 1e-9
+
+
+def test_view_modes(session: Session) -> None:
+    session.set_view("both")
+    assert session.view_teams == ("us", "them")
+    with pytest.raises(ValueError):
+        session.set_view("nobody")
+
+
+def test_entity_labels_round_trip() -> None:
+    for e in (Entity.ball(), Entity.robot("us", 3), Entity.robot("them", 0)):
+        assert Entity.parse(e.label) == e
+    with pytest.raises(ValueError):
+        Entity.parse("referee 1")
