@@ -19,6 +19,7 @@ import ast
 import bisect
 import difflib
 import math
+import operator
 import re
 import warnings
 from collections.abc import Callable, Collection, Iterator, Mapping
@@ -247,8 +248,6 @@ def _ne(a: Any, b: Any) -> bool:
 
 
 def _ordered(symbol: str) -> Callable[[Any, Any], bool]:
-    import operator
-
     op = {
         "<": operator.lt,
         "<=": operator.le,
@@ -499,19 +498,25 @@ class _Compiler:
             raise self.error(f"attributes starting with '_' are not allowed ('{attr}')", loc)
         value = self.compile(node.value, depth, bound)
         vfn = value.fn
-        index = {"x": 0, "y": 1}.get(attr, -1)
+        if attr in ("x", "y"):
+            index = 0 if attr == "x" else 1
+
+            def vec_part(scope: Mapping[str, Any]) -> Any:
+                obj = vfn(scope)
+                if type(obj) is Vec:
+                    return obj[index]
+                raise EvalError(_attr_message(obj, attr), loc)
+
+            return self._fold(vec_part, [value])
+        # The types whose EXPR_ATTRS whitelist this name; nothing else is ever read.
+        owners = frozenset(t for t, allowed in _ATTRS.items() if attr in allowed)
+        read = operator.attrgetter(attr)
 
         def get(scope: Mapping[str, Any]) -> Any:
             obj = vfn(scope)
-            t = type(obj)
-            if t is Vec:
-                if index >= 0:
-                    return obj[index]
-            else:
-                allowed = _ATTRS.get(t)
-                if allowed is not None and attr in allowed:
-                    r = getattr(obj, attr)  # attr is whitelisted by the type's EXPR_ATTRS
-                    return list(r) if type(r) is tuple else r
+            if type(obj) in owners:
+                r = read(obj)
+                return list(r) if type(r) is tuple else r
             raise EvalError(_attr_message(obj, attr), loc)
 
         return self._fold(get, [value])
@@ -904,6 +909,11 @@ def _call_closure(
             a = t0(scope)
             try:
                 r = impl(a)
+                tr = type(r)
+                if type(scope) is not _ItScope and (
+                    (tr is float and r - r == 0.0) or (tr is not float and tr is not Vec)
+                ):
+                    return r
                 _check_result(scope, (a,), r)
                 return r
             except Exception as e:
@@ -919,6 +929,11 @@ def _call_closure(
             b = t1(scope)
             try:
                 r = impl(a, b)
+                tr = type(r)
+                if type(scope) is not _ItScope and (
+                    (tr is float and r - r == 0.0) or (tr is not float and tr is not Vec)
+                ):
+                    return r
                 _check_result(scope, (a, b), r)
                 return r
             except Exception as e:
