@@ -7,9 +7,10 @@ import sys
 from pathlib import Path
 
 from rules.errors import RuleError
+from rules.playbook import Playbook
 
 
-def _load_rules(path: str | None):  # type: ignore[no-untyped-def]
+def _load_rules(path: str | None) -> Playbook:
     from rules.playbook import load_playbook
 
     return load_playbook(path)
@@ -19,7 +20,10 @@ def cmd_serve(args: argparse.Namespace) -> int:
     from app.server import serve
 
     if args.host not in ("127.0.0.1", "localhost", "::1"):
-        print(f"warning: serving on {args.host}: anyone who can reach this address can use the app", file=sys.stderr)
+        print(
+            f"warning: serving on {args.host}: anyone who can reach this address can use the app",
+            file=sys.stderr,
+        )
     serve(
         rules=Path(args.rules) if args.rules else None,
         scenario=Path(args.scenario) if args.scenario else None,
@@ -72,7 +76,10 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     for i, frame in run_frames(scenario, playbook, args.team):
         rec = frame_record(frame)
         head = f"frame {i + 1}: " if scenario.keyframes else ""
-        print(f"{head}situation {rec['situation']}  bottleneck {rec['bottleneck']:.3f} m  total {rec['total']:.3f} m  ({rec['hysteresis']})")
+        print(
+            f"{head}situation {rec['situation']}  bottleneck {rec['bottleneck']:.3f} m"
+            f"  total {rec['total']:.3f} m  ({rec['hysteresis']})"
+        )
         for rid, role in frame.roles.items():
             target = frame.targets.get(rid)
             where = f" -> ({target.x:.2f}, {target.y:.2f})" if target else ""
@@ -95,26 +102,38 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="rolecall", description="Strategy board for RoboCup SSL coaches.")
+    parser = argparse.ArgumentParser(
+        prog="rolecall", description="Strategy board for RoboCup SSL coaches."
+    )
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("serve", help="open the strategy board in the browser")
     p.add_argument("--rules", help="rules file (default: the shipped playbook)")
-    p.add_argument("--scenario", help="scenario or sequence file (default: the paper's Fig. 6 play)")
-    p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine only)")
+    p.add_argument(
+        "--scenario", help="scenario or sequence file (default: the paper's Fig. 6 play)"
+    )
+    p.add_argument(
+        "--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine only)"
+    )
     p.add_argument("--port", type=int, default=8080, help="port (default 8080)")
     p.set_defaults(func=cmd_serve)
 
     p = sub.add_parser("check", help="run scenario files' expectations headlessly")
     p.add_argument("--rules", help="rules file (default: the shipped playbook)")
-    p.add_argument("-v", "--verbose", action="store_true", help="also list files without expectations")
+    p.add_argument(
+        "-v", "--verbose", action="store_true", help="also list files without expectations"
+    )
     p.add_argument("paths", nargs="+", metavar="PATH", help="scenario files or folders")
     p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("analyze", help="print a scenario's situation, tasks and assignment")
     p.add_argument("--rules", help="rules file (default: the shipped playbook)")
-    p.add_argument("--team", choices=("us", "them"), default="us", help="whose analyzer (default us)")
-    p.add_argument("--json", action="store_true", help="JSON output (one record per frame for a sequence)")
+    p.add_argument(
+        "--team", choices=("us", "them"), default="us", help="whose analyzer (default us)"
+    )
+    p.add_argument(
+        "--json", action="store_true", help="JSON output (one record per frame for a sequence)"
+    )
     p.add_argument("scenario", metavar="SCENARIO")
     p.set_defaults(func=cmd_analyze)
 

@@ -78,7 +78,7 @@ class _Failed:
 class Scope(Mapping[str, Any]):
     """The names an expression sees: the world's, then the playbook's definitions (lazy)."""
 
-    __slots__ = ("_base", "_defs", "_memo", "_state", "_decided")
+    __slots__ = ("_base", "_decided", "_defs", "_memo", "_state")
 
     def __init__(self, world: World, defs: dict[str, Definition], state: DecisionState) -> None:
         self._base: dict[str, Any] = {
@@ -106,7 +106,9 @@ class Scope(Mapping[str, Any]):
             try:
                 value = self._evaluate(d)
             except EvalError as exc:
-                value = _Failed(exc.with_context(f"definition {name!r}") if exc.context is None else exc)
+                value = _Failed(
+                    exc.with_context(f"definition {name!r}") if exc.context is None else exc
+                )
             self._memo[name] = value
         if isinstance(value, _Failed):
             raise value.error
@@ -128,12 +130,18 @@ class Scope(Mapping[str, Any]):
         return self._rank(d)
 
     def _number(self, value: Any, d: Definition, what: str, expr: Any) -> float:
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int | float)
+            or not math.isfinite(value)
+        ):
             raise EvalError(f"{what} must be a finite number, got {value!r}", expr.location)
         return float(value)
 
     def _choose(self, d: Definition) -> str:
-        scores = {name: self._number(e(self), d, f"score of option {name!r}", e) for name, e in d.options}
+        scores = {
+            name: self._number(e(self), d, f"score of option {name!r}", e) for name, e in d.options
+        }
         best = min(scores, key=scores.__getitem__)  # first option wins exact ties
         current = self._state.choices.get(d.name)
         if current in scores and scores[current] - scores[best] <= d.margin:
@@ -154,7 +162,9 @@ class Scope(Mapping[str, Any]):
         prev_pos = {key: i for i, key in enumerate(previous)}
         # Start from last frame's order (newcomers after, by metric), then let an item move
         # ahead of another only when its metric is smaller by more than the margin.
-        order = sorted(range(len(items)), key=lambda i: (prev_pos.get(ids[i], len(prev_pos)), metric[i]))
+        order = sorted(
+            range(len(items)), key=lambda i: (prev_pos.get(ids[i], len(prev_pos)), metric[i])
+        )
         for a in range(1, len(order)):
             j = a
             while j > 0 and metric[order[j]] < metric[order[j - 1]] - d.margin:
@@ -175,7 +185,7 @@ def _identity(item: Any) -> Any:
 class _It(Mapping[str, Any]):
     """The outer scope with ``it`` bound to one item (``for_each`` and ``by:``)."""
 
-    __slots__ = ("_outer", "_it")
+    __slots__ = ("_it", "_outer")
 
     def __init__(self, outer: Mapping[str, Any], it: Any) -> None:
         self._outer = outer
@@ -200,7 +210,9 @@ def _point(value: Any, spec: TaskSpec) -> Vec:
     elif isinstance(getattr(value, "pos", None), Vec):
         p = value.pos
     else:
-        raise EvalError(f"at: must give a point (x, y), got {type(value).__name__}", spec.at.location)
+        raise EvalError(
+            f"at: must give a point (x, y), got {type(value).__name__}", spec.at.location
+        )
     if not (math.isfinite(p.x) and math.isfinite(p.y)):
         raise EvalError(f"at: gave a point that is not finite: ({p.x}, {p.y})", spec.at.location)
     return Vec(float(p.x), float(p.y))
@@ -208,7 +220,9 @@ def _point(value: Any, spec: TaskSpec) -> Vec:
 
 def _truth(value: Any, expr: Any) -> bool:
     if not isinstance(value, bool):
-        raise EvalError(f"when: must be true or false, got {type(value).__name__} {value!r}", expr.location)
+        raise EvalError(
+            f"when: must be true or false, got {type(value).__name__} {value!r}", expr.location
+        )
     return value
 
 
@@ -220,7 +234,9 @@ def _key_text(value: Any) -> str:
     return str(value)
 
 
-def _expand(spec: TaskSpec, scope: Scope, where: str, errors: list[RuleError]) -> list[tuple[str, str, Vec]]:
+def _expand(
+    spec: TaskSpec, scope: Scope, where: str, errors: list[RuleError]
+) -> list[tuple[str, str, Vec]]:
     """The (key, role, point) tasks one task line gives; errors are collected, not raised."""
     out: list[tuple[str, str, Vec]] = []
     try:
@@ -231,7 +247,9 @@ def _expand(spec: TaskSpec, scope: Scope, where: str, errors: list[RuleError]) -
             return out
         items = spec.for_each(scope)
         if not isinstance(items, list):
-            raise EvalError(f"for_each: needs a list, got {type(items).__name__}", spec.for_each.location)
+            raise EvalError(
+                f"for_each: needs a list, got {type(items).__name__}", spec.for_each.location
+            )
     except EvalError as exc:
         errors.append(exc.with_context(where))
         return out
@@ -294,7 +312,9 @@ def analyze(playbook: Playbook, world: World, *, state: DecisionState | None = N
     raw: list[tuple[str, str, Vec]] = []
     if situation is not None:
         for i, spec in enumerate(situation.tasks):
-            raw += _expand(spec, scope, f"situation {situation.name!r}, task {i + 1} ({spec.role})", errors)
+            raw += _expand(
+                spec, scope, f"situation {situation.name!r}, task {i + 1} ({spec.role})", errors
+            )
     seen: dict[str, int] = {}
     tasks: list[TaskInfo] = []
     for key, role, point in raw:

@@ -27,7 +27,15 @@ def random_world(rng: random.Random, referee: str, *, n: int = 11) -> World:
     def team(color: str, sign: float) -> Team:
         robots = [Robot(0, Vec(sign * (f.half_length - 0.2), 0.0))]
         for i in range(1, n):
-            robots.append(Robot(i, Vec(rng.uniform(-f.half_length, f.half_length), rng.uniform(-f.half_width, f.half_width))))
+            robots.append(
+                Robot(
+                    i,
+                    Vec(
+                        rng.uniform(-f.half_length, f.half_length),
+                        rng.uniform(-f.half_width, f.half_width),
+                    ),
+                )
+            )
         return Team(color, 0, tuple(robots))
 
     ball = Ball(Vec(rng.uniform(-4, 4), rng.uniform(-3, 3)))
@@ -38,7 +46,9 @@ def jitter(world: World, rng: random.Random, step: float) -> World:
     """Every robot and the ball moved by up to ``step`` metres (a frame of play)."""
 
     def move(p: Vec) -> Vec:
-        return world.field.clamp(Vec(p.x + rng.uniform(-step, step), p.y + rng.uniform(-step, step)))
+        return world.field.clamp(
+            Vec(p.x + rng.uniform(-step, step), p.y + rng.uniform(-step, step))
+        )
 
     def team(t: Team) -> Team:
         return replace(t, all_robots=tuple(replace(r, pos=move(r.pos)) for r in t.all_robots))
@@ -46,7 +56,9 @@ def jitter(world: World, rng: random.Random, step: float) -> World:
     return replace(world, us=team(world.us), them=team(world.them), ball=Ball(move(world.ball.pos)))
 
 
-def measure(playbook: Playbook, *, frames: int = 400, seed: int = 7) -> list[tuple[str, float, float, float]]:
+def measure(
+    playbook: Playbook, *, frames: int = 400, seed: int = 7
+) -> list[tuple[str, float, float, float]]:
     """Median and 90th-percentile µs per frame for each referee situation.
 
     Returns:
@@ -84,8 +96,9 @@ def measure(playbook: Playbook, *, frames: int = 400, seed: int = 7) -> list[tup
 
 def format_table(rows: list[tuple[str, float, float, float]]) -> str:
     lines = [
-        "Full frame, default playbook, Division A, 11 robots a side (keeper outside the assignment)",
-        f"{'situation (referee)':<24}{'analyze µs':>12}{'frame µs':>12}{'frame p90 µs':>14}{'of 1 ms':>9}",
+        "Full frame, default playbook, Division A, 11 robots a side (keeper outside assignment)",
+        f"{'situation (referee)':<24}{'analyze µs':>12}{'frame µs':>12}"
+        f"{'frame p90 µs':>14}{'of 1 ms':>9}",
     ]
     for referee, an, full, p90 in rows:
         lines.append(f"{referee:<24}{an:>12.0f}{full:>12.0f}{p90:>14.0f}{full / 1000:>9.0%}")
@@ -95,7 +108,9 @@ def format_table(rows: list[tuple[str, float, float, float]]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m rules.bench", description=__doc__)
-    parser.add_argument("--frames", type=int, default=400, help="frames per situation (default 400)")
+    parser.add_argument(
+        "--frames", type=int, default=400, help="frames per situation (default 400)"
+    )
     parser.add_argument("--rules", help="rules file (default: the shipped playbook)")
     args = parser.parse_args(argv)
     print(format_table(measure(load_playbook(args.rules), frames=args.frames)))

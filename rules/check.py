@@ -55,7 +55,11 @@ def compare(frame: FrameResult, exp: Expectation) -> list[Failure]:
         out.append(Failure(locs.get(key, exp.loc), message))
 
     if exp.situation is not None and frame.situation != exp.situation:
-        fail("situation", f"situation: expected {exp.situation}, got {frame.situation or 'none (no situation matched)'}")
+        fail(
+            "situation",
+            f"situation: expected {exp.situation}, "
+            f"got {frame.situation or 'none (no situation matched)'}",
+        )
     if exp.tasks is not None:
         got = frame.role_counts()
         diffs = [
@@ -79,11 +83,13 @@ def compare(frame: FrameResult, exp: Expectation) -> list[Failure]:
         if sorted(exp.idle) != idle:
             fail("idle", f"idle robots: expected {sorted(exp.idle)}, got {idle}")
     for err in frame.errors:
-        out.append(Failure(err.location, f"rule error: {err.message}" + (f" (in {err.context})" if getattr(err, "context", None) else "")))
+        out.append(Failure(err.location, f"rule error: {err}".replace(f"{err.location}: ", "")))
     return out
 
 
-def run_frames(scenario: Scenario, playbook: Playbook, team: str = "us") -> Iterator[tuple[int, FrameResult]]:
+def run_frames(
+    scenario: Scenario, playbook: Playbook, team: str = "us"
+) -> Iterator[tuple[int, FrameResult]]:
     """Runs every frame of ``scenario`` (its keyframes in order) through one planner."""
     planner = Planner(playbook, team=team)
     if scenario.keyframes:
@@ -122,13 +128,17 @@ def scenario_files(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
     files: list[Path] = []
     for p in map(Path, paths):
         if p.is_dir():
-            files += sorted(q for q in p.rglob("*") if q.suffix in (".yaml", ".yml") and q.is_file())
+            files += sorted(
+                q for q in p.rglob("*") if q.suffix in (".yaml", ".yml") and q.is_file()
+            )
         else:
             files.append(p)
     return files
 
 
-def check_paths(paths: Iterable[str | os.PathLike[str]], playbook: Playbook) -> tuple[list[CaseResult], list[str]]:
+def check_paths(
+    paths: Iterable[str | os.PathLike[str]], playbook: Playbook
+) -> tuple[list[CaseResult], list[str]]:
     """Runs every expectation found under ``paths``.
 
     Returns:
@@ -141,7 +151,9 @@ def check_paths(paths: Iterable[str | os.PathLike[str]], playbook: Playbook) -> 
             scenario = load_scenario(path)
         except RuleError as exc:
             loc = exc.location or Location(str(path), 1, 1)
-            results.append(CaseResult(path.name, loc, [Failure(loc, f"broken scenario: {exc.message}")]))
+            results.append(
+                CaseResult(path.name, loc, [Failure(loc, f"broken scenario: {exc.message}")])
+            )
             continue
         if not has_expectations(scenario):
             skipped.append(str(path))
@@ -175,7 +187,12 @@ def frame_record(frame: FrameResult, *, t: float | None = None) -> dict[str, Any
 
 
 def _task(t: Any) -> dict[str, Any]:
-    return {"key": t.key, "role": t.role, "point": [round(t.point.x, 4), round(t.point.y, 4)], "priority": t.priority}
+    return {
+        "key": t.key,
+        "role": t.role,
+        "point": [round(t.point.x, 4), round(t.point.y, 4)],
+        "priority": t.priority,
+    }
 
 
 def analyze_json(scenario: Scenario, playbook: Playbook, *, team: str = "us") -> str:
@@ -183,5 +200,7 @@ def analyze_json(scenario: Scenario, playbook: Playbook, *, team: str = "us") ->
     if not scenario.keyframes:
         frame = Planner(playbook, team=team).step(scenario.world)
         return json.dumps(frame_record(frame), indent=2)
-    records = [frame_record(f, t=scenario.keyframes[i].t) for i, f in run_frames(scenario, playbook, team)]
+    records = [
+        frame_record(f, t=scenario.keyframes[i].t) for i, f in run_frames(scenario, playbook, team)
+    ]
     return json.dumps(records, indent=2)

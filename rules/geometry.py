@@ -12,7 +12,7 @@ class Vec(NamedTuple):
     x: float
     y: float
 
-    def __add__(self, other: object) -> Vec:  # type: ignore[override]
+    def __add__(self, other: object) -> Vec:
         if isinstance(other, Vec):
             return Vec(self.x + other.x, self.y + other.y)
         return NotImplemented
@@ -22,12 +22,13 @@ class Vec(NamedTuple):
             return Vec(self.x - other.x, self.y - other.y)
         return NotImplemented
 
-    def __mul__(self, k: object) -> Vec:  # type: ignore[override]
+    def __mul__(self, k: object) -> Vec:
         if isinstance(k, int | float) and not isinstance(k, bool):
             return Vec(self.x * k, self.y * k)
         return NotImplemented
 
-    __rmul__ = __mul__  # type: ignore[assignment]
+    def __rmul__(self, k: object) -> Vec:
+        return self.__mul__(k)
 
     def __truediv__(self, k: object) -> Vec:
         if isinstance(k, int | float) and not isinstance(k, bool):

@@ -158,7 +158,7 @@ class Planner:
         else:
             cost = np.zeros((len(ids), len(keys)))
         h = self._hysteresis.update(ids, keys, cost)
-        assignment: dict[int, str] = {int(r): str(k) for r, k in h.assignment.items()}
+        assignment: dict[int, str] = {int(r): str(k) for r, k in h.assignment.items()}  # type: ignore[call-overload]
 
         mirror = self._team == "them"
         tasks = [_restore(t, mirror) for t in a.tasks]

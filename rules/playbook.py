@@ -34,7 +34,9 @@ WORLD_NAMES = frozenset({"ball", "us", "them", "field", "referee", "placement"})
 """Names every expression can read: see the README's "Names" table."""
 
 TIEBREAKS = ("sum", "sum_squares", "lexicographic", "none")
-TOP_KEYS = frozenset({"name", "description", "roles", "idle", "keeper", "assignment", "define", "situations"})
+TOP_KEYS = frozenset(
+    {"name", "description", "roles", "idle", "keeper", "assignment", "define", "situations"}
+)
 TASK_KEYS = frozenset({"role", "at", "when", "for_each", "key", "name"})
 SITUATION_KEYS = frozenset({"name", "when", "tasks", "description"})
 _NAME = re.compile(r"^[a-z_][a-z0-9_]*$")
@@ -176,14 +178,24 @@ class _Compiler:
     def expr(self, node: YNode | None, what: str, where: Location, *, it: bool = False) -> Expr:
         if node is None:
             raise RuleError(f"{what} is missing", where)
-        if isinstance(node, YSeq) and len(node) == 2 and all(
-            isinstance(i, YScalar) and isinstance(i.value, int | float) and not isinstance(i.value, bool)
-            for i in node
+        if (
+            isinstance(node, YSeq)
+            and len(node) == 2
+            and all(
+                isinstance(i, YScalar)
+                and isinstance(i.value, int | float)
+                and not isinstance(i.value, bool)
+                for i in node
+            )
         ):
             # A YAML pair of numbers is a constant point: at: [-4, 0]
             x, y = (expect_number(i, what, node.loc) for i in node)
             return compile_expr(f"({x!r}, {y!r})", location=node.loc, names=())
-        if not isinstance(node, YScalar) or isinstance(node.value, list | dict) or node.value is None:
+        if (
+            not isinstance(node, YScalar)
+            or isinstance(node.value, list | dict)
+            or node.value is None
+        ):
             raise RuleError(f"{what} must be an expression, got {node.kind()}", node.loc)
         value = node.value
         if isinstance(value, bool):
@@ -236,8 +248,14 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
         rm.check_keys(frozenset({"color", "description"}), what=f"role {rname}")
         color = expect_str(rm.get("color"), f"role {rname} color", rm.loc)
         if not _COLOR.match(color):
-            raise RuleError(f"role {rname} color must look like \"#1f77b4\", got {color!r}", rm.get("color").loc)  # type: ignore[union-attr]
-        desc = expect_str(rm.get("description"), f"role {rname} description", rm.loc) if "description" in rm else ""
+            raise RuleError(
+                f'role {rname} color must look like "#1f77b4", got {color!r}', rm.at("color").loc
+            )
+        desc = (
+            expect_str(rm.get("description"), f"role {rname} description", rm.loc)
+            if "description" in rm
+            else ""
+        )
         roles[rname] = Role(rname, color.lower(), desc)
     if not roles:
         raise RuleError("roles must name at least one role", rnode.loc)
@@ -266,12 +284,14 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
                 raise RuleError(
                     f"assignment.tiebreak must be one of {', '.join(TIEBREAKS)}, got {tiebreak!r}"
                     f"{suggest(tiebreak, TIEBREAKS)}",
-                    am.get("tiebreak").loc,  # type: ignore[union-attr]
+                    am.at("tiebreak").loc,
                 )
         if "hysteresis" in am:
             margin = expect_number(am.get("hysteresis"), "assignment.hysteresis (metres)", am.loc)
             if margin < 0:
-                raise RuleError("assignment.hysteresis must not be negative", am.get("hysteresis").loc)  # type: ignore[union-attr]
+                raise RuleError(
+                    "assignment.hysteresis must not be negative", am.at("hysteresis").loc
+                )
 
     # Definitions: names first, so that any definition may use any other (cycles are errors).
     dnode = expect_map(top.get("define"), "define", top.loc) if "define" in top else None
@@ -304,13 +324,15 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
             name=base,
             role=role,
             at=c.expr(tm.get("at"), f"{where}: at (the task's point)", tm.loc, it=has_each),
-            when=c.expr(tm.get("when"), f"{where}: when", tm.loc, it=has_each) if "when" in tm else None,
+            when=c.expr(tm.get("when"), f"{where}: when", tm.loc, it=has_each)
+            if "when" in tm
+            else None,
             for_each=c.expr(tm.get("for_each"), f"{where}: for_each", tm.loc) if has_each else None,
             key=c.expr(tm.get("key"), f"{where}: key", tm.loc, it=True) if "key" in tm else None,
             loc=tm.loc,
         )
 
-    keeper_task = task(top.get("keeper"), "keeper") if "keeper" in top else None  # type: ignore[arg-type]
+    keeper_task = task(top.at("keeper"), "keeper") if "keeper" in top else None
 
     situations: list[Situation] = []
     seen: dict[str, Location] = {}
@@ -320,11 +342,15 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
         sm.check_keys(SITUATION_KEYS, what=f"situation {index + 1}")
         sname = _name(sm.get("name"), f"situation {index + 1} name", sm.loc)
         if sname in seen:
-            raise RuleError(f"situation {sname!r} is defined twice (first at line {seen[sname].line})", sm.loc)
+            raise RuleError(
+                f"situation {sname!r} is defined twice (first at line {seen[sname].line})", sm.loc
+            )
         seen[sname] = sm.loc
         when = c.expr(sm.get("when"), f"situation {sname}: when", sm.loc) if "when" in sm else None
         tasks: list[TaskSpec] = []
-        if "tasks" in sm and not (isinstance(sm.get("tasks"), YScalar) and sm.get("tasks").value is None):  # type: ignore[union-attr]
+        if "tasks" in sm and not (
+            isinstance(sm.get("tasks"), YScalar) and sm.at("tasks").plain() is None
+        ):
             tnode = expect_seq(sm.get("tasks"), f"situation {sname}: tasks", sm.loc)
             names: dict[str, int] = {}
             for ti, t in enumerate(tnode):
@@ -335,9 +361,19 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
                 count = names.get(spec.name, 0) + 1
                 names[spec.name] = count
                 if count > 1:  # two plain "supporter" tasks: supporter, supporter.2
-                    spec = TaskSpec(spec.name + f".{count}", spec.role, spec.at, spec.when, spec.for_each, spec.key, spec.loc)
+                    spec = TaskSpec(
+                        spec.name + f".{count}",
+                        spec.role,
+                        spec.at,
+                        spec.when,
+                        spec.for_each,
+                        spec.key,
+                        spec.loc,
+                    )
                 tasks.append(spec)
-        desc = expect_str(sm.get("description"), "description", sm.loc) if "description" in sm else ""
+        desc = (
+            expect_str(sm.get("description"), "description", sm.loc) if "description" in sm else ""
+        )
         situations.append(Situation(sname, when, tuple(tasks), sm.loc, desc))
     if not situations:
         raise RuleError("situations must list at least one situation", snode.loc)
@@ -353,7 +389,9 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
         text=text,
         filename=filename,
         name=expect_str(top.get("name"), "name", top.loc) if "name" in top else "",
-        description=expect_str(top.get("description"), "description", top.loc) if "description" in top else "",
+        description=expect_str(top.get("description"), "description", top.loc)
+        if "description" in top
+        else "",
         _situation_index={s.name: s for s in situations},
     )
 
@@ -368,7 +406,12 @@ def _definition(c: _Compiler, name: str, node: YNode, kloc: Location) -> Definit
             "rank",
             kloc,
             expr=c.expr(node.get("rank"), f"definition {name}: rank (the list)", node.loc),
-            by=c.expr(node.get("by"), f"definition {name}: by (the metric, smaller first)", node.loc, it=True),
+            by=c.expr(
+                node.get("by"),
+                f"definition {name}: by (the metric, smaller first)",
+                node.loc,
+                it=True,
+            ),
             margin=_margin(node, name),
         )
     if "choose" in node:
@@ -379,12 +422,18 @@ def _definition(c: _Compiler, name: str, node: YNode, kloc: Location) -> Definit
         options = []
         for oname, onode in om.items():
             if not isinstance(oname, str) or not _NAME.match(oname):
-                raise RuleError(f"option name {oname!r} must be a lower-case name", om.key_loc(oname))
-            options.append((oname, c.expr(onode, f"definition {name}: option {oname}", om.key_loc(oname))))
+                raise RuleError(
+                    f"option name {oname!r} must be a lower-case name", om.key_loc(oname)
+                )
+            options.append(
+                (oname, c.expr(onode, f"definition {name}: option {oname}", om.key_loc(oname)))
+            )
         return Definition(name, "choose", kloc, options=tuple(options), margin=_margin(node, name))
     if "value" in node:
         node.check_keys(frozenset({"value"}), what=f"definition {name}")
-        return Definition(name, "value", kloc, expr=c.expr(node.get("value"), f"definition {name}", node.loc))
+        return Definition(
+            name, "value", kloc, expr=c.expr(node.get("value"), f"definition {name}", node.loc)
+        )
     raise RuleError(
         f"definition {name} must be an expression, or a mapping with rank:/by: or choose:",
         node.loc,
@@ -396,7 +445,7 @@ def _margin(node: YMap, name: str) -> float:
         return 0.0
     m = expect_number(node.get("margin"), f"definition {name}: margin", node.loc)
     if m < 0:
-        raise RuleError(f"definition {name}: margin must not be negative", node.get("margin").loc)  # type: ignore[union-attr]
+        raise RuleError(f"definition {name}: margin must not be negative", node.at("margin").loc)
     return m
 
 
@@ -409,8 +458,11 @@ def _check_cycles(definitions: list[Definition]) -> None:
         if state.get(name) == 2:
             return
         if state.get(name) == 1:
-            cycle = path[path.index(name):] + [name]
-            raise RuleError(f"definitions refer to each other in a circle: {' -> '.join(cycle)}", by_name[name].loc)
+            cycle = [*path[path.index(name) :], name]
+            raise RuleError(
+                f"definitions refer to each other in a circle: {' -> '.join(cycle)}",
+                by_name[name].loc,
+            )
         state[name] = 1
         for dep in sorted(deps[name]):
             visit(dep, [*path, name])

@@ -25,8 +25,16 @@ _EXPECT = re.compile(r"^\s*(-\s+)?expect\s*:", re.MULTILINE)
 
 def pytest_addoption(parser: pytest.Parser) -> None:
     group = parser.getgroup("rolecall")
-    group.addoption("--rolecall-rules", default=None, help="rules file for scenario tests (default: shipped playbook)")
-    parser.addini("rolecall_rules", "rules file for scenario tests (default: the shipped playbook)", default="")
+    group.addoption(
+        "--rolecall-rules",
+        default=None,
+        help="rules file for scenario tests (default: shipped playbook)",
+    )
+    parser.addini(
+        "rolecall_rules",
+        "rules file for scenario tests (default: the shipped playbook)",
+        default="",
+    )
 
 
 def pytest_collect_file(parent: pytest.Collector, file_path: Path) -> pytest.Collector | None:
@@ -104,7 +112,10 @@ class ScenarioItem(pytest.Item):
         assert isinstance(parent, ScenarioFile)
         result = parent.results()[self.index]
         if not result.passed:
-            raise ScenarioFailure([f"{result.name}: the rules decided differently"] + [f"  {f}" for f in result.failures])
+            raise ScenarioFailure(
+                [f"{result.name}: the rules decided differently"]
+                + [f"  {f}" for f in result.failures]
+            )
 
     def repr_failure(self, excinfo: pytest.ExceptionInfo[BaseException], style: Any = None) -> str:
         if isinstance(excinfo.value, ScenarioFailure):

@@ -44,7 +44,9 @@ FRAME_KEYS = (WORLD_KEYS - {"field"}) | {"t", "expect", "note"}
 TEAM_KEYS = frozenset({"color", "keeper", "robots"})
 ROBOT_KEYS = frozenset({"pos", "vel", "available", "orientation"})
 EXPECT_KEYS = frozenset({"team", "situation", "tasks", "roles", "dropped", "idle"})
-FIELD_KEYS = frozenset({"base", *(f.name for f in FieldGeometry.__dataclass_fields__.values())} - {"name"})
+FIELD_KEYS = frozenset(
+    {"base", *(f.name for f in FieldGeometry.__dataclass_fields__.values())} - {"name"}
+)
 
 
 @dataclass(frozen=True)
@@ -166,7 +168,9 @@ def _lerp_team(a: Team, b: Team, u: float) -> Team:
         if other is None:
             robots.append(r)
         else:
-            robots.append(replace(r, pos=_lerp(r.pos, other.pos, u), vel=_lerp(r.vel, other.vel, u)))
+            robots.append(
+                replace(r, pos=_lerp(r.pos, other.pos, u), vel=_lerp(r.vel, other.vel, u))
+            )
     return replace(a, all_robots=tuple(robots))
 
 
@@ -186,7 +190,10 @@ def interpolate(a: World, b: World, u: float) -> World:
 
 def _vec(node: YNode | None, what: str, where: Location) -> Vec:
     if isinstance(node, YSeq) and len(node) == 2:
-        return Vec(expect_number(node.items[0], f"{what} x", where), expect_number(node.items[1], f"{what} y", where))
+        return Vec(
+            expect_number(node.items[0], f"{what} x", where),
+            expect_number(node.items[1], f"{what} y", where),
+        )
     got = "nothing" if node is None else node.kind()
     if isinstance(node, YSeq):
         got = f"a list of {len(node)}"
@@ -287,7 +294,7 @@ def _parse_team(node: YNode, name: str, geometry: FieldGeometry, prev: Team | No
     rnode = m.get("robots")
     if rnode is not None:
         rm = expect_map(rnode, f"{name}.robots (id: [x, y])", rnode.loc)
-        for rid_value, (kn, value) in rm.entries.items():
+        for kn, value in rm.entries.values():
             rid = _robot_id(kn, f"{name} robot id")
             if isinstance(value, YScalar) and value.value is None:
                 robots.pop(rid, None)  # "3: ~" removes a robot in a later keyframe
@@ -295,14 +302,19 @@ def _parse_team(node: YNode, name: str, geometry: FieldGeometry, prev: Team | No
             robots[rid] = _parse_robot(rid, value, geometry, robots.get(rid))
         if len(robots) > geometry.max_robots:
             raise RuleError(
-                f"{name} has {len(robots)} robots; {geometry.name} allows at most {geometry.max_robots}",
+                f"{name} has {len(robots)} robots; "
+                f"{geometry.name} allows at most {geometry.max_robots}",
                 rnode.loc,
             )
     return Team(color, keeper, tuple(sorted(robots.values(), key=lambda r: r.id)))
 
 
 def _robot_id(node: YNode, what: str) -> int:
-    if isinstance(node, YScalar) and isinstance(node.value, int) and not isinstance(node.value, bool):
+    if (
+        isinstance(node, YScalar)
+        and isinstance(node.value, int)
+        and not isinstance(node.value, bool)
+    ):
         if 0 <= node.value <= MAX_ROBOT_ID:
             return node.value
         raise RuleError(f"{what} must be from 0 to {MAX_ROBOT_ID}, got {node.value}", node.loc)
@@ -344,18 +356,32 @@ def _parse_world(m: YMap, prev: World | None) -> World:
     world = prev or World(field=geometry)
     rnode = m.get("referee")
     referee = _parse_referee(rnode) if rnode is not None else world.referee
-    us = _parse_team(m.get("us"), "us", geometry, prev.us if prev else None) if "us" in m else world.us
+    us = (
+        _parse_team(m.at("us"), "us", geometry, prev.us if prev else None)
+        if "us" in m
+        else world.us
+    )
     them = (
-        _parse_team(m.get("them"), "them", geometry, prev.them if prev else None) if "them" in m else world.them
+        _parse_team(m.at("them"), "them", geometry, prev.them if prev else None)
+        if "them" in m
+        else world.them
     )
     if us.color == them.color:
         raise RuleError(f"both teams are {us.color}; one must be yellow and the other blue", m.loc)
     bnode = m.get("ball")
-    ball = _parse_ball(bnode, geometry, prev.ball if prev else None) if bnode is not None else world.ball
+    ball = (
+        _parse_ball(bnode, geometry, prev.ball if prev else None)
+        if bnode is not None
+        else world.ball
+    )
     pnode = m.get("placement")
     placement = world.placement
     if pnode is not None:
-        placement = None if isinstance(pnode, YScalar) and pnode.value is None else _vec(pnode, "placement", pnode.loc)
+        placement = (
+            None
+            if isinstance(pnode, YScalar) and pnode.value is None
+            else _vec(pnode, "placement", pnode.loc)
+        )
     return World(field=geometry, referee=referee, us=us, them=them, ball=ball, placement=placement)
 
 
@@ -370,7 +396,9 @@ def _parse_expect(node: YNode) -> tuple[Expectation, ...]:
         team = expect_str(m.get("team"), "expect.team", m.loc)
         if team not in ("us", "them"):
             raise RuleError(f"expect.team must be us or them, got {team!r}", locs["team"])
-    situation = expect_str(m.get("situation"), "expect.situation", m.loc) if "situation" in m else None
+    situation = (
+        expect_str(m.get("situation"), "expect.situation", m.loc) if "situation" in m else None
+    )
     tasks = None
     if "tasks" in m:
         tm = expect_map(m.get("tasks"), "expect.tasks (role: count)", m.loc)
@@ -385,7 +413,9 @@ def _parse_expect(node: YNode) -> tuple[Expectation, ...]:
         rm = expect_map(m.get("roles"), "expect.roles (robot id: role)", m.loc)
         roles = {}
         for rid, (kn, value) in rm.entries.items():
-            roles[_robot_id(kn, "expect.roles robot id")] = expect_str(value, f"expect.roles.{rid}", value.loc)
+            roles[_robot_id(kn, "expect.roles robot id")] = expect_str(
+                value, f"expect.roles.{rid}", value.loc
+            )
             locs[f"roles.{rid}"] = kn.loc
     dropped = None
     if "dropped" in m:
@@ -411,8 +441,10 @@ def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
     m.check_keys(SCENARIO_KEYS, what="the scenario")
     world = _parse_world(m, None)
     name = expect_str(m.get("name"), "name", m.loc) if "name" in m else None
-    description = expect_str(m.get("description"), "description", m.loc) if "description" in m else None
-    expectations = _parse_expect(m.get("expect")) if "expect" in m else ()  # type: ignore[arg-type]
+    description = (
+        expect_str(m.get("description"), "description", m.loc) if "description" in m else None
+    )
+    expectations = _parse_expect(m.at("expect")) if "expect" in m else ()
     keyframes: list[Keyframe] = []
     if "frames" in m:
         frames = expect_seq(m.get("frames"), "frames", m.loc)
@@ -427,10 +459,12 @@ def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
             if "t" in fm:
                 t = expect_number(fm.get("t"), f"frame {index + 1} t (seconds)", fm.loc)
             if t <= last_t:
-                raise RuleError(f"frame {index + 1}: t must increase (got {t:g} after {last_t:g})", fm.loc)
+                raise RuleError(
+                    f"frame {index + 1}: t must increase (got {t:g} after {last_t:g})", fm.loc
+                )
             last_t = t
             current = _parse_world(fm, current)
-            exp = _parse_expect(fm.get("expect")) if "expect" in fm else ()  # type: ignore[arg-type]
+            exp = _parse_expect(fm.at("expect")) if "expect" in fm else ()
             keyframes.append(Keyframe(t, current, exp, fm.loc))
         world = keyframes[0].world
     return Scenario(world, expectations, tuple(keyframes), filename, name, description)
@@ -442,7 +476,9 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
     try:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
-        raise RuleError(f"cannot read scenario: {exc.strerror}", Location(str(path), 1, 1)) from None
+        raise RuleError(
+            f"cannot read scenario: {exc.strerror}", Location(str(path), 1, 1)
+        ) from None
     except UnicodeDecodeError:
         raise RuleError("scenario is not UTF-8 text", Location(str(path), 1, 1)) from None
     return parse_scenario(text, filename=str(path))
@@ -488,8 +524,12 @@ def _field_text(f: FieldGeometry) -> str:
     return "{" + ", ".join(f"{n}: {_num(getattr(f, n))}" for n in names) + "}"
 
 
-def dump_scenario(world: World, *, expect: dict[str, Any] | Iterable[dict[str, Any]] | None = None,
-                  name: str | None = None) -> str:
+def dump_scenario(
+    world: World,
+    *,
+    expect: dict[str, Any] | Iterable[dict[str, Any]] | None = None,
+    name: str | None = None,
+) -> str:
     """The scenario file text for ``world`` (positions rounded to the millimetre).
 
     Args:
@@ -507,12 +547,14 @@ def dump_scenario(world: World, *, expect: dict[str, Any] | Iterable[dict[str, A
     if world.ball.vel == ZERO:
         lines.append(f"ball: {_vec_text(world.ball.pos)}")
     else:
-        lines.append(f"ball: {{pos: {_vec_text(world.ball.pos)}, vel: {_vec_text(world.ball.vel)}}}")
+        lines.append(
+            f"ball: {{pos: {_vec_text(world.ball.pos)}, vel: {_vec_text(world.ball.vel)}}}"
+        )
     if world.placement is not None:
         lines.append(f"placement: {_vec_text(world.placement)}")
     if expect is not None:
         blocks = [expect] if isinstance(expect, dict) else list(expect)
-        lines.append("expect:" if len(blocks) == 1 else "expect:")
+        lines.append("expect:")
         for block in blocks:
             indent = "  " if len(blocks) == 1 else "    "
             body = _expect_lines(block)

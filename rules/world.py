@@ -128,14 +128,20 @@ class FieldGeometry:
     @property
     def our_goal_posts(self) -> list[Vec]:
         """Our goal posts, the one at negative y first."""
-        return [Vec(-self.half_length, -self.goal_width / 2), Vec(-self.half_length, self.goal_width / 2)]
+        return [
+            Vec(-self.half_length, -self.goal_width / 2),
+            Vec(-self.half_length, self.goal_width / 2),
+        ]
 
     @property
     def their_goal_posts(self) -> list[Vec]:
-        return [Vec(self.half_length, -self.goal_width / 2), Vec(self.half_length, self.goal_width / 2)]
+        return [
+            Vec(self.half_length, -self.goal_width / 2),
+            Vec(self.half_length, self.goal_width / 2),
+        ]
 
     def contains(self, p: Vec, *, margin: float = 0.0) -> bool:
-        """Whether ``p`` lies inside the playing area grown by ``margin`` (boundary: ``self.boundary``)."""
+        """Whether ``p`` lies inside the playing area grown by ``margin`` (metres)."""
         return abs(p.x) <= self.half_length + margin and abs(p.y) <= self.half_width + margin
 
     def clamp(self, p: Vec, *, margin: float = 0.0) -> Vec:
@@ -171,7 +177,9 @@ class Robot:
         orientation: Heading in radians, if known.
     """
 
-    EXPR_ATTRS: ClassVar[frozenset[str]] = frozenset({"id", "pos", "vel", "available", "orientation"})
+    EXPR_ATTRS: ClassVar[frozenset[str]] = frozenset(
+        {"id", "pos", "vel", "available", "orientation"}
+    )
 
     id: int
     pos: Vec
@@ -180,7 +188,11 @@ class Robot:
     orientation: float | None = None
 
     def mirrored(self) -> Robot:
-        o = None if self.orientation is None else math.remainder(self.orientation + math.pi, math.tau)
+        o = (
+            None
+            if self.orientation is None
+            else math.remainder(self.orientation + math.pi, math.tau)
+        )
         return replace(self, pos=self.pos.mirrored(), vel=self.vel.mirrored(), orientation=o)
 
 

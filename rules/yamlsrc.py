@@ -83,6 +83,10 @@ class YMap(YNode):
         entry = self.entries.get(key)
         return None if entry is None else entry[1]
 
+    def at(self, key: str) -> YNode:
+        """The value of a key known to be present (check with ``in`` first)."""
+        return self.entries[key][1]
+
     def key_loc(self, key: Any) -> Location:
         return self.entries[key][0].loc
 
@@ -143,13 +147,19 @@ def parse_yaml(text: str, *, filename: str) -> YNode | None:
     try:
         root = loader.get_single_node()
         lines = text.splitlines()
-        return None if root is None else _convert(root, loader, filename, lines, depth=0, budget=[_MAX_NODES])
+        return (
+            None
+            if root is None
+            else _convert(root, loader, filename, lines, depth=0, budget=[_MAX_NODES])
+        )
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         what = exc.problem or "broken YAML"
         if exc.context:
             what = f"{what} ({exc.context})"
-        raise RuleError(f"YAML syntax error: {what}", None if mark is None else _loc(filename, mark)) from None
+        raise RuleError(
+            f"YAML syntax error: {what}", None if mark is None else _loc(filename, mark)
+        ) from None
     except yaml.YAMLError as exc:
         raise RuleError(f"YAML error: {exc}", Location(filename, 1, 1)) from None
     finally:
@@ -171,7 +181,9 @@ def _convert(
     loc = _loc(filename, node.start_mark)
     budget[0] -= 1
     if budget[0] < 0:
-        raise RuleError(f"YAML document too large (more than {_MAX_NODES} values, aliases expanded)", loc)
+        raise RuleError(
+            f"YAML document too large (more than {_MAX_NODES} values, aliases expanded)", loc
+        )
     if depth > _MAX_DEPTH:
         raise RuleError("YAML nested too deeply", loc)
     if isinstance(node, yaml.ScalarNode):
@@ -181,7 +193,9 @@ def _convert(
             raise RuleError(f"cannot read value: {exc.problem}", loc) from None
         return YScalar(loc, value, node.style, _text_loc(filename, node, lines))
     if isinstance(node, yaml.SequenceNode):
-        return YSeq(loc, [_convert(i, loader, filename, lines, depth + 1, budget) for i in node.value])
+        return YSeq(
+            loc, [_convert(i, loader, filename, lines, depth + 1, budget) for i in node.value]
+        )
     if isinstance(node, yaml.MappingNode):
         entries: dict[Any, tuple[YScalar, YNode]] = {}
         for knode, vnode in node.value:
@@ -190,7 +204,9 @@ def _convert(
                 raise RuleError("mapping keys must be plain names or numbers", key.loc)
             if key.value in entries:
                 first = entries[key.value][0].loc
-                raise RuleError(f"duplicate key {key.value!r} (first given at line {first.line})", key.loc)
+                raise RuleError(
+                    f"duplicate key {key.value!r} (first given at line {first.line})", key.loc
+                )
             entries[key.value] = (key, _convert(vnode, loader, filename, lines, depth + 1, budget))
         return YMap(loc, entries)
     raise RuleError("unsupported YAML node", loc)  # pragma: no cover - composer yields only these
@@ -215,7 +231,11 @@ def expect_number(node: YNode | None, what: str, where: Location, *, finite: boo
     """A real number, rejecting NaN/inf (``.nan`` in YAML) and booleans with a located error."""
     import math
 
-    if isinstance(node, YScalar) and isinstance(node.value, int | float) and not isinstance(node.value, bool):
+    if (
+        isinstance(node, YScalar)
+        and isinstance(node.value, int | float)
+        and not isinstance(node.value, bool)
+    ):
         v = float(node.value)
         if finite and not math.isfinite(v):
             raise RuleError(f"{what} must be a finite number, got {node.value}", node.loc)

@@ -1,0 +1,294 @@
+"""The game analyzer and the planner on real situations."""
+
+from __future__ import annotations
+
+import random
+from dataclasses import replace
+
+import pytest
+
+from rules import (
+    DIVISION_A,
+    DIVISION_B,
+    REFEREE_COMMANDS,
+    Ball,
+    DecisionState,
+    Planner,
+    Robot,
+    Team,
+    Vec,
+    World,
+    analyze,
+    load_scenario,
+    parse_playbook,
+)
+from rules.bench import jitter, random_world
+from tests.conftest import SCENARIOS
+
+RULES = """\
+roles:
+  ball_handler: {color: "#d62728"}
+  marker: {color: "#9467bd"}
+  defender: {color: "#1f77b4"}
+  idle: {color: "#bcbd22"}
+idle: idle
+define:
+  threats:
+    rank: them.field_players
+    by: dist(it, field.our_goal)
+    margin: 0.3
+  side:
+    choose: {left: -ball.pos.y, right: ball.pos.y}
+    margin: 0.2
+  broken: 1 / (ball.pos.x - ball.pos.x)
+situations:
+  - name: broken_when
+    when: broken > 1
+    tasks: []
+  - name: play
+    tasks:
+      - role: ball_handler
+        at: ball.pos
+      - role: marker
+        for_each: threats[:2]
+        at: toward(it.pos, field.our_goal, 0.3)
+      - role: defender
+        at: (0, broken)
+      - role: defender
+        at: defense_edge(ball.pos)
+"""
+
+
+def world(
+    us: dict[int, tuple[float, float]],
+    them: dict[int, tuple[float, float]],
+    ball: tuple[float, float],
+    referee: str = "normal_start",
+    field=DIVISION_B,
+) -> World:  # type: ignore[no-untyped-def]
+    return World(
+        field=field,
+        referee=referee,
+        us=Team("yellow", 0, tuple(Robot(i, Vec(*p)) for i, p in us.items())),
+        them=Team("blue", 0, tuple(Robot(i, Vec(*p)) for i, p in them.items())),
+        ball=Ball(Vec(*ball)),
+    )
+
+
+W = world(
+    {0: (-4.3, 0), 1: (-1, 0), 2: (-2, 1), 3: (-2, -1), 4: (-3, 0)},
+    {0: (4.3, 0), 1: (-1.5, 1.5), 2: (-2.5, -1.0), 3: (1, 1)},
+    (-0.5, 0.2),
+)
+
+
+def test_runtime_error_is_reported_and_the_rest_still_runs() -> None:
+    pb = parse_playbook(RULES, filename="coach.yaml")
+    a = analyze(pb, W)
+    assert a.situation == "play", "a failing when is reported and the next situation is tried"
+    keys = [t.key for t in a.tasks]
+    assert keys == ["ball_handler", "marker:2", "marker:1", "defender.2"]
+    messages = [str(e) for e in a.errors]
+    assert len(messages) == 2, messages
+    assert all("coach.yaml:" in m and "division" in m.lower() for m in messages)
+    assert any("situation 'broken_when'" in m for m in messages)
+    assert any("situation 'play', task 3" in m for m in messages)
+    err = a.errors[0]
+    assert err.location is not None and (err.location.line, err.location.column) == (15, 13), (
+        "at the '/'"
+    )
+
+
+def test_for_each_keys_follow_the_opponent_not_the_rank() -> None:
+    pb = parse_playbook(RULES)
+    state = DecisionState()
+    first = {t.key: t.point for t in analyze(pb, W, state=state).tasks}
+    assert {"marker:1", "marker:2"} <= set(first)
+    # Opponent 3 comes close to our goal: it takes a marker from the one further away.
+    moved = replace(
+        W,
+        them=replace(
+            W.them,
+            all_robots=tuple(
+                replace(r, pos=Vec(-3.5, 0.5)) if r.id == 3 else r for r in W.them.all_robots
+            ),
+        ),
+    )
+    keys = [t.key for t in analyze(pb, moved, state=state).tasks]
+    assert "marker:3" in keys and "marker:2" in keys and "marker:1" not in keys
+
+
+def test_threat_ranking_has_hysteresis() -> None:
+    pb = parse_playbook(RULES)
+    state = DecisionState()
+    # two opponents almost equally far from our goal, the first ranked first
+    base = world({0: (-4.3, 0), 1: (-1, 0), 2: (-2, 1)}, {1: (-2.0, 1.0), 2: (-2.0, -1.1)}, (0, 0))
+    ranks = []
+    for dy in (0.0, 0.05, 0.1, 0.15, 0.2, 1.0):  # opponent 1 drifts away
+        w = replace(
+            base,
+            them=replace(
+                base.them,
+                all_robots=tuple(
+                    replace(r, pos=Vec(-2.0, 1.0 + dy)) if r.id == 1 else r
+                    for r in base.them.all_robots
+                ),
+            ),
+        )
+        ranks.append(analyze(pb, w, state=state).tasks[1].key)
+    assert ranks[:5] == ["marker:1"] * 5, (
+        "a lead smaller than the 0.3 m margin does not flip the ranking"
+    )
+    assert ranks[5] == "marker:2"
+
+
+def test_a_millimetre_of_noise_never_flips_a_decision(playbook) -> None:  # type: ignore[no-untyped-def]
+    state = DecisionState()
+    rng = random.Random(3)
+    ball_y = 0.0  # ball exactly on the centre line of the field: the worst case for "side"
+    seen = set()
+    for _ in range(300):
+        w = world(
+            {0: (-4.3, 0), 1: (-1, 0.4), 2: (-2, 1)},
+            {1: (1.0, 0.3)},
+            (0.2 + rng.uniform(-0.001, 0.001), ball_y + rng.uniform(-0.001, 0.001)),
+        )
+        a = analyze(playbook, w, state=state)
+        seen.add((a.decisions["ball_side"], a.decisions["possession"], a.decisions["ball_half"]))
+    assert len(seen) == 1, seen
+
+
+@pytest.mark.parametrize("referee", REFEREE_COMMANDS)
+@pytest.mark.parametrize("field", [DIVISION_A, DIVISION_B], ids=["A", "B"])
+def test_every_referee_command_and_team_size_works(playbook, referee: str, field) -> None:  # type: ignore[no-untyped-def]
+    rng = random.Random(hash(referee) & 0xFFFF)
+    for n in range(1, field.max_robots + 1):
+        w = random_world(rng, referee, n=n)
+        w = replace(
+            w,
+            field=field,
+            us=_fit(w.us, field),
+            them=_fit(w.them, field),
+            ball=Ball(field.clamp(w.ball.pos)),
+        )
+        for team in ("us", "them"):
+            frame = Planner(playbook, team=team).step(w)
+            assert frame.errors == [], [str(e) for e in frame.errors]
+            assert frame.situation is not None
+            mine = w.us if team == "us" else w.them
+            players = [r.id for r in mine.field_players]
+            assert len(frame.tasks) <= len(players)
+            assert set(frame.assignment) <= set(players)
+            assert len(frame.assignment) == len(frame.tasks), "every kept task gets a robot"
+            assert set(frame.roles) == {r.id for r in mine.robots}
+            assert frame.roles.get(0) == "keeper", (
+                "the keeper keeps its own task, outside the assignment"
+            )
+            idle = [rid for rid in players if rid not in frame.assignment]
+            assert all(frame.roles[rid] == playbook.idle_role for rid in idle)
+            if referee in ("halt", "timeout_us", "timeout_them"):
+                assert frame.tasks == []
+            elif n == 1:
+                assert frame.tasks == [] and frame.dropped, (
+                    "fewer robots than tasks: drop from the end"
+                )
+
+
+def _fit(team: Team, field) -> Team:  # type: ignore[no-untyped-def]
+    return replace(
+        team, all_robots=tuple(replace(r, pos=field.clamp(r.pos)) for r in team.all_robots)
+    )
+
+
+def test_dropped_tasks_come_from_the_end(playbook) -> None:  # type: ignore[no-untyped-def]
+    s = load_scenario(SCENARIOS / "fig6_moment_1.yaml")
+    full = Planner(playbook).step(s.world)
+    for keep in range(1, 6):
+        ids = [r.id for r in s.world.us.field_players][:keep]
+        w = replace(
+            s.world,
+            us=replace(
+                s.world.us,
+                all_robots=tuple(r for r in s.world.us.all_robots if r.id in ids or r.id == 0),
+            ),
+        )
+        frame = Planner(playbook).step(w)
+        assert [t.key for t in frame.tasks] == [t.key for t in full.tasks][:keep]
+        assert [t.key for t in frame.dropped] == [t.key for t in full.tasks + full.dropped][keep:]
+
+
+def test_robot_out_of_play_gets_nothing(playbook) -> None:  # type: ignore[no-untyped-def]
+    s = load_scenario(SCENARIOS / "fig6_moment_1.yaml")
+    w = s.world
+    out = replace(
+        w,
+        us=replace(
+            w.us,
+            all_robots=tuple(
+                replace(r, available=False) if r.id == 1 else r for r in w.us.all_robots
+            ),
+        ),
+    )
+    frame = Planner(playbook).step(out)
+    assert 1 not in frame.roles and 1 not in frame.assignment
+    assert len(frame.dropped) == len(Planner(playbook).step(w).dropped) + 1
+
+
+def test_their_analyzer_equals_ours_on_the_mirrored_world(playbook) -> None:  # type: ignore[no-untyped-def]
+    s = load_scenario(SCENARIOS / "fig3_free_kick.yaml")
+    theirs = Planner(playbook, team="them").step(s.world)
+    mirrored = Planner(playbook).step(s.world.mirrored())
+    assert theirs.situation == mirrored.situation == "defend_free_kick"
+    assert theirs.assignment == mirrored.assignment
+    for t, m in zip(theirs.tasks, mirrored.tasks, strict=True):
+        assert t.point == Vec(-m.point.x, -m.point.y), (
+            "their points come back in the world's coordinates"
+        )
+    wall = next(t for t in theirs.tasks if t.role == "ball_handler")
+    ball = s.world.ball.pos
+    assert wall.point.x > ball.x, (
+        "blue defends positive x: its wall stands between the ball and that goal"
+    )
+    assert abs(wall.point.dist(ball) - 0.65) < 1e-9
+
+
+def test_hysteresis_holds_roles_while_robots_jitter(playbook) -> None:  # type: ignore[no-untyped-def]
+    rng = random.Random(11)
+    w = random_world(rng, "normal_start")
+    steady, flicker = Planner(playbook), Planner(playbook)
+    flicker.hysteresis = False
+    changes = {"on": 0, "off": 0}
+    last: dict[str, dict[int, str]] = {}
+    for _ in range(200):
+        w = jitter(w, rng, 0.01)
+        for name, p in (("on", steady), ("off", flicker)):
+            f = p.step(w)
+            if name in last and f.assignment != last[name]:
+                changes[name] += 1
+            last[name] = f.assignment
+    assert changes["on"] <= changes["off"]
+    assert changes["on"] < 10, changes
+
+
+def test_the_papers_task_sets(playbook) -> None:  # type: ignore[no-untyped-def]
+    """Fig. 6 starts with 1 BH, 1 clearer, 2 markers, 1 defender and ends with 1 BH, 2 support
+    attackers, 2 defenders; Fig. 3's free kick gives yellow a BH, two attackers/supporters and a
+    distractor, and blue a BH as wall and two markers."""
+
+    def counts(name: str, team: str = "us") -> dict[str, int]:
+        return (
+            Planner(playbook, team=team).step(load_scenario(SCENARIOS / name).world).role_counts()
+        )
+
+    assert counts("fig6_moment_1.yaml") == {
+        "ball_handler": 1,
+        "clearer": 1,
+        "marker": 2,
+        "defender": 1,
+    }
+    assert counts("fig6_moment_6.yaml") == {"ball_handler": 1, "supporter": 2, "defender": 2}
+    yellow = counts("fig3_free_kick.yaml")
+    assert yellow["ball_handler"] == 1 and yellow["distractor"] == 1
+    assert yellow.get("supporter", 0) + yellow.get("attacker", 0) == 2
+    blue = counts("fig3_free_kick.yaml", team="them")
+    assert blue["ball_handler"] == 1 and blue["marker"] == 2

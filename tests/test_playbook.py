@@ -1,0 +1,116 @@
+"""Rules files: what a coach can write, and the errors they get when it is wrong."""
+
+from __future__ import annotations
+
+import pytest
+
+from rules import RuleError, load_playbook, parse_playbook
+from rules.playbook import default_playbook_path
+
+MINI = """\
+roles:
+  defender: {color: "#1f77b4", description: Stands in front of our goal.}
+  idle:     {color: "#bcbd22"}
+idle: idle
+situations:
+  - name: always
+    tasks:
+      - role: defender
+        at: defense_edge(ball.pos, margin=0.2)
+"""
+
+
+def test_default_playbook_ships_as_package_data() -> None:
+    pb = load_playbook()
+    assert default_playbook_path().is_file()
+    paper = {"defender", "ball_handler", "marker", "supporter", "attacker", "distractor", "clearer"}
+    assert paper <= set(pb.roles)
+    assert pb.idle_role in pb.roles and pb.keeper_task is not None
+    assert all(r.color.startswith("#") and r.description for r in pb.roles.values())
+
+
+def test_minimal_playbook() -> None:
+    pb = parse_playbook(MINI, filename="mini.yaml")
+    assert pb.tiebreak == "sum" and pb.margin == 0.0
+    assert [s.name for s in pb.situations] == ["always"]
+    assert pb.situations[0].tasks[0].key is None
+
+
+def where(text: str) -> tuple[int, int, str]:
+    with pytest.raises(RuleError) as info:
+        parse_playbook(text, filename="coach.yaml")
+    loc = info.value.location
+    assert loc is not None and loc.file == "coach.yaml"
+    return loc.line, loc.column, info.value.message
+
+
+def test_unknown_role_names_the_spot_and_suggests() -> None:
+    line, col, msg = where(MINI.replace("role: defender", "role: defnder"))
+    assert (line, col) == (8, 15)
+    assert "unknown role 'defnder'" in msg and "did you mean 'defender'" in msg
+
+
+def test_unknown_name_inside_an_expression_points_at_the_name() -> None:
+    line, col, msg = where(MINI.replace("defense_edge(ball.pos", "defense_edge(bal.pos"))
+    assert line == 9
+    assert col == len("        at: defense_edge(") + 1
+    assert "bal" in msg and "did you mean 'ball'" in msg
+
+
+def test_quoted_expression_columns_skip_the_quote() -> None:
+    text = MINI.replace("at: defense_edge(ball.pos, margin=0.2)", 'at: "ball.pos + (1, 0) +"')
+    line, col, _ = where(text)
+    assert line == 9 and col > len('        at: "')
+
+
+def test_broken_yaml() -> None:
+    line, _, msg = where(MINI.replace("idle: idle", "idle: [idle"))
+    assert "YAML syntax error" in msg and line >= 4
+
+
+@pytest.mark.parametrize(
+    ("change", "words"),
+    [
+        (("#1f77b4", "blue"), "color must look like"),
+        (("idle: idle\n", ""), "idle: must name"),
+        (("situations:", "situationz:"), "did you mean 'situations'"),
+        (("  - name: always", "  - name: Always"), "lower-case name"),
+        (
+            ("        at: defense_edge(ball.pos, margin=0.2)\n", ""),
+            "at (the task's point) is missing",
+        ),
+        (("idle: idle\n", "idle: idle\nassignment: {tiebreak: summ}\n"), "did you mean 'sum'"),
+        (("idle: idle\n", "idle: idle\nassignment: {hysteresis: -1}\n"), "must not be negative"),
+        (("        at:", "        key: it.id\n        at:"), "only makes sense with for_each"),
+        (("idle: idle\n", "idle: idle\ndefine: {a: b + 1, b: a * 2}\n"), "in a circle"),
+        (("idle: idle\n", "idle: idle\ndefine: {ball: 1}\n"), "built-in name"),
+        (
+            ("idle: idle\n", "idle: idle\ndefine: {side: {choose: {left: 1}}}\n"),
+            "at least two options",
+        ),
+    ],
+)
+def test_mistakes_are_explained(change: tuple[str, str], words: str) -> None:
+    assert change[0] in MINI
+    _, _, msg = where(MINI.replace(*change))
+    assert words in msg
+
+
+def test_duplicate_situation() -> None:
+    text = MINI + "  - name: always\n    tasks: []\n"
+    line, _, msg = where(text)
+    assert line == 10 and "defined twice" in msg
+
+
+def test_definitions_may_come_in_any_order() -> None:
+    text = MINI.replace(
+        "idle: idle\n", "idle: idle\ndefine:\n  spot: base + (0.5, 0)\n  base: field.our_goal\n"
+    )
+    text = text.replace("defense_edge(ball.pos, margin=0.2)", "spot")
+    assert parse_playbook(text).definitions[0].name == "spot"
+
+
+def test_plain_tasks_with_the_same_role_get_distinct_keys() -> None:
+    text = MINI + "      - role: defender\n        at: (0, 0)\n"
+    names = [t.name for t in parse_playbook(text).situations[0].tasks]
+    assert names == ["defender", "defender.2"]
