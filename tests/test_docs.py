@@ -1,0 +1,40 @@
+"""The docs match the behaviour: their examples load and run, every function is listed."""
+
+from __future__ import annotations
+
+import re
+
+from rules import Planner, parse_playbook, parse_scenario
+from rules.check import compare
+from rules.library import FUNCTIONS
+from tests.conftest import ROOT
+
+DOC = (ROOT / "rules" / "README.md").read_text(encoding="utf-8")
+BLOCKS = re.findall(r"```yaml\n(.*?)```", DOC, flags=re.S)
+
+
+def test_the_complete_playbook_example_runs() -> None:
+    pb = parse_playbook(BLOCKS[0], filename="rules/README.md")
+    scenario = parse_scenario(BLOCKS[1], filename="rules/README.md")
+    frame = Planner(pb).step(scenario.world)
+    assert frame.errors == []
+    assert frame.situation == "defend_free_kick" == scenario.expectations[0].situation
+    assert frame.roles[0] == "keeper"
+    assert compare(frame, scenario.expectations[0]) == [], "the example scenario passes as a test"
+
+
+def test_every_function_is_documented() -> None:
+    for name, fn in FUNCTIONS.items():
+        assert f"`{fn.signature}`" in DOC, f"{name} is missing from rules/README.md"
+
+
+def test_the_documented_error_format_is_what_coaches_get() -> None:
+    text = BLOCKS[0].replace("role: marker", "role: markr")
+    try:
+        parse_playbook(text, filename="my.yaml")
+    except Exception as exc:  # noqa: BLE001 - the message is what is under test
+        assert re.match(
+            r"my\.yaml:\d+:\d+: unknown role 'markr' \(did you mean 'marker'\?\)", str(exc)
+        )
+    else:
+        raise AssertionError("an unknown role must not load")
