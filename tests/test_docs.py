@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import re
 
-from rules import Planner, parse_playbook, parse_scenario
+import pytest
+
+from rules import Planner, RuleError, parse_playbook, parse_scenario
 from rules.check import compare
 from rules.library import FUNCTIONS
 from tests.conftest import ROOT
@@ -30,11 +32,7 @@ def test_every_function_is_documented() -> None:
 
 def test_the_documented_error_format_is_what_coaches_get() -> None:
     text = BLOCKS[0].replace("role: marker", "role: markr")
-    try:
+    with pytest.raises(RuleError) as info:
         parse_playbook(text, filename="my.yaml")
-    except Exception as exc:  # noqa: BLE001 - the message is what is under test
-        assert re.match(
-            r"my\.yaml:\d+:\d+: unknown role 'markr' \(did you mean 'marker'\?\)", str(exc)
-        )
-    else:
-        raise AssertionError("an unknown role must not load")
+    pattern = r"my\.yaml:\d+:\d+: unknown role 'markr' \(did you mean 'marker'\?\)"
+    assert re.match(pattern, str(info.value))
