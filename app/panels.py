@@ -129,6 +129,7 @@ class Panels:
         gui.configure_theme(control_width="large", dark_mode=False)
         with gui.add_folder("Analysis"):
             self.status = gui.add_markdown("Starting…")
+        with gui.add_folder("Roles"):
             self.legend = gui.add_markdown(self._legend())
         tabs = gui.add_tab_group()
         with tabs.add_tab("Board"):
@@ -178,12 +179,14 @@ class Panels:
                     viser.uplot.Series(label="held", stroke="#d62728", width=2),
                     viser.uplot.Series(
                         label="switched",
+                        scale="ev",
                         stroke="#2ca02c",
                         width=0,
                         points=viser.uplot.Series_Points(show=True, size=8, fill="#2ca02c"),
                     ),
                     viser.uplot.Series(
                         label="held back",
+                        scale="ev",
                         stroke="#ff7f0e",
                         width=0,
                         points=viser.uplot.Series_Points(show=True, size=6, fill="#ff7f0e"),
@@ -191,7 +194,13 @@ class Panels:
                 ),
                 title="Bottleneck (m)",
                 bands=(viser.uplot.Band(series=(2, 1), fill="rgba(31,119,180,0.12)"),),
-                scales={"x": viser.uplot.Scale(time=False)},
+                # Markers live on their own fixed scale: NaN (no marker) must not reach an
+                # auto-ranged scale, where uPlot would lose the range.
+                scales={
+                    "x": viser.uplot.Scale(time=False),
+                    "y": viser.uplot.Scale(auto=True),
+                    "ev": viser.uplot.Scale(auto=False, range=(0.0, 1.0)),
+                },
                 aspect=1.6,
             )
             self.roles_plot: viser.GuiUplotHandle | None = None
@@ -368,6 +377,11 @@ class Panels:
         def _(_: viser.GuiEvent[Any]) -> None:
             s.playback.robot_speed = float(self.robot_speed.value)
 
+    def select(self, entity: Entity) -> None:
+        """Shows ``entity`` in the robot dropdown (a click on a robot)."""
+        if entity.label in self.robot.options:
+            set_value(self.robot, entity.label)
+
     def selected(self) -> Entity | None:
         try:
             return Entity.parse(self.robot.value)
@@ -444,6 +458,10 @@ class Panels:
                         (rs.x, *rs.values),
                         tuple(series),
                         title="Role index per robot",
+                        scales={
+                            "x": viser.uplot.Scale(time=False),
+                            "y": viser.uplot.Scale(auto=False, range=(-0.5, len(rs.roles) - 0.5)),
+                        },
                         aspect=1.6,
                         order=self.timeline_text.order - 0.01,
                     )

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import threading
 from collections.abc import Awaitable, Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -101,6 +102,7 @@ def segment_colors(colors: Sequence[tuple[int, int, int]]) -> np.ndarray:
 
 
 CAMERA_FOV = math.radians(30)
+PANEL_PX = 430.0
 
 
 def top_down_camera(
@@ -179,6 +181,9 @@ class FieldScene:
         self._on_drag = on_drag
         self._field: FieldGeometry | None = None
         self.robots: dict[Entity, RobotNodes] = {}
+        self.camera_for: dict[
+            int, tuple[tuple[float, float, float], tuple[float, float, float]]
+        ] = {}
         self.scene.set_up_direction("+z")
         self.scene.configure_default_lights(cast_shadow=False)
         self.scene.configure_environment_map(None)
@@ -217,6 +222,7 @@ class FieldScene:
         )
         for node in (self.ball, self.ball_halo):
             self._bind_drag(node, Entity.ball())
+        self.on_select: Callable[[Entity], None] | None = None
         self.analysis_lines: dict[TeamName, viser.LineSegmentsHandle] = {}
         self.analysis_rings: dict[TeamName, viser.LineSegmentsHandle] = {}
         self.task_markers: dict[TeamName, viser.PointCloudHandle] = {}
@@ -269,6 +275,12 @@ class FieldScene:
         @node.on_drag
         async def _(event: viser.SceneNodeDragEvent[Any]) -> None:
             await handler(entity, event)
+
+    def _bind_click(self, node: Any, entity: Entity) -> None:
+        @node.on_click
+        async def _(_: viser.SceneNodePointerEvent[Any]) -> None:
+            if self.on_select is not None:
+                self.on_select(entity)
 
     def set_field(self, field: FieldGeometry) -> None:
         """Draws the field markings for ``field`` (updates the existing nodes)."""
@@ -324,6 +336,7 @@ class FieldScene:
                 visible=False,
             )
             self._bind_drag(body, entity)
+            self._bind_click(body, entity)
             self.robots[entity] = RobotNodes(body, id_label, role_label)
 
     # -- per frame --------------------------------------------------------------------------
@@ -423,7 +436,10 @@ class FieldScene:
         node.visible = True
 
     def reset_camera(self, clients: Iterable[viser.ClientHandle] | None = None) -> None:
-        """Top-down over the whole field, for every client (or the given ones)."""
+        """Top-down over the whole field, for every client (or the given ones).
+
+        Once a client has reported its canvas size the field is fitted to it, beside the panel.
+        """
         assert self._field is not None
         pos, look = top_down_camera(self._field)
         self.server.initial_camera.position = pos
@@ -431,6 +447,25 @@ class FieldScene:
         self.server.initial_camera.fov = CAMERA_FOV
         self.server.initial_camera.up = (0.0, 0.0, 1.0)
         for client in clients if clients is not None else self.server.get_clients().values():
-            client.camera.fov = CAMERA_FOV
-            client.camera.position = pos
-            client.camera.look_at = look
+            cam = client.camera
+            if cam.update_timestamp != 0.0 and cam.image_height > 0 and cam.image_width > 0:
+                width = float(cam.image_width)
+                share = min(1.0, max(0.45, (width - PANEL_PX) / width))
+                pos, look = top_down_camera(
+                    self._field, aspect=width / cam.image_height, share=share
+                )
+            with client.atomic():
+                cam.fov = CAMERA_FOV
+                cam.position = pos
+                cam.look_at = look
+            self.camera_for[client.client_id] = (pos, look)
+
+    def fit_when_known(self, client: viser.ClientHandle) -> None:
+        """Fits the camera to ``client``'s canvas as soon as the browser reports its size."""
+        done = threading.Event()
+
+        @client.camera.on_update
+        def _(cam: viser.CameraHandle) -> None:
+            if not done.is_set():
+                done.set()
+                self.reset_camera([client])

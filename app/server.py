@@ -98,10 +98,12 @@ class App:
         self.scene = FieldScene(self.server, session.world, on_drag=self._on_drag)
         self.scene.reset_camera([])
         self.panels = Panels(self)
+        self.scene.on_select = self.panels.select
 
         @self.server.on_client_connect
         def _(client: viser.ClientHandle) -> None:
             self.scene.reset_camera([client])
+            self.scene.fit_when_known(client)
 
         self._worker = threading.Thread(target=self._run, name="rolecall-frames", daemon=True)
         self._worker.start()

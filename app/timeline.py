@@ -19,8 +19,8 @@ class ScoreSeries:
         optimal: Bottleneck of the optimal assignment in each frame.
         held: Bottleneck of the assignment actually used (hysteresis may keep an older one).
         band: ``optimal + margin``: the held bottleneck stays below it unless the planner switches.
-        switched: ``held`` where the assignment switched, NaN elsewhere (markers).
-        held_back: ``held`` where hysteresis kept the old pairing over a better one, else NaN.
+        switched: 0.95 where the assignment switched, NaN elsewhere (markers on a 0-1 scale).
+        held_back: 0.85 where hysteresis kept the old pairing over a better one, else NaN.
     """
 
     x: np.ndarray
@@ -58,9 +58,12 @@ def score_series(frames: Iterable[Frame], team: TeamName, margin: float) -> Scor
     held_back = np.full(n, np.nan)
     for k, (_, r) in enumerate(rows):
         if getattr(r, "switched", False):
-            switched[k] = held[k]
+            switched[k] = 0.95
         if getattr(r, "held", False):
-            held_back[k] = held[k]
+            held_back[k] = 0.85
+    # Scores must be finite for uPlot's auto range (a frame without tasks scores 0).
+    optimal = np.nan_to_num(optimal, nan=0.0)
+    held = np.nan_to_num(held, nan=0.0)
     return ScoreSeries(x, optimal, held, optimal + margin, switched, held_back)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -214,3 +215,28 @@ def test_any_frame_result_attribute_errors_do_not_crash(app: App) -> None:
     app.push_drag(Entity.ball(), Vec(math.nan, 0.0))
     app.process()
     assert app.session.world.ball.pos == before
+
+
+def test_rules_file_change_is_reloaded_by_the_worker(app: App) -> None:
+    path = app.session.rules_path
+    assert path is not None
+    text = path.read_text(encoding="utf-8")
+    changed = text.replace("hysteresis: 0.15", "hysteresis: 0.25")
+    assert changed != text
+    path.write_text(changed, encoding="utf-8")
+    os.utime(path, (time.time() + 5, time.time() + 5))
+    deadline = time.monotonic() + 5
+    while time.monotonic() < deadline and app.panels.editor.value != changed:
+        time.sleep(0.05)
+    assert app.panels.editor.value == changed
+    assert app.session.playbook.margin == pytest.approx(0.25)
+    path.write_text("roles: [", encoding="utf-8")
+    os.utime(path, (time.time() + 10, time.time() + 10))
+    time.sleep(1.5)
+    assert app.session.playbook.margin == pytest.approx(0.25)  # broken file: last good rules
+    assert app.panels.editor.value == changed
+
+
+def test_clicking_a_robot_selects_it(app: App) -> None:
+    app.panels.select(Entity.robot("them", 2))
+    assert app.panels.selected() == Entity.robot("them", 2)

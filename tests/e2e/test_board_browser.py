@@ -51,6 +51,10 @@ def page(browser: Any, board: Any) -> Iterator[Any]:
     wait_until(lambda: len(board.server.get_clients()) == 1, what="client connected")
     client = next(iter(board.server.get_clients().values()))
     wait_until(lambda: client.camera.update_timestamp != 0.0, what="camera state")
+    # The board fits the camera to the canvas once the browser reports it: wait for that view.
+    wait_until(lambda: client.client_id in board.scene.camera_for, what="camera fit")
+    wanted = np.asarray(board.scene.camera_for[client.client_id][0])
+    wait_until(lambda: np.allclose(client.camera.position, wanted, atol=1e-3), what="fitted camera")
     yield pg
     context.close()
 
