@@ -219,6 +219,12 @@ class App:
         self.frames_drawn += 1
         return frame
 
+    def set_view(self, mode: str) -> None:
+        """Which team's analyzer is drawn: ``ours``, ``theirs`` or ``both``."""
+        self.session.set_view(mode)
+        set_value(self.panels.view, mode)
+        self.request_frame()
+
     def role_colors(self) -> dict[str, str]:
         pb = self.session.playbook
         if pb is None:
@@ -327,7 +333,8 @@ class App:
             return None
         if client is not None:
             client.send_file_download(path.name, text.encode("utf-8"))
-        self.notify(client, "Test saved", f"{path} (run: rolecall check {path})")
+        rules_arg = f" --rules {self.session.rules_path}" if self.session.rules_path else ""
+        self.notify(client, "Test saved", f"{path} (run: rolecall check{rules_arg} {path})")
         return path
 
     # -- lifecycle --------------------------------------------------------------------------

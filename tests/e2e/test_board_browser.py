@@ -144,11 +144,18 @@ def test_broken_rules_are_refused_and_a_fix_applies(page: Any, board: Any) -> No
 
 
 def test_screenshot_for_readme(page: Any, board: Any) -> None:
+    """The README image: the paper's Fig. 3 free kick with both teams' analyzers drawn."""
+    fig3 = Path(__file__).resolve().parents[2] / "static" / "scenarios" / "fig3_free_kick.yaml"
+    assert board.load_scenario_text(fig3.read_text(encoding="utf-8"), fig3.name)
+    board.set_view("both")
     page.get_by_role("tab", name="Board").click()
-    for close in page.locator("button.mantine-Notification-closeButton").all():
+    page.get_by_text("Theirs").first.wait_for(timeout=20_000)
+    wait_until(lambda: board.session.last_frame.results.get("them") is not None, what="both views")
+    for close in page.locator("[class*=Notification] button").all():
         with contextlib.suppress(Exception):
             close.click(timeout=1000)
-    time.sleep(1.0)
+    page.evaluate("document.querySelectorAll('*').forEach(e => { e.scrollTop = 0; })")
+    time.sleep(1.5)
     SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(SCREENSHOT))
     assert SCREENSHOT.stat().st_size > 10_000
