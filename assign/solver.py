@@ -90,17 +90,21 @@ def validate_cost(cost: ArrayLike) -> NDArray[np.float64]:
     Raises:
         ValueError: If the input is not 2-D, not real-valued, or contains NaN or ``-inf``.
     """
+    c = _convert(cost)
+    if c.size and not c.min() > -_INF:  # NaN propagates through min; -inf would be the min
+        _raise_bad_value(c)
+    return c
+
+
+def _convert(cost: ArrayLike) -> NDArray[np.float64]:
+    if type(cost) is np.ndarray and cost.dtype == np.float64 and cost.ndim == 2:
+        return cost  # fast path: nothing to convert
     arr = np.asarray(cost)
     if arr.ndim != 2:
         raise ValueError(f"cost must be a 2-D array, got {arr.ndim}-D with shape {arr.shape}")
     if arr.dtype.kind not in "biuf":
         raise ValueError(f"cost must contain real numbers, got dtype {arr.dtype}")
-    c = np.asarray(arr, dtype=np.float64)
-    if c.size:
-        lowest = c.min()  # NaN propagates through min; -inf is the minimum if present
-        if not lowest > -_INF:
-            _raise_bad_value(c)
-    return c
+    return np.asarray(arr, dtype=np.float64)
 
 
 def _raise_bad_value(c: NDArray[np.float64]) -> None:
@@ -145,9 +149,22 @@ def assignment_cost(
     return float(vals.max()), math.fsum(vals.tolist())
 
 
-def _finite_range(c: NDArray[np.float64]) -> tuple[float, float]:
-    """Smallest and largest finite entries (``c`` validated: no NaN, no -inf)."""
+def _prepare(cost: ArrayLike) -> tuple[NDArray[np.float64], float, float]:
+    """:func:`validate_cost` plus the smallest and largest finite entries (one ``min``).
+
+    For an empty matrix the range is ``(0.0, 0.0)``.
+    """
+    c = _convert(cost)
+    if not c.size:
+        return c, 0.0, 0.0
     lo = float(c.min())
+    if not lo > -_INF:  # NaN propagates through min; -inf would be the min
+        _raise_bad_value(c)
+    return c, *_finite_range(c, lo)
+
+
+def _finite_range(c: NDArray[np.float64], lo: float) -> tuple[float, float]:
+    """Smallest and largest finite entries, given ``lo = c.min()`` (no NaN, no -inf)."""
     hi = float(c.max())
     if hi == _INF:
         finite = c[c < _INF]
@@ -191,14 +208,21 @@ def _bottleneck(
     if sol is None:
         raise _infeasible(c.shape)
     rows, cols = sol
-    b = float(c[rows, cols].max())
+    b = max(c[rows, cols].tolist())
     for _ in range(_MAX_DESCENT):
-        sol = _solve(np.where(c < b, h, _INF))
+        sol = _solve(_forbid(h, c >= b))
         if sol is None:
             return b, rows, cols
         rows, cols = sol
-        b = float(c[rows, cols].max())
+        b = max(c[rows, cols].tolist())
     return _bisect(c, h, b, rows, cols)
+
+
+def _forbid(w: NDArray[np.float64], drop: NDArray[np.bool_]) -> NDArray[np.float64]:
+    """A copy of ``w`` with ``+inf`` where ``drop``."""
+    out = w.copy()
+    out[drop] = _INF
+    return out
 
 
 def _bisect(
@@ -219,12 +243,12 @@ def _bisect(
     lo, hi = 0, vals.size  # invariant: threshold vals[hi] (or b when hi == size) is feasible
     while lo < hi:
         mid = (lo + hi) // 2
-        sol = _solve(np.where(c <= vals[mid], h, _INF))
+        sol = _solve(_forbid(h, c > vals[mid]))
         if sol is None:
             lo = mid + 1
             continue
         rows, cols = sol
-        b = float(c[rows, cols].max())
+        b = max(c[rows, cols].tolist())
         hi = int(np.searchsorted(vals, b))
     return b, rows, cols
 
@@ -258,10 +282,9 @@ def minimax_assignment(
         ([0, 1], [0, 1])
     """
     tb = validate_tiebreak(tiebreak)
-    c = validate_cost(cost)
+    c, lo, hi = _prepare(cost)
     if c.size == 0:
         return _empty()
-    lo, hi = _finite_range(c)
     b, rows, cols = _bottleneck(c, _heuristic(c, lo, hi))
     if tb == "none":
         return rows, cols
@@ -274,7 +297,7 @@ def minimax_assignment(
         w = c * c
     else:
         w = np.square(c / s)
-    sol = _solve(np.where(c <= b, w, _INF))
+    sol = _solve(_forbid(w, c > b))
     assert sol is not None  # (rows, cols) is feasible under this mask
     return sol
 
