@@ -29,6 +29,7 @@ BALL_RGB = (255, 120, 0)
 ROBOT_HEIGHT = 0.15
 Z_LINES = 0.002
 Z_ANALYSIS = 0.02
+_UNSET = object()
 DragHandler = Callable[[Entity, Any], Awaitable[None]]
 
 
@@ -181,6 +182,7 @@ class FieldScene:
         self._on_drag = on_drag
         self._field: FieldGeometry | None = None
         self.robots: dict[Entity, RobotNodes] = {}
+        self._sent: dict[tuple[int, str], Any] = {}
         self.camera_for: dict[
             int, tuple[tuple[float, float, float], tuple[float, float, float]]
         ] = {}
@@ -276,6 +278,14 @@ class FieldScene:
         async def _(event: viser.SceneNodeDragEvent[Any]) -> None:
             await handler(entity, event)
 
+    def _put(self, node: Any, attr: str, value: Any) -> None:
+        """Sets a node property only when it changed (keeps the websocket quiet while dragging)."""
+        key = (id(node), attr)
+        if self._sent.get(key, _UNSET) == value:
+            return
+        setattr(node, attr, value)
+        self._sent[key] = value
+
     def _bind_click(self, node: Any, entity: Entity) -> None:
         @node.on_click
         async def _(_: viser.SceneNodePointerEvent[Any]) -> None:
@@ -304,6 +314,9 @@ class FieldScene:
         }
         for entity in [e for e in self.robots if e not in wanted]:
             nodes = self.robots.pop(entity)
+            for node in (nodes.body, nodes.id_label, nodes.role_label):
+                for k in [k for k in self._sent if k[0] == id(node)]:
+                    del self._sent[k]
             nodes.body.remove()
             nodes.id_label.remove()
             nodes.role_label.remove()
@@ -354,8 +367,8 @@ class FieldScene:
         self.set_field(world.field)
         self.sync_robots(world)
         bp = world.ball.pos
-        self.ball.position = (bp.x, bp.y, BALL_RADIUS * 2.0)
-        self.ball_halo.position = (bp.x, bp.y, 0.01)
+        self._put(self.ball, "position", (bp.x, bp.y, BALL_RADIUS * 2.0))
+        self._put(self.ball_halo, "position", (bp.x, bp.y, 0.01))
         view = tuple(view)
         shown_roles: dict[Entity, str] = {}
         headings: list[tuple[Vec, Vec]] = []
@@ -364,10 +377,10 @@ class FieldScene:
             t = team_of(world, team)
             for r in t.all_robots:
                 nodes = self.robots[Entity.robot(team, r.id)]
-                nodes.body.position = (r.pos.x, r.pos.y, ROBOT_HEIGHT / 2)
-                nodes.body.opacity = None if r.available else 0.3
-                nodes.id_label.position = (r.pos.x, r.pos.y, ROBOT_HEIGHT + 0.01)
-                nodes.role_label.position = (r.pos.x, r.pos.y - 0.12, ROBOT_HEIGHT)
+                self._put(nodes.body, "position", (r.pos.x, r.pos.y, ROBOT_HEIGHT / 2))
+                self._put(nodes.body, "opacity", None if r.available else 0.3)
+                self._put(nodes.id_label, "position", (r.pos.x, r.pos.y, ROBOT_HEIGHT + 0.01))
+                self._put(nodes.role_label, "position", (r.pos.x, r.pos.y - 0.12, ROBOT_HEIGHT))
                 if r.orientation is not None:
                     o = r.orientation
                     headings.append((r.pos, r.pos + Vec(math.cos(o), math.sin(o)) * ROBOT_RADIUS))
@@ -380,7 +393,7 @@ class FieldScene:
                 for r in t.all_robots
             }
             for rid, s in text.items():
-                self.robots[Entity.robot(team, rid)].id_label.text = s
+                self._put(self.robots[Entity.robot(team, rid)].id_label, "text", s)
         self._set_segments(
             self.headings, headings, [(20, 20, 20)] * len(headings), ROBOT_HEIGHT + 0.005
         )
@@ -416,10 +429,10 @@ class FieldScene:
         for entity, nodes in self.robots.items():
             shown = shown_roles.get(entity)
             if shown is None:
-                nodes.role_label.visible = False
+                self._put(nodes.role_label, "visible", False)
             else:
-                nodes.role_label.text = shown
-                nodes.role_label.visible = True
+                self._put(nodes.role_label, "text", shown)
+                self._put(nodes.role_label, "visible", True)
 
     @staticmethod
     def _set_segments(

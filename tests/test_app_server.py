@@ -129,7 +129,7 @@ def test_server_side_drag_moves_and_reanalyses(app: App) -> None:
     settle(app)
     n = app.session.last_frame.index  # type: ignore[union-attr]
     app.push_drag(Entity.ball(), Vec(-3.0, 1.0), begin=True)
-    frame = app.process()
+    frame = app.process(force=True)  # the worker may have drawn it already; this draws again
     assert frame is not None and frame.index > n
     assert app.session.world.ball.pos == Vec(-3.0, 1.0)
     assert app.frame_ms is not None and app.latency_ms is not None
