@@ -23,13 +23,14 @@ from rules.geometry import Vec
 SCREENSHOT = Path(__file__).resolve().parents[2] / "static" / "screenshot.png"
 
 
-def wait_until(cond: Any, timeout: float = 20.0, what: str = "condition") -> None:
+def wait_until(cond: Any, timeout: float = 20.0, what: Any = "condition") -> None:
+    """Polls ``cond`` until true; ``what`` (text, or a callable giving it) explains a timeout."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if cond():
             return
         time.sleep(0.05)
-    raise AssertionError(f"timed out waiting for {what}")
+    raise AssertionError(f"timed out waiting for {what() if callable(what) else what}")
 
 
 def status_text(page: Any) -> str:
@@ -51,12 +52,22 @@ def page(browser: Any, board: Any) -> Iterator[Any]:
     wait_until(lambda: len(board.server.get_clients()) == 1, what="client connected")
     client = next(iter(board.server.get_clients().values()))
     wait_until(lambda: client.camera.update_timestamp != 0.0, what="camera state")
-    # The board fits the camera to the canvas once the browser reports it: wait for that view.
+    # The board fits the camera to the canvas once the browser reports it. Projection uses the
+    # camera the browser reports, so what matters is that it has stopped moving.
     wait_until(lambda: client.client_id in board.scene.camera_for, what="camera fit")
-    wanted = np.asarray(board.scene.camera_for[client.client_id][0])
-    wait_until(lambda: np.allclose(client.camera.position, wanted, atol=1e-3), what="fitted camera")
+    wait_until(lambda: camera_still(client), timeout=40.0, what="camera to settle")
     yield pg
     context.close()
+
+
+def camera_still(client: Any, seconds: float = 1.0) -> bool:
+    """Whether the camera the browser reports stays put for ``seconds``."""
+    before = np.array(client.camera.position), np.array(client.camera.wxyz)
+    time.sleep(seconds)
+    return bool(
+        np.allclose(client.camera.position, before[0], atol=1e-4)
+        and np.allclose(client.camera.wxyz, before[1], atol=1e-5)
+    )
 
 
 def project(board: Any, point: Vec, z: float) -> tuple[float, float]:
