@@ -106,6 +106,24 @@ def analysis_markdown(
     return "\n\n".join(parts)
 
 
+EDITOR_CSS = """<style>
+textarea { min-height: 30em !important; font-family: ui-monospace, Menlo, Consolas, monospace
+  !important; font-size: 11.5px !important; line-height: 1.35 !important; white-space: pre
+  !important; overflow-x: auto !important; tab-size: 2; }
+</style>"""
+
+
+def rules_status(playbook: Any, error: Any) -> str:
+    """The line under the editor: which rules run, and the last error in full."""
+    if playbook is None:
+        running = "No rules loaded."
+    else:
+        running = f"Running `{playbook.filename}` ({len(playbook.roles)} roles)."
+    if error is None:
+        return running
+    return f"**Not applied:** `{error}`  \n{running} (the last good rules keep running)"
+
+
 def set_value(handle: Any, value: Any) -> None:
     """Sets a GUI input's value (viser's setter; mypy sees the property as read-only)."""
     setattr(handle, "value", value)  # noqa: B010
@@ -156,7 +174,10 @@ class Panels:
             self.add_robot = gui.add_button_group("Add robot", ("ours", "theirs"))
             self.edit = gui.add_button_group("Edit", ("undo", "redo", "reset"))
         with tabs.add_tab("Rules"):
+            # viser's multi-line text is a small textarea: make it an editor-sized, monospaced one.
+            gui.add_html(EDITOR_CSS)
             self.editor = gui.add_text("Playbook", s.rules_text, multiline=True)
+            self.rules_status = gui.add_markdown(rules_status(s.playbook, None))
             self.rules_buttons = gui.add_button_group("Rules", ("apply", "save", "download"))
             self.rules_path = gui.add_text("Save to", str(s.save_path))
             self.upload_rules = gui.add_upload_button("Upload rules", mime_type="*/*")

@@ -18,7 +18,7 @@ from typing import Any
 
 import viser
 
-from app.panels import Panels, set_value
+from app.panels import Panels, rules_status, set_value
 from app.scene import FieldScene
 from app.session import Entity, Frame, Session, default_world, position_of, unique_test_path
 from rules.errors import RuleError
@@ -247,7 +247,19 @@ class App:
                 auto_close_seconds=None if error else 4.0,
             )
 
+    def _rules_error(self, client: viser.ClientHandle | None, title: str, err: RuleError) -> None:
+        """Notification (short file name, line, column, message) plus the full text in the panel."""
+        loc = err.location
+        short = (
+            str(err)
+            if loc is None
+            else f"{Path(loc.file).name}:{loc.line}:{loc.column}: {err.message}"
+        )
+        self.panels.rules_status.content = rules_status(self.session.playbook, err)
+        self.notify(client, title, short, error=True)
+
     def _rules_changed(self) -> None:
+        self.panels.rules_status.content = rules_status(self.session.playbook, None)
         self.panels.legend.content = self.panels._legend()
         set_value(self.panels.margin, round(self.session.margin, 2))
 
@@ -257,7 +269,7 @@ class App:
         """Applies editor text; on error notifies with file:line:col and keeps the last rules."""
         err = self.session.apply_rules(text, filename=filename)
         if err is not None:
-            self.notify(client, "Rules not applied", str(err), error=True)
+            self._rules_error(client, "Rules not applied", err)
             return err
         self._rules_changed()
         self.notify(client, "Rules applied", f"{len(self.session.playbook.roles)} roles")
@@ -274,7 +286,7 @@ class App:
             self.notify(client, "Not saved", f"{path}: {exc}", error=True)
             return RuleError(str(exc))
         if err is not None:
-            self.notify(client, "Not saved: rules have an error", str(err), error=True)
+            self._rules_error(client, "Not saved: rules have an error", err)
             return err
         self._rules_changed()
         self.notify(client, "Rules saved", str(path))
@@ -287,7 +299,7 @@ class App:
             return
         text, err = change
         if err is not None:
-            self.notify(None, "Rules file changed but has an error", str(err), error=True)
+            self._rules_error(None, "Rules file changed but has an error", err)
             return
         set_value(self.panels.editor, text)
         self._rules_changed()
