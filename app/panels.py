@@ -365,18 +365,12 @@ class Panels:
         @self.playback.on_click
         def _(_: viser.GuiEvent[Any]) -> None:
             action = self.playback.value
-            with s.lock:
-                if action == "play":
-                    if s.has_sequence and s.playback.time >= s.duration:
-                        s.seek(0.0)
-                    s.playback.playing = True
-                elif action == "pause":
-                    s.playback.playing = False
-                else:
-                    s.playback.playing = False
-                    s.seek(s.playback.time + 0.1 * s.playback.speed)
-                    if s.playback.simulate:
-                        s._drive(0.1 * s.playback.speed)
+            if action == "play":
+                s.play()
+            elif action == "pause":
+                s.playback.playing = False
+            else:
+                s.step_playback(0.1)
             app.request_frame()
 
         @self.time.on_update

@@ -317,13 +317,7 @@ class App:
             self.notify(client, "Scenario not loaded", str(err), error=True)
             return False
         s = self.session
-        with s.lock:
-            s.scenario = scenario
-            s.playback.playing = False
-            s.playback.time = 0.0
-            s.set_world(scenario.world)
-            s._initial_world = s.world
-            s.clear_history()
+        s.load_scenario(scenario)
         self.panels.time.max = max(s.duration, 0.1)
         self.panels.time.disabled = not s.has_sequence
         self.notify(client, "Scenario loaded", filename)

@@ -647,6 +647,31 @@ class Session:
                 changed = self._drive(dt * pb.speed) or changed
             return changed
 
+    def step_playback(self, dt: float = 0.1) -> None:
+        """One manual step: pauses, advances ``dt`` (times speed), drives if simulating."""
+        with self.lock:
+            self.playback.playing = False
+            self.seek(self.playback.time + dt * self.playback.speed)
+            if self.playback.simulate:
+                self._drive(dt * self.playback.speed)
+
+    def play(self) -> None:
+        """Starts playback (from the start again when at the end)."""
+        with self.lock:
+            if self.has_sequence and self.playback.time >= self.duration:
+                self.seek(0.0)
+            self.playback.playing = True
+
+    def load_scenario(self, scenario: Any) -> None:
+        """Replaces the world with ``scenario``'s first frame; its keyframes drive playback."""
+        with self.lock:
+            self.scenario = scenario
+            self.playback.playing = False
+            self.playback.time = 0.0
+            self._set_world(sanitized(scenario.world), record=True)
+            self._initial_world = self._world
+            self.history.clear()
+
     def _drive(self, dt: float) -> bool:
         """Moves our robots toward their task points at ``robot_speed`` for ``dt`` seconds."""
         frame = self.last_frame

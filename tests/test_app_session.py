@@ -251,3 +251,18 @@ def test_entity_labels_round_trip() -> None:
         assert Entity.parse(e.label) == e
     with pytest.raises(ValueError):
         Entity.parse("referee 1")
+
+
+def test_play_step_and_load_scenario(fig6: Session) -> None:
+    fig6.seek(fig6.duration)
+    fig6.play()
+    assert fig6.playback.playing and fig6.playback.time == 0.0
+    fig6.step_playback(0.5)
+    assert not fig6.playback.playing and fig6.playback.time == pytest.approx(0.5)
+    fig6.step()
+    fig6.load_scenario(rules.parse_scenario(rules.dump_scenario(default_world("division_a"))))
+    assert fig6.world.field.name == "division_a" and not fig6.has_sequence
+    assert len(fig6.history) == 0
+    fig6.move(Entity.ball(), Vec(1.0, 1.0))
+    fig6.reset_world()
+    assert fig6.world.ball.pos == Vec(0.0, 0.0)
