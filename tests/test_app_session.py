@@ -266,3 +266,20 @@ def test_play_step_and_load_scenario(fig6: Session) -> None:
     fig6.move(Entity.ball(), Vec(1.0, 1.0))
     fig6.reset_world()
     assert fig6.world.ball.pos == Vec(0.0, 0.0)
+
+
+def test_hysteresis_off_switches_more_and_never_holds(playbook: rules.Playbook) -> None:
+    from app.timeline import score_series
+
+    scenario = rules.load_scenario(STATIC / "fig6_sequence.yaml")
+    counts = {}
+    for on in (True, False):
+        s = Session(scenario.world, playbook=playbook, scenario=scenario)
+        s.hysteresis = on
+        for k in range(151):
+            s.seek(k * 0.05)
+            s.step()
+        sc = score_series(s.history, "us", s.margin)
+        counts[on] = (sc.switch_count, sc.held_count)
+    assert counts[True][1] > 0 and counts[False][1] == 0
+    assert counts[False][0] >= counts[True][0]
