@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import os
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -154,8 +155,12 @@ def test_broken_rules_are_refused_and_a_fix_applies(page: Any, board: Any) -> No
     assert board.session.playbook is not good
 
 
-def test_screenshot_for_readme(page: Any, board: Any) -> None:
-    """The README image: the paper's Fig. 3 free kick with both teams' analyzers drawn."""
+def test_screenshot_for_readme(page: Any, board: Any, tmp_path: Path) -> None:
+    """The README image: the paper's Fig. 3 free kick with both teams' analyzers drawn.
+
+    Written to a temporary folder; with ``ROLECALL_UPDATE_SCREENSHOT=1`` it replaces
+    ``static/screenshot.png`` (so a test run does not dirty the work tree).
+    """
     fig3 = Path(__file__).resolve().parents[2] / "static" / "scenarios" / "fig3_free_kick.yaml"
     assert board.load_scenario_text(fig3.read_text(encoding="utf-8"), fig3.name)
     board.set_view("both")
@@ -167,6 +172,6 @@ def test_screenshot_for_readme(page: Any, board: Any) -> None:
             close.click(timeout=1000)
     page.evaluate("document.querySelectorAll('*').forEach(e => { e.scrollTop = 0; })")
     time.sleep(1.5)
-    SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
-    page.screenshot(path=str(SCREENSHOT))
-    assert SCREENSHOT.stat().st_size > 10_000
+    shot = SCREENSHOT if os.environ.get("ROLECALL_UPDATE_SCREENSHOT") == "1" else tmp_path / "s.png"
+    page.screenshot(path=str(shot))
+    assert shot.stat().st_size > 10_000
