@@ -24,12 +24,22 @@ def cmd_serve(args: argparse.Namespace) -> int:
             f"warning: serving on {args.host}: anyone who can reach this address can use the app",
             file=sys.stderr,
         )
-    serve(
-        rules=Path(args.rules) if args.rules else None,
-        scenario=Path(args.scenario) if args.scenario else None,
-        host=args.host,
-        port=args.port,
-    )
+    try:
+        serve(
+            rules=Path(args.rules) if args.rules else None,
+            scenario=Path(args.scenario) if args.scenario else None,
+            host=args.host,
+            port=args.port,
+        )
+    except RuleError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:  # the port is taken, the address cannot be bound
+        print(
+            f"error: cannot serve on {args.host}:{args.port}: {exc.strerror or exc}",
+            file=sys.stderr,
+        )
+        return 1
     return 0
 
 

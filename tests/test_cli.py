@@ -128,3 +128,12 @@ def test_the_sequence_is_the_six_moments() -> None:
         m.expectations[0].situation for m in moments
     ]
     assert [k.expect[0].tasks for k in seq.keyframes] == [m.expectations[0].tasks for m in moments]
+
+
+def test_serve_with_broken_rules_says_where_and_exits(tmp_path: Path) -> None:
+    rules = tmp_path / "rules.yaml"
+    rules.write_text("roles: {a: {color: '#000000'}}\nidle: b\nsituations: []\n")
+    r = rolecall("serve", "--rules", str(rules), "--port", "0")
+    assert r.returncode == 1
+    assert f"{rules}:2:7: unknown role 'b'" in r.stderr
+    assert "Traceback" not in r.stderr
