@@ -16,9 +16,10 @@ import numpy as np
 import viser
 import viser.uplot
 
+from app.scene import PANEL_WIDTH
 from app.session import TEAMS, VIEW_MODES, Entity, Frame, TeamName, entities
 from app.timeline import role_changes, role_series, score_series
-from rules.world import FIELD_PRESETS, REFEREE_COMMANDS
+from rules import FIELD_PRESETS, REFEREE_COMMANDS, FrameResult, Playbook, Role, RuleError, World
 
 if TYPE_CHECKING:
     from app.server import App
@@ -26,25 +27,21 @@ if TYPE_CHECKING:
 TEAM_TITLES = {"us": "Ours", "them": "Theirs"}
 
 
-def _m(value: Any) -> str:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        return "–"
+def _m(v: float) -> str:
     return f"{v:.2f} m" if math.isfinite(v) else "–"
 
 
-def role_legend(roles: Mapping[str, Any]) -> str:
+def role_legend(roles: Mapping[str, Role]) -> str:
     """Markdown legend: a coloured swatch, name and description per role."""
     lines = []
     for name, role in roles.items():
-        color = getattr(role, "color", "#999999")
-        desc = getattr(role, "description", "")
-        lines.append(f'<span style="color:{color}">■</span> **{name}** {desc}'.rstrip())
+        lines.append(
+            f'<span style="color:{role.color}">■</span> **{name}** {role.description}'.rstrip()
+        )
     return "  \n".join(lines)
 
 
-def team_markdown(team: TeamName, result: Any, role_colors: Mapping[str, str]) -> str:
+def team_markdown(team: TeamName, result: FrameResult, role_colors: Mapping[str, str]) -> str:
     """One team's read-out: situation, robot → role, tasks, dropped tasks and scores."""
     out = [f"**{TEAM_TITLES[team]}** situation: `{result.situation or 'none'}`"]
     out.append(
@@ -62,10 +59,10 @@ def team_markdown(team: TeamName, result: Any, role_colors: Mapping[str, str]) -
     out.append("\n".join(rows))
     task_lines = []
     for t in result.tasks:
-        rid = who.get(t.key)
+        robot = who.get(t.key)
         task_lines.append(
             f"{t.priority}. `{t.key}` ({t.role}) at ({t.point.x:.2f}, {t.point.y:.2f})"
-            + (f" ← robot {rid}" if rid is not None else "")
+            + (f" ← robot {robot}" if robot is not None else "")
         )
     if task_lines:
         out.append("Tasks:  \n" + "  \n".join(task_lines))
@@ -83,11 +80,8 @@ def analysis_markdown(
     role_colors: Mapping[str, str],
     frame_ms: float | None = None,
     latency_ms: float | None = None,
-    available: bool = True,
 ) -> str:
     """The analysis read-out for ``frame`` (what the panel shows; also asserted by tests)."""
-    if not available:
-        return "Analysis unavailable: the rules package has no planner yet."
     if frame is None:
         return "Waiting for the first frame…"
     parts = []
@@ -113,12 +107,9 @@ textarea { min-height: 30em !important; font-family: ui-monospace, Menlo, Consol
 </style>"""
 
 
-def rules_status(playbook: Any, error: Any) -> str:
+def rules_status(playbook: Playbook, error: RuleError | None) -> str:
     """The line under the editor: which rules run, and the last error in full."""
-    if playbook is None:
-        running = "No rules loaded."
-    else:
-        running = f"Running `{playbook.filename}` ({len(playbook.roles)} roles)."
+    running = f"Running `{playbook.filename}` ({len(playbook.roles)} roles)."
     if error is None:
         return running
     return f"**Not applied:** `{error}`  \n{running} (the last good rules keep running)"
@@ -129,7 +120,7 @@ def set_value(handle: Any, value: Any) -> None:
     setattr(handle, "value", value)  # noqa: B010
 
 
-def robot_options(world: Any) -> tuple[str, ...]:
+def robot_options(world: World) -> tuple[str, ...]:
     return tuple(e.label for e in entities(world) if e.kind == "robot") or ("none",)
 
 
@@ -145,10 +136,11 @@ class Panels:
         gui = app.server.gui
         s = app.session
         gui.configure_theme(control_width="large", dark_mode=False)
+        gui.main_panel.set_width(PANEL_WIDTH)  # the rules editor needs the room
         with gui.add_folder("Analysis"):
             self.status = gui.add_markdown("Starting…")
         with gui.add_folder("Roles"):
-            self.legend = gui.add_markdown(self._legend())
+            self.legend = gui.add_markdown(role_legend(s.playbook.roles))
         tabs = gui.add_tab_group()
         with tabs.add_tab("Board"):
             self.reset_view = gui.add_button("Reset view")
@@ -244,12 +236,6 @@ class Panels:
         self._bind()
 
     # -- wiring -----------------------------------------------------------------------------
-
-    def _legend(self) -> str:
-        pb = self.app.session.playbook
-        if pb is None:
-            return ""
-        return role_legend(pb.roles)
 
     def _bind(self) -> None:
         app, s = self.app, self.app.session
@@ -415,7 +401,6 @@ class Panels:
             role_colors=colors,
             frame_ms=frame_ms,
             latency_ms=latency_ms,
-            available=s.analysis_available,
         )
         options = robot_options(frame.world)
         if tuple(self.robot.options) != options:
@@ -441,8 +426,7 @@ class Panels:
         sc = score_series(frames, team, s.margin)
         if len(sc.x) >= 2:
             self.scores_plot.data = (sc.x, sc.optimal, sc.band, sc.held, sc.switched, sc.held_back)
-        order = list(s.playbook.roles) if s.playbook is not None else []
-        rs = role_series(frames, team, order)
+        rs = role_series(frames, team, list(s.playbook.roles))
         if len(rs.x) >= 2 and rs.robots:
             robots = tuple(rs.robots)
             if self.roles_plot is None or robots != self._roles_plot_robots:

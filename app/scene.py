@@ -18,8 +18,8 @@ import numpy as np
 import viser
 
 from app.session import TEAMS, Entity, Frame, TeamName, team_of
-from rules.geometry import Vec
-from rules.world import BALL_RADIUS, ROBOT_RADIUS, FieldGeometry, World
+from rules import FieldGeometry, FrameResult, Vec, World
+from rules.world import BALL_RADIUS, ROBOT_RADIUS
 
 TEAM_RGB: dict[str, tuple[int, int, int]] = {"yellow": (245, 205, 20), "blue": (40, 110, 235)}
 IDLE_RGB = (150, 150, 150)
@@ -103,7 +103,10 @@ def segment_colors(colors: Sequence[tuple[int, int, int]]) -> np.ndarray:
 
 
 CAMERA_FOV = math.radians(30)
-PANEL_PX = 430.0
+PANEL_WIDTH = 560.0
+"""Width of the side panel in CSS pixels: wide enough for the rules editor."""
+PANEL_PX = PANEL_WIDTH + 45.0
+"""Canvas width the panel covers, with its gap to the edge and some air."""
 
 
 def top_down_camera(
@@ -143,14 +146,18 @@ class Overlay:
 
 
 def overlay_for(
-    world: World, team: TeamName, result: Any, role_colors: Mapping[str, str], idle_role: str | None
+    world: World,
+    team: TeamName,
+    result: FrameResult,
+    role_colors: Mapping[str, str],
+    idle_role: str,
 ) -> Overlay:
     """Lines from each assigned robot to its task point, task markers, roles and idle robots."""
     robots = {r.id: r for r in team_of(world, team).all_robots}
     roles = {int(k): str(v) for k, v in result.roles.items()}
     lines: list[tuple[Vec, Vec]] = []
     line_colors: list[tuple[int, int, int]] = []
-    targets: Mapping[int, Vec] = getattr(result, "targets", {}) or {}
+    targets = result.targets
     for rid, target in sorted(targets.items()):
         robot = robots.get(rid)
         if robot is None:
@@ -158,9 +165,8 @@ def overlay_for(
         lines.append((robot.pos, target))
         line_colors.append(hex_to_rgb(role_colors.get(roles.get(rid, ""), "#999999")))
     tasks = list(result.tasks)
-    keeper_task = getattr(result, "keeper_task", None)
-    if keeper_task is not None:
-        tasks.append(keeper_task)
+    if result.keeper_task is not None:
+        tasks.append(result.keeper_task)
     pts = [t.point for t in tasks]
     cols = [hex_to_rgb(role_colors.get(t.role, "#999999")) for t in tasks]
     idle = [rid for rid in roles if rid not in targets]
@@ -360,7 +366,7 @@ class FieldScene:
         *,
         view: Iterable[TeamName],
         role_colors: Mapping[str, str],
-        idle_role: str | None,
+        idle_role: str,
     ) -> None:
         """Moves everything to ``frame``'s world and redraws the analysis (call in ``atomic()``)."""
         world = frame.world
@@ -463,7 +469,7 @@ class FieldScene:
             cam = client.camera
             if cam.update_timestamp != 0.0 and cam.image_height > 0 and cam.image_width > 0:
                 width = float(cam.image_width)
-                share = min(1.0, max(0.45, (width - PANEL_PX) / width))
+                share = min(1.0, max(0.4, (width - PANEL_PX) / width))
                 pos, look = top_down_camera(
                     self._field, aspect=width / cam.image_height, share=share
                 )

@@ -18,32 +18,38 @@ from typing import Any
 
 import viser
 
-from app.panels import Panels, rules_status, set_value
+from app.panels import Panels, role_legend, rules_status, set_value
 from app.scene import FieldScene
-from app.session import Entity, Frame, Session, default_world, position_of, unique_test_path
-from rules.errors import RuleError
-from rules.geometry import Vec
+from app.session import Entity, Frame, Session, position_of, unique_test_path
+from rules import (
+    Location,
+    RuleError,
+    Vec,
+    atomic_write,
+    default_playbook_path,
+    load_playbook,
+    load_scenario,
+    parse_scenario,
+)
 
 RULES_POLL_S = 1.0
 PLAYBACK_DT = 1.0 / 30.0
 
 
 def default_scenario_path() -> Path:
-    """The paper's Fig. 6 sequence shipped in ``static/scenarios``."""
-    try:
-        base = importlib.resources.files("static")
-    except ModuleNotFoundError:  # running from a tree without static/ (no scenarios yet)
-        return (
-            Path(__file__).resolve().parent.parent / "static" / "scenarios" / "fig6_sequence.yaml"
+    """The paper's Fig. 6 sequence shipped in ``static/scenarios`` (package data).
+
+    Raises:
+        RuleError: The file is not there: rolecall is not installed correctly.
+    """
+    path = Path(str(importlib.resources.files("static") / "scenarios" / "fig6_sequence.yaml"))
+    if not path.is_file():
+        raise RuleError(
+            "the default scenario is missing: rolecall is not installed correctly "
+            "(package data static/scenarios/fig6_sequence.yaml)",
+            Location(str(path), 1, 1),
         )
-    return Path(str(base / "scenarios" / "fig6_sequence.yaml"))
-
-
-def default_rules_path() -> Path | None:
-    import rules
-
-    fn = getattr(rules, "default_playbook_path", None)
-    return None if fn is None else Path(fn())
+    return path
 
 
 @dataclass
@@ -211,7 +217,7 @@ class App:
                 frame,
                 view=s.view_teams,
                 role_colors=self.role_colors(),
-                idle_role=getattr(s.playbook, "idle_role", None),
+                idle_role=s.playbook.idle_role,
             )
             t1 = time.perf_counter()
             self.frame_ms = (t1 - t0) * 1000.0
@@ -227,10 +233,7 @@ class App:
         self.request_frame()
 
     def role_colors(self) -> dict[str, str]:
-        pb = self.session.playbook
-        if pb is None:
-            return {}
-        return {name: getattr(role, "color", "#999999") for name, role in pb.roles.items()}
+        return {name: role.color for name, role in self.session.playbook.roles.items()}
 
     # -- rules, files -----------------------------------------------------------------------
 
@@ -260,7 +263,7 @@ class App:
 
     def _rules_changed(self) -> None:
         self.panels.rules_status.content = rules_status(self.session.playbook, None)
-        self.panels.legend.content = self.panels._legend()
+        self.panels.legend.content = role_legend(self.session.playbook.roles)
         set_value(self.panels.margin, round(self.session.margin, 2))
 
     def apply_rules(
@@ -309,10 +312,8 @@ class App:
     def load_scenario_text(
         self, text: str, filename: str, *, client: viser.ClientHandle | None = None
     ) -> bool:
-        import rules
-
         try:
-            scenario = rules.parse_scenario(text, filename=filename)
+            scenario = parse_scenario(text, filename=filename)
         except RuleError as err:
             self.notify(client, "Scenario not loaded", str(err), error=True)
             return False
@@ -327,15 +328,13 @@ class App:
 
     def save_test(self, folder: Path, *, client: viser.ClientHandle | None = None) -> Path | None:
         """Writes the current world with its expectations into ``folder`` and offers a download."""
-        import rules
-
         try:
             text = self.session.test_yaml()
-            exp = self.session.test_expectation() or {}
+            exp = self.session.test_expectation()
             folder.mkdir(parents=True, exist_ok=True)
-            path = unique_test_path(folder, exp.get("situation"))
-            rules.atomic_write(path, text)
-        except (OSError, RuleError, AttributeError) as exc:
+            path = unique_test_path(folder, exp["situation"])
+            atomic_write(path, text)
+        except (OSError, RuleError) as exc:
             self.notify(client, "Test not saved", str(exc), error=True)
             return None
         if client is not None:
@@ -362,22 +361,15 @@ class App:
 
 
 def build_session(rules: Path | None = None, scenario: Path | None = None) -> Session:
-    """The session for ``rules`` and ``scenario`` (defaults: shipped playbook and Fig. 6)."""
-    import rules as rules_pkg
+    """The session for ``rules`` and ``scenario`` (defaults: shipped playbook and Fig. 6).
 
-    rules_path = rules if rules is not None else default_rules_path()
-    playbook = None
-    load = getattr(rules_pkg, "load_playbook", None)
-    if rules_path is not None and load is not None:
-        playbook = load(rules_path)
-    scenario_path = scenario if scenario is not None else default_scenario_path()
-    scen = None
-    world = default_world()
-    load_scen = getattr(rules_pkg, "load_scenario", None)
-    if load_scen is not None and (scenario is not None or scenario_path.exists()):
-        scen = load_scen(scenario_path)
-        world = scen.world
-    session = Session(world, playbook=playbook, rules_path=rules_path, scenario=scen)
+    Raises:
+        RuleError: A rules or scenario file is missing or broken (``file:line:col: message``).
+    """
+    rules_path = rules if rules is not None else default_playbook_path()
+    playbook = load_playbook(rules_path)
+    scen = load_scenario(scenario if scenario is not None else default_scenario_path())
+    session = Session(scen.world, playbook=playbook, rules_path=rules_path, scenario=scen)
     if rules is None:
         # The shipped playbook lives inside the package: watch it, but save elsewhere.
         session.save_path = Path("playbook.yaml")
@@ -393,6 +385,8 @@ def serve(
     block: bool = True,
 ) -> App:
     """Starts the board and prints its URL.
+
+    A broken rules or scenario file raises :class:`RuleError` before anything is served.
 
     Args:
         rules: Playbook file (default: the shipped playbook).

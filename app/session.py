@@ -11,14 +11,28 @@ import math
 import threading
 import time
 from collections import Counter, deque
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Literal, Protocol
+from typing import Any, Literal
 
-from rules.errors import RuleError
-from rules.geometry import Vec
-from rules.world import FIELD_PRESETS, REFEREE_COMMANDS, Ball, Robot, Team, World
+from rules import (
+    FIELD_PRESETS,
+    REFEREE_COMMANDS,
+    Ball,
+    FrameResult,
+    Planner,
+    Playbook,
+    Robot,
+    RuleError,
+    Scenario,
+    Team,
+    Vec,
+    World,
+    atomic_write,
+    dump_scenario,
+    parse_playbook,
+)
 
 TeamName = Literal["us", "them"]
 TEAMS: tuple[TeamName, ...] = ("us", "them")
@@ -32,42 +46,6 @@ VIEW_MODES: dict[str, tuple[TeamName, ...]] = {
 MAX_ROBOT_ID = 15
 HISTORY_LENGTH = 600
 UNDO_LENGTH = 200
-
-
-class PlannerLike(Protocol):
-    """What the session needs of :class:`rules.Planner` (kept structural for tests)."""
-
-    playbook: Any
-    margin: float
-    hysteresis: bool
-
-    def step(self, world: World) -> Any: ...
-
-    def reset(self) -> None: ...
-
-
-PlannerFactory = Callable[[Any, TeamName], PlannerLike]
-
-
-def _default_planner_factory() -> PlannerFactory | None:
-    """``rules.Planner`` if the rules package provides it, else None."""
-    try:
-        import rules
-    except ImportError:  # pragma: no cover - rules is part of this repository
-        return None
-    planner = getattr(rules, "Planner", None)
-    if planner is None:
-        return None
-    return lambda playbook, team: planner(playbook, team=team)
-
-
-def _parse_playbook(text: str, filename: str) -> Any:
-    import rules
-
-    parse = getattr(rules, "parse_playbook", None)
-    if parse is None:
-        raise RuleError("the rules package cannot parse playbooks yet")
-    return parse(text, filename=filename)
 
 
 # --------------------------------------------------------------------------------------------
@@ -181,7 +159,7 @@ def sanitized(world: World) -> World:
 
 
 def default_world(field_name: str = "division_b") -> World:
-    """A neutral formation used when no scenario is given or it cannot be read."""
+    """A neutral formation (tests, and worlds built from scratch)."""
     geometry = FIELD_PRESETS[field_name]
     n = geometry.max_robots
     hl = geometry.half_length
@@ -230,7 +208,7 @@ class Frame:
         index: Running frame number.
         time: Sequence time in seconds (0 when not playing a sequence).
         world: The (sanitised) world that was analysed.
-        results: ``rules.FrameResult`` per analysed team (``"us"``/``"them"``).
+        results: The planner's result per analysed team (``"us"``/``"them"``).
         errors: Run-time rule errors and planner failures, as text with file:line:col.
         analysis_ms: Time spent in the planners.
     """
@@ -238,12 +216,12 @@ class Frame:
     index: int
     time: float
     world: World
-    results: Mapping[TeamName, Any]
+    results: Mapping[TeamName, FrameResult]
     errors: tuple[str, ...]
     analysis_ms: float
 
 
-def expectation(result: Any) -> dict[str, Any]:
+def expectation(result: FrameResult) -> dict[str, Any]:
     """The ``expect:`` block pinning a frame: situation, tasks per role, roles per robot."""
     counts = Counter(t.role for t in result.tasks)
     return {
@@ -279,10 +257,9 @@ class Session:
 
     Args:
         world: The starting world.
-        playbook: A parsed ``rules.Playbook`` or None until rules are available.
+        playbook: The rules that run.
         rules_path: The rules file on disk (watched and saved to), if any.
-        scenario: A ``rules.Scenario`` whose keyframes drive playback, if any.
-        planner_factory: Builds a planner for ``(playbook, team)``; defaults to ``rules.Planner``.
+        scenario: The scenario whose keyframes drive playback, if any.
         history_length: Frames kept for the timeline.
     """
 
@@ -290,10 +267,9 @@ class Session:
         self,
         world: World,
         *,
-        playbook: Any = None,
+        playbook: Playbook,
         rules_path: Path | None = None,
-        scenario: Any = None,
-        planner_factory: PlannerFactory | None = None,
+        scenario: Scenario | None = None,
         history_length: int = HISTORY_LENGTH,
     ) -> None:
         self.lock = threading.RLock()
@@ -302,13 +278,12 @@ class Session:
         self.scenario = scenario
         self.rules_path = rules_path
         self.save_path: Path = rules_path if rules_path is not None else Path("playbook.yaml")
-        self.playbook: Any = playbook
-        self.rules_text: str = getattr(playbook, "text", "") if playbook is not None else ""
+        self.playbook = playbook
+        self.rules_text = playbook.text
         self.rules_mtime: float | None = _mtime(rules_path)
-        self._factory = planner_factory or _default_planner_factory()
-        self._planners: dict[TeamName, PlannerLike] = {}
         self._margin_override: float | None = None
         self._hysteresis = True
+        self._planners: dict[TeamName, Planner] = {team: self._planner(team) for team in TEAMS}
         self.view: str = "ours"
         self.history: deque[Frame] = deque(maxlen=history_length)
         self._undo: deque[World] = deque(maxlen=UNDO_LENGTH)
@@ -316,7 +291,6 @@ class Session:
         self.playback = Playback()
         self._frame_index = 0
         self.last_frame: Frame | None = None
-        self._build_planners()
 
     # -- world ------------------------------------------------------------------------------
 
@@ -441,28 +415,12 @@ class Session:
 
     # -- rules and planners -----------------------------------------------------------------
 
-    @property
-    def analysis_available(self) -> bool:
-        return self._factory is not None and self.playbook is not None
-
-    def _build_planners(self) -> None:
-        self._planners = {}
-        if self._factory is None or self.playbook is None:
-            return
-        for team in TEAMS:
-            planner = self._factory(self.playbook, team)
-            planner.hysteresis = self._hysteresis
-            if self._margin_override is not None:
-                planner.margin = self._margin_override
-            self._planners[team] = planner
-
-    def enable_analysis(self, factory: PlannerFactory, playbook: Any) -> None:
-        """Wires in a planner factory and playbook (when ``rules`` lands after start-up)."""
-        with self.lock:
-            self._factory = factory
-            self.playbook = playbook
-            self.rules_text = getattr(playbook, "text", self.rules_text)
-            self._build_planners()
+    def _planner(self, team: TeamName) -> Planner:
+        planner = Planner(self.playbook, team=team)
+        planner.hysteresis = self._hysteresis
+        if self._margin_override is not None:
+            planner.margin = self._margin_override
+        return planner
 
     def apply_rules(self, text: str, *, filename: str | None = None) -> RuleError | None:
         """Parses ``text`` and swaps it in; on error the last good rules keep running.
@@ -472,31 +430,25 @@ class Session:
         """
         name = filename or (str(self.rules_path) if self.rules_path else "<editor>")
         try:
-            playbook = _parse_playbook(text, name)
+            playbook = parse_playbook(text, filename=name)
         except RuleError as err:
             return err
         with self.lock:
             self.playbook = playbook
             self.rules_text = text
-            if self._planners and all(hasattr(p, "playbook") for p in self._planners.values()):
-                for p in self._planners.values():
-                    p.playbook = playbook
-                    if self._margin_override is not None:
-                        p.margin = self._margin_override
-                    else:
-                        p.margin = playbook.margin
-            else:
-                self._build_planners()
+            for p in self._planners.values():
+                p.playbook = playbook
+                if self._margin_override is not None:
+                    p.margin = self._margin_override
+                else:
+                    p.margin = playbook.margin
         return None
 
     def save_rules(self, text: str, path: Path) -> RuleError | None:
         """Applies ``text`` and, if it is valid, writes it to ``path`` (keeping ``<name>.bak``)."""
-        import rules
-
         err = self.apply_rules(text, filename=str(path))
         if err is not None:
             return err
-        atomic_write = rules.atomic_write
         atomic_write(path, text, backup=True)
         with self.lock:
             self.rules_path = path
@@ -529,7 +481,7 @@ class Session:
     def margin(self) -> float:
         if self._margin_override is not None:
             return self._margin_override
-        return float(getattr(self.playbook, "margin", 0.0) or 0.0)
+        return self.playbook.margin
 
     @margin.setter
     def margin(self, value: float) -> None:
@@ -575,7 +527,7 @@ class Session:
         """
         with self.lock:
             world = self._world
-            results: dict[TeamName, Any] = {}
+            results: dict[TeamName, FrameResult] = {}
             errors: list[str] = []
             t0 = time.perf_counter()
             for team, planner in self._planners.items():
@@ -585,7 +537,7 @@ class Session:
                     errors.append(f"{team}: {exc}")
                     continue
                 results[team] = result
-                errors.extend(f"{team}: {e}" for e in getattr(result, "errors", ()))
+                errors.extend(f"{team}: {e}" for e in result.errors)
             analysis_ms = (time.perf_counter() - t0) * 1000.0
             frame = Frame(
                 index=self._frame_index,
@@ -608,11 +560,11 @@ class Session:
 
     @property
     def duration(self) -> float:
-        return float(getattr(self.scenario, "duration", 0.0) or 0.0)
+        return 0.0 if self.scenario is None else self.scenario.duration
 
     @property
     def has_sequence(self) -> bool:
-        return bool(getattr(self.scenario, "keyframes", None)) and self.duration > 0
+        return self.scenario is not None and bool(self.scenario.keyframes) and self.duration > 0
 
     def seek(self, t: float) -> None:
         """Shows the sequence at time ``t`` (clamped to ``[0, duration]``)."""
@@ -620,7 +572,7 @@ class Session:
             if not math.isfinite(t):
                 return
             self.playback.time = min(max(t, 0.0), self.duration)
-            if self.has_sequence:
+            if self.scenario is not None and self.has_sequence:
                 seq = sanitized(self.scenario.world_at(self.playback.time))
                 if self.playback.simulate:
                     seq = with_team(seq, "us", self._world.us)
@@ -662,7 +614,7 @@ class Session:
                 self.seek(0.0)
             self.playback.playing = True
 
-    def load_scenario(self, scenario: Any) -> None:
+    def load_scenario(self, scenario: Scenario) -> None:
         """Replaces the world with ``scenario``'s first frame; its keyframes drive playback."""
         with self.lock:
             self.scenario = scenario
@@ -677,7 +629,7 @@ class Session:
         frame = self.last_frame
         if frame is None or "us" not in frame.results:
             return False
-        targets: Mapping[int, Vec] = getattr(frame.results["us"], "targets", {}) or {}
+        targets = frame.results["us"].targets
         step = self.playback.robot_speed * dt
         team = self._world.us
         robots = []
@@ -703,32 +655,25 @@ class Session:
 
     # -- exporting --------------------------------------------------------------------------
 
-    def test_expectation(self) -> dict[str, Any] | None:
+    def test_expectation(self) -> dict[str, Any]:
         """The current world's expectations for our team, computed by a fresh planner.
 
         A fresh planner (no hysteresis history) gives what ``rolecall check`` computes for
         the exported file, so the exported test passes.
         """
         with self.lock:
-            if self._factory is None or self.playbook is None:
-                return None
-            planner = self._factory(self.playbook, "us")
+            planner = Planner(self.playbook, team="us")
             if self._margin_override is not None:
                 planner.margin = self._margin_override
-            result = planner.step(self._world)
-            return expectation(result)
+            return expectation(planner.step(self._world))
 
     def test_yaml(self) -> str:
         """The current world and its expectations as a scenario file (``expect:`` block)."""
-        import rules
-
-        return str(rules.dump_scenario(self._world, expect=self.test_expectation()))
+        return dump_scenario(self._world, expect=self.test_expectation())
 
     def scenario_yaml(self) -> str:
         """The current world as a scenario file without expectations."""
-        import rules
-
-        return str(rules.dump_scenario(self._world))
+        return dump_scenario(self._world)
 
 
 def _mtime(path: Path | None) -> float | None:

@@ -39,11 +39,7 @@ class ScoreSeries:
         return int(np.count_nonzero(~np.isnan(self.held_back)))
 
 
-def _f(value: object) -> float:
-    try:
-        v = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        return float("nan")
+def _f(v: float) -> float:
     return v if np.isfinite(v) else float("nan")
 
 
@@ -57,9 +53,9 @@ def score_series(frames: Iterable[Frame], team: TeamName, margin: float) -> Scor
     switched = np.full(n, np.nan)
     held_back = np.full(n, np.nan)
     for k, (_, r) in enumerate(rows):
-        if getattr(r, "switched", False):
+        if r.switched:
             switched[k] = 0.95
-        if getattr(r, "held", False):
+        if r.held:
             held_back[k] = 0.85
     # Scores must be finite for uPlot's auto range (a frame without tasks scores 0).
     optimal = np.nan_to_num(optimal, nan=0.0)

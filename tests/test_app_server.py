@@ -21,7 +21,7 @@ from app.scene import (
     to_points,
     top_down_camera,
 )
-from app.server import App, field_point, serve
+from app.server import App, build_session, default_scenario_path, field_point, serve
 from app.session import Entity, Session, default_world
 from app.timeline import role_changes, role_series, score_series
 from rules import FIELD_PRESETS, Vec
@@ -100,7 +100,6 @@ def test_overlay_and_markdown_from_a_real_frame() -> None:
     for rid, role in result.roles.items():
         assert f"| {rid} |" in md and role in md
     assert "keeper" in role_legend(pb.roles)
-    assert "unavailable" in analysis_markdown(None, view=("us",), role_colors={}, available=False)
 
 
 def test_timeline_series() -> None:
@@ -120,6 +119,37 @@ def test_timeline_series() -> None:
     rs = role_series(frames, "us", list(pb.roles))
     assert rs.robots == sorted(r.id for r in scenario.world.us.robots)
     assert sum(rs.changes.values()) == role_changes(frames, "us") > 0
+
+
+def test_build_session_defaults_to_the_shipped_playbook_and_fig6() -> None:
+    s = build_session()
+    assert s.rules_path == rules.default_playbook_path()
+    assert s.scenario is not None and s.scenario.path == str(default_scenario_path())
+    assert s.has_sequence and s.world == s.scenario.world
+    assert s.save_path == Path("playbook.yaml")
+
+
+def test_broken_start_up_files_raise_rule_errors(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("roles: [", encoding="utf-8")
+    with pytest.raises(rules.RuleError) as err:
+        build_session(rules=bad)
+    assert str(err.value).startswith(f"{bad}:")
+    with pytest.raises(rules.RuleError) as err:
+        build_session(scenario=bad)
+    assert str(err.value).startswith(f"{bad}:")
+    with pytest.raises(rules.RuleError, match="cannot read scenario"):
+        build_session(scenario=tmp_path / "missing.yaml")
+    with pytest.raises(rules.RuleError, match="cannot read rules file"):
+        serve(rules=tmp_path / "missing.yaml", port=0, block=False)
+
+
+def test_missing_default_scenario_is_a_packaging_error(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr("importlib.resources.files", lambda _: tmp_path)
+    with pytest.raises(rules.RuleError, match="not installed correctly"):
+        default_scenario_path()
 
 
 # -- the running app ---------------------------------------------------------------------------
