@@ -12,11 +12,9 @@ import re
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any
 
 from rules.errors import Location, RuleError
 from rules.expr import Expr, compile_expr
-from rules.geometry import Vec
 from rules.yamlsrc import (
     YMap,
     YNode,
@@ -196,7 +194,10 @@ class _Compiler:
             or isinstance(node.value, list | dict)
             or node.value is None
         ):
-            raise RuleError(f"{what} must be an expression, got {node.kind()}", node.loc)
+            hint = ""
+            if isinstance(node, YSeq):
+                hint = " (a YAML [x, y] must hold two numbers; for expressions write (x, y))"
+            raise RuleError(f"{what} must be an expression, got {node.kind()}{hint}", node.loc)
         value = node.value
         if isinstance(value, bool):
             text = "true" if value else "false"
@@ -205,8 +206,13 @@ class _Compiler:
         else:
             text = str(value)
         names = self.known | {"it"} if it else self.known
-        loc = node.text_loc or node.loc
-        return compile_expr(text, location=loc, names=names)
+        if node.raw is not None and node.raw_loc is not None:
+            # Over several lines: compile the lines as they stand in the file, in brackets (as
+            # Python allows line breaks there), so every position maps to its line and column.
+            r = node.raw_loc
+            loc = Location(r.file, r.line, r.column - 1)
+            return compile_expr(f"({node.raw})", location=loc, names=names)
+        return compile_expr(text, location=node.text_loc or node.loc, names=names)
 
 
 def _name(node: YNode | None, what: str, where: Location) -> str:
@@ -332,7 +338,15 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
             loc=tm.loc,
         )
 
-    keeper_task = task(top.at("keeper"), "keeper") if "keeper" in top else None
+    keeper_task = None
+    if "keeper" in top:
+        keeper_node = expect_map(top.at("keeper"), "keeper", top.loc)
+        for key in ("for_each", "key"):
+            if key in keeper_node:
+                raise RuleError(
+                    f"the keeper has one task: {key}: is not allowed here", keeper_node.key_loc(key)
+                )
+        keeper_task = task(keeper_node, "keeper")
 
     situations: list[Situation] = []
     seen: dict[str, Location] = {}
@@ -355,7 +369,9 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
             names: dict[str, int] = {}
             for ti, t in enumerate(tnode):
                 spec = task(t, f"situation {sname}, task {ti + 1}")
-                if spec.for_each is not None:  # per-item keys tell its tasks apart
+                if spec.for_each is not None or (isinstance(t, YMap) and "name" in t):
+                    # Per-item keys tell for_each tasks apart; a name the coach gave is kept as
+                    # is (tasks under exclusive when: may share it; a clash at run time gets #2).
                     tasks.append(spec)
                     continue
                 count = names.get(spec.name, 0) + 1
@@ -450,31 +466,34 @@ def _margin(node: YMap, name: str) -> float:
 
 
 def _check_cycles(definitions: list[Definition]) -> None:
+    """Raises RuleError if definitions refer to each other in a circle (iterative DFS)."""
     by_name = {d.name: d for d in definitions}
-    deps = {d.name: {n for e in d.exprs for n in e.names if n in by_name} for d in definitions}
-    state: dict[str, int] = {}
-
-    def visit(name: str, path: list[str]) -> None:
-        if state.get(name) == 2:
-            return
-        if state.get(name) == 1:
-            cycle = [*path[path.index(name) :], name]
-            raise RuleError(
-                f"definitions refer to each other in a circle: {' -> '.join(cycle)}",
-                by_name[name].loc,
-            )
-        state[name] = 1
-        for dep in sorted(deps[name]):
-            visit(dep, [*path, name])
-        state[name] = 2
-
-    for d in definitions:
-        visit(d.name, [])
-
-
-def point_of(value: Any) -> Vec | None:
-    """``value`` as a point: a Vec, or anything with a ``pos`` (robot, ball); else None."""
-    if isinstance(value, Vec):
-        return value
-    pos = getattr(value, "pos", None)
-    return pos if isinstance(pos, Vec) else None
+    deps = {
+        d.name: sorted({n for e in d.exprs for n in e.names if n in by_name}) for d in definitions
+    }
+    done: set[str] = set()
+    for root in by_name:
+        if root in done:
+            continue
+        path: list[str] = [root]
+        on_path = {root}
+        stack = [iter(deps[root])]
+        while stack:
+            nxt = next(stack[-1], None)
+            if nxt is None:
+                finished = path.pop()
+                on_path.discard(finished)
+                done.add(finished)
+                stack.pop()
+                continue
+            if nxt in done:
+                continue
+            if nxt in on_path:
+                cycle = [*path[path.index(nxt) :], nxt]
+                raise RuleError(
+                    f"definitions refer to each other in a circle: {' -> '.join(cycle)}",
+                    by_name[nxt].loc,
+                )
+            path.append(nxt)
+            on_path.add(nxt)
+            stack.append(iter(deps[nxt]))

@@ -420,6 +420,8 @@ def _parse_expect(node: YNode) -> tuple[Expectation, ...]:
     dropped = None
     if "dropped" in m:
         d = expect_number(m.get("dropped"), "expect.dropped", m.loc)
+        if d != int(d) or d < 0:
+            raise RuleError("expect.dropped must be a whole number of tasks", m.at("dropped").loc)
         dropped = int(d)
     idle = None
     if "idle" in m:
@@ -444,6 +446,11 @@ def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
     description = (
         expect_str(m.get("description"), "description", m.loc) if "description" in m else None
     )
+    if "expect" in m and "frames" in m:
+        raise RuleError(
+            "a sequence checks its keyframes: put expect: inside the frames it is about",
+            m.key_loc("expect"),
+        )
     expectations = _parse_expect(m.at("expect")) if "expect" in m else ()
     keyframes: list[Keyframe] = []
     if "frames" in m:

@@ -8,6 +8,7 @@ the place in the file. Duplicate keys, which PyYAML silently accepts, are errors
 from __future__ import annotations
 
 import difflib
+import re
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -37,6 +38,11 @@ class YScalar(YNode):
     style: str | None = None
     text_loc: Location | None = None
     """Where the scalar's text itself starts (after a quote, or on the line after ``|``)."""
+    raw: str | None = None
+    """For a plain scalar over several lines or a ``|``/``>`` block: its source lines as in the
+    file (indentation kept), so positions inside it can be mapped back to line and column."""
+    raw_loc: Location | None = None
+    """Where ``raw`` starts."""
 
     def plain(self) -> Any:
         return self.value
@@ -130,6 +136,25 @@ def _text_loc(filename: str, node: yaml.ScalarNode, lines: list[str]) -> Locatio
     return _loc(filename, start)
 
 
+def _raw_source(
+    filename: str, node: yaml.ScalarNode, lines: list[str]
+) -> tuple[str | None, Location | None]:
+    start, end = node.start_mark, node.end_mark
+    if node.style in ("|", ">"):
+        body = lines[start.line + 1 : end.line + (1 if end.column else 0)]
+        while body and not body[-1].strip():
+            body.pop()
+        if not body:
+            return None, None
+        return "\n".join(body), Location(filename, start.line + 2, 1)
+    if node.style is None and end.line > start.line:
+        body = [lines[start.line][start.column :]]
+        body += lines[start.line + 1 : end.line]
+        body.append(lines[end.line][: end.column])
+        return "\n".join(body), _loc(filename, start)
+    return None, None
+
+
 def parse_yaml(text: str, *, filename: str) -> YNode | None:
     """Parses one YAML document safely into located nodes.
 
@@ -143,15 +168,14 @@ def parse_yaml(text: str, *, filename: str) -> YNode | None:
     Raises:
         RuleError: Broken YAML, anchors/aliases-bombs, duplicate keys, non-scalar keys.
     """
-    loader = yaml.SafeLoader(text)
+    loader: _Loader | None = None
     try:
+        loader = _Loader(text)
         root = loader.get_single_node()
         lines = text.splitlines()
-        return (
-            None
-            if root is None
-            else _convert(root, loader, filename, lines, depth=0, budget=[_MAX_NODES])
-        )
+        if root is None:
+            return None
+        return _convert(root, loader, filename, lines, depth=0, budget=[_MAX_NODES])
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         what = exc.problem or "broken YAML"
@@ -160,10 +184,32 @@ def parse_yaml(text: str, *, filename: str) -> YNode | None:
         raise RuleError(
             f"YAML syntax error: {what}", None if mark is None else _loc(filename, mark)
         ) from None
+    except yaml.reader.ReaderError as exc:  # a control character, e.g. pasted from a PDF
+        line = text.count("\n", 0, exc.position) + 1
+        column = exc.position - (text.rfind("\n", 0, exc.position) + 1) + 1
+        char = exc.character if isinstance(exc.character, int) else ord(exc.character)
+        raise RuleError(
+            f"the file holds a control character YAML does not allow (U+{char:04X}); delete it",
+            Location(filename, line, column),
+        ) from None
+    except RecursionError:
+        raise RuleError("YAML nested too deeply", Location(filename, 1, 1)) from None
     except yaml.YAMLError as exc:
         raise RuleError(f"YAML error: {exc}", Location(filename, 1, 1)) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
+
+
+class _Loader(yaml.SafeLoader):
+    """The safe loader, also reading ``5e-2`` and ``1e3`` as numbers (YAML 1.2 style)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
 
 
 _MAX_DEPTH = 64
@@ -172,7 +218,7 @@ _MAX_NODES = 200_000
 
 def _convert(
     node: yaml.Node,
-    loader: yaml.SafeLoader,
+    loader: _Loader,
     filename: str,
     lines: list[str],
     depth: int,
@@ -191,7 +237,8 @@ def _convert(
             value = loader.construct_object(node, deep=True)
         except yaml.constructor.ConstructorError as exc:
             raise RuleError(f"cannot read value: {exc.problem}", loc) from None
-        return YScalar(loc, value, node.style, _text_loc(filename, node, lines))
+        raw, raw_loc = _raw_source(filename, node, lines)
+        return YScalar(loc, value, node.style, _text_loc(filename, node, lines), raw, raw_loc)
     if isinstance(node, yaml.SequenceNode):
         return YSeq(
             loc, [_convert(i, loader, filename, lines, depth + 1, budget) for i in node.value]
@@ -199,6 +246,11 @@ def _convert(
     if isinstance(node, yaml.MappingNode):
         entries: dict[Any, tuple[YScalar, YNode]] = {}
         for knode, vnode in node.value:
+            if knode.tag == "tag:yaml.org,2002:merge":
+                raise RuleError(
+                    "YAML merge keys (<<) are not supported; write the keys out",
+                    _loc(filename, knode.start_mark),
+                )
             key = _convert(knode, loader, filename, lines, depth + 1, budget)
             if not isinstance(key, YScalar) or isinstance(key.value, float | list | dict):
                 raise RuleError("mapping keys must be plain names or numbers", key.loc)
