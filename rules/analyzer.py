@@ -12,7 +12,8 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from rules.errors import EvalError, RuleError
+from rules.errors import EvalError, Location, RuleError
+from rules.expr import WORK_LIMIT, bind_it
 from rules.geometry import Vec
 from rules.playbook import Definition, Playbook, TaskSpec
 from rules.world import World
@@ -78,10 +79,10 @@ class _Failed:
 class Scope(Mapping[str, Any]):
     """The names an expression sees: the world's, then the playbook's definitions (lazy)."""
 
-    __slots__ = ("_base", "_decided", "_defs", "_memo", "_state")
+    __slots__ = ("_decided", "_defs", "_memo", "_names", "_state", "budget")
 
     def __init__(self, world: World, defs: dict[str, Definition], state: DecisionState) -> None:
-        self._base: dict[str, Any] = {
+        self._memo: dict[str, Any] = {
             "ball": world.ball,
             "us": world.us,
             "them": world.them,
@@ -89,15 +90,14 @@ class Scope(Mapping[str, Any]):
             "referee": world.referee,
             "placement": world.placement,
         }
+        self._names = tuple(self._memo)
         self._defs = defs
-        self._memo: dict[str, Any] = {}
         self._state = state
         self._decided: dict[str, str] = {}
+        # Work left this frame: for_each items, ranked items and by=/where=/to= items share it.
+        self.budget = [WORK_LIMIT]
 
     def __getitem__(self, name: str) -> Any:
-        value = self._base.get(name, _MISSING)
-        if value is not _MISSING:
-            return value
         value = self._memo.get(name, _MISSING)
         if value is _MISSING:
             d = self._defs.get(name)
@@ -110,16 +110,16 @@ class Scope(Mapping[str, Any]):
                     exc.with_context(f"definition {name!r}") if exc.context is None else exc
                 )
             self._memo[name] = value
-        if isinstance(value, _Failed):
+        if type(value) is _Failed:
             raise value.error
         return value
 
     def __iter__(self) -> Iterator[str]:
-        yield from self._base
+        yield from self._names
         yield from self._defs
 
     def __len__(self) -> int:
-        return len(self._base) + len(self._defs)
+        return len(self._names) + len(self._defs)
 
     def _evaluate(self, d: Definition) -> Any:
         if d.kind == "value":
@@ -156,8 +156,8 @@ class Scope(Mapping[str, Any]):
         if not isinstance(items, list):
             raise EvalError(f"rank: needs a list, got {type(items).__name__}", d.expr.location)
         by = d.by
-        metric = [self._number(by(_It(self, it)), d, "rank metric (by:)", by) for it in items]
-        ids = [_identity(it) for it in items]
+        metric = [self._number(by(bind_it(self, it)), d, "rank metric (by:)", by) for it in items]
+        ids = [_identity(it, i) for i, it in enumerate(items)]
         previous = self._state.orders.get(d.name, [])
         prev_pos = {key: i for i, key in enumerate(previous)}
         # Start from last frame's order (newcomers after, by metric), then let an item move
@@ -177,31 +177,16 @@ class Scope(Mapping[str, Any]):
 _MISSING = object()
 
 
-def _identity(item: Any) -> Any:
+def _identity(item: Any, index: int) -> Any:
+    """What a ranked item is remembered by: a robot's id, a hashable value, else its place."""
     rid = getattr(item, "id", None)
-    return ("id", rid) if isinstance(rid, int) else ("value", item)
-
-
-class _It(Mapping[str, Any]):
-    """The outer scope with ``it`` bound to one item (``for_each`` and ``by:``)."""
-
-    __slots__ = ("_it", "_outer")
-
-    def __init__(self, outer: Mapping[str, Any], it: Any) -> None:
-        self._outer = outer
-        self._it = it
-
-    def __getitem__(self, name: str) -> Any:
-        if name == "it":
-            return self._it
-        return self._outer[name]
-
-    def __iter__(self) -> Iterator[str]:
-        yield "it"
-        yield from self._outer
-
-    def __len__(self) -> int:
-        return len(self._outer) + 1
+    if isinstance(rid, int):
+        return ("id", rid)
+    try:
+        hash(item)
+    except TypeError:
+        return ("index", index)
+    return ("value", item)
 
 
 def _point(value: Any, spec: TaskSpec) -> Vec:
@@ -254,8 +239,8 @@ def _expand(
         errors.append(exc.with_context(where))
         return out
     for index, item in enumerate(items):
-        bound = _It(scope, item)
         try:
+            bound = bind_it(scope, item)
             if spec.when is not None and not _truth(spec.when(bound), spec.when):
                 continue
             if spec.key is not None:
@@ -330,12 +315,16 @@ def analyze(playbook: Playbook, world: World, *, state: DecisionState | None = N
             key, role, point = got[0]
             keeper_task = TaskInfo(key, role, point, -1)
 
+    # One root cause (a failing definition used by several tasks) is reported once per frame.
+    unique: dict[tuple[Location | None, str], RuleError] = {}
+    for err in errors:
+        unique.setdefault((err.location, err.message), err)
     n_players = len(world.us.field_players)
     return Analysis(
         situation=None if situation is None else situation.name,
         tasks=tuple(tasks[:n_players]),
         dropped=tuple(tasks[n_players:]),
         keeper_task=keeper_task,
-        errors=tuple(errors),
+        errors=tuple(unique.values()),
         decisions=dict(scope._decided),
     )

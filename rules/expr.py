@@ -41,7 +41,16 @@ from rules.library import (
 )
 from rules.world import EXPOSED_TYPES, FieldGeometry
 
-__all__ = ["MAX_DEPTH", "MAX_TEXT", "WORK_LIMIT", "Expr", "compile_expr", "is_constant"]
+__all__ = [
+    "MAX_DEPTH",
+    "MAX_TEXT",
+    "WORK_LIMIT",
+    "Expr",
+    "bind_it",
+    "compile_expr",
+    "frame_budget",
+    "is_constant",
+]
 
 MAX_TEXT = 5000
 """Longest expression text, in characters."""
@@ -82,6 +91,26 @@ class _ItScope(Mapping[str, Any]):
 
     def __len__(self) -> int:
         return sum(1 for _ in self)
+
+
+def frame_budget(scope: Mapping[str, Any]) -> list[int]:
+    """The work budget a top-level scope carries for its whole frame (its ``budget``
+    attribute, e.g. the analyzer's scope), or a fresh one of :data:`WORK_LIMIT` items."""
+    budget = getattr(scope, "budget", None)
+    return budget if type(budget) is list else [WORK_LIMIT]
+
+
+def bind_it(scope: Mapping[str, Any], item: Any) -> Mapping[str, Any]:
+    """``scope`` with ``it`` bound to ``item``, charged one unit of the frame's work budget.
+
+    Raises:
+        EvalError: When the frame's budget is spent.
+    """
+    budget = scope.budget if type(scope) is _ItScope else frame_budget(scope)
+    budget[0] -= 1
+    if budget[0] < 0:
+        raise EvalError(f"too much work this frame (more than {WORK_LIMIT:,} items)")
+    return _ItScope(scope, item, budget)
 
 
 def _charge(scope: Mapping[str, Any], n: int) -> None:
@@ -844,7 +873,7 @@ def _lazy_thunk(sub: Fn) -> Fn:
     """Turns a compiled special-form argument into a maker of ``key(item)`` callables."""
 
     def make(scope: Mapping[str, Any]) -> Callable[[Any], Any]:
-        budget = scope.budget if type(scope) is _ItScope else [WORK_LIMIT]
+        budget = scope.budget if type(scope) is _ItScope else frame_budget(scope)
 
         def key(item: Any) -> Any:
             budget[0] -= 1

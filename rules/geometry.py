@@ -36,7 +36,7 @@ class Vec(NamedTuple):
         return NotImplemented
 
     def __neg__(self) -> Vec:
-        return Vec(-self.x, -self.y)
+        return Vec(0.0 - self.x, 0.0 - self.y)  # 0.0 - x: no -0.0 for points on an axis
 
     @property
     def norm(self) -> float:
@@ -49,7 +49,7 @@ class Vec(NamedTuple):
 
     def mirrored(self) -> Vec:
         """The point seen from the other team: rotated half a turn about the centre spot."""
-        return Vec(-self.x, -self.y)
+        return Vec(0.0 - self.x, 0.0 - self.y)  # 0.0 - x: no -0.0 for points on an axis
 
 
 ZERO = Vec(0.0, 0.0)

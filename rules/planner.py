@@ -72,10 +72,6 @@ class FrameResult:
         return counts
 
 
-def _unmirror(p: Vec) -> Vec:
-    return Vec(-p.x, -p.y)
-
-
 class Planner:
     """Runs frames for one team and keeps the state that makes roles steady.
 
@@ -200,4 +196,4 @@ class Planner:
 
 
 def _restore(t: TaskInfo, mirror: bool) -> TaskInfo:
-    return TaskInfo(t.key, t.role, _unmirror(t.point), t.priority) if mirror else t
+    return TaskInfo(t.key, t.role, t.point.mirrored(), t.priority) if mirror else t

@@ -7,7 +7,7 @@ at negative x; :meth:`World.mirrored` gives the same situation seen by the other
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import ClassVar
 
 from rules.geometry import ZERO, Vec
@@ -188,12 +188,10 @@ class Robot:
     orientation: float | None = None
 
     def mirrored(self) -> Robot:
-        o = (
-            None
-            if self.orientation is None
-            else math.remainder(self.orientation + math.pi, math.tau)
-        )
-        return replace(self, pos=self.pos.mirrored(), vel=self.vel.mirrored(), orientation=o)
+        o = self.orientation
+        if o is not None:
+            o = math.remainder(o + math.pi, math.tau)
+        return Robot(self.id, self.pos.mirrored(), self.vel.mirrored(), self.available, o)
 
 
 @dataclass(frozen=True)
@@ -248,7 +246,7 @@ class Team:
         return None
 
     def mirrored(self) -> Team:
-        return replace(self, all_robots=tuple(r.mirrored() for r in self.all_robots))
+        return Team(self.color, self.keeper_id, tuple(r.mirrored() for r in self.all_robots))
 
 
 @dataclass(frozen=True)

@@ -89,10 +89,9 @@ def test_runtime_error_is_reported_and_the_rest_still_runs() -> None:
     keys = [t.key for t in a.tasks]
     assert keys == ["ball_handler", "marker:2", "marker:1", "defender.2"]
     messages = [str(e) for e in a.errors]
-    assert len(messages) == 2, messages
-    assert all("coach.yaml:" in m and "division" in m.lower() for m in messages)
-    assert any("situation 'broken_when'" in m for m in messages)
-    assert any("situation 'play', task 3" in m for m in messages)
+    assert len(messages) == 1, "one root cause, used twice, is reported once per frame"
+    assert "coach.yaml:" in messages[0] and "division by zero" in messages[0]
+    assert "situation 'broken_when'" in messages[0]
     err = a.errors[0]
     assert err.location is not None and (err.location.line, err.location.column) == (15, 13), (
         "at the '/'"
@@ -292,3 +291,64 @@ def test_the_papers_task_sets(playbook) -> None:  # type: ignore[no-untyped-def]
     assert yellow.get("supporter", 0) + yellow.get("attacker", 0) == 2
     blue = counts("fig3_free_kick.yaml", team="them")
     assert blue["ball_handler"] == 1 and blue["marker"] == 2
+
+
+HEAVY = """\
+roles:
+  a: {color: "#000000"}
+idle: a
+define:
+  busy:
+    rank: range(1000)
+    by: count(range(1000), where=it > 3)
+    margin: 0
+situations:
+  - name: x
+    tasks:
+      - role: a
+        for_each: range(1000)
+        at: (count(range(1000), where=it > 1), 0)
+"""
+
+
+def test_a_frame_has_a_bounded_amount_of_work() -> None:
+    """for_each items, ranked items and by=/where= items share one budget per frame."""
+    pb = parse_playbook(HEAVY, filename="heavy.yaml")
+    a = analyze(pb, W)
+    assert a.errors and all("too much work" in e.message for e in a.errors), a.errors
+    assert len(a.tasks) < 1000, "the frame stopped early instead of doing a million items"
+
+
+def test_ranking_items_without_identity_works() -> None:
+    text = RULES.replace("rank: them.field_players", "rank: '[[1], [2]]'").replace(
+        "by: dist(it, field.our_goal)", "by: it[0]"
+    )
+    text = text.replace("for_each: threats[:2]", "for_each: them.field_players")
+    a = analyze(parse_playbook(text), W)
+    assert not [e for e in a.errors if "rank" in str(e)]
+
+
+def test_mirroring_makes_no_negative_zero() -> None:
+    w = world({0: (-4.3, 0.0)}, {1: (0.0, 1.0)}, (0.0, 0.0))
+    m = w.mirrored()
+    assert str(m.ball.pos) == "Vec(x=0.0, y=0.0)"
+    assert str(m.us.robot(1).pos.x) == "0.0"  # type: ignore[union-attr]
+
+
+def test_noise_at_the_ball_does_not_make_markers_flicker(playbook) -> None:  # type: ignore[no-untyped-def]
+    """An opponent 0.35 m from the ball, jittering by a millimetre, must not swap the markers."""
+    planner = Planner(playbook)
+    changes, last = 0, None
+    for i in range(20):
+        d = 0.001 if i % 2 else -0.001
+        w = world(
+            {0: (-4.3, 0), 1: (-2, 1), 2: (-2, -1), 3: (-1, 0.5), 4: (-3, 0), 5: (0.5, -1.5)},
+            {0: (4.3, 0), 1: (-3.35 - d, 0.0), 2: (-1.5, 1.5), 3: (-1.0, -2), 4: (0, 2)},
+            (-3.0, 0),
+            referee="stop",
+        )
+        frame = planner.step(w)
+        if last is not None and frame.assignment != last:
+            changes += 1
+        last = frame.assignment
+    assert changes == 0

@@ -114,3 +114,55 @@ def test_plain_tasks_with_the_same_role_get_distinct_keys() -> None:
     text = MINI + "      - role: defender\n        at: (0, 0)\n"
     names = [t.name for t in parse_playbook(text).situations[0].tasks]
     assert names == ["defender", "defender.2"]
+
+
+@pytest.mark.parametrize(
+    ("text", "spot", "words"),
+    [
+        ("roles: {a: {color: '#000000'}}\n# pasted \x07 from a PDF\n", (2, 10), "U+0007"),
+        ("roles: " + "[" * 700 + "]" * 700 + "\n", (1, 1), "nested too deeply"),
+        ("base: &b {a: {color: '#000000'}}\nroles:\n  <<: *b\n", (3, 3), "merge keys"),
+    ],
+)
+def test_hostile_yaml_is_an_error_not_a_traceback(
+    text: str, spot: tuple[int, int], words: str
+) -> None:
+    line, col, msg = where(text)
+    assert (line, col) == spot and words in msg
+
+
+def test_exponent_numbers_read_as_numbers() -> None:
+    pb = parse_playbook(
+        MINI.replace("idle: idle\n", "idle: idle\nassignment: {hysteresis: 5e-2}\n")
+    )
+    assert pb.margin == 0.05
+
+
+def test_the_keeper_has_exactly_one_task() -> None:
+    text = MINI.replace(
+        "idle: idle\n", "idle: idle\nkeeper: {role: defender, for_each: us.robots, at: it}\n"
+    )
+    _, _, msg = where(text)
+    assert "keeper has one task" in msg
+
+
+def test_expressions_over_several_lines_point_at_the_right_spot() -> None:
+    plain = MINI.replace(
+        "at: defense_edge(ball.pos, margin=0.2)",
+        "at: defense_edge(ball.pos,\n          margin=0.2 + bal.pos.x)",
+    )
+    assert where(plain)[:2] == (10, 24)
+    block = MINI.replace(
+        "at: defense_edge(ball.pos, margin=0.2)",
+        "at: >\n          defense_edge(ball.pos,\n             margin=bal)",
+    )
+    assert where(block)[:2] == (11, 21)
+
+
+def test_a_shared_name_gives_exclusive_tasks_one_key() -> None:
+    line = (
+        "      - role: defender\n        name: spot\n        when: ball.pos.x {}\n        at: {}\n"
+    )
+    text = MINI + line.format("> 0", "(0, 0)") + line.format("<= 0", "(1, 0)")
+    names = [t.name for t in parse_playbook(text).situations[0].tasks]
+    assert names == ["defender", "spot", "spot"]

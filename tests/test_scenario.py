@@ -157,3 +157,16 @@ def test_atomic_write_keeps_one_backup(tmp_path: Path) -> None:
 def test_unreadable_file_is_a_located_error(tmp_path: Path) -> None:
     with pytest.raises(RuleError, match="cannot read"):
         load_scenario(tmp_path / "missing.yaml")
+
+
+def test_sequence_expectations_belong_to_keyframes() -> None:
+    with pytest.raises(RuleError, match="inside the frames") as info:
+        parse_scenario("expect: {situation: stop}\nframes:\n  - {t: 0}\n", filename="s.yaml")
+    assert info.value.location is not None and info.value.location.line == 1
+
+
+def test_dropped_must_be_a_whole_count() -> None:
+    with pytest.raises(RuleError, match="whole number"):
+        parse_scenario("expect: {dropped: 1.5}\n")
+    with pytest.raises(RuleError, match="whole number"):
+        parse_scenario("expect: {dropped: -1}\n")

@@ -64,10 +64,11 @@ define:
   far_y: "-1 if ball_side == 'left' else 1"
 
   # Opponents ranked by danger: near our goal and near the ball first. The one on the ball is the
-  # ball handler's business, not a marker's. An opponent overtakes another only by 30 cm.
+  # ball handler's business, not a marker's: closer than 0.4 m it ranks later, smoothly (a hard
+  # cut would let a millimetre of noise flip it). An opponent overtakes another only by 30 cm.
   threats:
-    rank: filter(them.field_players, where=dist(it, ball.pos) > 0.35)
-    by: dist(it, our_goal) + 0.5 * dist(it, ball.pos)
+    rank: them.field_players
+    by: dist(it, our_goal) + 0.5 * dist(it, ball.pos) + 4 * max(0, 0.4 - dist(it, ball.pos))
     margin: 0.3
 
   keeper_spot: (our_goal.x + 0.15, clamp(ball.pos.y * 0.3, 0.1 - field.goal_width / 2, field.goal_width / 2 - 0.1))
@@ -246,6 +247,7 @@ situations:
         when: zone == 'back'
         at: toward(it.pos, our_goal, 0.4)
       - role: attacker
+        name: attacker       # one key for both attacker lines: the robot keeps it as zone changes
         when: zone == 'middle'
         at: attack_spot
       - role: supporter
@@ -256,6 +258,7 @@ situations:
       - role: defender
         at: defense_spot - side_step
       - role: attacker
+        name: attacker
         when: zone != 'middle'
         at: attack_spot
       - role: distractor
