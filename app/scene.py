@@ -150,7 +150,6 @@ def overlay_for(
     team: TeamName,
     result: FrameResult,
     role_colors: Mapping[str, str],
-    idle_role: str,
 ) -> Overlay:
     """Lines from each assigned robot to its task point, task markers, roles and idle robots."""
     robots = {r.id: r for r in team_of(world, team).all_robots}
@@ -366,7 +365,6 @@ class FieldScene:
         *,
         view: Iterable[TeamName],
         role_colors: Mapping[str, str],
-        idle_role: str,
     ) -> None:
         """Moves everything to ``frame``'s world and redraws the analysis (call in ``atomic()``)."""
         world = frame.world
@@ -413,7 +411,7 @@ class FieldScene:
                 self.analysis_rings[team].visible = False
                 self.task_markers[team].visible = False
                 continue
-            ov = overlay_for(world, team, result, role_colors, idle_role)
+            ov = overlay_for(world, team, result, role_colors)
             self._set_segments(self.analysis_lines[team], ov.lines, ov.line_colors)
             rings: list[tuple[Vec, Vec]] = []
             robots = {r.id: r for r in team_of(world, team).all_robots}

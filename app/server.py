@@ -217,7 +217,6 @@ class App:
                 frame,
                 view=s.view_teams,
                 role_colors=self.role_colors(),
-                idle_role=s.playbook.idle_role,
             )
             t1 = time.perf_counter()
             self.frame_ms = (t1 - t0) * 1000.0

@@ -91,7 +91,7 @@ def test_overlay_and_markdown_from_a_real_frame() -> None:
     frame = s.step()
     result = frame.results["us"]
     colors = {n: r.color for n, r in pb.roles.items()}
-    ov = overlay_for(frame.world, "us", result, colors, pb.idle_role)
+    ov = overlay_for(frame.world, "us", result, colors)
     assert len(ov.lines) == len(result.targets)
     assert ov.roles == result.roles
     assert set(ov.idle).isdisjoint(result.targets)
