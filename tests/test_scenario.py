@@ -170,3 +170,21 @@ def test_dropped_must_be_a_whole_count() -> None:
         parse_scenario("expect: {dropped: 1.5}\n")
     with pytest.raises(RuleError, match="whole number"):
         parse_scenario("expect: {dropped: -1}\n")
+
+
+def test_atomic_write_keeps_permissions_and_follows_symlinks(tmp_path: Path) -> None:
+    real = tmp_path / "real.yaml"
+    real.write_text("old\n")
+    real.chmod(0o640)
+    link = tmp_path / "link.yaml"
+    link.symlink_to(real)
+    atomic_write(link, "new\n", backup=True)
+    assert link.is_symlink(), "the coach's symlink stays a symlink"
+    assert real.read_text() == "new\n"
+    assert (real.stat().st_mode & 0o777) == 0o640
+    assert (tmp_path / "real.yaml.bak").read_text() == "old\n"
+    fresh = tmp_path / "fresh.yaml"
+    atomic_write(fresh, "x\n")
+    umask = os.umask(0)
+    os.umask(umask)
+    assert (fresh.stat().st_mode & 0o777) == 0o666 & ~umask
