@@ -328,8 +328,7 @@ class App:
     def save_test(self, folder: Path, *, client: viser.ClientHandle | None = None) -> Path | None:
         """Writes the current world with its expectations into ``folder`` and offers a download."""
         try:
-            text = self.session.test_yaml()
-            exp = self.session.test_expectation()
+            text, exp = self.session.export_test()
             folder.mkdir(parents=True, exist_ok=True)
             path = unique_test_path(folder, exp["situation"])
             atomic_write(path, text)
@@ -338,9 +337,24 @@ class App:
             return None
         if client is not None:
             client.send_file_download(path.name, text.encode("utf-8"))
-        rules_arg = f" --rules {self.session.rules_path}" if self.session.rules_path else ""
-        self.notify(client, "Test saved", f"{path} (run: rolecall check{rules_arg} {path})")
+        self.notify(client, "Test saved", f"{path} ({self.check_hint(path)})")
         return path
+
+    def check_hint(self, test: Path) -> str:
+        """How to run ``test`` with ``rolecall check`` against the rules that run now."""
+        s, rules = self.session, self.session.rules_path
+        try:
+            on_disk = None if rules is None else rules.read_text(encoding="utf-8")
+        except OSError:
+            on_disk = None
+        if rules is None or on_disk != s.playbook.text:
+            return (
+                "the rules that run are not saved: save them first, "
+                f"then run: rolecall check --rules <saved file> {test}"
+            )
+        if rules.resolve() == default_playbook_path().resolve():
+            return f"run: rolecall check {test}"
+        return f"run: rolecall check --rules {rules} {test}"
 
     # -- lifecycle --------------------------------------------------------------------------
 

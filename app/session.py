@@ -32,6 +32,7 @@ from rules import (
     atomic_write,
     dump_scenario,
     parse_playbook,
+    parse_scenario,
 )
 
 TeamName = Literal["us", "them"]
@@ -655,21 +656,17 @@ class Session:
 
     # -- exporting --------------------------------------------------------------------------
 
-    def test_expectation(self) -> dict[str, Any]:
-        """The current world's expectations for our team, computed by a fresh planner.
+    def export_test(self) -> tuple[str, dict[str, Any]]:
+        """The current world as a rule test: the file text and its ``expect:`` block.
 
-        A fresh planner (no hysteresis history) gives what ``rolecall check`` computes for
-        the exported file, so the exported test passes.
+        The file rounds positions to the millimetre, so the expectation is computed on the world
+        read back from that text, by a fresh planner with the playbook's own settings: exactly
+        what ``rolecall check`` computes for the file, so the saved test passes.
         """
         with self.lock:
-            planner = Planner(self.playbook, team="us")
-            if self._margin_override is not None:
-                planner.margin = self._margin_override
-            return expectation(planner.step(self._world))
-
-    def test_yaml(self) -> str:
-        """The current world and its expectations as a scenario file (``expect:`` block)."""
-        return dump_scenario(self._world, expect=self.test_expectation())
+            world = parse_scenario(dump_scenario(self._world)).world
+            exp = expectation(Planner(self.playbook, team="us").step(world))
+        return dump_scenario(world, expect=exp), exp
 
     def scenario_yaml(self) -> str:
         """The current world as a scenario file without expectations."""

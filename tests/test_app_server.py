@@ -204,6 +204,23 @@ def test_save_as_test_writes_a_passing_scenario(app: App, tmp_path: Path) -> Non
     assert results and all(r.passed for r in results)
 
 
+def test_check_hint_names_the_rules_only_when_they_are_saved(app: App, tmp_path: Path) -> None:
+    s, test = app.session, tmp_path / "t.yaml"
+    saved = s.rules_path
+    assert saved is not None and saved.read_text(encoding="utf-8") == s.playbook.text
+    assert app.check_hint(test) == f"run: rolecall check --rules {saved} {test}"
+    unsaved = s.playbook.text.replace("hysteresis: 0.15", "hysteresis: 0.2")
+    assert unsaved != s.playbook.text and app.apply_rules(unsaved) is None
+    hint = app.check_hint(test)
+    assert "not saved" in hint and str(saved) not in hint
+    assert app.apply_rules(saved.read_text(encoding="utf-8")) is None
+    s.rules_path = rules.default_playbook_path()
+    try:
+        assert app.check_hint(test) == f"run: rolecall check {test}"
+    finally:
+        s.rules_path = saved
+
+
 def test_upload_scenario_text(app: App) -> None:
     text = rules.dump_scenario(default_world("division_a"))
     assert app.load_scenario_text(text, "uploaded.yaml")

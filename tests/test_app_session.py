@@ -18,7 +18,7 @@ from app.session import (
     unique_test_path,
 )
 from rules import Vec
-from rules.check import run_scenario
+from rules.check import check_paths, run_scenario
 
 STATIC = Path(__file__).resolve().parents[1] / "static" / "scenarios"
 
@@ -193,13 +193,31 @@ def test_margin_and_hysteresis_reach_the_planners(session: Session) -> None:
 
 def test_exported_test_passes_rolecall_check(tmp_path: Path, fig6: Session) -> None:
     fig6.move(Entity.ball(), Vec(-1.0, -0.5))
-    text = fig6.test_yaml()
-    path = unique_test_path(tmp_path, fig6.test_expectation()["situation"])  # type: ignore[index]
+    text, exp = fig6.export_test()
+    path = unique_test_path(tmp_path, exp["situation"])
     path.write_text(text, encoding="utf-8")
     scenario = rules.load_scenario(path)
     results = run_scenario(scenario, fig6.playbook)
     assert results and all(r.passed for r in results), [str(f) for r in results for f in r.failures]
     assert unique_test_path(tmp_path, "x") != path
+
+
+@pytest.mark.parametrize("x", [0.0004, -0.0004])
+def test_exported_test_next_to_a_decision_boundary_passes(
+    tmp_path: Path, session: Session, x: float
+) -> None:
+    # The ball 0.4 mm from the halfway line: the file rounds it onto the line, so the
+    # expectation must be the one for the rounded world the file holds.
+    session.set_referee("normal_start")
+    session.move(Entity.ball(), Vec(x, 1.0))
+    text, exp = session.export_test()
+    path = tmp_path / "boundary.yaml"
+    path.write_text(text, encoding="utf-8")
+    assert rules.load_scenario(path).world.ball.pos == Vec(0.0, 1.0)
+    results, skipped = check_paths([path], session.playbook)
+    assert results and not skipped
+    assert all(r.passed for r in results), [str(f) for r in results for f in r.failures]
+    assert f"situation: {exp['situation']}" in text
 
 
 def test_expectation_counts_kept_tasks(fig6: Session) -> None:
