@@ -170,7 +170,9 @@ class Panels:
             gui.add_html(EDITOR_CSS)
             self.editor = gui.add_text("Playbook", s.rules_text, multiline=True)
             self.rules_status = gui.add_markdown(rules_status(s.playbook, None))
-            self.rules_buttons = gui.add_button_group("Rules", ("apply", "save", "download"))
+            self.rules_buttons = gui.add_button_group(
+                "Rules", ("apply", "save", "reload", "download")
+            )
             self.rules_path = gui.add_text("Save to", str(s.save_path))
             self.upload_rules = gui.add_upload_button("Upload rules", mime_type="*/*")
             self.upload_scenario = gui.add_upload_button("Upload scenario", mime_type="*/*")
@@ -307,6 +309,8 @@ class Panels:
                 app.apply_rules(self.editor.value, client=event.client)
             elif action == "save":
                 app.save_rules(self.editor.value, Path(self.rules_path.value), client=event.client)
+            elif action == "reload":
+                app.reload_rules(client=event.client)
             elif event.client is not None:
                 name = Path(self.rules_path.value).name or "playbook.yaml"
                 event.client.send_file_download(name, self.editor.value.encode("utf-8"))

@@ -268,13 +268,20 @@ class App:
     def apply_rules(
         self, text: str, *, client: viser.ClientHandle | None = None, filename: str | None = None
     ) -> RuleError | None:
-        """Applies editor text; on error notifies with file:line:col and keeps the last rules."""
+        """Applies editor text; on error notifies with file:line:col and keeps the last rules.
+
+        ``filename`` names uploaded rules: the watched file is no longer watched.
+        """
+        watched = self.session.rules_path
         err = self.session.apply_rules(text, filename=filename)
         if err is not None:
             self._rules_error(client, "Rules not applied", err)
             return err
         self._rules_changed()
-        self.notify(client, "Rules applied", f"{len(self.session.playbook.roles)} roles")
+        body = f"{len(self.session.playbook.roles)} roles"
+        if watched is not None and self.session.rules_path is None:
+            body += f"; {watched} is no longer watched (Save writes these rules)"
+        self.notify(client, "Rules applied", body)
         self.request_frame()
         return None
 
@@ -296,16 +303,46 @@ class App:
         return None
 
     def _poll_rules(self) -> None:
-        change = self.session.poll_rules_file()
-        if change is None:
+        """Reloads the watched rules file when it changed, unless the coach has unsaved edits."""
+        s, path = self.session, self.session.rules_path
+        try:
+            text = s.rules_file_changed()
+        except OSError as exc:
+            self.notify(None, "Rules file changed but cannot be read", str(exc), error=True)
             return
-        text, err = change
+        if text is None or path is None:
+            return
+        if self.panels.editor.value != s.rules_text:
+            self.notify(
+                None,
+                "Rules file changed on disk",
+                f"{path}: your edits are kept; Apply them or reload the file",
+            )
+            return
+        self._reload(text, path, None)
+
+    def reload_rules(self, *, client: viser.ClientHandle | None = None) -> None:
+        """Replaces the editor text with the watched rules file and applies it."""
+        path = self.session.rules_path
+        if path is None:
+            self.notify(client, "Nothing to reload", "the running rules are not from a file")
+            return
+        try:
+            text = self.session.read_rules_file(path)
+        except OSError as exc:
+            self.notify(client, "Rules not reloaded", str(exc), error=True)
+            return
+        set_value(self.panels.editor, text)
+        self._reload(text, path, client)
+
+    def _reload(self, text: str, path: Path, client: viser.ClientHandle | None) -> None:
+        err = self.session.apply_rules(text, filename=str(path))
         if err is not None:
-            self._rules_error(None, "Rules file changed but has an error", err)
+            self._rules_error(client, "Rules file has an error", err)
             return
         set_value(self.panels.editor, text)
         self._rules_changed()
-        self.notify(None, "Rules reloaded", str(self.session.rules_path))
+        self.notify(client, "Rules reloaded", str(path))
         self.request_frame()
 
     def load_scenario_text(

@@ -426,6 +426,9 @@ class Session:
     def apply_rules(self, text: str, *, filename: str | None = None) -> RuleError | None:
         """Parses ``text`` and swaps it in; on error the last good rules keep running.
 
+        Rules from another file than the watched one (an upload) stop the watching: the old
+        file must not silently replace them when it changes.
+
         Returns:
             None on success, else the :class:`RuleError` (``str`` is ``file:line:col: message``).
         """
@@ -435,6 +438,8 @@ class Session:
         except RuleError as err:
             return err
         with self.lock:
+            if filename is not None and filename != str(self.rules_path):
+                self.rules_path = None
             self.playbook = playbook
             self.rules_text = text
             for p in self._planners.values():
@@ -456,12 +461,15 @@ class Session:
             self.rules_mtime = _mtime(path)
         return None
 
-    def poll_rules_file(self) -> tuple[str, RuleError | None] | None:
-        """Reloads the rules file if its mtime changed.
+    def rules_file_changed(self) -> str | None:
+        """The watched rules file's text if it changed on disk since it was last read.
 
         Returns:
-            None if nothing changed, else ``(text, error)`` where ``error`` is None when the new
-            rules were applied.
+            None if the file did not change (or holds the running rules), else its new text,
+            which is not applied: the caller decides (the coach may have unsaved edits).
+
+        Raises:
+            OSError: The file changed but cannot be read.
         """
         path = self.rules_path
         if path is None:
@@ -469,14 +477,13 @@ class Session:
         mtime = _mtime(path)
         if mtime is None or mtime == self.rules_mtime:
             return None
-        self.rules_mtime = mtime
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            return "", RuleError(f"{path}: cannot read: {exc}")
-        if text == self.rules_text:
-            return None
-        return text, self.apply_rules(text, filename=str(path))
+        text = self.read_rules_file(path)
+        return None if text == self.rules_text else text
+
+    def read_rules_file(self, path: Path) -> str:
+        """The text of the rules file ``path``, remembered as seen (``OSError`` if unreadable)."""
+        self.rules_mtime = _mtime(path)
+        return path.read_text(encoding="utf-8")
 
     @property
     def margin(self) -> float:

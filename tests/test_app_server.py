@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import rules
-from app.panels import analysis_markdown, role_legend
+from app.panels import analysis_markdown, role_legend, set_value
 from app.scene import (
     field_segments,
     goal_segments,
@@ -264,24 +264,74 @@ def test_any_frame_result_attribute_errors_do_not_crash(app: App) -> None:
     assert app.session.world.ball.pos == before
 
 
+def touch(path: Path, text: str, ahead: float) -> None:
+    """Writes ``path`` with an mtime ``ahead`` seconds in the future (a sure mtime change)."""
+    path.write_text(text, encoding="utf-8")
+    os.utime(path, (time.time() + ahead, time.time() + ahead))
+
+
 def test_rules_file_change_is_reloaded_by_the_worker(app: App) -> None:
     path = app.session.rules_path
     assert path is not None
     text = path.read_text(encoding="utf-8")
     changed = text.replace("hysteresis: 0.15", "hysteresis: 0.25")
     assert changed != text
-    path.write_text(changed, encoding="utf-8")
-    os.utime(path, (time.time() + 5, time.time() + 5))
+    touch(path, changed, 5)
     deadline = time.monotonic() + 5
     while time.monotonic() < deadline and app.panels.editor.value != changed:
         time.sleep(0.05)
     assert app.panels.editor.value == changed
     assert app.session.playbook.margin == pytest.approx(0.25)
-    path.write_text("roles: [", encoding="utf-8")
-    os.utime(path, (time.time() + 10, time.time() + 10))
+    touch(path, "roles: [", 10)
     time.sleep(1.5)
     assert app.session.playbook.margin == pytest.approx(0.25)  # broken file: last good rules
     assert app.panels.editor.value == changed
+
+
+@pytest.fixture
+def own_app(tmp_path: Path) -> Iterator[App]:
+    """A board of its own (its rules file is edited), the worker stopped: tests drive it."""
+    rules_file = tmp_path / "playbook.yaml"
+    rules_file.write_text(Path(rules.default_playbook_path()).read_text(encoding="utf-8"))
+    a = serve(rules=rules_file, port=0, block=False)
+    assert a.wait_frame(1)
+    a._stop.set()
+    a._wake.set()
+    a._worker.join()
+    yield a
+    a.server.stop()
+
+
+def with_margin(text: str, margin: float) -> str:
+    changed = text.replace("hysteresis: 0.15", f"hysteresis: {margin}")
+    assert changed != text
+    return changed
+
+
+def test_rules_file_change_keeps_unsaved_editor_text(own_app: App) -> None:
+    s, path = own_app.session, own_app.session.rules_path
+    assert path is not None
+    running = s.playbook
+    mine = s.rules_text + "\n# the coach's unsaved work\n"
+    set_value(own_app.panels.editor, mine)
+    touch(path, with_margin(s.rules_text, 0.35), 5)
+    own_app._poll_rules()
+    assert own_app.panels.editor.value == mine and s.playbook is running
+    own_app.reload_rules()  # the coach asks for the file
+    assert own_app.panels.editor.value == path.read_text(encoding="utf-8")
+    assert s.playbook.margin == pytest.approx(0.35)
+
+
+def test_uploaded_rules_are_not_replaced_by_the_old_file(own_app: App) -> None:
+    s, path = own_app.session, own_app.session.rules_path
+    assert path is not None
+    uploaded = with_margin(s.rules_text, 0.9)
+    set_value(own_app.panels.editor, uploaded)
+    assert own_app.apply_rules(uploaded, filename="up.yaml") is None
+    assert s.rules_path is None
+    touch(path, s.rules_text + "\n# touched\n", 5)
+    own_app._poll_rules()
+    assert s.playbook.margin == pytest.approx(0.9) and own_app.panels.editor.value == uploaded
 
 
 def test_clicking_a_robot_selects_it(app: App) -> None:

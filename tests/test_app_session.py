@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 
 import pytest
@@ -152,19 +153,28 @@ def test_rules_file_is_watched(tmp_path: Path, playbook: rules.Playbook) -> None
     path = tmp_path / "rules.yaml"
     path.write_text(playbook.text, encoding="utf-8")
     s = Session(default_world(), playbook=rules.load_playbook(path), rules_path=path)
-    assert s.poll_rules_file() is None
+    assert s.rules_file_changed() is None
     changed = playbook.text.replace("hysteresis: 0.15", "hysteresis: 0.4")
     path.write_text(changed, encoding="utf-8")
-    import os
-
     os.utime(path, (1, 1))
-    text, err = s.poll_rules_file()  # type: ignore[misc]
-    assert err is None and text == changed and s.playbook.margin == pytest.approx(0.4)
-    path.write_text("roles: [", encoding="utf-8")
+    assert s.rules_file_changed() == changed
+    assert s.rules_file_changed() is None  # seen once
+    assert s.playbook.margin == pytest.approx(0.15)  # the caller decides whether to apply
     os.utime(path, (2, 2))
-    _, err = s.poll_rules_file()  # type: ignore[misc]
-    assert err is not None and str(path) in str(err)
-    assert s.playbook.margin == pytest.approx(0.4)  # the last good rules keep running
+    assert s.apply_rules(changed, filename=str(path)) is None
+    assert s.rules_file_changed() is None  # the running rules: nothing new
+    assert s.rules_path == path
+
+
+def test_uploaded_rules_stop_watching_the_file(tmp_path: Path, playbook: rules.Playbook) -> None:
+    path = tmp_path / "rules.yaml"
+    path.write_text(playbook.text, encoding="utf-8")
+    s = Session(default_world(), playbook=rules.load_playbook(path), rules_path=path)
+    assert s.apply_rules(playbook.text, filename="up.yaml") is None
+    assert s.rules_path is None
+    path.write_text(playbook.text + "\n# touched\n", encoding="utf-8")
+    os.utime(path, (3, 3))
+    assert s.rules_file_changed() is None and s.playbook.filename == "up.yaml"
 
 
 def test_save_rules_is_atomic_with_backup(tmp_path: Path, session: Session) -> None:
