@@ -209,7 +209,6 @@ class App:
         for entity, d in drags.items():
             if d.begin:
                 s.checkpoint()
-                s.playback.playing = False  # the coach takes over: playback would undo the drag
             s.move(entity, d.pos, record=False)
         frame = s.step()
         with self.server.atomic():

@@ -308,9 +308,15 @@ class Session:
             self._redo.clear()
         self._world = world
 
+    def _edit(self, world: World, *, record: bool = True) -> None:
+        """A coach's edit: pauses playback, whose next frame would replace it, and sets it."""
+        self.playback.playing = False
+        self._set_world(world, record=record)
+
     def checkpoint(self) -> None:
         """Remember the current world for undo (call once at the start of a drag)."""
         with self.lock:
+            self.playback.playing = False
             self._undo.append(self._world)
             self._redo.clear()
 
@@ -322,19 +328,14 @@ class Session:
         with self.lock:
             if not finite(pos) or position_of(self._world, entity) is None:
                 return None
-            self._set_world(moved(self._world, entity, pos), record=record)
+            self._edit(moved(self._world, entity, pos), record=record)
             return position_of(self._world, entity)
-
-    def set_world(self, world: World, *, record: bool = True) -> None:
-        """Replaces the whole world (a loaded scenario, a playback frame)."""
-        with self.lock:
-            self._set_world(sanitized(world), record=record)
 
     def set_referee(self, command: str) -> None:
         if command not in REFEREE_COMMANDS:
             raise ValueError(f"unknown referee command {command!r}")
         with self.lock:
-            self._set_world(replace(self._world, referee=command), record=True)
+            self._edit(replace(self._world, referee=command))
 
     def set_field(self, name: str) -> None:
         """Switches division; robots beyond the new maximum are removed, positions clamped."""
@@ -345,7 +346,7 @@ class Session:
                 t = team_of(w, team)
                 keep = tuple(sorted(t.all_robots, key=lambda r: r.id)[: geometry.max_robots])
                 w = with_team(w, team, replace(t, all_robots=keep))
-            self._set_world(sanitized(w), record=True)
+            self._edit(sanitized(w))
 
     def set_available(self, team: TeamName, robot_id: int, available: bool) -> None:
         """Takes a robot out (yellow card, broken) or puts it back."""
@@ -354,9 +355,7 @@ class Session:
             robots = tuple(
                 replace(r, available=available) if r.id == robot_id else r for r in t.all_robots
             )
-            self._set_world(
-                with_team(self._world, team, replace(t, all_robots=robots)), record=True
-            )
+            self._edit(with_team(self._world, team, replace(t, all_robots=robots)))
 
     def add_robot(self, team: TeamName) -> int | None:
         """Adds a robot with the lowest free id; None when the team is full (``max_robots``)."""
@@ -368,9 +367,7 @@ class Session:
             rid = next(i for i in range(MAX_ROBOT_ID + 1) if i not in used)
             robot = Robot(rid, free_spot(self._world, team))
             robots = tuple(sorted((*t.all_robots, robot), key=lambda r: r.id))
-            self._set_world(
-                with_team(self._world, team, replace(t, all_robots=robots)), record=True
-            )
+            self._edit(with_team(self._world, team, replace(t, all_robots=robots)))
             return rid
 
     def remove_robot(self, team: TeamName, robot_id: int) -> bool:
@@ -379,15 +376,14 @@ class Session:
             robots = tuple(r for r in t.all_robots if r.id != robot_id)
             if len(robots) == len(t.all_robots):
                 return False
-            self._set_world(
-                with_team(self._world, team, replace(t, all_robots=robots)), record=True
-            )
+            self._edit(with_team(self._world, team, replace(t, all_robots=robots)))
             return True
 
     def undo(self) -> bool:
         with self.lock:
             if not self._undo:
                 return False
+            self.playback.playing = False
             self._redo.append(self._world)
             self._world = self._undo.pop()
             return True
@@ -396,6 +392,7 @@ class Session:
         with self.lock:
             if not self._redo:
                 return False
+            self.playback.playing = False
             self._undo.append(self._world)
             self._world = self._redo.pop()
             return True
@@ -411,7 +408,7 @@ class Session:
     def reset_world(self) -> None:
         """Back to the scenario's first frame."""
         with self.lock:
-            self._set_world(self._initial_world, record=True)
+            self._edit(self._initial_world)
             self.playback.time = 0.0
 
     # -- rules and planners -----------------------------------------------------------------
@@ -574,17 +571,30 @@ class Session:
     def has_sequence(self) -> bool:
         return self.scenario is not None and bool(self.scenario.keyframes) and self.duration > 0
 
+    def _sequence_world(self, t: float) -> World:
+        """The sequence at time ``t`` (our robots stay where they are while simulating)."""
+        assert self.scenario is not None
+        seq = sanitized(self.scenario.world_at(t))
+        return with_team(seq, "us", self._world.us) if self.playback.simulate else seq
+
+    def _edited(self) -> bool:
+        """Whether the coach changed the world shown since playback put it there."""
+        return self.has_sequence and self._world != self._sequence_world(self.playback.time)
+
+    def _show(self, t: float, *, record: bool) -> None:
+        self.playback.time = min(max(t, 0.0), self.duration)
+        if self.has_sequence:
+            self._set_world(self._sequence_world(self.playback.time), record=record)
+
     def seek(self, t: float) -> None:
-        """Shows the sequence at time ``t`` (clamped to ``[0, duration]``)."""
+        """Pauses and shows the sequence at ``t`` (clamped to ``[0, duration]``), as a scrub does.
+
+        A world the coach edited (a drag while paused) is kept as an undo step.
+        """
         with self.lock:
-            if not math.isfinite(t):
-                return
-            self.playback.time = min(max(t, 0.0), self.duration)
-            if self.scenario is not None and self.has_sequence:
-                seq = sanitized(self.scenario.world_at(self.playback.time))
-                if self.playback.simulate:
-                    seq = with_team(seq, "us", self._world.us)
-                self._set_world(seq, record=False)
+            if math.isfinite(t):
+                self.playback.playing = False
+                self._show(t, record=self._edited())
 
     def tick(self, dt: float) -> bool:
         """Advances playback/simulation by ``dt`` wall seconds; returns whether anything moved."""
@@ -601,7 +611,7 @@ class Session:
                     else:
                         t = self.duration
                         pb.playing = False
-                self.seek(t)
+                self._show(t, record=False)
                 changed = True
             if pb.simulate:
                 changed = self._drive(dt * pb.speed) or changed
@@ -610,16 +620,17 @@ class Session:
     def step_playback(self, dt: float = 0.1) -> None:
         """One manual step: pauses, advances ``dt`` (times speed), drives if simulating."""
         with self.lock:
-            self.playback.playing = False
             self.seek(self.playback.time + dt * self.playback.speed)
             if self.playback.simulate:
                 self._drive(dt * self.playback.speed)
 
     def play(self) -> None:
-        """Starts playback (from the start again when at the end)."""
+        """Starts playback (from the start again when at the end); edits are kept for undo."""
         with self.lock:
+            if self._edited():
+                self.checkpoint()
             if self.has_sequence and self.playback.time >= self.duration:
-                self.seek(0.0)
+                self._show(0.0, record=False)
             self.playback.playing = True
 
     def load_scenario(self, scenario: Scenario) -> None:

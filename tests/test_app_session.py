@@ -253,6 +253,61 @@ def test_sequence_playback_interpolates(fig6: Session) -> None:
     assert fig6.playback.time == pytest.approx(7.5)
 
 
+SHORT_SEQUENCE = """
+field: division_b
+frames:
+  - t: 0
+    referee: normal_start
+    ball: [0, 0]
+    us: {color: yellow, keeper: 0, robots: {0: [-4, 0], 1: [-2, 1], 2: [-2, -1]}}
+    them: {color: blue, keeper: 0, robots: {0: [4, 0], 1: [2, 1], 2: [2, -1]}}
+  - t: 5
+    ball: [1, 1]
+    us: {robots: {0: [-4, 0], 1: [-1, 1], 2: [-1, -1]}}
+    them: {robots: {0: [4, 0], 1: [1, 1], 2: [1, -1]}}
+"""
+EDITS = {
+    "move": lambda s: s.move(Entity.ball(), Vec(-2.0, 1.0), record=False),
+    "availability": lambda s: s.set_available("us", 1, False),
+    "add robot": lambda s: s.add_robot("them"),
+    "remove robot": lambda s: s.remove_robot("them", 2),
+    "referee": lambda s: s.set_referee("halt"),
+    "division": lambda s: s.set_field("division_a"),
+    "scrub": lambda s: s.seek(3.0),
+}
+
+
+@pytest.mark.parametrize("edit", EDITS)
+def test_an_edit_during_playback_pauses_it_and_survives_the_next_tick(
+    playbook: rules.Playbook, edit: str
+) -> None:
+    scenario = rules.parse_scenario(SHORT_SEQUENCE)
+    s = Session(scenario.world, playbook=playbook, scenario=scenario)
+    s.play()
+    s.tick(0.1)
+    before = s.world
+    EDITS[edit](s)
+    edited = s.world
+    assert edited != before
+    assert not s.playback.playing
+    assert not s.tick(0.1)
+    assert s.world == edited
+
+
+def test_a_scrub_after_a_paused_drag_keeps_the_drag_as_an_undo_step(fig6: Session) -> None:
+    fig6.seek(1.0)
+    fig6.checkpoint()  # what a drag does
+    fig6.move(Entity.ball(), Vec(-2.0, 1.0), record=False)
+    dragged = fig6.world
+    fig6.seek(2.0)
+    assert fig6.world != dragged
+    assert fig6.undo() and fig6.world == dragged
+    # Playing from an edited world keeps it too.
+    fig6.play()
+    fig6.tick(0.5)
+    assert fig6.undo() and fig6.world == dragged
+
+
 def test_simulate_drives_our_robots_to_their_targets(fig6: Session) -> None:
     frame = fig6.step()
     targets = frame.results["us"].targets
