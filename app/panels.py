@@ -262,8 +262,7 @@ class Panels:
         def _(event: viser.GuiEvent[Any]) -> None:
             if event.client is not None:
                 s.set_field(self.division.value)
-                app.request_frame()
-                app.scene.reset_camera()
+                app.request_frame(fit_camera=True)
 
         @self.toggle_out.on_click
         def _(_: viser.GuiEvent[Any]) -> None:

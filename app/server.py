@@ -95,6 +95,7 @@ class App:
         self._drags: dict[Entity, _PendingDrag] = {}
         self._grab: dict[tuple[int, Entity], tuple[Vec, float]] = {}
         self._pending_since: float | None = None
+        self._fit_camera = False
         self._wake = threading.Event()
         self._stop = threading.Event()
         self._frame_lock = threading.Lock()
@@ -156,9 +157,14 @@ class App:
                 self._pending_since = time.perf_counter()
         self._wake.set()
 
-    def request_frame(self) -> None:
-        """Asks the worker for a new frame (after any session edit)."""
+    def request_frame(self, *, fit_camera: bool = False) -> None:
+        """Asks the worker for a new frame (after any session edit).
+
+        ``fit_camera`` resets every camera once that frame has drawn the session's field (after
+        a division change or a scenario load).
+        """
         with self._pending_lock:
+            self._fit_camera = self._fit_camera or fit_camera
             if self._pending_since is None:
                 self._pending_since = time.perf_counter()
         self._wake.set()
@@ -202,6 +208,7 @@ class App:
         with self._pending_lock:
             drags, self._drags = self._drags, {}
             since, self._pending_since = self._pending_since, None
+            fit_camera, self._fit_camera = self._fit_camera, False
         if not drags and since is None and not force:
             return None
         t0 = time.perf_counter()
@@ -221,6 +228,8 @@ class App:
             self.frame_ms = (t1 - t0) * 1000.0
             self.latency_ms = (t1 - since) * 1000.0 if since is not None else None
             self.panels.update(frame, frame_ms=self.frame_ms, latency_ms=self.latency_ms)
+            if fit_camera:
+                self.scene.reset_camera()
         self.frames_drawn += 1
         return frame
 
@@ -357,8 +366,7 @@ class App:
         self.panels.time.max = max(s.duration, 0.1)
         self.panels.time.disabled = not s.has_sequence
         self.notify(client, "Scenario loaded", filename)
-        self.scene.reset_camera()
-        self.request_frame()
+        self.request_frame(fit_camera=True)
         return True
 
     def save_test(self, folder: Path, *, client: viser.ClientHandle | None = None) -> Path | None:

@@ -334,6 +334,21 @@ def test_uploaded_rules_are_not_replaced_by_the_old_file(own_app: App) -> None:
     assert s.playbook.margin == pytest.approx(0.9) and own_app.panels.editor.value == uploaded
 
 
+def test_camera_is_fitted_to_the_new_field(own_app: App) -> None:
+    def camera_fits(name: str) -> bool:
+        want = top_down_camera(FIELD_PRESETS[name])[0]
+        got = tuple(own_app.server.initial_camera.position)
+        return bool(np.allclose(got, want, atol=1e-6))
+
+    own_app.session.set_field("division_a")  # what the division dropdown does
+    own_app.request_frame(fit_camera=True)
+    own_app.process()
+    assert camera_fits("division_a")
+    assert own_app.load_scenario_text(rules.dump_scenario(default_world("division_b")), "b.yaml")
+    own_app.process()
+    assert camera_fits("division_b")
+
+
 def test_clicking_a_robot_selects_it(app: App) -> None:
     app.panels.select(Entity.robot("them", 2))
     assert app.panels.selected() == Entity.robot("them", 2)
