@@ -282,6 +282,7 @@ class Session:
         self.playbook = playbook
         self.rules_text = playbook.text
         self.rules_mtime: float | None = _mtime(rules_path)
+        self._backed_up: set[Path] = set()
         self._margin_override: float | None = None
         self._hysteresis = True
         self._planners: dict[TeamName, Planner] = {team: self._planner(team) for team in TEAMS}
@@ -448,11 +449,22 @@ class Session:
         return None
 
     def save_rules(self, text: str, path: Path) -> RuleError | None:
-        """Applies ``text`` and, if it is valid, writes it to ``path`` (keeping ``<name>.bak``)."""
+        """Applies ``text`` and, if it is valid, writes it to ``path``.
+
+        The session's first save to a path keeps the file it replaces as ``<name>.bak``: the
+        original, which later saves keep. Text equal to the file writes nothing.
+        """
         err = self.apply_rules(text, filename=str(path))
         if err is not None:
             return err
-        atomic_write(path, text, backup=True)
+        try:
+            unchanged = path.read_text(encoding="utf-8") == text
+        except OSError:
+            unchanged = False
+        if not unchanged:
+            key = path.resolve()
+            atomic_write(path, text, backup=key not in self._backed_up)
+            self._backed_up.add(key)
         with self.lock:
             self.rules_path = path
             self.rules_mtime = _mtime(path)

@@ -177,14 +177,23 @@ def test_uploaded_rules_stop_watching_the_file(tmp_path: Path, playbook: rules.P
     assert s.rules_file_changed() is None and s.playbook.filename == "up.yaml"
 
 
-def test_save_rules_is_atomic_with_backup(tmp_path: Path, session: Session) -> None:
+def test_save_rules_keeps_the_original_as_backup(tmp_path: Path, session: Session) -> None:
     path = tmp_path / "mine.yaml"
+    bak = tmp_path / "mine.yaml.bak"
     path.write_text("old", encoding="utf-8")
-    assert session.save_rules(session.playbook.text, path) is None
-    assert path.read_text(encoding="utf-8") == session.playbook.text
-    assert (tmp_path / "mine.yaml.bak").read_text(encoding="utf-8") == "old"
+    first = session.playbook.text
+    second = first + "\n# second save\n"
+    assert session.save_rules(first, path) is None
+    assert path.read_text(encoding="utf-8") == first
+    assert bak.read_text(encoding="utf-8") == "old"
+    assert session.save_rules(second, path) is None
+    assert path.read_text(encoding="utf-8") == second
+    assert bak.read_text(encoding="utf-8") == "old"  # still the file the session started with
+    os.utime(path, (1, 1))
+    assert session.save_rules(second, path) is None
+    assert path.stat().st_mtime == 1  # unchanged text: nothing written
     assert session.save_rules("roles: [", path) is not None
-    assert path.read_text(encoding="utf-8") == session.playbook.text  # broken rules not saved
+    assert path.read_text(encoding="utf-8") == second  # broken rules not saved
 
 
 def test_margin_and_hysteresis_reach_the_planners(session: Session) -> None:
