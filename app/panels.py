@@ -8,6 +8,7 @@ only edits the session through the app and asks the worker for a new frame.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -18,13 +19,15 @@ import viser.uplot
 
 from app.scene import PANEL_WIDTH
 from app.session import TEAMS, VIEW_MODES, Entity, Frame, TeamName, entities
-from app.timeline import role_changes, role_series, score_series
+from app.timeline import role_series, score_series
 from rules import FIELD_PRESETS, REFEREE_COMMANDS, FrameResult, Playbook, Role, RuleError, World
 
 if TYPE_CHECKING:
     from app.server import App
 
 TEAM_TITLES = {"us": "Ours", "them": "Theirs"}
+TIMELINE_PERIOD_S = 0.25
+"""The timeline redraws at most this often: rebuilding it costs more than the rest of a frame."""
 
 
 def _m(v: float) -> str:
@@ -219,6 +222,8 @@ class Panels:
                 aspect=1.6,
             )
             self.roles_plot: viser.GuiUplotHandle | None = None
+            self._timeline_at = -math.inf
+            self.timeline_stale = False
             self._roles_plot_robots: tuple[int, ...] = ()
             self.timeline_text = gui.add_markdown("")
             self.playback = gui.add_button_group("Sequence", ("play", "pause", "step"))
@@ -394,17 +399,13 @@ class Panels:
 
     # -- per frame --------------------------------------------------------------------------
 
-    def update(self, frame: Frame, *, frame_ms: float | None, latency_ms: float | None) -> None:
-        """Refreshes the read-out and the timeline for ``frame`` (call inside ``atomic()``)."""
+    def update(self, frame: Frame) -> None:
+        """Refreshes the controls, and the timeline at most every ``TIMELINE_PERIOD_S``.
+
+        A skipped timeline is marked stale: the worker draws it once the frames stop.
+        Call inside ``atomic()``.
+        """
         s = self.app.session
-        colors = self.app.role_colors()
-        self.status.content = analysis_markdown(
-            frame,
-            view=s.view_teams,
-            role_colors=colors,
-            frame_ms=frame_ms,
-            latency_ms=latency_ms,
-        )
         options = robot_options(frame.world)
         if tuple(self.robot.options) != options:
             current = self.robot.value
@@ -420,9 +421,31 @@ class Panels:
             set_value(self.division, frame.world.field.name)
         if s.has_sequence and abs(self.time.value - s.playback.time) > 1e-6:
             set_value(self.time, round(s.playback.time, 2))
-        self._update_timeline()
+        self.timeline_stale = True
+        if time.monotonic() - self._timeline_at >= TIMELINE_PERIOD_S:
+            self.update_timeline()
 
-    def _update_timeline(self) -> None:
+    def show_status(
+        self,
+        frame: Frame,
+        *,
+        role_colors: Mapping[str, str],
+        frame_ms: float | None,
+        latency_ms: float | None,
+    ) -> None:
+        """Shows the analysis read-out of ``frame`` with its timing."""
+        self.status.content = analysis_markdown(
+            frame,
+            view=self.app.session.view_teams,
+            role_colors=role_colors,
+            frame_ms=frame_ms,
+            latency_ms=latency_ms,
+        )
+
+    def update_timeline(self) -> None:
+        """Redraws the timeline from the session's history (call inside ``atomic()``)."""
+        self._timeline_at = time.monotonic()
+        self.timeline_stale = False
         s = self.app.session
         team: TeamName = s.view_teams[0]
         frames = list(s.history)
@@ -474,7 +497,7 @@ class Panels:
         self.timeline_text.content = (
             f"Team shown: **{TEAM_TITLES[team]}** · last {len(frames)} frames · "
             f"{sc.switch_count} switches · {sc.held_count} held back · "
-            f"{role_changes(frames, team)} role changes  \nRole index: {legend}"
+            f"{sum(rs.changes.values())} role changes  \nRole index: {legend}"
         )
 
 

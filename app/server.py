@@ -210,6 +210,9 @@ class App:
             since, self._pending_since = self._pending_since, None
             fit_camera, self._fit_camera = self._fit_camera, False
         if not drags and since is None and not force:
+            if self.panels.timeline_stale:  # the frames stopped: draw what was skipped
+                with self.server.atomic():
+                    self.panels.update_timeline()
             return None
         t0 = time.perf_counter()
         s = self.session
@@ -218,16 +221,16 @@ class App:
                 s.checkpoint()
             s.move(entity, d.pos, record=False)
         frame = s.step()
+        colors = self.role_colors()
         with self.server.atomic():
-            self.scene.update(
-                frame,
-                view=s.view_teams,
-                role_colors=self.role_colors(),
-            )
+            self.scene.update(frame, view=s.view_teams, role_colors=colors)
+            self.panels.update(frame)
             t1 = time.perf_counter()
             self.frame_ms = (t1 - t0) * 1000.0
             self.latency_ms = (t1 - since) * 1000.0 if since is not None else None
-            self.panels.update(frame, frame_ms=self.frame_ms, latency_ms=self.latency_ms)
+            self.panels.show_status(
+                frame, role_colors=colors, frame_ms=self.frame_ms, latency_ms=self.latency_ms
+            )
             if fit_camera:
                 self.scene.reset_camera()
         self.frames_drawn += 1

@@ -104,18 +104,3 @@ def role_series(frames: Sequence[Frame], team: TeamName, role_order: Sequence[st
         finite = v[~np.isnan(v)]
         changes[rid] = int(np.count_nonzero(np.diff(finite))) if len(finite) > 1 else 0
     return RoleSeries(x, roles, robots, values, changes)
-
-
-def role_changes(frames: Sequence[Frame], team: TeamName) -> int:
-    """Total number of times any robot of ``team`` changed role between consecutive frames."""
-    total = 0
-    prev: dict[int, str] | None = None
-    for f in frames:
-        r = f.results.get(team)
-        if r is None:
-            continue
-        cur = {int(k): str(v) for k, v in r.roles.items()}
-        if prev is not None:
-            total += sum(1 for k, v in cur.items() if k in prev and prev[k] != v)
-        prev = cur
-    return total

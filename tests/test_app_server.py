@@ -23,7 +23,7 @@ from app.scene import (
 )
 from app.server import App, build_session, default_scenario_path, field_point, serve
 from app.session import Entity, Session, default_world
-from app.timeline import role_changes, role_series, score_series
+from app.timeline import role_series, score_series
 from rules import FIELD_PRESETS, Vec
 from rules.check import run_scenario
 
@@ -118,7 +118,7 @@ def test_timeline_series() -> None:
     assert np.all(sc.held[~np.isnan(sc.held)] >= sc.optimal[~np.isnan(sc.held)] - 1e-9)
     rs = role_series(frames, "us", list(pb.roles))
     assert rs.robots == sorted(r.id for r in scenario.world.us.robots)
-    assert sum(rs.changes.values()) == role_changes(frames, "us") > 0
+    assert sum(rs.changes.values()) > 0
 
 
 def test_build_session_defaults_to_the_shipped_playbook_and_fig6() -> None:
@@ -347,6 +347,17 @@ def test_camera_is_fitted_to_the_new_field(own_app: App) -> None:
     assert own_app.load_scenario_text(rules.dump_scenario(default_world("division_b")), "b.yaml")
     own_app.process()
     assert camera_fits("division_b")
+
+
+def test_timeline_redraws_at_most_every_period_and_once_the_frames_stop(own_app: App) -> None:
+    own_app.process(force=True)
+    drawn = own_app.panels._timeline_at
+    own_app.push_drag(Entity.ball(), Vec(-1.0, 0.5), begin=True)
+    own_app.process()
+    assert own_app.panels._timeline_at == drawn and own_app.panels.timeline_stale
+    assert own_app.process() is None  # nothing pending: the skipped timeline is drawn now
+    assert not own_app.panels.timeline_stale and own_app.panels._timeline_at > drawn
+    assert f"last {len(own_app.session.history)} frames" in own_app.panels.timeline_text.content
 
 
 def test_clicking_a_robot_selects_it(app: App) -> None:
