@@ -440,12 +440,10 @@ class Session:
                 self.rules_path = None
             self.playbook = playbook
             self.rules_text = text
+            self._margin_override = None  # the slider follows the new rules' hysteresis:
             for p in self._planners.values():
                 p.playbook = playbook
-                if self._margin_override is not None:
-                    p.margin = self._margin_override
-                else:
-                    p.margin = playbook.margin
+                p.margin = playbook.margin
         return None
 
     def save_rules(self, text: str, path: Path) -> RuleError | None:

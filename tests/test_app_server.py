@@ -322,6 +322,16 @@ def test_rules_file_change_keeps_unsaved_editor_text(own_app: App) -> None:
     assert s.playbook.margin == pytest.approx(0.35)
 
 
+def test_margin_slider_follows_reloaded_rules(own_app: App) -> None:
+    s, path = own_app.session, own_app.session.rules_path
+    assert path is not None
+    s.margin = 0.8  # the coach moved the slider
+    touch(path, with_margin(s.rules_text, 0.45), 5)
+    own_app._poll_rules()
+    assert s.margin == pytest.approx(0.45)
+    assert own_app.panels.margin.value == pytest.approx(0.45)
+
+
 def test_uploaded_rules_are_not_replaced_by_the_old_file(own_app: App) -> None:
     s, path = own_app.session, own_app.session.rules_path
     assert path is not None

@@ -205,9 +205,15 @@ def test_margin_and_hysteresis_reach_the_planners(session: Session) -> None:
         assert planner.hysteresis is False
     with pytest.raises(ValueError):
         session.margin = math.nan
-    # Margin survives a rules change.
-    assert session.apply_rules(session.playbook.text) is None
-    assert all(p.margin == pytest.approx(0.7) for p in session._planners.values())
+
+
+def test_new_rules_bring_their_own_margin(session: Session) -> None:
+    session.margin = 0.7
+    text = session.playbook.text.replace("hysteresis: 0.15", "hysteresis: 0.3")
+    assert text != session.playbook.text
+    assert session.apply_rules(text) is None
+    assert session.margin == pytest.approx(0.3)
+    assert all(p.margin == pytest.approx(0.3) for p in session._planners.values())
 
 
 def test_exported_test_passes_rolecall_check(tmp_path: Path, fig6: Session) -> None:
