@@ -240,6 +240,10 @@ class Panels:
             self.robot_speed = gui.add_slider(
                 "Robot speed (m/s)", min=0.2, max=4.0, step=0.1, initial_value=1.5
             )
+        # What the panel last wrote to each control that follows the session (see _show).
+        self._shown: dict[int, Any] = {
+            id(h): h.value for h in (self.referee, self.division, self.time)
+        }
         self._bind()
 
     # -- wiring -----------------------------------------------------------------------------
@@ -412,18 +416,24 @@ class Panels:
             self.robot.options = options
             if current in options:
                 set_value(self.robot, current)
-        if self.referee.value != frame.world.referee:
-            set_value(self.referee, frame.world.referee)
-        if (
-            frame.world.field.name in FIELD_PRESETS
-            and self.division.value != frame.world.field.name
-        ):
-            set_value(self.division, frame.world.field.name)
-        if s.has_sequence and abs(self.time.value - s.playback.time) > 1e-6:
-            set_value(self.time, round(s.playback.time, 2))
+        self._show(self.referee, frame.world.referee)
+        if frame.world.field.name in FIELD_PRESETS:
+            self._show(self.division, frame.world.field.name)
+        if s.has_sequence:
+            self._show(self.time, round(s.playback.time, 2))
         self.timeline_stale = True
         if time.monotonic() - self._timeline_at >= TIMELINE_PERIOD_S:
             self.update_timeline()
+
+    def _show(self, handle: Any, value: Any) -> None:
+        """Writes ``value`` to a control only when it changed since the panel last wrote it.
+
+        Comparing with the control instead would write an older frame's value over a choice
+        the coach just made and the session has not seen yet.
+        """
+        if self._shown.get(id(handle)) != value:
+            self._shown[id(handle)] = value
+            set_value(handle, value)
 
     def show_status(
         self,

@@ -370,6 +370,19 @@ def test_timeline_redraws_at_most_every_period_and_once_the_frames_stop(own_app:
     assert f"last {len(own_app.session.history)} frames" in own_app.panels.timeline_text.content
 
 
+def test_a_frame_does_not_overwrite_the_coachs_new_choice(own_app: App) -> None:
+    p, s = own_app.panels, own_app.session
+    assert s.world.referee != "halt"
+    set_value(p.referee, "halt")  # the coach's pick, before its callback reached the session
+    set_value(p.time, 4.0)
+    own_app.process(force=True)  # a frame of the world without it
+    assert p.referee.value == "halt" and p.time.value == 4.0
+    s.seek(1.0)  # changes of the session's own do reach the controls
+    s.set_referee("normal_start")
+    own_app.process(force=True)
+    assert p.referee.value == "normal_start" and p.time.value == 1.0
+
+
 def test_clicking_a_robot_selects_it(app: App) -> None:
     app.panels.select(Entity.robot("them", 2))
     assert app.panels.selected() == Entity.robot("them", 2)
