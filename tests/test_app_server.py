@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import asyncio
 import math
 import os
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -68,7 +71,7 @@ def test_camera_looks_down_on_the_whole_field() -> None:
     assert pos[2] > 10 and abs(pos[1]) < 0.1 and look[2] == 0.0
 
 
-def test_colors() -> None:
+def test_hex_colors_to_rgb_with_a_grey_fallback() -> None:
     assert hex_to_rgb("#ff8000") == (255, 128, 0)
     assert hex_to_rgb("nonsense") == (150, 150, 150)
 
@@ -230,19 +233,18 @@ def test_upload_scenario_text(app: App) -> None:
     assert not app.load_scenario_text("field: [", "bad.yaml")
 
 
-def test_frame_time_eleven_a_side(app: App) -> None:
-    """The whole drag-to-redraw path for Division A, 11 a side (reported, loosely bounded)."""
+def test_division_a_eleven_a_side_drag_reports_frame_times(app: App) -> None:
+    """The whole drag-to-redraw path for Division A, 11 a side (speed: see the benchmarks)."""
     app.load_scenario_text(rules.dump_scenario(default_world("division_a")), "a.yaml")
     settle(app)
     times = []
     for k in range(30):
         app.push_drag(Entity.ball(), Vec(-4.0 + k * 0.25, math.sin(k) * 2.0), begin=k == 0)
         app.process()
-        assert app.frame_ms is not None
+        assert app.frame_ms is not None and app.latency_ms is not None
         times.append(app.frame_ms)
-    median = sorted(times)[len(times) // 2]
-    print(f"\nDivision A 11 v 11 drag-to-redraw: median {median:.1f} ms, max {max(times):.1f} ms")
-    assert median < 250  # the target is < 50 ms; generous here so slow CI machines pass
+    assert app.session.world.ball.pos == Vec(-4.0 + 29 * 0.25, math.sin(29) * 2.0)
+    assert len(app.scene.robots) == 22 and f"frame {times[-1]:.1f} ms" in app.panels.status.content
 
 
 def test_view_both_teams(app: App) -> None:
@@ -256,8 +258,7 @@ def test_view_both_teams(app: App) -> None:
     assert not app.scene.analysis_lines["them"].visible
 
 
-def test_any_frame_result_attribute_errors_do_not_crash(app: App) -> None:
-    # A NaN drag is ignored end to end.
+def test_a_nan_drag_is_ignored_end_to_end(app: App) -> None:
     before = app.session.world.ball.pos
     app.push_drag(Entity.ball(), Vec(math.nan, 0.0))
     app.process()
@@ -381,6 +382,38 @@ def test_a_frame_does_not_overwrite_the_coachs_new_choice(own_app: App) -> None:
     s.set_referee("normal_start")
     own_app.process(force=True)
     assert p.referee.value == "normal_start" and p.time.value == 1.0
+
+
+def test_drag_handler_follows_the_pointer_without_overshoot(own_app: App) -> None:
+    """viser's drag events as DESIGN.md describes them: ``start_position`` moves with the node
+    and the final ``end`` repeats the last pointer. Adding ``end - start`` would overshoot."""
+    ball = Entity.ball()
+    own_app.session.move(ball, Vec(0.0, 0.0))
+    own_app.process(force=True)
+    grab = np.array([0.05, 0.03, 0.015])  # off-centre, on the halo
+    client = SimpleNamespace(camera=SimpleNamespace(position=(0.0, 0.0, 12.0)))
+
+    def event(phase: str, pointer: np.ndarray) -> Any:
+        node = own_app.session.world.ball.pos
+        live_start = (node.x + grab[0], node.y + grab[1], grab[2])
+        return SimpleNamespace(
+            client_id=1,
+            client=client,
+            phase=phase,
+            start_position=live_start,
+            end_position=tuple(pointer),
+        )
+
+    pointers = [grab + np.array([0.5 * k, -0.25 * k, 0.0]) for k in range(1, 5)]
+    asyncio.run(own_app._on_drag(ball, event("start", grab)))
+    own_app.process()
+    for pointer in pointers:
+        asyncio.run(own_app._on_drag(ball, event("update", pointer)))
+        own_app.process()
+    asyncio.run(own_app._on_drag(ball, event("end", pointers[-1])))
+    own_app.process()
+    assert own_app.session.world.ball.pos.dist(Vec(2.0, -1.0)) < 1e-9
+    assert own_app.session.undo() and own_app.session.world.ball.pos == Vec(0.0, 0.0)
 
 
 def test_clicking_a_robot_selects_it(app: App) -> None:

@@ -351,7 +351,7 @@ def test_entity_labels_round_trip() -> None:
         Entity.parse("referee 1")
 
 
-def test_play_step_and_load_scenario(fig6: Session) -> None:
+def test_play_step_load_scenario_and_reset(fig6: Session) -> None:
     fig6.seek(fig6.duration)
     fig6.play()
     assert fig6.playback.playing and fig6.playback.time == 0.0
@@ -366,7 +366,9 @@ def test_play_step_and_load_scenario(fig6: Session) -> None:
     assert fig6.world.ball.pos == Vec(0.0, 0.0)
 
 
-def test_hysteresis_off_switches_more_and_never_holds(playbook: rules.Playbook) -> None:
+def test_hysteresis_off_never_holds_and_switches_at_least_as_often(
+    playbook: rules.Playbook,
+) -> None:
     from app.timeline import score_series
 
     scenario = rules.load_scenario(STATIC / "fig6_sequence.yaml")

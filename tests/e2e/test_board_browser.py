@@ -109,8 +109,10 @@ def test_mouse_drag_of_ball_changes_assignment(page: Any, board: Any) -> None:
     # Deep into our half, next to our defence area: the ball handler and markers change.
     target = Vec(-world.field.half_length + 1.6, world.field.half_width * 0.6)
     box = page.locator("canvas").first.bounding_box()
-    u0, v0 = project(board, start, 0.04)
-    u1, v1 = project(board, target, 0.04)
+    # Grab the halo a few cm off the ball's centre: the grab offset must be kept.
+    grab, z = Vec(0.06, 0.03), 0.015
+    u0, v0 = project(board, start + grab, z)
+    u1, v1 = project(board, target + grab, z)
     page.mouse.move(box["x"] + u0, box["y"] + v0)
     page.mouse.down()
     for k in range(1, 7):
@@ -119,8 +121,8 @@ def test_mouse_drag_of_ball_changes_assignment(page: Any, board: Any) -> None:
         time.sleep(0.05)
     page.mouse.up()
     wait_until(
-        lambda: position_of(board.session.world, Entity.ball()).dist(target) < 0.25,
-        what="ball to follow the mouse",
+        lambda: position_of(board.session.world, Entity.ball()).dist(target) < 0.05,
+        what=lambda: f"ball to follow the mouse to {target}: at {board.session.world.ball.pos}",
     )
     wait_until(
         lambda: board.session.last_frame.results["us"].assignment != before,
@@ -128,7 +130,8 @@ def test_mouse_drag_of_ball_changes_assignment(page: Any, board: Any) -> None:
     )
     wait_until(lambda: assignment_rows(status_text(page)) != before_rows, what="page to show it")
     # The dragged ball landed where the pointer went (the grab offset is kept, no overshoot).
-    assert board.session.world.ball.pos.dist(target) < 0.25
+    time.sleep(0.5)
+    assert board.session.world.ball.pos.dist(target) < 0.05
 
 
 def test_broken_rules_are_refused_and_a_fix_applies(page: Any, board: Any) -> None:
