@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import asyncio
 import math
 import os
 import time
@@ -384,6 +383,18 @@ def test_a_frame_does_not_overwrite_the_coachs_new_choice(own_app: App) -> None:
     assert p.referee.value == "normal_start" and p.time.value == 1.0
 
 
+def run_now(coroutine: Any) -> None:
+    """Runs a coroutine that never awaits (the drag handler only stores the pointer).
+
+    Not ``asyncio.run``: a browser test's event loop may be running in this thread.
+    """
+    try:
+        coroutine.send(None)
+    except StopIteration:
+        return
+    raise AssertionError("the drag handler awaited something")
+
+
 def test_drag_handler_follows_the_pointer_without_overshoot(own_app: App) -> None:
     """viser's drag events as DESIGN.md describes them: ``start_position`` moves with the node
     and the final ``end`` repeats the last pointer. Adding ``end - start`` would overshoot."""
@@ -405,12 +416,12 @@ def test_drag_handler_follows_the_pointer_without_overshoot(own_app: App) -> Non
         )
 
     pointers = [grab + np.array([0.5 * k, -0.25 * k, 0.0]) for k in range(1, 5)]
-    asyncio.run(own_app._on_drag(ball, event("start", grab)))
+    run_now(own_app._on_drag(ball, event("start", grab)))
     own_app.process()
     for pointer in pointers:
-        asyncio.run(own_app._on_drag(ball, event("update", pointer)))
+        run_now(own_app._on_drag(ball, event("update", pointer)))
         own_app.process()
-    asyncio.run(own_app._on_drag(ball, event("end", pointers[-1])))
+    run_now(own_app._on_drag(ball, event("end", pointers[-1])))
     own_app.process()
     assert own_app.session.world.ball.pos.dist(Vec(2.0, -1.0)) < 1e-9
     assert own_app.session.undo() and own_app.session.world.ball.pos == Vec(0.0, 0.0)
