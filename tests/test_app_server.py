@@ -359,7 +359,11 @@ def test_camera_is_fitted_to_the_new_field(own_app: App) -> None:
     assert camera_fits("division_b")
 
 
-def test_timeline_redraws_at_most_every_period_and_once_the_frames_stop(own_app: App) -> None:
+def test_timeline_redraws_at_most_every_period_and_once_the_frames_stop(
+    own_app: App, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # A period far longer than the test: a slow machine cannot make the second frame "late".
+    monkeypatch.setattr("app.panels.TIMELINE_PERIOD_S", 3600.0)
     own_app.process(force=True)
     drawn = own_app.panels._timeline_at
     own_app.push_drag(Entity.ball(), Vec(-1.0, 0.5), begin=True)
