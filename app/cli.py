@@ -7,18 +7,18 @@ import errno
 import sys
 from pathlib import Path
 
-from rules.errors import RuleError
-from rules.playbook import Playbook
+from ..rules.errors import RuleError
+from ..rules.playbook import Playbook
 
 
 def _load_rules(path: str | None) -> Playbook:
-    from rules.playbook import load_playbook
+    from ..rules.playbook import load_playbook
 
     return load_playbook(path)
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
-    from app.server import serve
+    from .server import serve
 
     if args.host not in ("127.0.0.1", "localhost", "::1"):
         print(
@@ -46,7 +46,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    from rules.check import check_paths
+    from ..rules.check import check_paths
 
     try:
         playbook = _load_rules(args.rules)
@@ -73,8 +73,8 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
-    from rules.check import analyze_json, frame_record, run_frames
-    from rules.scenario import load_scenario
+    from ..rules.check import analyze_json, frame_record, run_frames
+    from ..rules.scenario import load_scenario
 
     try:
         playbook = _load_rules(args.rules)
@@ -104,8 +104,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    from assign import bench as assign_bench
-    from rules import bench as rules_bench
+    from ..assign import bench as assign_bench
+    from ..rules import bench as rules_bench
 
     code = assign_bench.main(["--quick"] if args.quick else [])
     print()

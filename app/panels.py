@@ -17,13 +17,13 @@ import numpy as np
 import viser
 import viser.uplot
 
-from app.scene import PANEL_WIDTH
-from app.session import TEAMS, VIEW_MODES, Entity, Frame, TeamName, entities
-from app.timeline import role_series, score_series
-from rules import FIELD_PRESETS, REFEREE_COMMANDS, FrameResult, Playbook, Role, RuleError, World
+from ..rules import FIELD_PRESETS, REFEREE_COMMANDS, FrameResult, Playbook, Role, RuleError, World
+from .scene import PANEL_WIDTH
+from .session import TEAMS, VIEW_MODES, Entity, Frame, TeamName, entities
+from .timeline import role_series, score_series
 
 if TYPE_CHECKING:
-    from app.server import App
+    from .server import App
 
 TEAM_TITLES = {"us": "Ours", "them": "Theirs"}
 TIMELINE_PERIOD_S = 0.25

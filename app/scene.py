@@ -17,9 +17,9 @@ from typing import Any
 import numpy as np
 import viser
 
-from app.session import TEAMS, Entity, Frame, TeamName, team_of
-from rules import FieldGeometry, FrameResult, Vec, World
-from rules.world import BALL_RADIUS, ROBOT_RADIUS
+from ..rules import FieldGeometry, FrameResult, Vec, World
+from ..rules.world import BALL_RADIUS, ROBOT_RADIUS
+from .session import TEAMS, Entity, Frame, TeamName, team_of
 
 TEAM_RGB: dict[str, tuple[int, int, int]] = {"yellow": (245, 205, 20), "blue": (40, 110, 235)}
 IDLE_RGB = (150, 150, 150)

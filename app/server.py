@@ -8,48 +8,45 @@ builds a backlog: however fast events arrive, each frame uses the newest pointer
 
 from __future__ import annotations
 
-import importlib.resources
 import math
 import threading
 import time
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import viser
 
-from app.panels import Panels, role_legend, rules_status, set_value
-from app.scene import FieldScene
-from app.session import Entity, Frame, Session, position_of, unique_test_path
-from rules import (
-    Location,
+from ..rules import (
     RuleError,
+    Scenario,
     Vec,
     atomic_write,
-    default_playbook_path,
+    default_playbook_text,
     load_playbook,
     load_scenario,
     parse_scenario,
 )
+from .panels import Panels, role_legend, rules_status, set_value
+from .scene import FieldScene
+from .session import Entity, Frame, Session, position_of, unique_test_path
 
 RULES_POLL_S = 1.0
 PLAYBACK_DT = 1.0 / 30.0
 
 
-def default_scenario_path() -> Path:
-    """The paper's Fig. 6 sequence shipped in ``static/scenarios`` (package data).
+DEFAULT_SCENARIO = "fig6_sequence.yaml"
 
-    Raises:
-        RuleError: The file is not there: rolecall is not installed correctly.
+
+def default_scenario() -> Scenario:
+    """The paper's Fig. 6 sequence shipped in ``rolecall.static`` (package data).
+
+    Read through :mod:`importlib.resources`, so a wheel, an editable and a zipped install all
+    work, from any folder.
     """
-    path = Path(str(importlib.resources.files("static") / "scenarios" / "fig6_sequence.yaml"))
-    if not path.is_file():
-        raise RuleError(
-            "the default scenario is missing: rolecall is not installed correctly "
-            "(package data static/scenarios/fig6_sequence.yaml)",
-            Location(str(path), 1, 1),
-        )
-    return path
+    data = resources.files("rolecall.static") / "scenarios" / DEFAULT_SCENARIO
+    return parse_scenario(data.read_text(encoding="utf-8"), filename=DEFAULT_SCENARIO)
 
 
 @dataclass
@@ -390,6 +387,8 @@ class App:
     def check_hint(self, test: Path) -> str:
         """How to run ``test`` with ``rolecall check`` against the rules that run now."""
         s, rules = self.session, self.session.rules_path
+        if rules is None and s.playbook.text == default_playbook_text():
+            return f"run: rolecall check {test}"
         try:
             on_disk = None if rules is None else rules.read_text(encoding="utf-8")
         except OSError:
@@ -399,8 +398,6 @@ class App:
                 "the rules that run are not saved: save them first, "
                 f"then run: rolecall check --rules <saved file> {test}"
             )
-        if rules.resolve() == default_playbook_path().resolve():
-            return f"run: rolecall check {test}"
         return f"run: rolecall check --rules {rules} {test}"
 
     # -- lifecycle --------------------------------------------------------------------------
@@ -426,14 +423,11 @@ def build_session(rules: Path | None = None, scenario: Path | None = None) -> Se
     Raises:
         RuleError: A rules or scenario file is missing or broken (``file:line:col: message``).
     """
-    rules_path = rules if rules is not None else default_playbook_path()
-    playbook = load_playbook(rules_path)
-    scen = load_scenario(scenario if scenario is not None else default_scenario_path())
-    session = Session(scen.world, playbook=playbook, rules_path=rules_path, scenario=scen)
-    if rules is None:
-        # The shipped playbook lives inside the package: watch it, but save elsewhere.
-        session.save_path = Path("playbook.yaml")
-    return session
+    playbook = load_playbook(rules)
+    scen = load_scenario(scenario) if scenario is not None else default_scenario()
+    # The shipped playbook lives inside the package: nothing to watch, and Save writes
+    # ./playbook.yaml (the session's default save path when there is no rules file).
+    return Session(scen.world, playbook=playbook, rules_path=rules, scenario=scen)
 
 
 def serve(

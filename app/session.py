@@ -16,7 +16,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Literal
 
-from rules import (
+from ..rules import (
     FIELD_PRESETS,
     REFEREE_COMMANDS,
     Ball,

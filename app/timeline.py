@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from app.session import Frame, TeamName
+from .session import Frame, TeamName
 
 
 @dataclass(frozen=True)

@@ -5,9 +5,9 @@ Pure numpy/scipy: nothing here knows about soccer, YAML or the web app.
 
 from __future__ import annotations
 
-from assign.exhaustive import count_orderings, exhaustive_assignment
-from assign.hysteresis import Hysteresis, HysteresisStep
-from assign.solver import TIEBREAKS, assignment_cost, minimax_assignment, validate_cost
+from .exhaustive import count_orderings, exhaustive_assignment
+from .hysteresis import Hysteresis, HysteresisStep
+from .solver import TIEBREAKS, assignment_cost, minimax_assignment, validate_cost
 
 __all__ = [
     "TIEBREAKS",

@@ -20,8 +20,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import linear_sum_assignment
 
-from assign.exhaustive import count_orderings, exhaustive_assignment
-from assign.solver import TIEBREAKS, minimax_assignment
+from .exhaustive import count_orderings, exhaustive_assignment
+from .solver import TIEBREAKS, minimax_assignment
 
 __all__ = ["DEFAULT_SIZES", "BenchRow", "field_costs", "format_table", "main", "run_benchmark"]
 

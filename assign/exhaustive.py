@@ -16,7 +16,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from assign.solver import validate_cost, validate_tiebreak
+from .solver import validate_cost, validate_tiebreak
 
 __all__ = ["count_orderings", "exhaustive_assignment"]
 

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from assign.solver import assignment_cost, minimax_assignment, validate_cost, validate_tiebreak
+from .solver import assignment_cost, minimax_assignment, validate_cost, validate_tiebreak
 
 __all__ = ["Hysteresis", "HysteresisStep"]
 

@@ -1,16 +1,16 @@
 """rolecall's game analyzer: world model, YAML playbooks, safe expressions, headless tests.
 
-Depends on :mod:`assign` only; knows nothing of the browser app.
+Depends on :mod:`rolecall.assign` only; knows nothing of the browser app.
 """
 
 from __future__ import annotations
 
-from rules.analyzer import Analysis, DecisionState, TaskInfo, analyze
-from rules.errors import EvalError, Location, RuleError
-from rules.geometry import Vec
-from rules.planner import FrameResult, Planner
-from rules.playbook import Playbook, Role, default_playbook_path, load_playbook, parse_playbook
-from rules.scenario import (
+from .analyzer import Analysis, DecisionState, TaskInfo, analyze
+from .errors import EvalError, Location, RuleError
+from .geometry import Vec
+from .planner import FrameResult, Planner
+from .playbook import Playbook, Role, default_playbook_text, load_playbook, parse_playbook
+from .scenario import (
     Expectation,
     Keyframe,
     Scenario,
@@ -19,7 +19,7 @@ from rules.scenario import (
     load_scenario,
     parse_scenario,
 )
-from rules.world import (
+from .world import (
     DIVISION_A,
     DIVISION_B,
     FIELD_PRESETS,
@@ -57,7 +57,7 @@ __all__ = [
     "World",
     "analyze",
     "atomic_write",
-    "default_playbook_path",
+    "default_playbook_text",
     "dump_scenario",
     "load_playbook",
     "load_scenario",

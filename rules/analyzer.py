@@ -12,11 +12,11 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from rules.errors import EvalError, Location, RuleError
-from rules.expr import WORK_LIMIT, bind_it
-from rules.geometry import Vec
-from rules.playbook import Definition, Playbook, TaskSpec
-from rules.world import World
+from .errors import EvalError, Location, RuleError
+from .expr import WORK_LIMIT, bind_it
+from .geometry import Vec
+from .playbook import Definition, Playbook, TaskSpec
+from .world import World
 
 
 @dataclass(frozen=True)

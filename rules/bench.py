@@ -11,11 +11,11 @@ import statistics
 import time
 from dataclasses import replace
 
-from rules.analyzer import DecisionState, analyze
-from rules.geometry import Vec
-from rules.planner import Planner
-from rules.playbook import Playbook, load_playbook
-from rules.world import DIVISION_A, Ball, Robot, Team, World
+from .analyzer import DecisionState, analyze
+from .geometry import Vec
+from .planner import Planner
+from .playbook import Playbook, load_playbook
+from .world import DIVISION_A, Ball, Robot, Team, World
 
 REFEREES = ("normal_start", "direct_free_them", "direct_free_us", "stop", "prepare_kickoff_them")
 

@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from rules.errors import Location, RuleError
-from rules.planner import FrameResult, Planner
-from rules.playbook import Playbook
-from rules.scenario import Expectation, Scenario, load_scenario
+from .errors import Location, RuleError
+from .planner import FrameResult, Planner
+from .playbook import Playbook
+from .scenario import Expectation, Scenario, load_scenario
 
 
 @dataclass(frozen=True)

@@ -25,9 +25,9 @@ import warnings
 from collections.abc import Callable, Collection, Iterator, Mapping
 from typing import Any
 
-from rules.errors import EvalError, Location, RuleError
-from rules.geometry import Vec
-from rules.library import (
+from .errors import EvalError, Location, RuleError
+from .geometry import Vec
+from .library import (
     FUNCTIONS,
     MAX_LIST,
     MAX_STRING,
@@ -39,7 +39,7 @@ from rules.library import (
     truth,
     type_name,
 )
-from rules.world import EXPOSED_TYPES, FieldGeometry
+from .world import EXPOSED_TYPES, FieldGeometry
 
 __all__ = [
     "MAX_DEPTH",

@@ -23,8 +23,8 @@ from dataclasses import dataclass
 from numbers import Real
 from typing import Any, cast
 
-from rules.geometry import Vec
-from rules.world import Ball, FieldGeometry, Robot, Team
+from .geometry import Vec
+from .world import Ball, FieldGeometry, Robot, Team
 
 MAX_LIST = 10_000
 """Largest list any operation may create."""

@@ -11,12 +11,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from assign import Hysteresis
-from rules.analyzer import Analysis, DecisionState, TaskInfo, analyze
-from rules.errors import RuleError
-from rules.geometry import Vec
-from rules.playbook import Playbook
-from rules.world import World
+from ..assign import Hysteresis
+from .analyzer import Analysis, DecisionState, TaskInfo, analyze
+from .errors import RuleError
+from .geometry import Vec
+from .playbook import Playbook
+from .world import World
 
 TEAMS = ("us", "them")
 
@@ -154,7 +154,7 @@ class Planner:
         else:
             cost = np.zeros((len(ids), len(keys)))
         h = self._hysteresis.update(ids, keys, cost)
-        assignment: dict[int, str] = {int(r): str(k) for r, k in h.assignment.items()}  # type: ignore[call-overload]
+        assignment: dict[int, str] = {int(r): str(k) for r, k in h.assignment.items()}
 
         mirror = self._team == "them"
         tasks = [_restore(t, mirror) for t in a.tasks]

@@ -13,9 +13,9 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from rules.errors import Location, RuleError
-from rules.expr import Expr, compile_expr
-from rules.yamlsrc import (
+from .errors import Location, RuleError
+from .expr import Expr, compile_expr
+from .yamlsrc import (
     YMap,
     YNode,
     YScalar,
@@ -146,9 +146,17 @@ class Playbook:
         return self._situation_index[name]
 
 
-def default_playbook_path() -> Path:
-    """The default playbook shipped with rolecall (package data)."""
-    return Path(str(resources.files("rules") / "data" / "default_playbook.yaml"))
+DEFAULT_PLAYBOOK_NAME = "default_playbook.yaml"
+
+
+def default_playbook_text() -> str:
+    """The text of the playbook shipped with rolecall.
+
+    Read from the package's data through :mod:`importlib.resources`, so it works the same for
+    a wheel, an editable install and a zipped one (there may be no file-system path).
+    """
+    data = resources.files(__package__) / "data" / DEFAULT_PLAYBOOK_NAME
+    return data.read_text(encoding="utf-8")
 
 
 def load_playbook(path: str | os.PathLike[str] | None = None) -> Playbook:
@@ -157,8 +165,10 @@ def load_playbook(path: str | os.PathLike[str] | None = None) -> Playbook:
     Raises:
         RuleError: With file, line and column of the first problem.
     """
-    p = default_playbook_path() if path is None else Path(path)
-    name = str(p) if path is not None else "default_playbook.yaml"
+    if path is None:
+        return parse_playbook(default_playbook_text(), filename=DEFAULT_PLAYBOOK_NAME)
+    p = Path(path)
+    name = str(p)
     try:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:

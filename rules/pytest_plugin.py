@@ -15,10 +15,10 @@ from typing import Any
 
 import pytest
 
-from rules.check import CaseResult, run_scenario
-from rules.errors import RuleError
-from rules.playbook import Playbook, load_playbook
-from rules.scenario import load_scenario
+from .check import CaseResult, run_scenario
+from .errors import RuleError
+from .playbook import Playbook, load_playbook
+from .scenario import load_scenario
 
 _EXPECT = re.compile(r"^\s*(-\s+)?expect\s*:", re.MULTILINE)
 

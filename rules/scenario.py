@@ -13,9 +13,9 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from rules.errors import Location, RuleError
-from rules.geometry import ZERO, Vec
-from rules.world import (
+from .errors import Location, RuleError
+from .geometry import ZERO, Vec
+from .world import (
     FIELD_PRESETS,
     REFEREE_COMMANDS,
     Ball,
@@ -24,7 +24,7 @@ from rules.world import (
     Team,
     World,
 )
-from rules.yamlsrc import (
+from .yamlsrc import (
     YMap,
     YNode,
     YScalar,

@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
-from rules.geometry import ZERO, Vec
+from .geometry import ZERO, Vec
 
 ROBOT_RADIUS = 0.09
 BALL_RADIUS = 0.0215

@@ -15,7 +15,7 @@ from typing import Any
 
 import yaml
 
-from rules.errors import Location, RuleError
+from .errors import Location, RuleError
 
 
 @dataclass

@@ -12,6 +12,6 @@ SCENARIOS = ROOT / "static" / "scenarios"
 
 @pytest.fixture(scope="session")
 def playbook():  # type: ignore[no-untyped-def]
-    from rules import load_playbook
+    from rolecall.rules import load_playbook
 
     return load_playbook()

@@ -6,8 +6,7 @@ import random
 from dataclasses import replace
 
 import pytest
-
-from rules import (
+from rolecall.rules import (
     DIVISION_A,
     DIVISION_B,
     REFEREE_COMMANDS,
@@ -22,7 +21,8 @@ from rules import (
     load_scenario,
     parse_playbook,
 )
-from rules.bench import jitter, random_world
+from rolecall.rules.bench import jitter, random_world
+
 from tests.conftest import SCENARIOS
 
 RULES = """\

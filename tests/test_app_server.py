@@ -12,10 +12,9 @@ from typing import Any
 
 import numpy as np
 import pytest
-
-import rules
-from app.panels import analysis_markdown, role_legend, set_value
-from app.scene import (
+import rolecall.rules as rules
+from rolecall.app.panels import analysis_markdown, role_legend, set_value
+from rolecall.app.scene import (
     field_segments,
     goal_segments,
     hex_to_rgb,
@@ -23,18 +22,18 @@ from app.scene import (
     to_points,
     top_down_camera,
 )
-from app.server import App, build_session, default_scenario_path, field_point, serve
-from app.session import Entity, Session, default_world
-from app.timeline import role_series, score_series
-from rules import FIELD_PRESETS, Vec
-from rules.check import run_scenario
+from rolecall.app.server import DEFAULT_SCENARIO, App, build_session, field_point, serve
+from rolecall.app.session import Entity, Session, default_world
+from rolecall.app.timeline import role_series, score_series
+from rolecall.rules import FIELD_PRESETS, Vec
+from rolecall.rules.check import run_scenario
 
 
 @pytest.fixture(scope="module")
 def app(tmp_path_factory: pytest.TempPathFactory) -> Iterator[App]:
     folder = tmp_path_factory.mktemp("app")
     rules_file = folder / "playbook.yaml"
-    rules_file.write_text(Path(rules.default_playbook_path()).read_text(encoding="utf-8"))
+    rules_file.write_text(rules.default_playbook_text())
     a = serve(rules=rules_file, port=0, block=False)
     assert a.wait_frame(1)
     yield a
@@ -88,7 +87,7 @@ def test_overlay_and_markdown_from_a_real_frame() -> None:
     scenario = rules.load_scenario(
         Path(__file__).resolve().parents[1] / "static" / "scenarios" / "fig6_sequence.yaml"
     )
-    pb = rules.load_playbook(rules.default_playbook_path())
+    pb = rules.load_playbook()
     s = Session(scenario.world, playbook=pb, scenario=scenario)
     frame = s.step()
     result = frame.results["us"]
@@ -108,7 +107,7 @@ def test_timeline_series() -> None:
     scenario = rules.load_scenario(
         Path(__file__).resolve().parents[1] / "static" / "scenarios" / "fig6_sequence.yaml"
     )
-    pb = rules.load_playbook(rules.default_playbook_path())
+    pb = rules.load_playbook()
     s = Session(scenario.world, playbook=pb, scenario=scenario)
     for k in range(16):
         s.seek(k * 0.5)
@@ -125,8 +124,8 @@ def test_timeline_series() -> None:
 
 def test_build_session_defaults_to_the_shipped_playbook_and_fig6() -> None:
     s = build_session()
-    assert s.rules_path == rules.default_playbook_path()
-    assert s.scenario is not None and s.scenario.path == str(default_scenario_path())
+    assert s.rules_path is None and s.playbook.text == rules.default_playbook_text()
+    assert s.scenario is not None and s.scenario.path == DEFAULT_SCENARIO
     assert s.has_sequence and s.world == s.scenario.world
     assert s.save_path == Path("playbook.yaml")
 
@@ -144,14 +143,6 @@ def test_broken_start_up_files_raise_rule_errors(tmp_path: Path) -> None:
         build_session(scenario=tmp_path / "missing.yaml")
     with pytest.raises(rules.RuleError, match="cannot read rules file"):
         serve(rules=tmp_path / "missing.yaml", port=0, block=False)
-
-
-def test_missing_default_scenario_is_a_packaging_error(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    monkeypatch.setattr("importlib.resources.files", lambda _: tmp_path)
-    with pytest.raises(rules.RuleError, match="not installed correctly"):
-        default_scenario_path()
 
 
 # -- the running app ---------------------------------------------------------------------------
@@ -216,7 +207,7 @@ def test_check_hint_names_the_rules_only_when_they_are_saved(app: App, tmp_path:
     hint = app.check_hint(test)
     assert "not saved" in hint and str(saved) not in hint
     assert app.apply_rules(saved.read_text(encoding="utf-8")) is None
-    s.rules_path = rules.default_playbook_path()
+    s.rules_path = None
     try:
         assert app.check_hint(test) == f"run: rolecall check {test}"
     finally:
@@ -292,7 +283,7 @@ def test_rules_file_change_is_reloaded_by_the_worker(app: App) -> None:
 def own_app(tmp_path: Path) -> Iterator[App]:
     """A board of its own (its rules file is edited), the worker stopped: tests drive it."""
     rules_file = tmp_path / "playbook.yaml"
-    rules_file.write_text(Path(rules.default_playbook_path()).read_text(encoding="utf-8"))
+    rules_file.write_text(rules.default_playbook_text())
     a = serve(rules=rules_file, port=0, block=False)
     assert a.wait_frame(1)
     a._stop.set()
@@ -363,7 +354,7 @@ def test_timeline_redraws_at_most_every_period_and_once_the_frames_stop(
     own_app: App, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     # A period far longer than the test: a slow machine cannot make the second frame "late".
-    monkeypatch.setattr("app.panels.TIMELINE_PERIOD_S", 3600.0)
+    monkeypatch.setattr("rolecall.app.panels.TIMELINE_PERIOD_S", 3600.0)
     own_app.process(force=True)
     drawn = own_app.panels._timeline_at
     own_app.push_drag(Entity.ball(), Vec(-1.0, 0.5), begin=True)

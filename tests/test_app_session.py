@@ -7,9 +7,8 @@ import os
 from pathlib import Path
 
 import pytest
-
-import rules
-from app.session import (
+import rolecall.rules as rules
+from rolecall.app.session import (
     Entity,
     Session,
     default_world,
@@ -18,15 +17,15 @@ from app.session import (
     sanitized,
     unique_test_path,
 )
-from rules import Vec
-from rules.check import check_paths, run_scenario
+from rolecall.rules import Vec
+from rolecall.rules.check import check_paths, run_scenario
 
 STATIC = Path(__file__).resolve().parents[1] / "static" / "scenarios"
 
 
 @pytest.fixture
 def playbook() -> rules.Playbook:
-    return rules.load_playbook(rules.default_playbook_path())
+    return rules.load_playbook()
 
 
 @pytest.fixture
@@ -369,7 +368,7 @@ def test_play_step_load_scenario_and_reset(fig6: Session) -> None:
 def test_hysteresis_off_never_holds_and_switches_at_least_as_often(
     playbook: rules.Playbook,
 ) -> None:
-    from app.timeline import score_series
+    from rolecall.app.timeline import score_series
 
     scenario = rules.load_scenario(STATIC / "fig6_sequence.yaml")
     counts = {}

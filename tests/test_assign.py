@@ -6,15 +6,14 @@ import math
 
 import numpy as np
 import pytest
+import rolecall.assign.solver as solver
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
+from rolecall.assign import TIEBREAKS, exhaustive_assignment, minimax_assignment
 from scipy.optimize import linear_sum_assignment
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import maximum_bipartite_matching
-
-import assign.solver as solver
-from assign import TIEBREAKS, exhaustive_assignment, minimax_assignment
 
 INF = math.inf
 

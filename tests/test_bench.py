@@ -5,8 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
-
-from assign import bench
+from rolecall.assign import bench
 
 
 def test_run_and_format_small() -> None:

@@ -7,13 +7,14 @@ import subprocess
 import sys
 from pathlib import Path
 
-from rules import load_scenario
+from rolecall.rules import load_scenario
+
 from tests.conftest import ROOT, SCENARIOS
 
 
 def rolecall(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [sys.executable, "-m", "app.cli", *args],
+        [sys.executable, "-m", "rolecall", *args],
         cwd=cwd,
         capture_output=True,
         text=True,

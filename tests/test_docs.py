@@ -5,10 +5,10 @@ from __future__ import annotations
 import re
 
 import pytest
+from rolecall.rules import Planner, RuleError, parse_playbook, parse_scenario
+from rolecall.rules.check import compare
+from rolecall.rules.library import FUNCTIONS
 
-from rules import Planner, RuleError, parse_playbook, parse_scenario
-from rules.check import compare
-from rules.library import FUNCTIONS
 from tests.conftest import ROOT
 
 DOC = (ROOT / "rules" / "README.md").read_text(encoding="utf-8")

@@ -10,11 +10,10 @@ from typing import Any
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from rules.errors import EvalError, Location, RuleError
-from rules.expr import MAX_TEXT, Expr, compile_expr, is_constant
-from rules.geometry import Vec
-from rules.world import DIVISION_B, Ball, Robot, Team, World
+from rolecall.rules.errors import EvalError, Location, RuleError
+from rolecall.rules.expr import MAX_TEXT, Expr, compile_expr, is_constant
+from rolecall.rules.geometry import Vec
+from rolecall.rules.world import DIVISION_B, Ball, Robot, Team, World
 
 LOC = Location("rules.yaml", 5, 9)
 

@@ -6,8 +6,7 @@ import math
 
 import numpy as np
 import pytest
-
-from assign import Hysteresis, HysteresisStep, minimax_assignment
+from rolecall.assign import Hysteresis, HysteresisStep, minimax_assignment
 
 INF = math.inf
 R = ["r1", "r2"]

@@ -8,12 +8,11 @@ from typing import Any
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from rules import library
-from rules.errors import EvalError, Location
-from rules.expr import compile_expr
-from rules.geometry import Vec
-from rules.world import DIVISION_A, DIVISION_B, Ball, FieldGeometry, Robot, Team
+from rolecall.rules import library
+from rolecall.rules.errors import EvalError, Location
+from rolecall.rules.expr import compile_expr
+from rolecall.rules.geometry import Vec
+from rolecall.rules.world import DIVISION_A, DIVISION_B, Ball, FieldGeometry, Robot, Team
 
 LOC = Location("rules.yaml", 1, 1)
 FIELDS = [DIVISION_B, DIVISION_A]

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import pytest
-
-from rules import RuleError, load_playbook, parse_playbook
-from rules.playbook import default_playbook_path
+from rolecall.rules import RuleError, load_playbook, parse_playbook
+from rolecall.rules.playbook import DEFAULT_PLAYBOOK_NAME, default_playbook_text
 
 MINI = """\
 roles:
@@ -22,7 +21,7 @@ situations:
 
 def test_default_playbook_ships_as_package_data() -> None:
     pb = load_playbook()
-    assert default_playbook_path().is_file()
+    assert pb.filename == DEFAULT_PLAYBOOK_NAME and pb.text == default_playbook_text()
     paper = {"defender", "ball_handler", "marker", "supporter", "attacker", "distractor", "clearer"}
     assert paper <= set(pb.roles)
     assert pb.idle_role in pb.roles and pb.keeper_task is not None

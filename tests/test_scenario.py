@@ -6,9 +6,16 @@ import os
 from pathlib import Path
 
 import pytest
-
-from rules import RuleError, Vec, World, atomic_write, dump_scenario, load_scenario, parse_scenario
-from rules.world import DIVISION_A, mirror_referee
+from rolecall.rules import (
+    RuleError,
+    Vec,
+    World,
+    atomic_write,
+    dump_scenario,
+    load_scenario,
+    parse_scenario,
+)
+from rolecall.rules.world import DIVISION_A, mirror_referee
 
 GOOD = """\
 field: division_b

@@ -67,13 +67,13 @@ def browser() -> Iterator[Any]:
 @pytest.fixture(scope="module")
 def board(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
     """A running board on a free port with a copy of the default playbook and a known world."""
-    from app.server import serve
-    from app.session import default_world
-    from rules import default_playbook_path, dump_scenario
+    from rolecall.app.server import serve
+    from rolecall.app.session import default_world
+    from rolecall.rules import default_playbook_text, dump_scenario
 
     folder: Path = tmp_path_factory.mktemp("board")
     rules_file = folder / "playbook.yaml"
-    rules_text = Path(default_playbook_path()).read_text(encoding="utf-8")
+    rules_text = default_playbook_text()
     rules_file.write_text(rules_text, encoding="utf-8")
     scenario_file = folder / "world.yaml"
     scenario_file.write_text(dump_scenario(default_world("division_b")), encoding="utf-8")

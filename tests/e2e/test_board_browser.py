@@ -17,9 +17,8 @@ from typing import Any
 
 import numpy as np
 import pytest
-
-from app.session import Entity, position_of
-from rules.geometry import Vec
+from rolecall.app.session import Entity, position_of
+from rolecall.rules.geometry import Vec
 
 SCREENSHOT = Path(__file__).resolve().parents[2] / "static" / "screenshot.png"
 
