@@ -634,31 +634,35 @@ def _in_defense_area(f: FieldGeometry, p: Any, side: Any, margin: Any) -> bool:
 
 
 @_register(
-    "defense_edge(p, margin=0)",
-    "Where the ray from our goal centre toward p leaves our defence area grown by margin "
-    "(the classic defender spot); the middle of the front edge if p is the goal centre, the "
-    "side edge at the goal line if p is behind it.",
+    "defense_edge(p, margin=0, side='ours')",
+    "Where the ray from our goal centre (side='theirs': their goal centre) toward p leaves that "
+    "defence area grown by margin (the classic defender spot); the middle of the front edge if "
+    "p is the goal centre, the side edge at the goal line if p is behind it.",
     field=True,
 )
-def _defense_edge(f: FieldGeometry, p: Any, margin: Any) -> Vec:
+def _defense_edge(f: FieldGeometry, p: Any, margin: Any, side: Any) -> Vec:
     q = _point(p, "p")
     m = _num(margin, "margin")
+    sgn = _side_sign(side)
     depth = f.defense_depth + m
     half = f.defense_width / 2 + m
     if depth <= 0 or half <= 0:
         raise FunctionError(f"margin {m!r} shrinks the defence area to nothing", "margin")
+    # Worked out as if it were our defence area (their side is the mirror image in x).
     gx = -f.half_length
-    ux, uy = q.x - gx, q.y
+    ux, uy = q.x * -sgn - gx, q.y
     tx = depth / ux if ux > 0 else math.inf
     ty = half / abs(uy) if uy != 0 else math.inf
     t = min(tx, ty)
     if t == math.inf:  # p at the goal centre or straight behind it
-        return new_vec(gx + depth, 0.0)
-    if ux <= 0:  # behind the goal line: the side edge where it meets the goal line
-        return new_vec(gx, math.copysign(half, uy))
-    if t == tx:  # exactly on the front edge (avoid rounding in y at the corner)
-        return new_vec(gx + depth, uy * t)
-    return new_vec(gx + ux * t, math.copysign(half, uy))
+        x, y = gx + depth, 0.0
+    elif ux <= 0:  # behind the goal line: the side edge where it meets the goal line
+        x, y = gx, math.copysign(half, uy)
+    elif t == tx:  # exactly on the front edge (avoid rounding in y at the corner)
+        x, y = gx + depth, uy * t
+    else:
+        x, y = gx + ux * t, math.copysign(half, uy)
+    return new_vec(x * -sgn + 0.0, y)
 
 
 @_register("project(p, a, b)", "The point of the segment a-b closest to p.")

@@ -7,7 +7,7 @@ assignment's hysteresis and the decisions' memory. Everything the app draws come
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -16,7 +16,7 @@ from .analyzer import Analysis, DecisionState, TaskInfo, analyze
 from .errors import RuleError
 from .geometry import Vec
 from .playbook import Playbook
-from .world import World
+from .world import Team, World
 
 TEAMS = ("us", "them")
 
@@ -44,6 +44,10 @@ class FrameResult:
         decisions: Value of each ``choose`` decision.
         keeper_task: The keeper's task, if any.
         elapsed_ms: Time this step took.
+        optimal_assignment: Robot id -> task key of this frame's optimum (equal to
+            ``assignment`` unless hysteresis held the previous pairs).
+        stand_in_keeper: The robot standing in as keeper because the designated keeper is out
+            of play (see :meth:`Planner.step`), or None.
     """
 
     team: str
@@ -63,6 +67,8 @@ class FrameResult:
     decisions: dict[str, str] = field(default_factory=dict)
     keeper_task: TaskInfo | None = None
     elapsed_ms: float = 0.0
+    optimal_assignment: dict[int, str] = field(default_factory=dict)
+    stand_in_keeper: int | None = None
 
     def role_counts(self) -> dict[str, int]:
         """Number of kept tasks per role."""
@@ -94,6 +100,7 @@ class Planner:
         self._decisions = DecisionState()
         self._hysteresis = Hysteresis(margin=playbook.margin, tiebreak=playbook.tiebreak)
         self._margin_override: float | None = None
+        self._stand_in: int | None = None
 
     @property
     def team(self) -> str:
@@ -134,15 +141,49 @@ class Planner:
         """Forgets the held assignment and the decisions' memory."""
         self._hysteresis.reset()
         self._decisions.reset()
+        self._stand_in = None
 
     def analyze(self, world: World) -> Analysis:
         """The analyzer alone, for this planner's team (points in the analysed team's frame)."""
-        return analyze(self._playbook, world.for_team(self._team), state=self._decisions)
+        seen, _ = self._keeper_rule(world.for_team(self._team))
+        return analyze(self._playbook, seen, state=self._decisions)
+
+    def _keeper_rule(self, seen: World) -> tuple[World, int | None]:
+        """The world with a stand-in keeper when the designated one is out of play.
+
+        When the team names a keeper (``keeper_id``) but that robot is missing or not
+        available (yellow card, broken) and the playbook has a keeper task, the available robot
+        nearest our goal centre becomes the keeper (lowest id on ties), as a team asks the
+        referee to name a new goalkeeper: it takes the keeper task, leaves the assignment, and
+        is ``us.keeper`` in expressions. The stand-in keeps the job while it stays available
+        (no flicker between two robots equally near the goal), until the keeper comes back.
+        A team without a designated keeper (``keeper: ~``) plays without one.
+        """
+        team = seen.us
+        if (
+            self._playbook.keeper_task is None
+            or team.keeper_id is None
+            or team.keeper is not None
+            or not team.robots
+        ):
+            self._stand_in = None
+            return seen, None
+        available = {r.id: r for r in team.robots}
+        if self._stand_in not in available:
+            goal = seen.field.our_goal
+            self._stand_in = min(team.robots, key=lambda r: (r.pos.dist(goal), r.id)).id
+        stand_in = self._stand_in
+        assert stand_in is not None
+        return replace(seen, us=Team(team.color, stand_in, team.all_robots)), stand_in
 
     def step(self, world: World) -> FrameResult:
-        """Analyzes ``world``, assigns tasks to robots with hysteresis, and returns the frame."""
+        """Analyzes ``world``, assigns tasks to robots with hysteresis, and returns the frame.
+
+        If our designated keeper is out of play, a field player stands in (see
+        :meth:`_keeper_rule`; reported in :attr:`FrameResult.stand_in_keeper`).
+        """
         t0 = time.perf_counter()
-        seen = world.for_team(self._team)
+        seen, stand_in = self._keeper_rule(world.for_team(self._team))
         a = analyze(self._playbook, seen, state=self._decisions)
         players = seen.us.field_players
         ids = [r.id for r in players]
@@ -192,6 +233,8 @@ class Planner:
             decisions=a.decisions,
             keeper_task=keeper_task,
             elapsed_ms=(time.perf_counter() - t0) * 1000.0,
+            optimal_assignment={int(r): str(k) for r, k in h.optimal.items()},
+            stand_in_keeper=stand_in,
         )
 
 

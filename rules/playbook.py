@@ -250,6 +250,7 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
     if root is None:
         raise RuleError("the rules file is empty; it needs at least roles: and situations:", start)
     top = expect_map(root, "a rules file", start)
+    _not_a_scenario(top, filename)
     top.check_keys(TOP_KEYS, what="the rules file")
     c = _Compiler(filename)
 
@@ -419,6 +420,24 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
         if "description" in top
         else "",
         _situation_index={s.name: s for s in situations},
+    )
+
+
+SCENARIO_ONLY_KEYS = ("us", "them", "ball", "frames", "expect", "referee", "placement", "field")
+"""Top-level keys of a scenario file that a rules file never has."""
+
+
+def _not_a_scenario(top: YMap, filename: str) -> None:
+    """Raises a clear error when a scenario is given where a rules file belongs."""
+    found = [k for k in top.entries if k in SCENARIO_ONLY_KEYS]
+    if not found or "roles" in top or "situations" in top:
+        return
+    keys = " and ".join(f"{k}:" for k in found[:2])
+    raise RuleError(
+        f"this looks like a scenario (it has {keys}), not a rules file; give a scenario "
+        f"without --rules: rolecall check {filename} (or rolecall check --rules RULES.yaml "
+        f"{filename}, rolecall serve --scenario {filename})",
+        top.key_loc(found[0]),
     )
 
 

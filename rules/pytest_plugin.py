@@ -1,13 +1,17 @@
 """pytest collects coaches' scenario files as tests, as pytest's docs show for YAML tests.
 
-Enable it with ``-p rules.pytest_plugin`` (rolecall's own ``pyproject.toml`` does). Every
+Enable it with ``-p rolecall.rules.pytest_plugin`` (rolecall's own ``pyproject.toml`` does). Every
 ``*.yaml`` file with an ``expect:`` block under the paths pytest searches becomes a test file;
-each expectation (each keyframe's, in a sequence) is one test. Use another rules file with
-``--rolecall-rules FILE`` or the ini option ``rolecall_rules``.
+each expectation (each keyframe's, in a sequence) is one test.
+
+Which rules a scenario runs against, first that applies: ``--rolecall-rules FILE`` on the
+command line; the scenario's own ``rules:`` key (relative to the scenario file); the ini option
+``rolecall_rules`` (relative to the rootdir); the shipped playbook.
 """
 
 from __future__ import annotations
 
+import os
 import re
 from collections.abc import Iterator
 from pathlib import Path
@@ -15,10 +19,10 @@ from typing import Any
 
 import pytest
 
-from .check import CaseResult, run_scenario
+from .check import DEFAULT_RULES, CaseResult, run_scenario
 from .errors import RuleError
 from .playbook import Playbook, load_playbook
-from .scenario import load_scenario
+from .scenario import Scenario, load_scenario
 
 _EXPECT = re.compile(r"^\s*(-\s+)?expect\s*:", re.MULTILINE)
 
@@ -52,10 +56,7 @@ def pytest_collect_file(parent: pytest.Collector, file_path: Path) -> pytest.Col
 _PLAYBOOKS: dict[str, Playbook | RuleError] = {}
 
 
-def _playbook(config: pytest.Config) -> Playbook:
-    path = config.getoption("--rolecall-rules") or config.getini("rolecall_rules") or ""
-    if path and not Path(path).is_absolute():
-        path = str(Path(config.rootpath) / path) if not Path(path).exists() else path
+def _load(path: str) -> Playbook:
     cached = _PLAYBOOKS.get(path)
     if cached is None:
         try:
@@ -64,8 +65,32 @@ def _playbook(config: pytest.Config) -> Playbook:
             cached = exc
         _PLAYBOOKS[path] = cached
     if isinstance(cached, RuleError):
-        raise ScenarioFailure([str(cached)])
+        raise ScenarioFailure([f"broken rules: {cached}"])
     return cached
+
+
+def _configured(config: pytest.Config, option: str) -> str:
+    path = str(option)
+    if path and not Path(path).is_absolute() and not Path(path).exists():
+        path = str(Path(config.rootpath) / path)
+    return path
+
+
+def _playbook(config: pytest.Config, scenario: Scenario | None = None) -> tuple[str, Playbook]:
+    """The rules for ``scenario``: ``(label, playbook)`` (see the module docstring)."""
+    option = config.getoption("--rolecall-rules")
+    if option:
+        path = _configured(config, option)
+        return path, _load(path)
+    named = None if scenario is None else scenario.rules_path
+    if named is not None:
+        if not named.is_file():
+            where = f"{scenario.rules_loc}: " if scenario and scenario.rules_loc else ""
+            raise ScenarioFailure([f"{where}broken rules: rules: {named}: no such rules file"])
+        path = os.path.normpath(str(named))
+        return path, _load(path)
+    path = _configured(config, config.getini("rolecall_rules") or "")
+    return path or DEFAULT_RULES, _load(path)
 
 
 class ScenarioFailure(Exception):
@@ -93,7 +118,8 @@ class ScenarioFile(pytest.File):
 
     def results(self) -> list[CaseResult]:
         if self._results is None:
-            self._results = run_scenario(self._scenario, _playbook(self.config))
+            label, playbook = _playbook(self.config, self._scenario)
+            self._results = run_scenario(self._scenario, playbook, rules=label)
         return self._results
 
 
@@ -112,8 +138,10 @@ class ScenarioItem(pytest.Item):
         assert isinstance(parent, ScenarioFile)
         result = parent.results()[self.index]
         if not result.passed:
+            mismatch = any(f.kind == "mismatch" for f in result.failures)
+            head = "the rules decided differently" if mismatch else "errors"
             raise ScenarioFailure(
-                [f"{result.name}: the rules decided differently"]
+                [f"{result.name}: {head} (rules: {result.rules})"]
                 + [f"  {f}" for f in result.failures]
             )
 

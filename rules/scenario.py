@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import tempfile
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
@@ -39,11 +40,29 @@ from .yamlsrc import (
 
 MAX_ROBOT_ID = 15
 WORLD_KEYS = frozenset({"field", "referee", "us", "them", "ball", "placement"})
-SCENARIO_KEYS = WORLD_KEYS | {"name", "description", "expect", "frames"}
+SCENARIO_KEYS = WORLD_KEYS | {"name", "description", "expect", "frames", "rules"}
 FRAME_KEYS = (WORLD_KEYS - {"field"}) | {"t", "expect", "note"}
 TEAM_KEYS = frozenset({"color", "keeper", "robots"})
 ROBOT_KEYS = frozenset({"pos", "vel", "available", "orientation"})
-EXPECT_KEYS = frozenset({"team", "situation", "tasks", "roles", "dropped", "idle"})
+EXPECT_KEYS = frozenset(
+    {
+        "team",
+        "situation",
+        "tasks",
+        "roles",
+        "dropped",
+        "idle",
+        "points",
+        "tolerance",
+        "held",
+        "switched",
+    }
+)
+SEQUENCE_ONLY_KEYS = ("held", "switched")
+DEFAULT_TOLERANCE = 0.05
+"""Metres a robot's target may be from an ``expect: points:`` entry."""
+PLAYBOOK_ONLY_KEYS = ("roles", "situations", "define", "idle", "keeper", "assignment")
+"""Top-level keys of a rules file that a scenario never has: they tell a misplaced playbook."""
 FIELD_KEYS = frozenset(
     {"base", *(f.name for f in FieldGeometry.__dataclass_fields__.values())} - {"name"}
 )
@@ -57,11 +76,19 @@ class Expectation:
         team: Whose analyzer: ``us`` or ``them``.
         situation: Expected situation name, or None to not check.
         tasks: Expected number of (kept) tasks per role.
-        roles: Expected role per robot id of the analysed team.
+        roles: Expected role or task key per robot id of the analysed team (``marker`` or
+            ``marker:1``, the task marking opponent 1).
         dropped: Expected number of dropped tasks, or None.
         idle: Robot ids expected to be idle, or None.
         loc: Where the ``expect`` block starts.
         key_locs: Where each checked key is, for failure messages.
+        points: Expected target point per robot id, or None.
+        tolerance: How far (metres) a target may be from its expected point; None for the
+            default, :data:`DEFAULT_TOLERANCE`.
+        held: In a sequence, whether hysteresis held the previous roles against a better
+            optimum this frame (None: not checked).
+        switched: In a sequence, whether the roles changed to the optimum this frame, giving
+            up held pairs (None: not checked).
     """
 
     team: str
@@ -72,8 +99,18 @@ class Expectation:
     idle: tuple[int, ...] | None
     loc: Location
     key_locs: dict[str, Location] = field(default_factory=dict)
+    points: dict[int, Vec] | None = None
+    tolerance: float | None = None
+    held: bool | None = None
+    switched: bool | None = None
+
+    @property
+    def point_tolerance(self) -> float:
+        """The tolerance ``points:`` are checked with, in metres."""
+        return DEFAULT_TOLERANCE if self.tolerance is None else self.tolerance
 
     def as_dict(self) -> dict[str, Any]:
+        """The expectation as plain data, in the form :func:`dump_scenario` writes."""
         out: dict[str, Any] = {}
         if self.team != "us":
             out["team"] = self.team
@@ -83,6 +120,12 @@ class Expectation:
                 out[name] = value
         if self.idle is not None:
             out["idle"] = list(self.idle)
+        if self.points is not None:
+            out["points"] = {rid: [p.x, p.y] for rid, p in self.points.items()}
+        for name in ("tolerance", "held", "switched"):
+            value = getattr(self, name)
+            if value is not None:
+                out[name] = value
         return out
 
 
@@ -107,6 +150,8 @@ class Scenario:
         path: File name as given.
         name: Optional title.
         description: Optional text.
+        rules: The rules file the scenario names (``rules:``), as written, or None.
+        rules_loc: Where that ``rules:`` value is.
     """
 
     world: World
@@ -115,6 +160,18 @@ class Scenario:
     path: str = "<scenario>"
     name: str | None = None
     description: str | None = None
+    rules: str | None = None
+    rules_loc: Location | None = None
+
+    @property
+    def rules_path(self) -> Path | None:
+        """The named rules file, relative to the scenario file's folder (None if not named)."""
+        if self.rules is None:
+            return None
+        p = Path(self.rules).expanduser()
+        if p.is_absolute() or self.path.startswith("<"):
+            return p
+        return Path(self.path).parent / p
 
     @property
     def expect(self) -> dict[str, Any] | None:
@@ -385,9 +442,9 @@ def _parse_world(m: YMap, prev: World | None) -> World:
     return World(field=geometry, referee=referee, us=us, them=them, ball=ball, placement=placement)
 
 
-def _parse_expect(node: YNode) -> tuple[Expectation, ...]:
+def _parse_expect(node: YNode, *, in_sequence: bool = False) -> tuple[Expectation, ...]:
     if isinstance(node, YSeq):
-        return tuple(e for item in node for e in _parse_expect(item))
+        return tuple(e for item in node for e in _parse_expect(item, in_sequence=in_sequence))
     m = expect_map(node, "expect", node.loc)
     m.check_keys(EXPECT_KEYS, what="expect")
     locs = {k: m.key_loc(k) for k in m.entries}
@@ -396,9 +453,10 @@ def _parse_expect(node: YNode) -> tuple[Expectation, ...]:
         team = expect_str(m.get("team"), "expect.team", m.loc)
         if team not in ("us", "them"):
             raise RuleError(f"expect.team must be us or them, got {team!r}", locs["team"])
-    situation = (
-        expect_str(m.get("situation"), "expect.situation", m.loc) if "situation" in m else None
-    )
+    situation = None
+    if "situation" in m:
+        situation = expect_str(m.get("situation"), "expect.situation", m.loc)
+        locs["situation="] = m.at("situation").loc
     tasks = None
     if "tasks" in m:
         tm = expect_map(m.get("tasks"), "expect.tasks (role: count)", m.loc)
@@ -408,15 +466,17 @@ def _parse_expect(node: YNode) -> tuple[Expectation, ...]:
             if n != int(n) or n < 0:
                 raise RuleError(f"expect.tasks.{role} must be a whole number of tasks", value.loc)
             tasks[str(role)] = int(n)
+            locs[f"tasks.{role}"] = tm.key_loc(role)
     roles = None
     if "roles" in m:
-        rm = expect_map(m.get("roles"), "expect.roles (robot id: role)", m.loc)
+        rm = expect_map(m.get("roles"), "expect.roles (robot id: role or task key)", m.loc)
         roles = {}
         for rid, (kn, value) in rm.entries.items():
             roles[_robot_id(kn, "expect.roles robot id")] = expect_str(
                 value, f"expect.roles.{rid}", value.loc
             )
             locs[f"roles.{rid}"] = kn.loc
+            locs[f"roles.{rid}="] = value.loc
     dropped = None
     if "dropped" in m:
         d = expect_number(m.get("dropped"), "expect.dropped", m.loc)
@@ -427,7 +487,80 @@ def _parse_expect(node: YNode) -> tuple[Expectation, ...]:
     if "idle" in m:
         seq = expect_seq(m.get("idle"), "expect.idle (robot ids)", m.loc)
         idle = tuple(_robot_id(i, "expect.idle robot id") for i in seq)
-    return (Expectation(team, situation, tasks, roles, dropped, idle, m.loc, locs),)
+    points = None
+    if "points" in m:
+        pm = expect_map(m.get("points"), "expect.points (robot id: [x, y])", m.loc)
+        points = {}
+        for rid, (kn, value) in pm.entries.items():
+            points[_robot_id(kn, "expect.points robot id")] = _vec(
+                value, f"expect.points.{rid}", kn.loc
+            )
+            locs[f"points.{rid}"] = kn.loc
+    tolerance = None
+    if "tolerance" in m:
+        if points is None:
+            raise RuleError(
+                "expect.tolerance is how far a robot may be from its points: entry; "
+                "add points: {robot id: [x, y]}",
+                locs["tolerance"],
+            )
+        tolerance = expect_number(m.get("tolerance"), "expect.tolerance (metres)", m.loc)
+        if tolerance <= 0:
+            raise RuleError("expect.tolerance must be more than 0 metres", m.at("tolerance").loc)
+    flags: dict[str, bool] = {}
+    for key in SEQUENCE_ONLY_KEYS:
+        if key not in m:
+            continue
+        if not in_sequence:
+            raise RuleError(
+                f"expect.{key} is about hysteresis between frames: it belongs in a keyframe "
+                "of a sequence (frames:)",
+                locs[key],
+            )
+        value = m.at(key)
+        if not (isinstance(value, YScalar) and isinstance(value.value, bool)):
+            raise RuleError(f"expect.{key} must be true or false", value.loc)
+        flags[key] = value.value
+    if flags.get("held") and flags.get("switched"):
+        raise RuleError(
+            "expect: a frame cannot both hold the roles and switch them; keep one of "
+            "held: and switched:",
+            locs["switched"],
+        )
+    return (
+        Expectation(
+            team,
+            situation,
+            tasks,
+            roles,
+            dropped,
+            idle,
+            m.loc,
+            locs,
+            points=points,
+            tolerance=tolerance,
+            held=flags.get("held"),
+            switched=flags.get("switched"),
+        ),
+    )
+
+
+class NotAScenario(RuleError):
+    """The file is a rules file (a playbook), given where a scenario belongs."""
+
+
+def _not_a_playbook(m: YMap, filename: str) -> None:
+    """Raises :class:`NotAScenario` when a rules file is given where a scenario belongs."""
+    found = [k for k in m.entries if k in PLAYBOOK_ONLY_KEYS]
+    if not found or any(k in m for k in ("us", "them", "ball", "frames", "expect")):
+        return
+    keys = " and ".join(f"{k}:" for k in found[:2])
+    raise NotAScenario(
+        f"this looks like a rules file (a playbook: it has {keys}), not a scenario; "
+        f"give it with --rules: rolecall check --rules {filename} SCENARIO.yaml "
+        f"(or rolecall serve --rules {filename})",
+        m.key_loc(found[0]),
+    )
 
 
 def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
@@ -440,12 +573,19 @@ def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
     if root is None:
         raise RuleError("the scenario file is empty", Location(filename, 1, 1))
     m = expect_map(root, "a scenario file", root.loc)
+    _not_a_playbook(m, filename)
     m.check_keys(SCENARIO_KEYS, what="the scenario")
     world = _parse_world(m, None)
     name = expect_str(m.get("name"), "name", m.loc) if "name" in m else None
     description = (
         expect_str(m.get("description"), "description", m.loc) if "description" in m else None
     )
+    rules = rules_loc = None
+    if "rules" in m:
+        rules = expect_str(m.get("rules"), "rules (the rules file for this scenario)", m.loc)
+        rules_loc = m.at("rules").loc
+        if not rules.strip():
+            raise RuleError("rules: must name a rules file, e.g. rules: ../corner.yaml", rules_loc)
     if "expect" in m and "frames" in m:
         raise RuleError(
             "a sequence checks its keyframes: put expect: inside the frames it is about",
@@ -471,10 +611,19 @@ def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
                 )
             last_t = t
             current = _parse_world(fm, current)
-            exp = _parse_expect(fm.at("expect")) if "expect" in fm else ()
+            exp = _parse_expect(fm.at("expect"), in_sequence=True) if "expect" in fm else ()
             keyframes.append(Keyframe(t, current, exp, fm.loc))
         world = keyframes[0].world
-    return Scenario(world, expectations, tuple(keyframes), filename, name, description)
+    return Scenario(
+        world,
+        expectations,
+        tuple(keyframes),
+        filename,
+        name,
+        description,
+        rules=rules,
+        rules_loc=rules_loc,
+    )
 
 
 def load_scenario(path: str | os.PathLike[str]) -> Scenario:
@@ -536,18 +685,24 @@ def dump_scenario(
     *,
     expect: dict[str, Any] | Iterable[dict[str, Any]] | None = None,
     name: str | None = None,
+    rules: str | None = None,
 ) -> str:
     """The scenario file text for ``world`` (positions rounded to the millimetre).
 
     Args:
         world: The world to write.
         expect: One expectation (or several) as plain data: ``team``, ``situation``,
-            ``tasks`` (role: count), ``roles`` (robot id: role), ``dropped``, ``idle``.
+            ``tasks`` (role: count), ``roles`` (robot id: role or task key), ``dropped``,
+            ``idle``, ``points`` (robot id: [x, y]), ``tolerance`` (metres).
         name: Optional title.
+        rules: The rules file the scenario is checked with (``rules:``), written as given:
+            relative paths are read relative to the scenario file's folder.
     """
     lines = []
     if name:
         lines.append(f"name: {_quote(name)}")
+    if rules:
+        lines.append(f"rules: {_quote(rules)}")
     lines += [f"field: {_field_text(world.field)}", f"referee: {world.referee}"]
     lines += _team_text("us", world.us)
     lines += _team_text("them", world.them)
@@ -587,13 +742,30 @@ def _expect_lines(block: dict[str, Any]) -> list[str]:
         items = ", ".join(f"{k}: {v}" for k, v in sorted(block["tasks"].items()))
         out.append(f"tasks: {{{items}}}")
     if block.get("roles") is not None:
-        items = ", ".join(f"{k}: {v}" for k, v in sorted(block["roles"].items()))
+        items = ", ".join(f"{k}: {_flow_text(v)}" for k, v in sorted(block["roles"].items()))
         out.append(f"roles: {{{items}}}")
     if block.get("dropped") is not None:
         out.append(f"dropped: {int(block['dropped'])}")
     if block.get("idle") is not None:
         out.append(f"idle: [{', '.join(str(i) for i in block['idle'])}]")
+    if block.get("points") is not None:
+        items = ", ".join(
+            f"{k}: {_vec_text(Vec(float(p[0]), float(p[1])))}"
+            for k, p in sorted(block["points"].items())
+        )
+        out.append(f"points: {{{items}}}")
+    if block.get("tolerance") is not None:
+        out.append(f"tolerance: {float(block['tolerance']):g}")
+    for key in SEQUENCE_ONLY_KEYS:
+        if block.get(key) is not None:
+            out.append(f"{key}: {'true' if block[key] else 'false'}")
     return out or ["{}"]
+
+
+def _flow_text(value: Any) -> str:
+    """A role name as is; a task key like ``marker:1`` quoted (a colon ends a YAML key)."""
+    text = str(value)
+    return text if re.fullmatch(r"[a-z_][a-z0-9_.]*", text) else _quote(text)
 
 
 def atomic_write(path: str | os.PathLike[str], text: str, *, backup: bool = False) -> None:

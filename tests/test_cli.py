@@ -44,20 +44,21 @@ def test_check_reports_each_failure_with_file_and_line(tmp_path: Path) -> None:
     assert r.returncode == 1
     out = r.stdout.strip().splitlines()
     assert out[-1] == "1 passed, 2 failed"
-    line_of = {s: i + 1 for i, s in enumerate(bad.splitlines())}
-    sit = next(n for s, n in line_of.items() if s.strip().startswith("situation:"))
+    lines = bad.splitlines()
+    sit = next(i + 1 for i, s in enumerate(lines) if s.strip().startswith("situation:"))
+    col = lines[sit - 1].index("situation:") + 1
     assert any(
         o.startswith(
-            f"{tmp_path / 'bad.yaml'}:{sit}: situation: expected stop, got defend_free_kick"
+            f"{tmp_path / 'bad.yaml'}:{sit}:{col}: situation: expected stop, got defend_free_kick"
         )
         for o in out
     ), out
     assert any("robot 3 expected clearer, got marker" in o for o in out)
     assert any(
-        o.startswith(f"{tmp_path / 'broken.yaml'}:1: broken scenario")
+        o.startswith(f"{tmp_path / 'broken.yaml'}:1:10: broken scenario")
         and "did you mean 'stop'" in o
         for o in out
-    )
+    ), out
     assert len(out) == 4
 
 
@@ -138,3 +139,217 @@ def test_serve_with_broken_rules_says_where_and_exits(tmp_path: Path) -> None:
     assert r.returncode == 1
     assert f"{rules}:2:7: unknown role 'b'" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+# --- the rule-writing loop: located run-time errors, failing analyze, rules named by scenarios
+
+CORNER_RULES = """\
+roles:
+  keeper: {color: '#7f7f7f'}
+  defender: {color: '#1f77b4'}
+  marker: {color: '#9467bd'}
+  idle: {color: '#bcbd22'}
+idle: idle
+keeper: {role: keeper, at: field.our_goal}
+define:
+  our_goal: field.our_goal
+situations:
+  - name: corner
+    when: referee == 'direct_free_them'
+    tasks:
+      - role: defender
+        at: toward(ball.pos, our_goal, '0.15')
+      - role: marker
+        for_each: them.field_players
+        at: toward(it.pos, our_goal, 0.4)
+  - name: open
+    tasks:
+      - role: defender
+        at: defense_edge(ball.pos)
+"""
+
+CORNER_WORLD = """\
+referee: direct_free_them
+us: {keeper: 0, robots: {0: [-4.3, 0], 1: [-3, 1], 2: [-2, -1]}}
+them: {robots: {1: [-1, 1]}}
+ball: [-2, 2]
+"""
+
+
+def where(text: str, needle: str) -> str:
+    """``line:column`` of the first ``needle`` in ``text``."""
+    i = text.index(needle)
+    return f"{text.count(chr(10), 0, i) + 1}:{i - text.rfind(chr(10), 0, i)}"
+
+
+def test_check_prints_run_time_rule_errors_with_line_and_column(tmp_path: Path) -> None:
+    rules = tmp_path / "corner.yaml"
+    rules.write_text(CORNER_RULES)
+    (tmp_path / "s.yaml").write_text(CORNER_WORLD + "expect: {situation: corner}\n")
+    r = rolecall("check", "--rules", str(rules), str(tmp_path / "s.yaml"))
+    assert r.returncode == 1
+    at = where(CORNER_RULES, "'0.15'")
+    assert f"{rules}:{at}: rule error: toward(): expected a number for 'd'" in r.stdout, r.stdout
+    assert "situation 'corner', task 1 (defender)" in r.stdout
+
+
+def test_analyze_fails_on_rule_errors_and_lists_the_failing_task(tmp_path: Path) -> None:
+    rules = tmp_path / "corner.yaml"
+    rules.write_text(CORNER_RULES)
+    (tmp_path / "s.yaml").write_text(CORNER_WORLD)
+    at = where(CORNER_RULES, "'0.15'")
+    r = rolecall("analyze", "--rules", str(rules), str(tmp_path / "s.yaml"))
+    assert r.returncode == 1
+    assert (
+        f"  failed: situation 'corner', task 1 (defender): {rules}:{at}: toward(): expected a "
+        "number for 'd'"
+    ) in r.stdout, r.stdout
+    assert "rule errors in 1 of 1 frame" in r.stderr
+    r = rolecall("analyze", "--rules", str(rules), str(tmp_path / "s.yaml"), "--json")
+    assert r.returncode == 1
+    rec = json.loads(r.stdout)
+    assert rec["failed"] == [
+        {
+            "situation": "corner",
+            "task": 1,
+            "role": "defender",
+            "item": None,
+            "error": f"{rules}:{at}: toward(): expected a number for 'd', got string '0.15'",
+        }
+    ]
+    assert [t["key"] for t in rec["tasks"]] == ["marker:1"], "the marker still runs"
+
+
+def test_analyze_json_gives_the_optimum_when_hysteresis_holds_another() -> None:
+    r = rolecall("analyze", str(SCENARIOS / "fig6_sequence.yaml"), "--json")
+    assert r.returncode == 0, r.stderr
+    seq = load_scenario(SCENARIOS / "fig6_sequence.yaml")
+    held = [(i, rec) for i, rec in enumerate(json.loads(r.stdout)) if rec["hysteresis"] == "held"]
+    assert held, "the Fig. 6 play holds its roles at least once"
+    for i, rec in held:
+        assert rec["optimal_assignment"] != rec["assignment"]
+        assert set(rec["optimal_assignment"].values()) == set(rec["assignment"].values())
+        world = seq.keyframes[i].world
+        points = {t["key"]: t["point"] for t in rec["tasks"]}
+        trips = []
+        for rid, key in rec["optimal_assignment"].items():
+            p = world.us.robot(int(rid)).pos  # type: ignore[union-attr]
+            trips.append(((p.x - points[key][0]) ** 2 + (p.y - points[key][1]) ** 2) ** 0.5)
+        # The optimum listed is the one scored: its longest trip and total are the optimal ones.
+        assert abs(max(trips) - rec["optimal_bottleneck"]) < 1e-3
+        assert abs(sum(trips) - rec["optimal_total"]) < 1e-3
+        assert rec["optimal_total"] < rec["total"]
+    steady = json.loads(
+        rolecall("analyze", str(SCENARIOS / "fig3_free_kick.yaml"), "--json").stdout
+    )
+    assert steady["optimal_assignment"] == steady["assignment"]
+
+
+def test_a_playbook_given_as_a_scenario_says_so_and_shows_rules(tmp_path: Path) -> None:
+    rules = tmp_path / "corner.yaml"
+    rules.write_text(CORNER_RULES)
+    for args in (("check",), ("analyze",)):
+        r = rolecall(*args, str(rules))
+        assert r.returncode == 1
+        out = r.stdout + r.stderr
+        assert f"{rules}:1:1: " in out
+        assert "looks like a rules file" in out and "unknown key" not in out
+        assert f"--rules {rules}" in out
+
+
+def test_a_scenario_given_as_rules_says_so(tmp_path: Path) -> None:
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(CORNER_WORLD)
+    for args in (("check", "--rules", str(scenario), str(SCENARIOS)), ("lint", "--rules")):
+        r = rolecall(*args, *(() if args[0] == "check" else (str(scenario),)))
+        assert r.returncode == 1
+        assert f"{scenario}:1:1: this looks like a scenario" in r.stdout, r.stdout
+        assert "unknown key" not in r.stdout
+
+
+def test_check_uses_the_rules_each_scenario_names_and_groups_by_them(tmp_path: Path) -> None:
+    (tmp_path / "rules").mkdir()
+    corner = tmp_path / "rules" / "corner.yaml"
+    corner.write_text(CORNER_RULES.replace("'0.15'", "0.15"))
+    tests = tmp_path / "tests"
+    tests.mkdir()
+    named = "rules: ../rules/corner.yaml\n" + CORNER_WORLD + "expect: {situation: corner}\n"
+    (tests / "corner.yaml").write_text(named)
+    (tests / "fig6.yaml").write_text((SCENARIOS / "fig6_moment_1.yaml").read_text())
+    r = rolecall("check", str(tests))
+    assert r.returncode == 0, r.stdout
+    out = r.stdout.splitlines()
+    assert out == [
+        f"rules {corner}: 1 passed, 0 failed",
+        "rules the shipped playbook: 1 passed, 0 failed",
+        "2 passed, 0 failed",
+    ], out
+    # --rules overrides the key: the shipped playbook has no situation 'corner', an error with
+    # a suggestion rather than a mismatch.
+    r = rolecall("check", "--rules", str(ROOT / "rules/data/default_playbook.yaml"), str(tests))
+    assert r.returncode == 1
+    assert r.stdout.startswith(
+        f"{tests / 'corner.yaml'}:{where(named, 'corner}')}: expect: unknown situation 'corner'"
+    ), r.stdout
+    assert "expected corner, got" not in r.stdout
+    # A rules file that is not there: located at the scenario's rules: key.
+    (tests / "corner.yaml").write_text(named.replace("../rules/", "../nowhere/"))
+    r = rolecall("check", str(tests / "corner.yaml"))
+    assert r.returncode == 1
+    assert r.stdout.startswith(
+        f"{tests / 'corner.yaml'}:1:8: broken rules: rules: '../nowhere/corner.yaml'"
+    ), r.stdout
+
+
+def test_analyze_uses_the_rules_the_scenario_names(tmp_path: Path) -> None:
+    (tmp_path / "corner.yaml").write_text(CORNER_RULES.replace("'0.15'", "0.15"))
+    (tmp_path / "s.yaml").write_text("rules: corner.yaml\n" + CORNER_WORLD)
+    r = rolecall("analyze", str(tmp_path / "s.yaml"), "--json", cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["situation"] == "corner"
+
+
+def test_check_step_runs_the_interpolated_worlds_too(tmp_path: Path) -> None:
+    # A rule that divides by zero only when the ball is exactly at x = 0.5: between the two
+    # keyframes (ball at 0, then 1), never on them.
+    rules = tmp_path / "r.yaml"
+    rules.write_text(
+        CORNER_RULES.replace("'0.15'", "0.15").replace(
+            "at: defense_edge(ball.pos)", "at: (-1 / (ball.pos.x - 0.5) / 100, 0)"
+        )
+    )
+    seq = tmp_path / "seq.yaml"
+    seq.write_text(
+        "referee: normal_start\nus: {keeper: 0, robots: {0: [-4.3, 0], 1: [-3, 1]}}\n"
+        "frames:\n  - {t: 0, ball: [0, 0]}\n"
+        "  - {t: 1, ball: [1, 0], expect: {situation: open}}\n"
+    )
+    r = rolecall("check", "--rules", str(rules), str(seq))
+    assert r.returncode == 0, r.stdout
+    r = rolecall("check", "--rules", str(rules), "--step", "0.25", str(seq))
+    assert r.returncode == 1
+    at = where(rules.read_text(), "/ (ball.pos.x - 0.5)")
+    assert f"{rules}:{at}: rule error: division by zero" in r.stdout, r.stdout
+    assert "at t=0.50 s" in r.stdout
+    r = rolecall("check", "--step", "0", str(seq))
+    assert r.returncode == 2 and "more than 0 seconds" in r.stderr
+
+
+def test_lint_the_shipped_playbook_is_clean() -> None:
+    r = rolecall("lint")
+    assert r.returncode == 0, r.stdout
+    assert r.stdout.splitlines()[-1].startswith("0 errors, 0 notes (default_playbook.yaml on ")
+
+
+def test_lint_reports_a_string_argument_with_line_and_column(tmp_path: Path) -> None:
+    rules = tmp_path / "corner.yaml"
+    rules.write_text(CORNER_RULES)
+    r = rolecall("lint", "--rules", str(rules))
+    assert r.returncode == 1
+    lines = r.stdout.splitlines()
+    at = where(CORNER_RULES, "'0.15'")
+    assert lines[0].startswith(
+        f"{rules}:{at}: toward(): expected a number for 'd', got string '0.15' "
+        "(in situation 'corner', task 1 (defender); on "
+    ), lines
+    assert lines[-1].startswith("1 error, 0 notes")

@@ -195,3 +195,92 @@ def test_atomic_write_keeps_permissions_and_follows_symlinks(tmp_path: Path) -> 
     umask = os.umask(0)
     os.umask(umask)
     assert (fresh.stat().st_mode & 0o777) == 0o666 & ~umask
+
+
+# --- richer expectations, scenarios that name their rules
+
+SEQ = """\
+us: {keeper: 0, robots: {0: [-4, 0], 1: [0, 0]}}
+frames:
+  - {t: 0, expect: {held: false}}
+  - {t: 1, expect: {switched: true}}
+"""
+
+
+def test_expect_reads_task_keys_points_and_tolerance() -> None:
+    s = parse_scenario(
+        'expect: {roles: {1: "marker:3", 0: keeper}, points: {1: [0.5, -1]}, tolerance: 0.1}\n'
+    )
+    exp = s.expectations[0]
+    assert exp.roles == {1: "marker:3", 0: "keeper"}
+    assert exp.points == {1: Vec(0.5, -1)}
+    assert exp.tolerance == 0.1 and exp.point_tolerance == 0.1
+    assert parse_scenario("expect: {points: {1: [0, 0]}}\n").expectations[0].point_tolerance == 0.05
+
+
+def test_held_and_switched_belong_to_sequence_frames() -> None:
+    s = parse_scenario(SEQ)
+    assert [(k.expect[0].held, k.expect[0].switched) for k in s.keyframes] == [
+        (False, None),
+        (None, True),
+    ]
+
+
+@pytest.mark.parametrize(
+    ("text", "where", "words"),
+    [
+        ("expect: {held: true}\n", (1, 10), "belongs in a keyframe"),
+        ("expect: {tolerance: 0.1}\n", (1, 10), "add points:"),
+        ("expect: {points: {1: [0, 0]}, tolerance: 0}\n", (1, 42), "more than 0"),
+        ("expect: {points: {1: [0, 0, 1]}}\n", (1, 22), "[x, y]"),
+        ("expect: {points: {x: [0, 0]}}\n", (1, 19), "whole number"),
+        ("frames:\n  - {expect: {held: yes please}}\n", (2, 21), "true or false"),
+        ("frames:\n  - {expect: {held: true, switched: true}}\n", (2, 27), "cannot both"),
+        ("rules: ''\n", (1, 8), "must name a rules file"),
+        ("rules: [a.yaml]\n", (1, 8), "must be text"),
+        ("roles: {a: {color: '#000000'}}\nidle: a\n", (1, 1), "looks like a rules file"),
+    ],
+)
+def test_new_expect_keys_errors_are_located(text: str, where: tuple[int, int], words: str) -> None:
+    with pytest.raises(RuleError) as info:
+        parse_scenario(text, filename="coach.yaml")
+    loc = info.value.location
+    assert loc is not None and (loc.line, loc.column) == where, str(info.value)
+    assert words in str(info.value)
+
+
+def test_a_playbook_as_scenario_shows_the_rules_form() -> None:
+    with pytest.raises(RuleError) as info:
+        parse_scenario("name: x\nroles: {}\nsituations: []\n", filename="corner.yaml")
+    msg = str(info.value)
+    assert msg.startswith("corner.yaml:2:1: this looks like a rules file")
+    assert "rolecall check --rules corner.yaml SCENARIO.yaml" in msg
+    assert "unknown key" not in msg
+
+
+def test_a_scenario_names_its_rules_relative_to_itself(tmp_path: Path) -> None:
+    (tmp_path / "tests").mkdir()
+    path = tmp_path / "tests" / "s.yaml"
+    path.write_text("rules: ../corner.yaml\nball: [0, 0]\n")
+    s = load_scenario(path)
+    assert s.rules == "../corner.yaml"
+    assert s.rules_path == tmp_path / "tests" / ".." / "corner.yaml"
+    assert s.rules_loc is not None and (s.rules_loc.line, s.rules_loc.column) == (1, 8)
+    assert parse_scenario("rules: /abs/r.yaml\n").rules_path == Path("/abs/r.yaml")
+    assert parse_scenario("ball: [0, 0]\n").rules_path is None
+
+
+def test_dump_writes_the_new_keys_and_rules_and_they_read_back() -> None:
+    s = parse_scenario(GOOD)
+    block = {
+        "situation": "defend_free_kick",
+        "roles": {1: "marker:3", 0: "keeper", 2: "defender.2"},
+        "points": {1: [0.5, -1.25]},
+        "tolerance": 0.1,
+    }
+    text = dump_scenario(s.world, expect=block, rules="../corner.yaml")
+    assert 'rules: "../corner.yaml"' in text
+    assert 'roles: {0: keeper, 1: "marker:3", 2: defender.2}' in text
+    again = parse_scenario(text)
+    assert again.rules == "../corner.yaml"
+    assert again.expect == block
