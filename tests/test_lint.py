@@ -117,3 +117,22 @@ def test_lint_takes_the_worlds_it_is_given() -> None:
     (err,) = [f for f in lint_playbook(pb, worlds=halt_b) if f.is_error]
     assert err.worlds == 1 and err.first_world == halt_b[0].label
     assert isinstance(err, Finding)
+
+
+def test_a_task_that_fails_for_one_referee_command_only_is_found_on_those_worlds() -> None:
+    task = "      - role: defender\n        at: (1 / (0 if referee == 'stop' else 1), 0)\n"
+    text = SHIPPED.replace(BAD_TASK, "")
+    start = text.index("  - name: attack\n")
+    end = text.index("\n", text.index("    tasks:", start)) + 1
+    text = text[:end] + task + text[end:]
+    (err,) = lint_playbook(parse_playbook(text, filename="coach.yaml"))
+    assert err.message == "division by zero"
+    stop_worlds = [s for s in sample_worlds() if s.world.referee == "stop"]
+    assert err.worlds == len(stop_worlds)
+    assert ", stop, " in (err.first_world or "")
+
+
+def test_an_error_on_every_world_counts_every_world() -> None:
+    text, _ = with_bad_task("attack")
+    (err,) = lint_playbook(parse_playbook(text))
+    assert err.worlds == len(sample_worlds())
