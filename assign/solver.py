@@ -34,9 +34,23 @@ How this module searches (all steps are calls into scipy's C code):
    largest row/column minimum of the side that must be covered, so the number of solves stays
    ``O(log(mn))`` even for adversarial matrices. A feasible probe at threshold ``t`` also lowers
    the upper bound to its own bottleneck (``<= t``).
-3. Tie-break: one linear sum assignment on ``cost`` (or ``cost**2``) with the pairs above the
-   optimal bottleneck forbidden. Nothing is decided by an epsilon: thresholds are matrix values
-   and feasibility is decided on the boolean mask ``cost <= t`` (or ``cost < b``).
+3. Tie-break, exactly (see :func:`_least_sum`): the pairs above the optimal bottleneck are
+   forbidden and the costs (or squares) are rounded to integers ``Q`` small enough that scipy's
+   solver computes on them without rounding. A second solve with the chosen pairs made 2 units
+   dearer proves that every other assignment is worse by more than the rounding could hide;
+   when it cannot (exact or near ties), dual potentials narrow the candidates to the pairs that
+   could still tie or win, and an exact Hungarian algorithm on Python integers decides among
+   them.
+
+Exactness. Nothing is decided by an epsilon: thresholds are matrix values, feasibility is
+decided on boolean masks of the exact input, and the tie-break objective is compared as an
+exact rational. This holds for **every finite float64** (5e-324 to 1.8e308, both signs, mixed)
+and for **integers of any size within float64's range** (``|x| <= 1.797e308``; int64, uint64,
+Python ints in lists or object arrays, beyond 2**53 too): integer costs are never rounded before
+a decision. Refused with ``ValueError``: NaN, ``-inf``, integers beyond float64's range, long
+double (``float128``) and other non-real entries. Speed: the integer proof costs one extra
+linear sum assignment; the exact fallback only runs on ties or near ties (costs within about
+``2**-40`` of each other relative to the largest) and then only on the few pairs that can tie.
 
 Hopcroft-Karp (``scipy.sparse.csgraph.maximum_bipartite_matching``) was measured as the
 feasibility test too: at 1000 × 1000 it costs 2-6 ms far from the critical threshold but
@@ -47,7 +61,8 @@ return a tie-break solution or a tighter bound, so the linear sum assignment is 
 from __future__ import annotations
 
 import math
-from typing import Final
+import sys
+from typing import Any, Final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -67,6 +82,14 @@ _INF: Final = math.inf
 _POWER: Final = 32  # heuristic exponent: x**32 makes the largest costs dominate the sum
 _MAX_DESCENT: Final = 3  # descent steps before switching to bisection
 _EXACT_LIMIT: Final = 2**48  # float64 integer weights stay exact well below 2**53
+_FLOAT_EXACT_INT: Final = 2**53  # every integer of at most this magnitude is a float64
+_MAX_INT: Final = int(sys.float_info.max)  # integers beyond float64's range are refused
+_TINY: Final = 2.0**-1074  # smallest subnormal: bound on the error of an underflow
+_Q_BITS: Final = 47  # integer tie-break weights stay below 2**(_Q_BITS - ceil(log2 N))
+
+Matrix = NDArray[Any]
+"""A validated cost matrix: float64, or int64/uint64/object (Python ints and floats) when
+float64 would round the input."""
 
 
 def validate_tiebreak(tiebreak: object) -> str:
@@ -78,33 +101,96 @@ def validate_tiebreak(tiebreak: object) -> str:
     return tiebreak
 
 
-def validate_cost(cost: ArrayLike) -> NDArray[np.float64]:
-    """Validate a cost matrix and return it as a 2-D float64 array.
+def validate_cost(cost: ArrayLike) -> Matrix:
+    """Validate a cost matrix and return it as a 2-D array that holds it exactly.
 
     Args:
         cost: A 2-D array-like of real numbers; ``+inf`` marks a forbidden pair.
 
     Returns:
-        The matrix as ``float64`` (a copy only if a conversion was needed).
+        The matrix as ``float64`` whenever that represents every entry exactly (floats of at
+        most 64 bits, booleans, integers of magnitude ``<= 2**53``; a copy only if a conversion
+        was needed). Larger integers keep an exact type: the input's ``int64``/``uint64``
+        array, or an ``object`` array of Python ints and floats.
 
     Raises:
-        ValueError: If the input is not 2-D, not real-valued, or contains NaN or ``-inf``.
+        ValueError: If the input is not 2-D, not real-valued, a long double, or contains NaN,
+            ``-inf`` or an integer beyond float64's range.
     """
     c = _convert(cost)
-    if c.size and not c.min() > -_INF:  # NaN propagates through min; -inf would be the min
+    if c.size and c.dtype == np.float64 and not c.min() > -_INF:  # NaN propagates through min
         _raise_bad_value(c)
     return c
 
 
-def _convert(cost: ArrayLike) -> NDArray[np.float64]:
+def _convert(cost: ArrayLike) -> Matrix:
     if type(cost) is np.ndarray and cost.dtype == np.float64 and cost.ndim == 2:
         return cost  # fast path: nothing to convert
+    if not isinstance(cost, np.ndarray):
+        try:
+            obj = np.asarray(cost, dtype=object)
+        except ValueError:  # ragged nesting
+            obj = np.asarray(cost)
+        if obj.dtype == object and obj.ndim == 2:
+            return _from_objects(obj)
     arr = np.asarray(cost)
     if arr.ndim != 2:
         raise ValueError(f"cost must be a 2-D array, got {arr.ndim}-D with shape {arr.shape}")
-    if arr.dtype.kind not in "biuf":
+    kind = arr.dtype.kind
+    if kind == "O":
+        return _from_objects(arr)
+    if kind not in "biuf":
         raise ValueError(f"cost must contain real numbers, got dtype {arr.dtype}")
+    if kind == "f" and arr.dtype.itemsize > 8:
+        raise ValueError(
+            f"cost has dtype {arr.dtype}: only float64 or narrower floats (and integers) are "
+            "solved exactly; convert it with .astype(float) if rounding is acceptable"
+        )
+    if (
+        kind in "iu"
+        and arr.size
+        and not (int(arr.max()) <= _FLOAT_EXACT_INT and int(arr.min()) >= -_FLOAT_EXACT_INT)
+    ):
+        return arr  # int64 / uint64 beyond 2**53: numpy compares them exactly
     return np.asarray(arr, dtype=np.float64)
+
+
+def _from_objects(obj: Matrix) -> Matrix:
+    """An object array of numbers as float64 if that is exact, else Python ints and floats."""
+    flat: list[int | float] = []
+    exact = True
+    for k, x in enumerate(obj.flat):
+        if isinstance(x, bool | np.bool_):
+            flat.append(int(x))
+        elif isinstance(x, int | np.integer):
+            v = int(x)
+            if abs(v) > _FLOAT_EXACT_INT:
+                exact = False
+                if abs(v) > _MAX_INT:
+                    i, j = divmod(k, obj.shape[1])
+                    raise ValueError(
+                        f"cost has an integer beyond float64's range (first at row {i}, "
+                        f"column {j}, {v.bit_length()} bits); costs must satisfy "
+                        f"|x| <= {sys.float_info.max:.4g}"
+                    )
+            flat.append(v)
+        elif isinstance(x, float | np.floating) and np.asarray(x).dtype.itemsize <= 8:
+            v_f = float(x)
+            if not v_f > -_INF:
+                i, j = divmod(k, obj.shape[1])
+                what = "NaN" if v_f != v_f else "-inf"
+                raise ValueError(
+                    f"cost contains {what} (first at row {i}, column {j}); "
+                    "costs must be finite or +inf (forbidden)"
+                )
+            flat.append(v_f)
+        else:
+            raise ValueError(f"cost must contain real numbers, got {type(x).__name__} {x!r}")
+    if exact:
+        return np.array(flat, dtype=np.float64).reshape(obj.shape)
+    out = np.empty(obj.shape, dtype=object)
+    out.ravel()[:] = flat
+    return out
 
 
 def _raise_bad_value(c: NDArray[np.float64]) -> None:
@@ -135,32 +221,35 @@ def _empty() -> tuple[NDArray[np.intp], NDArray[np.intp]]:
 
 
 def assignment_cost(
-    cost: NDArray[np.float64], rows: NDArray[np.intp], cols: NDArray[np.intp]
+    cost: Matrix, rows: NDArray[np.intp], cols: NDArray[np.intp]
 ) -> tuple[float, float]:
-    """Return ``(bottleneck, total)`` of the pairs ``(rows[k], cols[k])``.
+    """Return ``(bottleneck, total)`` of the pairs ``(rows[k], cols[k])`` as floats.
 
-    The total is summed with :func:`math.fsum` (exactly rounded, independent of pair order), so
-    two assignments with the same multiset of costs always score the same. An empty assignment
-    scores ``(0.0, 0.0)``.
+    The total is summed with :func:`math.fsum` (the exact sum, rounded once, independent of
+    pair order), so two assignments with the same multiset of costs always score the same.
+    Integers beyond ``2**53`` are rounded to the nearest float here (the solver itself compares
+    them exactly). An empty assignment scores ``(0.0, 0.0)``.
     """
     if len(rows) == 0:
         return 0.0, 0.0
-    vals = cost[rows, cols]
-    return float(vals.max()), math.fsum(vals.tolist())
+    vals = cost[rows, cols].tolist()
+    return float(max(vals)), math.fsum(vals)
 
 
-def _prepare(cost: ArrayLike) -> tuple[NDArray[np.float64], float, float]:
-    """:func:`validate_cost` plus the smallest and largest finite entries (one ``min``).
+def _prepare(cost: ArrayLike) -> tuple[Matrix, NDArray[np.float64], float, float]:
+    """:func:`validate_cost`, a float64 approximation, and its smallest and largest finite entries.
 
-    For an empty matrix the range is ``(0.0, 0.0)``.
+    For float64 input the approximation is the matrix itself. For an empty matrix the range is
+    ``(0.0, 0.0)``.
     """
     c = _convert(cost)
+    f = c if c.dtype == np.float64 else np.asarray(c, dtype=np.float64)
     if not c.size:
-        return c, 0.0, 0.0
-    lo = float(c.min())
+        return c, f, 0.0, 0.0
+    lo = float(f.min())
     if not lo > -_INF:  # NaN propagates through min; -inf would be the min
-        _raise_bad_value(c)
-    return c, *_finite_range(c, lo)
+        _raise_bad_value(f)
+    return c, f, *_finite_range(f, lo)
 
 
 def _finite_range(c: NDArray[np.float64], lo: float) -> tuple[float, float]:
@@ -201,9 +290,12 @@ def _solve(w: NDArray[np.float64]) -> tuple[NDArray[np.intp], NDArray[np.intp]] 
 
 
 def _bottleneck(
-    c: NDArray[np.float64], h: NDArray[np.float64]
-) -> tuple[float, NDArray[np.intp], NDArray[np.intp]]:
-    """Optimal bottleneck of ``c`` and an assignment attaining it (found via weights ``h``)."""
+    c: Matrix, h: NDArray[np.float64]
+) -> tuple[Any, NDArray[np.intp], NDArray[np.intp]]:
+    """Optimal bottleneck of ``c`` and an assignment attaining it (found via weights ``h``).
+
+    ``h`` only guides the search; every decision compares entries of the exact ``c``.
+    """
     sol = _solve(h)
     if sol is None:
         raise _infeasible(c.shape)
@@ -226,19 +318,20 @@ def _forbid(w: NDArray[np.float64], drop: NDArray[np.bool_]) -> NDArray[np.float
 
 
 def _bisect(
-    c: NDArray[np.float64],
+    c: Matrix,
     h: NDArray[np.float64],
-    b: float,
+    b: Any,
     rows: NDArray[np.intp],
     cols: NDArray[np.intp],
-) -> tuple[float, NDArray[np.intp], NDArray[np.intp]]:
+) -> tuple[Any, NDArray[np.intp], NDArray[np.intp]]:
     """Bisection over the distinct values in ``[lb, b)``; ``(rows, cols)`` attains ``b``."""
     m, n = c.shape
-    lb = -_INF
+    bounds = []  # exact matrix values: a float threshold would make numpy round int64 entries
     if m >= n:
-        lb = max(lb, float(c.min(axis=0).max()))
+        bounds.append(c.min(axis=0).max())
     if m <= n:
-        lb = max(lb, float(c.min(axis=1).max()))
+        bounds.append(c.min(axis=1).max())
+    lb = max(bounds)
     vals = np.unique(c[(c >= lb) & (c < b)])
     lo, hi = 0, vals.size  # invariant: threshold vals[hi] (or b when hi == size) is feasible
     while lo < hi:
@@ -263,6 +356,12 @@ def minimax_assignment(
     with ``rows`` ascending, pairing agent ``rows[k]`` with task ``cols[k]``. With ``m > n``
     every task is covered (some agents stay idle); with ``m < n`` every agent gets a task.
 
+    Exactness: the bottleneck and the tie-break are exact for every finite float64 (any
+    magnitudes, mixed) and for integers of any size up to float64's range (int64, uint64,
+    Python ints in lists or object arrays, above ``2**53`` too): sums and sums of squares are
+    compared as exact rationals, never as rounded floats. Ties that remain (two assignments
+    with exactly the same objective) may go either way. See the module docstring for how.
+
     Args:
         cost: ``m × n`` real matrix; ``+inf`` forbids a pair.
         tiebreak: Which bottleneck-optimal assignment to return: ``"sum"`` (least total),
@@ -273,8 +372,9 @@ def minimax_assignment(
         ``(rows, cols)``; two empty integer arrays if ``m == 0`` or ``n == 0``.
 
     Raises:
-        ValueError: If ``cost`` is not 2-D or not real, contains NaN or ``-inf``, ``tiebreak``
-            is unknown, or the forbidden pairs leave no feasible assignment.
+        ValueError: If ``cost`` is not 2-D or not real, contains NaN or ``-inf``, an integer
+            beyond float64's range or long doubles, ``tiebreak`` is unknown, or the forbidden
+            pairs leave no feasible assignment.
 
     Example:
         >>> rows, cols = minimax_assignment([[1.0, 9.0], [2.0, 3.0]])
@@ -282,39 +382,305 @@ def minimax_assignment(
         ([0, 1], [0, 1])
     """
     tb = validate_tiebreak(tiebreak)
-    c, lo, hi = _prepare(cost)
+    c, f, lo, hi = _prepare(cost)
     if c.size == 0:
         return _empty()
-    b, rows, cols = _bottleneck(c, _heuristic(c, lo, hi))
+    b, rows, cols = _bottleneck(c, _heuristic(f, lo, hi))
     if tb == "none":
         return rows, cols
     if tb == "lexicographic":
         return _lexicographic(c, b)
-    s = _scale(lo, hi)
-    if tb == "sum":
-        w = c if s <= 1e100 else c / s
-    elif s == 0.0 or 1e-100 <= s <= 1e100:
-        w = c * c
+    return _least_sum(c, f, b, lo, (rows, cols), squares=tb == "sum_squares")
+
+
+# ---------------------------------------------------------------------------------------------
+# The exact "sum" / "sum_squares" tie-break
+
+
+def _least_sum(
+    c: Matrix,
+    f: NDArray[np.float64],
+    b: Any,
+    lo: float,
+    fallback: tuple[NDArray[np.intp], NDArray[np.intp]],
+    *,
+    squares: bool,
+) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """Least (exact) sum of costs, or of squared costs, among the pairs with cost ``<= b``.
+
+    Step 1, the common case. ``Q = rint(w * 2**p)``, ``w`` the costs (or squares) as floats and
+    ``p`` the power of two that brings ``|Q|`` to at most ``2**K``, ``K = 47 - ceil(log2 N)``
+    (``N = max(m, n)``). scipy's solver (shortest augmenting paths, ``rectangular_lsap.cpp``)
+    only adds, subtracts and compares; its potentials and path lengths are sums of at most
+    ``2 N`` reduced costs, so on integers of that size every value it forms is an integer below
+    ``2**53`` and it returns an exact optimum ``A`` of ``Q``. If ``Q`` is ``w * 2**p`` exactly
+    (integer costs, float64 sums), ``A`` is the exact optimum. Otherwise each ``Q`` differs from
+    the exact scaled cost ``X * 2**p`` by at most ``rho = 1/2 + eps`` (``eps`` the float error of
+    ``w`` and of the scaling). Then ``Q + D`` on ``A``'s pairs (``D`` an integer above
+    ``2 rho``) is solved: if ``A`` is still optimal, every other assignment ``B`` has
+    ``sum_B Q - sum_A Q >= k D`` with ``k = |A \\ B| >= 1``, hence
+    ``sum_B X - sum_A X >= k (D - 2 rho) > 0``: ``A`` is the unique exact optimum.
+
+    Step 2, ties and near ties (or magnitudes step 1 cannot scale):
+    :func:`_exact_among_candidates`.
+
+    ``fallback`` is a feasible assignment within ``c <= b``; ``lo`` the smallest finite entry.
+    """
+    allowed = c <= b  # exact comparison; +inf and everything above b is dropped
+    bound = max(abs(lo), abs(float(b)))  # >= |f| on allowed pairs (rounding is monotone)
+    if bound == 0.0:
+        return fallback  # every allowed cost is 0: all allowed assignments tie
+    inexact = c.dtype != np.float64  # f rounds c
+    if squares:
+        with np.errstate(over="ignore"):  # only pairs above b (dropped below) can overflow
+            w = np.square(np.ldexp(f, -math.frexp(bound)[1]))  # allowed: squares of |x| < 1
+        wmax = 1.0
+        err = 4.0 * 2.0**-53 + 4.0 * _TINY  # rounding of f, of the scaling and of the square
     else:
-        w = np.square(c / s)
-    sol = _solve(_forbid(w, c > b))
-    assert sol is not None  # (rows, cols) is feasible under this mask
-    return sol
+        w = f
+        wmax = bound
+        err = 2.0**-52 * bound if inexact else 0.0
+    big = max(c.shape)
+    k_exp = _Q_BITS - (big - 1).bit_length()  # 2**k_exp <= 2**53 / (64 N)
+    p = k_exp - math.frexp(wmax)[1]  # wmax * 2**p < 2**k_exp
+    qlim = 2.0**k_exp
+    q = np.where(allowed, w, _INF)
+    if -1022 <= p <= 1023:
+        q *= math.ldexp(1.0, p)  # exact: a power of two, no overflow, underflow bounded below
+    else:
+        np.ldexp(q, p, out=q)
+    eps = math.ldexp(err, p) + (_TINY if p < 0 else 0.0)  # scaling down can underflow
+    # an integer above 2 rho = 1 + 2 eps
+    penalty = 2.0 if eps < 0.25 else math.floor(1.0 + 2.0 * eps * (1.0 + 2.0**-40)) + 1.0
+    if penalty <= qlim:
+        qr = np.rint(q)
+        sol = _solve(qr)
+        assert sol is not None  # the bottleneck solution is feasible under this mask
+        rows, cols = sol
+        qr[rows, cols] += penalty
+        check = _solve(qr)
+        assert check is not None
+        if check[1].tolist() == cols.tolist() and (
+            c.shape[0] <= c.shape[1] or check[0].tolist() == rows.tolist()
+        ):  # rows are 0..m-1 unless m > n
+            return rows, cols
+        qr[rows, cols] -= penalty
+        if eps == 0.0 and np.array_equal(qr, q):
+            return rows, cols  # Q is X * 2**p exactly: its optimum is the exact optimum
+    return _exact_among_candidates(c, np.where(allowed, w, _INF), allowed, squares=squares)
 
 
-def _lexicographic(c: NDArray[np.float64], t: float) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+def _exact_among_candidates(
+    c: Matrix, w: NDArray[np.float64], allowed: NDArray[np.bool_], *, squares: bool
+) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """Exact least sum when the integer proof of :func:`_least_sum` failed (ties, near ties).
+
+    The float weights ``w`` (``+inf`` outside ``allowed``) are padded to a square ``N × N``
+    (zero columns for idle agents; the wide case is transposed), solved, and given dual
+    potentials by Bellman-Ford (:func:`_candidates`). With them, the pairs that can belong to an
+    assignment at least as good as the float optimum are few: those whose reduced cost is within
+    the float error bound. An exact Hungarian algorithm on Python integers (floats scaled by a
+    common power of two, so every cost is an integer; squares squared exactly) then solves each
+    connected component of those pairs.
+    """
+    transposed = c.shape[0] < c.shape[1]
+    if transposed:
+        c, w, allowed = c.T, w.T, allowed.T
+    m, n = c.shape
+    wp = np.zeros((m, m))
+    wp[:, :n] = w
+    finite = np.abs(w[allowed])
+    top = float(finite.max()) if finite.size else 0.0
+    if top > 2.0**800:  # scale down (by a power of two) so no difference can overflow
+        np.ldexp(wp, 800 - math.frexp(top)[1], out=wp)
+    sol = _solve(wp)
+    assert sol is not None
+    perm = sol[1]
+    cand = _candidates(wp, perm)
+    if cand is None:
+        cand = np.zeros((m, m), dtype=bool)
+        cand[:, :n] = allowed
+        cand[:, n:] = True
+    cand[np.arange(m), perm] = True
+    perm = _exact_on_components(c, cand, perm, squares=squares)
+    rows = np.arange(m, dtype=np.intp)
+    keep = perm < n
+    r, k = rows[keep], perm[keep].astype(np.intp)
+    if transposed:
+        order = np.argsort(k)
+        return k[order], r[order]
+    return r, k
+
+
+def _candidates(w: NDArray[np.float64], perm: NDArray[np.intp]) -> NDArray[np.bool_] | None:
+    """Pairs that may lie in an assignment of ``w`` at least as good as ``perm`` (a superset).
+
+    ``w`` is square with ``+inf`` for forbidden pairs; ``perm[i]`` is row ``i``'s column in a
+    (float) optimum. Column potentials ``v`` are shortest distances in the graph with an edge
+    ``a -> j`` of weight ``d[a, j] = w[i, j] - w[i, a]`` (``i`` the row on column ``a``), from a
+    virtual source joined to every column by a 0 edge; the reduced cost of pair ``(i, j)`` is
+    ``r = d[a, j] + v[a] - v[j] >= 0`` as computed, and exactly 0 on ``perm``. For any
+    assignment ``B``, ``sum_B X - sum_perm X = sum_B R`` with ``R`` the exact reduced costs
+    (``v`` taken as exact numbers), and ``|R - r| <= e`` (the float error of three additions
+    plus the entries' own error). A ``B`` at least as good has ``sum_B R <= 0``, so each of its
+    pairs has ``r <= N e``. Returns ``None`` when the potentials do not settle within ``N + 1``
+    rounds (a float negative cycle) or could overflow: then every allowed pair is a candidate.
+    """
+    size = w.shape[0]
+    finite = w[w < _INF]
+    wmax = float(np.abs(finite).max()) if finite.size else 0.0
+    if not wmax <= 2.0**900 / (4 * size + 4):
+        return None
+    row_of = np.empty(size, dtype=np.intp)
+    row_of[perm] = np.arange(size)
+    d = w[row_of] - w[row_of, np.arange(size)][:, None]
+    v = np.zeros(size)
+    for _ in range(size + 1):
+        buf = v[:, None] + d
+        nv = buf.min(axis=0)
+        if nv.tolist() == v.tolist():
+            break
+        v = nv
+    else:
+        return None
+    r = buf - v[None, :]
+    vmax = float(-v.min())
+    # error of r: 3 roundings of terms <= 2 wmax + 2 vmax, each <= 2**-53 relative, plus the
+    # entries' own rounding (squares: 3 * 2**-53 wmax) twice; generous constants
+    e = 2.0**-48 * (wmax + vmax) + 2.0**-1060
+    return (r <= (size + 1) * e)[perm]  # r's row a is column a's row, row_of[a]
+
+
+def _exact_value(x: Any) -> tuple[int, int]:
+    """``x`` (a Python or numpy int or float) as ``(numerator, denominator)``, exactly."""
+    if isinstance(x, float | np.floating):
+        return float(x).as_integer_ratio()
+    return int(x), 1
+
+
+def _exact_on_components(
+    c: Matrix, cand: NDArray[np.bool_], perm: NDArray[np.intp], *, squares: bool
+) -> NDArray[np.intp]:
+    """Exact least-sum perfect matching within ``cand`` (square), one component at a time.
+
+    ``cand`` contains the matching ``perm``; columns ``>= c.shape[1]`` are zero-cost padding.
+    """
+    size, n = cand.shape[0], c.shape[1]
+    parent = list(range(2 * size))
+
+    def find(x: int) -> int:
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    edges = np.argwhere(cand).tolist()
+    for i, j in edges:
+        a, bb = find(i), find(size + j)
+        if a != bb:
+            parent[a] = bb
+    groups: dict[int, list[tuple[int, int]]] = {}
+    for i, j in edges:
+        groups.setdefault(find(i), []).append((i, j))
+    out = perm.copy()
+    for group in groups.values():
+        rows = sorted({i for i, _ in group})
+        if len(group) == len(rows):
+            continue  # only the matching's own pairs: nothing to choose
+        cols = sorted({j for _, j in group})
+        values = {(i, j): _exact_value(c[i, j]) if j < n else (0, 1) for i, j in group}
+        den = max(d for _, d in values.values())  # powers of two: the largest is a multiple
+        ri = {i: k for k, i in enumerate(rows)}
+        ci = {j: k for k, j in enumerate(cols)}
+        table: list[dict[int, int]] = [{} for _ in rows]
+        for (i, j), (num, d) in values.items():
+            x = num * (den // d)
+            table[ri[i]][ci[j]] = x * x if squares else x
+        for k, col in enumerate(_hungarian(table)):
+            out[rows[k]] = cols[col]
+    return out
+
+
+def _hungarian(cost: list[dict[int, int]]) -> list[int]:
+    """Exact minimum-sum perfect matching of a square sparse integer matrix (Python ints).
+
+    ``cost[i]`` maps column -> cost for the allowed pairs of row ``i``; a perfect matching must
+    exist. The classic O(k³) Hungarian algorithm with potentials (Kuhn-Munkres, in the
+    shortest-augmenting-path form); integers of any size, so nothing is rounded. Returns the
+    column of every row.
+    """
+    k = len(cost)
+    u = [0] * (k + 1)
+    v = [0] * (k + 1)
+    owner = [0] * (k + 1)  # owner[j]: row (1-based) matched to column j; 0 = free
+    way = [0] * (k + 1)
+    for i in range(1, k + 1):
+        owner[0] = i
+        j0 = 0
+        minv: list[int | None] = [None] * (k + 1)
+        used = [False] * (k + 1)
+        while True:
+            used[j0] = True
+            i0 = owner[j0]
+            row = cost[i0 - 1]
+            ui = u[i0]
+            delta: int | None = None
+            j1 = 0
+            for j in range(1, k + 1):
+                if used[j]:
+                    continue
+                cij = row.get(j - 1)
+                if cij is not None:
+                    cur = cij - ui - v[j]
+                    mj = minv[j]
+                    if mj is None or cur < mj:
+                        minv[j] = cur
+                        way[j] = j0
+                mj = minv[j]
+                if mj is not None and (delta is None or mj < delta):
+                    delta = mj
+                    j1 = j
+            if delta is None:
+                raise AssertionError("no perfect matching among the candidate pairs")
+            for j in range(k + 1):
+                if used[j]:
+                    u[owner[j]] += delta
+                    v[j] -= delta
+                else:
+                    mj = minv[j]
+                    if mj is not None:
+                        minv[j] = mj - delta
+            j0 = j1
+            if owner[j0] == 0:
+                break
+        while j0:
+            j1 = way[j0]
+            owner[j0] = owner[j1]
+            j0 = j1
+    result = [0] * k
+    for j in range(1, k + 1):
+        result[owner[j] - 1] = j - 1
+    return result
+
+
+# ---------------------------------------------------------------------------------------------
+# The lexicographic tie-break
+
+
+def _lexicographic(c: Matrix, t: Any) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     """Lexicographic bottleneck assignment among the pairs with cost ``<= t`` (exact).
 
-    Costs become integer ranks of their distinct values. Levels are fixed from the top down in
-    groups of ``L`` levels, ``L`` the largest with ``(k+1)**L <= 2**48`` (``k`` = number of
-    pairs): inside a group the level with position ``p`` weighs ``(k+1)**p``, lower levels weigh
-    0 and removed pairs ``+inf``. One pair of a level outweighs all ``k`` pairs of the levels
-    below it, so a least-weight assignment minimises the count at the group's top level, then at
-    the next, ...; every weight and partial sum is an integer below ``2**53`` and thus exact in
-    float64. An optimal dual (Bellman-Ford potentials on the residual graph) then keeps only the
-    zero-reduced-cost pairs: by complementary slackness the perfect matchings of that equality
-    subgraph are exactly the group's optimal assignments. The next group works on those pairs.
-    The matrix is padded to square with zero-weight dummy tasks, which are restricted too.
+    Costs become integer ranks of their distinct values (compared exactly, whatever the dtype).
+    Levels are fixed from the top down in groups of ``L`` levels, ``L`` the largest with
+    ``(k+1)**L <= 2**48`` (``k`` = number of pairs): inside a group the level with position
+    ``p`` weighs ``(k+1)**p``, lower levels weigh 0 and removed pairs ``+inf``. One pair of a
+    level outweighs all ``k`` pairs of the levels below it, so a least-weight assignment
+    minimises the count at the group's top level, then at the next, ...; every weight and
+    partial sum is an integer below ``2**53`` and thus exact in float64. An optimal dual
+    (Bellman-Ford potentials on the residual graph) then keeps only the zero-reduced-cost pairs:
+    by complementary slackness the perfect matchings of that equality subgraph are exactly the
+    group's optimal assignments. The next group works on those pairs. The matrix is padded to
+    square with zero-weight dummy tasks, which are restricted too.
     """
     transposed = c.shape[0] < c.shape[1]
     if transposed:

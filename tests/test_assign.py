@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import sys
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -18,17 +20,23 @@ from scipy.sparse.csgraph import maximum_bipartite_matching
 INF = math.inf
 
 
+def _exact(x: object) -> Fraction:
+    """A cost as an exact rational (floats and ints alike; never rounded)."""
+    return Fraction(x.item() if isinstance(x, np.generic) else x)  # type: ignore[arg-type]
+
+
 def _objective(cost: np.ndarray, rows: np.ndarray, cols: np.ndarray, tiebreak: str) -> tuple:
-    vals = cost[rows, cols]
-    if vals.size == 0:
-        return (0.0,)
-    b = float(vals.max())
+    """The objective as exact rationals: bottleneck, then the tie-break's value."""
+    vals = [_exact(x) for x in cost[rows, cols].tolist()]
+    if not vals:
+        return (Fraction(0),)
+    b = max(vals)
     if tiebreak == "sum":
-        return b, math.fsum(vals.tolist())
+        return b, sum(vals)
     if tiebreak == "sum_squares":
-        return b, math.fsum((vals * vals).tolist())
+        return b, sum(v * v for v in vals)
     if tiebreak == "lexicographic":
-        return b, tuple(sorted(vals.tolist(), reverse=True))
+        return b, tuple(sorted(vals, reverse=True))
     return (b,)
 
 
@@ -41,11 +49,11 @@ def _check_shape(cost: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> None:
     assert len(set(cols.tolist())) == k
     assert np.all((rows >= 0) & (rows < m)) and np.all((cols >= 0) & (cols < n))
     if k:
-        assert np.all(np.isfinite(cost[rows, cols]))
+        assert all(x < INF for x in cost[rows, cols].tolist())
 
 
-def _agree(cost: np.ndarray, tiebreak: str, *, integer: bool) -> None:
-    """Solver and oracle agree on feasibility and on the objective values."""
+def _agree(cost: np.ndarray, tiebreak: str) -> None:
+    """Solver and oracle agree on feasibility and, exactly, on the objective values."""
     try:
         expected = exhaustive_assignment(cost, tiebreak=tiebreak)
     except ValueError as err:
@@ -57,37 +65,30 @@ def _agree(cost: np.ndarray, tiebreak: str, *, integer: bool) -> None:
     _check_shape(cost, *got)
     _check_shape(cost, *expected)
     og, oe = _objective(cost, *got, tiebreak), _objective(cost, *expected, tiebreak)
-    assert og[0] == oe[0], (cost, tiebreak, og, oe)
-    if tiebreak in ("sum", "sum_squares"):
-        if integer:
-            assert og[1] == oe[1], (cost, tiebreak, og, oe)
-        else:
-            assert math.isclose(og[1], oe[1], rel_tol=1e-9, abs_tol=1e-12), (cost, og, oe)
-    elif tiebreak == "lexicographic":
-        assert og[1] == oe[1], (cost, og, oe)
+    assert og == oe, (cost.tolist(), tiebreak, og, oe)
 
 
-def _random_instance(rng: np.random.Generator, kind: int) -> tuple[np.ndarray, bool]:
+def _random_instance(rng: np.random.Generator, kind: int) -> np.ndarray:
     m, n = (int(x) for x in rng.choice(np.arange(1, 9), size=2, p=_SIZE_P))
     if kind == 0:  # floats
-        return rng.random((m, n)) * 10, False
+        return rng.random((m, n)) * 10
     if kind == 1:  # heavy ties: integers 0..3
-        return rng.integers(0, 4, (m, n)).astype(float), True
+        return rng.integers(0, 4, (m, n)).astype(float)
     if kind == 2:  # field-like distances with duplicate positions (zero costs)
         pts = rng.uniform(-3, 3, (4, 2)).round(1)
         robots = pts[rng.integers(0, 4, m)]
         targets = np.vstack([pts, rng.uniform(-3, 3, (4, 2))])[rng.integers(0, 8, n)]
-        return np.linalg.norm(robots[:, None] - targets[None], axis=2), False
+        return np.linalg.norm(robots[:, None] - targets[None], axis=2)
     if kind == 3:  # forbidden pairs on heavy ties, often infeasible
         c = rng.integers(0, 4, (m, n)).astype(float)
         c[rng.random((m, n)) < rng.uniform(0.1, 0.6)] = INF
-        return c, True
+        return c
     if kind == 4:  # forbidden pairs on floats
         c = rng.random((m, n))
         c[rng.random((m, n)) < 0.3] = INF
-        return c, False
+        return c
     # negative integers and zeros
-    return rng.integers(-3, 3, (m, n)).astype(float), True
+    return rng.integers(-3, 3, (m, n)).astype(float)
 
 
 # sizes 1..8, weighted towards the cheap ones (the oracle tries up to 8! = 40320 orderings)
@@ -101,14 +102,14 @@ def test_agrees_with_exhaustive_on_random_instances(tiebreak: str) -> None:
     rng = np.random.default_rng(20180 + TIEBREAKS.index(tiebreak))
     shapes = {"tall": 0, "wide": 0, "square": 0, "infeasible": 0}
     for trial in range(N_RANDOM):
-        cost, integer = _random_instance(rng, trial % 6)
+        cost = _random_instance(rng, trial % 6)
         m, n = cost.shape
         shapes["tall" if m > n else "wide" if m < n else "square"] += 1
         try:
             exhaustive_assignment(cost, tiebreak="none")
         except ValueError:
             shapes["infeasible"] += 1
-        _agree(cost, tiebreak, integer=integer)
+        _agree(cost, tiebreak)
     assert min(shapes.values()) >= 50, shapes
 
 
@@ -121,8 +122,8 @@ def test_bisection_and_descent_paths_agree(tiebreak: str, monkeypatch: pytest.Mo
         if plain:
             monkeypatch.setattr(solver, "_heuristic", lambda c, lo, hi: c)
         for trial in range(300):
-            cost, integer = _random_instance(rng, trial % 6)
-            _agree(cost, tiebreak, integer=integer)
+            cost = _random_instance(rng, trial % 6)
+            _agree(cost, tiebreak)
 
 
 @settings(max_examples=250, deadline=None)
@@ -135,7 +136,7 @@ def test_bisection_and_descent_paths_agree(tiebreak: str, monkeypatch: pytest.Mo
     tiebreak=st.sampled_from(TIEBREAKS),
 )
 def test_hypothesis_ties_and_forbidden(cost: np.ndarray, tiebreak: str) -> None:
-    _agree(cost, tiebreak, integer=True)
+    _agree(cost, tiebreak)
 
 
 @settings(max_examples=150, deadline=None)
@@ -148,7 +149,7 @@ def test_hypothesis_ties_and_forbidden(cost: np.ndarray, tiebreak: str) -> None:
     tiebreak=st.sampled_from(TIEBREAKS),
 )
 def test_hypothesis_floats(cost: np.ndarray, tiebreak: str) -> None:
-    _agree(cost, tiebreak, integer=False)
+    _agree(cost, tiebreak)
 
 
 def _bottleneck_by_matching(cost: np.ndarray) -> float:
@@ -318,3 +319,165 @@ def test_input_not_modified() -> None:
     for tiebreak in TIEBREAKS:
         minimax_assignment(cost, tiebreak=tiebreak)
     np.testing.assert_array_equal(cost, before)
+
+
+# ---------------------------------------------------------------------------------------------
+# Exactness at the extremes: every finite float64, integers beyond 2**53 (issue 8)
+
+FLOAT_POOL = [
+    0.0,
+    -0.0,
+    5e-324,
+    1e-323,
+    2.2250738585072014e-308,
+    1e-300,
+    1e-20,
+    0.1,
+    0.2,
+    0.30000000000000004,
+    1.0,
+    1.0000000000000002,
+    2.0,
+    3.0,
+    2.0**53,
+    2.0**53 + 2,
+    1e20,
+    1e300,
+    1e308,
+    1.7976931348623157e308,
+    -1.0,
+    -1e-300,
+    -1e308,
+    -5e-324,
+]
+INT64_POOL = [0, 1, 2, 3, 2**53 - 1, 2**53, 2**53 + 1, 2**53 + 2, 2**62 + 1, 2**63 - 1, -(2**63)]
+BIG_POOL: list[float | int] = [
+    0,
+    1,
+    2**53 + 1,
+    2**64 + 1,
+    2**100,
+    2**100 + 1,
+    10**300,
+    10**300 + 1,
+    -(10**300),
+    int(sys.float_info.max),
+    1.5,
+    5e-324,
+    1e308,
+    INF,
+]
+
+
+def _extreme_instance(rng: np.random.Generator, kind: int) -> np.ndarray:
+    """Small matrices of extreme magnitudes with heavy ties (kinds 0-3)."""
+    m, n = (int(x) for x in rng.integers(1, 7, size=2))
+    if kind == 0:  # a few extreme float values: many exact ties, sums far below the ulps
+        pool = rng.choice(np.array(FLOAT_POOL), size=int(rng.integers(2, 6)), replace=False)
+        c = rng.choice(pool, size=(m, n))
+        if rng.random() < 0.3:
+            c[rng.random((m, n)) < 0.25] = INF
+        return c
+    if kind == 1:  # near ties: a few ulps apart, at a random magnitude
+        x = float(rng.choice(np.array([5e-324, 1e-310, 1e-300, 1.0, 3.7, 1e200, 1e307])))
+        return x + rng.integers(0, 4, (m, n)) * np.spacing(x)
+    if kind == 2:  # int64 beyond 2**53 (float64 would round them)
+        return np.array(INT64_POOL, dtype=np.int64)[rng.integers(0, len(INT64_POOL), (m, n))]
+    # Python ints beyond int64 mixed with floats and +inf: an object array
+    pool = rng.choice(len(BIG_POOL), size=int(rng.integers(2, 6)), replace=False)
+    c = np.empty((m, n), dtype=object)
+    c.ravel()[:] = [BIG_POOL[int(i)] for i in rng.choice(pool, size=m * n)]
+    return c
+
+
+N_EXTREME = 1500
+
+
+@pytest.mark.parametrize("tiebreak", TIEBREAKS)
+def test_exact_on_extreme_magnitudes(tiebreak: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Solver vs the exact oracle, objectives compared as exact rationals."""
+    calls = {"exact": 0}
+    exact = solver._exact_among_candidates
+
+    def spy(*args, **kwargs):  # type: ignore[no-untyped-def]
+        calls["exact"] += 1
+        return exact(*args, **kwargs)
+
+    monkeypatch.setattr(solver, "_exact_among_candidates", spy)
+    rng = np.random.default_rng(8 + TIEBREAKS.index(tiebreak))
+    for trial in range(N_EXTREME):
+        _agree(_extreme_instance(rng, trial % 4), tiebreak)
+    if tiebreak in ("sum", "sum_squares"):
+        assert calls["exact"] >= 20, "the exact fallback must be exercised"
+
+
+@pytest.mark.parametrize("tiebreak", ["sum", "sum_squares"])
+@pytest.mark.parametrize("path", ["candidates", "all pairs"])
+def test_exact_fallback_alone_agrees(
+    tiebreak: str, path: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The exact fallback on its own (no integer proof), with and without the candidate cut."""
+    monkeypatch.setattr(solver, "_Q_BITS", 0)  # step 1 never applies
+    if path == "all pairs":
+        monkeypatch.setattr(solver, "_candidates", lambda w, perm: None)
+    rng = np.random.default_rng(88)
+    for trial in range(300):
+        kind = trial % 6
+        cost = _extreme_instance(rng, kind) if kind < 4 else _random_instance(rng, kind)
+        _agree(cost, tiebreak)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    cost=hnp.arrays(
+        np.float64,
+        hnp.array_shapes(min_dims=2, max_dims=2, min_side=1, max_side=5),
+        elements=st.one_of(
+            st.floats(allow_nan=False, allow_infinity=False),
+            st.sampled_from([0.0, 5e-324, 1.0, 1e308, INF]),
+        ),
+    ),
+    tiebreak=st.sampled_from(TIEBREAKS),
+)
+def test_hypothesis_any_finite_float(cost: np.ndarray, tiebreak: str) -> None:
+    _agree(cost, tiebreak)
+
+
+def test_issue_examples_are_exact() -> None:
+    cost = [[1e300, 2, 1e308, 2, 5e-324, 5e-324], [5e-324, 1, 1e308, 0, 1e300, 1]]
+    rows, cols = minimax_assignment(cost)
+    assert [cost[i][j] for i, j in zip(rows, cols, strict=True)] in ([5e-324, 0], [0, 5e-324])
+    for big in ([[2**53 + 1, 2**53], [2**53, 2**53 + 1]],):
+        for fn in (minimax_assignment, exhaustive_assignment):
+            for arr in (big, np.array(big), np.array(big, dtype=np.uint64)):
+                rows, cols = fn(arr)
+                assert cols.tolist() == [1, 0], (fn, arr)  # bottleneck 2**53, not 2**53 + 1
+
+
+def test_integers_keep_their_exact_type() -> None:
+    assert solver.validate_cost([[2**53, 1]]).dtype == np.float64  # exact in float64
+    assert solver.validate_cost(np.array([[2**53 + 1, 1]])).dtype == np.int64
+    # numpy would make this float64 (2**63 does not fit int64, -1 not uint64) and round it
+    mixed = solver.validate_cost([[2**63 + 1, -1], [2**63, 0]])
+    assert mixed.dtype == object and mixed[0, 0] == 2**63 + 1
+    _, cols = minimax_assignment([[2**63 + 1, -1], [2**63, 0]])
+    assert cols.tolist() == [1, 0]  # 2**63 + 1 is the worse of the two, exactly
+    assert solver.validate_cost([[1.5, 2**70, INF]]).dtype == object
+
+
+@pytest.mark.parametrize(
+    ("cost", "message"),
+    [
+        ([[10**309, 1]], "beyond float64's range"),
+        ([[1, -(2**1024)]], "beyond float64's range"),
+        (np.array([[1.0, 2.0]], dtype=np.longdouble), "longdouble|float128"),
+        (np.array([[2**70, math.nan]], dtype=object), r"NaN \(first at row 0, column 1\)"),
+        (np.array([[2**70], [-INF]], dtype=object), r"-inf \(first at row 1, column 0\)"),
+        (np.array([[2**70, "x"]], dtype=object), "real numbers"),
+        (np.array([[Fraction(1, 3)]], dtype=object), "real numbers"),
+    ],
+)
+def test_refused_inputs(cost: object, message: str) -> None:
+    for fn in (minimax_assignment, exhaustive_assignment):
+        with pytest.raises(ValueError, match=message):
+            fn(cost)

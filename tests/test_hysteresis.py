@@ -256,3 +256,11 @@ def test_random_walk_invariants(tiebreak: str) -> None:
             for agent, task in before.items():
                 if task in tasks:
                     assert step.assignment[agent] == task
+
+
+def test_integers_beyond_2_53_are_not_rounded() -> None:
+    # as float64 both pairings cost 2**53 each; exactly, the diagonal costs 2**53 + 1
+    h = Hysteresis(margin=0.0)
+    step = h.update(R, T, np.array([[2**53 + 1, 2**53], [2**53, 2**53 + 1]]))
+    assert step.assignment == {"r1": "b", "r2": "a"}
+    assert step.optimal == step.assignment
