@@ -577,6 +577,7 @@ def frame_record(frame: FrameResult, *, t: float | None = None) -> dict[str, Any
         total=round(frame.total, 6),
         optimal_bottleneck=round(frame.optimal_bottleneck, 6),
         optimal_total=round(frame.optimal_total, 6),
+        cost_unit=frame.cost_unit,
         hysteresis="switched" if frame.switched else ("held" if frame.held else "steady"),
         errors=[str(e) for e in frame.errors],
     )

@@ -15,6 +15,7 @@ from ..assign import Hysteresis
 from .analyzer import Analysis, DecisionState, TaskInfo, analyze
 from .errors import RuleError
 from .geometry import Vec
+from .motion import time_to_reach
 from .playbook import Playbook
 from .world import Team, World
 
@@ -34,10 +35,12 @@ class FrameResult:
         roles: Robot id -> role for every available robot of the analysed team: the keeper's
             role, assigned roles, and the idle role for the rest.
         targets: Robot id -> target point, for the keeper and assigned robots.
-        bottleneck: Longest trip of the executed assignment, metres.
-        total: Total distance of the executed assignment, metres.
-        optimal_bottleneck: Longest trip of this frame's optimum.
-        optimal_total: Total distance of this frame's optimum.
+        bottleneck: Longest trip of the executed assignment, in ``cost_unit``: metres under
+            ``cost: distance``, seconds (the latest arrival) under ``cost: time``.
+        total: Sum of the executed assignment's costs (total distance, or summed arrival
+            times), in ``cost_unit``.
+        optimal_bottleneck: Longest trip of this frame's optimum, in ``cost_unit``.
+        optimal_total: Sum of this frame's optimum's costs, in ``cost_unit``.
         switched: The assignment changed to the optimum this frame.
         held: The optimum differed but the margin kept the current pairs.
         errors: Run-time rule errors this frame.
@@ -48,6 +51,7 @@ class FrameResult:
             ``assignment`` unless hysteresis held the previous pairs).
         stand_in_keeper: The robot standing in as keeper because the designated keeper is out
             of play (see :meth:`Planner.step`), or None.
+        cost_unit: Unit of the four scores above and of the margin: ``"m"`` or ``"s"``.
     """
 
     team: str
@@ -69,6 +73,7 @@ class FrameResult:
     elapsed_ms: float = 0.0
     optimal_assignment: dict[int, str] = field(default_factory=dict)
     stand_in_keeper: int | None = None
+    cost_unit: str = "m"
 
     def role_counts(self) -> dict[str, int]:
         """Number of kept tasks per role."""
@@ -120,7 +125,8 @@ class Planner:
 
     @property
     def margin(self) -> float:
-        """Assignment hysteresis margin in metres (the playbook's unless set here)."""
+        """Assignment hysteresis margin in the cost's unit, metres or seconds (the playbook's
+        unless set here)."""
         return self._hysteresis.margin
 
     @margin.setter
@@ -191,7 +197,11 @@ class Planner:
         if players and a.tasks:
             rp = np.array([r.pos for r in players], dtype=float)
             tp = np.array([t.point for t in a.tasks], dtype=float)
-            cost = np.hypot(rp[:, None, 0] - tp[None, :, 0], rp[:, None, 1] - tp[None, :, 1])
+            if self._playbook.cost == "time":  # seconds to stop on the task point
+                rv = np.array([r.vel for r in players], dtype=float)
+                cost = time_to_reach(rp, rv, tp, self._playbook.motion[self._team])
+            else:
+                cost = np.hypot(rp[:, None, 0] - tp[None, :, 0], rp[:, None, 1] - tp[None, :, 1])
         else:
             cost = np.zeros((len(ids), len(keys)))
         h = self._hysteresis.update(ids, keys, cost)
@@ -235,6 +245,7 @@ class Planner:
             elapsed_ms=(time.perf_counter() - t0) * 1000.0,
             optimal_assignment={int(r): str(k) for r, k in h.optimal.items()},
             stand_in_keeper=stand_in,
+            cost_unit=self._playbook.cost_unit,
         )
 
 

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from .errors import Location, RuleError
 from .expr import Expr, compile_expr
+from .motion import MAX_ACCELERATION, MAX_SPEED, MotionLimits
 from .yamlsrc import (
     YMap,
     YNode,
@@ -32,6 +33,10 @@ WORLD_NAMES = frozenset({"ball", "us", "them", "field", "referee", "placement"})
 """Names every expression can read: see the README's "Names" table."""
 
 TIEBREAKS = ("sum", "sum_squares", "lexicographic", "none")
+COST_MODELS = ("distance", "time")
+ASSIGNMENT_KEYS = frozenset({"tiebreak", "hysteresis", "cost", "motion"})
+MOTION_KEYS = frozenset({"max_speed", "max_acceleration"})
+MAX_MARGIN = 1000.0  # hysteresis margins above this (1 km, or 1000 s) are refused
 TOP_KEYS = frozenset(
     {"name", "description", "roles", "idle", "keeper", "assignment", "define", "situations"}
 )
@@ -122,7 +127,11 @@ class Playbook:
         idle_role: Role given to robots left without a task.
         keeper_task: The keeper's own task (outside the assignment), if any.
         tiebreak: Assignment tie-break (see ``assign.minimax_assignment``).
-        margin: Assignment hysteresis margin in metres.
+        margin: Assignment hysteresis margin, in the cost's unit (metres, or seconds under
+            ``cost: time``).
+        cost: Assignment cost model: ``distance`` (metres) or ``time`` (seconds to stop on the
+            task point, :func:`rules.motion.time_to_reach`).
+        motion: Team (``us``, ``them``) -> declared speed and acceleration, for ``time``.
         definitions: Named definitions, in file order.
         situations: Situations, in the order they are tried.
         text: The source text.
@@ -141,6 +150,15 @@ class Playbook:
     name: str = ""
     description: str = ""
     _situation_index: dict[str, Situation] = field(default_factory=dict, repr=False, compare=False)
+    cost: str = "distance"
+    motion: dict[str, MotionLimits] = field(
+        default_factory=lambda: {"us": MotionLimits(), "them": MotionLimits()}
+    )
+
+    @property
+    def cost_unit(self) -> str:
+        """Unit of assignment costs and of ``margin``: ``"m"`` (distance) or ``"s"`` (time)."""
+        return "s" if self.cost == "time" else "m"
 
     def situation(self, name: str) -> Situation:
         return self._situation_index[name]
@@ -291,24 +309,7 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
         raise RuleError("idle: must name the role of robots left without a task", top.loc)
 
     # Assignment settings
-    tiebreak, margin = "sum", 0.0
-    if "assignment" in top:
-        am = expect_map(top.get("assignment"), "assignment", top.loc)
-        am.check_keys(frozenset({"tiebreak", "hysteresis"}), what="assignment")
-        if "tiebreak" in am:
-            tiebreak = expect_str(am.get("tiebreak"), "assignment.tiebreak", am.loc)
-            if tiebreak not in TIEBREAKS:
-                raise RuleError(
-                    f"assignment.tiebreak must be one of {', '.join(TIEBREAKS)}, got {tiebreak!r}"
-                    f"{suggest(tiebreak, TIEBREAKS)}",
-                    am.at("tiebreak").loc,
-                )
-        if "hysteresis" in am:
-            margin = expect_number(am.get("hysteresis"), "assignment.hysteresis (metres)", am.loc)
-            if margin < 0:
-                raise RuleError(
-                    "assignment.hysteresis must not be negative", am.at("hysteresis").loc
-                )
+    tiebreak, margin, cost, motion = _assignment_settings(top)
 
     # Definitions: names first, so that any definition may use any other (cycles are errors).
     dnode = expect_map(top.get("define"), "define", top.loc) if "define" in top else None
@@ -411,6 +412,8 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
         keeper_task=keeper_task,
         tiebreak=tiebreak,
         margin=margin,
+        cost=cost,
+        motion=motion,
         definitions=tuple(definitions),
         situations=tuple(situations),
         text=text,
@@ -483,6 +486,73 @@ def _definition(c: _Compiler, name: str, node: YNode, kloc: Location) -> Definit
         f"definition {name} must be an expression, or a mapping with rank:/by: or choose:",
         node.loc,
     )
+
+
+def _assignment_settings(top: YMap) -> tuple[str, float, str, dict[str, MotionLimits]]:
+    """The ``assignment:`` section: tie-break, hysteresis margin, cost model, motion limits."""
+    tiebreak, margin, cost = "sum", 0.0, "distance"
+    motion = {"us": MotionLimits(), "them": MotionLimits()}
+    if "assignment" not in top:
+        return tiebreak, margin, cost, motion
+    am = expect_map(top.get("assignment"), "assignment", top.loc)
+    am.check_keys(ASSIGNMENT_KEYS, what="assignment")
+    if "tiebreak" in am:
+        tiebreak = expect_str(am.get("tiebreak"), "assignment.tiebreak", am.loc)
+        if tiebreak not in TIEBREAKS:
+            raise RuleError(
+                f"assignment.tiebreak must be one of {', '.join(TIEBREAKS)}, got {tiebreak!r}"
+                f"{suggest(tiebreak, TIEBREAKS)}",
+                am.at("tiebreak").loc,
+            )
+    if "cost" in am:
+        cost = expect_str(am.get("cost"), "assignment.cost", am.loc)
+        if cost not in COST_MODELS:
+            raise RuleError(
+                f"assignment.cost must be distance (metres) or time (seconds to reach the "
+                f"task point), got {cost!r}{suggest(cost, COST_MODELS)}",
+                am.at("cost").loc,
+            )
+    if "hysteresis" in am:
+        unit = "seconds" if cost == "time" else "metres"
+        margin = expect_number(am.get("hysteresis"), f"assignment.hysteresis ({unit})", am.loc)
+        if margin < 0:
+            raise RuleError("assignment.hysteresis must not be negative", am.at("hysteresis").loc)
+        if margin > MAX_MARGIN:
+            raise RuleError(
+                f"assignment.hysteresis must be at most {MAX_MARGIN:g} {unit}, got {margin:g}",
+                am.at("hysteresis").loc,
+            )
+    if "motion" in am:
+        mm = expect_map(am.get("motion"), "assignment.motion", am.loc)
+        if set(mm.entries) & MOTION_KEYS:  # one set of limits for both teams
+            mm.check_keys(MOTION_KEYS, what="assignment.motion")
+            both = _motion_limits(mm, "assignment.motion")
+            motion = {"us": both, "them": both}
+        else:
+            mm.check_keys(frozenset({"us", "them"}), what="assignment.motion")
+            for team in ("us", "them"):
+                if team in mm:
+                    tm = expect_map(mm.get(team), f"assignment.motion.{team}", mm.loc)
+                    tm.check_keys(MOTION_KEYS, what=f"assignment.motion.{team}")
+                    motion[team] = _motion_limits(tm, f"assignment.motion.{team}")
+    return tiebreak, margin, cost, motion
+
+
+def _motion_limits(node: YMap, what: str) -> MotionLimits:
+    values = {"max_speed": 3.0, "max_acceleration": 3.0}
+    for key, (unit, top) in {
+        "max_speed": ("m/s", MAX_SPEED),
+        "max_acceleration": ("m/s²", MAX_ACCELERATION),
+    }.items():
+        if key in node:
+            v = expect_number(node.get(key), f"{what}.{key} ({unit})", node.loc)
+            if not 0 < v <= top:
+                raise RuleError(
+                    f"{what}.{key} must be above 0 and at most {top:g} {unit}, got {v:g}",
+                    node.at(key).loc,
+                )
+            values[key] = v
+    return MotionLimits(**values)
 
 
 def _margin(node: YMap, name: str) -> float:

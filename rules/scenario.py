@@ -39,6 +39,10 @@ from .yamlsrc import (
 )
 
 MAX_ROBOT_ID = 15
+MAX_ROBOT_SPEED = 10.0
+"""Largest robot speed a scenario may give, m/s (SSL robots drive at most 3-5 m/s)."""
+MAX_BALL_SPEED = 20.0
+"""Largest ball speed a scenario may give, m/s (the rules cap kicks at 6.5 m/s)."""
 WORLD_KEYS = frozenset({"field", "referee", "us", "them", "ball", "placement"})
 SCENARIO_KEYS = WORLD_KEYS | {"name", "description", "expect", "frames", "rules"}
 FRAME_KEYS = (WORLD_KEYS - {"field"}) | {"t", "expect", "note"}
@@ -257,6 +261,18 @@ def _vec(node: YNode | None, what: str, where: Location) -> Vec:
     raise RuleError(f"{what} must be [x, y] in metres, got {got}", node.loc if node else where)
 
 
+def _velocity(node: YNode, what: str, top: float, where: Location) -> Vec:
+    """A velocity ``[vx, vy]`` in m/s: finite, and no faster than ``top``."""
+    v = _vec(node, what, where)
+    speed = math.hypot(v.x, v.y)
+    if speed > top:
+        raise RuleError(
+            f"{what} [{v.x:g}, {v.y:g}] is {speed:.3g} m/s; it must be at most {top:g} m/s",
+            node.loc,
+        )
+    return v
+
+
 def _parse_field(node: YNode) -> FieldGeometry:
     if isinstance(node, YScalar):
         name = expect_str(node, "field", node.loc)
@@ -308,7 +324,8 @@ def _parse_robot(rid: int, node: YNode, geometry: FieldGeometry, prev: Robot | N
             robot = replace(robot, pos=_vec(pos_node, f"robot {rid} pos", m.loc))
         vel_node = m.get("vel")
         if vel_node is not None:
-            robot = replace(robot, vel=_vec(vel_node, f"robot {rid} vel", m.loc))
+            vel = _velocity(vel_node, f"robot {rid} vel", MAX_ROBOT_SPEED, m.loc)
+            robot = replace(robot, vel=vel)
         av = m.get("available")
         if av is not None:
             if not (isinstance(av, YScalar) and isinstance(av.value, bool)):
@@ -388,7 +405,9 @@ def _parse_ball(node: YNode, geometry: FieldGeometry, prev: Ball | None) -> Ball
         pos_node, vel_node = m.get("pos"), m.get("vel")
         ball = Ball(
             _vec(pos_node, "ball pos", m.loc) if pos_node is not None else base.pos,
-            _vec(vel_node, "ball vel", m.loc) if vel_node is not None else base.vel,
+            _velocity(vel_node, "ball vel", MAX_BALL_SPEED, m.loc)
+            if vel_node is not None
+            else base.vel,
         )
     _check_on_field(ball.pos, geometry, "the ball", node.loc)
     return ball

@@ -26,7 +26,7 @@ def test_check_passes_on_the_shipped_scenarios() -> None:
     r = rolecall("check", str(SCENARIOS))
     assert r.returncode == 0, r.stdout + r.stderr
     lines = r.stdout.strip().splitlines()
-    n = 6 + 2 + 6  # six moments, Fig. 3 from both sides, six keyframes of the sequence
+    n = 6 + 2 + 6 + 1  # six moments, Fig. 3 from both sides, six keyframes, the counter-press
     assert lines[-1] == f"{n} passed, 0 failed"
     assert "Traceback" not in r.stderr
 
