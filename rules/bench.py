@@ -6,6 +6,7 @@ Run with ``rolecall bench`` (after the solver tables) or ``python -m rules.bench
 from __future__ import annotations
 
 import argparse
+import math
 import random
 import statistics
 import time
@@ -54,6 +55,71 @@ def jitter(world: World, rng: random.Random, step: float) -> World:
         return replace(t, all_robots=tuple(replace(r, pos=move(r.pos)) for r in t.all_robots))
 
     return replace(world, us=team(world.us), them=team(world.them), ball=Ball(move(world.ball.pos)))
+
+
+def with_velocities(world: World, rng: random.Random, *, top: float = 2.0) -> World:
+    """Every robot given a random velocity of at most ``top`` m/s (uniform over the disc)."""
+
+    def vel() -> Vec:
+        r, a = top * math.sqrt(rng.random()), rng.uniform(0.0, 2.0 * math.pi)
+        return Vec(r * math.cos(a), r * math.sin(a))
+
+    def team(t: Team) -> Team:
+        return replace(t, all_robots=tuple(replace(r, vel=vel()) for r in t.all_robots))
+
+    return replace(world, us=team(world.us), them=team(world.them))
+
+
+def measure_cost_models(
+    playbook: Playbook, *, frames: int = 400, seed: int = 7
+) -> list[tuple[str, float, float, float]]:
+    """Full frame under ``cost: distance`` and ``cost: time`` on the same moving worlds.
+
+    Returns:
+        Rows ``(referee, distance frame µs median, time frame µs median, time frame µs p90)``.
+    """
+    timed = replace(playbook, cost="time")
+    rows = []
+    for referee in REFEREES:
+        rng = random.Random(seed)
+        worlds = [with_velocities(random_world(rng, referee), rng)]
+        for _ in range(frames - 1):
+            worlds.append(jitter(worlds[-1], rng, 0.02))
+        samples: dict[str, list[float]] = {"distance": [], "time": []}
+        planners = {"distance": Planner(playbook), "time": Planner(timed)}
+        for w in worlds:  # interleaved, so both see the same machine load
+            for name, planner in planners.items():
+                t0 = time.perf_counter()
+                planner.step(w)
+                samples[name].append(time.perf_counter() - t0)
+        t_time = sorted(samples["time"])
+        rows.append(
+            (
+                referee,
+                statistics.median(samples["distance"]) * 1e6,
+                statistics.median(t_time) * 1e6,
+                t_time[int(0.9 * len(t_time))] * 1e6,
+            )
+        )
+    return rows
+
+
+def format_cost_models(rows: list[tuple[str, float, float, float]]) -> str:
+    lines = [
+        "Full frame by cost model, default playbook, Division A, 11 a side, every robot moving"
+        " (up to 2 m/s)",
+        f"{'situation (referee)':<24}{'distance µs':>13}{'time µs':>10}{'time p90 µs':>13}"
+        f"{'time/dist':>11}{'of 1 ms':>9}",
+    ]
+    for referee, dist, tm, p90 in rows:
+        lines.append(
+            f"{referee:<24}{dist:>13.0f}{tm:>10.0f}{p90:>13.0f}{tm / dist:>11.2f}{tm / 1000:>9.0%}"
+        )
+    lines.append(
+        "time = cost: time (rules/motion.py: time to stop on each task point, 3 m/s, 3 m/s²), "
+        "same worlds, interleaved in one run."
+    )
+    return "\n".join(lines)
 
 
 def measure(
@@ -113,7 +179,10 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--rules", help="rules file (default: the shipped playbook)")
     args = parser.parse_args(argv)
-    print(format_table(measure(load_playbook(args.rules), frames=args.frames)))
+    playbook = load_playbook(args.rules)
+    print(format_table(measure(playbook, frames=args.frames)))
+    print()
+    print(format_cost_models(measure_cost_models(playbook, frames=args.frames)))
     return 0
 
 

@@ -232,6 +232,16 @@ def test_playbook_declares_cost_and_motion() -> None:
     assert shipped.cost == "distance" and shipped.cost_unit == "m"
 
 
+def test_the_documented_assignment_section_loads() -> None:
+    doc = (SCENARIOS.parent.parent / "rules" / "README.md").read_text(encoding="utf-8")
+    found = re.search(r"```yaml\n(assignment:\n  tiebreak: sum\n  cost: time .*?)```", doc, re.S)
+    assert found, "rules/README.md documents the assignment section with cost: time"
+    section = re.compile(r"^assignment:\n(?:[ \t]+.*\n)+", re.MULTILINE)
+    pb = parse_playbook(section.sub(lambda _: found.group(1), default_playbook_text(), count=1))
+    assert pb.cost == "time" and pb.margin == 0.1
+    assert pb.motion == {"us": MotionLimits(3.0, 3.0), "them": MotionLimits(2.5, 2.5)}
+
+
 @pytest.mark.parametrize(
     ("extra", "words"),
     [
@@ -344,3 +354,13 @@ def test_velocities_are_read() -> None:
     )
     assert tuple(s.world.us.robot(1).vel) == (3.0, 4.0)  # type: ignore[union-attr]
     assert tuple(s.world.ball.vel) == (6.0, -1.0)
+
+
+def test_bench_times_both_cost_models_on_the_same_worlds() -> None:
+    from rolecall.rules import bench
+
+    rows = bench.measure_cost_models(load_playbook(), frames=3)
+    assert [r[0] for r in rows] == list(bench.REFEREES)
+    assert all(dist > 0 and tm > 0 and p90 >= tm for _, dist, tm, p90 in rows)
+    table = bench.format_cost_models(rows)
+    assert "distance µs" in table and "time µs" in table and "normal_start" in table
