@@ -45,7 +45,8 @@ MAX_ACCELERATION: Final = 50.0
 """Largest ``max_acceleration`` accepted, m/s²."""
 
 _SPLITS: Final = 16  # α = 0, π/32, ..., 15π/32: the splits between along and across
-_SIN: Final = np.sin(np.pi / 2 * np.arange(_SPLITS) / _SPLITS).reshape(-1, 1, 1)
+_SIN: Final = np.sin(np.pi / 2 * np.arange(_SPLITS) / _SPLITS).reshape(-1, 1)
+_SIN_FLAT: Final = _SIN[1:, 0]  # the splits with sin > 0
 _COS: Final = np.sqrt(1.0 - _SIN**2)
 _SQRT2: Final = math.sqrt(2.0)
 
@@ -86,14 +87,13 @@ def stop_time(
         The times, broadcast over the arguments; ``inf`` where a zero limit makes the point
         unreachable, 0 where the robot is already at rest on it.
     """
-    s = np.asarray(distance, dtype=np.float64)
-    u = np.asarray(speed, dtype=np.float64)
-    v = np.asarray(max_speed, dtype=np.float64)
-    a = np.asarray(max_acceleration, dtype=np.float64)
+    args = [np.asarray(x, dtype=np.float64) for x in (distance, speed, max_speed, max_acceleration)]
+    shape = np.broadcast_shapes(*(x.shape for x in args))
+    s, u, v, a = (np.broadcast_to(x, shape).ravel() for x in args)
     ok = (v > 0.0) & (a > 0.0)
     safe_v, safe_a = np.where(ok, v, 1.0), np.where(ok, a, 1.0)
     t = _stop_time(s, u, safe_v, safe_a, 1.0 / safe_a)
-    return np.where(ok, t, np.where((s == 0.0) & (u == 0.0), 0.0, np.inf))
+    return np.where(ok, t, np.where((s == 0.0) & (u == 0.0), 0.0, np.inf)).reshape(shape)
 
 
 def _stop_time(
@@ -111,24 +111,64 @@ def _stop_time(
     leaving ``s' = s - (u² - u'²)/2A``; then the time is
     ``(2 min(peak, V) - u')/A + max(0, s' - (2V² - u'²)/2A)/V`` with
     ``peak = sqrt(A s' + u'²/2)`` (triangular when ``peak <= V``, else the cruise term).
+    The limits broadcast against ``s`` and ``u`` (a column of splits gives a grid).
     """
     half_inv_a = 0.5 * inv_a
-    uu = u * np.abs(u)
-    sb = s - uu * half_inv_a  # < 0 exactly when the point is inside the stopping distance
-    brake = (u < 0.0) | (sb < 0.0)
-    # brake first: at rest |sb| away
-    sb = np.abs(sb)
-    t_brake = (np.abs(u) + 2.0 * np.minimum(np.sqrt(a * sb), v)) * inv_a + np.maximum(
-        sb - v * v * inv_a, 0.0
-    ) / v
+    au = np.abs(u)
+    sb = s - (u * au) * half_inv_a  # < 0 exactly when the point is inside the stopping distance
+    brake = sb < 0.0
+    brake |= u < 0.0
+    # brake first: then at rest |sb| away
+    np.abs(sb, out=sb)
+    knee = v * v * inv_a  # distance from rest to rest at which the top speed is just reached
+    t_brake = np.sqrt(sb * inv_a)
+    np.minimum(t_brake, v * inv_a, out=t_brake)
+    t_brake *= 2.0
+    t_brake += au * inv_a
+    sb -= knee
+    np.maximum(sb, 0.0, out=sb)
+    sb /= v
+    t_brake += sb
     # go: u' = min(u, V)
     u1 = np.minimum(u, v)
-    s1 = s - (u * u - u1 * u1) * half_inv_a
-    peak = np.sqrt(np.maximum(a * s1 + 0.5 * u1 * u1, 0.0))
-    t_go = (u - 2.0 * u1 + 2.0 * np.minimum(peak, v)) * inv_a + np.maximum(
-        s1 - (2.0 * v * v - u1 * u1) * half_inv_a, 0.0
-    ) / v
-    return np.where(brake, t_brake, t_go)
+    h = u1 * u1
+    h *= half_inv_a  # u'²/2A
+    s1 = (u * u) * half_inv_a - h
+    np.subtract(s, s1, out=s1)  # s' = s - (u² - u'²)/2A
+    peak = s1 * a
+    peak += a * h
+    np.maximum(peak, 0.0, out=peak)
+    np.sqrt(peak, out=peak)
+    np.minimum(peak, v, out=peak)
+    peak -= u1
+    peak *= 2.0
+    peak += u
+    peak *= inv_a
+    s1 -= knee
+    s1 += h
+    np.maximum(s1, 0.0, out=s1)
+    s1 /= v
+    peak += s1
+    return np.where(brake, t_brake, peak)
+
+
+def _across_time(
+    w: NDArray[np.float64], v: NDArray[np.float64] | float, inv_a: NDArray[np.float64] | float
+) -> NDArray[np.float64]:
+    """``stop_time(0, -w)`` for positive limits: cancel a sideways speed ``w`` and come back.
+
+    Braking takes ``w/A`` and drifts ``d = w²/2A``; coming back from rest takes ``2 sqrt(d/A)
+    = sqrt(2) w/A`` while ``d <= V²/A`` (``w <= sqrt(2) V``), else ``d/V + V/A``, which exceeds
+    the former by ``(w - sqrt(2) V)²/2AV``: so the time is
+    ``((1 + sqrt(2)) w + max(0, w - sqrt(2) V)²/2V) / A``, without a branch.
+    """
+    over = w - _SQRT2 * v
+    np.maximum(over, 0.0, out=over)
+    over *= over
+    over /= 2.0 * v
+    over += (1.0 + _SQRT2) * w
+    over *= inv_a
+    return over
 
 
 def time_to_reach(
@@ -160,10 +200,12 @@ def time_to_reach(
     t = _points(targets, "targets")
     if vel.shape != p.shape:
         raise ValueError(f"velocities have shape {vel.shape}, positions {p.shape}")
-    dx = t[None, :, 0] - p[:, None, 0]
-    dy = t[None, :, 1] - p[:, None, 1]
+    m, n = p.shape[0], t.shape[0]
+    dx = (t[None, :, 0] - p[:, None, 0]).ravel()
+    dy = (t[None, :, 1] - p[:, None, 1]).ravel()
     dist = np.hypot(dx, dy)
-    vx, vy = vel[:, None, 0], vel[:, None, 1]
+    vx = np.repeat(vel[:, 0], n)
+    vy = np.repeat(vel[:, 1], n)
     # unit vector to the target; on the target itself, along the robot's own motion
     here = dist == 0.0
     if here.any():
@@ -175,53 +217,52 @@ def time_to_reach(
     else:
         ex, ey = dx / dist, dy / dist
     along = vx * ex + vy * ey
-    across = np.abs(vx * ey - vy * ex)
+    w = np.abs(vx * ey - vy * ex)
     vmax, amax = limits.max_speed, limits.max_acceleration
-    if not across.any():  # at rest or moving along the line: alpha = 0, the plain profile
-        return _stop_time(dist, along, vmax, amax, 1.0 / amax)
-    # along the line: every split (cos > 0); across it: the splits with sin > 0 (sin = 0, no
-    # sideways acceleration, only serves pairs with nothing to cancel)
-    w = across
+    if not w.any():  # at rest or moving along the line: alpha = 0, the plain profile
+        out = _stop_time(dist, along, vmax, amax, 1.0 / amax)
+    else:
+        out = _split_time(dist, along, w, vmax, amax)
+    if not np.isfinite(out).all():
+        raise ValueError("positions, velocities and targets must be finite")
+    return out.reshape(m, n)
+
+
+def _split_time(
+    dist: NDArray[np.float64],
+    along: NDArray[np.float64],
+    w: NDArray[np.float64],
+    vmax: float,
+    amax: float,
+) -> NDArray[np.float64]:
+    """The least time over the splits ``α`` of the grid and one interpolated (flat arrays)."""
+    # along the line: every split of the grid (cos > 0); across: the splits with sin > 0
+    # (sin = 0, no sideways acceleration, only serves pairs with nothing to cancel)
     t_along = _stop_time(dist, along, vmax * _COS, amax * _COS, 1.0 / (amax * _COS))
     t_across = _across_time(w, vmax * _SIN[1:], 1.0 / (amax * _SIN[1:]))
-    gap = t_along[1:] - t_across  # increasing with the split: along slower, across faster
+    gap = t_along[1:] - t_across  # grows with the split: along slower, across faster
     best = np.maximum(t_along[1:], t_across).min(axis=0)
-    # refine: where the two times cross between two splits, interpolate the split linearly
-    k = np.minimum((gap < 0.0).sum(axis=0), _SPLITS - 2)  # first split with gap >= 0
-    k0 = np.maximum(k - 1, 0)
-    g0 = np.take_along_axis(gap, k0[None], axis=0)[0]
-    g1 = np.take_along_axis(gap, k[None], axis=0)[0]
-    sines = _SIN[1:, 0, 0]
-    s0, s1 = sines[k0], sines[k]
-    frac = np.clip(-g0 / np.where(g1 > g0, g1 - g0, 1.0), 0.0, 1.0)
-    sin = np.where(k > 0, s0 + (s1 - s0) * frac, s1)
+    # refine: interpolate the split linearly where the two times cross (gap changes sign)
+    neg = gap < 0.0
+    k = neg.sum(axis=0)  # splits before the crossing
+    g0 = np.where(neg, gap, -np.inf).max(axis=0)  # last negative gap (-inf: none)
+    g1 = np.where(neg, np.inf, gap).min(axis=0)  # first non-negative gap (inf: none)
+    inside = (k > 0) & (k < _SPLITS - 1)
+    lo = _SIN_FLAT[np.maximum(k - 1, 0)]
+    hi = _SIN_FLAT[np.minimum(k, _SPLITS - 2)]
+    frac = np.where(inside, -g0 / np.where(inside, g1 - g0, 1.0), 1.0)
+    sin = lo + (hi - lo) * frac
     cos = np.sqrt(1.0 - sin * sin)
-    refined = np.maximum(
-        _stop_time(dist, along, vmax * cos, amax * cos, 1.0 / (amax * cos)),
-        _across_time(w, vmax * sin, 1.0 / (amax * sin)),
-    )
-    best = np.minimum(best, refined)
+    refined = _stop_time(dist, along, vmax * cos, amax * cos, 1.0 / (amax * cos))
+    np.maximum(refined, _across_time(w, vmax * sin, 1.0 / (amax * sin)), out=refined)
+    np.minimum(best, refined, out=best)
     return np.where(w > 0.0, best, np.minimum(best, t_along[0]))
-
-
-def _across_time(
-    w: NDArray[np.float64], v: NDArray[np.float64], inv_a: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    """``stop_time(0, -w)`` for positive limits: cancel a sideways speed ``w`` and come back.
-
-    Braking takes ``w/A`` and drifts ``d = w²/2A``; coming back from rest takes ``2 sqrt(d/A)
-    = sqrt(2) w/A`` while ``d <= V²/A`` (i.e. ``w <= sqrt(2) V``), else ``d/V + V/A``.
-    """
-    back = np.where(w * w <= 2.0 * v * v, _SQRT2 * w * inv_a, (0.5 * w * w / v + v) * inv_a)
-    return w * inv_a + back
 
 
 def _points(x: ArrayLike, what: str) -> NDArray[np.float64]:
     arr = np.asarray(x, dtype=np.float64)
+    if arr.size == 0:
+        arr = arr.reshape(0, 2)
     if arr.ndim != 2 or arr.shape[1] != 2:
-        arr = arr.reshape(0, 2) if arr.size == 0 else arr
-        if arr.ndim != 2 or arr.shape[1] != 2:
-            raise ValueError(f"{what} must have shape (k, 2), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{what} must be finite")
+        raise ValueError(f"{what} must have shape (k, 2), got {arr.shape}")
     return arr
