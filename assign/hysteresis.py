@@ -21,8 +21,9 @@ Every frame :meth:`Hysteresis.update` receives the agent ids, the task keys and 
 6. With ``enabled = False`` the optimum is always executed (this shows the flicker).
 
 Both candidates have ``min(m, n)`` pairs, so their totals are comparable. ``margin`` is in cost
-units (metres for distance costs). If the whole frame is infeasible, ``minimax_assignment``'s
-``ValueError`` propagates and the held state is left unchanged.
+units (metres for distance costs, seconds for time-to-reach costs). If the whole frame is
+infeasible, ``minimax_assignment``'s ``ValueError`` propagates and the held state is left
+unchanged.
 """
 
 from __future__ import annotations

@@ -364,3 +364,31 @@ def test_bench_times_both_cost_models_on_the_same_worlds() -> None:
     assert all(dist > 0 and tm > 0 and p90 >= tm for _, dist, tm, p90 in rows)
     table = bench.format_cost_models(rows)
     assert "distance µs" in table and "time µs" in table and "normal_start" in table
+
+
+def test_hysteresis_margin_is_in_seconds_under_time() -> None:
+    rules = parse_playbook(
+        "roles: {a: {color: '#111111'}, b: {color: '#222222'}, idle: {color: '#333333'}}\n"
+        "idle: idle\nassignment: {cost: time, hysteresis: 0}\n"
+        "situations:\n  - name: play\n    tasks:\n"
+        "      - {role: a, at: [1, 0]}\n      - {role: b, at: [-1, 0]}\n"
+    )
+    start = "field: division_b\nus: {robots: {1: [0.9, 0], 2: [-0.9, 0]}}\n"
+    # both robots near the middle, each running toward the other's task
+    later = (
+        "field: division_b\n"
+        "us: {robots: {1: {pos: [0.05, 0], vel: [-1.5, 0]}, 2: {pos: [-0.05, 0], vel: [1.5, 0]}}}\n"
+    )
+    w0, w1 = parse_scenario(start).world, parse_scenario(later).world
+    cost = time_to_reach(
+        [[0.05, 0], [-0.05, 0]], [[-1.5, 0], [1.5, 0]], [[1, 0], [-1, 0]], MotionLimits()
+    )
+    gain = cost[0, 0] - cost[0, 1]  # seconds the swap saves each robot: the bottleneck's gain
+    assert 0.2 < gain < 1.5  # and the total gains twice that: hold above 2 gain, switch below
+    for margin, switched in ((gain * 2.1, False), (gain * 1.9, True)):
+        planner = Planner(rules)
+        planner.margin = margin  # seconds
+        assert planner.step(w0).assignment == {1: "a", 2: "b"}
+        frame = planner.step(w1)
+        assert frame.switched is switched and frame.held is not switched
+        assert frame.assignment == ({1: "b", 2: "a"} if switched else {1: "a", 2: "b"})
