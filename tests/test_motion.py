@@ -5,16 +5,17 @@ from __future__ import annotations
 import json
 import math
 import re
+from dataclasses import replace
 from fractions import Fraction
 
 import numpy as np
 import pytest
 from rolecall.assign import TIEBREAKS, exhaustive_assignment, minimax_assignment
 from rolecall.rules import Planner, RuleError, load_playbook, load_scenario, parse_playbook
-from rolecall.rules.check import analyze_json, compare, run_scenario
+from rolecall.rules.check import analyze_json, run_scenario
 from rolecall.rules.motion import MotionLimits, stop_time, time_to_reach
 from rolecall.rules.playbook import default_playbook_text
-from rolecall.rules.scenario import Expectation, parse_scenario
+from rolecall.rules.scenario import parse_scenario
 
 from tests.conftest import SCENARIOS
 
@@ -304,30 +305,35 @@ def test_each_team_uses_its_own_limits() -> None:
 
 
 def test_analyze_json_names_the_unit() -> None:
-    scenario = load_scenario(SCENARIOS / "counter_press_moving.yaml")
+    scenario = load_scenario(SCENARIOS / "fig6_moment_1.yaml")
     assert json.loads(analyze_json(scenario, load_playbook()))["cost_unit"] == "m"
     record = json.loads(analyze_json(scenario, parse_playbook(time_rules())))
     assert record["cost_unit"] == "s" and 0 < record["bottleneck"] < 5
 
 
 def test_counter_press_scenario() -> None:
-    """The shipped scenario: with distance the nearest robot turns back; with time, no one does."""
-    path = SCENARIOS / "counter_press_moving.yaml"
-    scenario = load_scenario(path)
-    assert all(r.passed for r in run_scenario(scenario, load_playbook()))  # its expect: block
-    frame = Planner(parse_playbook(time_rules())).step(scenario.world)
-    exp = Expectation(
-        "us",
-        "defend_their_half",
-        {"ball_handler": 1, "defender": 1, "marker": 2, "supporter": 1},
-        {0: "keeper", 1: "defender", 2: "ball_handler", 3: "supporter", 4: "marker", 5: "marker"},
-        None,
-        None,
-        scenario.expectations[0].loc,
+    """The shipped scenario: by time the charging robot presses; by distance the nearest turns."""
+    scenario = load_scenario(SCENARIOS / "counter_press_moving.yaml")
+    assert scenario.rules_path is not None
+    rules = load_playbook(scenario.rules_path)
+    assert rules.cost == "time"
+    results = run_scenario(scenario, rules)
+    assert results and all(r.passed for r in results), [r.failures for r in results]
+    by_time = Planner(rules).step(scenario.world)
+    by_distance = Planner(replace(rules, cost="distance")).step(scenario.world)
+    assert by_time.roles[2] == "ball_handler" and by_time.roles[3] == "supporter"
+    assert by_distance.roles[3] == "ball_handler" and by_distance.roles[2] == "marker"
+    # the distance answer, timed: its latest arrival is later than the time answer's
+    players = scenario.world.us.field_players
+    ids, keys = [r.id for r in players], [t.key for t in by_time.tasks]
+    cost = time_to_reach(
+        [tuple(r.pos) for r in players],
+        [tuple(r.vel) for r in players],
+        [tuple(t.point) for t in by_time.tasks],
+        rules.motion["us"],
     )
-    assert compare(frame, exp) == []
-    distance = Planner(load_playbook()).step(scenario.world)
-    assert frame.bottleneck < 1.6 and distance.roles[3] == "ball_handler"
+    late = max(cost[ids.index(r), keys.index(k)] for r, k in by_distance.assignment.items())
+    assert by_time.bottleneck == pytest.approx(1.75, abs=0.01) and late > 2.5
 
 
 # ---------------------------------------------------------------------------------------------

@@ -2,13 +2,15 @@
 # just started its forward run to the outlet spot at 3 m/s, away from the ball; robot 2 is
 # 1.95 m away, already charging at the ball at 2.5 m/s. Who should press?
 #
-# With the shipped rules (cost: distance, the paper's) the closest robot turns back: robot 3
-# presses, robot 2 drops to mark, robot 5 runs to the outlet. That is what `expect:` checks.
+# The rules (counter_press_rules.yaml) assign by time to reach (cost: time, 3 m/s and 3 m/s²):
+# the robot already on its way presses and nobody turns round. Robot 2 presses, robot 3 carries
+# on to the outlet, robot 5 marks; the latest arrival is 1.75 s. That is what expect: checks.
 #
-# With `assignment: {cost: time}` (time to stop on the task point, 3 m/s and 3 m/s² declared)
-# the robot already on its way presses and nobody turns round: robot 2 presses, robot 3 carries
-# on to the outlet, robot 5 marks, and the latest arrival drops from 2.6 s to 1.5 s.
-# tests/test_motion.py checks that with the shipped playbook switched to cost: time.
+# With cost: distance (the paper's, and the shipped playbook's) the same rules send the closest
+# robot back: robot 3 presses, robot 2 drops to mark, robot 5 runs to the outlet, and the last
+# robot arrives after 2.6 s. Change `cost: time` to `cost: distance` in the rules to see it;
+# tests/test_motion.py checks both.
+rules: counter_press_rules.yaml
 name: "Counter-press: who reaches the loose ball first"
 field: division_b
 referee: normal_start
@@ -34,6 +36,6 @@ them:
     5: [2.2, 0.0]
 ball: [1.0, 0.9]
 expect:
-  situation: defend_their_half
+  situation: loose_ball
   tasks: {ball_handler: 1, defender: 1, marker: 2, supporter: 1}
-  roles: {0: keeper, 1: defender, 2: marker, 3: ball_handler, 4: marker, 5: supporter}
+  roles: {0: keeper, 1: defender, 2: ball_handler, 3: supporter, 4: marker, 5: marker}
