@@ -120,9 +120,10 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     else:
         for i, (frame, rec) in enumerate(records):
             head = f"frame {i + 1}: " if scenario.keyframes else ""
+            unit = frame.cost_unit  # m, or s under cost: time
             print(
-                f"{head}situation {rec['situation']}  bottleneck {rec['bottleneck']:.3f} m"
-                f"  total {rec['total']:.3f} m  ({rec['hysteresis']})"
+                f"{head}situation {rec['situation']}  bottleneck {rec['bottleneck']:.3f} {unit}"
+                f"  total {rec['total']:.3f} {unit}  ({rec['hysteresis']})"
             )
             for rid, role in frame.roles.items():
                 target = frame.targets.get(rid)
@@ -138,8 +139,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
                     if frame.assignment.get(rid) != key
                 )
                 print(
-                    f"  held: the optimum ({rec['optimal_bottleneck']:.3f} m,"
-                    f" total {rec['optimal_total']:.3f} m) would give {optimum}"
+                    f"  held: the optimum ({rec['optimal_bottleneck']:.3f} {unit},"
+                    f" total {rec['optimal_total']:.3f} {unit}) would give {optimum}"
                 )
             for t in frame.dropped:
                 print(f"  dropped: {t.key}")

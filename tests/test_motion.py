@@ -311,6 +311,21 @@ def test_analyze_json_names_the_unit() -> None:
     assert record["cost_unit"] == "s" and 0 < record["bottleneck"] < 5
 
 
+def test_analyze_text_names_the_unit() -> None:
+    import subprocess
+    import sys
+
+    path = str(SCENARIOS / "counter_press_moving.yaml")  # names its rules: cost: time
+    out = subprocess.run(
+        [sys.executable, "-m", "rolecall", "analyze", path],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    assert re.search(r"bottleneck 1\.75\d s  total \d+\.\d+ s", out.stdout), out.stdout
+
+
 def test_counter_press_scenario() -> None:
     """The shipped scenario: by time the charging robot presses; by distance the nearest turns."""
     scenario = load_scenario(SCENARIOS / "counter_press_moving.yaml")
