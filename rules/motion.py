@@ -48,6 +48,8 @@ _SPLITS: Final = 16  # α = 0, π/32, ..., 15π/32: the splits between along and
 _SIN: Final = np.sin(np.pi / 2 * np.arange(_SPLITS) / _SPLITS).reshape(-1, 1)
 _SIN_FLAT: Final = _SIN[1:, 0]  # the splits with sin > 0
 _COS: Final = np.sqrt(1.0 - _SIN**2)
+_INV_COS: Final = 1.0 / _COS
+_INV_SIN: Final = 1.0 / _SIN[1:]
 _SQRT2: Final = math.sqrt(2.0)
 
 
@@ -236,10 +238,14 @@ def _split_time(
     amax: float,
 ) -> NDArray[np.float64]:
     """The least time over the splits ``α`` of the grid and one interpolated (flat arrays)."""
-    # along the line: every split of the grid (cos > 0); across: the splits with sin > 0
-    # (sin = 0, no sideways acceleration, only serves pairs with nothing to cancel)
-    t_along = _stop_time(dist, along, vmax * _COS, amax * _COS, 1.0 / (amax * _COS))
-    t_across = _across_time(w, vmax * _SIN[1:], 1.0 / (amax * _SIN[1:]))
+    # Limits scaled by c = cos α (or sin α) give the same time as the full limits on
+    # distances and speeds divided by c (scale the trajectory by c), so every split is an
+    # evaluation with scalar limits. Along: every split of the grid (cos > 0); across: the
+    # splits with sin > 0 (sin = 0, no sideways acceleration, only serves pairs with nothing
+    # to cancel).
+    inv_a = 1.0 / amax
+    t_along = _stop_time(dist * _INV_COS, along * _INV_COS, vmax, amax, inv_a)
+    t_across = _across_time(w * _INV_SIN, vmax, inv_a)
     gap = t_along[1:] - t_across  # grows with the split: along slower, across faster
     best = np.maximum(t_along[1:], t_across).min(axis=0)
     # refine: interpolate the split linearly where the two times cross (gap changes sign)
@@ -252,9 +258,9 @@ def _split_time(
     hi = _SIN_FLAT[np.minimum(k, _SPLITS - 2)]
     frac = np.where(inside, -g0 / np.where(inside, g1 - g0, 1.0), 1.0)
     sin = lo + (hi - lo) * frac
-    cos = np.sqrt(1.0 - sin * sin)
-    refined = _stop_time(dist, along, vmax * cos, amax * cos, 1.0 / (amax * cos))
-    np.maximum(refined, _across_time(w, vmax * sin, 1.0 / (amax * sin)), out=refined)
+    inv_cos = 1.0 / np.sqrt(1.0 - sin * sin)
+    refined = _stop_time(dist * inv_cos, along * inv_cos, vmax, amax, inv_a)
+    np.maximum(refined, _across_time(w / sin, vmax, inv_a), out=refined)
     np.minimum(best, refined, out=best)
     return np.where(w > 0.0, best, np.minimum(best, t_along[0]))
 
