@@ -203,23 +203,23 @@ def time_to_reach(
     if vel.shape != p.shape:
         raise ValueError(f"velocities have shape {vel.shape}, positions {p.shape}")
     m, n = p.shape[0], t.shape[0]
-    dx = (t[None, :, 0] - p[:, None, 0]).ravel()
-    dy = (t[None, :, 1] - p[:, None, 1]).ravel()
-    dist = np.hypot(dx, dy)
-    vx = np.repeat(vel[:, 0], n)
-    vy = np.repeat(vel[:, 1], n)
-    # unit vector to the target; on the target itself, along the robot's own motion
+    # points as complex numbers x + iy: the offset d, its length, and the velocity in the
+    # frame of the line to the target, conj(d) v / |d| = along + i across
+    zp, zt, zv = (np.ascontiguousarray(x).view(np.complex128)[:, 0] for x in (p, t, vel))
+    d = (zt[None, :] - zp[:, None]).ravel()
+    dist = np.abs(d)
+    v = np.repeat(zv, n)
     here = dist == 0.0
-    if here.any():
-        speed = np.hypot(vx, vy)
-        moving = speed > 0.0
-        inv = 1.0 / np.where(moving, speed, 1.0)
-        ex = np.where(here, np.where(moving, vx * inv, 1.0), dx / np.where(here, 1.0, dist))
-        ey = np.where(here, np.where(moving, vy * inv, 0.0), dy / np.where(here, 1.0, dist))
+    if here.any():  # on the target itself: the line is the robot's own direction of motion
+        speed = np.abs(v)
+        d = np.where(here, np.where(speed > 0.0, v, 1.0), d)
+        q = np.conj(d) * v / np.abs(d)
     else:
-        ex, ey = dx / dist, dy / dist
-    along = vx * ex + vy * ey
-    w = np.abs(vx * ey - vy * ex)
+        q = np.conj(d) * v
+        with np.errstate(invalid="ignore"):  # NaN input: reported below, on the result
+            q /= dist
+    along = q.real
+    w = np.abs(q.imag)
     vmax, amax = limits.max_speed, limits.max_acceleration
     if not w.any():  # at rest or moving along the line: alpha = 0, the plain profile
         out = _stop_time(dist, along, vmax, amax, 1.0 / amax)
