@@ -100,6 +100,11 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
+    if args.log is not None:
+        return cmd_analyze_log(args)
+    if args.scenario is None:
+        print("error: analyze needs a SCENARIO file or --log FILE", file=sys.stderr)
+        return 2
     from ..rules.check import analyze_records
     from ..rules.scenario import load_scenario
 
@@ -187,6 +192,99 @@ def cmd_lint(args: argparse.Namespace) -> int:
     return 1 if errors else 0
 
 
+def _log_time(text: str) -> float:
+    from ..rules.sslog.analysis import parse_time
+
+    try:
+        return parse_time(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _add_log_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--us",
+        default="yellow",
+        metavar="COLOR|TEAM",
+        help="our team: yellow, blue or a team name from the log (default yellow)",
+    )
+    p.add_argument(
+        "--source",
+        choices=("auto", "vision", "tracker"),
+        default="auto",
+        help="positions from SSL-Vision's cameras or a tracker (default: tracker if logged)",
+    )
+
+
+def cmd_analyze_log(args: argparse.Namespace) -> int:
+    from ..rules.sslog.commands import run_analyze
+
+    try:
+        playbook = _load_rules(args.rules)
+    except RuleError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    return run_analyze(
+        args.log,
+        playbook,
+        us=args.us,
+        team=args.team,
+        start=args.start,
+        end=args.end,
+        rate=args.rate,
+        source=args.source,
+        as_json=args.json,
+    )
+
+
+def cmd_cut(args: argparse.Namespace) -> int:
+    from ..rules.sslog.commands import run_cut
+
+    try:
+        playbook = None if args.no_expect else _load_rules(args.rules)
+    except RuleError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    return run_cut(
+        args.log,
+        args.output,
+        playbook,
+        us=args.us,
+        team=args.team,
+        at=args.at,
+        to=args.to,
+        every=args.every,
+        source=args.source,
+    )
+
+
+def cmd_import_snapshot(args: argparse.Namespace) -> int:
+    from ..rules.snapshot import import_snapshot
+
+    try:
+        playbook = None if args.no_expect else _load_rules(args.rules)
+        text = import_snapshot(
+            args.snapshot,
+            us=args.us,
+            field=args.field,
+            yellow_defends=args.yellow_defends,
+            playbook=playbook,
+            team=args.team,
+        )
+    except RuleError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    from ..rules.scenario import atomic_write
+
+    try:
+        atomic_write(args.output, text)
+    except OSError as exc:
+        print(f"error: cannot write {args.output}: {exc.strerror}", file=sys.stderr)
+        return 1
+    print(f"wrote {args.output}", file=sys.stderr)
+    return 0
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     from ..assign import bench as assign_bench
     from ..rules import bench as rules_bench
@@ -194,6 +292,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
     code = assign_bench.main(["--quick"] if args.quick else [])
     print()
     code |= rules_bench.main(["--frames", "100" if args.quick else "400"])
+    from ..rules.sslog import bench as log_bench
+
+    print()
+    code |= log_bench.main(["--quick"] if args.quick else [])
     return code
 
 
@@ -250,8 +352,70 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--json", action="store_true", help="JSON output (one record per frame for a sequence)"
     )
-    p.add_argument("scenario", metavar="SCENARIO")
+    p.add_argument("scenario", metavar="SCENARIO", nargs="?")
+    p.add_argument("--log", metavar="FILE", help="an SSL game log (.log or .log.gz) instead")
+    p.add_argument(
+        "--from",
+        dest="start",
+        type=_log_time,
+        default=0.0,
+        metavar="T",
+        help="with --log: start, seconds or m:ss from the log's start (default 0)",
+    )
+    p.add_argument(
+        "--to",
+        dest="end",
+        type=_log_time,
+        default=None,
+        metavar="T",
+        help="with --log: end (default: the end of the log)",
+    )
+    p.add_argument(
+        "--rate", type=float, default=60.0, help="with --log: frames per second (default 60)"
+    )
+    _add_log_options(p)
     p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser("cut", help="cut a moment or a stretch of a game log as a scenario file")
+    p.add_argument("--log", required=True, metavar="FILE", help="the SSL game log")
+    p.add_argument("--at", required=True, type=_log_time, metavar="T", help="seconds or m:ss")
+    p.add_argument(
+        "--to", type=_log_time, default=None, metavar="T", help="end of a stretch (a sequence)"
+    )
+    p.add_argument(
+        "--every", type=float, default=0.25, help="seconds between a stretch's keyframes"
+    )
+    p.add_argument("--rules", help="rules whose decisions the expect: blocks pin")
+    p.add_argument(
+        "--team", choices=("us", "them"), default="us", help="whose analyzer the test checks"
+    )
+    p.add_argument("--no-expect", action="store_true", help="write the world only, no expect:")
+    p.add_argument("-o", "--output", required=True, help="scenario file to write")
+    _add_log_options(p)
+    p.set_defaults(func=cmd_cut)
+
+    p = sub.add_parser("import-snapshot", help="a TIGERs Sumatra snapshot as a scenario file")
+    p.add_argument("snapshot", metavar="FILE.json")
+    p.add_argument("-o", "--output", required=True, help="scenario file to write")
+    p.add_argument("--us", choices=("yellow", "blue"), default="yellow", help="our colour")
+    p.add_argument(
+        "--field",
+        choices=("division_a", "division_b"),
+        default="division_a",
+        help="the field (snapshots do not store it; default division_a)",
+    )
+    p.add_argument(
+        "--yellow-defends",
+        choices=("auto", "negative", "positive"),
+        default="auto",
+        help="which goal yellow defends, x < 0 or x > 0 (default: read off the keepers)",
+    )
+    p.add_argument("--rules", help="rules whose decisions the expect: block pins")
+    p.add_argument(
+        "--team", choices=("us", "them"), default="us", help="whose analyzer the test checks"
+    )
+    p.add_argument("--no-expect", action="store_true", help="write the world only, no expect:")
+    p.set_defaults(func=cmd_import_snapshot)
 
     p = sub.add_parser("bench", help="benchmark tables: solver and full frame")
     p.add_argument("--quick", action="store_true", help="fewer repeats, no 1000x1000")

@@ -10,7 +10,7 @@ import os
 import re
 import tempfile
 from collections.abc import Iterable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -67,9 +67,7 @@ DEFAULT_TOLERANCE = 0.05
 """Metres a robot's target may be from an ``expect: points:`` entry."""
 PLAYBOOK_ONLY_KEYS = ("roles", "situations", "define", "idle", "keeper", "assignment")
 """Top-level keys of a rules file that a scenario never has: they tell a misplaced playbook."""
-FIELD_KEYS = frozenset(
-    {"base", *(f.name for f in FieldGeometry.__dataclass_fields__.values())} - {"name"}
-)
+FIELD_KEYS = frozenset({"base", *(f.name for f in fields(FieldGeometry))} - {"name"})
 
 
 @dataclass(frozen=True)
@@ -695,7 +693,7 @@ def _team_text(name: str, team: Team) -> list[str]:
 def _field_text(f: FieldGeometry) -> str:
     if f.name in FIELD_PRESETS and FIELD_PRESETS[f.name] == f:
         return f.name
-    names = [n for n in FieldGeometry.__dataclass_fields__ if n != "name"]
+    names = [f.name for f in fields(FieldGeometry) if f.name != "name"]
     return "{" + ", ".join(f"{n}: {_num(getattr(f, n))}" for n in names) + "}"
 
 

@@ -1,0 +1,362 @@
+"""Indexing a log: one pass that finds where things are, keeping little of what it reads.
+
+What the index keeps (memory grows with the match's length in seconds, not with its bytes):
+
+- a sparse table of restart points, every :data:`CHECKPOINT_EVERY`-th record's offset and time,
+  from which frames are read on demand;
+- the referee's states, one entry per change (commands, stage, cards, keepers, sides);
+- the field geometry (the first geometry packet), the tracker sources, counts per message type;
+- every problem met, with its byte offset.
+
+A plain file that ends with an index record (type 6, ``INDEXED``) is read through its offsets:
+the record headers are gathered with numpy a batch at a time and checked against the offsets;
+if they disagree the file is scanned record by record instead (and the reader says so).
+"""
+
+from __future__ import annotations
+
+import os
+from array import array
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import BinaryIO
+
+import numpy as np
+
+from ..world import FieldGeometry
+from .gzseek import GzipReader
+from .messages import (
+    READ_TYPES,
+    PayloadError,
+    classify_unknown,
+    parse_referee,
+    parse_tracker,
+    parse_wrapper,
+)
+from .records import (
+    FILE_HEADER_SIZE,
+    INDEX_TRAILER,
+    MESSAGE_BLANK,
+    MESSAGE_NAMES,
+    MESSAGE_REFEREE_2013,
+    MESSAGE_UNKNOWN,
+    MESSAGE_VISION_2014,
+    MESSAGE_VISION_TRACKER_2020,
+    RECORD_HEADER_SIZE,
+    LogProblem,
+    PlainSource,
+    read_index_record,
+    scan,
+)
+from .referee import RefereeState, referee_state
+from .worlds import field_from_geometry
+
+CHECKPOINT_EVERY = 128
+"""Records between two restart points of the sparse table."""
+
+MAX_PROBLEMS = 200
+"""Problems kept in full; past this they are only counted."""
+
+TRACKER_SAMPLE = 200
+"""Tracker packets read while indexing to learn the sources."""
+
+_BATCH = 1 << 16
+_PAYLOAD_TYPES = frozenset(
+    {MESSAGE_UNKNOWN, MESSAGE_REFEREE_2013, MESSAGE_VISION_2014, MESSAGE_VISION_TRACKER_2020}
+)
+_MAX_SPAN = 64 << 20
+
+Progress = Callable[[int, int], None]
+"""Called with (bytes done, bytes in all) while a log is indexed."""
+
+
+@dataclass
+class TrackerSource:
+    """One tracker that published into the log (an autoref's, usually)."""
+
+    uuid: str
+    name: str
+    seen: int = 0
+
+
+@dataclass
+class LogIndex:
+    """What one pass over a log learnt.
+
+    Attributes:
+        path: The file.
+        compressed: Whether it is a gzip stream.
+        file_size: Bytes on disk.
+        data_end: Offset where the records end (the index record, or the end of the data).
+        start_ns: Receive time of the first record.
+        end_ns: Latest receive time.
+        counts: Records per message type.
+        cp_offsets: Offsets of the restart points.
+        cp_times: Receive times of the restart points (times never go back: a record older
+            than one before it counts as the same time).
+        referee: ``(receive time, state)`` for every change of referee state.
+        geometry: The field, from the first geometry packet, or None.
+        trackers: Tracker sources by uuid.
+        used_index_record: Whether the offsets of an index record were used.
+        problems: What was read past, with byte offsets (the first :data:`MAX_PROBLEMS`).
+        more_problems: How many more there were.
+    """
+
+    path: Path
+    compressed: bool
+    file_size: int
+    data_end: int | None = None
+    start_ns: int = 0
+    end_ns: int = 0
+    counts: Counter[int] = field(default_factory=Counter)
+    cp_offsets: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    cp_times: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    referee: list[tuple[int, RefereeState]] = field(default_factory=list)
+    geometry: FieldGeometry | None = None
+    trackers: dict[str, TrackerSource] = field(default_factory=dict)
+    used_index_record: bool = False
+    problems: list[LogProblem] = field(default_factory=list)
+    more_problems: int = 0
+
+    def report(self, problem: LogProblem) -> None:
+        if len(self.problems) < MAX_PROBLEMS:
+            self.problems.append(problem)
+        else:
+            self.more_problems += 1
+
+
+class _Builder:
+    """Accumulates the index from records met in order."""
+
+    def __init__(self, index: LogIndex) -> None:
+        self.ix = index
+        self.cp_off = array("q")
+        self.cp_ts = array("q")
+        self.n_read = 0
+        self.last_ts: int | None = None
+        self.first_ts: int | None = None
+        self.unknown_types: dict[int, list[int]] = {}
+        self.unclassified: list[int] = []
+        self.tracker_sampled = 0
+
+    def wants(self, mtype: int) -> bool:
+        if mtype in (MESSAGE_REFEREE_2013, MESSAGE_UNKNOWN):
+            return True
+        if mtype == MESSAGE_VISION_2014:
+            return self.ix.geometry is None
+        if mtype == MESSAGE_VISION_TRACKER_2020:
+            return self.tracker_sampled < TRACKER_SAMPLE
+        return False
+
+    def record(self, offset: int, ts: int, mtype: int, payload: bytes | None) -> None:
+        """One record met by a scan."""
+        ix = self.ix
+        ix.counts[mtype] += 1
+        if mtype not in READ_TYPES:
+            if mtype != MESSAGE_BLANK:
+                self.unknown_types.setdefault(mtype, [offset, 0])[1] += 1
+            return
+        if self.last_ts is None or ts > self.last_ts:
+            self.last_ts = ts
+        if self.first_ts is None:
+            self.first_ts = ts
+        if self.n_read % CHECKPOINT_EVERY == 0:
+            self.cp_off.append(offset)
+            self.cp_ts.append(self.last_ts)
+        self.n_read += 1
+        if payload is not None:
+            self.payload(offset, self.last_ts, mtype, payload)
+
+    def bulk(self, offs: np.ndarray, ts: np.ndarray, mtypes: np.ndarray) -> np.ndarray:
+        """A batch of record headers at once; returns the records' times (never going back)."""
+        ix = self.ix
+        values, counts = np.unique(mtypes, return_counts=True)
+        for v, c in zip(values.tolist(), counts.tolist(), strict=True):
+            ix.counts[v] += c
+            if v not in READ_TYPES and v != MESSAGE_BLANK:
+                first = int(offs[np.argmax(mtypes == v)])
+                self.unknown_types.setdefault(v, [first, 0])[1] += c
+        read = np.isin(mtypes, list(READ_TYPES))
+        eff = ts.copy()
+        r_ts = ts[read]
+        if len(r_ts):
+            if self.last_ts is not None:
+                r_ts = np.maximum(r_ts, self.last_ts)
+            r_ts = np.maximum.accumulate(r_ts)
+            eff[read] = r_ts
+            if self.first_ts is None:
+                self.first_ts = int(ts[read][0])
+            self.last_ts = int(r_ts[-1])
+            r_offs = offs[read]
+            k = (self.n_read + np.arange(len(r_offs))) % CHECKPOINT_EVERY == 0
+            self.cp_off.extend(r_offs[k].tolist())
+            self.cp_ts.extend(r_ts[k].tolist())
+            self.n_read += len(r_offs)
+        return eff
+
+    def payload(self, offset: int, ts: int, mtype: int, payload: bytes) -> None:
+        """What a record's payload tells the index (referee, geometry, tracker sources)."""
+        ix = self.ix
+        if mtype == MESSAGE_UNKNOWN:
+            kind = classify_unknown(payload)
+            if kind is None:
+                self.unclassified.append(offset)
+                return
+            mtype = kind
+        try:
+            if mtype == MESSAGE_REFEREE_2013:
+                self._referee(ts, parse_referee(payload))
+            elif mtype == MESSAGE_VISION_2014 and ix.geometry is None:
+                msg = parse_wrapper(payload)
+                if msg.HasField("geometry") and msg.geometry.field.HasField("field_length"):
+                    ix.geometry = field_from_geometry(msg.geometry.field)
+            elif mtype == MESSAGE_VISION_TRACKER_2020 and self.tracker_sampled < TRACKER_SAMPLE:
+                trk = parse_tracker(payload)
+                self.tracker_sampled += 1
+                src = ix.trackers.get(trk.uuid)
+                if src is None:
+                    src = ix.trackers[trk.uuid] = TrackerSource(trk.uuid, trk.source_name)
+                src.seen += 1
+        except PayloadError as exc:
+            ix.report(LogProblem(offset, f"{MESSAGE_NAMES[mtype]} record skipped: {exc}"))
+
+    def _referee(self, ts: int, msg: object) -> None:
+        state = referee_state(msg)  # type: ignore[arg-type]
+        ref = self.ix.referee
+        if not ref or ref[-1][1] != state:
+            ref.append((ts, state))
+
+    def finish(self) -> None:
+        ix = self.ix
+        for mtype, (first, n) in sorted(self.unknown_types.items()):
+            ix.report(
+                LogProblem(
+                    first,
+                    f"unknown message type {mtype}: {n} record{'s' if n > 1 else ''} skipped "
+                    "(this is the first)",
+                )
+            )
+        if self.unclassified:
+            n = len(self.unclassified)
+            ix.report(
+                LogProblem(
+                    self.unclassified[0],
+                    f"{n} record{'s' if n > 1 else ''} of type 1 (unknown) that parse as no "
+                    "known message: skipped (this is the first)",
+                )
+            )
+        ix.cp_offsets = np.frombuffer(self.cp_off, dtype=np.int64).copy()
+        ix.cp_times = np.frombuffer(self.cp_ts, dtype=np.int64).copy()
+        ix.start_ns = self.first_ts or 0
+        ix.end_ns = self.last_ts or ix.start_ns
+
+
+def build_index(
+    path: str | os.PathLike[str],
+    source: PlainSource | GzipReader,
+    *,
+    progress: Progress | None = None,
+) -> LogIndex:
+    """Indexes the log open in ``source`` (positioned anywhere; its header already checked)."""
+    p = Path(path)
+    size = p.stat().st_size
+    ix = LogIndex(p, isinstance(source, GzipReader), size)
+    builder = _Builder(ix)
+    if isinstance(source, PlainSource):
+        found = read_index_record(source._fh, size)
+        if found is not None and _from_offsets(source, builder, found, progress):
+            builder.finish()
+            ix.used_index_record = True
+            ix.data_end = found[0]
+            return ix
+        if found is not None:
+            ix.report(
+                LogProblem(
+                    found[0],
+                    "the index record does not match the records: the file was scanned instead",
+                )
+            )
+            ix.counts.clear()
+            ix.referee.clear()
+            ix.geometry = None
+            ix.trackers.clear()
+            builder = _Builder(ix)
+    last_end = FILE_HEADER_SIZE
+    for count, ev in enumerate(scan(source, want=builder.wants, problems=ix.report), 1):
+        builder.record(ev.offset, ev.timestamp, ev.type, ev.payload)
+        last_end = ev.offset + RECORD_HEADER_SIZE + ev.size
+        if progress is not None and count % 4096 == 0:
+            progress(source.compressed_position, size)
+    if isinstance(source, GzipReader) and source.error is not None:
+        ix.report(LogProblem(source.error.offset, str(source.error)))
+    builder.finish()
+    ix.data_end = last_end
+    if progress is not None:
+        progress(size, size)
+    return ix
+
+
+def _from_offsets(
+    source: PlainSource,
+    builder: _Builder,
+    found: tuple[int, int, int],
+    progress: Progress | None,
+) -> bool:
+    """Indexes through the index record's offsets; False if they do not fit the file."""
+    idx_start, first_pos, count = found
+    fh: BinaryIO = source._fh
+    if count == 0:
+        return idx_start == FILE_HEADER_SIZE
+    cols = np.arange(RECORD_HEADER_SIZE)
+    for b0 in range(0, count, _BATCH):
+        n = min(_BATCH, count - b0)
+        fh.seek(first_pos + 8 * b0)
+        raw = fh.read(8 * (n + 1) if b0 + n < count else 8 * n)
+        offs = np.frombuffer(raw, dtype=">i8").astype(np.int64)
+        nxt = int(offs[n]) if len(offs) > n else idx_start
+        offs = offs[:n]
+        if b0 == 0 and offs[0] != FILE_HEADER_SIZE:
+            return False
+        if np.any(np.diff(offs) < RECORD_HEADER_SIZE) or nxt > idx_start or offs[-1] >= nxt:
+            return False
+        lo, hi = int(offs[0]), nxt
+        if hi - lo <= _MAX_SPAN:
+            fh.seek(lo)
+            buf = np.frombuffer(fh.read(hi - lo), dtype=np.uint8)
+            if len(buf) < hi - lo:
+                return False
+            heads = buf[(offs - lo)[:, None] + cols]
+        else:
+            buf = None
+            parts = []
+            for o in offs:
+                fh.seek(int(o))
+                parts.append(fh.read(RECORD_HEADER_SIZE))
+            heads = np.frombuffer(b"".join(parts), dtype=np.uint8).reshape(n, RECORD_HEADER_SIZE)
+        ts = heads[:, :8].copy().view(">i8").ravel().astype(np.int64)
+        mtypes = heads[:, 8:12].copy().view(">i4").ravel().astype(np.int64)
+        sizes = heads[:, 12:16].copy().view(">i4").ravel().astype(np.int64)
+        ends = np.append(offs[1:], nxt)
+        if np.any(offs + RECORD_HEADER_SIZE + sizes != ends):
+            return False
+        eff = builder.bulk(offs, ts, mtypes)
+        for i in np.flatnonzero(np.isin(mtypes, list(_PAYLOAD_TYPES))).tolist():
+            mtype = int(mtypes[i])
+            if not builder.wants(mtype):
+                continue
+            o, s = int(offs[i]), int(sizes[i])
+            if buf is not None:
+                start = o - lo + RECORD_HEADER_SIZE
+                payload = buf[start : start + s].tobytes()
+            else:
+                fh.seek(o + RECORD_HEADER_SIZE)
+                payload = fh.read(s)
+            builder.payload(o, int(eff[i]), mtype, payload)
+        if progress is not None:
+            progress(hi, source.size)
+    return True
+
+
+__all__ = ["INDEX_TRAILER", "LogIndex", "Progress", "TrackerSource", "build_index"]

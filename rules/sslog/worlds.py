@@ -1,0 +1,160 @@
+"""From what vision and the referee say to a rolecall :class:`World` for one team.
+
+rolecall's worlds are seen from our team: we defend negative x, referee commands say ``us`` and
+``them``. A log or a live game names teams by colour and says which half each defends, so the
+world is mirrored (half a turn about the centre spot) when our team defends positive x.
+
+What a world holds, from a snapshot and a referee state:
+
+- robots of both colours with positions, velocities and orientations; a robot further than
+  0.1 m beyond the field boundary is being carried and is left out, one inside that is clamped
+  onto the boundary, and the ball is clamped onto the boundary;
+- keepers: the ids the referee names (``goalkeeper``);
+- yellow and red cards: a team showing more robots than it may field (``max_allowed_bots``,
+  or the division's maximum less running yellow cards and red cards) has the extra ones
+  marked out (``available: false``): those nearest to where a robot leaves the field, the
+  halfway line at a touch line (the keeper is never marked out);
+- at most the division's number of robots per team (the most confident views);
+- the referee command for our team, and the placement point during ball placement.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import fields
+
+from ..geometry import ZERO, Vec
+from ..world import DIVISION_A, DIVISION_B, FIELD_PRESETS, Ball, FieldGeometry, Robot, Team, World
+from .referee import RefereeState, command_for, defends_positive, other
+from .ssl_log_pb2 import SSL_GeometryFieldSize
+from .vision import Seen, VisionSnapshot
+
+CARRIED = 0.1
+"""Metres beyond the field boundary past which a robot is taken as off the field."""
+
+
+def field_from_geometry(size: SSL_GeometryFieldSize) -> FieldGeometry:
+    """SSL-Vision's field size (mm) as a :class:`FieldGeometry` (m).
+
+    A field of 10.5 m or longer is Division A (11 robots), a shorter one Division B (6).
+    Sizes the message leaves out (older vision: the defence area, the centre circle) come from
+    that division. A field equal to a preset is the preset itself (so scenario files name it).
+    """
+    length = size.field_length / 1000.0
+    base = DIVISION_A if length >= 10.5 else DIVISION_B
+
+    def mm(name: str, default: float) -> float:
+        value = getattr(size, name)
+        return value / 1000.0 if size.HasField(name) and value > 0 else default
+
+    geometry = FieldGeometry(
+        name="custom",
+        length=length,
+        width=mm("field_width", base.width),
+        defense_depth=mm("penalty_area_depth", base.defense_depth),
+        defense_width=mm("penalty_area_width", base.defense_width),
+        goal_width=mm("goal_width", base.goal_width),
+        goal_depth=mm("goal_depth", base.goal_depth),
+        boundary=mm("boundary_width", base.boundary),
+        center_radius=mm("center_circle_radius", base.center_radius),
+        max_robots=base.max_robots,
+    )
+    for preset in FIELD_PRESETS.values():
+        if _same(preset, geometry):
+            return preset
+    return geometry
+
+
+def _same(a: FieldGeometry, b: FieldGeometry) -> bool:
+    names = [f.name for f in fields(FieldGeometry) if f.name != "name"]
+    return all(math.isclose(getattr(a, n), getattr(b, n), abs_tol=1e-9) for n in names)
+
+
+def _robots(
+    seen: dict[int, Seen], field: FieldGeometry, flip: bool, keeper: int | None, allowed: int
+) -> tuple[Robot, ...]:
+    hx = field.half_length + field.boundary
+    hy = field.half_width + field.boundary
+    kept: list[tuple[int, Seen, float, float]] = []
+    for rid, s in seen.items():
+        x, y = (0.0 - s.x, 0.0 - s.y) if flip else (s.x, s.y)
+        if abs(x) > hx + CARRIED or abs(y) > hy + CARRIED:
+            continue
+        kept.append((rid, s, min(max(x, -hx), hx), min(max(y, -hy), hy)))
+    if len(kept) > field.max_robots:
+        kept.sort(key=lambda k: (k[0] != keeper, -k[1].confidence, k[0]))
+        kept = kept[: field.max_robots]
+    out_ids: set[int] = set()
+    if len(kept) > allowed:
+        # Extra robots leave at the halfway line over a touch line: the nearest ones are out.
+        candidates = sorted(
+            (k for k in kept if k[0] != keeper),
+            key=lambda k: (math.hypot(k[2], abs(k[3]) - field.half_width), k[0]),
+        )
+        out_ids = {k[0] for k in candidates[: len(kept) - allowed]}
+    robots = []
+    for rid, s, x, y in sorted(kept, key=lambda k: k[0]):
+        o = s.orientation
+        if flip:
+            vel = Vec(0.0 - s.vx, 0.0 - s.vy)
+            if o is not None:
+                o = math.remainder(o + math.pi, math.tau)
+        else:
+            vel = Vec(s.vx, s.vy)
+        robots.append(Robot(rid, Vec(x, y), vel, rid not in out_ids, o))
+    return tuple(robots)
+
+
+def build_world(
+    snapshot: VisionSnapshot,
+    referee: RefereeState | None,
+    field: FieldGeometry,
+    *,
+    us: str,
+) -> World:
+    """The world seen by the team of colour ``us`` (``yellow`` or ``blue``).
+
+    Args:
+        snapshot: What vision (or the tracker) sees, vision coordinates.
+        referee: The referee state at that moment, or None before any referee message (the
+            command is then ``normal_start`` and yellow defends negative x).
+        field: The field.
+        us: Our colour.
+    """
+    them = other(us)
+    flip = defends_positive(us, referee)
+    keepers = {
+        c: (referee.team(c).goalkeeper if referee is not None else None) for c in ("yellow", "blue")
+    }
+
+    def team(color: str) -> Team:
+        allowed = field.max_robots
+        if referee is not None:
+            allowed = referee.team(color).allowed_robots(field.max_robots)
+        keeper = keepers[color]
+        return Team(color, keeper, _robots(snapshot.team(color), field, flip, keeper, allowed))
+
+    ball = Ball()
+    b = snapshot.ball
+    if b is not None:
+        hx = field.half_length + field.boundary
+        hy = field.half_width + field.boundary
+        x, y, vx, vy = (0.0 - b.x, 0.0 - b.y, 0.0 - b.vx, 0.0 - b.vy) if flip else b[:4]
+        ball = Ball(Vec(min(max(x, -hx), hx), min(max(y, -hy), hy)), Vec(vx, vy))
+    command = "normal_start" if referee is None else command_for(referee.command, us)
+    placement = None
+    if (
+        referee is not None
+        and command.startswith("ball_placement")
+        and referee.designated_position is not None
+    ):
+        px, py = referee.designated_position
+        placement = Vec(0.0 - px, 0.0 - py) if flip else Vec(px, py)
+    return World(
+        field=field,
+        referee=command,
+        us=team(us),
+        them=team(them),
+        ball=ball if b is not None else Ball(ZERO),
+        placement=placement,
+    )
