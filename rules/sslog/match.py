@@ -266,7 +266,7 @@ class MatchLog:
             return
         ix = self._ix
         step_ns = 1e9 / rate
-        t0 = ix.start_ns + start * 1e9
+        t0 = ix.start_ns + round(start * 1e9)  # integer ns: floats at 1.7e18 ns are 256 ns apart
         n_frames = math.floor((last - start) * rate + 1e-9) + 1
         merger: CameraMerger | TrackerView
         if self._source == "tracker":
@@ -276,7 +276,7 @@ class MatchLog:
             merger = CameraMerger()
             wanted = {MESSAGE_VISION_2014, MESSAGE_VISION_2010, MESSAGE_UNKNOWN}
         uuid = self._tracker.uuid if self._tracker is not None else None
-        ci = int(np.searchsorted(ix.cp_times, t0 - WARMUP * 1e9, side="right")) - 1
+        ci = int(np.searchsorted(ix.cp_times, t0 - round(WARMUP * 1e9), side="right")) - 1
         if len(ix.cp_offsets) == 0:
             records: Iterator = iter(())
         else:
@@ -292,7 +292,9 @@ class MatchLog:
         ri = -1
         k = 0
         grid = t0
-        warm = t0 - WARMUP * 1e9  # snapshots before start too, so velocities are known at once
+        warm = t0 - round(
+            WARMUP * 1e9
+        )  # snapshots before start too, so velocities are known at once
         last_ts = -(2**63)
         for ev in records:
             if ev.payload is None:
@@ -302,7 +304,7 @@ class MatchLog:
             if ts > warm and warm < t0:
                 merger.snapshot()
                 while warm < ts:
-                    warm += step_ns
+                    warm += round(step_ns)
             while ts > grid:
                 while ri + 1 < len(ref_times) and ref_times[ri + 1] <= grid:
                     ri += 1
@@ -314,10 +316,10 @@ class MatchLog:
                 k += 1
                 if k >= n_frames:
                     return
-                grid = t0 + k * step_ns
+                grid = t0 + round(k * step_ns)
             self._apply(merger, ev.type, ev.offset, ev.payload, uuid)
         while k < n_frames:
-            grid = t0 + k * step_ns
+            grid = t0 + round(k * step_ns)
             while ri + 1 < len(ref_times) and ref_times[ri + 1] <= grid:
                 ri += 1
             state = ref[ri][1] if ri >= 0 else None

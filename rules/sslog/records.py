@@ -233,6 +233,8 @@ def scan(
             )
             return
         ts, mtype, size = RECORD.unpack(head)
+        if mtype == MESSAGE_INDEX_2021 and 0 <= size <= MAX_PAYLOAD:
+            return  # the index record is the last one (its time is 0: not a receive time)
         if not _plausible(ts, mtype, size, last_ts):
             found = _resync(source, pos, last_ts, end)
             if found is None:
@@ -254,8 +256,6 @@ def scan(
             pos = found
             source.seek(pos)
             continue
-        if mtype == MESSAGE_INDEX_2021:
-            return
         last_ts = ts
         if want(mtype):
             payload = source.read(size)

@@ -64,32 +64,37 @@ def _finite(*values: float) -> bool:
 
 
 class _Velocity:
-    """Finite-difference velocities over a short window of merged positions."""
+    """Finite-difference velocities: each snapshot's positions against an earlier one's.
+
+    Keeps the positions of the snapshots of the last ``window`` seconds (a few dozen small
+    dicts); an object's velocity is its displacement since the oldest of them that saw it.
+    """
 
     __slots__ = ("_hist", "window")
 
     def __init__(self, window: float) -> None:
         self.window = window
-        self._hist: dict[object, deque[tuple[float, float, float]]] = {}
+        self._hist: deque[tuple[float, dict[int, tuple[float, float]]]] = deque()
 
-    def update(self, key: object, t: float, x: float, y: float) -> tuple[float, float]:
-        h = self._hist.get(key)
-        if h is None:
-            h = self._hist[key] = deque()
-        if h and h[-1][0] >= t:
-            h.pop()
-        h.append((t, x, y))
-        while len(h) > 2 and t - h[1][0] >= self.window:
+    def push(self, t: float, pos: dict[int, tuple[float, float]]) -> dict[int, tuple[float, float]]:
+        """Records the positions at ``t``; returns the velocities of those with a history."""
+        h = self._hist
+        while len(h) > 1 and t - h[1][0] >= self.window:
             h.popleft()
-        t0, x0, y0 = h[0]
-        dt = t - t0
-        if dt < 0.02 or dt > 3 * self.window:
-            return 0.0, 0.0
-        return (x - x0) / dt, (y - y0) / dt
+        vel: dict[int, tuple[float, float]] = {}
+        if h:
+            t0, old = h[0]
+            dt = t - t0
+            if 0.02 <= dt <= 3 * self.window:
+                for key, (x, y) in pos.items():
+                    p0 = old.get(key)
+                    if p0 is not None:
+                        vel[key] = ((x - p0[0]) / dt, (y - p0[1]) / dt)
+        h.append((t, pos))
+        return vel
 
-    def forget(self, keep: set[object]) -> None:
-        for key in [k for k in self._hist if k not in keep]:
-            del self._hist[key]
+
+_BALL = -1  # the ball's key among robot keys (team * 16 + id)
 
 
 class CameraMerger:
@@ -112,9 +117,10 @@ class CameraMerger:
 
     def reset(self) -> None:
         """Forgets everything (after a jump in time)."""
-        self._cams: dict[int, tuple[float, dict[tuple[int, int], tuple[float, ...]], list]] = {}
+        # camera id -> (capture time, {team * 16 + id: (confidence, x, y, orientation)}, balls)
+        self._cams: dict[int, tuple[float, dict[int, tuple[float, float, float, float]], list]] = {}
         self._t = -math.inf
-        self._mem: dict[tuple[int, int], tuple[float, Seen]] = {}
+        self._mem: dict[int, tuple[float, float, float, float, float]] = {}
         self._ball: tuple[float, Seen] | None = None
         self._vel = _Velocity(self.velocity_window)
         self._snap_t = -math.inf
@@ -128,22 +134,22 @@ class CameraMerger:
     def add(self, frame: SSL_DetectionFrame) -> None:
         """Takes one camera's detection frame (positions in mm, as SSL-Vision sends them)."""
         t = frame.t_capture
-        robots: dict[tuple[int, int], tuple[float, ...]] = {}
-        for team, detections in ((0, frame.robots_yellow), (1, frame.robots_blue)):
+        robots: dict[int, tuple[float, float, float, float]] = {}
+        for base, detections in ((0, frame.robots_yellow), (16, frame.robots_blue)):
             for r in detections:
-                rid = r.robot_id
-                x, y, c = r.x, r.y, r.confidence
-                if rid > MAX_ROBOT_ID or not r.HasField("robot_id") or not _finite(x, y, c):
+                rid, x, y, c = r.robot_id, r.x, r.y, r.confidence
+                # x - x is 0.0 for a finite x and NaN (true) for NaN or an infinity.
+                if rid > MAX_ROBOT_ID or (x - x) or (y - y) or (c - c):
                     continue
-                key = (team, rid)
+                key = base + rid
                 prev = robots.get(key)
                 if prev is None or c > prev[0]:
-                    o = r.orientation if r.HasField("orientation") else math.nan
-                    robots[key] = (c, x / 1000.0, y / 1000.0, o)
+                    o = r.orientation
+                    robots[key] = (c, x * 0.001, y * 0.001, o if o - o == 0 else math.nan)
         balls = [
-            (b.confidence, b.x / 1000.0, b.y / 1000.0)
+            (b.confidence, b.x * 0.001, b.y * 0.001)
             for b in frame.balls
-            if _finite(b.x, b.y, b.confidence)
+            if not ((b.x - b.x) or (b.y - b.y) or (b.confidence - b.confidence))
         ]
         self._cams[frame.camera_id] = (t, robots, balls)
         if t > self._t:
@@ -155,12 +161,13 @@ class CameraMerger:
         if now == self._snap_t:
             return self._snapshot
         cut = now - self.fresh
-        acc: dict[tuple[int, int], list[float]] = {}
+        acc: dict[int, list[float]] = {}
         balls: list[tuple[float, float, float]] = []
         for t, robots, cam_balls in self._cams.values():
             if t < cut:
                 continue
-            balls += cam_balls
+            if cam_balls:
+                balls += cam_balls
             for key, (c, x, y, o) in robots.items():
                 w = c if c > 0 else 1e-6
                 a = acc.get(key)
@@ -174,25 +181,33 @@ class CameraMerger:
                         a[3], a[4] = o, c
         mem = self._mem
         for key, (sx, sy, sw, o, c) in acc.items():
-            x, y = sx / sw, sy / sw
-            vx, vy = self._vel.update(key, now, x, y)
-            mem[key] = (now, Seen(x, y, vx, vy, None if o != o else o, c))
+            mem[key] = (now, sx / sw, sy / sw, o, c)
         gone = now - self.hold
+        positions: dict[int, tuple[float, float]] = {}
+        for key in [k for k, m in mem.items() if m[0] < gone]:
+            del mem[key]
+        for key, m in mem.items():
+            positions[key] = (m[1], m[2])
+        ball = self._merge_ball(now, balls)
+        if ball is not None and self._ball is not None and self._ball[0] == now:
+            positions[_BALL] = (ball.x, ball.y)
+        vel = self._vel.push(now, positions)
         yellow: dict[int, Seen] = {}
         blue: dict[int, Seen] = {}
-        for key in list(mem):
-            seen_at, s = mem[key]
-            if seen_at < gone:
-                del mem[key]
-                continue
-            (yellow if key[0] == 0 else blue)[key[1]] = s
-        ball = self._merge_ball(now, balls)
-        if len(self._vel._hist) > 2 * len(mem) + 8:
-            self._vel.forget({*mem, "ball"})
+        zero = (0.0, 0.0)
+        for key in sorted(mem):
+            _seen, x, y, o, c = mem[key]
+            vx, vy = vel.get(key, zero)
+            s = Seen(x, y, vx, vy, None if o != o else o, c)
+            if key < 16:
+                yellow[key] = s
+            else:
+                blue[key - 16] = s
+        if ball is not None and _BALL in vel:
+            ball = ball._replace(vx=vel[_BALL][0], vy=vel[_BALL][1])
+            self._ball = (self._ball[0], ball) if self._ball is not None else None
         self._snap_t = now
-        self._snapshot = VisionSnapshot(
-            now, dict(sorted(yellow.items())), dict(sorted(blue.items())), ball
-        )
+        self._snapshot = VisionSnapshot(now, yellow, blue, ball)
         return self._snapshot
 
     def _merge_ball(self, now: float, balls: list[tuple[float, float, float]]) -> Seen | None:
@@ -213,9 +228,7 @@ class CameraMerger:
                 sx += w * x
                 sy += w * y
                 sw += w
-        x, y = sx / sw, sy / sw
-        vx, vy = self._vel.update("ball", now, x, y)
-        ball = Seen(x, y, vx, vy, None, best[0])
+        ball = Seen(sx / sw, sy / sw, 0.0, 0.0, None, best[0])
         self._ball = (now, ball)
         return ball
 

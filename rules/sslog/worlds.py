@@ -21,7 +21,7 @@ What a world holds, from a snapshot and a referee state:
 from __future__ import annotations
 
 import math
-from dataclasses import fields
+from dataclasses import fields, replace
 
 from ..geometry import ZERO, Vec
 from ..world import DIVISION_A, DIVISION_B, FIELD_PRESETS, Ball, FieldGeometry, Robot, Team, World
@@ -75,33 +75,35 @@ def _robots(
 ) -> tuple[Robot, ...]:
     hx = field.half_length + field.boundary
     hy = field.half_width + field.boundary
-    kept: list[tuple[int, Seen, float, float]] = []
-    for rid, s in seen.items():
-        x, y = (0.0 - s.x, 0.0 - s.y) if flip else (s.x, s.y)
-        if abs(x) > hx + CARRIED or abs(y) > hy + CARRIED:
-            continue
-        kept.append((rid, s, min(max(x, -hx), hx), min(max(y, -hy), hy)))
-    if len(kept) > field.max_robots:
-        kept.sort(key=lambda k: (k[0] != keeper, -k[1].confidence, k[0]))
-        kept = kept[: field.max_robots]
-    out_ids: set[int] = set()
-    if len(kept) > allowed:
-        # Extra robots leave at the halfway line over a touch line: the nearest ones are out.
-        candidates = sorted(
-            (k for k in kept if k[0] != keeper),
-            key=lambda k: (math.hypot(k[2], abs(k[3]) - field.half_width), k[0]),
-        )
-        out_ids = {k[0] for k in candidates[: len(kept) - allowed]}
-    robots = []
-    for rid, s, x, y in sorted(kept, key=lambda k: k[0]):
-        o = s.orientation
+    lim_x, lim_y = hx + CARRIED, hy + CARRIED
+    robots: list[Robot] = []
+    confidence: dict[int, float] = {}
+    for rid, s in seen.items():  # sorted by id
+        x, y, vx, vy, o = s.x, s.y, s.vx, s.vy, s.orientation
         if flip:
-            vel = Vec(0.0 - s.vx, 0.0 - s.vy)
+            x, y, vx, vy = 0.0 - x, 0.0 - y, 0.0 - vx, 0.0 - vy
             if o is not None:
                 o = math.remainder(o + math.pi, math.tau)
-        else:
-            vel = Vec(s.vx, s.vy)
-        robots.append(Robot(rid, Vec(x, y), vel, rid not in out_ids, o))
+        if x > lim_x or x < -lim_x or y > lim_y or y < -lim_y:
+            continue
+        if x > hx or x < -hx:
+            x = hx if x > 0 else -hx
+        if y > hy or y < -hy:
+            y = hy if y > 0 else -hy
+        robots.append(Robot(rid, Vec(x, y), Vec(vx, vy), True, o))
+        confidence[rid] = s.confidence
+    if len(robots) > field.max_robots:
+        ranked = sorted(robots, key=lambda r: (r.id != keeper, -confidence[r.id], r.id))
+        keep = {r.id for r in ranked[: field.max_robots]}
+        robots = [r for r in robots if r.id in keep]
+    if len(robots) > allowed:
+        # Extra robots leave at the halfway line over a touch line: the nearest ones are out.
+        candidates = sorted(
+            (r for r in robots if r.id != keeper),
+            key=lambda r: (math.hypot(r.pos.x, abs(r.pos.y) - field.half_width), r.id),
+        )
+        out = {r.id for r in candidates[: len(robots) - allowed]}
+        robots = [replace(r, available=False) if r.id in out else r for r in robots]
     return tuple(robots)
 
 
