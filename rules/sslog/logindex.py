@@ -38,12 +38,16 @@ from .messages import (
 from .records import (
     FILE_HEADER_SIZE,
     INDEX_TRAILER,
+    MAX_PAYLOAD,
+    MAX_TIME_JUMP_NS,
     MESSAGE_BLANK,
+    MESSAGE_INDEX_2021,
     MESSAGE_NAMES,
     MESSAGE_REFEREE_2013,
     MESSAGE_UNKNOWN,
     MESSAGE_VISION_2014,
     MESSAGE_VISION_TRACKER_2020,
+    RECORD,
     RECORD_HEADER_SIZE,
     LogProblem,
     PlainSource,
@@ -51,6 +55,7 @@ from .records import (
     scan,
 )
 from .referee import RefereeState, referee_state
+from .ssl_log_pb2 import Referee
 from .worlds import field_from_geometry
 
 CHECKPOINT_EVERY = 128
@@ -62,11 +67,8 @@ MAX_PROBLEMS = 200
 TRACKER_SAMPLE = 200
 """Tracker packets read while indexing to learn the sources."""
 
-_BATCH = 1 << 16
-_PAYLOAD_TYPES = frozenset(
-    {MESSAGE_UNKNOWN, MESSAGE_REFEREE_2013, MESSAGE_VISION_2014, MESSAGE_VISION_TRACKER_2020}
-)
-_MAX_SPAN = 64 << 20
+_BATCH = 1 << 14
+_MAX_SPAN = 16 << 20
 
 Progress = Callable[[int, int], None]
 """Called with (bytes done, bytes in all) while a log is indexed."""
@@ -140,6 +142,7 @@ class _Builder:
         self.unknown_types: dict[int, list[int]] = {}
         self.unclassified: list[int] = []
         self.tracker_sampled = 0
+        self._last_referee: tuple[bytes, tuple[int, int]] | None = None
 
     def wants(self, mtype: int) -> bool:
         if mtype in (MESSAGE_REFEREE_2013, MESSAGE_UNKNOWN):
@@ -222,8 +225,22 @@ class _Builder:
         except PayloadError as exc:
             ix.report(LogProblem(offset, f"{MESSAGE_NAMES[mtype]} record skipped: {exc}"))
 
-    def _referee(self, ts: int, msg: object) -> None:
-        state = referee_state(msg)  # type: ignore[arg-type]
+    def _referee(self, ts: int, msg: Referee) -> None:
+        # The game controller sends ~10 packets a second, most saying nothing new: compare
+        # them without their clocks (cheap) and build a state only when something changed.
+        cards = (len(msg.yellow.yellow_card_times), len(msg.blue.yellow_card_times))
+        msg.ClearField("packet_timestamp")
+        msg.ClearField("stage_time_left")
+        msg.ClearField("command_timestamp")
+        msg.DiscardUnknownFields()  # game events, action timers, ...: not read
+        for team in (msg.yellow, msg.blue):
+            del team.yellow_card_times[:]
+            team.ClearField("timeout_time")
+        key = (msg.SerializeToString(deterministic=True), cards)
+        if key == self._last_referee:
+            return
+        self._last_referee = key
+        state = referee_state(msg, active_cards=cards)
         ref = self.ix.referee
         if not ref or ref[-1][1] != state:
             ref.append((ts, state))
@@ -283,12 +300,16 @@ def build_index(
             ix.geometry = None
             ix.trackers.clear()
             builder = _Builder(ix)
-    last_end = FILE_HEADER_SIZE
-    for count, ev in enumerate(scan(source, want=builder.wants, problems=ix.report), 1):
-        builder.record(ev.offset, ev.timestamp, ev.type, ev.payload)
-        last_end = ev.offset + RECORD_HEADER_SIZE + ev.size
-        if progress is not None and count % 4096 == 0:
-            progress(source.compressed_position, size)
+    last_end, stopped = _scan_fast(source, builder, progress, size)
+    if stopped is not None:
+        # Something irregular at ``stopped``: the careful walk reports it and re-synchronises.
+        for count, ev in enumerate(
+            scan(source, want=builder.wants, problems=ix.report, start=stopped), 1
+        ):
+            builder.record(ev.offset, ev.timestamp, ev.type, ev.payload)
+            last_end = ev.offset + RECORD_HEADER_SIZE + ev.size
+            if progress is not None and count % 4096 == 0:
+                progress(source.compressed_position, size)
     if isinstance(source, GzipReader) and source.error is not None:
         ix.report(LogProblem(source.error.offset, str(source.error)))
     builder.finish()
@@ -296,6 +317,104 @@ def build_index(
     if progress is not None:
         progress(size, size)
     return ix
+
+
+_CHUNK = 4 << 20
+
+
+def _scan_fast(
+    source: PlainSource | GzipReader, b: _Builder, progress: Progress | None, total: int
+) -> tuple[int, int | None]:
+    """Walks well-formed records from the first one, a chunk of the file at a time.
+
+    The hot loop of indexing (millions of records): state lives in locals and is written
+    back to the builder at the end.
+
+    Returns:
+        ``(end of the last record read, None)`` at the end of the file or the index record,
+        or ``(end, offset)`` of the first record that is not well formed (cut short, an
+        implausible header): :func:`~.records.scan` takes over there.
+    """
+    unpack = RECORD.unpack_from
+    ix = b.ix
+    counts: dict[int, int] = {}
+    referee, unknown, vision, tracked = (
+        MESSAGE_REFEREE_2013,
+        MESSAGE_UNKNOWN,
+        MESSAGE_VISION_2014,
+        MESSAGE_VISION_TRACKER_2020,
+    )
+    read_types = READ_TYPES
+    need_vision = ix.geometry is None
+    need_tracker = b.tracker_sampled < TRACKER_SAMPLE
+    last = b.last_ts if b.last_ts is not None else None
+    n_read = b.n_read
+    cp_off, cp_ts = b.cp_off.append, b.cp_ts.append
+    every = CHECKPOINT_EVERY
+    jump = MAX_TIME_JUMP_NS
+    source.seek(FILE_HEADER_SIZE)
+    buf = source.read(_CHUNK)
+    base, i = FILE_HEADER_SIZE, 0  # buf[0] is at file offset base
+    next_report = 0
+    try:
+        while True:
+            n = len(buf)
+            if n - i < RECORD_HEADER_SIZE:
+                more = source.read(_CHUNK)
+                if not more:
+                    return base + i, (base + i if n > i else None)
+                buf = buf[i:] + more
+                base, i = base + i, 0
+                continue
+            ts, mtype, size = unpack(buf, i)
+            offset = base + i
+            if mtype == MESSAGE_INDEX_2021 and 0 <= size <= MAX_PAYLOAD:
+                return offset, None
+            if size < 0 or size > MAX_PAYLOAD or mtype < 0 or mtype > 1000:
+                return offset, offset
+            if last is not None and (ts - last >= jump or last - ts >= jump):
+                return offset, offset
+            end = i + RECORD_HEADER_SIZE + size
+            wanted = mtype in (referee, unknown) or (
+                (mtype == vision and need_vision) or (mtype == tracked and need_tracker)
+            )
+            if end > n:
+                if wanted:  # the payload runs past the buffer: read the rest of it
+                    more = source.read(end - n + _CHUNK)
+                    if len(more) < end - n:
+                        return offset, offset
+                    buf = buf[i:] + more
+                    base, i, end = offset, 0, RECORD_HEADER_SIZE + size
+                else:  # not needed: skip it, and start a new buffer after it
+                    rest = end - n
+                    if source.skip(rest) < rest:
+                        return offset, offset
+                    buf, base, end = b"", offset + RECORD_HEADER_SIZE + size, 0
+            counts[mtype] = counts.get(mtype, 0) + 1
+            if mtype in read_types:
+                if last is None:
+                    b.first_ts = last = ts
+                elif ts > last:
+                    last = ts
+                if n_read % every == 0:
+                    cp_off(offset)
+                    cp_ts(last)
+                n_read += 1
+                if wanted:
+                    b.last_ts, b.n_read = last, n_read
+                    b.payload(offset, last, mtype, buf[i + RECORD_HEADER_SIZE : end])
+                    need_vision = ix.geometry is None
+                    need_tracker = b.tracker_sampled < TRACKER_SAMPLE
+            elif mtype != MESSAGE_BLANK:
+                b.unknown_types.setdefault(mtype, [offset, 0])[1] += 1
+            i = end
+            if base >= next_report and progress is not None:
+                progress(source.compressed_position, total)
+                next_report = base + _CHUNK
+    finally:
+        b.last_ts, b.n_read = last, n_read
+        for k, v in counts.items():
+            ix.counts[k] += v
 
 
 def _from_offsets(
@@ -342,7 +461,14 @@ def _from_offsets(
         if np.any(offs + RECORD_HEADER_SIZE + sizes != ends):
             return False
         eff = builder.bulk(offs, ts, mtypes)
-        for i in np.flatnonzero(np.isin(mtypes, list(_PAYLOAD_TYPES))).tolist():
+        wanted = (mtypes == MESSAGE_REFEREE_2013) | (mtypes == MESSAGE_UNKNOWN)
+        if builder.ix.geometry is None:
+            wanted |= mtypes == MESSAGE_VISION_2014  # until the first geometry packet
+        left = TRACKER_SAMPLE - builder.tracker_sampled
+        if left > 0:
+            trk = np.flatnonzero(mtypes == MESSAGE_VISION_TRACKER_2020)[:left]
+            wanted[trk] = True
+        for i in np.flatnonzero(wanted).tolist():
             mtype = int(mtypes[i])
             if not builder.wants(mtype):
                 continue

@@ -56,8 +56,13 @@ def parse_referee(payload: bytes) -> Referee:
         msg = Referee.FromString(payload)
     except DecodeError:
         raise PayloadError("payload does not parse as Referee") from None
-    missing = [f for f in ("command", "stage", "yellow", "blue") if not msg.HasField(f)]
-    if missing:
+    if not (
+        msg.HasField("command")
+        and msg.HasField("stage")
+        and msg.HasField("yellow")
+        and msg.HasField("blue")
+    ):
+        missing = [f for f in ("command", "stage", "yellow", "blue") if not msg.HasField(f)]
         raise PayloadError(
             "referee message without " + ", ".join(missing) + " (or an unknown value there)"
         )

@@ -49,7 +49,8 @@ MAX_PAYLOAD = 64 << 20
 """A record announcing more than this is taken as a corrupt header (real ones are < 64 kB)."""
 
 _RESYNC_WINDOW = 1 << 20
-_MAX_TIME_JUMP_NS = 24 * 3600 * 10**9
+MAX_TIME_JUMP_NS = 24 * 3600 * 10**9
+"""A receive time this far from the one before marks a corrupt header."""
 
 
 class LogFormatError(Exception):
@@ -282,7 +283,7 @@ def _truncated(pos: int, mtype: int, size: int, got: int) -> LogProblem:
 def _plausible(ts: int, mtype: int, size: int, last_ts: int | None) -> bool:
     if size < 0 or size > MAX_PAYLOAD or mtype < 0 or mtype > 1000:
         return False
-    return last_ts is None or abs(ts - last_ts) < _MAX_TIME_JUMP_NS
+    return last_ts is None or abs(ts - last_ts) < MAX_TIME_JUMP_NS
 
 
 def _resync(source: ByteSource, pos: int, last_ts: int | None, end: int | None) -> int | None:

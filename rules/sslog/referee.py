@@ -88,20 +88,26 @@ class RefereeState:
         return self.yellow if color == "yellow" else self.blue
 
 
-def _team(info: Referee.TeamInfo) -> TeamState:
+def _team(info: Referee.TeamInfo, active: int | None) -> TeamState:
     return TeamState(
         name=info.name,
         score=info.score,
         goalkeeper=info.goalkeeper if info.HasField("goalkeeper") else None,
         yellow_cards=info.yellow_cards,
-        active_yellow_cards=len(info.yellow_card_times),
+        active_yellow_cards=len(info.yellow_card_times) if active is None else active,
         red_cards=info.red_cards,
         max_allowed_bots=info.max_allowed_bots if info.HasField("max_allowed_bots") else None,
     )
 
 
-def referee_state(msg: Referee) -> RefereeState:
-    """The state a (checked, see ``messages.parse_referee``) referee message gives."""
+def referee_state(msg: Referee, *, active_cards: tuple[int, int] | None = None) -> RefereeState:
+    """The state a (checked, see ``messages.parse_referee``) referee message gives.
+
+    Args:
+        msg: The message.
+        active_cards: Running yellow cards of (yellow, blue), if the message's
+            ``yellow_card_times`` were already cleared (default: counted from them).
+    """
     pos = None
     if msg.HasField("designated_position"):
         pos = (msg.designated_position.x / 1000.0, msg.designated_position.y / 1000.0)
@@ -109,8 +115,8 @@ def referee_state(msg: Referee) -> RefereeState:
         command=_COMMAND_NAMES.get(msg.command, "HALT"),
         command_counter=msg.command_counter,
         stage=_STAGE_NAMES.get(msg.stage, "NORMAL_FIRST_HALF"),
-        yellow=_team(msg.yellow),
-        blue=_team(msg.blue),
+        yellow=_team(msg.yellow, None if active_cards is None else active_cards[0]),
+        blue=_team(msg.blue, None if active_cards is None else active_cards[1]),
         blue_on_positive_half=(
             msg.blue_team_on_positive_half if msg.HasField("blue_team_on_positive_half") else None
         ),

@@ -134,7 +134,8 @@ def referee_packet(t: float, synth: Synth) -> Referee:
         r.stage = Referee.NORMAL_SECOND_HALF
     r.command = Referee.Command.Value(command)
     r.command_counter = counter
-    r.command_timestamp = r.packet_timestamp
+    since_command = (t % 60.0) - max(start for start, _ in CYCLE if start <= t % 60.0)
+    r.command_timestamp = r.packet_timestamp - int(since_command * 1e6)
     for info, name in ((r.yellow, "Yellowstone"), (r.blue, "Bluebirds")):
         info.name = name
         info.score = 0
