@@ -654,3 +654,28 @@ def test_the_benchmark_table_runs_small() -> None:
     text = bench.format_table(rows, 120)
     assert "analysis, our team" in text and "vs real time" in text
     assert rows[-1][1] == "120" and rows[-1][-1].endswith("x")
+
+
+def test_their_analysis_of_a_log_equals_the_planners_for_them(synth_log: Path) -> None:
+    from rolecall.rules import Planner
+    from rolecall.rules.sslog.analysis import analyze_log
+
+    playbook = load_playbook()
+    with MatchLog.open(synth_log) as log:
+        planner = Planner(playbook, team="them")
+        direct = [planner.step(f.world) for f in log.frames(start=3, end=9)]
+        fast = [r for _f, r in analyze_log(log, playbook, team="them", start=3, end=9)]
+    assert len(direct) == len(fast) == 361
+    for a, b in zip(direct, fast, strict=True):
+        assert (a.team, a.situation, a.roles, a.assignment) == (
+            b.team,
+            b.situation,
+            b.roles,
+            b.assignment,
+        )
+        assert [t.key for t in a.tasks] == [t.key for t in b.tasks]
+        for t, u in zip(a.tasks, b.tasks, strict=True):
+            assert t.point == pytest.approx(u.point, abs=1e-9)
+        assert a.targets.keys() == b.targets.keys()
+        for k, v in a.targets.items():
+            assert v == pytest.approx(b.targets[k], abs=1e-9)

@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import json
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, TextIO
 
+from ..analyzer import TaskInfo
 from ..check import frame_record
 from ..planner import FrameResult, Planner
 from ..playbook import Playbook
+from ..world import mirror_referee
 from .match import LogFrame, MatchLog
+from .referee import other
 
 
 def parse_time(text: str) -> float:
@@ -52,6 +55,10 @@ def analyze_log(
 ) -> Iterator[tuple[LogFrame, FrameResult]]:
     """Every frame of the stretch through one planner (hysteresis carries from frame to frame).
 
+    For ``team="them"`` the frames are built from their side (their colour as "us"), which is
+    what their analyzer sees, and each result is turned back into our frame of reference, as
+    ``Planner(team="them")`` gives it: the same answers without mirroring every world.
+
     Args:
         log: The match.
         playbook: The rules.
@@ -60,16 +67,47 @@ def analyze_log(
         start: First frame, seconds from the start of the log.
         end: Last frame at most.
         rate: Frames per second.
+
+    Yields:
+        ``(frame, result)``; ``frame.world`` is the world the analyzer saw (for ``them``,
+        seen from their side).
     """
-    planner = Planner(playbook, team=team)
-    for frame in log.frames(start=start, end=end, rate=rate, us=us):
-        yield frame, planner.step(frame.world)
+    if team not in ("us", "them"):
+        raise ValueError(f"team must be 'us' or 'them', not {team!r}")
+    color = log.resolve_us(us)
+    seen_by = color if team == "us" else other(color)
+    planner = Planner(playbook, team="us")
+    for frame in log.frames(start=start, end=end, rate=rate, us=seen_by):
+        result = planner.step(frame.world)
+        yield frame, (result if team == "us" else _as_them(result))
+
+
+def _as_them(r: FrameResult) -> FrameResult:
+    """A result computed on their side's world, in our frame of reference."""
+
+    def task(t: TaskInfo) -> TaskInfo:
+        return TaskInfo(t.key, t.role, t.point.mirrored(), t.priority)
+
+    return replace(
+        r,
+        team="them",
+        tasks=[task(t) for t in r.tasks],
+        dropped=[task(t) for t in r.dropped],
+        targets={k: v.mirrored() for k, v in r.targets.items()},
+        keeper_task=None if r.keeper_task is None else task(r.keeper_task),
+    )
+
+
+def our_referee(frame: LogFrame, result: FrameResult) -> str:
+    """The frame's referee command from our point of view."""
+    referee = frame.world.referee
+    return mirror_referee(referee) if result.team == "them" else referee
 
 
 def log_record(frame: LogFrame, result: FrameResult) -> dict[str, Any]:
     """One frame as JSON-ready data: the scenario record plus the log's time and referee."""
     record = frame_record(result, t=round(frame.t, 4))
-    record["referee"] = frame.world.referee
+    record["referee"] = our_referee(frame, result)
     if frame.referee is not None:
         record["command"] = frame.referee.command
         record["stage"] = frame.referee.stage
@@ -107,10 +145,11 @@ def summarize(results: Iterator[tuple[LogFrame, FrameResult]]) -> Iterator[Stret
     """One :class:`Stretch` per run of frames under the same referee command."""
     current: Stretch | None = None
     for frame, result in results:
-        if current is None or frame.world.referee != current.referee:
+        referee = our_referee(frame, result)
+        if current is None or referee != current.referee:
             if current is not None:
                 yield current
-            current = Stretch(frame.t, frame.t, frame.world.referee)
+            current = Stretch(frame.t, frame.t, referee)
         current.end = frame.t
         current.frames += 1
         name = result.situation or "(none)"

@@ -14,8 +14,8 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from ..planner import Planner
 from ..playbook import load_playbook
+from .analysis import analyze_log
 from .match import MatchLog
 from .synth import Synth, write_log
 
@@ -59,12 +59,7 @@ def measure(frames: int = HALF_FRAMES, *, rules: str | None = None) -> list[tupl
 
             def analysis(team: str) -> Callable[[], int]:
                 def run() -> int:
-                    planner = Planner(playbook, team=team)
-                    n = 0
-                    for frame in log.frames(rate=rate):
-                        planner.step(frame.world)
-                        n += 1
-                    return n
+                    return sum(1 for _ in analyze_log(log, playbook, team=team, rate=rate))
 
                 return run
 
