@@ -30,7 +30,7 @@ def _timed(fn: Callable[[], int]) -> tuple[int, float, float]:
 
 
 def measure(frames: int = HALF_FRAMES, *, rules: str | None = None) -> list[tuple[str, ...]]:
-    """Rows ``(step, frames, wall s, cpu s, µs per frame, × real time)`` as text."""
+    """Rows ``(step, frames, wall s, cpu s, µs per frame, × real time by wall and by cpu)``."""
     rate = 60.0
     playbook = load_playbook(rules)
     rows: list[tuple[str, ...]] = []
@@ -40,7 +40,7 @@ def measure(frames: int = HALF_FRAMES, *, rules: str | None = None) -> list[tupl
         records, wall, cpu = _timed(lambda: write_log(path, synth))
         size = os.path.getsize(path)
         rows.append(
-            ("write synthetic log", f"{records} records", f"{wall:.1f}", f"{cpu:.1f}", "", "")
+            ("write synthetic log", f"{records} records", f"{wall:.1f}", f"{cpu:.1f}", "", "", "")
         )
         holder: list[MatchLog] = []
 
@@ -49,7 +49,7 @@ def measure(frames: int = HALF_FRAMES, *, rules: str | None = None) -> list[tupl
             return 0
 
         _, wall, cpu = _timed(open_it)
-        rows.append((f"index ({size / 1e6:.0f} MB)", "", f"{wall:.2f}", f"{cpu:.2f}", "", ""))
+        rows.append((f"index ({size / 1e6:.0f} MB)", "", f"{wall:.2f}", f"{cpu:.2f}", "", "", ""))
         log = holder[0]
         try:
             real = frames / rate
@@ -77,6 +77,7 @@ def measure(frames: int = HALF_FRAMES, *, rules: str | None = None) -> list[tupl
                         f"{cpu:.1f}",
                         f"{wall / n * 1e6:.0f}",
                         f"{real / wall:.0f}x",
+                        f"{real / cpu:.0f}x",
                     )
                 )
         finally:
@@ -85,7 +86,7 @@ def measure(frames: int = HALF_FRAMES, *, rules: str | None = None) -> list[tupl
 
 
 def format_table(rows: list[tuple[str, ...]], frames: int) -> str:
-    head = ("step", "frames", "wall s", "cpu s", "µs/frame", "vs real time")
+    head = ("step", "frames", "wall s", "cpu s", "µs/frame", "vs real time", "(by cpu)")
     widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
     lines = [
         f"Log analysis, synthetic match of {frames} frames at 60 Hz ({frames / 60:.0f} s of play), "
@@ -104,7 +105,8 @@ def format_table(rows: list[tuple[str, ...]], frames: int) -> str:
         )
     lines.append(
         "analysis = read + merge cameras + build the world + Planner.step (analyze, cost, "
-        "minimax, hysteresis), one frame after the other; vs real time = frames / 60 Hz / wall."
+        "minimax, hysteresis), one frame after the other; vs real time = frames / 60 Hz / wall "
+        "(by cpu: / this process's cpu time, which other programs on the machine do not inflate)."
     )
     return "\n".join(lines)
 
