@@ -76,7 +76,9 @@ class MatchLog:
     """An indexed SSL game log (``.log`` or ``.log.gz``); payloads are read on demand.
 
     Use :meth:`open`. The object holds the file open until :meth:`close` (or the end of a
-    ``with`` block).
+    ``with`` block). It reads through one file position: use it from one thread at a time, and
+    finish (or drop) one :meth:`frames` iteration before starting another; open the log again
+    for a second reader.
     """
 
     def __init__(
