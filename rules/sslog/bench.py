@@ -118,10 +118,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--frames", type=int, default=None, help=f"frames at 60 Hz (default {HALF_FRAMES})"
     )
-    parser.add_argument("--quick", action="store_true", help="3000 frames (50 s of play)")
+    parser.add_argument("--quick", action="store_true", help="1800 frames (30 s of play)")
     parser.add_argument("--rules", help="rules file (default: the shipped playbook)")
     args = parser.parse_args(argv)
-    frames = args.frames or (3000 if args.quick else HALF_FRAMES)
+    frames = args.frames or (1800 if args.quick else HALF_FRAMES)
     if frames < 60:
         parser.error("--frames must be at least 60")
     print(format_table(measure(frames, rules=args.rules), frames))
