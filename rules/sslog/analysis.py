@@ -127,6 +127,7 @@ class Stretch:
     held: int = 0
     errors: int = 0
     worst_bottleneck: float = 0.0
+    unit: str = "m"
 
     def line(self) -> str:
         sits = ", ".join(
@@ -137,7 +138,7 @@ class Stretch:
         return (
             f"{format_time(self.start)}-{format_time(self.end)}  {self.referee:<22} "
             f"{self.frames:>6} frames  {sits}  switches {self.switches}, held {self.held}, "
-            f"longest trip {self.worst_bottleneck:.2f} m{extra}"
+            f"longest trip {self.worst_bottleneck:.2f} {self.unit}{extra}"
         )
 
 
@@ -158,6 +159,7 @@ def summarize(results: Iterator[tuple[LogFrame, FrameResult]]) -> Iterator[Stret
         current.held += result.held
         current.errors += len(result.errors)
         current.worst_bottleneck = max(current.worst_bottleneck, result.bottleneck)
+        current.unit = result.cost_unit  # metres, or seconds with the playbook's cost: time
     if current is not None:
         yield current
 
