@@ -12,10 +12,11 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from .budget import Budget
 from .errors import EvalError, Location, RuleError
-from .expr import WORK_LIMIT, bind_it
 from .geometry import Vec
 from .playbook import Definition, Playbook, TaskSpec
+from .scopes import bind_it
 from .world import World
 
 
@@ -82,20 +83,13 @@ class Scope(Mapping[str, Any]):
     __slots__ = ("_decided", "_defs", "_memo", "_names", "_state", "budget")
 
     def __init__(self, world: World, defs: dict[str, Definition], state: DecisionState) -> None:
-        self._memo: dict[str, Any] = {
-            "ball": world.ball,
-            "us": world.us,
-            "them": world.them,
-            "field": world.field,
-            "referee": world.referee,
-            "placement": world.placement,
-        }
+        self._memo: dict[str, Any] = world.expression_names()
         self._names = tuple(self._memo)
         self._defs = defs
         self._state = state
         self._decided: dict[str, str] = {}
         # Work left this frame: for_each items, ranked items and by=/where=/to= items share it.
-        self.budget = [WORK_LIMIT]
+        self.budget = Budget()
 
     def __getitem__(self, name: str) -> Any:
         value = self._memo.get(name, _MISSING)

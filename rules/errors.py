@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Collection
 from dataclasses import dataclass
 
 
@@ -70,3 +72,23 @@ class EvalError(RuleError):
     def __str__(self) -> str:
         text = super().__str__()
         return f"{text} (in {self.context})" if self.context else text
+
+
+def did_you_mean(name: str, known: Collection[object]) -> str:
+    """`` (did you mean 'x'?)`` for the known name closest to ``name``, or an empty string."""
+    close = difflib.get_close_matches(name, [str(k) for k in known], n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def hint(name: str, known: Collection[str], label: str = "known") -> str:
+    """:func:`did_you_mean`, or the list of known names when there is no close one and few.
+
+    Tuples keep their order in the list; other collections are sorted.
+    """
+    candidates = list(known) if isinstance(known, tuple) else sorted(known)
+    close = did_you_mean(name, candidates)
+    if close:
+        return close
+    if candidates and len(candidates) <= 12:
+        return f" ({label}: {', '.join(candidates)})"
+    return ""

@@ -17,9 +17,7 @@ from .errors import RuleError
 from .geometry import Vec
 from .motion import time_to_reach
 from .playbook import Playbook
-from .world import Team, World
-
-TEAMS = ("us", "them")
+from .world import TEAMS, Team, World
 
 
 @dataclass(frozen=True)
@@ -99,7 +97,7 @@ class Planner:
 
     def __init__(self, playbook: Playbook, *, team: str = "us") -> None:
         if team not in TEAMS:
-            raise ValueError(f"team must be 'us' or 'them', not {team!r}")
+            raise ValueError(f"team must be one of {', '.join(TEAMS)}, not {team!r}")
         self._team = team
         self._playbook = playbook
         self._decisions = DecisionState()

@@ -9,13 +9,15 @@ from __future__ import annotations
 
 import os
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 
+from ..assign import TIEBREAKS
 from .errors import Location, RuleError
 from .expr import Expr, compile_expr
 from .motion import MAX_ACCELERATION, MAX_SPEED, MotionLimits
+from .world import WORLD_NAMES
 from .yamlsrc import (
     YMap,
     YNode,
@@ -29,10 +31,6 @@ from .yamlsrc import (
     suggest,
 )
 
-WORLD_NAMES = frozenset({"ball", "us", "them", "field", "referee", "placement"})
-"""Names every expression can read: see the README's "Names" table."""
-
-TIEBREAKS = ("sum", "sum_squares", "lexicographic", "none")
 COST_MODELS = ("distance", "time")
 ASSIGNMENT_KEYS = frozenset({"tiebreak", "hysteresis", "cost", "motion"})
 MOTION_KEYS = frozenset({"max_speed", "max_acceleration"})
@@ -196,12 +194,16 @@ def load_playbook(path: str | os.PathLike[str] | None = None) -> Playbook:
     return parse_playbook(text, filename=name)
 
 
-class _Compiler:
+class _Reader:
+    """Reads one rules file: knows its name, its roles and the names expressions may use."""
+
     def __init__(self, filename: str) -> None:
         self.filename = filename
-        self.known: frozenset[str] = WORLD_NAMES
+        self.known: frozenset[str] = frozenset(WORLD_NAMES)
+        self.roles: dict[str, Role] = {}
 
     def expr(self, node: YNode | None, what: str, where: Location, *, it: bool = False) -> Expr:
+        """Compiles the expression ``node`` holds (``it`` defined when ``it`` is true)."""
         if node is None:
             raise RuleError(f"{what} is missing", where)
         if (
@@ -242,6 +244,93 @@ class _Compiler:
             return compile_expr(f"({node.raw})", location=loc, names=names)
         return compile_expr(text, location=node.text_loc or node.loc, names=names)
 
+    def role(self, node: YNode | None, where: Location) -> str:
+        """The role ``node`` names, which must be one of the file's roles."""
+        name = expect_str(node, "role", where)
+        if name not in self.roles:
+            raise RuleError(
+                f"unknown role {name!r}{suggest(name, self.roles)}; roles are: "
+                + ", ".join(self.roles),
+                node.loc if node else where,
+            )
+        return name
+
+    def task(self, node: YNode, where: str) -> TaskSpec:
+        """One task line: role, point, and the optional when, for_each, key and name."""
+        tm = expect_map(node, where, node.loc)
+        tm.check_keys(TASK_KEYS, what=where)
+        role = self.role(tm.get("role"), tm.loc)
+        has_each = "for_each" in tm
+        if "key" in tm and not has_each:
+            raise RuleError("key: only makes sense with for_each:", tm.key_loc("key"))
+        base = _name(tm.get("name"), "task name", tm.loc) if "name" in tm else role
+        return TaskSpec(
+            name=base,
+            role=role,
+            at=self.expr(tm.get("at"), f"{where}: at (the task's point)", tm.loc, it=has_each),
+            when=self.expr(tm.get("when"), f"{where}: when", tm.loc, it=has_each)
+            if "when" in tm
+            else None,
+            for_each=self.expr(tm.get("for_each"), f"{where}: for_each", tm.loc)
+            if has_each
+            else None,
+            key=self.expr(tm.get("key"), f"{where}: key", tm.loc, it=True) if "key" in tm else None,
+            loc=tm.loc,
+        )
+
+    def keeper(self, top: YMap) -> TaskSpec | None:
+        """The keeper's own task, if the file has one."""
+        if "keeper" not in top:
+            return None
+        keeper_node = expect_map(top.at("keeper"), "keeper", top.loc)
+        for key in ("for_each", "key"):
+            if key in keeper_node:
+                raise RuleError(
+                    f"the keeper has one task: {key}: is not allowed here", keeper_node.key_loc(key)
+                )
+        return self.task(keeper_node, "keeper")
+
+    def situation(self, index: int, item: YNode, seen: dict[str, Location]) -> Situation:
+        """The ``index``-th situation (0-based); ``seen`` holds the names read so far."""
+        sm = expect_map(item, f"situation {index + 1}", item.loc)
+        sm.check_keys(SITUATION_KEYS, what=f"situation {index + 1}")
+        sname = _name(sm.get("name"), f"situation {index + 1} name", sm.loc)
+        if sname in seen:
+            raise RuleError(
+                f"situation {sname!r} is defined twice (first at line {seen[sname].line})", sm.loc
+            )
+        seen[sname] = sm.loc
+        when = (
+            self.expr(sm.get("when"), f"situation {sname}: when", sm.loc) if "when" in sm else None
+        )
+        tasks: list[TaskSpec] = []
+        if "tasks" in sm and not (
+            isinstance(sm.get("tasks"), YScalar) and sm.at("tasks").plain() is None
+        ):
+            tnode = expect_seq(sm.get("tasks"), f"situation {sname}: tasks", sm.loc)
+            tasks = self._tasks(tnode, sname)
+        desc = (
+            expect_str(sm.get("description"), "description", sm.loc) if "description" in sm else ""
+        )
+        return Situation(sname, when, tuple(tasks), sm.loc, desc)
+
+    def _tasks(self, tnode: YSeq, sname: str) -> list[TaskSpec]:
+        tasks: list[TaskSpec] = []
+        names: dict[str, int] = {}
+        for ti, t in enumerate(tnode):
+            spec = self.task(t, f"situation {sname}, task {ti + 1}")
+            if spec.for_each is not None or (isinstance(t, YMap) and "name" in t):
+                # Per-item keys tell for_each tasks apart; a name the coach gave is kept as
+                # is (tasks under exclusive when: may share it; a clash at run time gets #2).
+                tasks.append(spec)
+                continue
+            count = names.get(spec.name, 0) + 1
+            names[spec.name] = count
+            if count > 1:  # two plain "supporter" tasks: supporter, supporter.2
+                spec = replace(spec, name=spec.name + f".{count}")
+            tasks.append(spec)
+        return tasks
+
 
 def _name(node: YNode | None, what: str, where: Location) -> str:
     text = expect_str(node, what, where)
@@ -253,16 +342,8 @@ def _name(node: YNode | None, what: str, where: Location) -> str:
     return text
 
 
-def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
-    """Parses and compiles a rules file's text.
-
-    Args:
-        text: YAML text.
-        filename: Name used in error messages.
-
-    Raises:
-        RuleError: With file, line and column of the first problem.
-    """
+def _top(text: str, filename: str) -> YMap:
+    """The file's top-level mapping, its keys checked."""
     root = parse_yaml(text, filename=filename)
     start = Location(filename, 1, 1)
     if root is None:
@@ -270,9 +351,11 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
     top = expect_map(root, "a rules file", start)
     _not_a_scenario(top, filename)
     top.check_keys(TOP_KEYS, what="the rules file")
-    c = _Compiler(filename)
+    return top
 
-    # Roles
+
+def _roles(top: YMap) -> dict[str, Role]:
+    """``roles:``: name -> Role, in file order."""
     roles: dict[str, Role] = {}
     rnode = expect_map(top.get("roles"), "roles (name: {color, description})", top.loc)
     for rname, value in rnode.items():
@@ -294,120 +377,60 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
         roles[rname] = Role(rname, color.lower(), desc)
     if not roles:
         raise RuleError("roles must name at least one role", rnode.loc)
+    return roles
 
-    def role_ref(node: YNode | None, where: Location) -> str:
-        name = expect_str(node, "role", where)
-        if name not in roles:
-            raise RuleError(
-                f"unknown role {name!r}{suggest(name, roles)}; roles are: {', '.join(roles)}",
-                node.loc if node else where,
-            )
-        return name
 
-    idle = role_ref(top.get("idle"), top.loc) if "idle" in top else None
-    if idle is None:
+def _definition_names(dnode: YMap | None) -> list[str]:
+    """The definitions' names, checked, read before any definition is compiled."""
+    names: list[str] = []
+    if dnode is None:
+        return names
+    for dname in dnode.entries:
+        kloc = dnode.key_loc(dname)
+        if not isinstance(dname, str) or not _NAME.match(dname):
+            raise RuleError(f"definition name {dname!r} must be a lower-case name", kloc)
+        if dname in WORLD_NAMES or dname == "it":
+            raise RuleError(f"{dname!r} is a built-in name; choose another name", kloc)
+        names.append(dname)
+    return names
+
+
+def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
+    """Parses and compiles a rules file's text.
+
+    Args:
+        text: YAML text.
+        filename: Name used in error messages.
+
+    Raises:
+        RuleError: With file, line and column of the first problem.
+    """
+    top = _top(text, filename)
+    reader = _Reader(filename)
+    reader.roles = _roles(top)
+    if "idle" not in top:
         raise RuleError("idle: must name the role of robots left without a task", top.loc)
-
-    # Assignment settings
+    idle = reader.role(top.get("idle"), top.loc)
     tiebreak, margin, cost, motion = _assignment_settings(top)
 
     # Definitions: names first, so that any definition may use any other (cycles are errors).
     dnode = expect_map(top.get("define"), "define", top.loc) if "define" in top else None
-    def_names: list[str] = []
-    if dnode is not None:
-        for dname in dnode.entries:
-            kloc = dnode.key_loc(dname)
-            if not isinstance(dname, str) or not _NAME.match(dname):
-                raise RuleError(f"definition name {dname!r} must be a lower-case name", kloc)
-            if dname in WORLD_NAMES or dname == "it":
-                raise RuleError(f"{dname!r} is a built-in name; choose another name", kloc)
-            def_names.append(dname)
-    c.known = WORLD_NAMES | frozenset(def_names)
+    reader.known = frozenset(WORLD_NAMES) | frozenset(_definition_names(dnode))
     definitions: list[Definition] = []
     if dnode is not None:
         for dname, value in dnode.items():
-            definitions.append(_definition(c, dname, value, dnode.key_loc(dname)))
+            definitions.append(_definition(reader, dname, value, dnode.key_loc(dname)))
     _check_cycles(definitions)
 
-    # Tasks
-    def task(node: YNode, where: str) -> TaskSpec:
-        tm = expect_map(node, where, node.loc)
-        tm.check_keys(TASK_KEYS, what=where)
-        role = role_ref(tm.get("role"), tm.loc)
-        has_each = "for_each" in tm
-        if "key" in tm and not has_each:
-            raise RuleError("key: only makes sense with for_each:", tm.key_loc("key"))
-        base = _name(tm.get("name"), "task name", tm.loc) if "name" in tm else role
-        return TaskSpec(
-            name=base,
-            role=role,
-            at=c.expr(tm.get("at"), f"{where}: at (the task's point)", tm.loc, it=has_each),
-            when=c.expr(tm.get("when"), f"{where}: when", tm.loc, it=has_each)
-            if "when" in tm
-            else None,
-            for_each=c.expr(tm.get("for_each"), f"{where}: for_each", tm.loc) if has_each else None,
-            key=c.expr(tm.get("key"), f"{where}: key", tm.loc, it=True) if "key" in tm else None,
-            loc=tm.loc,
-        )
-
-    keeper_task = None
-    if "keeper" in top:
-        keeper_node = expect_map(top.at("keeper"), "keeper", top.loc)
-        for key in ("for_each", "key"):
-            if key in keeper_node:
-                raise RuleError(
-                    f"the keeper has one task: {key}: is not allowed here", keeper_node.key_loc(key)
-                )
-        keeper_task = task(keeper_node, "keeper")
-
-    situations: list[Situation] = []
-    seen: dict[str, Location] = {}
+    keeper_task = reader.keeper(top)
     snode = expect_seq(top.get("situations"), "situations", top.loc)
-    for index, item in enumerate(snode):
-        sm = expect_map(item, f"situation {index + 1}", item.loc)
-        sm.check_keys(SITUATION_KEYS, what=f"situation {index + 1}")
-        sname = _name(sm.get("name"), f"situation {index + 1} name", sm.loc)
-        if sname in seen:
-            raise RuleError(
-                f"situation {sname!r} is defined twice (first at line {seen[sname].line})", sm.loc
-            )
-        seen[sname] = sm.loc
-        when = c.expr(sm.get("when"), f"situation {sname}: when", sm.loc) if "when" in sm else None
-        tasks: list[TaskSpec] = []
-        if "tasks" in sm and not (
-            isinstance(sm.get("tasks"), YScalar) and sm.at("tasks").plain() is None
-        ):
-            tnode = expect_seq(sm.get("tasks"), f"situation {sname}: tasks", sm.loc)
-            names: dict[str, int] = {}
-            for ti, t in enumerate(tnode):
-                spec = task(t, f"situation {sname}, task {ti + 1}")
-                if spec.for_each is not None or (isinstance(t, YMap) and "name" in t):
-                    # Per-item keys tell for_each tasks apart; a name the coach gave is kept as
-                    # is (tasks under exclusive when: may share it; a clash at run time gets #2).
-                    tasks.append(spec)
-                    continue
-                count = names.get(spec.name, 0) + 1
-                names[spec.name] = count
-                if count > 1:  # two plain "supporter" tasks: supporter, supporter.2
-                    spec = TaskSpec(
-                        spec.name + f".{count}",
-                        spec.role,
-                        spec.at,
-                        spec.when,
-                        spec.for_each,
-                        spec.key,
-                        spec.loc,
-                    )
-                tasks.append(spec)
-        desc = (
-            expect_str(sm.get("description"), "description", sm.loc) if "description" in sm else ""
-        )
-        situations.append(Situation(sname, when, tuple(tasks), sm.loc, desc))
+    seen: dict[str, Location] = {}
+    situations = [reader.situation(i, item, seen) for i, item in enumerate(snode)]
     if not situations:
         raise RuleError("situations must list at least one situation", snode.loc)
 
     return Playbook(
-        roles=roles,
+        roles=reader.roles,
         idle_role=idle,
         keeper_task=keeper_task,
         tiebreak=tiebreak,
@@ -444,7 +467,7 @@ def _not_a_scenario(top: YMap, filename: str) -> None:
     )
 
 
-def _definition(c: _Compiler, name: str, node: YNode, kloc: Location) -> Definition:
+def _definition(c: _Reader, name: str, node: YNode, kloc: Location) -> Definition:
     if not isinstance(node, YMap):
         return Definition(name, "value", kloc, expr=c.expr(node, f"definition {name}", kloc))
     if "rank" in node:

@@ -19,6 +19,9 @@ from .geometry import ZERO, Vec
 from .world import (
     FIELD_PRESETS,
     REFEREE_COMMANDS,
+    TEAM_COLORS,
+    TEAMS,
+    WORLD_NAMES,
     Ball,
     FieldGeometry,
     Robot,
@@ -43,7 +46,7 @@ MAX_ROBOT_SPEED = 10.0
 """Largest robot speed a scenario may give, m/s (SSL robots drive at most 3-5 m/s)."""
 MAX_BALL_SPEED = 20.0
 """Largest ball speed a scenario may give, m/s (the rules cap kicks at 6.5 m/s)."""
-WORLD_KEYS = frozenset({"field", "referee", "us", "them", "ball", "placement"})
+WORLD_KEYS = frozenset(WORLD_NAMES)  # a scenario's world keys are the names rules read
 SCENARIO_KEYS = WORLD_KEYS | {"name", "description", "expect", "frames", "rules"}
 FRAME_KEYS = (WORLD_KEYS - {"field"}) | {"t", "expect", "note"}
 TEAM_KEYS = frozenset({"color", "keeper", "robots"})
@@ -355,8 +358,10 @@ def _parse_team(node: YNode, name: str, geometry: FieldGeometry, prev: Team | No
     cnode = m.get("color")
     if cnode is not None:
         color = expect_str(cnode, f"{name}.color", cnode.loc)
-        if color not in ("yellow", "blue"):
-            raise RuleError(f"{name}.color must be yellow or blue, got {color!r}", cnode.loc)
+        if color not in TEAM_COLORS:
+            raise RuleError(
+                f"{name}.color must be {' or '.join(TEAM_COLORS)}, got {color!r}", cnode.loc
+            )
     knode = m.get("keeper")
     if knode is not None:
         if isinstance(knode, YScalar) and knode.value is None:
@@ -468,8 +473,8 @@ def _parse_expect(node: YNode, *, in_sequence: bool = False) -> tuple[Expectatio
     team = "us"
     if "team" in m:
         team = expect_str(m.get("team"), "expect.team", m.loc)
-        if team not in ("us", "them"):
-            raise RuleError(f"expect.team must be us or them, got {team!r}", locs["team"])
+        if team not in TEAMS:
+            raise RuleError(f"expect.team must be {' or '.join(TEAMS)}, got {team!r}", locs["team"])
     situation = None
     if "situation" in m:
         situation = expect_str(m.get("situation"), "expect.situation", m.loc)

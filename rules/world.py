@@ -8,12 +8,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import ClassVar
+from typing import Any, ClassVar
 
 from .geometry import ZERO, Vec
 
 ROBOT_RADIUS = 0.09
 BALL_RADIUS = 0.0215
+
+TEAMS: tuple[str, ...] = ("us", "them")
+"""The two sides an analyzer can run for: ``us`` (the world as given) or ``them`` (mirrored)."""
+TEAM_COLORS: tuple[str, ...] = ("yellow", "blue")
+"""The SSL team colours."""
+WORLD_NAMES: tuple[str, ...] = ("ball", "us", "them", "field", "referee", "placement")
+"""The names every rule expression can read (see :func:`expression_names`)."""
 
 REFEREE_COMMANDS: tuple[str, ...] = (
     "halt",
@@ -293,13 +300,24 @@ class World:
             placement=None if self.placement is None else self.placement.mirrored(),
         )
 
+    def expression_names(self) -> dict[str, Any]:
+        """The values of :data:`WORLD_NAMES` in this world, as rule expressions see them."""
+        return {
+            "ball": self.ball,
+            "us": self.us,
+            "them": self.them,
+            "field": self.field,
+            "referee": self.referee,
+            "placement": self.placement,
+        }
+
     def for_team(self, team: str) -> World:
         """This world seen by ``team`` (``"us"`` or ``"them"``)."""
         if team == "us":
             return self
         if team == "them":
             return self.mirrored()
-        raise ValueError(f"team must be 'us' or 'them', not {team!r}")
+        raise ValueError(f"team must be one of {', '.join(TEAMS)}, not {team!r}")
 
 
 EXPOSED_TYPES: tuple[type, ...] = (FieldGeometry, Robot, Team, Ball)

@@ -7,7 +7,6 @@ the place in the file. Duplicate keys, which PyYAML silently accepts, are errors
 
 from __future__ import annotations
 
-import difflib
 import re
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -15,7 +14,7 @@ from typing import Any
 
 import yaml
 
-from .errors import Location, RuleError
+from .errors import Location, RuleError, did_you_mean
 
 
 @dataclass
@@ -114,10 +113,8 @@ class YMap(YNode):
                 )
 
 
-def suggest(name: str, known: Any) -> str:
-    """`` (did you mean 'x'?)`` for the closest known name, or an empty string."""
-    close = difflib.get_close_matches(name, [str(k) for k in known], n=1, cutoff=0.6)
-    return f" (did you mean {close[0]!r}?)" if close else ""
+suggest = did_you_mean
+"""`` (did you mean 'x'?)`` for the closest known name, or an empty string."""
 
 
 def _loc(filename: str, mark: Any) -> Location:
