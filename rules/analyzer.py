@@ -8,14 +8,15 @@ answer in a :class:`DecisionState` and change it only when beaten by their margi
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from .budget import Budget
+from .budget import Budget, WorkLimitError, sort_steps
 from .errors import EvalError, Location, RuleError
 from .geometry import Vec
-from .playbook import Definition, Playbook, TaskSpec
+from .library import show
+from .playbook import Definition, Playbook, Situation, TaskSpec
+from .ranking import hysteresis_order
 from .scopes import bind_it
 from .world import World
 
@@ -70,50 +71,77 @@ class Analysis:
     decisions: dict[str, str] = field(default_factory=dict)
 
 
-class _Failed:
-    __slots__ = ("error",)
+RANK_STEPS = 4
+"""What ranking one item costs beyond its metric and the sort: remembering it, re-ranking."""
+MAX_TASKS = 1000
+"""Most tasks one frame may make (a team has at most 16 robots; the rest would only drop)."""
+MAX_KEY = 64
+"""Longest per-item task key, in characters: a key tells items apart, it is not a document."""
+MAX_COORD = 1000.0
+"""Task points must lie within this many metres of the centre spot (any field is far smaller)."""
+MAX_ERRORS = 20
+"""Distinct run-time errors kept per frame; the rest are counted in one last error."""
 
-    def __init__(self, error: EvalError) -> None:
-        self.error = error
+
+class _TooManyTasks(WorkLimitError):
+    """A situation makes more tasks than a frame may hold: the frame stops."""
 
 
-class Scope(Mapping[str, Any]):
-    """The names an expression sees: the world's, then the playbook's definitions (lazy)."""
+def _line(loc: Location | None) -> str:
+    return "" if loc is None else f" (line {loc.line})"
 
-    __slots__ = ("_decided", "_defs", "_memo", "_names", "_state", "budget")
 
-    def __init__(self, world: World, defs: dict[str, Definition], state: DecisionState) -> None:
-        self._memo: dict[str, Any] = world.expression_names()
-        self._names = tuple(self._memo)
+class Scope(dict[str, Any]):
+    """The names an expression sees: the world's, then the playbook's definitions (lazy).
+
+    A dict of the values known so far (so that reading a name is a plain dict lookup); a
+    definition is evaluated on first use (``__missing__``), once per frame, and a failed one
+    raises its error again wherever it is used. Iterating gives the names known so far.
+
+    It carries the frame's :class:`Budget` (``budget``): every expression evaluated in the
+    frame spends from it, and its ``owner`` names what is running, for the error.
+    """
+
+    __slots__ = ("_decided", "_defs", "_failed", "_state", "budget")
+
+    def __init__(
+        self,
+        world: World,
+        defs: dict[str, Definition],
+        state: DecisionState,
+        budget: Budget | None = None,
+    ) -> None:
+        super().__init__(world.expression_names())
         self._defs = defs
         self._state = state
         self._decided: dict[str, str] = {}
-        # Work left this frame: for_each items, ranked items and by=/where=/to= items share it.
-        self.budget = Budget()
+        self._failed: dict[str, EvalError] = {}
+        self.budget = budget if budget is not None else Budget()
 
-    def __getitem__(self, name: str) -> Any:
-        value = self._memo.get(name, _MISSING)
-        if value is _MISSING:
-            d = self._defs.get(name)
-            if d is None:
-                raise KeyError(name)
-            try:
-                value = self._evaluate(d)
-            except EvalError as exc:
-                value = _Failed(
-                    exc.with_context(f"definition {name!r}") if exc.context is None else exc
-                )
-            self._memo[name] = value
-        if type(value) is _Failed:
-            raise value.error
+    def __missing__(self, name: str) -> Any:
+        failed = self._failed.get(name)
+        if failed is not None:
+            raise failed
+        d = self._defs.get(name)
+        if d is None:
+            raise KeyError(name)
+        budget = self.budget
+        owner, where = budget.owner, budget.where
+        budget.owner, budget.where = d, d.loc  # str(d) names it in a budget error
+        try:
+            value = self._evaluate(d)
+        except WorkLimitError:
+            raise  # the frame stops; nothing is remembered
+        except EvalError as exc:
+            error = exc.with_context(f"definition {name!r}") if exc.context is None else exc
+            self._failed[name] = error
+            raise error from None
+        except MemoryError:
+            raise WorkLimitError(f"{d} ran out of memory (it builds too much)", d.loc) from None
+        finally:
+            budget.owner, budget.where = owner, where
+        self[name] = value
         return value
-
-    def __iter__(self) -> Iterator[str]:
-        yield from self._names
-        yield from self._defs
-
-    def __len__(self) -> int:
-        return len(self._names) + len(self._defs)
 
     def _evaluate(self, d: Definition) -> Any:
         if d.kind == "value":
@@ -123,18 +151,18 @@ class Scope(Mapping[str, Any]):
             return self._choose(d)
         return self._rank(d)
 
-    def _number(self, value: Any, d: Definition, what: str, expr: Any) -> float:
+    def _number(self, value: Any, what: str, expr: Any) -> float:
         if (
             isinstance(value, bool)
             or not isinstance(value, int | float)
             or not math.isfinite(value)
         ):
-            raise EvalError(f"{what} must be a finite number, got {value!r}", expr.location)
+            raise EvalError(f"{what} must be a finite number, got {show(value)}", expr.location)
         return float(value)
 
     def _choose(self, d: Definition) -> str:
         scores = {
-            name: self._number(e(self), d, f"score of option {name!r}", e) for name, e in d.options
+            name: self._number(e(self), f"score of option {name!r}", e) for name, e in d.options
         }
         best = min(scores, key=scores.__getitem__)  # first option wins exact ties
         current = self._state.choices.get(d.name)
@@ -148,27 +176,23 @@ class Scope(Mapping[str, Any]):
         assert d.expr is not None and d.by is not None
         items = d.expr(self)
         if not isinstance(items, list):
-            raise EvalError(f"rank: needs a list, got {type(items).__name__}", d.expr.location)
+            raise EvalError(f"rank: needs a list, got {show(items)}", d.expr.location)
         by = d.by
-        metric = [self._number(by(bind_it(self, it)), d, "rank metric (by:)", by) for it in items]
+        metric = [self._number(m, "rank metric (by:)", by) for m in by.each(self, items)]
+        # Remembering the order, sorting and re-ranking.
+        self.budget.spend(sort_steps(len(items)) + RANK_STEPS * len(items), by.location)
         ids = [_identity(it, i) for i, it in enumerate(items)]
         previous = self._state.orders.get(d.name, [])
         prev_pos = {key: i for i, key in enumerate(previous)}
+        newcomer = len(prev_pos)
+        last = [prev_pos.get(key, newcomer) for key in ids]
         # Start from last frame's order (newcomers after, by metric), then let an item move
         # ahead of another only when its metric is smaller by more than the margin.
-        order = sorted(
-            range(len(items)), key=lambda i: (prev_pos.get(ids[i], len(prev_pos)), metric[i])
-        )
-        for a in range(1, len(order)):
-            j = a
-            while j > 0 and metric[order[j]] < metric[order[j - 1]] - d.margin:
-                order[j - 1], order[j] = order[j], order[j - 1]
-                j -= 1
+        start = sorted(range(len(items)), key=metric.__getitem__)
+        start.sort(key=last.__getitem__)  # stable: newcomers stay in metric order
+        order = hysteresis_order(start, metric, d.margin)
         self._state.orders[d.name] = [ids[i] for i in order]
         return [items[i] for i in order]
-
-
-_MISSING = object()
 
 
 def _identity(item: Any, index: int) -> Any:
@@ -189,35 +213,58 @@ def _point(value: Any, spec: TaskSpec) -> Vec:
     elif isinstance(getattr(value, "pos", None), Vec):
         p = value.pos
     else:
-        raise EvalError(
-            f"at: must give a point (x, y), got {type(value).__name__}", spec.at.location
-        )
+        raise EvalError(f"at: must give a point (x, y), got {show(value)}", spec.at.location)
     if not (math.isfinite(p.x) and math.isfinite(p.y)):
         raise EvalError(f"at: gave a point that is not finite: ({p.x}, {p.y})", spec.at.location)
+    if abs(p.x) > MAX_COORD or abs(p.y) > MAX_COORD:
+        raise EvalError(
+            f"at: gave the point ({p.x:.6g}, {p.y:.6g}), more than {MAX_COORD:g} m from the "
+            "centre spot; task points must be on or near the field",
+            spec.at.location,
+        )
     return Vec(float(p.x), float(p.y))
 
 
 def _truth(value: Any, expr: Any) -> bool:
     if not isinstance(value, bool):
-        raise EvalError(
-            f"when: must be true or false, got {type(value).__name__} {value!r}", expr.location
-        )
+        raise EvalError(f"when: must be true or false, got {show(value)}", expr.location)
     return value
 
 
-def _key_text(value: Any) -> str:
+def _key_text(value: Any, spec: TaskSpec) -> str:
+    """The per-item part of a task key: a number, a name or true/false, at most MAX_KEY long."""
     if isinstance(value, bool) or value is None:
         return str(value).lower()
     if isinstance(value, float) and value.is_integer():
-        return str(int(value))
-    return str(value)
+        value = int(value)
+    if not isinstance(value, int | float | str):
+        raise EvalError(
+            f"key: must give a number or a short text that tells the items apart, got "
+            f"{show(value)}",
+            spec.key.location if spec.key is not None else spec.at.location,
+        )
+    text = value if isinstance(value, str) else repr(value)
+    if len(text) > MAX_KEY:
+        raise EvalError(
+            f"key: gave a key of {len(text):,} characters; a task key is an id of at most "
+            f"{MAX_KEY} characters",
+            spec.key.location if spec.key is not None else spec.at.location,
+        )
+    return text
 
 
 def _expand(
-    spec: TaskSpec, scope: Scope, where: str, errors: list[RuleError]
+    spec: TaskSpec, scope: Scope, where: str, errors: list[RuleError], room: int = MAX_TASKS
 ) -> list[tuple[str, str, Vec]]:
-    """The (key, role, point) tasks one task line gives; errors are collected, not raised."""
+    """The (key, role, point) tasks one task line gives; errors are collected, not raised.
+
+    Raises:
+        WorkLimitError: The frame's budget ran out (the frame stops).
+        EvalError: The line would make more than ``room`` tasks (the frame stops).
+    """
     out: list[tuple[str, str, Vec]] = []
+    budget = scope.budget
+    budget.owner, budget.where = where, spec.loc
     try:
         if spec.for_each is None:
             if spec.when is not None and not _truth(spec.when(scope), spec.when):
@@ -226,9 +273,10 @@ def _expand(
             return out
         items = spec.for_each(scope)
         if not isinstance(items, list):
-            raise EvalError(
-                f"for_each: needs a list, got {type(items).__name__}", spec.for_each.location
-            )
+            raise EvalError(f"for_each: needs a list, got {show(items)}", spec.for_each.location)
+        budget.spend(len(items) * spec.item_steps, spec.for_each.location)
+    except WorkLimitError:
+        raise
     except EvalError as exc:
         errors.append(exc.with_context(where))
         return out
@@ -238,14 +286,90 @@ def _expand(
             if spec.when is not None and not _truth(spec.when(bound), spec.when):
                 continue
             if spec.key is not None:
-                ident = _key_text(spec.key(bound))
+                ident = _key_text(spec.key(bound), spec)
             else:
                 rid = getattr(item, "id", None)
                 ident = str(rid) if isinstance(rid, int) else str(index)
             out.append((f"{spec.name}:{ident}", spec.role, _point(spec.at(bound), spec)))
+            if len(out) > room:
+                raise _TooManyTasks(
+                    f"{where} made more than {MAX_TASKS:,} tasks this frame; a team has at most "
+                    "16 robots, so all but the first few would be dropped",
+                    spec.for_each.location,
+                )
+        except WorkLimitError:
+            raise
         except EvalError as exc:
             errors.append(exc.with_context(f"{where}, item {index + 1}"))
     return out
+
+
+class _Frame:
+    """One frame's analysis in progress: what it found so far, and its errors."""
+
+    def __init__(self, playbook: Playbook, world: World, state: DecisionState) -> None:
+        self.playbook = playbook
+        self.world = world
+        self.scope = Scope(world, {d.name: d for d in playbook.definitions}, state)
+        self.errors: list[RuleError] = []
+        self.situation: Situation | None = None
+        self.raw: list[tuple[str, str, Vec]] = []
+        self.keeper: tuple[str, str, Vec] | None = None
+
+    def run(self) -> None:
+        """Decisions, then the situation, then its tasks and the keeper's.
+
+        Raises:
+            WorkLimitError: The frame's budget ran out.
+        """
+        scope = self.scope
+        # Every expression once (what a frame evaluates at most, but per item), up front.
+        scope.budget.spend(self.playbook.size, Location(self.playbook.filename, 1, 1))
+        # Decisions are evaluated every frame so that their memory follows the play, used or not.
+        for d in self.playbook.definitions:
+            if d.kind != "value":
+                try:
+                    scope[d.name]
+                except WorkLimitError:
+                    raise
+                except EvalError as exc:
+                    self.errors.append(exc)
+        for s in self.playbook.situations:
+            if s.when is None:
+                self.situation = s
+                break
+            scope.budget.owner, scope.budget.where = s, s.loc  # str(s) names it
+            try:
+                if _truth(s.when(scope), s.when):
+                    self.situation = s
+                    break
+            except WorkLimitError:
+                raise
+            except EvalError as exc:
+                self.errors.append(exc.with_context(f"situation {s.name!r}, when"))
+        if self.situation is not None:
+            name = self.situation.name
+            for i, spec in enumerate(self.situation.tasks):
+                where = f"situation {name!r}, task {i + 1} ({spec.role})"
+                self.raw += _expand(spec, scope, where, self.errors, MAX_TASKS - len(self.raw))
+        if self.playbook.keeper_task is not None and self.world.us.keeper is not None:
+            got = _expand(self.playbook.keeper_task, scope, "keeper", self.errors)
+            if got:
+                self.keeper = got[0]
+
+
+def _unique(errors: list[RuleError]) -> tuple[RuleError, ...]:
+    """One error per place and message (a failing definition used by several tasks is one
+    root cause), at most :data:`MAX_ERRORS` of them plus a count of the rest."""
+    unique: dict[tuple[Location | None, str], RuleError] = {}
+    for err in errors:
+        unique.setdefault((err.location, err.message), err)
+    kept = list(unique.values())
+    if len(kept) > MAX_ERRORS:
+        rest = len(kept) - MAX_ERRORS
+        kept = kept[:MAX_ERRORS]
+        kept.append(EvalError(f"... and {rest:,} more errors this frame", kept[-1].location))
+    return tuple(kept)
 
 
 def analyze(playbook: Playbook, world: World, *, state: DecisionState | None = None) -> Analysis:
@@ -254,6 +378,10 @@ def analyze(playbook: Playbook, world: World, *, state: DecisionState | None = N
     Situations are tried in order; the first whose ``when`` is true gives the tasks, in
     priority order. With fewer field players (available robots other than the keeper) than
     tasks, tasks drop from the end and are reported in ``dropped``.
+
+    One :class:`Budget` covers the frame's work. If it runs out (or memory does, or the frame
+    makes more than :data:`MAX_TASKS` tasks), the frame stops: its analysis has no tasks and
+    one error saying what did too much; the next frame starts afresh with the same rules.
 
     Args:
         playbook: The compiled rules.
@@ -265,60 +393,47 @@ def analyze(playbook: Playbook, world: World, *, state: DecisionState | None = N
     """
     if state is None:
         state = DecisionState()
-    defs = {d.name: d for d in playbook.definitions}
-    scope = Scope(world, defs, state)
-    errors: list[RuleError] = []
-    # Decisions are evaluated every frame so that their memory follows the play, used or not.
-    for d in playbook.definitions:
-        if d.kind != "value":
-            try:
-                scope[d.name]
-            except EvalError as exc:
-                errors.append(exc)
+    frame = _Frame(playbook, world, state)
+    try:
+        frame.run()
+    except EvalError as exc:  # the budget, or too many tasks: the frame stops here
+        return _stopped(frame, exc)
+    except MemoryError:
+        budget = frame.scope.budget
+        frame.raw.clear()
+        where = budget.where or Location(playbook.filename, 1, 1)
+        return _stopped(
+            frame, EvalError(f"{budget.owner} ran out of memory (it builds too much)", where)
+        )
 
-    situation = None
-    for s in playbook.situations:
-        if s.when is None:
-            situation = s
-            break
-        try:
-            if _truth(s.when(scope), s.when):
-                situation = s
-                break
-        except EvalError as exc:
-            errors.append(exc.with_context(f"situation {s.name!r}, when"))
-
-    raw: list[tuple[str, str, Vec]] = []
-    if situation is not None:
-        for i, spec in enumerate(situation.tasks):
-            raw += _expand(
-                spec, scope, f"situation {situation.name!r}, task {i + 1} ({spec.role})", errors
-            )
     seen: dict[str, int] = {}
     tasks: list[TaskInfo] = []
-    for key, role, point in raw:
+    for key, role, point in frame.raw:
         n = seen.get(key, 0) + 1
         seen[key] = n
         tasks.append(TaskInfo(key if n == 1 else f"{key}#{n}", role, point, len(tasks)))
-
     keeper_task = None
-    keeper = world.us.keeper
-    if playbook.keeper_task is not None and keeper is not None:
-        got = _expand(playbook.keeper_task, scope, "keeper", errors)
-        if got:
-            key, role, point = got[0]
-            keeper_task = TaskInfo(key, role, point, -1)
-
-    # One root cause (a failing definition used by several tasks) is reported once per frame.
-    unique: dict[tuple[Location | None, str], RuleError] = {}
-    for err in errors:
-        unique.setdefault((err.location, err.message), err)
+    if frame.keeper is not None:
+        key, role, point = frame.keeper
+        keeper_task = TaskInfo(key, role, point, -1)
     n_players = len(world.us.field_players)
     return Analysis(
-        situation=None if situation is None else situation.name,
+        situation=None if frame.situation is None else frame.situation.name,
         tasks=tuple(tasks[:n_players]),
         dropped=tuple(tasks[n_players:]),
         keeper_task=keeper_task,
-        errors=tuple(unique.values()),
-        decisions=dict(scope._decided),
+        errors=_unique(frame.errors),
+        decisions=dict(frame.scope._decided),
+    )
+
+
+def _stopped(frame: _Frame, error: EvalError) -> Analysis:
+    """The analysis of a frame that stopped on ``error``: no tasks, the error last."""
+    return Analysis(
+        situation=None if frame.situation is None else frame.situation.name,
+        tasks=(),
+        dropped=(),
+        keeper_task=None,
+        errors=(*_unique(frame.errors), error),
+        decisions=dict(frame.scope._decided),
     )

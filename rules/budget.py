@@ -9,10 +9,30 @@ from __future__ import annotations
 
 from .errors import EvalError, Location
 
-__all__ = ["WORK_LIMIT", "Budget", "WorkLimitError"]
+__all__ = [
+    "CHARS_PER_STEP",
+    "COPIES_PER_STEP",
+    "ITEM_STEPS",
+    "WORK_LIMIT",
+    "Budget",
+    "WorkLimitError",
+    "char_steps",
+    "copy_steps",
+    "sort_steps",
+]
 
 WORK_LIMIT = 200_000
-"""Steps of work one frame may do."""
+"""Steps of work one frame may do. A step is about what evaluating one node of an expression
+costs: each node evaluated, each item a function or an operator visits, eight comparisons of a
+sort, eight list items or 64 string characters built or copied. The slowest steps measured
+take about 0.2 µs on the project's machine, so a frame stays under about 50 ms (see
+``tests/fuzz_long.py --calibrate``)."""
+COPIES_PER_STEP = 8
+"""List items built or copied (by Python's own C code) that cost one step."""
+CHARS_PER_STEP = 64
+"""String characters built or searched that cost one step."""
+ITEM_STEPS = 2
+"""What binding ``it`` to one item costs, beyond the expressions then evaluated."""
 
 
 class WorkLimitError(EvalError):
@@ -25,15 +45,19 @@ class Budget:
     Attributes:
         limit: Steps the frame started with.
         left: Steps left; negative once the budget ran out.
-        owner: What is running, e.g. ``definition 'threats' (line 71)``, named in the error.
+        owner: What is running: ``str(owner)`` names it in the error, e.g. ``definition
+            'threats' (line 71)`` (an object, so that naming costs nothing until needed).
+        where: Where ``owner`` is in the file: the error's place when the spending code
+            gave none.
     """
 
-    __slots__ = ("left", "limit", "owner")
+    __slots__ = ("left", "limit", "owner", "where")
 
     def __init__(self, limit: int = WORK_LIMIT) -> None:
         self.limit = limit
         self.left = limit
-        self.owner = "the expression"
+        self.owner: object = "the expression"
+        self.where: Location | None = None
 
     @property
     def used(self) -> int:
@@ -57,5 +81,23 @@ class Budget:
     def error(self, loc: Location | None = None) -> WorkLimitError:
         """The error that says the budget ran out, and while running what."""
         return WorkLimitError(
-            f"too much work this frame (more than {self.limit:,} items) in {self.owner}", loc
+            f"{self.owner} did more than {self.limit:,} steps of work this frame (the limit "
+            "that keeps every frame fast: see 'Limits' in rules/README.md)",
+            loc or self.where,
         )
+
+
+def copy_steps(n: int) -> int:
+    """Steps of work charged for building or copying a list of ``n`` items."""
+    return n // COPIES_PER_STEP
+
+
+def char_steps(n: int) -> int:
+    """Steps of work charged for building or searching ``n`` characters of text."""
+    return n // CHARS_PER_STEP
+
+
+def sort_steps(n: int) -> int:
+    """Steps of work charged for sorting ``n`` items: n log2(n) comparisons, eight to a step
+    (a comparison inside Python's sort costs an eighth of an evaluated node), plus n."""
+    return n * max(n.bit_length(), 1) // 8 + n

@@ -8,21 +8,23 @@ arguments, calls the implementation and turns its failures into located errors.
 from __future__ import annotations
 
 import ast
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
+from .budget import ITEM_STEPS, char_steps, copy_steps
 from .errors import EvalError, Location, RuleError, hint
 from .geometry import Vec
 from .library import Function, FunctionError, show
-from .operators import LISTS, finite
+from .operators import finite
 from .scopes import ItScope
 from .world import FieldGeometry
 
-__all__ = ["Fn", "bind_arguments", "call_closure", "lazy_thunk", "list_thunk"]
+__all__ = ["Fn", "bind_arguments", "call_closure", "lazy_thunk", "list_thunk", "sizes"]
 
 Fn = Callable[[Mapping[str, Any]], Any]
 """A compiled expression: reads names from a scope, returns a value."""
 ErrorAt = Callable[[str, ast.AST], RuleError]
+
 """Makes the compile error for a message at a node."""
 
 
@@ -79,19 +81,20 @@ def list_thunk(fns: list[Fn]) -> Fn:
     return values
 
 
-def lazy_thunk(sub: Fn, loc: Location) -> Fn:
+def lazy_thunk(sub: Fn, steps: int, loc: Location) -> Fn:
     """Turns a compiled special-form argument into a maker of ``key(item)`` callables.
 
-    Each ``key(item)`` spends one step of the frame's budget, then evaluates ``sub`` with
-    ``it`` bound to the item.
+    Each ``key(item)`` spends ``steps`` (the sub-expression's size) plus :data:`ITEM_STEPS`
+    from the frame's budget, then evaluates ``sub`` with ``it`` bound to the item.
     """
+    steps += ITEM_STEPS
 
     def make(scope: Mapping[str, Any]) -> Callable[[Any], Any]:
         budget = scope.budget  # type: ignore[attr-defined]
         spend = budget.spend
 
         def key(item: Any) -> Any:
-            spend(1, loc)
+            spend(steps, loc)
             return sub(ItScope(scope, item, budget))
 
         return key
@@ -113,7 +116,7 @@ def _convert(
     e: Exception, name: str, loc: Location, arg_locs: dict[str | None, Location]
 ) -> Exception:
     """The EvalError to raise for an exception from a library call (EvalError passes through)."""
-    if isinstance(e, EvalError | RecursionError):
+    if isinstance(e, EvalError | RecursionError | MemoryError):
         return e
     if isinstance(e, FunctionError):
         return EvalError(f"{name}(): {e.message}", arg_locs.get(e.arg, loc))
@@ -122,26 +125,52 @@ def _convert(
     return EvalError(f"{name}(): {e}", loc)
 
 
-def _check_result(
-    scope: Mapping[str, Any], args: tuple[Any, ...] | list[Any], r: Any, loc: Location
-) -> None:
-    """Rejects non-finite results and charges list work inside special forms."""
+def sizes(args: Sequence[Any], varargs: bool = False) -> int:
+    """What a call that visits its arguments' items costs: a step per item of its list
+    arguments (and, for varargs, of the lists among its values), ``char_steps`` for text."""
+    n = 0
+    for a in args:
+        t = type(a)
+        if t is list or t is tuple:
+            n += len(a)
+        elif t is str:
+            n += char_steps(len(a))
+    if varargs and args:
+        for v in args[0]:
+            t = type(v)
+            if t is list or t is tuple:
+                n += len(v)
+            elif t is str:
+                n += char_steps(len(v))
+    return n
+
+
+def _checked(r: Any, args: Sequence[Any], budget: Any, loc: Location, name: str) -> Any:
+    """``r`` after checking it is finite and paying for a list or string the call built."""
     tr = type(r)
-    if tr is float or tr is Vec:
-        finite(r)
-    if type(scope) is ItScope:
-        n = len(r) if tr is list else 0
-        for a in args:
-            if type(a) in LISTS:
-                n += len(a)
-        if n:
-            scope.budget.spend(n, loc)
+    if tr is list or tr is str:
+        if all(r is not a for a in args):
+            budget.spend(copy_steps(len(r)) if tr is list else char_steps(len(r)), loc)
+    elif tr is float or tr is Vec:
+        try:
+            finite(r)
+        except FunctionError as e:
+            raise EvalError(f"{name}(): {e.message}", loc) from None
+    return r
+
+
+def _sized(t: type) -> bool:
+    return t is list or t is tuple or t is str
 
 
 def call_closure(
     f: Function, thunks: list[Fn], loc: Location, arg_locs: dict[str | None, Location]
 ) -> Fn:
     """The closure that evaluates the arguments' ``thunks`` and calls ``f``.
+
+    The call first pays for its work (``f.work``, by default the sizes of its list and
+    string arguments), then for any list or string it returns; results are checked finite.
+    Calls of one, two or three arguments get closures of their own (the common case, fast).
 
     Args:
         f: The library function.
@@ -151,55 +180,80 @@ def call_closure(
     """
     impl = f.impl
     name = f.name
+    work = f.work
+    varargs = f.varargs
 
-    if not f.needs_field and len(thunks) == 1:
+    if not f.needs_field and not varargs and work is None and len(thunks) == 1:
         (t0,) = thunks
 
         def call1(scope: Mapping[str, Any]) -> Any:
             a = t0(scope)
+            if _sized(type(a)):
+                scope.budget.spend(sizes((a,)), loc)  # type: ignore[attr-defined]
             try:
                 r = impl(a)
-                tr = type(r)
-                if type(scope) is not ItScope and (
-                    (tr is float and r - r == 0.0) or (tr is not float and tr is not Vec)
-                ):
-                    return r
-                _check_result(scope, (a,), r, loc)
-                return r
             except Exception as e:
                 raise _convert(e, name, loc, arg_locs) from None
+            if type(r) is float and r - r == 0.0:
+                return r
+            return _checked(r, (a,), scope.budget, loc, name)  # type: ignore[attr-defined]
 
         return call1
 
-    if not f.needs_field and len(thunks) == 2:
+    if not f.needs_field and not varargs and work is None and len(thunks) == 2:
         t0, t1 = thunks
 
         def call2(scope: Mapping[str, Any]) -> Any:
             a = t0(scope)
             b = t1(scope)
+            if _sized(type(a)) or _sized(type(b)):
+                scope.budget.spend(sizes((a, b)), loc)  # type: ignore[attr-defined]
             try:
                 r = impl(a, b)
-                tr = type(r)
-                if type(scope) is not ItScope and (
-                    (tr is float and r - r == 0.0) or (tr is not float and tr is not Vec)
-                ):
-                    return r
-                _check_result(scope, (a, b), r, loc)
-                return r
             except Exception as e:
                 raise _convert(e, name, loc, arg_locs) from None
+            if type(r) is float and r - r == 0.0:
+                return r
+            return _checked(r, (a, b), scope.budget, loc, name)  # type: ignore[attr-defined]
 
         return call2
+
+    if not f.needs_field and not varargs and work is None and len(thunks) == 3:
+        t0, t1, t2 = thunks
+
+        def call3(scope: Mapping[str, Any]) -> Any:
+            a = t0(scope)
+            b = t1(scope)
+            c = t2(scope)
+            if _sized(type(a)) or _sized(type(b)) or _sized(type(c)):
+                scope.budget.spend(sizes((a, b, c)), loc)  # type: ignore[attr-defined]
+            try:
+                r = impl(a, b, c)
+            except Exception as e:
+                raise _convert(e, name, loc, arg_locs) from None
+            if type(r) is float and r - r == 0.0:
+                return r
+            return _checked(r, (a, b, c), scope.budget, loc, name)  # type: ignore[attr-defined]
+
+        return call3
 
     needs_field = f.needs_field
 
     def call(scope: Mapping[str, Any]) -> Any:
         args = [t(scope) for t in thunks]
+        budget = scope.budget  # type: ignore[attr-defined]
+        steps = sizes(args, varargs) if work is None else work(args)
+        if steps:
+            budget.spend(steps, loc)
         try:
             r = impl(_field_of(scope), *args) if needs_field else impl(*args)
-            _check_result(scope, args, r, loc)
-            return r
         except Exception as e:
             raise _convert(e, name, loc, arg_locs) from None
+        tr = type(r)
+        if tr is float and r - r == 0.0:
+            return r
+        if varargs and (tr is list or tr is str):
+            args = [*args, *args[0]]  # a list it was given is not a list it built
+        return _checked(r, args, budget, loc, name)
 
     return call

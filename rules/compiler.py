@@ -11,10 +11,10 @@ from __future__ import annotations
 import ast
 import math
 import operator
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import Any
 
-from .budget import Budget
+from .budget import Budget, copy_steps
 from .calls import Fn, bind_arguments, call_closure, lazy_thunk, list_thunk
 from .errors import EvalError, Location, RuleError, hint
 from .geometry import Vec
@@ -35,9 +35,11 @@ from .operators import (
     CMPOPS,
     LISTS,
     UNARYOPS,
+    Comparison,
     add,
     as_index,
     item,
+    sum_steps,
 )
 from .scopes import BudgetScope
 from .sourcemap import SourceMap
@@ -108,16 +110,23 @@ class Compiler:
     Args:
         source: Positions of the expression's text in the file.
         names: Names the expression may read.
+        fold_budget: What constant folding may spend (shared by a file's expressions, so
+            loading is bounded too); past it, constants are computed at run time instead.
 
     Attributes:
         free: The names the compiled expression reads (filled in while compiling).
+        size: Nodes compiled that run at run time (folded constants cost nothing): the steps
+            one evaluation costs.
     """
 
-    def __init__(self, source: SourceMap, names: frozenset[str]) -> None:
+    def __init__(
+        self, source: SourceMap, names: frozenset[str], fold_budget: Budget | None = None
+    ) -> None:
         self.source = source
         self.names = names
         self.free: set[str] = set()
-        self._fold_scope = BudgetScope({}, Budget())  # constant folding's work is bounded too
+        self.size = 0
+        self._fold_scope = BudgetScope({}, fold_budget or Budget())
 
     def loc(self, node: ast.AST) -> Location:
         return self.source.loc(node)
@@ -136,6 +145,8 @@ class Compiler:
             message = DISALLOWED.get(type(node), f"{type(node).__name__} is not allowed here")
             raise self.error(message, node)
         result: Compiled = method(node, depth + 1, bound)
+        if not result.const:
+            self.size += 1
         return result
 
     def _fold(self, fn: Fn, parts: list[Compiled]) -> Compiled:
@@ -280,7 +291,7 @@ class Compiler:
             if c == 0:
                 raise EvalError("the slice step cannot be zero", locs[2])
             r = list(xs[a:b:c])
-            scope.budget.spend(len(r), vloc)  # type: ignore[attr-defined]
+            scope.budget.spend(copy_steps(len(r)), vloc)  # type: ignore[attr-defined]
             return r
 
         return Compiled(slice_)
@@ -298,14 +309,24 @@ class Compiler:
         right = self.compile(node.right, depth, bound)
         lfn, rfn = left.fn, right.fn
         loc = self.source.op_loc(node.left, node.right, symbol)
-        counts = op is add
+
+        if op is add:
+
+            def plus(scope: Mapping[str, Any]) -> Any:
+                a, b = lfn(scope), rfn(scope)
+                ta = type(a)
+                if ta is list or ta is tuple or ta is str:  # joining lists or strings: pay
+                    scope.budget.spend(sum_steps(a, b), loc)  # type: ignore[attr-defined]
+                try:
+                    return add(a, b)
+                except FunctionError as e:
+                    raise EvalError(e.message, loc) from None
+
+            return self._fold(plus, [left, right])
 
         def binop(scope: Mapping[str, Any]) -> Any:
             try:
-                r = op(lfn(scope), rfn(scope))
-                if counts and type(r) is list:
-                    scope.budget.spend(len(r), loc)  # type: ignore[attr-defined]
-                return r
+                return op(lfn(scope), rfn(scope))
             except FunctionError as e:
                 raise EvalError(e.message, loc) from None
             except ZeroDivisionError:
@@ -358,7 +379,7 @@ class Compiler:
     def _Compare(self, node: ast.Compare, depth: int, bound: bool) -> Compiled:
         first = self.compile(node.left, depth, bound)
         parts = [first]
-        chain: list[tuple[Callable[[Any, Any], bool], Fn, Location]] = []
+        chain: list[tuple[Comparison, Fn, Location]] = []
         prev: ast.AST = node.left
         for cmp, right_node in zip(node.ops, node.comparators, strict=True):
             entry = CMPOPS.get(type(cmp))
@@ -380,8 +401,9 @@ class Compiler:
             op, rfn, loc = chain[0]
 
             def compare1(scope: Mapping[str, Any]) -> bool:
+                a, b = ffn(scope), rfn(scope)
                 try:
-                    return op(ffn(scope), rfn(scope))
+                    return op(a, b, scope.budget, loc)  # type: ignore[attr-defined]
                 except FunctionError as e:
                     raise EvalError(e.message, loc) from None
 
@@ -392,7 +414,7 @@ class Compiler:
             for op, rfn, loc in chain:
                 right = rfn(scope)
                 try:
-                    if not op(left, right):
+                    if not op(left, right, scope.budget, loc):  # type: ignore[attr-defined]
                         return False
                 except FunctionError as e:
                     raise EvalError(e.message, loc) from None
@@ -492,7 +514,9 @@ class Compiler:
             arg_locs[p.name] = self.loc(arg)
             if p.lazy:
                 lazy = True
-                thunks.append(lazy_thunk(self.compile(arg, depth, True).fn, loc))
+                before = self.size
+                sub = self.compile(arg, depth, True)
+                thunks.append(lazy_thunk(sub.fn, max(self.size - before, 1), loc))
             else:
                 c = self.compile(arg, depth, bound)
                 parts.append(c)

@@ -67,7 +67,7 @@ class EvalError(RuleError):
 
     def with_context(self, context: str) -> EvalError:
         """Returns a copy of this error that says where in the playbook it happened."""
-        return EvalError(self.message, self.location, context)
+        return type(self)(self.message, self.location, context)
 
     def __str__(self) -> str:
         text = super().__str__()

@@ -22,14 +22,14 @@ from __future__ import annotations
 import ast
 import re
 import warnings
-from collections.abc import Collection, Mapping
+from collections.abc import Collection, Mapping, Sequence
 from typing import Any
 
-from .budget import WORK_LIMIT
+from .budget import ITEM_STEPS, WORK_LIMIT, Budget
 from .compiler import MAX_DEPTH, Compiled, Compiler
 from .errors import EvalError, Location, RuleError
 from .library import FunctionError, type_name
-from .scopes import bind_it, frame_budget, with_budget
+from .scopes import BudgetScope, ItScope, bind_it, frame_budget
 from .sourcemap import SourceMap
 
 __all__ = [
@@ -63,12 +63,19 @@ class Expr:
             among the allowed names).
         constant: True when the value was computed at compile time (no names referenced).
         value: That value when ``constant``, else None.
+        size: The steps of work one evaluation costs (its nodes that run), before lists,
+            strings, sorts and special-form items, which are charged as they happen.
     """
 
-    __slots__ = ("_fn", "constant", "location", "names", "text", "value")
+    __slots__ = ("_fn", "constant", "location", "names", "size", "text", "value")
 
     def __init__(
-        self, text: str, location: Location, names: frozenset[str], compiled: Compiled
+        self,
+        text: str,
+        location: Location,
+        names: frozenset[str],
+        compiled: Compiled,
+        size: int = 1,
     ) -> None:
         self.text = text
         self.location = location
@@ -76,27 +83,66 @@ class Expr:
         self._fn = compiled.fn
         self.constant = compiled.const
         self.value = compiled.value if compiled.const else None
+        self.size = max(size, 1)
 
     def __call__(self, scope: Mapping[str, Any]) -> Any:
         """Evaluates the expression; ``scope[name]`` is read for each name used.
 
+        The work inside (lists and strings built, sorts, special-form items) is charged to
+        the budget ``scope`` carries (``scope.budget``, e.g. the analyzer's frame); a scope
+        without one gets a fresh budget for this call. The evaluation itself costs ``size``
+        steps, which the caller pays: the analyzer pays each expression once a frame up front
+        and again for each item it evaluates it on (:meth:`each` pays for its items).
+
         Raises:
-            EvalError: On any failure, located at the failing node.
+            EvalError: On any failure, located at the failing node; a
+                :class:`rules.budget.WorkLimitError` when the budget runs out.
         """
+        if not hasattr(scope, "budget"):  # a plain mapping: this call gets a budget of its own
+            scope = BudgetScope(scope, Budget())
         try:
-            return self._fn(with_budget(scope))
+            return self._fn(scope)
         except EvalError:
             raise
-        except RuleError as e:
-            raise EvalError(e.message, e.location or self.location) from None
-        except FunctionError as e:
-            raise EvalError(e.message, self.location) from None
-        except RecursionError:
-            raise EvalError("the expression nests too deeply to evaluate", self.location) from None
         except Exception as e:
-            raise EvalError(
-                f"internal error while evaluating: {type(e).__name__}: {e}", self.location
-            ) from e
+            raise self._located(e) from None
+
+    def each(self, scope: Mapping[str, Any], items: Sequence[Any]) -> list[Any]:
+        """The expression's value for every item, with ``it`` bound to the item.
+
+        Pays for all the items at once (:data:`rules.budget.ITEM_STEPS` and the size of the
+        expression each), from the budget ``scope`` carries.
+
+        Raises:
+            EvalError: The first failure, located; a WorkLimitError if the budget runs out.
+        """
+        budget = getattr(scope, "budget", None)
+        if type(budget) is not Budget:
+            budget = Budget()
+            scope = BudgetScope(scope, budget)
+        fn = self._fn
+        try:
+            budget.spend(len(items) * (self.size + ITEM_STEPS), self.location)
+            return [fn(ItScope(scope, it, budget)) for it in items]
+        except Exception as e:
+            raise self._located(e) from None
+
+    def _located(self, e: Exception) -> EvalError:
+        """The EvalError to raise for an exception from evaluating this expression."""
+        if isinstance(e, EvalError):
+            return e
+        if isinstance(e, MemoryError):
+            return EvalError(
+                "ran out of memory evaluating this expression (it builds too much)",
+                self.location,
+            )
+        if isinstance(e, RuleError):
+            return EvalError(e.message, e.location or self.location)
+        if isinstance(e, FunctionError):
+            return EvalError(e.message, self.location)
+        if isinstance(e, RecursionError):
+            return EvalError("the expression nests too deeply to evaluate", self.location)
+        return EvalError(f"internal error while evaluating: {type(e).__name__}: {e}", self.location)
 
     def __repr__(self) -> str:
         return f"Expr({self.text!r} at {self.location})"
@@ -107,13 +153,21 @@ def is_constant(expr: Expr) -> bool:
     return expr.constant
 
 
-def compile_expr(text: str, *, location: Location, names: Collection[str]) -> Expr:
+def compile_expr(
+    text: str,
+    *,
+    location: Location,
+    names: Collection[str],
+    fold_budget: Budget | None = None,
+) -> Expr:
     """Parses and compiles a rule expression.
 
     Args:
         text: The expression as written in the rules file.
         location: Where ``text`` starts in the file.
         names: Names the expression may read (world names, definitions, ``it`` where bound).
+        fold_budget: What folding constants at compile time may spend; share one across a
+            file to bound its loading (default: a fresh budget for this expression).
 
     Returns:
         The compiled expression.
@@ -130,7 +184,7 @@ def compile_expr(text: str, *, location: Location, names: Collection[str]) -> Ex
             location,
         )
     source = SourceMap(text, location)
-    compiler = Compiler(source, frozenset(names))
+    compiler = Compiler(source, frozenset(names), fold_budget)
     if not text.strip():
         raise RuleError("expected an expression, got nothing", location)
     m = _STATEMENT.match(text)
@@ -151,4 +205,4 @@ def compile_expr(text: str, *, location: Location, names: Collection[str]) -> Ex
     except (ValueError, RecursionError, MemoryError) as e:
         raise RuleError(f"cannot parse the expression: {e}", location) from None
     compiled = compiler.compile(tree.body, 1, False)
-    return Expr(text, location, frozenset(compiler.free), compiled)
+    return Expr(text, location, frozenset(compiler.free), compiled, compiler.size)

@@ -18,11 +18,13 @@ Implementations raise :class:`FunctionError` for bad input; the compiler turns i
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from dataclasses import field as dataclass_field
 from numbers import Real
 from typing import Any, cast
 
+from .budget import sort_steps
 from .geometry import Vec
 from .world import Ball, FieldGeometry, Robot, Team
 
@@ -38,6 +40,12 @@ new_vec = cast("Callable[[float, float], Vec]", Vec)
 
 Key = Callable[[Any], Any]
 """A compiled special-form argument: evaluates the sub-expression with ``it`` bound to an item."""
+Work = Callable[[Sequence[Any]], int]
+"""Steps of work a call costs, given its arguments (in declared order, defaults filled in).
+
+Charged to the frame's budget before the call; lists and strings the call returns are charged
+after it, one step per item. A special-form argument's items are charged as they are evaluated.
+"""
 
 
 class FunctionError(Exception):
@@ -94,6 +102,11 @@ class Function:
         params: Declared parameters, in order.
         varargs: True when the first parameter collects every positional argument as a list.
         needs_field: True when ``impl`` gets the field geometry as an extra first argument.
+        work: Steps of work a call costs, from its arguments (see :data:`Work`); None: the
+            sizes of its list and string arguments (the call may visit every item).
+        choices: Parameter name -> the strings it accepts, checked at load for literals.
+        returns: The strings the function can give, if it gives one of a few (so that
+            ``side(p) == 'lft'`` is a load error).
     """
 
     name: str
@@ -103,6 +116,9 @@ class Function:
     params: tuple[Param, ...]
     varargs: bool = False
     needs_field: bool = False
+    work: Work | None = None
+    choices: Mapping[str, tuple[str, ...]] = dataclass_field(default_factory=dict)
+    returns: tuple[str, ...] | None = None
 
     @property
     def pure(self) -> bool:
@@ -141,12 +157,20 @@ def _parse_default(text: str) -> tuple[Any, bool]:
 
 
 def _register(
-    signature: str, summary: str, *, field: bool = False, required: tuple[str, ...] = ()
+    signature: str,
+    summary: str,
+    *,
+    field: bool = False,
+    required: tuple[str, ...] = (),
+    work: Work | None = None,
+    choices: Mapping[str, tuple[str, ...]] | None = None,
+    returns: tuple[str, ...] | None = None,
 ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
     """Registers a function described by ``signature`` (parameters parsed from it).
 
     Signature syntax: ``name(a, b=default, rest..., key=expr)``; ``rest...`` collects all
     positional arguments; ``=expr`` marks a special form (optional unless in ``required``).
+    ``work``, ``choices`` and ``returns``: see :class:`Function`.
     """
     name, _, rest = signature.partition("(")
     params: list[Param] = []
@@ -164,7 +188,16 @@ def _register(
 
     def decorate(impl: Callable[..., Any]) -> Callable[..., Any]:
         FUNCTIONS[name] = Function(
-            name, signature, summary, impl, tuple(params), varargs=varargs, needs_field=field
+            name,
+            signature,
+            summary,
+            impl,
+            tuple(params),
+            varargs=varargs,
+            needs_field=field,
+            work=work,
+            choices=dict(choices or {}),
+            returns=returns,
         )
         return impl
 
@@ -295,6 +328,10 @@ def _values(values: list[Any], name: str) -> list[Any] | tuple[Any, ...]:
 
 
 def _extreme(values: list[Any], by: Key | None, name: str, pick: Callable[..., Any]) -> Any:
+    if by is None and len(values) == 2:  # max(0, x): two numbers, the common case
+        a, b = values
+        if (type(a) is float or type(a) is int) and (type(b) is float or type(b) is int):
+            return pick(a, b)
     items = _values(values, name)
     if not items:
         raise FunctionError(f"{name}() of an empty list")
@@ -347,7 +384,16 @@ def _sum(xs: Any) -> Any:
     return sum(items)
 
 
-@_register("len(list)", "Number of items in a list (or characters in a string).")
+def _one_step(args: Sequence[Any]) -> int:
+    return 1
+
+
+def _sort_work(args: Sequence[Any]) -> int:
+    xs = args[0]
+    return sort_steps(len(xs)) if type(xs) in (list, tuple) else 1
+
+
+@_register("len(list)", "Number of items in a list (or characters in a string).", work=_one_step)
 def _len(xs: Any) -> int:
     if isinstance(xs, str):
         return len(xs)
@@ -431,6 +477,7 @@ def _rad(a: Any) -> float:
 @_register(
     "sorted(list, by=expr, reverse=false)",
     "The list sorted by the key by= (default: the items themselves); stable.",
+    work=_sort_work,
 )
 def _sorted(xs: Any, by: Key | None, reverse: Any) -> list[Any]:
     items = _list(xs, "list")
@@ -476,7 +523,11 @@ def _map(xs: Any, to: Key) -> list[Any]:
     return [to(it) for it in _list(xs, "list")]
 
 
-@_register("first(list, default=none)", "The first item of the list, or default if it is empty.")
+@_register(
+    "first(list, default=none)",
+    "The first item of the list, or default if it is empty.",
+    work=_one_step,
+)
 def _first(xs: Any, default: Any) -> Any:
     items = _list(xs, "list")
     return items[0] if items else default
@@ -571,9 +622,15 @@ def _midpoint(a: Any, b: Any) -> Vec:
     return new_vec((pa.x + pb.x) / 2, (pa.y + pb.y) / 2)
 
 
+def _nearest_work(args: Sequence[Any]) -> int:
+    xs = args[0]
+    return 3 * len(xs) if type(xs) in (list, tuple) else 1  # a distance per item
+
+
 @_register(
     "nearest(items, point)",
     "The item (Vec, robot or ball) closest to point (first on ties; error if empty).",
+    work=_nearest_work,
 )
 def _nearest(items: Any, point: Any) -> Any:
     xs = _list(items, "items")
@@ -591,13 +648,17 @@ def _pos(x: Any) -> Vec:
 # --- field ------------------------------------------------------------------------------------
 
 
+SIDES = ("ours", "theirs")
+"""The values of a ``side=`` argument: our half's or their half's."""
+
+
 def _side_sign(side: Any) -> int:
     s = _str(side, "side")
     if s == "ours":
         return -1
     if s == "theirs":
         return 1
-    raise FunctionError(f"side must be 'ours' or 'theirs', got {s!r}", "side")
+    raise FunctionError(f"side must be 'ours' or 'theirs', got {show(s)}", "side")
 
 
 @_register(
@@ -623,6 +684,7 @@ def _clamp_field(f: FieldGeometry, p: Any, margin: Any) -> Vec:
     "in_defense_area(p, side='ours', margin=0)",
     "Whether p is inside our (or 'theirs') defence area grown by margin.",
     field=True,
+    choices={"side": SIDES},
 )
 def _in_defense_area(f: FieldGeometry, p: Any, side: Any, margin: Any) -> bool:
     q = _point(p, "p")
@@ -685,6 +747,7 @@ def _mirror_y(p: Any) -> Vec:
 @_register(
     "side(p)",
     "'left' if p.y > 0 else 'right' (seen from our goal looking toward +x; positive y is left).",
+    returns=("left", "right"),
 )
 def _side(p: Any) -> str:
     return "left" if _point(p, "p").y > 0 else "right"

@@ -12,6 +12,8 @@ import operator
 from collections.abc import Callable
 from typing import Any
 
+from .budget import Budget, char_steps, copy_steps
+from .errors import Location
 from .geometry import Vec
 from .library import MAX_LIST, MAX_STRING, FunctionError, is_number, new_vec, show, truth, type_name
 
@@ -25,17 +27,21 @@ __all__ = [
     "NUMBERS",
     "add",
     "as_index",
+    "equal",
     "finite",
     "item",
     "neg",
     "not_",
     "pos",
+    "sum_steps",
 ]
 
 MAX_EXPONENT = 64
 """Largest absolute exponent of ``**``."""
 BIG = 2**1024
 """Integers beyond this (beyond any float) are an overflow."""
+Comparison = Callable[[Any, Any, Budget, Location], bool]
+"""A comparison operator: two values, and the budget and place that pay for list items."""
 NUMBERS = frozenset({int, float})
 LISTS = frozenset({list, tuple})
 
@@ -182,16 +188,34 @@ def not_(a: Any) -> bool:
 
 
 def eq(a: Any, b: Any) -> bool:
+    """``a == b`` for values that are not lists (a bool never equals a number)."""
     if (type(a) is bool) is not (type(b) is bool):
         return False
     return bool(a == b)
 
 
-def ne(a: Any, b: Any) -> bool:
-    return not eq(a, b)
+def equal(a: Any, b: Any, budget: Budget, loc: Location) -> bool:
+    """``a == b``; lists compare item by item, one step of ``budget`` per item."""
+    ta, tb = type(a), type(b)
+    if ta is tb and (ta is str or ta is float or ta is int):  # the common case
+        return bool(a == b)
+    if ta in LISTS and tb in LISTS:
+        if a is b:
+            return True
+        if len(a) != len(b):
+            return False
+        budget.spend(len(a), loc)
+        return all(equal(x, y, budget, loc) for x, y in zip(a, b, strict=True))
+    if ta in LISTS or tb in LISTS:
+        return False
+    return eq(a, b)
 
 
-def _ordered(symbol: str) -> Callable[[Any, Any], bool]:
+def not_equal(a: Any, b: Any, budget: Budget, loc: Location) -> bool:
+    return not equal(a, b, budget, loc)
+
+
+def _ordered(symbol: str) -> Comparison:
     op = {
         "<": operator.lt,
         "<=": operator.le,
@@ -199,7 +223,7 @@ def _ordered(symbol: str) -> Callable[[Any, Any], bool]:
         ">=": operator.ge,
     }[symbol]
 
-    def compare(a: Any, b: Any) -> bool:
+    def compare(a: Any, b: Any, budget: Budget, loc: Location) -> bool:
         ta, tb = type(a), type(b)
         if (ta in NUMBERS and tb in NUMBERS) or (ta is str and tb is str) or _both_numbers(a, b):
             return bool(op(a, b))
@@ -208,19 +232,38 @@ def _ordered(symbol: str) -> Callable[[Any, Any], bool]:
     return compare
 
 
-def in_(a: Any, b: Any) -> bool:
+def in_(a: Any, b: Any, budget: Budget, loc: Location) -> bool:
+    """``a in b`` for a list or string ``b``, one step of ``budget`` per item or character."""
     tb = type(b)
     if tb in LISTS:
-        return any(eq(a, x) for x in b)
+        ta = type(a)
+        if ta is str:  # text equals only text: Python's own search is exact (and fast)
+            budget.spend(copy_steps(len(b)), loc)
+            return a in b
+        budget.spend(len(b), loc)
+        if ta in LISTS:
+            return any(equal(a, x, budget, loc) for x in b)
+        return any(eq(a, x) for x in b if type(x) not in LISTS)
     if tb is str:
         if not isinstance(a, str):
             raise FunctionError(f"'in' a string needs a string on the left, got {show(a)}")
+        budget.spend(char_steps(len(b)), loc)
         return a in b
     raise FunctionError(f"'in' needs a list or string on the right, got {show(b)}")
 
 
-def not_in(a: Any, b: Any) -> bool:
-    return not in_(a, b)
+def not_in(a: Any, b: Any, budget: Budget, loc: Location) -> bool:
+    return not in_(a, b, budget, loc)
+
+
+def sum_steps(a: Any, b: Any) -> int:
+    """The steps ``a + b`` costs: building the list (or the string) it makes."""
+    ta, tb = type(a), type(b)
+    if ta in LISTS and tb in LISTS:
+        return copy_steps(len(a) + len(b))
+    if ta is str and tb is str:
+        return char_steps(len(a) + len(b))
+    return 0
 
 
 def as_index(i: Any, what: str = "index") -> int:
@@ -260,9 +303,9 @@ BAD_BINOPS: dict[type, str] = {
     ast.RShift: "'>>' is not supported",
     ast.MatMult: "'@' is not supported (use dot(a, b))",
 }
-CMPOPS: dict[type, tuple[str, Callable[[Any, Any], bool]]] = {
-    ast.Eq: ("==", eq),
-    ast.NotEq: ("!=", ne),
+CMPOPS: dict[type, tuple[str, Comparison]] = {
+    ast.Eq: ("==", equal),
+    ast.NotEq: ("!=", not_equal),
     ast.Lt: ("<", _ordered("<")),
     ast.LtE: ("<=", _ordered("<=")),
     ast.Gt: (">", _ordered(">")),

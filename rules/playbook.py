@@ -10,15 +10,19 @@ from __future__ import annotations
 import os
 import re
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from importlib import resources
 from pathlib import Path
 
 from ..assign import TIEBREAKS
+from .budget import ITEM_STEPS, Budget
 from .errors import Location, RuleError
 from .expr import Expr, compile_expr
+from .geometry import Vec
 from .motion import MAX_ACCELERATION, MAX_SPEED, MotionLimits
 from .world import WORLD_NAMES
 from .yamlsrc import (
+    SANE,
     YMap,
     YNode,
     YScalar,
@@ -75,6 +79,15 @@ class TaskSpec:
     key: Expr | None = None
     loc: Location | None = None
 
+    @property
+    def item_steps(self) -> int:
+        """The steps of work one item of ``for_each`` costs (``it`` bound, at, when, key)."""
+        return ITEM_STEPS + sum(e.size for e in (self.at, self.when, self.key) if e is not None)
+
+    @property
+    def exprs(self) -> list[Expr]:
+        return [e for e in (self.at, self.when, self.for_each, self.key) if e is not None]
+
 
 @dataclass(frozen=True)
 class Situation:
@@ -85,6 +98,9 @@ class Situation:
     tasks: tuple[TaskSpec, ...]
     loc: Location
     description: str = ""
+
+    def __str__(self) -> str:
+        return f"situation {self.name!r} (line {self.loc.line})"
 
 
 @dataclass(frozen=True)
@@ -109,6 +125,9 @@ class Definition:
     by: Expr | None = None
     options: tuple[tuple[str, Expr], ...] = ()
     margin: float = 0.0
+
+    def __str__(self) -> str:
+        return f"definition {self.name!r} (line {self.loc.line})"
 
     @property
     def exprs(self) -> list[Expr]:
@@ -161,6 +180,21 @@ class Playbook:
     def situation(self, name: str) -> Situation:
         return self._situation_index[name]
 
+    @cached_property
+    def size(self) -> int:
+        """The steps of work evaluating every expression of the file once costs.
+
+        A frame pays this up front (whatever it evaluates, it evaluates each expression at
+        most once, but per item), then pays per item, list, string and sort as they happen.
+        """
+        exprs = [e for d in self.definitions for e in d.exprs]
+        tasks = [t for s in self.situations for t in s.tasks]
+        if self.keeper_task is not None:
+            tasks.append(self.keeper_task)
+        exprs += [e for t in tasks for e in t.exprs]
+        exprs += [s.when for s in self.situations if s.when is not None]
+        return sum(e.size for e in exprs)
+
 
 DEFAULT_PLAYBOOK_NAME = "default_playbook.yaml"
 
@@ -201,6 +235,7 @@ class _Reader:
         self.filename = filename
         self.known: frozenset[str] = frozenset(WORLD_NAMES)
         self.roles: dict[str, Role] = {}
+        self.fold_budget = Budget()  # constant folding, file-wide: loading is bounded too
 
     def expr(self, node: YNode | None, what: str, where: Location, *, it: bool = False) -> Expr:
         """Compiles the expression ``node`` holds (``it`` defined when ``it`` is true)."""
@@ -217,7 +252,7 @@ class _Reader:
             )
         ):
             # A YAML pair of numbers is a constant point: at: [-4, 0]
-            x, y = (expect_number(i, what, node.loc) for i in node)
+            x, y = (expect_number(i, f"{what}, a coordinate", node.loc, limit=SANE) for i in node)
             return compile_expr(f"({x!r}, {y!r})", location=node.loc, names=())
         if (
             not isinstance(node, YScalar)
@@ -241,8 +276,12 @@ class _Reader:
             # Python allows line breaks there), so every position maps to its line and column.
             r = node.raw_loc
             loc = Location(r.file, r.line, r.column - 1)
-            return compile_expr(f"({node.raw})", location=loc, names=names)
-        return compile_expr(text, location=node.text_loc or node.loc, names=names)
+            return compile_expr(
+                f"({node.raw})", location=loc, names=names, fold_budget=self.fold_budget
+            )
+        return compile_expr(
+            text, location=node.text_loc or node.loc, names=names, fold_budget=self.fold_budget
+        )
 
     def role(self, node: YNode | None, where: Location) -> str:
         """The role ``node`` names, which must be one of the file's roles."""
@@ -264,10 +303,12 @@ class _Reader:
         if "key" in tm and not has_each:
             raise RuleError("key: only makes sense with for_each:", tm.key_loc("key"))
         base = _name(tm.get("name"), "task name", tm.loc) if "name" in tm else role
+        at = self.expr(tm.get("at"), f"{where}: at (the task's point)", tm.loc, it=has_each)
+        _check_constant_point(at)
         return TaskSpec(
             name=base,
             role=role,
-            at=self.expr(tm.get("at"), f"{where}: at (the task's point)", tm.loc, it=has_each),
+            at=at,
             when=self.expr(tm.get("when"), f"{where}: when", tm.loc, it=has_each)
             if "when" in tm
             else None,
@@ -330,6 +371,17 @@ class _Reader:
                 spec = replace(spec, name=spec.name + f".{count}")
             tasks.append(spec)
         return tasks
+
+
+def _check_constant_point(at: Expr) -> None:
+    """A task point known at load must be on or near the field (within 1 km)."""
+    v = at.value
+    if at.constant and isinstance(v, Vec) and (abs(v.x) > SANE or abs(v.y) > SANE):
+        raise RuleError(
+            f"at: ({v.x:.6g}, {v.y:.6g}) is more than {SANE:g} m from the centre spot; task "
+            "points must be on or near the field (metres, origin at the centre spot)",
+            at.location,
+        )
 
 
 def _name(node: YNode | None, what: str, where: Location) -> str:
@@ -581,7 +633,7 @@ def _motion_limits(node: YMap, what: str) -> MotionLimits:
 def _margin(node: YMap, name: str) -> float:
     if "margin" not in node:
         return 0.0
-    m = expect_number(node.get("margin"), f"definition {name}: margin", node.loc)
+    m = expect_number(node.get("margin"), f"definition {name}: margin", node.loc, limit=SANE)
     if m < 0:
         raise RuleError(f"definition {name}: margin must not be negative", node.at("margin").loc)
     return m

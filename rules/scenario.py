@@ -29,6 +29,7 @@ from .world import (
     World,
 )
 from .yamlsrc import (
+    SANE,
     YMap,
     YNode,
     YScalar,
@@ -253,8 +254,8 @@ def interpolate(a: World, b: World, u: float) -> World:
 def _vec(node: YNode | None, what: str, where: Location) -> Vec:
     if isinstance(node, YSeq) and len(node) == 2:
         return Vec(
-            expect_number(node.items[0], f"{what} x", where),
-            expect_number(node.items[1], f"{what} y", where),
+            expect_number(node.items[0], f"{what} x", where, limit=SANE),
+            expect_number(node.items[1], f"{what} y", where, limit=SANE),
         )
     got = "nothing" if node is None else node.kind()
     if isinstance(node, YSeq):
@@ -300,7 +301,7 @@ def _parse_field(node: YNode) -> FieldGeometry:
                 raise RuleError("field.max_robots must be a whole number from 1 to 16", value.loc)
             values[key] = int(n)
             continue
-        v = expect_number(value, f"field.{key}", value.loc)
+        v = expect_number(value, f"field.{key} (metres)", value.loc, limit=SANE)
         if v < 0 or (v == 0 and key in ("length", "width")):
             raise RuleError(f"field.{key} must be positive, got {v}", value.loc)
         values[key] = v

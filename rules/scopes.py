@@ -71,11 +71,9 @@ def with_budget(scope: Mapping[str, Any]) -> Mapping[str, Any]:
 
 
 def bind_it(scope: Mapping[str, Any], item: Any) -> ItScope:
-    """``scope`` with ``it`` bound to ``item``, sharing the scope's budget (one step spent).
+    """``scope`` with ``it`` bound to ``item``, sharing the scope's budget.
 
-    Raises:
-        WorkLimitError: When the frame's budget is spent.
+    Spends nothing: whoever evaluates expressions per item pays for the items (the
+    analyzer's ``for_each``: :attr:`rules.playbook.TaskSpec.item_steps` each).
     """
-    budget = frame_budget(scope)
-    budget.spend(1)
-    return ItScope(scope, item, budget)
+    return ItScope(scope, item, frame_budget(scope))

@@ -7,6 +7,7 @@ the place in the file. Duplicate keys, which PyYAML silently accepts, are errors
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -168,6 +169,7 @@ def parse_yaml(text: str, *, filename: str) -> YNode | None:
     loader: _Loader | None = None
     try:
         loader = _Loader(text)
+        loader.filename = filename
         root = loader.get_single_node()
         lines = text.splitlines()
         if root is None:
@@ -199,8 +201,43 @@ def parse_yaml(text: str, *, filename: str) -> YNode | None:
 
 
 class _Loader(yaml.SafeLoader):
-    """The safe loader, also reading ``5e-2`` and ``1e3`` as numbers (YAML 1.2 style)."""
+    """The safe loader, refusing every explicit tag, reading ``5e-2`` and ``1e3`` as numbers
+    (YAML 1.2 style) and dates as text.
 
+    The safe loader already refuses ``!!python/...`` tags on scalars, but it silently ignores
+    them on lists and mappings; here any ``!tag`` is an error where it is written.
+    """
+
+    filename = "<yaml>"
+
+    def _refuse_tag(self) -> None:
+        event = self.peek_event()
+        tag = getattr(event, "tag", None)
+        if tag not in (None, "!"):
+            raise RuleError(
+                f"YAML tags like {tag!r} are not allowed in rolecall files; write plain "
+                "values (quote text that starts with '!')",
+                _loc(self.filename, event.start_mark),
+            )
+
+    def compose_scalar_node(self, anchor: Any) -> yaml.ScalarNode:
+        self._refuse_tag()
+        return super().compose_scalar_node(anchor)
+
+    def compose_sequence_node(self, anchor: Any) -> yaml.SequenceNode:
+        self._refuse_tag()
+        return super().compose_sequence_node(anchor)
+
+    def compose_mapping_node(self, anchor: Any) -> yaml.MappingNode:
+        self._refuse_tag()
+        return super().compose_mapping_node(anchor)
+
+
+# Dates stay text: ``name: 2024-05-01`` is a name, not a datetime.
+_Loader.yaml_implicit_resolvers = {
+    first: [(tag, regexp) for tag, regexp in resolvers if tag != "tag:yaml.org,2002:timestamp"]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
 
 _Loader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
@@ -234,6 +271,12 @@ def _convert(
             value = loader.construct_object(node, deep=True)
         except yaml.constructor.ConstructorError as exc:
             raise RuleError(f"cannot read value: {exc.problem}", loc) from None
+        except (ValueError, OverflowError):  # e.g. an integer of more than 4,300 digits
+            raise RuleError(
+                f"cannot read this number ({len(node.value):,} characters long); numbers in "
+                "rolecall files are metres, seconds or counts: write a reasonable one",
+                loc,
+            ) from None
         raw, raw_loc = _raw_source(filename, node, lines)
         return YScalar(loc, value, node.style, _text_loc(filename, node, lines), raw, raw_loc)
     if isinstance(node, yaml.SequenceNode):
@@ -276,21 +319,55 @@ def expect_seq(node: YNode | None, what: str, where: Location) -> YSeq:
     raise RuleError(f"{what} must be a list, got {got}", node.loc if node else where)
 
 
-def expect_number(node: YNode | None, what: str, where: Location, *, finite: bool = True) -> float:
-    """A real number, rejecting NaN/inf (``.nan`` in YAML) and booleans with a located error."""
-    import math
+SANE = 1000.0
+"""The largest magnitude of a coordinate, size, speed or margin in a file: 1 km (1 km/s)."""
 
+
+def expect_number(
+    node: YNode | None,
+    what: str,
+    where: Location,
+    *,
+    finite: bool = True,
+    limit: float | None = None,
+) -> float:
+    """A real number, rejecting NaN/inf (``.nan`` in YAML) and booleans with a located error.
+
+    Args:
+        node: The value.
+        what: What it is, for the message.
+        where: Where to point when the value is missing.
+        finite: Refuse NaN and infinities.
+        limit: Refuse numbers whose magnitude is above it (e.g. :data:`SANE`).
+    """
     if (
         isinstance(node, YScalar)
         and isinstance(node.value, int | float)
         and not isinstance(node.value, bool)
     ):
-        v = float(node.value)
+        try:
+            v = float(node.value)
+        except OverflowError:  # an integer beyond any float
+            v = math.inf if node.value > 0 else -math.inf
         if finite and not math.isfinite(v):
-            raise RuleError(f"{what} must be a finite number, got {node.value}", node.loc)
+            raise RuleError(f"{what} must be a finite number, got {_short(node.value)}", node.loc)
+        if limit is not None and abs(v) > limit:
+            raise RuleError(
+                f"{what} must be between -{limit:g} and {limit:g}, got {_short(node.value)}",
+                node.loc,
+            )
         return v
     got = "nothing" if node is None else node.kind()
     raise RuleError(f"{what} must be a number, got {got}", node.loc if node else where)
+
+
+def _short(value: Any) -> str:
+    """A number as text for a message, shortened when it is huge."""
+    if isinstance(value, int) and abs(value) >= 10**30:
+        digits = len(str(abs(value)))  # below the 4,300-digit limit: the loader read it
+        return f"a number of {digits:,} digits"
+    text = repr(value)
+    return text if len(text) <= 30 else text[:27] + "..."
 
 
 def expect_str(node: YNode | None, what: str, where: Location) -> str:

@@ -22,6 +22,7 @@ from rolecall.rules import (
     parse_playbook,
 )
 from rolecall.rules.bench import jitter, random_world
+from rolecall.rules.budget import WORK_LIMIT, WorkLimitError
 
 from tests.conftest import SCENARIOS
 
@@ -315,8 +316,13 @@ def test_a_frame_has_a_bounded_amount_of_work() -> None:
     """for_each items, ranked items and by=/where= items share one budget per frame."""
     pb = parse_playbook(HEAVY, filename="heavy.yaml")
     a = analyze(pb, W)
-    assert a.errors and all("too much work" in e.message for e in a.errors), a.errors
-    assert len(a.tasks) < 1000, "the frame stopped early instead of doing a million items"
+    (err,) = a.errors
+    assert isinstance(err, WorkLimitError)
+    assert err.message.startswith(
+        f"definition 'busy' (line 5) did more than {WORK_LIMIT:,} steps of work this frame"
+    )
+    assert err.location is not None and err.location.file == "heavy.yaml"
+    assert a.tasks == () and a.dropped == (), "a frame that ran out of budget stops"
 
 
 def test_ranking_items_without_identity_works() -> None:
@@ -352,3 +358,170 @@ def test_noise_at_the_ball_does_not_make_markers_flicker(playbook) -> None:  # t
             changes += 1
         last = frame.assignment
     assert changes == 0
+
+
+# --- hostile rules: bounded work, bounded results, located errors ------------------------------
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+from rolecall.rules.analyzer import MAX_ERRORS, MAX_KEY, MAX_TASKS  # noqa: E402
+from rolecall.rules.ranking import hysteresis_order  # noqa: E402
+
+
+def insertion_order(start: list[int], metric: list[float], margin: float) -> list[int]:
+    """The rule as it was first written (O(n²)): the reference for the fast one."""
+    order = list(start)
+    for a in range(1, len(order)):
+        j = a
+        while j > 0 and metric[order[j]] < metric[order[j - 1]] - margin:
+            order[j - 1], order[j] = order[j], order[j - 1]
+            j -= 1
+    return order
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    metric=st.lists(
+        st.one_of(
+            st.floats(-10, 10, allow_nan=False),
+            st.integers(-3, 3).map(lambda i: i * 0.1),  # many ties
+        ),
+        max_size=40,
+    ),
+    margin=st.one_of(st.just(0.0), st.just(0.1), st.floats(0, 5, allow_nan=False)),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_ranking_with_a_margin_is_exactly_the_insertion_rule(
+    metric: list[float], margin: float, seed: int
+) -> None:
+    start = list(range(len(metric)))
+    random.Random(seed).shuffle(start)
+    assert hysteresis_order(start, metric, margin) == insertion_order(start, metric, margin)
+
+
+TEN_K = " + ".join(["range(1000)"] * 10)
+FLIP = f"""\
+roles:
+  a: {{color: "#000000"}}
+idle: a
+define:
+  items: {TEN_K}
+  order:
+    rank: items
+    by: it * sign(ball.pos.x)
+    margin: 0.5
+situations:
+  - name: s
+    tasks:
+      - role: a
+        for_each: order[:3]
+        at: (it / 1000, 0)
+"""
+
+
+def test_a_ten_thousand_item_ranking_that_flips_fits_in_a_frame() -> None:
+    """It took 7 s a frame (insertion sort); now it is O(n log n) and within the budget."""
+    pb = parse_playbook(FLIP)
+    state = DecisionState()
+    right = replace(W, ball=Ball(Vec(1.0, 0.0)))
+    left = replace(W, ball=Ball(Vec(-1.0, 0.0)))
+    a = analyze(pb, right, state=state)
+    assert not a.errors and [t.point.x for t in a.tasks] == [0.0, 0.0, 0.0]
+    b = analyze(pb, left, state=state)  # the order flips: largest first
+    assert not b.errors and [t.point.x for t in b.tasks] == [0.999, 0.999, 0.999]
+
+
+def test_the_frame_after_a_budget_error_runs_the_same_rules_again() -> None:
+    text = FLIP.replace("  order:\n", "  order:\n").replace(
+        "        for_each: order[:3]", "        for_each: order[:3] if ball.pos.y > 0 else [1]"
+    )
+    text = text.replace("by: it * sign(ball.pos.x)", "by: count(items, where=it > 0)")
+    pb = parse_playbook(text)
+    a = analyze(pb, W)
+    assert [type(e) for e in a.errors] == [WorkLimitError] and a.tasks == ()
+    assert "definition 'order' (line 6)" in a.errors[0].message
+    again = analyze(pb, W)  # same rules, same located error, every frame
+    assert [str(e) for e in again.errors] == [str(e) for e in a.errors]
+
+
+MANY = """\
+roles:
+  a: {color: "#000000"}
+idle: a
+situations:
+  - name: s
+    tasks:
+      - role: a
+        for_each: ITEMS
+        KEY
+        at: (0, 0)
+"""
+
+
+def test_a_frame_makes_a_bounded_number_of_tasks() -> None:
+    pb = parse_playbook(MANY.replace("ITEMS", TEN_K).replace("KEY", ""), filename="m.yaml")
+    a = analyze(pb, W)
+    (err,) = a.errors
+    assert f"made more than {MAX_TASKS:,} tasks this frame" in err.message
+    assert err.location is not None and (err.location.line, err.location.column) == (8, 19)
+    assert a.tasks == ()
+
+
+@pytest.mark.parametrize(
+    ("key", "words"),
+    [
+        ("'x' + 1", "cannot add string and number"),  # a broken key: its own error
+        ("[it, it]", "key: must give a number or a short text"),
+        (f"'{'k' * (MAX_KEY + 1)}'", f"a task key is an id of at most {MAX_KEY} characters"),
+    ],
+)
+def test_task_keys_are_short_ids(key: str, words: str) -> None:
+    text = MANY.replace("ITEMS", "range(3)").replace("KEY", f'key: "{key}"')
+    a = analyze(parse_playbook(text, filename="k.yaml"), W)
+    assert a.errors and words in a.errors[0].message
+    assert a.errors[0].location is not None and a.errors[0].location.line == 9
+
+
+def test_task_keys_may_be_numbers_names_and_truth_values() -> None:
+    text = MANY.replace("ITEMS", "\"[1.0, 'left', true]\"").replace("KEY", "key: it")
+    a = analyze(parse_playbook(text), W)
+    assert not a.errors and [t.key for t in a.tasks] == ["a:1", "a:left", "a:true"]
+
+
+@pytest.mark.parametrize(
+    ("at", "words"),
+    [
+        ("(ball.pos.x * 1e300 + 1e300, 0)", "more than 1000 m from the centre spot"),
+        ("(0, 1001 + ball.pos.x * 0)", "more than 1000 m from the centre spot"),
+        ("'here'", "at: must give a point (x, y), got string 'here'"),
+        ("[1, 2, 3]", "at: must give a point (x, y), got list of 3 items"),
+    ],
+)
+def test_absurd_points_are_located_errors_that_never_reach_the_solver(at: str, words: str) -> None:
+    text = MANY.replace("        for_each: ITEMS\n        KEY\n", "").replace("(0, 0)", f'"{at}"')
+    pb = parse_playbook(text, filename="p.yaml")
+    frame = Planner(pb).step(W)  # the solver never sees the point
+    assert frame.tasks == [] and len(frame.errors) == 1
+    assert words in frame.errors[0].message and frame.errors[0].location.line == 8
+
+
+def test_a_frame_keeps_a_bounded_number_of_errors() -> None:
+    text = MANY.replace("ITEMS", "range(1000)").replace("KEY", "").replace("(0, 0)", "(it, [][it])")
+    a = analyze(parse_playbook(text), W)
+    assert len(a.errors) == MAX_ERRORS + 1
+    assert a.errors[-1].message == f"... and {1000 - MAX_ERRORS:,} more errors this frame"
+
+
+def test_running_out_of_memory_is_a_message_not_an_empty_error(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from rolecall.rules import analyzer
+
+    def hungry(self: object, d: object) -> object:
+        raise MemoryError
+
+    monkeypatch.setattr(analyzer.Scope, "_evaluate", hungry)
+    a = analyze(parse_playbook(RULES, filename="r.yaml"), W)
+    (err,) = a.errors
+    assert "ran out of memory" in err.message and "definition 'threats' (line 8)" in err.message
+    assert str(err).startswith("r.yaml:")

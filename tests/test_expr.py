@@ -10,6 +10,14 @@ from typing import Any
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from rolecall.rules.budget import (
+    WORK_LIMIT,
+    Budget,
+    WorkLimitError,
+    char_steps,
+    copy_steps,
+    sort_steps,
+)
 from rolecall.rules.errors import EvalError, Location, RuleError
 from rolecall.rules.expr import MAX_TEXT, Expr, compile_expr, is_constant
 from rolecall.rules.geometry import Vec
@@ -609,9 +617,9 @@ def test_list_and_string_caps() -> None:
 
 def test_work_budget_stops_runaway_special_forms() -> None:
     err = eval_error("map(range(1000), to=map(range(1000), to=it))")
-    assert "too much work" in err.message
-    err = eval_error("map(range(1000), to=range(it))")
-    assert "too much work" in err.message
+    assert "steps of work this frame" in err.message and isinstance(err, WorkLimitError)
+    err = eval_error("map(range(1000), to=map(range(it), to=it))")
+    assert "steps of work this frame" in err.message
     # A single pass over a big list is fine.
     assert len(ev("map(range(1000), to=it * 2)")) == 1000
 
@@ -713,3 +721,120 @@ def test_arithmetic_agrees_with_python(tree: Any) -> None:
     result = comp(text)({})
     assert result == expected
     assert type(result) is type(expected)
+
+
+# --- the work budget: every kind of work is paid for ------------------------------------------
+
+BIG = list(range(10_000))
+
+
+def spent(text: str, **extra: Any) -> int:
+    """Steps one evaluation spends from a budget of its own (beyond the expression's size)."""
+    budget = Budget()
+    scope = {**SCOPE, "xs": [3, 1, 2], "n": 4, "s": "hello", **extra}
+    from rolecall.rules.scopes import BudgetScope
+
+    comp(text, NAMES | set(extra))(BudgetScope(scope, budget))
+    return budget.used
+
+
+@pytest.mark.parametrize(
+    ("text", "at_least"),
+    [
+        ("len(sorted(big))", sort_steps(10_000)),  # a sort: n log n
+        ("s + s", char_steps(10_000)),  # a string built: its characters
+        ("half + half", copy_steps(10_000)),  # a list built: its items
+        ("big[::-1]", copy_steps(10_000)),  # a slice: its items
+        ("-1 in big", 10_000),  # a search: the items visited
+        ("'x' in s", char_steps(5000)),  # a search in text
+        ("nested == copy", 100 * 1000),  # lists compared item by item, however nested
+        ("sum(big)", 10_000),  # a call visiting its list
+        ("count(big, where=it > 0)", 10_000 * 3),  # each item: its sub-expression, binding it
+        ("nearest(robots, ball)", 3 * 1000),  # a distance per item
+    ],
+)
+def test_every_kind_of_work_is_paid_for(text: str, at_least: int) -> None:
+    row = list(range(1000))
+    nested = [row] * 100  # 100,000 items behind a hundred references
+    copy = [list(row) for _ in range(100)]
+    robots = list(make_world().us.robots) * 167
+    used = spent(
+        text, big=BIG, half=BIG[:5000], s="x" * 5000, nested=nested, copy=copy, robots=robots
+    )
+    assert used >= at_least > 0
+
+
+def test_hundreds_of_sorts_in_one_expression_hit_the_budget() -> None:
+    """sorted() called hundreds of times escaped the old budget (2 s); now it is a located error."""
+    err = eval_error("sum(map(range(300), to=len(sorted(big))))", big=BIG)
+    assert isinstance(err, WorkLimitError)
+    assert f"did more than {WORK_LIMIT:,} steps of work this frame" in err.message
+    assert err.location is not None and err.location.line == LOC.line
+
+
+def test_long_strings_cannot_take_the_memory() -> None:
+    """map(l, to=s + 'a') over 10,000-character strings took 1 GB; now a few MB at most."""
+    err = eval_error("map(big, to=s + 'a')", big=BIG, s="x" * 9_999)
+    assert isinstance(err, WorkLimitError)
+    assert err.location == col(14)  # the '+' that builds the strings
+
+
+def test_list_equality_pays_for_shared_nested_lists() -> None:
+    row = list(range(1000))
+    err = eval_error("map(range(1000), to=a == b)", a=[row] * 1000, b=[list(row)] * 1000)
+    assert isinstance(err, WorkLimitError)
+
+
+def test_equality_and_membership_keep_bools_apart_from_numbers() -> None:
+    assert ev("[1, 2] == [1, 2]") is True
+    assert ev("[1] == [true]") is False
+    assert ev("true in [1]") is False
+    assert ev("[1] in [[1], [2]]") is True
+    assert ev("[1] in [1, 2]") is False
+    assert ev("1 in [[1]]") is False
+
+
+def test_one_budget_is_shared_by_every_expression_of_a_scope() -> None:
+    from rolecall.rules.scopes import BudgetScope
+
+    budget = Budget(40_000)
+    scope = BudgetScope({**SCOPE, "big": BIG}, budget)
+    e = comp("len(sorted(big))", NAMES | {"big"})
+    e(scope)  # about 29,000 steps: the sort and the sorted list
+    with pytest.raises(WorkLimitError):
+        e(scope)
+    assert budget.exhausted
+
+
+def test_constant_folding_is_bounded_too() -> None:
+    """A constant too costly to fold at load is computed (and paid for) at run time."""
+    fold = Budget(100)
+    e = compile_expr("len(range(1000) + range(1000))", location=LOC, names=NAMES, fold_budget=fold)
+    assert not is_constant(e) and fold.exhausted
+    assert e({}) == 2000
+    assert is_constant(comp("len(range(1000) + range(1000))"))
+
+
+def test_a_budget_error_names_what_ran_and_where() -> None:
+    budget = Budget(10)
+    budget.owner, budget.where = "definition 'threats' (line 71)", Location("r.yaml", 71, 3)
+    with pytest.raises(WorkLimitError) as info:
+        budget.spend(11)
+    err = info.value
+    assert str(err).startswith(
+        "r.yaml:71:3: definition 'threats' (line 71) did more than 10 steps of work this frame"
+    )
+
+
+def test_out_of_memory_carries_a_message(monkeypatch: pytest.MonkeyPatch) -> None:
+    from rolecall.rules import library
+
+    def hungry(x: Any) -> Any:
+        raise MemoryError
+
+    f = library.FUNCTIONS["abs"]
+    monkeypatch.setitem(
+        library.FUNCTIONS, "abs", library.Function(f.name, f.signature, f.summary, hungry, f.params)
+    )
+    err = eval_error("abs(n)")
+    assert err.message and "memory" in err.message
