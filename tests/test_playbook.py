@@ -165,3 +165,48 @@ def test_a_shared_name_gives_exclusive_tasks_one_key() -> None:
     text = MINI + line.format("> 0", "(0, 0)") + line.format("<= 0", "(1, 0)")
     names = [t.name for t in parse_playbook(text).situations[0].tasks]
     assert names == ["defender", "spot", "spot"]
+
+
+@pytest.mark.parametrize(
+    ("change", "spot", "words"),
+    [
+        # YAML tags are refused on anything, where they are written (they were ignored on
+        # lists and mappings).
+        (("roles:\n", "roles: !!python/object/apply:os.system\n"), (1, 8), "YAML tags like"),
+        (("  - name: always", "  - !!map\n    name: always"), (6, 5), "YAML tags like"),
+        (("situations:\n", "situations: !!python/tuple\n"), (5, 13), "YAML tags like"),
+        (("idle: idle", "idle: !!str idle"), (4, 7), "YAML tags like"),
+        (("idle: idle", "idle: !local idle"), (4, 7), "YAML tags like"),
+        # Numbers beyond reason are located errors, not ValueError or OverflowError.
+        (("idle: idle\n", "idle: idle\nname: " + "9" * 4301 + "\n"), (5, 7), "4,301 characters"),
+        (
+            ("idle: idle\n", "idle: idle\nassignment: {hysteresis: 1" + "0" * 400 + "}\n"),
+            (5, 26),
+            "a number of 401 digits",
+        ),
+        (
+            ("idle: idle\n", "idle: idle\nassignment: {hysteresis: 2000}\n"),
+            (5, 26),
+            "must be between -1000 and 1000",
+        ),
+        # Points known at load must be on or near the field (1 km).
+        (("defense_edge(ball.pos, margin=0.2)", "(1.7e308, 1.7e308)"), (9, 13), "1000 m"),
+        (("defense_edge(ball.pos, margin=0.2)", "(0, 1500)"), (9, 13), "1000 m"),
+        (("at: defense_edge(ball.pos, margin=0.2)", "at: [1.0e+300, 0]"), (9, 14), "-1000"),
+    ],
+)
+def test_hostile_values_are_located_errors(
+    change: tuple[str, str], spot: tuple[int, int], words: str
+) -> None:
+    line, col, msg = where(MINI.replace(*change))
+    assert (line, col) == spot and words in msg, msg
+
+
+def test_dates_and_plain_words_stay_text() -> None:
+    pb = parse_playbook("name: 2024-05-01\n" + MINI)
+    assert pb.name == "2024-05-01"
+
+
+def test_a_big_margin_within_reason_loads() -> None:
+    pb = parse_playbook(MINI.replace("idle: idle\n", "idle: idle\nassignment: {hysteresis: 999}\n"))
+    assert pb.margin == 999
