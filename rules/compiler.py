@@ -43,6 +43,7 @@ from .operators import (
 )
 from .scopes import BudgetScope
 from .sourcemap import SourceMap
+from .vocabulary import ATTRIBUTE_WORDS, Vocabulary, string_literals
 from .world import EXPOSED_TYPES
 
 __all__ = ["MAX_DEPTH", "Compiled", "Compiler"]
@@ -74,14 +75,18 @@ DISALLOWED: dict[type, str] = {
 
 
 class Compiled:
-    """A compiled node: its closure, and its value when it is a compile-time constant."""
+    """A compiled node: its closure, its value when it is a compile-time constant, and the
+    strings it can give when they are known (a :class:`Vocabulary`)."""
 
-    __slots__ = ("const", "fn", "value")
+    __slots__ = ("const", "fn", "value", "vocab")
 
-    def __init__(self, fn: Fn, const: bool = False, value: Any = None) -> None:
+    def __init__(
+        self, fn: Fn, const: bool = False, value: Any = None, vocab: Vocabulary | None = None
+    ) -> None:
         self.fn = fn
         self.const = const
         self.value = value
+        self.vocab = vocab
 
 
 def constant(value: Any) -> Compiled:
@@ -112,6 +117,8 @@ class Compiler:
         names: Names the expression may read.
         fold_budget: What constant folding may spend (shared by a file's expressions, so
             loading is bounded too); past it, constants are computed at run time instead.
+        vocabularies: Name -> the strings its value can take (``referee``, a decision), so
+            that comparing it with an unknown string literal is a load error.
 
     Attributes:
         free: The names the compiled expression reads (filled in while compiling).
@@ -120,10 +127,15 @@ class Compiler:
     """
 
     def __init__(
-        self, source: SourceMap, names: frozenset[str], fold_budget: Budget | None = None
+        self,
+        source: SourceMap,
+        names: frozenset[str],
+        fold_budget: Budget | None = None,
+        vocabularies: Mapping[str, Vocabulary] | None = None,
     ) -> None:
         self.source = source
         self.names = names
+        self.vocabularies = vocabularies or {}
         self.free: set[str] = set()
         self.size = 0
         self._fold_scope = BudgetScope({}, fold_budget or Budget())
@@ -198,7 +210,9 @@ class Compiler:
             except KeyError:
                 raise EvalError(f"'{name}' has no value here", loc) from None
 
-        return Compiled(lookup)
+        return Compiled(
+            lookup, vocab=None if bound and name == "it" else self.vocabularies.get(name)
+        )
 
     def _unknown_name(self, name: str, bound: bool) -> str:
         if name in FUNCTIONS:
@@ -238,7 +252,9 @@ class Compiler:
                 return list(r) if type(r) is tuple else r
             raise EvalError(attr_message(obj, attr), loc)
 
-        return self._fold(get, [value])
+        result = self._fold(get, [value])
+        result.vocab = ATTRIBUTE_WORDS.get(attr)
+        return result
 
     def _Subscript(self, node: ast.Subscript, depth: int, bound: bool) -> Compiled:
         value = self.compile(node.value, depth, bound)
@@ -392,6 +408,7 @@ class Compiler:
                 )
             symbol, op = entry
             right = self.compile(right_node, depth, bound)
+            self._check_words(parts[-1], prev, type(cmp), right, right_node)
             parts.append(right)
             chain.append((op, right.fn, self.source.op_loc(prev, right_node, symbol)))
             prev = right_node
@@ -422,6 +439,21 @@ class Compiler:
             return True
 
         return self._fold(compare, parts)
+
+    def _check_words(
+        self, left: Compiled, left_node: ast.AST, op: type, right: Compiled, right_node: ast.AST
+    ) -> None:
+        """Refuses a string literal compared with a value whose strings are known."""
+        if op in (ast.Eq, ast.NotEq):
+            pairs = [(left.vocab, right_node), (right.vocab, left_node)]
+        elif op in (ast.In, ast.NotIn):
+            pairs = [(left.vocab, right_node)]
+        else:
+            return
+        for vocab, literal_node in pairs:
+            if vocab is not None:
+                for word, at in string_literals(literal_node):
+                    vocab.check(word, self.loc(at))
 
     def _IfExp(self, node: ast.IfExp, depth: int, bound: bool) -> Compiled:
         test = self.compile(node.test, depth, bound)
@@ -512,6 +544,11 @@ class Compiler:
                 continue
             assert isinstance(arg, ast.AST)
             arg_locs[p.name] = self.loc(arg)
+            choices = f.choices.get(p.name)
+            if choices is not None:
+                words = Vocabulary(f"a value of {f.name}()'s {p.name}", choices)
+                for word, at in string_literals(arg):
+                    words.check(word, self.loc(at))
             if p.lazy:
                 lazy = True
                 before = self.size
@@ -524,6 +561,7 @@ class Compiler:
         if f.needs_field and "field" in self.names:
             self.free.add("field")
         fn = call_closure(f, thunks, loc, arg_locs)
-        if f.pure and not lazy:
-            return self._fold(fn, parts)
-        return Compiled(fn)
+        result = self._fold(fn, parts) if f.pure and not lazy else Compiled(fn)
+        if f.returns is not None:
+            result.vocab = Vocabulary(f"what {f.name}() gives", f.returns)
+        return result

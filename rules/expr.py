@@ -31,6 +31,7 @@ from .errors import EvalError, Location, RuleError
 from .library import FunctionError, type_name
 from .scopes import BudgetScope, ItScope, bind_it, frame_budget
 from .sourcemap import SourceMap
+from .vocabulary import Vocabulary
 
 __all__ = [
     "MAX_DEPTH",
@@ -65,9 +66,10 @@ class Expr:
         value: That value when ``constant``, else None.
         size: The steps of work one evaluation costs (its nodes that run), before lists,
             strings, sorts and special-form items, which are charged as they happen.
+        vocab: The strings its value can take, when they are known (e.g. ``referee``).
     """
 
-    __slots__ = ("_fn", "constant", "location", "names", "size", "text", "value")
+    __slots__ = ("_fn", "constant", "location", "names", "size", "text", "value", "vocab")
 
     def __init__(
         self,
@@ -84,6 +86,7 @@ class Expr:
         self.constant = compiled.const
         self.value = compiled.value if compiled.const else None
         self.size = max(size, 1)
+        self.vocab = compiled.vocab
 
     def __call__(self, scope: Mapping[str, Any]) -> Any:
         """Evaluates the expression; ``scope[name]`` is read for each name used.
@@ -159,6 +162,7 @@ def compile_expr(
     location: Location,
     names: Collection[str],
     fold_budget: Budget | None = None,
+    vocabularies: Mapping[str, Vocabulary] | None = None,
 ) -> Expr:
     """Parses and compiles a rule expression.
 
@@ -168,6 +172,8 @@ def compile_expr(
         names: Names the expression may read (world names, definitions, ``it`` where bound).
         fold_budget: What folding constants at compile time may spend; share one across a
             file to bound its loading (default: a fresh budget for this expression).
+        vocabularies: Name -> the strings its value can take; a string literal compared with
+            it (``referee == 'stopp'``) is then a load error with a suggestion.
 
     Returns:
         The compiled expression.
@@ -184,7 +190,7 @@ def compile_expr(
             location,
         )
     source = SourceMap(text, location)
-    compiler = Compiler(source, frozenset(names), fold_budget)
+    compiler = Compiler(source, frozenset(names), fold_budget, vocabularies)
     if not text.strip():
         raise RuleError("expected an expression, got nothing", location)
     m = _STATEMENT.match(text)

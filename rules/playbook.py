@@ -20,6 +20,7 @@ from .errors import Location, RuleError
 from .expr import Expr, compile_expr
 from .geometry import Vec
 from .motion import MAX_ACCELERATION, MAX_SPEED, MotionLimits
+from .vocabulary import REFEREE, Vocabulary
 from .world import WORLD_NAMES
 from .yamlsrc import (
     SANE,
@@ -236,6 +237,8 @@ class _Reader:
         self.known: frozenset[str] = frozenset(WORLD_NAMES)
         self.roles: dict[str, Role] = {}
         self.fold_budget = Budget()  # constant folding, file-wide: loading is bounded too
+        # Names whose strings are known: comparing them with an unknown word is an error.
+        self.vocabularies: dict[str, Vocabulary] = {"referee": REFEREE}
 
     def expr(self, node: YNode | None, what: str, where: Location, *, it: bool = False) -> Expr:
         """Compiles the expression ``node`` holds (``it`` defined when ``it`` is true)."""
@@ -276,11 +279,15 @@ class _Reader:
             # Python allows line breaks there), so every position maps to its line and column.
             r = node.raw_loc
             loc = Location(r.file, r.line, r.column - 1)
-            return compile_expr(
-                f"({node.raw})", location=loc, names=names, fold_budget=self.fold_budget
-            )
+            text, where = f"({node.raw})", loc
+        else:
+            where = node.text_loc or node.loc
         return compile_expr(
-            text, location=node.text_loc or node.loc, names=names, fold_budget=self.fold_budget
+            text,
+            location=where,
+            names=names,
+            fold_budget=self.fold_budget,
+            vocabularies=self.vocabularies,
         )
 
     def role(self, node: YNode | None, where: Location) -> str:
@@ -447,6 +454,17 @@ def _definition_names(dnode: YMap | None) -> list[str]:
     return names
 
 
+def _decision_words(dnode: YMap | None) -> dict[str, Vocabulary]:
+    """Each decision's options (``possession: {choose: {us: ..., them: ...}}``)."""
+    words: dict[str, Vocabulary] = {}
+    for dname, value in dnode.items() if dnode is not None else ():
+        options = value.get("choose") if isinstance(value, YMap) else None
+        if isinstance(options, YMap):
+            names = tuple(str(k) for k in options.entries)
+            words[dname] = Vocabulary(f"an option of the decision {dname!r}", names)
+    return words
+
+
 def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
     """Parses and compiles a rules file's text.
 
@@ -468,10 +486,14 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
     # Definitions: names first, so that any definition may use any other (cycles are errors).
     dnode = expect_map(top.get("define"), "define", top.loc) if "define" in top else None
     reader.known = frozenset(WORLD_NAMES) | frozenset(_definition_names(dnode))
+    reader.vocabularies.update(_decision_words(dnode))
     definitions: list[Definition] = []
     if dnode is not None:
         for dname, value in dnode.items():
-            definitions.append(_definition(reader, dname, value, dnode.key_loc(dname)))
+            d = _definition(reader, dname, value, dnode.key_loc(dname))
+            if d.kind == "value" and d.expr is not None and d.expr.vocab is not None:
+                reader.vocabularies[dname] = d.expr.vocab  # an alias: phase: referee
+            definitions.append(d)
     _check_cycles(definitions)
 
     keeper_task = reader.keeper(top)

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from rolecall.rules import library
-from rolecall.rules.errors import EvalError, Location
+from rolecall.rules.errors import EvalError, Location, RuleError
 from rolecall.rules.expr import compile_expr
 from rolecall.rules.geometry import Vec
 from rolecall.rules.world import DIVISION_A, DIVISION_B, Ball, FieldGeometry, Robot, Team
@@ -291,7 +291,10 @@ def test_in_defense_area(f: FieldGeometry) -> None:
     assert ev(f"in_defense_area(({hl - d / 2}, 0))", f) is False
     assert ev(f"in_defense_area(({hl - d / 2}, 0), side='theirs')", f) is True
     assert ev(f"in_defense_area(({-hl + d / 2}, 0), 'theirs')", f) is False
-    assert "side must be 'ours' or 'theirs'" in err("in_defense_area((0, 0), 'mine')").message
+    # A literal side is checked when the rules load; a computed one when it runs.
+    with pytest.raises(RuleError, match="'mine' is not a value of in_defense_area"):
+        ev("in_defense_area((0, 0), 'mine')", f)
+    assert "side must be 'ours' or 'theirs'" in err("in_defense_area((0, 0), s)", s="mine").message
 
 
 @pytest.mark.parametrize("f", FIELDS, ids=lambda f: f.name)

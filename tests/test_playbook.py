@@ -210,3 +210,64 @@ def test_dates_and_plain_words_stay_text() -> None:
 def test_a_big_margin_within_reason_loads() -> None:
     pb = parse_playbook(MINI.replace("idle: idle\n", "idle: idle\nassignment: {hysteresis: 999}\n"))
     assert pb.margin == 999
+
+
+# --- strings compared with known words are checked at load -------------------------------------
+
+WORDS = MINI.replace(
+    "idle: idle\n",
+    """idle: idle
+define:
+  possession:
+    choose: {us: 1, them: 2, loose: 3}
+  phase: referee
+""",
+)
+
+
+@pytest.mark.parametrize(
+    ("when", "word", "words"),
+    [
+        (
+            "referee in ['direct_free_them', 'indirect_freekick_them']",
+            "'indirect_freekick_them'",
+            "'indirect_freekick_them' is not a referee command (did you mean "
+            "'indirect_free_them'?)",
+        ),
+        ("referee == 'stopp'", "'stopp'", "'stopp' is not a referee command (did you mean 'stop'"),
+        ("'hlat' != referee", "'hlat'", "'hlat' is not a referee command (did you mean 'halt'?)"),
+        (
+            "possession == 'uss'",
+            "'uss'",
+            "'uss' is not an option of the decision 'possession' (did you mean 'us'?); "
+            "expected one of: us, them, loose",
+        ),
+        ("phase == 'prepare_kickof_us'", "'prep", "is not a referee command (did you mean"),
+        ("us.color == 'yelow'", "'yelow'", "'yelow' is not a team colour (did you mean 'yellow'"),
+        ("field.name == 'division_c'", "'division_c'", "is not a field name"),
+        ("side(ball.pos) == 'lft'", "'lft'", "'lft' is not what side() gives (did you mean 'left"),
+        (
+            "in_defense_area(ball.pos, side='ourz')",
+            "'ourz'",
+            "'ourz' is not a value of in_defense_area()'s side (did you mean 'ours'?)",
+        ),
+    ],
+)
+def test_strings_compared_with_known_words_are_checked_at_load(
+    when: str, word: str, words: str
+) -> None:
+    text = WORDS.replace("  - name: always\n", f'  - name: always\n    when: "{when}"\n')
+    line, col, msg = where(text)
+    assert (line, col) == (11, text.splitlines()[10].index(word) + 1) and words in msg, msg
+
+
+@pytest.mark.parametrize(
+    "when",
+    [
+        "referee in ['halt', 'stop'] and possession != 'loose'",
+        "phase == 'normal_start' or us.color == 'blue' or side(ball.pos) == 'right'",
+        "referee == none or 'stop' in ['anything', 'goes'] or ball.pos.x == 'x'",
+    ],
+)
+def test_known_words_and_free_strings_load(when: str) -> None:
+    parse_playbook(WORDS.replace("  - name: always\n", f'  - name: always\n    when: "{when}"\n'))
