@@ -219,7 +219,10 @@ class Compiler:
             return f"'{name}' is a function; call it like {FUNCTIONS[name].signature}"
         known = set(self.names) | ({"it"} if bound else set())
         if name == "it":
-            return "'it' is only defined inside by=, where= and to= arguments"
+            return (
+                "'it' is only defined where there is an item: in a for_each task's at:, when: "
+                "and key:, in a rank's by:, and inside by=, where= and to= arguments"
+            )
         return f"unknown name '{name}'" + hint(name, known)
 
     # --- reading values -----------------------------------------------------------------------

@@ -20,7 +20,6 @@ The modules behind it: :mod:`rules.sourcemap` (positions), :mod:`rules.operators
 from __future__ import annotations
 
 import ast
-import re
 import warnings
 from collections.abc import Collection, Mapping, Sequence
 from typing import Any
@@ -31,6 +30,7 @@ from .errors import EvalError, Location, RuleError
 from .library import FunctionError, type_name
 from .scopes import BudgetScope, ItScope, bind_it, frame_budget
 from .sourcemap import SourceMap
+from .syntax import STATEMENT, syntax_error
 from .vocabulary import Vocabulary
 
 __all__ = [
@@ -46,11 +46,6 @@ __all__ = [
 
 MAX_TEXT = 5000
 """Longest expression text, in characters."""
-
-_STATEMENT = re.compile(
-    r"\s*(import|from|def|class|return|del|global|nonlocal|assert|raise|try|while|for|with|pass|"
-    r"break|continue)\b"
-)
 
 
 class Expr:
@@ -193,7 +188,7 @@ def compile_expr(
     compiler = Compiler(source, frozenset(names), fold_budget, vocabularies)
     if not text.strip():
         raise RuleError("expected an expression, got nothing", location)
-    m = _STATEMENT.match(text)
+    m = STATEMENT.match(text)
     if m:
         raise compiler.error(
             f"'{m.group(1)}' statements are not allowed; write an expression",
@@ -204,10 +199,7 @@ def compile_expr(
             warnings.simplefilter("ignore")
             tree = ast.parse(text, mode="eval")
     except SyntaxError as e:
-        msg = (e.msg or "invalid syntax").replace(" or ':='", "")
-        lineno = e.lineno or 1
-        col = max((e.offset or 1) - 1, 0)
-        raise RuleError(f"syntax error: {msg}", source.at(lineno, col)) from None
+        raise syntax_error(e, source) from None
     except (ValueError, RecursionError, MemoryError) as e:
         raise RuleError(f"cannot parse the expression: {e}", location) from None
     compiled = compiler.compile(tree.body, 1, False)

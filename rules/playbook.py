@@ -232,20 +232,28 @@ def load_playbook(path: str | os.PathLike[str] | None = None) -> Playbook:
 class _Reader:
     """Reads one rules file: knows its name, its roles and the names expressions may use."""
 
-    def __init__(self, filename: str) -> None:
+    def __init__(self, filename: str, text: str = "") -> None:
         self.filename = filename
+        self.lines = text.splitlines()
         self.known: frozenset[str] = frozenset(WORLD_NAMES)
         self.roles: dict[str, Role] = {}
         self.fold_budget = Budget()  # constant folding, file-wide: loading is bounded too
         # Names whose strings are known: comparing them with an unknown word is an error.
         self.vocabularies: dict[str, Vocabulary] = {"referee": REFEREE}
 
-    def expr(self, node: YNode | None, what: str, where: Location, *, it: bool = False) -> Expr:
-        """Compiles the expression ``node`` holds (``it`` defined when ``it`` is true)."""
+    def expr(
+        self, node: YNode | None, what: str, where: Location, *, it: bool = False, kind: str = ""
+    ) -> Expr:
+        """Compiles the expression ``node`` holds (``it`` defined when ``it`` is true).
+
+        ``kind`` is what the expression must give, for the hint when YAML read something
+        else: ``point``, ``list`` or ``""`` (anything).
+        """
         if node is None:
             raise RuleError(f"{what} is missing", where)
         if (
-            isinstance(node, YSeq)
+            kind != "list"
+            and isinstance(node, YSeq)
             and len(node) == 2
             and all(
                 isinstance(i, YScalar)
@@ -262,10 +270,10 @@ class _Reader:
             or isinstance(node.value, list | dict)
             or node.value is None
         ):
-            hint = ""
-            if isinstance(node, YSeq):
-                hint = " (a YAML [x, y] must hold two numbers; for expressions write (x, y))"
-            raise RuleError(f"{what} must be an expression, got {node.kind()}{hint}", node.loc)
+            raise RuleError(
+                f"{what} must be an expression, got {node.kind()}{self._hint(node, kind)}",
+                node.loc,
+            )
         value = node.value
         if isinstance(value, bool):
             text = "true" if value else "false"
@@ -290,6 +298,27 @@ class _Reader:
             vocabularies=self.vocabularies,
         )
 
+    def _hint(self, node: YNode, kind: str) -> str:
+        """What to write instead, when YAML read a list or a mapping where an expression was
+        meant (an expression starting with '[' or '{' must be quoted)."""
+        if not isinstance(node, YSeq | YMap):
+            return ""
+        line = node.loc.line - 1
+        source = self.lines[line][node.loc.column - 1 :] if line < len(self.lines) else ""
+        source = source.split(" #", 1)[0].strip()
+        if not source.startswith(("[", "{")):
+            source = "[a, b]" if isinstance(node, YSeq) else ""
+        quoted = f'"{source}"' if source and '"' not in source else "'...'"
+        if kind == "point" and isinstance(node, YSeq):
+            return (
+                " (YAML read [...] as a list; a point is (x, y), or a YAML [x, y] of two plain "
+                f"numbers; to write an expression that starts with '[', quote it: {quoted})"
+            )
+        return (
+            f" (YAML read it as {node.kind()}, not as an expression: an expression that starts "
+            f"with '[' or '{{' must be in quotes, e.g. {quoted})"
+        )
+
     def role(self, node: YNode | None, where: Location) -> str:
         """The role ``node`` names, which must be one of the file's roles."""
         name = expect_str(node, "role", where)
@@ -310,7 +339,9 @@ class _Reader:
         if "key" in tm and not has_each:
             raise RuleError("key: only makes sense with for_each:", tm.key_loc("key"))
         base = _name(tm.get("name"), "task name", tm.loc) if "name" in tm else role
-        at = self.expr(tm.get("at"), f"{where}: at (the task's point)", tm.loc, it=has_each)
+        at = self.expr(
+            tm.get("at"), f"{where}: at (the task's point)", tm.loc, it=has_each, kind="point"
+        )
         _check_constant_point(at)
         return TaskSpec(
             name=base,
@@ -319,7 +350,7 @@ class _Reader:
             when=self.expr(tm.get("when"), f"{where}: when", tm.loc, it=has_each)
             if "when" in tm
             else None,
-            for_each=self.expr(tm.get("for_each"), f"{where}: for_each", tm.loc)
+            for_each=self.expr(tm.get("for_each"), f"{where}: for_each", tm.loc, kind="list")
             if has_each
             else None,
             key=self.expr(tm.get("key"), f"{where}: key", tm.loc, it=True) if "key" in tm else None,
@@ -476,7 +507,7 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
         RuleError: With file, line and column of the first problem.
     """
     top = _top(text, filename)
-    reader = _Reader(filename)
+    reader = _Reader(filename, text)
     reader.roles = _roles(top)
     if "idle" not in top:
         raise RuleError("idle: must name the role of robots left without a task", top.loc)
@@ -550,7 +581,9 @@ def _definition(c: _Reader, name: str, node: YNode, kloc: Location) -> Definitio
             name,
             "rank",
             kloc,
-            expr=c.expr(node.get("rank"), f"definition {name}: rank (the list)", node.loc),
+            expr=c.expr(
+                node.get("rank"), f"definition {name}: rank (the list)", node.loc, kind="list"
+            ),
             by=c.expr(
                 node.get("by"),
                 f"definition {name}: by (the metric, smaller first)",

@@ -176,10 +176,7 @@ def parse_yaml(text: str, *, filename: str) -> YNode | None:
             return None
         return _convert(root, loader, filename, lines, depth=0, budget=[_MAX_NODES])
     except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        what = exc.problem or "broken YAML"
-        if exc.context:
-            what = f"{what} ({exc.context})"
+        what, mark = _explain(exc, text.splitlines())
         raise RuleError(
             f"YAML syntax error: {what}", None if mark is None else _loc(filename, mark)
         ) from None
@@ -198,6 +195,71 @@ def parse_yaml(text: str, *, filename: str) -> YNode | None:
     finally:
         if loader is not None:
             loader.dispose()
+
+
+_KEY_START = re.compile(r"^\s*(- +)?[^\s:#'\"][^:#]*$")
+
+
+def _explain(exc: yaml.MarkedYAMLError, lines: list[str]) -> tuple[str, Any]:
+    """What a YAML syntax error means in a coach's words, and the mark to point at."""
+    problem = exc.problem or "broken YAML"
+    mark, context = exc.problem_mark, exc.context_mark
+    if mark is None:
+        return problem, context
+    line = lines[mark.line] if mark.line < len(lines) else ""
+    if problem.startswith("expected <block end>"):
+        what = "list item ('- ')" if "sequence" in problem or "'-'" in problem else "key"
+        if what == "key" and "collection" in (exc.context or "") and context is not None:
+            return (
+                f"this key is lined up with the '- ' of the list at line {context.line + 1}, "
+                "not with the keys of its item: indent it like the key after the '- ' to "
+                "belong to that item (or less, to end the list)",
+                mark,
+            )
+        where = ""
+        if context is not None:
+            where = (
+                f" (the block it should belong to starts at line {context.line + 1}, "
+                f"column {context.column + 1})"
+            )
+        return (
+            f"this {what} is not lined up with the lines above it{where}: it is probably "
+            "mis-indented, here or on the line above; keys of one mapping, and the '- ' of "
+            "one list, must start in the same column",
+            mark,
+        )
+    if problem.startswith("mapping values are not allowed"):
+        if _KEY_START.match(line[: mark.column]):
+            return (
+                "this key is indented more than the key above it, so YAML reads it as part of "
+                "the value above; indent it like the key above (or, if it belongs to that "
+                "value, put that value in quotes)",
+                mark,
+            )
+        return (
+            "a ': ' inside a value: put the whole value in quotes, e.g. "
+            "when: \"possession == 'us'\"",
+            mark,
+        )
+    if "found character '\\t'" in problem or "found character '\t'" in problem:
+        return "a tab character: YAML indents with spaces only", mark
+    if (exc.context or "").startswith("while scanning a quoted scalar") and context is not None:
+        return (
+            f"the quote opened at line {context.line + 1}, column {context.column + 1} is never "
+            "closed",
+            context,
+        )
+    if (exc.context or "").startswith("while parsing a flow") and context is not None:
+        bracket = "[" if "sequence" in (exc.context or "") else "{"
+        return (
+            f"the '{bracket}' opened at line {context.line + 1}, column {context.column + 1} is "
+            "not closed, or a ',' is missing before this; an expression that starts with "
+            f"'{bracket}' must be in quotes",
+            mark,
+        )
+    if exc.context:
+        problem = f"{problem} ({exc.context})"
+    return problem, mark
 
 
 class _Loader(yaml.SafeLoader):

@@ -306,10 +306,14 @@ def test_nested_special_forms_shadow_it() -> None:
 
 def test_it_outside_special_forms_is_unknown() -> None:
     err = compile_error("it + 1")
-    assert err.message == "'it' is only defined inside by=, where= and to= arguments"
+    # The message says what the docs say: for_each tasks, a rank's by:, the special forms.
+    assert err.message == (
+        "'it' is only defined where there is an item: in a for_each task's at:, when: and "
+        "key:, in a rank's by:, and inside by=, where= and to= arguments"
+    )
     assert err.location == col(0)
     err = compile_error("sorted(xs, reverse=it)")
-    assert "'it' is only defined inside" in err.message
+    assert "'it' is only defined where there is an item" in err.message
 
 
 def test_it_bound_by_the_loader_is_a_free_name() -> None:
@@ -479,8 +483,39 @@ def test_syntax_error_location() -> None:
     assert err.message == "syntax error: invalid syntax"
     assert err.location == col(2)
     assert compile_error("").message == "expected an expression, got nothing"
-    assert compile_error("x = 1").message.startswith("syntax error: invalid syntax")
     assert ":=" not in compile_error("x = 1").message
+
+
+@pytest.mark.parametrize(
+    ("text", "offset", "message"),
+    [
+        ("referee = 'stop'", 8, "'=' cannot be used in an expression; did you mean '=='"),
+        ("n == 1 or ball.pos.x = 0", 21, "did you mean '=='"),
+        ("(n = 1)", 3, "did you mean '=='"),
+        ("n => 1", 2, "'=>' is not an operator; did you mean '>='?"),
+        ("n =< 1", 2, "'=<' is not an operator; did you mean '<='?"),
+    ],
+)
+def test_equals_for_comparison_says_what_was_meant(text: str, offset: int, message: str) -> None:
+    err = compile_error(text)
+    assert message in err.message and err.location == col(offset)
+
+
+def test_keyword_arguments_are_not_mistaken_for_comparisons() -> None:
+    assert ev("min(xs, by = it)") == 1
+    assert "did you mean '=='" in compile_error("min(xs, by=it) = 1").message
+
+
+def test_an_unclosed_quote_points_at_the_file_line_not_the_expression_line() -> None:
+    # The parser said "unterminated string literal (detected at line 2)": line 2 of the
+    # expression, when the coach's file has it at line 6.
+    err = compile_error("min(n,\n    'abc)")
+    assert err.location == Location("rules.yaml", 6, 5)
+    assert "never closed" in err.message and "detected at line" not in err.message
+    err = compile_error("[n, (n]")
+    assert "does not match" in err.message and "line" not in err.message.split("'('")[-1]
+    err = compile_error("(n,\n n]")
+    assert "on line 5" in err.message, err.message  # the file's line, not the expression's
 
 
 def test_multiline_expression_locations() -> None:

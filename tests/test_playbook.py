@@ -271,3 +271,80 @@ def test_strings_compared_with_known_words_are_checked_at_load(
 )
 def test_known_words_and_free_strings_load(when: str) -> None:
     parse_playbook(WORDS.replace("  - name: always\n", f'  - name: always\n    when: "{when}"\n'))
+
+
+# --- messages in a coach's words ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("change", "spot", "words"),
+    [
+        (  # a key less indented than its neighbours
+            ("  idle:     {color", " idle:     {color"),
+            (3, 2),
+            "this key is not lined up with the lines above it",
+        ),
+        (  # a key of the situation lined up with its '- '
+            ("    tasks:\n", "  tasks:\n"),
+            (7, 3),
+            "this key is lined up with the '- ' of the list at line 6",
+        ),
+        (  # a key indented more than the key above it
+            ("    tasks:\n", "      tasks:\n"),
+            (7, 12),
+            "this key is indented more than the key above it",
+        ),
+        (("    tasks:\n", "\ttasks:\n"), (7, 1), "a tab character"),
+        (  # ': ' in a plain value
+            ("at: defense_edge(ball.pos, margin=0.2)", "at: defense_edge(ball.pos, margin: 0.2)"),
+            (9, 42),
+            "a ': ' inside a value: put the whole value in quotes",
+        ),
+        (("name: always", 'name: "always'), (6, 11), "the quote opened at line 6, column 11"),
+    ],
+)
+def test_yaml_mistakes_are_said_in_a_coachs_words(
+    change: tuple[str, str], spot: tuple[int, int], words: str
+) -> None:
+    line, col, msg = where(MINI.replace(*change))
+    assert (line, col) == spot and words in msg, msg
+    assert "<block end>" not in msg
+
+
+def test_an_unquoted_list_in_for_each_gets_the_right_fix() -> None:
+    text = MINI.replace(
+        "        at: defense_edge(ball.pos, margin=0.2)",
+        "        for_each: [them.keeper, ball]\n        at: pos(it)",
+    )
+    line, col, msg = where(text)
+    assert (line, col) == (9, 19)
+    assert "must be in quotes" in msg and '"[them.keeper, ball]"' in msg
+    assert "(x, y)" not in msg
+    # Two plain numbers are not a point there either: a list was meant.
+    _, _, msg = where(text.replace("[them.keeper, ball]", "[1, 2]"))
+    assert '"[1, 2]"' in msg
+    # Brackets inside: YAML itself stumbles; the message still says to quote it.
+    _, _, msg = where(text.replace("[them.keeper, ball]", "[them.robots[0], ball]"))
+    assert "the '[' opened at line 9, column 19" in msg and "must be in quotes" in msg
+
+
+def test_a_list_where_a_point_belongs_says_both_fixes() -> None:
+    text = MINI.replace("at: defense_edge(ball.pos, margin=0.2)", "at: [ball.pos.x, 0]")
+    _, _, msg = where(text)
+    assert "a point is (x, y)" in msg and '"[ball.pos.x, 0]"' in msg
+
+
+def test_an_unclosed_quote_deep_in_the_file_names_the_file_line() -> None:
+    filler = "".join(f"  d{i}: {i}\n" for i in range(200))
+    text = MINI.replace(
+        "idle: idle\n", "idle: idle\ndefine:\n" + filler + '  late: "min(1, \'a)"\n'
+    )
+    line, col, msg = where(text)
+    assert line == 206 and col == len('  late: "min(1, ') + 1
+    assert "never closed" in msg and "detected at line" not in msg
+
+
+def test_equals_for_comparison_in_a_rules_file() -> None:
+    text = MINI.replace("  - name: always\n", "  - name: always\n    when: referee = 'stop'\n")
+    line, col, msg = where(text)
+    assert (line, col) == (7, len("    when: referee ") + 1) and "did you mean '=='" in msg
