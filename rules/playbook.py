@@ -45,7 +45,8 @@ TOP_KEYS = frozenset(
 )
 TASK_KEYS = frozenset({"role", "at", "when", "for_each", "key", "name"})
 SITUATION_KEYS = frozenset({"name", "when", "tasks", "description"})
-_NAME = re.compile(r"^[a-z_][a-z0-9_]*$")
+_NAME = re.compile(r"^[a-z_][a-z0-9_]{0,63}$")
+"""A name in a rules file: lower-case letters, digits and underscores, at most 64 of them."""
 _COLOR = re.compile(r"^#[0-9a-fA-F]{6}$")
 
 
@@ -426,7 +427,8 @@ def _name(node: YNode | None, what: str, where: Location) -> str:
     text = expect_str(node, what, where)
     if not _NAME.match(text):
         raise RuleError(
-            f"{what} {text!r} must be a lower-case name (letters, digits, underscores)",
+            f"{what} {text[:40]!r} must be a lower-case name (letters, digits, underscores; "
+            "at most 64)",
             node.loc if node else where,
         )
     return text
@@ -451,7 +453,7 @@ def _roles(top: YMap) -> dict[str, Role]:
     for rname, value in rnode.items():
         kloc = rnode.key_loc(rname)
         if not isinstance(rname, str) or not _NAME.match(rname):
-            raise RuleError(f"role name {rname!r} must be a lower-case name", kloc)
+            raise RuleError(f"role name {str(rname)[:40]!r} must be a lower-case name", kloc)
         rm = expect_map(value, f"role {rname}", kloc)
         rm.check_keys(frozenset({"color", "description"}), what=f"role {rname}")
         color = expect_str(rm.get("color"), f"role {rname} color", rm.loc)
@@ -478,7 +480,7 @@ def _definition_names(dnode: YMap | None) -> list[str]:
     for dname in dnode.entries:
         kloc = dnode.key_loc(dname)
         if not isinstance(dname, str) or not _NAME.match(dname):
-            raise RuleError(f"definition name {dname!r} must be a lower-case name", kloc)
+            raise RuleError(f"definition name {str(dname)[:40]!r} must be a lower-case name", kloc)
         if dname in WORLD_NAMES or dname == "it":
             raise RuleError(f"{dname!r} is a built-in name; choose another name", kloc)
         names.append(dname)
@@ -601,7 +603,8 @@ def _definition(c: _Reader, name: str, node: YNode, kloc: Location) -> Definitio
         for oname, onode in om.items():
             if not isinstance(oname, str) or not _NAME.match(oname):
                 raise RuleError(
-                    f"option name {oname!r} must be a lower-case name", om.key_loc(oname)
+                    f"option name {str(oname)[:40]!r} must be a lower-case name",
+                    om.key_loc(oname),
                 )
             options.append(
                 (oname, c.expr(onode, f"definition {name}: option {oname}", om.key_loc(oname)))

@@ -348,3 +348,12 @@ def test_equals_for_comparison_in_a_rules_file() -> None:
     text = MINI.replace("  - name: always\n", "  - name: always\n    when: referee = 'stop'\n")
     line, col, msg = where(text)
     assert (line, col) == (7, len("    when: referee ") + 1) and "did you mean '=='" in msg
+
+
+def test_names_are_short() -> None:
+    """Role, task and situation names end up in every frame's result: they are names."""
+    line, _, msg = where(MINI.replace("  - name: always", "  - name: " + "a" * 65))
+    assert line == 6 and "at most 64" in msg
+    parse_playbook(MINI.replace("  - name: always", "  - name: " + "a" * 64))
+    _, _, msg = where(MINI.replace("defender", "d" * 65))
+    assert "must be a lower-case name" in msg
