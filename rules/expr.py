@@ -13,8 +13,11 @@ strings at most 10,000 items, text at most 5,000 characters, nesting at most 100
 exponents at most 64, and every evaluation spends from its frame's
 :class:`rules.budget.Budget`.
 
-The modules behind it: :mod:`rules.sourcemap` (positions), :mod:`rules.operators`,
-:mod:`rules.calls` (argument binding), :mod:`rules.scopes` and :mod:`rules.budget`.
+The modules behind it: :mod:`rules.compiler` (the core: dispatch and constant folding) and
+its node handlers :mod:`rules.compile_values`, :mod:`rules.compile_operators` and
+:mod:`rules.compile_calls`; :mod:`rules.operators` and :mod:`rules.calls` (what the closures
+run), :mod:`rules.sourcemap` (positions), :mod:`rules.syntax` (syntax errors in a coach's
+words), :mod:`rules.vocabulary` (known words), :mod:`rules.scopes` and :mod:`rules.budget`.
 """
 
 from __future__ import annotations
@@ -25,7 +28,10 @@ from collections.abc import Collection, Mapping, Sequence
 from typing import Any
 
 from .budget import ITEM_STEPS, WORK_LIMIT, Budget
-from .compiler import MAX_DEPTH, Compiled, Compiler
+from .compile_calls import HANDLERS as CALL_NODES
+from .compile_operators import HANDLERS as OPERATOR_NODES
+from .compile_values import HANDLERS as VALUE_NODES
+from .compiler import MAX_DEPTH, Compiled, Compiler, Handler
 from .errors import EvalError, Location, RuleError
 from .library import FunctionError, type_name
 from .scopes import BudgetScope, ItScope, bind_it, frame_budget
@@ -46,6 +52,8 @@ __all__ = [
 
 MAX_TEXT = 5000
 """Longest expression text, in characters."""
+HANDLERS: dict[type, Handler] = {**VALUE_NODES, **OPERATOR_NODES, **CALL_NODES}
+"""Every node type the language allows, and the function that compiles it."""
 
 
 class Expr:
@@ -185,7 +193,7 @@ def compile_expr(
             location,
         )
     source = SourceMap(text, location)
-    compiler = Compiler(source, frozenset(names), fold_budget, vocabularies)
+    compiler = Compiler(source, frozenset(names), HANDLERS, fold_budget, vocabularies)
     if not text.strip():
         raise RuleError("expected an expression, got nothing", location)
     m = STATEMENT.match(text)

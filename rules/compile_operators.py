@@ -1,0 +1,207 @@
+"""Compiling operators and conditions: arithmetic, ``not``, ``and``/``or``, comparison chains
+(with the check of strings compared with known words) and ``a if c else b``.
+
+The operations themselves, on values, are in :mod:`rules.operators`.
+"""
+
+from __future__ import annotations
+
+import ast
+from collections.abc import Mapping
+from typing import Any
+
+from .calls import Fn
+from .compiler import Compiled, Compiler, Handler
+from .errors import EvalError, Location
+from .library import FunctionError, truth
+from .operators import BAD_BINOPS, BINOPS, CMPOPS, UNARYOPS, Comparison, add, sum_steps
+from .vocabulary import string_literals
+
+__all__ = ["HANDLERS"]
+
+
+def compile_bin_op(c: Compiler, node: ast.BinOp, depth: int, bound: bool) -> Compiled:
+    """``a + b`` and the other arithmetic operators (bitwise ones are refused, with why)."""
+    entry = BINOPS.get(type(node.op))
+    if entry is None:
+        message = BAD_BINOPS.get(type(node.op), "this operator is not supported")
+        symbol = message.split("'")[1] if "'" in message else ""
+        raise c.error(message, c.source.op_loc(node.left, node.right, symbol))
+    symbol, op = entry
+    left = c.compile(node.left, depth, bound)
+    right = c.compile(node.right, depth, bound)
+    lfn, rfn = left.fn, right.fn
+    loc = c.source.op_loc(node.left, node.right, symbol)
+
+    if op is add:
+
+        def plus(scope: Mapping[str, Any]) -> Any:
+            a, b = lfn(scope), rfn(scope)
+            ta = type(a)
+            if ta is list or ta is tuple or ta is str:  # joining lists or strings: pay
+                scope.budget.spend(sum_steps(a, b), loc)  # type: ignore[attr-defined]
+            try:
+                return add(a, b)
+            except FunctionError as e:
+                raise EvalError(e.message, loc) from None
+
+        return c.fold(plus, [left, right])
+
+    def binop(scope: Mapping[str, Any]) -> Any:
+        try:
+            return op(lfn(scope), rfn(scope))
+        except FunctionError as e:
+            raise EvalError(e.message, loc) from None
+        except ZeroDivisionError:
+            raise EvalError("division by zero", loc) from None
+        except ArithmeticError:
+            raise EvalError("the result is too large", loc) from None
+
+    return c.fold(binop, [left, right])
+
+
+def compile_unary_op(c: Compiler, node: ast.UnaryOp, depth: int, bound: bool) -> Compiled:
+    """``-a``, ``+a``, ``not a``."""
+    """``a + b`` and the other arithmetic operators (bitwise ones are refused, with why)."""
+    op = UNARYOPS.get(type(node.op))
+    if op is None:
+        raise c.error("'~' is not supported (use 'not' or '-')", node)
+    operand = c.compile(node.operand, depth, bound)
+    ofn = operand.fn
+    loc = c.loc(node)
+
+    def unary(scope: Mapping[str, Any]) -> Any:
+        try:
+            return op(ofn(scope))
+        except FunctionError as e:
+            raise EvalError(e.message, loc) from None
+
+    return c.fold(unary, [operand])
+
+
+def compile_bool_op(c: Compiler, node: ast.BoolOp, depth: int, bound: bool) -> Compiled:
+    """``a and b``, ``a or b`` (short-circuit; a Vec has no truth value)."""
+    """``-a``, ``+a``, ``not a``."""
+    values = [c.compile(v, depth, bound) for v in node.values]
+    items = [(v.fn, c.loc(n)) for v, n in zip(values, node.values, strict=True)]
+
+    def test(value: Any, loc: Location) -> bool:
+        if value is True or value is False:
+            return value
+        try:
+            return truth(value)
+        except FunctionError as e:
+            raise EvalError(e.message, loc) from None
+
+    if isinstance(node.op, ast.And):
+
+        def and_(scope: Mapping[str, Any]) -> bool:
+            return all(test(fn(scope), loc) for fn, loc in items)
+
+        return c.fold(and_, values)
+
+    def or_(scope: Mapping[str, Any]) -> bool:
+        return any(test(fn(scope), loc) for fn, loc in items)
+
+    return c.fold(or_, values)
+
+
+def compile_compare(c: Compiler, node: ast.Compare, depth: int, bound: bool) -> Compiled:
+    """A comparison chain ``a < b <= c``; strings compared with known words are checked."""
+    """``a and b``, ``a or b`` (short-circuit; a Vec has no truth value)."""
+    first = c.compile(node.left, depth, bound)
+    parts = [first]
+    chain: list[tuple[Comparison, Fn, Location]] = []
+    prev: ast.AST = node.left
+    for cmp, right_node in zip(node.ops, node.comparators, strict=True):
+        entry = CMPOPS.get(type(cmp))
+        if entry is None:
+            symbol = "is not" if isinstance(cmp, ast.IsNot) else "is"
+            better = "!=" if symbol == "is not" else "=="
+            raise c.error(
+                f"'{symbol}' is not supported (use '{better}')",
+                c.source.op_loc(prev, right_node, symbol),
+            )
+        symbol, op = entry
+        right = c.compile(right_node, depth, bound)
+        _check_words(c, parts[-1], prev, type(cmp), right, right_node)
+        parts.append(right)
+        chain.append((op, right.fn, c.source.op_loc(prev, right_node, symbol)))
+        prev = right_node
+    ffn = first.fn
+
+    if len(chain) == 1:
+        op, rfn, loc = chain[0]
+
+        def compare1(scope: Mapping[str, Any]) -> bool:
+            a, b = ffn(scope), rfn(scope)
+            try:
+                return op(a, b, scope.budget, loc)  # type: ignore[attr-defined]
+            except FunctionError as e:
+                raise EvalError(e.message, loc) from None
+
+        return c.fold(compare1, parts)
+
+    def compare(scope: Mapping[str, Any]) -> bool:
+        left = ffn(scope)
+        for op, rfn, loc in chain:
+            right = rfn(scope)
+            try:
+                if not op(left, right, scope.budget, loc):  # type: ignore[attr-defined]
+                    return False
+            except FunctionError as e:
+                raise EvalError(e.message, loc) from None
+            left = right
+        return True
+
+    return c.fold(compare, parts)
+
+
+def _check_words(
+    c: Compiler, left: Compiled, left_node: ast.AST, op: type, right: Compiled, right_node: ast.AST
+) -> None:
+    """Refuses a string literal compared with a value whose strings are known."""
+    if op in (ast.Eq, ast.NotEq):
+        pairs = [(left.vocab, right_node), (right.vocab, left_node)]
+    elif op in (ast.In, ast.NotIn):
+        pairs = [(left.vocab, right_node)]
+    else:
+        return
+    for vocab, literal_node in pairs:
+        if vocab is not None:
+            for word, at in string_literals(literal_node):
+                vocab.check(word, c.loc(at))
+
+
+def compile_if_exp(c: Compiler, node: ast.IfExp, depth: int, bound: bool) -> Compiled:
+    """``a if condition else b``."""
+    """A comparison chain ``a < b <= c``; strings compared with known words are checked."""
+    test = c.compile(node.test, depth, bound)
+    body = c.compile(node.body, depth, bound)
+    orelse = c.compile(node.orelse, depth, bound)
+    tfn, bfn, efn = test.fn, body.fn, orelse.fn
+    loc = c.loc(node.test)
+
+    def ifexp(scope: Mapping[str, Any]) -> Any:
+        cond = tfn(scope)
+        if cond is not True and cond is not False:
+            try:
+                cond = truth(cond)
+            except FunctionError as e:
+                raise EvalError(e.message, loc) from None
+        return bfn(scope) if cond else efn(scope)
+
+    return c.fold(ifexp, [test, body, orelse])
+
+
+# --- building values ----------------------------------------------------------------------
+
+
+HANDLERS: dict[type, Handler] = {
+    ast.BinOp: compile_bin_op,
+    ast.UnaryOp: compile_unary_op,
+    ast.BoolOp: compile_bool_op,
+    ast.Compare: compile_compare,
+    ast.IfExp: compile_if_exp,
+}
+"""The handlers of this module, by node type."""

@@ -1,0 +1,226 @@
+"""Compiling the nodes that read or build values: constants, names, attributes, items,
+slices, points ``(x, y)`` and lists.
+
+Each ``compile_*`` function is the handler of one node type (see :data:`HANDLERS`); it checks
+the node at compile time and returns the closure that evaluates it.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import operator
+from collections.abc import Mapping
+from typing import Any
+
+from .budget import copy_steps
+from .compiler import ATTRS, CONSTANT_NAMES, Compiled, Compiler, Handler, attr_message, constant
+from .errors import EvalError, Location, hint
+from .geometry import Vec
+from .library import FUNCTIONS, MAX_STRING, FunctionError, is_number, new_vec, show
+from .operators import BIG, LISTS, as_index, item
+from .vocabulary import ATTRIBUTE_WORDS
+
+__all__ = ["HANDLERS"]
+
+
+def compile_constant(c: Compiler, node: ast.Constant, depth: int, bound: bool) -> Compiled:
+    """A literal: numbers within any float, strings within the cap; no bytes, no complex."""
+    v = node.value
+    if isinstance(v, bool) or v is None:
+        return constant(v)
+    if isinstance(v, int):
+        if not -BIG <= v <= BIG:
+            raise c.error("this number is too large", node)
+        return constant(v)
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            raise c.error("this number is too large", node)
+        return constant(v)
+    if isinstance(v, str):
+        if len(v) > MAX_STRING:
+            raise c.error(f"strings may have at most {MAX_STRING:,} characters", node)
+        return constant(v)
+    if isinstance(v, complex):
+        raise c.error("complex numbers are not supported", node)
+    raise c.error(f"{type(v).__name__} literals are not supported", node)
+
+
+def compile_name(c: Compiler, node: ast.Name, depth: int, bound: bool) -> Compiled:
+    """A name the expression may read (``true``/``false``/``none``, ``it`` where bound)."""
+    """A literal: numbers within any float, strings within the cap; no bytes, no complex."""
+    name = node.id
+    if name in CONSTANT_NAMES:
+        return constant(CONSTANT_NAMES[name])
+    if name.startswith("_"):
+        raise c.error(f"names starting with '_' are not allowed ('{name}')", node)
+    if not (bound and name == "it"):
+        if name not in c.names:
+            raise c.error(_unknown_name(c, name, bound), node)
+        c.free.add(name)
+    loc = c.loc(node)
+
+    def lookup(scope: Mapping[str, Any]) -> Any:
+        try:
+            return scope[name]
+        except KeyError:
+            raise EvalError(f"'{name}' has no value here", loc) from None
+
+    return Compiled(lookup, vocab=None if bound and name == "it" else c.vocabularies.get(name))
+
+
+def _unknown_name(c: Compiler, name: str, bound: bool) -> str:
+    if name in FUNCTIONS:
+        return f"'{name}' is a function; call it like {FUNCTIONS[name].signature}"
+    known = set(c.names) | ({"it"} if bound else set())
+    if name == "it":
+        return (
+            "'it' is only defined where there is an item: in a for_each task's at:, when: "
+            "and key:, in a rank's by:, and inside by=, where= and to= arguments"
+        )
+    return f"unknown name '{name}'" + hint(name, known)
+
+
+def compile_attribute(c: Compiler, node: ast.Attribute, depth: int, bound: bool) -> Compiled:
+    """``obj.attr``: ``x``/``y`` of a Vec, or an attribute a world type whitelists."""
+    """A name the expression may read (or ``true``/``false``/``none``, or ``it`` where bound)."""
+    attr = node.attr
+    loc = c.source.end_loc(node, len(attr))
+    if attr.startswith("_"):
+        raise c.error(f"attributes starting with '_' are not allowed ('{attr}')", loc)
+    value = c.compile(node.value, depth, bound)
+    vfn = value.fn
+    if attr in ("x", "y"):
+        index = 0 if attr == "x" else 1
+
+        def vec_part(scope: Mapping[str, Any]) -> Any:
+            obj = vfn(scope)
+            if type(obj) is Vec:
+                return obj[index]
+            raise EvalError(attr_message(obj, attr), loc)
+
+        return c.fold(vec_part, [value])
+    # The types whose EXPR_ATTRS whitelist this name; nothing else is ever read.
+    owners = frozenset(t for t, allowed in ATTRS.items() if attr in allowed)
+    read = operator.attrgetter(attr)
+
+    def get(scope: Mapping[str, Any]) -> Any:
+        obj = vfn(scope)
+        if type(obj) in owners:
+            r = read(obj)
+            return list(r) if type(r) is tuple else r
+        raise EvalError(attr_message(obj, attr), loc)
+
+    result = c.fold(get, [value])
+    result.vocab = ATTRIBUTE_WORDS.get(attr)
+    return result
+
+
+def compile_subscript(c: Compiler, node: ast.Subscript, depth: int, bound: bool) -> Compiled:
+    """``xs[i]`` (a list item or a Vec part) or ``xs[a:b:c]``."""
+    """``obj.attr``: ``x``/``y`` of a Vec, or an attribute a world type whitelists."""
+    value = c.compile(node.value, depth, bound)
+    vfn = value.fn
+    vloc = c.loc(node.value)
+    if isinstance(node.slice, ast.Slice):
+        return _slice(c, node.slice, value, vloc, depth, bound)
+    sl = node.slice
+    if isinstance(sl, ast.Constant) and isinstance(sl.value, str):
+        if sl.value.startswith("_"):
+            raise c.error("names starting with '_' are not allowed", sl)
+        raise c.error(f"expected a number as index, got string {sl.value!r}", sl)
+    index = c.compile(sl, depth, bound)
+    ifn = index.fn
+    iloc = c.loc(sl)
+
+    def item_(scope: Mapping[str, Any]) -> Any:
+        xs = vfn(scope)
+        i = ifn(scope)
+        try:
+            return item(xs, i)
+        except FunctionError as e:
+            raise EvalError(e.message, iloc if e.arg == "index" else vloc) from None
+
+    return c.fold(item_, [value, index])
+
+
+def _slice(
+    c: Compiler, sl: ast.Slice, value: Compiled, vloc: Location, depth: int, bound: bool
+) -> Compiled:
+    """``xs[i]`` (a list item or a Vec part) or ``xs[a:b:c]``."""
+    vfn = value.fn
+    parts = []
+    for part in (sl.lower, sl.upper, sl.step):
+        parts.append(constant(None) if part is None else c.compile(part, depth, bound))
+    lo, hi, st = (p.fn for p in parts)
+    locs = [vloc if p is None else c.loc(p) for p in (sl.lower, sl.upper, sl.step)]
+
+    def bound_of(v: Any, k: int) -> int | None:
+        if v is None:
+            return None
+        try:
+            return as_index(v, "a slice bound")
+        except FunctionError as e:
+            raise EvalError(e.message, locs[k]) from None
+
+    def slice_(scope: Mapping[str, Any]) -> Any:
+        xs = vfn(scope)
+        a, b, step = bound_of(lo(scope), 0), bound_of(hi(scope), 1), bound_of(st(scope), 2)
+        if type(xs) not in LISTS:
+            raise EvalError(f"cannot slice {show(xs)} (only lists can be sliced)", vloc)
+        if step == 0:
+            raise EvalError("the slice step cannot be zero", locs[2])
+        r = list(xs[a:b:step])
+        scope.budget.spend(copy_steps(len(r)), vloc)  # type: ignore[attr-defined]
+        return r
+
+    return Compiled(slice_)
+
+
+# --- operators ----------------------------------------------------------------------------
+
+
+def compile_tuple(c: Compiler, node: ast.Tuple, depth: int, bound: bool) -> Compiled:
+    """``(x, y)``: a point from two numbers (no other tuples)."""
+    if len(node.elts) != 2 or any(isinstance(e, ast.Starred) for e in node.elts):
+        raise c.error(
+            f"(a, b) makes a point from two numbers; a tuple of {len(node.elts)} is not "
+            "allowed (use [...] for a list)",
+            node,
+        )
+    xs = c.compile(node.elts[0], depth, bound)
+    ys = c.compile(node.elts[1], depth, bound)
+    xfn, yfn = xs.fn, ys.fn
+    xloc, yloc = c.loc(node.elts[0]), c.loc(node.elts[1])
+
+    def point(scope: Mapping[str, Any]) -> Vec:
+        x, y = xfn(scope), yfn(scope)
+        if not is_number(x):
+            raise EvalError(f"a point (x, y) needs a number for x, got {show(x)}", xloc)
+        if not is_number(y):
+            raise EvalError(f"a point (x, y) needs a number for y, got {show(y)}", yloc)
+        return new_vec(float(x), float(y))
+
+    return c.fold(point, [xs, ys])
+
+
+def compile_list(c: Compiler, node: ast.List, depth: int, bound: bool) -> Compiled:
+    """``[a, b, ...]``."""
+    """``(x, y)``: a point from two numbers (no other tuples)."""
+    elts = [c.compile(e, depth, bound).fn for e in node.elts]
+
+    def list_(scope: Mapping[str, Any]) -> list[Any]:
+        return [e(scope) for e in elts]
+
+    return Compiled(list_)
+
+
+HANDLERS: dict[type, Handler] = {
+    ast.Constant: compile_constant,
+    ast.Name: compile_name,
+    ast.Attribute: compile_attribute,
+    ast.Subscript: compile_subscript,
+    ast.Tuple: compile_tuple,
+    ast.List: compile_list,
+}
+"""The handlers of this module, by node type."""
