@@ -87,10 +87,6 @@ class _TooManyTasks(WorkLimitError):
     """A situation makes more tasks than a frame may hold: the frame stops."""
 
 
-def _line(loc: Location | None) -> str:
-    return "" if loc is None else f" (line {loc.line})"
-
-
 class Scope(dict[str, Any]):
     """The names an expression sees: the world's, then the playbook's definitions (lazy).
 
@@ -264,7 +260,7 @@ def _expand(
     """
     out: list[tuple[str, str, Vec]] = []
     budget = scope.budget
-    budget.owner, budget.where = where, spec.loc
+    budget.owner, budget.where = (where, spec.loc), spec.loc
     try:
         if spec.for_each is None:
             if spec.when is not None and not _truth(spec.when(scope), spec.when):

@@ -46,7 +46,8 @@ class Budget:
         limit: Steps the frame started with.
         left: Steps left; negative once the budget ran out.
         owner: What is running: ``str(owner)`` names it in the error, e.g. ``definition
-            'threats' (line 71)`` (an object, so that naming costs nothing until needed).
+            'threats' (line 71)``, or a ``(text, Location)`` pair (the line is added); an
+            object, so that naming costs nothing until needed.
         where: Where ``owner`` is in the file: the error's place when the spending code
             gave none.
     """
@@ -80,8 +81,12 @@ class Budget:
 
     def error(self, loc: Location | None = None) -> WorkLimitError:
         """The error that says the budget ran out, and while running what."""
+        owner = self.owner
+        if isinstance(owner, tuple):  # (what, where it starts): named with its line
+            what, start = owner
+            owner = f"{what} (line {start.line})" if start is not None else what
         return WorkLimitError(
-            f"{self.owner} did more than {self.limit:,} steps of work this frame (the limit "
+            f"{owner} did more than {self.limit:,} steps of work this frame (the limit "
             "that keeps every frame fast: see 'Limits' in rules/README.md)",
             loc or self.where,
         )
