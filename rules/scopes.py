@@ -12,7 +12,7 @@ from typing import Any
 
 from .budget import Budget
 
-__all__ = ["BudgetScope", "ItScope", "bind_it", "frame_budget", "with_budget"]
+__all__ = ["BudgetScope", "ItScope", "bind_it", "frame_budget"]
 
 
 class ItScope(Mapping[str, Any]):
@@ -61,13 +61,6 @@ def frame_budget(scope: Mapping[str, Any]) -> Budget:
     """The budget ``scope`` carries for its frame, or a fresh one when it has none."""
     budget = getattr(scope, "budget", None)
     return budget if type(budget) is Budget else Budget()
-
-
-def with_budget(scope: Mapping[str, Any]) -> Mapping[str, Any]:
-    """``scope`` itself when it carries a budget, else it wrapped with a fresh one."""
-    if type(getattr(scope, "budget", None)) is Budget:
-        return scope
-    return BudgetScope(scope, Budget())
 
 
 def bind_it(scope: Mapping[str, Any], item: Any) -> ItScope:
