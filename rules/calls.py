@@ -148,19 +148,24 @@ def sizes(args: Sequence[Any], varargs: bool = False) -> int:
 def _checked(r: Any, args: Sequence[Any], budget: Any, loc: Location, name: str) -> Any:
     """``r`` after checking it is finite and paying for a list or string the call built."""
     tr = type(r)
-    if tr is list or tr is str:
+    if tr is Vec:
+        if r.x - r.x == 0.0 and r.y - r.y == 0.0:  # finite (NaN and inf give NaN)
+            return r
+    elif tr is list or tr is str:
         if all(r is not a for a in args):
             budget.spend(copy_steps(len(r)) if tr is list else char_steps(len(r)), loc)
-    elif tr is float or tr is Vec:
-        try:
-            finite(r)
-        except FunctionError as e:
-            raise EvalError(f"{name}(): {e.message}", loc) from None
+        return r
+    elif tr is not float:
+        return r
+    try:
+        finite(r)
+    except FunctionError as e:
+        raise EvalError(f"{name}(): {e.message}", loc) from None
     return r
 
 
-def _sized(t: type) -> bool:
-    return t is list or t is tuple or t is str
+_SIZED = frozenset({list, tuple, str})
+"""Types whose size a call pays for."""
 
 
 def call_closure(
@@ -188,7 +193,7 @@ def call_closure(
 
         def call1(scope: Mapping[str, Any]) -> Any:
             a = t0(scope)
-            if _sized(type(a)):
+            if type(a) in _SIZED:
                 scope.budget.spend(sizes((a,)), loc)  # type: ignore[attr-defined]
             try:
                 r = impl(a)
@@ -206,7 +211,7 @@ def call_closure(
         def call2(scope: Mapping[str, Any]) -> Any:
             a = t0(scope)
             b = t1(scope)
-            if _sized(type(a)) or _sized(type(b)):
+            if type(a) in _SIZED or type(b) in _SIZED:
                 scope.budget.spend(sizes((a, b)), loc)  # type: ignore[attr-defined]
             try:
                 r = impl(a, b)
@@ -225,7 +230,7 @@ def call_closure(
             a = t0(scope)
             b = t1(scope)
             c = t2(scope)
-            if _sized(type(a)) or _sized(type(b)) or _sized(type(c)):
+            if type(a) in _SIZED or type(b) in _SIZED or type(c) in _SIZED:
                 scope.budget.spend(sizes((a, b, c)), loc)  # type: ignore[attr-defined]
             try:
                 r = impl(a, b, c)
