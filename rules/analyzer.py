@@ -73,7 +73,7 @@ class Analysis:
 
 RANK_STEPS = 4
 """What ranking one item costs beyond its metric and the sort: remembering it, re-ranking."""
-MAX_TASKS = 1000
+MAX_TASKS = 256
 """Most tasks one frame may make (a team has at most 16 robots; the rest would only drop)."""
 MAX_KEY = 64
 """Longest per-item task key, in characters: a key tells items apart, it is not a document."""

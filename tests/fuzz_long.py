@@ -124,9 +124,7 @@ def hostile() -> None:
             if outcome == "ran" and frame.errors:
                 outcome = f"error: {frame.errors[0].message[:60]}"
         print(f"{path.name:<36}{load:>9.1f}{max(times):>10.1f}{steps:>10,}  {outcome}")
-    print(
-        "frame ms = the slowest of 12 frames (analysis only: the solver gets at most 1,000 tasks)"
-    )
+    print("frame ms = the slowest of 12 frames, analysis only (the solver sees 16 tasks at most)")
 
 
 CALIBRATION = {

@@ -32,7 +32,7 @@ PLAYBOOKS: dict[str, tuple[int, str]] = {
     "sorted_definitions.yaml": (0, "did more than 200,000 steps of work this frame"),
     "map_long_strings.yaml": (11, "definition 'words' (line 11) did more than 200,000 steps"),
     "for_each_long_keys.yaml": (16, "a task key is an id of at most 64 characters"),
-    "for_each_many_tasks.yaml": (10, "made more than 1,000 tasks this frame"),
+    "for_each_many_tasks.yaml": (11, "made more than 256 tasks this frame"),
     "huge_point_runtime.yaml": (10, "more than 1000 m from the centre spot"),
     "huge_point.yaml": (10, "more than 1000 m from the centre spot"),
     "huge_point_pair.yaml": (10, "must be between -1000 and 1000"),
