@@ -701,6 +701,7 @@ def _in_defense_area(f: FieldGeometry, p: Any, side: Any, margin: Any) -> bool:
     "defence area grown by margin (the classic defender spot); the middle of the front edge if "
     "p is the goal centre, the side edge at the goal line if p is behind it.",
     field=True,
+    choices={"side": SIDES},
 )
 def _defense_edge(f: FieldGeometry, p: Any, margin: Any, side: Any) -> Vec:
     q = _point(p, "p")

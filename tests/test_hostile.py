@@ -19,11 +19,16 @@ from pathlib import Path
 import pytest
 from rolecall.app.cli import main
 
-from tests.conftest import ROOT, SCENARIOS
+from tests.conftest import ROOT
 
 HOSTILE = ROOT / "tests" / "hostile"
 SEQUENCE = HOSTILE / "ball_crosses_halfway.scenario.yaml"
-WITH_EXPECT = SCENARIOS / "fig3_free_kick.yaml"
+# A world and an expectation that names nothing the hostile rules lack, so that check runs them.
+WITH_EXPECT_TEXT = (
+    "field: division_b\nreferee: normal_start\n"
+    "us: {color: yellow, keeper: 0, robots: {0: [-4.2, 0], 1: [-1, 1], 2: [-1, -1]}}\n"
+    "them: {color: blue, robots: {0: [4, 0], 1: [1, 0]}}\nball: [0.5, 0.2]\nexpect: {dropped: 0}\n"
+)
 
 # file -> (line, words): where the located message points and what it says.
 PLAYBOOKS: dict[str, tuple[int, str]] = {
@@ -87,9 +92,11 @@ def test_a_hostile_playbook_is_a_located_message_from_analyze(name: str) -> None
 
 
 @pytest.mark.parametrize("name", sorted(PLAYBOOKS))
-def test_a_hostile_playbook_is_a_located_message_from_check(name: str) -> None:
+def test_a_hostile_playbook_is_a_located_message_from_check(name: str, tmp_path: Path) -> None:
     _, words = PLAYBOOKS[name]
-    code, text, _ = run("check", "--rules", str(HOSTILE / name), str(WITH_EXPECT))
+    scenario = tmp_path / "world.yaml"
+    scenario.write_text(WITH_EXPECT_TEXT)
+    code, text, _ = run("check", "--rules", str(HOSTILE / name), str(scenario))
     assert code == 1
     assert "Traceback" not in text and words in text, text
     assert re.search(rf"{re.escape(name)}:\d+", text), text

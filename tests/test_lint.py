@@ -93,7 +93,8 @@ def test_a_when_that_fails_on_some_worlds_is_reported() -> None:
 
 
 def test_parts_that_never_run_are_notes_not_errors() -> None:
-    text = SHIPPED.replace("when: referee == 'stop'", "when: referee == 'stopp'").replace(
+    # A misspelt command (referee == 'stopp') is a load error now: never applies on purpose.
+    text = SHIPPED.replace("when: referee == 'stop'", "when: referee == 'stop' and false").replace(
         "      - role: clearer\n        at: (-0.8, 0)",
         "      - role: clearer\n        when: ball.pos.x > 100\n        at: (-0.8, 0)",
     )
@@ -105,7 +106,9 @@ def test_parts_that_never_run_are_notes_not_errors() -> None:
     assert task.location.line == line_col(text, "role: clearer", SHIPPED.index("kickoff_them"))[0]
     assert "situation 'stop' never applies" in stop.message
     assert stop.location is not None
-    assert (stop.location.line, stop.location.column) == line_col(text, "referee == 'stopp'")
+    assert (stop.location.line, stop.location.column) == line_col(
+        text, "referee == 'stop' and false"
+    )
     assert str(stop).startswith(f"coach.yaml:{stop.location.line}:")
     assert ": note: situation 'stop'" in str(stop)
 
