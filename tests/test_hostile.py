@@ -43,7 +43,7 @@ PLAYBOOKS: dict[str, tuple[int, str]] = {
     "huge_point_pair.yaml": (10, "must be between -1000 and 1000"),
     "digits_4301.yaml": (2, "cannot read this number (4,301 characters long)"),
     "huge_int_hysteresis.yaml": (7, "must be a finite number, got a number of 401 digits"),
-    "huge_hysteresis.yaml": (7, "must be between -1000 and 1000"),
+    "huge_hysteresis.yaml": (7, "assignment.hysteresis must be at most 1000 metres"),
     "yaml_tag_mapping.yaml": (2, "YAML tags like"),
     "yaml_tag_sequence.yaml": (5, "YAML tags like"),
 }

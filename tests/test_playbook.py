@@ -187,7 +187,7 @@ def test_a_shared_name_gives_exclusive_tasks_one_key() -> None:
         (
             ("idle: idle\n", "idle: idle\nassignment: {hysteresis: 2000}\n"),
             (5, 26),
-            "must be between -1000 and 1000",
+            "must be at most 1000 metres",
         ),
         # Points known at load must be on or near the field (1 km).
         (("defense_edge(ball.pos, margin=0.2)", "(1.7e308, 1.7e308)"), (9, 13), "1000 m"),
