@@ -7,11 +7,12 @@ assignment's hysteresis and the decisions' memory. Everything the app draws come
 from __future__ import annotations
 
 import time
+from collections.abc import Hashable, Iterable, Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..assign import Hysteresis
+from ..assign import Hysteresis, HysteresisStep
 from .analyzer import Analysis, DecisionState, TaskInfo, analyze
 from .errors import RuleError
 from .geometry import Vec
@@ -50,6 +51,9 @@ class FrameResult:
         stand_in_keeper: The robot standing in as keeper because the designated keeper is out
             of play (see :meth:`Planner.step`), or None.
         cost_unit: Unit of the four scores above and of the margin: ``"m"`` or ``"s"``.
+        agents: Ids of the robots the assigner saw, in the order of ``cost``'s rows.
+        cost: The cost matrix assigned (robots × ``tasks``): with ``agents`` and the task
+            keys it is all :meth:`Planner.replay` needs to run the hysteresis again.
     """
 
     team: str
@@ -72,6 +76,8 @@ class FrameResult:
     optimal_assignment: dict[int, str] = field(default_factory=dict)
     stand_in_keeper: int | None = None
     cost_unit: str = "m"
+    agents: tuple[int, ...] = ()
+    cost: np.ndarray | None = field(default=None, compare=False, repr=False)
 
     def role_counts(self) -> dict[str, int]:
         """Number of kept tasks per role."""
@@ -89,6 +95,13 @@ class Planner:
         team: ``us`` (the world's ``us``) or ``them`` (the world is mirrored for them).
 
     Example:
+        >>> from rolecall.rules import Planner, load_playbook, parse_scenario
+        >>> world = parse_scenario(
+        ...     "referee: normal_start\\n"
+        ...     "us: {color: yellow, keeper: 0, robots: {0: [-4.2, 0], 3: [0.5, 0.5]}}\\n"
+        ...     "them: {color: blue, robots: {1: [3, 0]}}\\n"
+        ...     "ball: [1, 0.5]\\n"
+        ... ).world
         >>> planner = Planner(load_playbook())
         >>> frame = planner.step(world)
         >>> frame.roles[3]
@@ -130,7 +143,24 @@ class Planner:
     @margin.setter
     def margin(self, value: float) -> None:
         self._hysteresis.margin = value
-        self._margin_override = value
+        self._margin_override = self._hysteresis.margin
+
+    @property
+    def margin_override(self) -> float | None:
+        """The margin set here over the playbook's, or None to follow the playbook's.
+
+        The planner is the one owner of the margin: setting None makes it follow the
+        playbook, now and when new rules arrive.
+        """
+        return self._margin_override
+
+    @margin_override.setter
+    def margin_override(self, value: float | None) -> None:
+        if value is None:
+            self._margin_override = None
+            self._hysteresis.margin = self._playbook.margin
+        else:
+            self.margin = value
 
     @property
     def hysteresis(self) -> bool:
@@ -146,6 +176,19 @@ class Planner:
         self._hysteresis.reset()
         self._decisions.reset()
         self._stand_in = None
+
+    def replay(
+        self, frames: Iterable[tuple[Sequence[int], Sequence[Hashable], np.ndarray]]
+    ) -> list[HysteresisStep]:
+        """Runs the assignment hysteresis again over recorded frames, with today's settings.
+
+        Each frame is ``(agents, task keys, cost)`` as a :class:`FrameResult` records them
+        (any hashable task identities will do). The held assignment is forgotten first, and
+        afterwards the planner holds what the last frame held: the next :meth:`step` continues
+        from the replay. The decisions' memory is not touched.
+        """
+        self._hysteresis.reset()
+        return [self._hysteresis.update(list(a), list(k), c) for a, k, c in frames]
 
     def analyze(self, world: World) -> Analysis:
         """The analyzer alone, for this planner's team (points in the analysed team's frame)."""
@@ -244,6 +287,8 @@ class Planner:
             optimal_assignment={int(r): str(k) for r, k in h.optimal.items()},
             stand_in_keeper=stand_in,
             cost_unit=self._playbook.cost_unit,
+            agents=tuple(int(i) for i in ids),
+            cost=cost,
         )
 
 
