@@ -1,9 +1,13 @@
-"""The rolecall web app: a viser server around one :class:`~app.session.Session`.
+"""The rolecall web app: a viser server around one :class:`~.session.Session`.
 
 Threading: viser delivers drags to ``async`` callbacks on its event loop; they only store the
 latest pointer per dragged thing. One worker thread takes whatever is pending, edits the
 session, runs the planners and redraws inside ``server.atomic()``. A drag therefore never
 builds a backlog: however fast events arrive, each frame uses the newest pointer.
+
+The panel's tabs get callbacks (:class:`~.widgets.TabActions`) and never import this module.
+Tests make an app without the worker (``worker=False``) and drive it frame by frame with
+:meth:`App.process`, :meth:`App.work` and :meth:`App.tick`.
 """
 
 from __future__ import annotations
@@ -18,19 +22,14 @@ from typing import Any
 
 import viser
 
-from ..rules import (
-    RuleError,
-    Scenario,
-    Vec,
-    atomic_write,
-    default_playbook_text,
-    load_playbook,
-    load_scenario,
-    parse_scenario,
-)
-from .panels import Panels, role_legend, rules_status, set_value
+from ..rules import Scenario, Vec, load_playbook, load_scenario, parse_scenario
+from .history import Frame
+from .notices import Notices
+from .panels import Panels
 from .scene import FieldScene
-from .session import Entity, Frame, Session, position_of, unique_test_path
+from .session import Session
+from .widgets import TabActions
+from .world_edits import Entity, position_of
 
 RULES_POLL_S = 1.0
 PLAYBACK_DT = 1.0 / 30.0
@@ -78,39 +77,63 @@ def field_point(
 
 
 class App:
-    """A running board: viser server, scene, panels and the frame worker.
+    """A running board: viser server, scene, panel and the frame worker.
 
     Use :func:`serve` to make one. ``app.session`` holds all state.
+
+    Args:
+        session: The board's state.
+        host: Interface to bind.
+        port: TCP port (0 picks a free one).
+        worker: Start the frame worker thread; without it nothing happens until the caller
+            drives the frames (tests: deterministic, no sleeping).
     """
 
-    def __init__(self, session: Session, *, host: str, port: int) -> None:
+    def __init__(self, session: Session, *, host: str, port: int, worker: bool = True) -> None:
         self.session = session
         self.server = viser.ViserServer(host=host, port=port, label="rolecall", verbose=False)
         self.host = host
         self.port = self.server.get_port()
         self._pending_lock = threading.Lock()
         self._drags: dict[Entity, _PendingDrag] = {}
+        self._drag_by: dict[Entity, int | None] = {}
         self._grab: dict[tuple[int, Entity], tuple[Vec, float]] = {}
         self._pending_since: float | None = None
         self._fit_camera = False
         self._wake = threading.Event()
         self._stop = threading.Event()
         self._frame_lock = threading.Lock()
+        self._last_poll = -math.inf
         self.frame_ms: float | None = None
         self.latency_ms: float | None = None
         self.frames_drawn = 0
+        self.notices = Notices(self.server)
         self.scene = FieldScene(self.server, session.world, on_drag=self._on_drag)
         self.scene.reset_camera([])
-        self.panels = Panels(self)
-        self.scene.on_select = self.panels.select
+        self.panels = Panels(
+            self.server.gui,
+            session,
+            TabActions(
+                request_frame=self.request_frame,
+                reset_camera=self.reset_camera,
+                notices=self.notices,
+            ),
+        )
+        self.scene.on_select = self.panels.board.select
 
         @self.server.on_client_connect
         def _(client: viser.ClientHandle) -> None:
             self.scene.reset_camera([client])
             self.scene.fit_when_known(client)
 
-        self._worker = threading.Thread(target=self._run, name="rolecall-frames", daemon=True)
-        self._worker.start()
+        @self.server.on_client_disconnect
+        def _(client: viser.ClientHandle) -> None:
+            self.notices.forget(client.client_id)
+
+        self._worker: threading.Thread | None = None
+        if worker:
+            self._worker = threading.Thread(target=self._run, name="rolecall-frames", daemon=True)
+            self._worker.start()
         self.request_frame()
 
     @property
@@ -143,13 +166,19 @@ class App:
             self._grab.pop(key, None)
         if p is None:
             return
-        self.push_drag(entity, p + offset, begin=event.phase == "start")
+        self.push_drag(entity, p + offset, begin=event.phase == "start", by=event.client_id)
 
-    def push_drag(self, entity: Entity, pos: Vec, *, begin: bool = False) -> None:
-        """Queues ``entity`` to move to ``pos`` on the next frame (newest wins)."""
+    def push_drag(
+        self, entity: Entity, pos: Vec, *, begin: bool = False, by: int | None = None
+    ) -> None:
+        """Queues ``entity`` to move to ``pos`` on the next frame (newest wins).
+
+        ``begin`` starts a new undo step; ``by`` is the page dragging.
+        """
         with self._pending_lock:
             old = self._drags.get(entity)
             self._drags[entity] = _PendingDrag(pos, begin or (old is not None and old.begin))
+            self._drag_by[entity] = by
             if self._pending_since is None:
                 self._pending_since = time.perf_counter()
         self._wake.set()
@@ -166,11 +195,14 @@ class App:
                 self._pending_since = time.perf_counter()
         self._wake.set()
 
+    def reset_camera(self, client: viser.ClientHandle | None = None) -> None:
+        """Top-down over the whole field for ``client`` (None: every page)."""
+        self.scene.reset_camera(None if client is None else [client])
+
     # -- worker -----------------------------------------------------------------------------
 
     def _run(self) -> None:
         last_tick = time.perf_counter()
-        last_poll = 0.0
         while not self._stop.is_set():
             playing = self.session.playback.playing
             self._wake.wait(PLAYBACK_DT if playing else 0.25)
@@ -179,24 +211,35 @@ class App:
                 break
             now = time.perf_counter()
             try:
-                if now - last_poll >= RULES_POLL_S:
-                    last_poll = now
-                    self._poll_rules()
-                dirty = False
-                if playing:
-                    dirty = self.session.tick(min(now - last_tick, 0.25))
-                last_tick = now
-                self.process(force=dirty)
+                self.work(now=now, dt=min(now - last_tick, 0.25) if playing else 0.0)
             except Exception as exc:  # keep the board alive whatever happens
                 import traceback
 
                 traceback.print_exc()
-                self.notify(None, "Internal error", str(exc), error=True)
+                self.notices.notify(None, "Internal error", str(exc), error=True)
+            last_tick = now
+
+    def work(self, *, now: float | None = None, dt: float = 0.0) -> Frame | None:
+        """One round of the worker: follow the rules file, advance playback ``dt``, draw.
+
+        The rules file is looked at once every ``RULES_POLL_S`` (of ``now``, in
+        ``time.perf_counter`` seconds; None looks now). Returns the frame drawn, if any.
+        """
+        now = time.perf_counter() if now is None else now
+        if now - self._last_poll >= RULES_POLL_S:
+            self._last_poll = now
+            self.panels.rules.poll()
+        dirty = self.session.tick(dt) if dt > 0 else False
+        return self.process(force=dirty)
+
+    def tick(self, dt: float) -> Frame | None:
+        """Advances playback by ``dt`` seconds and draws that frame (tests, no worker)."""
+        return self.process(force=self.session.tick(dt))
 
     def process(self, *, force: bool = False) -> Frame | None:
         """Applies pending drags, runs the planners and redraws; returns the frame drawn.
 
-        Called by the worker; tests may call it directly to process synchronously.
+        Called by the worker; tests call it directly to draw frames synchronously.
         """
         with self._frame_lock:
             return self._process(force=force)
@@ -204,19 +247,24 @@ class App:
     def _process(self, *, force: bool) -> Frame | None:
         with self._pending_lock:
             drags, self._drags = self._drags, {}
+            drag_by, self._drag_by = self._drag_by, {}
             since, self._pending_since = self._pending_since, None
             fit_camera, self._fit_camera = self._fit_camera, False
+        timeline = self.panels.timeline
         if not drags and since is None and not force:
-            if self.panels.timeline_stale:  # the frames stopped: draw what was skipped
+            if timeline.stale:  # the frames stopped: draw what was skipped
                 with self.server.atomic():
-                    self.panels.update_timeline()
+                    timeline.redraw()
             return None
         t0 = time.perf_counter()
         s = self.session
         for entity, d in drags.items():
+            by = drag_by.get(entity)
             if d.begin:
-                s.checkpoint()
-            s.move(entity, d.pos, record=False)
+                s.checkpoint(
+                    by=by, label=f"moved {'the ball' if entity.kind == 'ball' else entity.label}"
+                )
+            s.move(entity, d.pos, record=False, by=by)
         frame = s.step()
         colors = self.role_colors()
         with self.server.atomic():
@@ -236,174 +284,15 @@ class App:
     def set_view(self, mode: str) -> None:
         """Which team's analyzer is drawn: ``ours``, ``theirs`` or ``both``."""
         self.session.set_view(mode)
-        set_value(self.panels.view, mode)
         self.request_frame()
 
     def role_colors(self) -> dict[str, str]:
         return {name: role.color for name, role in self.session.playbook.roles.items()}
 
-    # -- rules, files -----------------------------------------------------------------------
-
-    def notify(
-        self, client: viser.ClientHandle | None, title: str, body: str, *, error: bool = False
-    ) -> None:
-        """Shows a notification to ``client`` (or every client)."""
-        clients = [client] if client is not None else list(self.server.get_clients().values())
-        for c in clients:
-            c.add_notification(
-                title,
-                body,
-                color="red" if error else "green",
-                auto_close_seconds=None if error else 4.0,
-            )
-
-    def _rules_error(self, client: viser.ClientHandle | None, title: str, err: RuleError) -> None:
-        """Notification (short file name, line, column, message) plus the full text in the panel."""
-        loc = err.location
-        short = (
-            str(err)
-            if loc is None
-            else f"{Path(loc.file).name}:{loc.line}:{loc.column}: {err.message}"
-        )
-        self.panels.rules_status.content = rules_status(self.session.playbook, err)
-        self.notify(client, title, short, error=True)
-
-    def _rules_changed(self) -> None:
-        self.panels.rules_status.content = rules_status(self.session.playbook, None)
-        self.panels.legend.content = role_legend(self.session.playbook.roles)
-        set_value(self.panels.margin, round(self.session.margin, 2))
-
-    def apply_rules(
-        self, text: str, *, client: viser.ClientHandle | None = None, filename: str | None = None
-    ) -> RuleError | None:
-        """Applies editor text; on error notifies with file:line:col and keeps the last rules.
-
-        ``filename`` names uploaded rules: the watched file is no longer watched.
-        """
-        watched = self.session.rules_path
-        err = self.session.apply_rules(text, filename=filename)
-        if err is not None:
-            self._rules_error(client, "Rules not applied", err)
-            return err
-        self._rules_changed()
-        body = f"{len(self.session.playbook.roles)} roles"
-        if watched is not None and self.session.rules_path is None:
-            body += f"; {watched} is no longer watched (Save writes these rules)"
-        self.notify(client, "Rules applied", body)
-        self.request_frame()
-        return None
-
-    def save_rules(
-        self, text: str, path: Path, *, client: viser.ClientHandle | None = None
-    ) -> RuleError | None:
-        """Saves valid rules to ``path`` atomically, keeping ``<name>.bak``."""
-        try:
-            err = self.session.save_rules(text, path)
-        except OSError as exc:
-            self.notify(client, "Not saved", f"{path}: {exc}", error=True)
-            return RuleError(str(exc))
-        if err is not None:
-            self._rules_error(client, "Not saved: rules have an error", err)
-            return err
-        self._rules_changed()
-        self.notify(client, "Rules saved", str(path))
-        self.request_frame()
-        return None
-
-    def _poll_rules(self) -> None:
-        """Reloads the watched rules file when it changed, unless the coach has unsaved edits."""
-        s, path = self.session, self.session.rules_path
-        try:
-            text = s.rules_file_changed()
-        except OSError as exc:
-            self.notify(None, "Rules file changed but cannot be read", str(exc), error=True)
-            return
-        if text is None or path is None:
-            return
-        if self.panels.editor.value != s.rules_text:
-            self.notify(
-                None,
-                "Rules file changed on disk",
-                f"{path}: your edits are kept; Apply them or reload the file",
-            )
-            return
-        self._reload(text, path, None)
-
-    def reload_rules(self, *, client: viser.ClientHandle | None = None) -> None:
-        """Replaces the editor text with the watched rules file and applies it."""
-        path = self.session.rules_path
-        if path is None:
-            self.notify(client, "Nothing to reload", "the running rules are not from a file")
-            return
-        try:
-            text = self.session.read_rules_file(path)
-        except OSError as exc:
-            self.notify(client, "Rules not reloaded", str(exc), error=True)
-            return
-        set_value(self.panels.editor, text)
-        self._reload(text, path, client)
-
-    def _reload(self, text: str, path: Path, client: viser.ClientHandle | None) -> None:
-        err = self.session.apply_rules(text, filename=str(path))
-        if err is not None:
-            self._rules_error(client, "Rules file has an error", err)
-            return
-        set_value(self.panels.editor, text)
-        self._rules_changed()
-        self.notify(client, "Rules reloaded", str(path))
-        self.request_frame()
-
-    def load_scenario_text(
-        self, text: str, filename: str, *, client: viser.ClientHandle | None = None
-    ) -> bool:
-        try:
-            scenario = parse_scenario(text, filename=filename)
-        except RuleError as err:
-            self.notify(client, "Scenario not loaded", str(err), error=True)
-            return False
-        s = self.session
-        s.load_scenario(scenario)
-        self.panels.time.max = max(s.duration, 0.1)
-        self.panels.time.disabled = not s.has_sequence
-        self.notify(client, "Scenario loaded", filename)
-        self.request_frame(fit_camera=True)
-        return True
-
-    def save_test(self, folder: Path, *, client: viser.ClientHandle | None = None) -> Path | None:
-        """Writes the current world with its expectations into ``folder`` and offers a download."""
-        try:
-            text, exp = self.session.export_test()
-            folder.mkdir(parents=True, exist_ok=True)
-            path = unique_test_path(folder, exp["situation"])
-            atomic_write(path, text)
-        except (OSError, RuleError) as exc:
-            self.notify(client, "Test not saved", str(exc), error=True)
-            return None
-        if client is not None:
-            client.send_file_download(path.name, text.encode("utf-8"))
-        self.notify(client, "Test saved", f"{path} ({self.check_hint(path)})")
-        return path
-
-    def check_hint(self, test: Path) -> str:
-        """How to run ``test`` with ``rolecall check`` against the rules that run now."""
-        s, rules = self.session, self.session.rules_path
-        if rules is None and s.playbook.text == default_playbook_text():
-            return f"run: rolecall check {test}"
-        try:
-            on_disk = None if rules is None else rules.read_text(encoding="utf-8")
-        except OSError:
-            on_disk = None
-        if rules is None or on_disk != s.playbook.text:
-            return (
-                "the rules that run are not saved: save them first, "
-                f"then run: rolecall check --rules <saved file> {test}"
-            )
-        return f"run: rolecall check --rules {rules} {test}"
-
     # -- lifecycle --------------------------------------------------------------------------
 
     def wait_frame(self, count: int, timeout: float = 10.0) -> bool:
-        """Blocks until at least ``count`` frames were drawn (for tests)."""
+        """Blocks until at least ``count`` frames were drawn (for tests with the worker)."""
         deadline = time.monotonic() + timeout
         while self.frames_drawn < count and time.monotonic() < deadline:
             time.sleep(0.01)
@@ -413,7 +302,8 @@ class App:
         """Stops the worker and the server."""
         self._stop.set()
         self._wake.set()
-        self._worker.join(timeout=5.0)
+        if self._worker is not None:
+            self._worker.join(timeout=5.0)
         self.server.stop()
 
 
@@ -437,6 +327,7 @@ def serve(
     host: str = "127.0.0.1",
     port: int = 8080,
     block: bool = True,
+    worker: bool = True,
 ) -> App:
     """Starts the board and prints its URL.
 
@@ -448,12 +339,13 @@ def serve(
         host: Interface to bind.
         port: TCP port (0 picks a free one).
         block: Serve until interrupted; False returns the running app (``app.stop()``).
+        worker: Run the frame worker (tests pass False and draw frames themselves).
 
     Returns:
         The running :class:`App`.
     """
     session = build_session(rules, scenario)
-    app = App(session, host=host, port=port)
+    app = App(session, host=host, port=port, worker=worker)
     print(f"rolecall board at {app.url}", flush=True)
     if block:
         try:

@@ -1,8 +1,15 @@
-"""All state of one strategy board: the world, the rules, the planners, history and playback.
+"""One strategy board's state: the world, its undo history, the planners and the frames.
 
-The session is pure Python (no viser): the browser app reads and edits it, and the tests drive it
-headlessly. Every public method takes the session lock, so GUI callbacks (thread pool) and the
-frame worker can share one session.
+The session is pure Python (no viser): the browser app reads and edits it, and the tests drive
+it headlessly. It keeps the world, the undo history and one planner per team, and delegates:
+world edits are pure functions (:mod:`.world_edits`), the rules and their file are a
+:class:`~.rules_file.RulesFile`, sequence playback is a :class:`~.playback.Playback`, the
+timeline's frames a :class:`~.history.History`. Every public method takes the session lock,
+so GUI callbacks (thread pool) and the frame worker can share one session; nothing outside
+writes the parts it delegates to.
+
+Edits take ``by``, the page (client id) that made them: undo takes back a page's own edits
+first, and the board announces an edit to the other pages (:attr:`Session.last_edit`).
 """
 
 from __future__ import annotations
@@ -10,216 +17,45 @@ from __future__ import annotations
 import math
 import threading
 import time
-from collections import Counter, deque
-from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, replace
+from collections import Counter
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 from ..rules import (
-    FIELD_PRESETS,
-    REFEREE_COMMANDS,
-    Ball,
     FrameResult,
     Planner,
     Playbook,
-    Robot,
     RuleError,
     Scenario,
-    Team,
     Vec,
     World,
-    atomic_write,
     dump_scenario,
-    parse_playbook,
     parse_scenario,
 )
-
-TeamName = Literal["us", "them"]
-TEAMS: tuple[TeamName, ...] = ("us", "them")
-VIEW_MODES: dict[str, tuple[TeamName, ...]] = {
-    "ours": ("us",),
-    "theirs": ("them",),
-    "both": ("us", "them"),
-}
-"""Which team's analyzer is drawn (Fig. 3 of the paper shows both)."""
-
-MAX_ROBOT_ID = 15
-HISTORY_LENGTH = 600
-UNDO_LENGTH = 200
-
-
-# --------------------------------------------------------------------------------------------
-# Things on the field
-
-
-@dataclass(frozen=True)
-class Entity:
-    """Something the coach can drag: the ball or one robot.
-
-    Attributes:
-        kind: ``"ball"`` or ``"robot"``.
-        team: ``"us"`` or ``"them"`` for robots; None for the ball.
-        id: Robot id; None for the ball.
-    """
-
-    kind: Literal["ball", "robot"]
-    team: TeamName | None = None
-    id: int | None = None
-
-    @staticmethod
-    def ball() -> Entity:
-        return Entity("ball")
-
-    @staticmethod
-    def robot(team: TeamName, robot_id: int) -> Entity:
-        return Entity("robot", team, robot_id)
-
-    @property
-    def label(self) -> str:
-        if self.kind == "ball":
-            return "ball"
-        return f"{self.team} {self.id}"
-
-    @staticmethod
-    def parse(label: str) -> Entity:
-        """Inverse of :attr:`label` (``"ball"``, ``"us 3"``, ``"them 0"``)."""
-        if label == "ball":
-            return Entity.ball()
-        team, _, rid = label.partition(" ")
-        if team not in TEAMS or not rid.isdigit():
-            raise ValueError(f"not a robot or the ball: {label!r}")
-        return Entity.robot("us" if team == "us" else "them", int(rid))
-
-
-def team_of(world: World, team: TeamName) -> Team:
-    return world.us if team == "us" else world.them
-
-
-def with_team(world: World, team: TeamName, new: Team) -> World:
-    return replace(world, us=new) if team == "us" else replace(world, them=new)
-
-
-def position_of(world: World, entity: Entity) -> Vec | None:
-    """Where ``entity`` is in ``world`` (None if that robot does not exist)."""
-    if entity.kind == "ball":
-        return world.ball.pos
-    assert entity.team is not None and entity.id is not None
-    robot = team_of(world, entity.team).robot(entity.id)
-    return None if robot is None else robot.pos
-
-
-def finite(p: Vec) -> bool:
-    return math.isfinite(p.x) and math.isfinite(p.y)
-
-
-def clamp_to_field(world: World, p: Vec) -> Vec:
-    """``p`` kept inside the playing area plus its boundary (run-off area)."""
-    return world.field.clamp(p, margin=world.field.boundary)
-
-
-def moved(world: World, entity: Entity, pos: Vec) -> World:
-    """``world`` with ``entity`` at ``pos`` (clamped to the field; NaN leaves it unchanged)."""
-    if not finite(pos):
-        return world
-    pos = clamp_to_field(world, pos)
-    if entity.kind == "ball":
-        return replace(world, ball=replace(world.ball, pos=pos))
-    assert entity.team is not None
-    team = team_of(world, entity.team)
-    robots = tuple(replace(r, pos=pos) if r.id == entity.id else r for r in team.all_robots)
-    return with_team(world, entity.team, replace(team, all_robots=robots))
-
-
-def sanitized(world: World) -> World:
-    """``world`` with every non-finite position or velocity replaced (never NaN to the planner)."""
-
-    def fix(v: Vec, fallback: Vec) -> Vec:
-        return v if finite(v) else fallback
-
-    def fix_team(team: Team) -> Team:
-        robots = []
-        for r in team.all_robots:
-            o = r.orientation
-            if o is not None and not math.isfinite(o):
-                o = None
-            robots.append(
-                replace(
-                    r,
-                    pos=clamp_to_field(world, fix(r.pos, Vec(0.0, 0.0))),
-                    vel=fix(r.vel, Vec(0.0, 0.0)),
-                    orientation=o,
-                )
-            )
-        return replace(team, all_robots=tuple(robots))
-
-    ball = Ball(
-        clamp_to_field(world, fix(world.ball.pos, Vec(0.0, 0.0))), fix(world.ball.vel, Vec(0, 0))
-    )
-    return replace(world, us=fix_team(world.us), them=fix_team(world.them), ball=ball)
-
-
-def default_world(field_name: str = "division_b") -> World:
-    """A neutral formation (tests, and worlds built from scratch)."""
-    geometry = FIELD_PRESETS[field_name]
-    n = geometry.max_robots
-    hl = geometry.half_length
-
-    def formation(sign: float) -> tuple[Robot, ...]:
-        robots = [Robot(0, Vec(sign * (hl - 0.3), 0.0))]
-        for i in range(1, n):
-            row, col = divmod(i - 1, 4)
-            x = sign * (hl * 0.55 - row * hl * 0.3)
-            y = (col - 1.5) * geometry.width / 5
-            robots.append(Robot(i, Vec(x, y)))
-        return tuple(robots)
-
-    return World(
-        field=geometry,
-        referee="stop",
-        us=Team("yellow", 0, formation(-1.0)),
-        them=Team("blue", 0, formation(1.0)),
-        ball=Ball(Vec(0.0, 0.0)),
-    )
-
-
-def free_spot(world: World, team: TeamName) -> Vec:
-    """A place on ``team``'s half that no robot occupies, for a robot put on the field."""
-    sign = -1.0 if team == "us" else 1.0
-    taken = [r.pos for t in (world.us, world.them) for r in t.all_robots]
-    hw = world.field.half_width
-    for k in range(40):
-        x = sign * (0.6 + 0.4 * (k // 8))
-        y = -hw * 0.8 + (k % 8) * hw * 1.6 / 7
-        p = Vec(x, y)
-        if all(p.dist(q) > 0.3 for q in taken):
-            return p
-    return Vec(sign * 0.6, 0.0)
-
-
-# --------------------------------------------------------------------------------------------
-# Frames and history
-
-
-@dataclass(frozen=True)
-class Frame:
-    """One processed frame: the world and what each analysed team's planner made of it.
-
-    Attributes:
-        index: Running frame number.
-        time: Sequence time in seconds (0 when not playing a sequence).
-        world: The (sanitised) world that was analysed.
-        results: The planner's result per analysed team (``"us"``/``"them"``).
-        errors: Run-time rule errors and planner failures, as text with file:line:col.
-        analysis_ms: Time spent in the planners.
-    """
-
-    index: int
-    time: float
-    world: World
-    results: Mapping[TeamName, FrameResult]
-    errors: tuple[str, ...]
-    analysis_ms: float
+from .history import HISTORY_BYTES, HISTORY_LENGTH, Frame, History, frame_record
+from .playback import Playback, driven
+from .rules_file import RulesFile
+from .undo import Edit, Editor, UndoHistory
+from .world_edits import (
+    TEAMS,
+    VIEW_MODES,
+    Entity,
+    TeamName,
+    clamp_to_field,
+    default_world,
+    entities,
+    finite,
+    moved,
+    position_of,
+    sanitized,
+    team_of,
+    with_available,
+    with_field,
+    with_referee,
+    with_robot_added,
+    with_team,
+    without_robot,
+)
 
 
 def expectation(result: FrameResult) -> dict[str, Any]:
@@ -232,29 +68,8 @@ def expectation(result: FrameResult) -> dict[str, Any]:
     }
 
 
-@dataclass
-class Playback:
-    """Sequence playback state.
-
-    Attributes:
-        playing: Whether time advances.
-        time: Current sequence time in seconds.
-        speed: Playback speed factor.
-        simulate: Our robots drive to their task points while the opponents follow the sequence.
-        robot_speed: Simulated robot speed in m/s.
-        loop: Start again at the end.
-    """
-
-    playing: bool = False
-    time: float = 0.0
-    speed: float = 1.0
-    simulate: bool = False
-    robot_speed: float = 1.5
-    loop: bool = True
-
-
 class Session:
-    """The strategy board's state: one world, one playbook, a planner per team, history.
+    """The strategy board's state: one world, its undo history, a planner per team, frames.
 
     Args:
         world: The starting world.
@@ -262,6 +77,7 @@ class Session:
         rules_path: The rules file on disk (watched and saved to), if any.
         scenario: The scenario whose keyframes drive playback, if any.
         history_length: Frames kept for the timeline.
+        history_bytes: Memory the timeline's frames may take (estimated).
     """
 
     def __init__(
@@ -272,27 +88,23 @@ class Session:
         rules_path: Path | None = None,
         scenario: Scenario | None = None,
         history_length: int = HISTORY_LENGTH,
+        history_bytes: int = HISTORY_BYTES,
     ) -> None:
         self.lock = threading.RLock()
         self._world = sanitized(world)
         self._initial_world = self._world
-        self.scenario = scenario
-        self.rules_path = rules_path
-        self.save_path: Path = rules_path if rules_path is not None else Path("playbook.yaml")
-        self.playbook = playbook
-        self.rules_text = playbook.text
-        self.rules_mtime: float | None = _mtime(rules_path)
-        self._backed_up: set[Path] = set()
-        self._margin_override: float | None = None
-        self._hysteresis = True
-        self._planners: dict[TeamName, Planner] = {team: self._planner(team) for team in TEAMS}
+        self.rules = RulesFile(playbook, path=rules_path)
+        self._planners: dict[TeamName, Planner] = {
+            team: Planner(playbook, team=team) for team in TEAMS
+        }
         self.view: str = "ours"
-        self.history: deque[Frame] = deque(maxlen=history_length)
-        self._undo: deque[World] = deque(maxlen=UNDO_LENGTH)
-        self._redo: list[World] = []
-        self.playback = Playback()
+        self.history = History(max_frames=history_length, max_bytes=history_bytes)
+        self._undo = UndoHistory()
+        self.playback = Playback(scenario)
         self._frame_index = 0
         self.last_frame: Frame | None = None
+        self.edit_count = 0
+        self.last_edit: Edit | None = None
 
     # -- world ------------------------------------------------------------------------------
 
@@ -301,222 +113,220 @@ class Session:
         """The current world (immutable; reading it needs no lock)."""
         return self._world
 
-    def _set_world(self, world: World, *, record: bool) -> None:
+    @property
+    def scenario(self) -> Scenario | None:
+        return self.playback.scenario
+
+    def _commit(self, world: World, *, by: Editor, label: str, whole: bool = False) -> None:
+        """A coach's edit: pauses playback (its next frame would replace it), keeps it for undo.
+
+        ``whole``: undo brings back the whole world as it was (playback takes over after it).
+        """
+        self.playback.playing = False
         if world == self._world:
             return
-        if record:
-            self._undo.append(self._world)
-            self._redo.clear()
+        if whole:
+            self._undo.record_all(self._world, world, by=by, label=label)
+        else:
+            self._undo.record(self._world, world, by=by, label=label)
         self._world = world
+        self._edited_by(by, label)
 
-    def _edit(self, world: World, *, record: bool = True) -> None:
-        """A coach's edit: pauses playback, whose next frame would replace it, and sets it."""
-        self.playback.playing = False
-        self._set_world(world, record=record)
+    def _edited_by(self, by: Editor, label: str) -> None:
+        self.edit_count += 1
+        self.last_edit = Edit(by, label)
 
-    def checkpoint(self) -> None:
-        """Remember the current world for undo (call once at the start of a drag)."""
+    def checkpoint(self, *, by: Editor = None, label: str = "moved a piece") -> None:
+        """Starts one undo step that the following ``move(..., record=False)`` calls grow
+        (call once at the start of a drag)."""
         with self.lock:
             self.playback.playing = False
-            self._undo.append(self._world)
-            self._redo.clear()
+            self._undo.begin(by=by, label=label)
+            self._edited_by(by, label)
 
-    def move(self, entity: Entity, pos: Vec, *, record: bool = True) -> Vec | None:
+    def move(
+        self, entity: Entity, pos: Vec, *, record: bool = True, by: Editor = None
+    ) -> Vec | None:
         """Moves the ball or a robot; returns where it ended up (clamped), None if rejected.
 
-        A non-finite position (NaN, inf) is rejected and leaves the world unchanged.
+        A non-finite position (NaN, inf) is rejected and leaves the world unchanged. With
+        ``record=False`` the move joins the undo step ``checkpoint`` opened for ``by``.
         """
         with self.lock:
             if not finite(pos) or position_of(self._world, entity) is None:
                 return None
-            self._edit(moved(self._world, entity, pos), record=record)
+            new = moved(self._world, entity, pos)
+            label = f"moved {entity.title}"
+            if record:
+                self._commit(new, by=by, label=label)
+            else:
+                self.playback.playing = False
+                self._undo.extend(self._world, new, by=by)
+                self._world = new
             return position_of(self._world, entity)
 
-    def set_referee(self, command: str) -> None:
-        if command not in REFEREE_COMMANDS:
-            raise ValueError(f"unknown referee command {command!r}")
+    def set_referee(self, command: str, *, by: Editor = None) -> None:
         with self.lock:
-            self._edit(replace(self._world, referee=command))
+            self._commit(with_referee(self._world, command), by=by, label=f"referee: {command}")
 
-    def set_field(self, name: str) -> None:
+    def set_field(self, name: str, *, by: Editor = None) -> None:
         """Switches division; robots beyond the new maximum are removed, positions clamped."""
-        geometry = FIELD_PRESETS[name]
         with self.lock:
-            w = replace(self._world, field=geometry)
-            for team in TEAMS:
-                t = team_of(w, team)
-                keep = tuple(sorted(t.all_robots, key=lambda r: r.id)[: geometry.max_robots])
-                w = with_team(w, team, replace(t, all_robots=keep))
-            self._edit(sanitized(w))
+            self._commit(with_field(self._world, name), by=by, label=f"field: {name}")
 
-    def set_available(self, team: TeamName, robot_id: int, available: bool) -> None:
+    def set_available(
+        self, team: TeamName, robot_id: int, available: bool, *, by: Editor = None
+    ) -> None:
         """Takes a robot out (yellow card, broken) or puts it back."""
         with self.lock:
-            t = team_of(self._world, team)
-            robots = tuple(
-                replace(r, available=available) if r.id == robot_id else r for r in t.all_robots
+            what = "put back" if available else "took out"
+            self._commit(
+                with_available(self._world, team, robot_id, available),
+                by=by,
+                label=f"{what} {Entity.robot(team, robot_id).label}",
             )
-            self._edit(with_team(self._world, team, replace(t, all_robots=robots)))
 
-    def add_robot(self, team: TeamName) -> int | None:
+    def add_robot(self, team: TeamName, *, by: Editor = None) -> int | None:
         """Adds a robot with the lowest free id; None when the team is full (``max_robots``)."""
         with self.lock:
-            t = team_of(self._world, team)
-            if len(t.all_robots) >= self._world.field.max_robots:
-                return None
-            used = {r.id for r in t.all_robots}
-            rid = next(i for i in range(MAX_ROBOT_ID + 1) if i not in used)
-            robot = Robot(rid, free_spot(self._world, team))
-            robots = tuple(sorted((*t.all_robots, robot), key=lambda r: r.id))
-            self._edit(with_team(self._world, team, replace(t, all_robots=robots)))
+            world, rid = with_robot_added(self._world, team)
+            if rid is not None:
+                self._commit(world, by=by, label=f"added {Entity.robot(team, rid).label}")
             return rid
 
-    def remove_robot(self, team: TeamName, robot_id: int) -> bool:
+    def remove_robot(self, team: TeamName, robot_id: int, *, by: Editor = None) -> bool:
         with self.lock:
-            t = team_of(self._world, team)
-            robots = tuple(r for r in t.all_robots if r.id != robot_id)
-            if len(robots) == len(t.all_robots):
+            world = without_robot(self._world, team, robot_id)
+            if world == self._world:
                 return False
-            self._edit(with_team(self._world, team, replace(t, all_robots=robots)))
+            self._commit(world, by=by, label=f"removed {Entity.robot(team, robot_id).label}")
             return True
 
-    def undo(self) -> bool:
+    def undo(self, *, by: Editor = None) -> bool:
+        """Takes back ``by``'s newest edit (else the board's newest); False if none is left."""
         with self.lock:
-            if not self._undo:
+            done = self._undo.undo(self._world, by=by)
+            if done is None:
                 return False
             self.playback.playing = False
-            self._redo.append(self._world)
-            self._world = self._undo.pop()
+            self._world = sanitized(done[0])
+            self._edited_by(by, f"undid: {done[1].label}")
             return True
 
-    def redo(self) -> bool:
+    def redo(self, *, by: Editor = None) -> bool:
+        """Makes the edit ``by`` undid last again (else the newest undone); False if none."""
         with self.lock:
-            if not self._redo:
+            done = self._undo.redo(self._world, by=by)
+            if done is None:
                 return False
             self.playback.playing = False
-            self._undo.append(self._world)
-            self._world = self._redo.pop()
+            self._world = sanitized(done[0])
+            self._edited_by(by, f"redid: {done[1].label}")
             return True
 
     @property
     def can_undo(self) -> bool:
-        return bool(self._undo)
+        return self._undo.can_undo
 
     @property
     def can_redo(self) -> bool:
-        return bool(self._redo)
+        return self._undo.can_redo
 
-    def reset_world(self) -> None:
+    def reset_world(self, *, by: Editor = None) -> None:
         """Back to the scenario's first frame."""
         with self.lock:
-            self._edit(self._initial_world)
+            self._commit(self._initial_world, by=by, label="reset the board", whole=True)
             self.playback.time = 0.0
 
     # -- rules and planners -----------------------------------------------------------------
 
-    def _planner(self, team: TeamName) -> Planner:
-        planner = Planner(self.playbook, team=team)
-        planner.hysteresis = self._hysteresis
-        if self._margin_override is not None:
-            planner.margin = self._margin_override
-        return planner
+    @property
+    def playbook(self) -> Playbook:
+        """The running rules."""
+        return self.rules.playbook
+
+    @property
+    def rules_text(self) -> str:
+        """The running rules' text."""
+        return self.rules.text
+
+    @property
+    def rules_path(self) -> Path | None:
+        """The watched rules file, None when the running rules are not from it."""
+        return self.rules.path
+
+    @property
+    def save_path(self) -> Path:
+        """The file *Save* writes."""
+        return self.rules.save_path
 
     def apply_rules(self, text: str, *, filename: str | None = None) -> RuleError | None:
         """Parses ``text`` and swaps it in; on error the last good rules keep running.
 
-        Rules from another file than the watched one (an upload) stop the watching: the old
-        file must not silently replace them when it changes.
+        The margin follows the new rules' ``hysteresis``. Rules from another file than the
+        watched one (an upload) stop the watching.
 
         Returns:
             None on success, else the :class:`RuleError` (``str`` is ``file:line:col: message``).
         """
-        name = filename or (str(self.rules_path) if self.rules_path else "<editor>")
         try:
-            playbook = parse_playbook(text, filename=name)
+            playbook = self.rules.parse(text, filename=filename)
         except RuleError as err:
             return err
         with self.lock:
-            if filename is not None and filename != str(self.rules_path):
-                self.rules_path = None
-            self.playbook = playbook
-            self.rules_text = text
-            self._margin_override = None  # the slider follows the new rules' hysteresis:
+            self.rules.apply(playbook, text, filename=filename)
             for p in self._planners.values():
                 p.playbook = playbook
-                p.margin = playbook.margin
+                p.margin_override = None  # new rules bring their own margin
         return None
 
     def save_rules(self, text: str, path: Path) -> RuleError | None:
-        """Applies ``text`` and, if it is valid, writes it to ``path``.
+        """Applies ``text`` and, if it is valid, writes it to ``path`` (see ``RulesFile.save``).
 
-        The session's first save to a path keeps the file it replaces as ``<name>.bak``: the
-        original, which later saves keep. Text equal to the file writes nothing.
+        Raises:
+            OSError: The file cannot be written (the rules were applied).
         """
         err = self.apply_rules(text, filename=str(path))
         if err is not None:
             return err
-        try:
-            unchanged = path.read_text(encoding="utf-8") == text
-        except OSError:
-            unchanged = False
-        if not unchanged:
-            key = path.resolve()
-            atomic_write(path, text, backup=key not in self._backed_up)
-            self._backed_up.add(key)
         with self.lock:
-            self.rules_path = path
-            self.rules_mtime = _mtime(path)
+            self.rules.save(text, path)
         return None
 
     def rules_file_changed(self) -> str | None:
-        """The watched rules file's text if it changed on disk since it was last read.
-
-        Returns:
-            None if the file did not change (or holds the running rules), else its new text,
-            which is not applied: the caller decides (the coach may have unsaved edits).
-
-        Raises:
-            OSError: The file changed but cannot be read.
-        """
-        path = self.rules_path
-        if path is None:
-            return None
-        mtime = _mtime(path)
-        if mtime is None or mtime == self.rules_mtime:
-            return None
-        text = self.read_rules_file(path)
-        return None if text == self.rules_text else text
+        """The watched rules file's new text, if it changed on disk (see ``RulesFile``)."""
+        with self.lock:
+            return self.rules.changed_on_disk()
 
     def read_rules_file(self, path: Path) -> str:
         """The text of the rules file ``path``, remembered as seen (``OSError`` if unreadable)."""
-        self.rules_mtime = _mtime(path)
-        return path.read_text(encoding="utf-8")
+        with self.lock:
+            return self.rules.read(path)
 
     @property
     def margin(self) -> float:
-        if self._margin_override is not None:
-            return self._margin_override
-        return self.playbook.margin
+        """The assignment hysteresis margin the planners use (metres)."""
+        return self._planners["us"].margin
 
     @margin.setter
     def margin(self, value: float) -> None:
-        if not math.isfinite(value) or value < 0:
-            raise ValueError("margin must be a finite number >= 0")
         with self.lock:
-            self._margin_override = float(value)
             for p in self._planners.values():
                 p.margin = float(value)
 
     @property
     def hysteresis(self) -> bool:
-        return self._hysteresis
+        return self._planners["us"].hysteresis
 
     @hysteresis.setter
     def hysteresis(self, on: bool) -> None:
         with self.lock:
-            self._hysteresis = bool(on)
             for p in self._planners.values():
                 p.hysteresis = bool(on)
+
+    def planner(self, team: TeamName) -> Planner:
+        """``team``'s planner (read it; change it through the session)."""
+        return self._planners[team]
 
     def reset_planners(self) -> None:
         with self.lock:
@@ -563,7 +373,8 @@ class Session:
                 analysis_ms=analysis_ms,
             )
             self._frame_index += 1
-            self.history.append(frame)
+            idle = {team: p.playbook.idle_role for team, p in self._planners.items()}
+            self.history.append(frame_record(frame, idle))
             self.last_frame = frame
             return frame
 
@@ -575,28 +386,24 @@ class Session:
 
     @property
     def duration(self) -> float:
-        return 0.0 if self.scenario is None else self.scenario.duration
+        return self.playback.duration
 
     @property
     def has_sequence(self) -> bool:
-        return self.scenario is not None and bool(self.scenario.keyframes) and self.duration > 0
+        return self.playback.has_sequence
 
-    def _sequence_world(self, t: float) -> World:
-        """The sequence at time ``t`` (our robots stay where they are while simulating)."""
-        assert self.scenario is not None
-        seq = sanitized(self.scenario.world_at(t))
-        return with_team(seq, "us", self._world.us) if self.playback.simulate else seq
+    def _show(self, t: float, *, by: Editor = None, keep_edit: bool = False) -> None:
+        """Shows the sequence at ``t``; ``keep_edit``: the world it replaces is an undo step."""
+        pb = self.playback
+        pb.time = pb.clamped(t)
+        if not pb.has_sequence:
+            return
+        world = pb.world_at(pb.time, self._world)
+        if keep_edit:
+            self._undo.record_all(self._world, world, by=by, label="left an edited board")
+        self._world = world
 
-    def _edited(self) -> bool:
-        """Whether the coach changed the world shown since playback put it there."""
-        return self.has_sequence and self._world != self._sequence_world(self.playback.time)
-
-    def _show(self, t: float, *, record: bool) -> None:
-        self.playback.time = min(max(t, 0.0), self.duration)
-        if self.has_sequence:
-            self._set_world(self._sequence_world(self.playback.time), record=record)
-
-    def seek(self, t: float) -> None:
+    def seek(self, t: float, *, by: Editor = None) -> None:
         """Pauses and shows the sequence at ``t`` (clamped to ``[0, duration]``), as a scrub does.
 
         A world the coach edited (a drag while paused) is kept as an undo step.
@@ -604,52 +411,65 @@ class Session:
         with self.lock:
             if math.isfinite(t):
                 self.playback.playing = False
-                self._show(t, record=self._edited())
+                self._show(t, by=by, keep_edit=self.playback.edited(self._world))
 
     def tick(self, dt: float) -> bool:
         """Advances playback/simulation by ``dt`` wall seconds; returns whether anything moved."""
         with self.lock:
             pb = self.playback
-            if not pb.playing:
+            if not pb.playing or not math.isfinite(dt) or dt < 0:
                 return False
             changed = False
-            if self.has_sequence:
-                t = pb.time + dt * pb.speed
-                if t > self.duration:
-                    if pb.loop:
-                        t = 0.0
-                    else:
-                        t = self.duration
-                        pb.playing = False
-                self._show(t, record=False)
+            if pb.has_sequence:
+                self._show(pb.advanced(dt))
                 changed = True
             if pb.simulate:
                 changed = self._drive(dt * pb.speed) or changed
             return changed
 
-    def step_playback(self, dt: float = 0.1) -> None:
+    def step_playback(self, dt: float = 0.1, *, by: Editor = None) -> None:
         """One manual step: pauses, advances ``dt`` (times speed), drives if simulating."""
         with self.lock:
-            self.seek(self.playback.time + dt * self.playback.speed)
+            self.seek(self.playback.time + dt * self.playback.speed, by=by)
             if self.playback.simulate:
                 self._drive(dt * self.playback.speed)
 
-    def play(self) -> None:
+    def play(self, *, by: Editor = None) -> None:
         """Starts playback (from the start again when at the end); edits are kept for undo."""
         with self.lock:
-            if self._edited():
-                self.checkpoint()
-            if self.has_sequence and self.playback.time >= self.duration:
-                self._show(0.0, record=False)
-            self.playback.playing = True
+            pb = self.playback
+            if not pb.has_sequence:
+                pb.playing = True  # simulation alone
+                return
+            t = 0.0 if pb.time >= pb.duration else pb.time
+            self._show(t, by=by, keep_edit=pb.edited(self._world))
+            pb.playing = True
 
-    def load_scenario(self, scenario: Scenario) -> None:
+    def pause(self) -> None:
+        with self.lock:
+            self.playback.playing = False
+
+    def set_playback(
+        self,
+        *,
+        speed: float | None = None,
+        simulate: bool | None = None,
+        robot_speed: float | None = None,
+        loop: bool | None = None,
+    ) -> None:
+        """Changes playback settings (``ValueError`` for a speed that is not a sane number)."""
+        with self.lock:
+            self.playback.configure(
+                speed=speed, simulate=simulate, robot_speed=robot_speed, loop=loop
+            )
+
+    def load_scenario(self, scenario: Scenario, *, by: Editor = None) -> None:
         """Replaces the world with ``scenario``'s first frame; its keyframes drive playback."""
         with self.lock:
-            self.scenario = scenario
-            self.playback.playing = False
+            name = scenario.path or "a scenario"
+            self._commit(sanitized(scenario.world), by=by, label=f"loaded {name}", whole=True)
+            self.playback.scenario = scenario
             self.playback.time = 0.0
-            self._set_world(sanitized(scenario.world), record=True)
             self._initial_world = self._world
             self.history.clear()
 
@@ -658,29 +478,11 @@ class Session:
         frame = self.last_frame
         if frame is None or "us" not in frame.results:
             return False
-        targets = frame.results["us"].targets
-        step = self.playback.robot_speed * dt
-        team = self._world.us
-        robots = []
-        moved_any = False
-        for r in team.all_robots:
-            target = targets.get(r.id)
-            if target is None or not r.available or not finite(target):
-                robots.append(r)
-                continue
-            d = target - r.pos
-            dist = d.norm
-            if dist < 1e-9:
-                robots.append(r)
-                continue
-            k = min(1.0, step / dist)
-            vel = d * (self.playback.robot_speed / dist) if k < 1.0 else Vec(0.0, 0.0)
-            robots.append(replace(r, pos=r.pos + d * k, vel=vel))
-            moved_any = True
-        if moved_any:
-            w = with_team(self._world, "us", replace(team, all_robots=tuple(robots)))
-            self._set_world(sanitized(w), record=False)
-        return moved_any
+        world = driven(self._world, frame.results["us"].targets, self.playback.robot_speed, dt)
+        if world is None:
+            return False
+        self._world = world
+        return True
 
     # -- exporting --------------------------------------------------------------------------
 
@@ -701,15 +503,6 @@ class Session:
         return dump_scenario(self._world)
 
 
-def _mtime(path: Path | None) -> float | None:
-    if path is None:
-        return None
-    try:
-        return path.stat().st_mtime
-    except OSError:
-        return None
-
-
 def unique_test_path(folder: Path, situation: str | None) -> Path:
     """A new file name in ``folder`` for an exported test (``test_<situation>_<n>.yaml``)."""
     stem = "test_" + "".join(c if c.isalnum() or c == "_" else "_" for c in (situation or "world"))
@@ -720,30 +513,23 @@ def unique_test_path(folder: Path, situation: str | None) -> Path:
     raise FileExistsError(f"no free test file name in {folder}")
 
 
-def robot_ids(world: World, team: TeamName) -> list[int]:
-    return [r.id for r in team_of(world, team).all_robots]
-
-
-def entities(world: World) -> Iterable[Entity]:
-    """The ball and every robot of both teams."""
-    yield Entity.ball()
-    for team in TEAMS:
-        for rid in robot_ids(world, team):
-            yield Entity.robot(team, rid)
-
-
 __all__ = [
     "TEAMS",
     "VIEW_MODES",
+    "Editor",
     "Entity",
     "Frame",
     "Playback",
     "Session",
+    "TeamName",
     "clamp_to_field",
     "default_world",
     "entities",
     "expectation",
     "moved",
+    "position_of",
     "sanitized",
+    "team_of",
     "unique_test_path",
+    "with_team",
 ]

@@ -7,7 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .session import Frame, TeamName
+from .history import FrameRecord, records_of
+from .world_edits import TeamName
 
 
 @dataclass(frozen=True)
@@ -43,9 +44,9 @@ def _f(v: float) -> float:
     return v if np.isfinite(v) else float("nan")
 
 
-def score_series(frames: Iterable[Frame], team: TeamName, margin: float) -> ScoreSeries:
+def score_series(frames: Iterable[FrameRecord], team: TeamName, margin: float) -> ScoreSeries:
     """Scores of ``team`` over ``frames`` (frames without a result for ``team`` are skipped)."""
-    rows = [(f.index, f.results[team]) for f in frames if team in f.results]
+    rows = records_of(frames, team)
     n = len(rows)
     x = np.array([i for i, _ in rows], dtype=np.float64)
     optimal = np.array([_f(r.optimal_bottleneck) for _, r in rows], dtype=np.float64)
@@ -82,9 +83,11 @@ class RoleSeries:
     changes: dict[int, int]
 
 
-def role_series(frames: Sequence[Frame], team: TeamName, role_order: Sequence[str]) -> RoleSeries:
+def role_series(
+    frames: Iterable[FrameRecord], team: TeamName, role_order: Sequence[str]
+) -> RoleSeries:
     """Roles of ``team``'s robots over ``frames``, with roles numbered in ``role_order``."""
-    rows = [(f.index, f.results[team]) for f in frames if team in f.results]
+    rows = records_of(frames, team)
     roles = list(role_order)
     for _, r in rows:
         for name in r.roles.values():

@@ -1,4 +1,8 @@
-"""The app without a browser: scene geometry, panel text, the frame worker and file actions."""
+"""The app without a browser: scene geometry, panel text, frames and file actions.
+
+Every test gets a board of its own without the frame worker, and draws frames itself
+(``app.process()``, ``app.work()``): nothing waits on a clock or another thread.
+"""
 
 from __future__ import annotations
 
@@ -13,7 +17,7 @@ from typing import Any
 import numpy as np
 import pytest
 import rolecall.rules as rules
-from rolecall.app.panels import analysis_markdown, role_legend, set_value
+from rolecall.app.readout import analysis_markdown, role_legend
 from rolecall.app.scene import (
     field_segments,
     goal_segments,
@@ -25,23 +29,24 @@ from rolecall.app.scene import (
 from rolecall.app.server import DEFAULT_SCENARIO, App, build_session, field_point, serve
 from rolecall.app.session import Entity, Session, default_world
 from rolecall.app.timeline import role_series, score_series
+from rolecall.app.widgets import set_value
 from rolecall.rules import FIELD_PRESETS, Vec
 from rolecall.rules.check import run_scenario
 
 
-@pytest.fixture(scope="module")
-def app(tmp_path_factory: pytest.TempPathFactory) -> Iterator[App]:
-    folder = tmp_path_factory.mktemp("app")
-    rules_file = folder / "playbook.yaml"
-    rules_file.write_text(rules.default_playbook_text())
-    a = serve(rules=rules_file, port=0, block=False)
-    assert a.wait_frame(1)
+@pytest.fixture
+def app(tmp_path: Path) -> Iterator[App]:
+    """A board of its own, on a copy of the shipped playbook, without the frame worker."""
+    rules_file = tmp_path / "playbook.yaml"
+    rules_file.write_text(rules.default_playbook_text(), encoding="utf-8")
+    a = serve(rules=rules_file, port=0, block=False, worker=False)
+    assert a.process() is not None  # the first frame was requested
     yield a
     a.stop()
 
 
 def settle(app: App) -> None:
-    """Processes whatever the worker has not drawn yet (synchronously)."""
+    """Draws a frame now."""
     app.process(force=True)
 
 
@@ -149,27 +154,32 @@ def test_broken_start_up_files_raise_rule_errors(tmp_path: Path) -> None:
 
 
 def test_server_side_drag_moves_and_reanalyses(app: App) -> None:
-    settle(app)
     n = app.session.last_frame.index  # type: ignore[union-attr]
     app.push_drag(Entity.ball(), Vec(-3.0, 1.0), begin=True)
-    frame = app.process(force=True)  # the worker may have drawn it already; this draws again
-    assert frame is not None and frame.index > n
+    frame = app.process()
+    assert frame is not None and frame.index == n + 1
     assert app.session.world.ball.pos == Vec(-3.0, 1.0)
+    assert frame.world.ball.pos == Vec(-3.0, 1.0)
     assert app.frame_ms is not None and app.latency_ms is not None
-    assert "frame" in app.panels.status.content
+    assert f"Frame {frame.index}:" in app.panels.status.content
     assert app.session.undo() and app.session.world.ball.pos != Vec(-3.0, 1.0)
 
 
-def test_drag_events_are_coalesced(app: App) -> None:
-    settle(app)
+def test_drag_events_are_coalesced_into_one_frame(app: App) -> None:
     before = app.frames_drawn
     for k in range(200):
-        app.push_drag(Entity.robot("us", 1), Vec(-2.0 + k * 0.005, 0.5))
-    assert app.wait_frame(before + 1)
-    time.sleep(0.3)
-    settle(app)
+        app.push_drag(Entity.robot("us", 1), Vec(-2.0 + k * 0.005, 0.5), begin=k == 0)
+    frame = app.process()
+    assert frame is not None and app.frames_drawn == before + 1  # no backlog: one frame
     assert app.session.world.us.robot(1).pos == pytest.approx(Vec(-2.0 + 199 * 0.005, 0.5))
-    assert app.frames_drawn - before < 50  # no backlog: far fewer frames than events
+    assert app.process() is None  # nothing left pending
+    assert app.session.undo() and app.session.world.us.robot(1).pos != Vec(-1.005, 0.5)
+
+
+def test_nothing_pending_draws_nothing(app: App) -> None:
+    before = app.frames_drawn
+    assert app.process() is None and app.work() is None
+    assert app.frames_drawn == before
 
 
 def test_robot_count_changes_create_and_remove_nodes(app: App) -> None:
@@ -182,55 +192,82 @@ def test_robot_count_changes_create_and_remove_nodes(app: App) -> None:
     assert Entity.robot("them", 5) in app.scene.robots
 
 
+def test_board_tab_actions(app: App) -> None:
+    board, s = app.panels.board, app.session
+    board.select(Entity.robot("us", 2))
+    assert board.selected() == Entity.robot("us", 2)
+    board.toggle_selected()
+    assert not s.world.us.robot(2).available
+    frame = app.process()
+    assert frame is not None and 2 not in frame.results["us"].roles
+    assert "us 2 out" not in board.robot.options and "us 2" in board.robot.options
+    board.edit_action("undo")
+    assert s.world.us.robot(2).available
+    board.edit_action("redo")
+    assert not s.world.us.robot(2).available
+    full = s.world.field.max_robots
+    while len(s.world.them.all_robots) < full:
+        assert board.add("them") is not None
+    assert board.add("them") is None  # the team is full: a notice, nothing added
+    with pytest.raises(ValueError):
+        board.edit_action("explode")
+
+
 def test_apply_broken_rules_keeps_last_good(app: App) -> None:
     good = app.session.playbook
-    err = app.apply_rules("roles: [")
+    err = app.panels.rules.apply("roles: [")
     assert err is not None and str(err).count(":") >= 3
     assert app.session.playbook is good
-    assert app.apply_rules(good.text) is None
+    assert "Not applied" in app.panels.rules.status.content
+    assert app.panels.rules.apply(good.text) is None
+    assert "Not applied" not in app.panels.rules.status.content
 
 
 def test_save_as_test_writes_a_passing_scenario(app: App, tmp_path: Path) -> None:
-    path = app.save_test(tmp_path / "scenarios")
+    path = app.panels.rules.save_test(tmp_path / "scenarios")
     assert path is not None and path.exists()
     results = run_scenario(rules.load_scenario(path), app.session.playbook)
     assert results and all(r.passed for r in results)
 
 
 def test_check_hint_names_the_rules_only_when_they_are_saved(app: App, tmp_path: Path) -> None:
-    s, test = app.session, tmp_path / "t.yaml"
+    tab, s, test = app.panels.rules, app.session, tmp_path / "t.yaml"
     saved = s.rules_path
     assert saved is not None and saved.read_text(encoding="utf-8") == s.playbook.text
-    assert app.check_hint(test) == f"run: rolecall check --rules {saved} {test}"
+    assert tab.check_hint(test) == f"run: rolecall check --rules {saved} {test}"
     unsaved = s.playbook.text.replace("hysteresis: 0.15", "hysteresis: 0.2")
-    assert unsaved != s.playbook.text and app.apply_rules(unsaved) is None
-    hint = app.check_hint(test)
+    assert unsaved != s.playbook.text and tab.apply(unsaved) is None
+    hint = tab.check_hint(test)
     assert "not saved" in hint and str(saved) not in hint
-    assert app.apply_rules(saved.read_text(encoding="utf-8")) is None
-    s.rules_path = None
+
+
+def test_check_hint_for_the_shipped_playbook() -> None:
+    a = serve(port=0, block=False, worker=False)
     try:
-        assert app.check_hint(test) == f"run: rolecall check {test}"
+        test = Path("t.yaml")
+        assert a.session.rules_path is None
+        assert a.panels.rules.check_hint(test) == f"run: rolecall check {test}"
     finally:
-        s.rules_path = saved
+        a.stop()
 
 
 def test_upload_scenario_text(app: App) -> None:
     text = rules.dump_scenario(default_world("division_a"))
-    assert app.load_scenario_text(text, "uploaded.yaml")
+    assert app.panels.rules.load_scenario_text(text, "uploaded.yaml")
     settle(app)
     assert app.session.world.field.name == "division_a"
     assert len(app.scene.robots) == 22
-    assert not app.load_scenario_text("field: [", "bad.yaml")
+    assert not app.panels.rules.load_scenario_text("field: [", "bad.yaml")
 
 
 def test_division_a_eleven_a_side_drag_reports_frame_times(app: App) -> None:
     """The whole drag-to-redraw path for Division A, 11 a side (speed: see the benchmarks)."""
-    app.load_scenario_text(rules.dump_scenario(default_world("division_a")), "a.yaml")
+    app.panels.rules.load_scenario_text(rules.dump_scenario(default_world("division_a")), "a.yaml")
     settle(app)
     times = []
     for k in range(30):
         app.push_drag(Entity.ball(), Vec(-4.0 + k * 0.25, math.sin(k) * 2.0), begin=k == 0)
-        app.process()
+        assert app.process() is not None
         assert app.frame_ms is not None and app.latency_ms is not None
         times.append(app.frame_ms)
     assert app.session.world.ball.pos == Vec(-4.0 + 29 * 0.25, math.sin(29) * 2.0)
@@ -238,13 +275,13 @@ def test_division_a_eleven_a_side_drag_reports_frame_times(app: App) -> None:
 
 
 def test_view_both_teams(app: App) -> None:
-    app.session.set_view("both")
-    frame = app.process(force=True)
-    assert frame is not None
+    app.set_view("both")
+    assert app.process() is not None
     assert app.scene.analysis_lines["them"].visible
     assert "Theirs" in app.panels.status.content
-    app.session.set_view("ours")
-    app.process(force=True)
+    assert app.panels.board.view.value == "both"
+    app.set_view("ours")
+    app.process()
     assert not app.scene.analysis_lines["them"].visible
 
 
@@ -261,121 +298,125 @@ def touch(path: Path, text: str, ahead: float) -> None:
     os.utime(path, (time.time() + ahead, time.time() + ahead))
 
 
-def test_rules_file_change_is_reloaded_by_the_worker(app: App) -> None:
-    path = app.session.rules_path
-    assert path is not None
-    text = path.read_text(encoding="utf-8")
-    changed = text.replace("hysteresis: 0.15", "hysteresis: 0.25")
-    assert changed != text
-    touch(path, changed, 5)
-    deadline = time.monotonic() + 5
-    while time.monotonic() < deadline and app.panels.editor.value != changed:
-        time.sleep(0.05)
-    assert app.panels.editor.value == changed
-    assert app.session.playbook.margin == pytest.approx(0.25)
-    touch(path, "roles: [", 10)
-    time.sleep(1.5)
-    assert app.session.playbook.margin == pytest.approx(0.25)  # broken file: last good rules
-    assert app.panels.editor.value == changed
-
-
-@pytest.fixture
-def own_app(tmp_path: Path) -> Iterator[App]:
-    """A board of its own (its rules file is edited), the worker stopped: tests drive it."""
-    rules_file = tmp_path / "playbook.yaml"
-    rules_file.write_text(rules.default_playbook_text())
-    a = serve(rules=rules_file, port=0, block=False)
-    assert a.wait_frame(1)
-    a._stop.set()
-    a._wake.set()
-    a._worker.join()
-    yield a
-    a.server.stop()
-
-
 def with_margin(text: str, margin: float) -> str:
     changed = text.replace("hysteresis: 0.15", f"hysteresis: {margin}")
     assert changed != text
     return changed
 
 
-def test_rules_file_change_keeps_unsaved_editor_text(own_app: App) -> None:
-    s, path = own_app.session, own_app.session.rules_path
+def test_rules_file_change_is_reloaded_by_the_worker_round(app: App) -> None:
+    path = app.session.rules_path
+    assert path is not None
+    changed = with_margin(path.read_text(encoding="utf-8"), 0.25)
+    touch(path, changed, 5)
+    app.work(now=1e9)  # a worker round that is due to look at the file
+    assert app.panels.rules.editor.value == changed
+    assert app.session.playbook.margin == pytest.approx(0.25)
+    touch(path, "roles: [", 10)
+    app.work(now=1e9 + 0.5)  # not due yet: the file is not read
+    assert app.session.rules_file_changed() is not None  # it did change
+    touch(path, "roles: [", 15)
+    app.work(now=1e9 + 2)
+    assert app.session.playbook.margin == pytest.approx(0.25)  # broken file: last good rules
+    assert app.panels.rules.editor.value == changed
+
+
+def test_rules_file_change_keeps_unsaved_editor_text(app: App) -> None:
+    tab, s, path = app.panels.rules, app.session, app.session.rules_path
     assert path is not None
     running = s.playbook
     mine = s.rules_text + "\n# the coach's unsaved work\n"
-    set_value(own_app.panels.editor, mine)
+    set_value(tab.editor, mine)
     touch(path, with_margin(s.rules_text, 0.35), 5)
-    own_app._poll_rules()
-    assert own_app.panels.editor.value == mine and s.playbook is running
-    own_app.reload_rules()  # the coach asks for the file
-    assert own_app.panels.editor.value == path.read_text(encoding="utf-8")
+    tab.poll()
+    assert tab.editor.value == mine and s.playbook is running
+    tab.reload()  # the coach asks for the file
+    assert tab.editor.value == path.read_text(encoding="utf-8")
     assert s.playbook.margin == pytest.approx(0.35)
 
 
-def test_margin_slider_follows_reloaded_rules(own_app: App) -> None:
-    s, path = own_app.session, own_app.session.rules_path
+def test_margin_slider_follows_reloaded_rules(app: App) -> None:
+    s, path = app.session, app.session.rules_path
     assert path is not None
     s.margin = 0.8  # the coach moved the slider
     touch(path, with_margin(s.rules_text, 0.45), 5)
-    own_app._poll_rules()
+    app.panels.rules.poll()
     assert s.margin == pytest.approx(0.45)
-    assert own_app.panels.margin.value == pytest.approx(0.45)
+    assert app.panels.timeline.margin.value == pytest.approx(0.45)
 
 
-def test_uploaded_rules_are_not_replaced_by_the_old_file(own_app: App) -> None:
-    s, path = own_app.session, own_app.session.rules_path
+def test_uploaded_rules_are_not_replaced_by_the_old_file(app: App) -> None:
+    tab, s, path = app.panels.rules, app.session, app.session.rules_path
     assert path is not None
     uploaded = with_margin(s.rules_text, 0.9)
-    set_value(own_app.panels.editor, uploaded)
-    assert own_app.apply_rules(uploaded, filename="up.yaml") is None
-    assert s.rules_path is None
+    set_value(tab.editor, uploaded)
+    assert tab.apply(uploaded, filename="up.yaml") is None
     touch(path, s.rules_text + "\n# touched\n", 5)
-    own_app._poll_rules()
-    assert s.playbook.margin == pytest.approx(0.9) and own_app.panels.editor.value == uploaded
+    tab.poll()
+    assert s.playbook.margin == pytest.approx(0.9) and tab.editor.value == uploaded
 
 
-def test_camera_is_fitted_to_the_new_field(own_app: App) -> None:
+def test_camera_is_fitted_to_the_new_field(app: App) -> None:
     def camera_fits(name: str) -> bool:
         want = top_down_camera(FIELD_PRESETS[name])[0]
-        got = tuple(own_app.server.initial_camera.position)
+        got = tuple(app.server.initial_camera.position)
         return bool(np.allclose(got, want, atol=1e-6))
 
-    own_app.session.set_field("division_a")  # what the division dropdown does
-    own_app.request_frame(fit_camera=True)
-    own_app.process()
+    app.session.set_field("division_a")  # what the division dropdown does
+    app.request_frame(fit_camera=True)
+    app.process()
     assert camera_fits("division_a")
-    assert own_app.load_scenario_text(rules.dump_scenario(default_world("division_b")), "b.yaml")
-    own_app.process()
+    assert app.panels.rules.load_scenario_text(
+        rules.dump_scenario(default_world("division_b")), "b.yaml"
+    )
+    app.process()
     assert camera_fits("division_b")
 
 
 def test_timeline_redraws_at_most_every_period_and_once_the_frames_stop(
-    own_app: App, monkeypatch: pytest.MonkeyPatch
+    app: App, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     # A period far longer than the test: a slow machine cannot make the second frame "late".
-    monkeypatch.setattr("rolecall.app.panels.TIMELINE_PERIOD_S", 3600.0)
-    own_app.process(force=True)
-    drawn = own_app.panels._timeline_at
-    own_app.push_drag(Entity.ball(), Vec(-1.0, 0.5), begin=True)
-    own_app.process()
-    assert own_app.panels._timeline_at == drawn and own_app.panels.timeline_stale
-    assert own_app.process() is None  # nothing pending: the skipped timeline is drawn now
-    assert not own_app.panels.timeline_stale and own_app.panels._timeline_at > drawn
-    assert f"last {len(own_app.session.history)} frames" in own_app.panels.timeline_text.content
+    monkeypatch.setattr("rolecall.app.timeline_tab.TIMELINE_PERIOD_S", 3600.0)
+    tl = app.panels.timeline
+    app.process(force=True)
+    drawn = tl._drawn_at
+    app.push_drag(Entity.ball(), Vec(-1.0, 0.5), begin=True)
+    app.process()
+    assert tl._drawn_at == drawn and tl.stale
+    assert app.process() is None  # nothing pending: the skipped timeline is drawn now
+    assert not tl.stale and tl._drawn_at > drawn
+    assert f"last {len(app.session.history)} frames" in tl.text.content
 
 
-def test_a_frame_does_not_overwrite_the_coachs_new_choice(own_app: App) -> None:
-    p, s = own_app.panels, own_app.session
+def test_a_frame_does_not_overwrite_the_coachs_new_choice(app: App) -> None:
+    board, tl, s = app.panels.board, app.panels.timeline, app.session
     assert s.world.referee != "halt"
-    set_value(p.referee, "halt")  # the coach's pick, before its callback reached the session
-    set_value(p.time, 4.0)
-    own_app.process(force=True)  # a frame of the world without it
-    assert p.referee.value == "halt" and p.time.value == 4.0
+    set_value(board.referee, "halt")  # the coach's pick, before its callback reached the session
+    set_value(tl.time, 4.0)
+    app.process(force=True)  # a frame of the world without it
+    assert board.referee.value == "halt" and tl.time.value == 4.0
     s.seek(1.0)  # changes of the session's own do reach the controls
     s.set_referee("normal_start")
-    own_app.process(force=True)
-    assert p.referee.value == "normal_start" and p.time.value == 1.0
+    app.process(force=True)
+    assert board.referee.value == "normal_start" and tl.time.value == 1.0
+
+
+def test_playback_is_driven_frame_by_frame(app: App) -> None:
+    s, tl = app.session, app.panels.timeline
+    assert s.has_sequence
+    tl.playback_action("play")
+    assert s.playback.playing
+    first = app.tick(0.5)
+    assert first is not None and first.time == pytest.approx(0.5)
+    second = app.tick(0.25)
+    assert second is not None and second.time == pytest.approx(0.75)
+    assert second.world != first.world
+    tl.playback_action("pause")
+    assert app.process() is not None  # the frame the pause asked for
+    assert app.tick(0.5) is None  # paused: nothing moves, nothing is drawn
+    tl.playback_action("step")
+    assert s.playback.time == pytest.approx(0.85) and not s.playback.playing
 
 
 def run_now(coroutine: Any) -> None:
@@ -390,17 +431,17 @@ def run_now(coroutine: Any) -> None:
     raise AssertionError("the drag handler awaited something")
 
 
-def test_drag_handler_follows_the_pointer_without_overshoot(own_app: App) -> None:
+def test_drag_handler_follows_the_pointer_without_overshoot(app: App) -> None:
     """viser's drag events as DESIGN.md describes them: ``start_position`` moves with the node
     and the final ``end`` repeats the last pointer. Adding ``end - start`` would overshoot."""
     ball = Entity.ball()
-    own_app.session.move(ball, Vec(0.0, 0.0))
-    own_app.process(force=True)
+    app.session.move(ball, Vec(0.0, 0.0))
+    app.process(force=True)
     grab = np.array([0.05, 0.03, 0.015])  # off-centre, on the halo
     client = SimpleNamespace(camera=SimpleNamespace(position=(0.0, 0.0, 12.0)))
 
     def event(phase: str, pointer: np.ndarray) -> Any:
-        node = own_app.session.world.ball.pos
+        node = app.session.world.ball.pos
         live_start = (node.x + grab[0], node.y + grab[1], grab[2])
         return SimpleNamespace(
             client_id=1,
@@ -411,17 +452,27 @@ def test_drag_handler_follows_the_pointer_without_overshoot(own_app: App) -> Non
         )
 
     pointers = [grab + np.array([0.5 * k, -0.25 * k, 0.0]) for k in range(1, 5)]
-    run_now(own_app._on_drag(ball, event("start", grab)))
-    own_app.process()
+    run_now(app._on_drag(ball, event("start", grab)))
+    app.process()
     for pointer in pointers:
-        run_now(own_app._on_drag(ball, event("update", pointer)))
-        own_app.process()
-    run_now(own_app._on_drag(ball, event("end", pointers[-1])))
-    own_app.process()
-    assert own_app.session.world.ball.pos.dist(Vec(2.0, -1.0)) < 1e-9
-    assert own_app.session.undo() and own_app.session.world.ball.pos == Vec(0.0, 0.0)
+        run_now(app._on_drag(ball, event("update", pointer)))
+        app.process()
+    run_now(app._on_drag(ball, event("end", pointers[-1])))
+    app.process()
+    assert app.session.world.ball.pos.dist(Vec(2.0, -1.0)) < 1e-9
+    assert app.session.undo(by=1) and app.session.world.ball.pos == Vec(0.0, 0.0)
 
 
 def test_clicking_a_robot_selects_it(app: App) -> None:
-    app.panels.select(Entity.robot("them", 2))
-    assert app.panels.selected() == Entity.robot("them", 2)
+    app.scene.on_select(Entity.robot("them", 2))  # type: ignore[misc]
+    assert app.panels.board.selected() == Entity.robot("them", 2)
+
+
+def test_the_worker_thread_draws_and_stops(tmp_path: Path) -> None:
+    """The one test with the real worker: it draws the first frame and stops cleanly."""
+    a = serve(port=0, block=False)
+    try:
+        assert a.wait_frame(1)
+    finally:
+        a.stop()
+    assert a._worker is not None and not a._worker.is_alive()

@@ -199,9 +199,10 @@ def test_margin_and_hysteresis_reach_the_planners(session: Session) -> None:
     assert session.margin == pytest.approx(session.playbook.margin)
     session.margin = 0.7
     session.hysteresis = False
-    for planner in session._planners.values():
-        assert planner.margin == pytest.approx(0.7)
-        assert planner.hysteresis is False
+    for team in ("us", "them"):
+        assert session.planner(team).margin == pytest.approx(0.7)
+        assert session.planner(team).hysteresis is False
+    assert session.margin == pytest.approx(0.7) and session.hysteresis is False
     with pytest.raises(ValueError):
         session.margin = math.nan
 
@@ -212,7 +213,8 @@ def test_new_rules_bring_their_own_margin(session: Session) -> None:
     assert text != session.playbook.text
     assert session.apply_rules(text) is None
     assert session.margin == pytest.approx(0.3)
-    assert all(p.margin == pytest.approx(0.3) for p in session._planners.values())
+    assert all(session.planner(t).margin == pytest.approx(0.3) for t in ("us", "them"))
+    assert all(session.planner(t).margin_override is None for t in ("us", "them"))
 
 
 def test_exported_test_passes_rolecall_check(tmp_path: Path, fig6: Session) -> None:
@@ -257,10 +259,10 @@ def test_sequence_playback_interpolates(fig6: Session) -> None:
     kf0, kf1 = fig6.scenario.keyframes[0].world, fig6.scenario.keyframes[1].world
     mid = (kf0.ball.pos + kf1.ball.pos) * 0.5
     assert fig6.world.ball.pos.dist(mid) < 1e-6
-    fig6.playback.playing = True
+    fig6.play()
     assert fig6.tick(1.0)
     assert fig6.playback.time == pytest.approx(1.75)
-    fig6.playback.loop = False
+    fig6.set_playback(loop=False)
     fig6.tick(100.0)
     assert fig6.playback.time == pytest.approx(7.5) and not fig6.playback.playing
     fig6.seek(math.nan)  # ignored
@@ -325,9 +327,8 @@ def test_a_scrub_after_a_paused_drag_keeps_the_drag_as_an_undo_step(fig6: Sessio
 def test_simulate_drives_our_robots_to_their_targets(fig6: Session) -> None:
     frame = fig6.step()
     targets = frame.results["us"].targets
-    fig6.playback.simulate = True
-    fig6.playback.playing = True
-    fig6.playback.robot_speed = 1.0
+    fig6.set_playback(simulate=True, robot_speed=1.0)
+    fig6.play()
     before = {r.id: r.pos for r in fig6.world.us.all_robots}
     fig6.tick(0.1)
     for r in fig6.world.us.all_robots:

@@ -15,6 +15,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import imageio.v3 as iio
 import numpy as np
 import pytest
 from rolecall.app.session import Entity, position_of
@@ -142,7 +143,9 @@ def test_broken_rules_are_refused_and_a_fix_applies(page: Any, board: Any) -> No
     assert "roles" in original
     broken = original.replace("roles:", "roles: [", 1)
     editor.fill(broken)
-    wait_until(lambda: board.panels.editor.value == broken, what="editor text to reach the server")
+    wait_until(
+        lambda: board.panels.rules.editor.value == broken, what="editor text to reach the server"
+    )
     page.get_by_role("button", name="apply").click()
     page.get_by_text("Rules not applied").first.wait_for(timeout=20_000)
     note = status_text(page)
@@ -151,7 +154,9 @@ def test_broken_rules_are_refused_and_a_fix_applies(page: Any, board: Any) -> No
     assert board.session.playbook is good
     assert editor.input_value() == broken  # the coach's text stays
     editor.fill(original)
-    wait_until(lambda: board.panels.editor.value == original, what="fixed text to reach the server")
+    wait_until(
+        lambda: board.panels.rules.editor.value == original, what="fixed text to reach the server"
+    )
     page.get_by_role("button", name="apply").click()
     page.get_by_text("Rules applied").first.wait_for(timeout=20_000)
     assert board.session.playbook is not good
@@ -164,7 +169,7 @@ def test_screenshot_for_readme(page: Any, board: Any, tmp_path: Path) -> None:
     ``static/screenshot.png`` (so a test run does not dirty the work tree).
     """
     fig3 = Path(__file__).resolve().parents[2] / "static" / "scenarios" / "fig3_free_kick.yaml"
-    assert board.load_scenario_text(fig3.read_text(encoding="utf-8"), fig3.name)
+    assert board.panels.rules.load_scenario_text(fig3.read_text(encoding="utf-8"), fig3.name)
     board.set_view("both")
     page.get_by_role("tab", name="Board").click()
     page.get_by_text("Theirs").first.wait_for(timeout=20_000)
@@ -175,5 +180,42 @@ def test_screenshot_for_readme(page: Any, board: Any, tmp_path: Path) -> None:
     page.evaluate("document.querySelectorAll('*').forEach(e => { e.scrollTop = 0; })")
     time.sleep(1.5)
     shot = SCREENSHOT if os.environ.get("ROLECALL_UPDATE_SCREENSHOT") == "1" else tmp_path / "s.png"
+    frame = board.session.last_frame
     page.screenshot(path=str(shot))
-    assert shot.stat().st_size > 10_000
+    image = iio.imread(shot)[..., :3].astype(int)
+    box = page.locator("canvas").first.bounding_box()
+    missing = markers_not_shown(image, board, frame, (box["x"], box["y"]))
+    assert not missing, f"task markers not drawn in their role's colour: {missing}"
+    field = image[int(box["y"] + box["height"] / 2), int(box["x"] + 40)]
+    assert field[1] > field[0] + 40 and field[1] > field[2] + 20, f"no green field: {field}"
+
+
+def hex_rgb(color: str) -> np.ndarray:
+    return np.array([int(color[i : i + 2], 16) for i in (1, 3, 5)])
+
+
+def markers_not_shown(
+    image: np.ndarray, board: Any, frame: Any, origin: tuple[float, float]
+) -> list[str]:
+    """The task markers of ``frame`` that the screenshot does not show in their role's colour.
+
+    Looks within 7 px of each task point drawn for both teams; points a robot or the ball
+    covers (closer than 0.25 m) are skipped. Returns one line per marker not found.
+    """
+    colors = {name: role.color for name, role in board.session.playbook.roles.items()}
+    pieces = [r.pos for t in (frame.world.us, frame.world.them) for r in t.all_robots]
+    pieces.append(frame.world.ball.pos)
+    missing, checked = [], 0
+    for team, result in frame.results.items():
+        for task in result.tasks:
+            if any(task.point.dist(p) < 0.25 for p in pieces):
+                continue
+            u, v = project(board, task.point, 0.02)
+            x, y = round(origin[0] + u), round(origin[1] + v)
+            patch = image[max(y - 7, 0) : y + 8, max(x - 7, 0) : x + 8]
+            want = hex_rgb(colors[task.role])
+            checked += 1
+            if not (np.abs(patch - want).max(axis=2) < 40).any():
+                missing.append(f"{team} {task.key} ({task.role} {colors[task.role]}) at {x},{y}")
+    assert checked >= 4, f"only {checked} task points were not covered by a robot"
+    return missing

@@ -1,0 +1,111 @@
+"""What the panel says, as pure functions of the session's data (tests check it headlessly).
+
+The analysis read-out, the roles legend, the line under the rules editor and the robot
+dropdown's options: text only, no viser.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+from ..rules import FrameResult, Playbook, Role, RuleError, World
+from .history import Frame
+from .world_edits import TeamName, entities
+
+TEAM_TITLES = {"us": "Ours", "them": "Theirs"}
+
+
+def _m(v: float) -> str:
+    return f"{v:.2f} m" if math.isfinite(v) else "–"
+
+
+def role_legend(roles: Mapping[str, Role]) -> str:
+    """Markdown legend: a coloured swatch, name and description per role."""
+    lines = []
+    for name, role in roles.items():
+        lines.append(
+            f'<span style="color:{role.color}">■</span> **{name}** {role.description}'.rstrip()
+        )
+    return "  \n".join(lines)
+
+
+def team_markdown(team: TeamName, result: FrameResult, role_colors: Mapping[str, str]) -> str:
+    """One team's read-out: situation, robot → role, tasks, dropped tasks and scores."""
+    out = [f"**{TEAM_TITLES[team]}** situation: `{result.situation or 'none'}`"]
+    out.append(
+        f"bottleneck {_m(result.bottleneck)} (optimum {_m(result.optimal_bottleneck)}), "
+        f"total {_m(result.total)} (optimum {_m(result.optimal_total)})"
+        + (" · switched" if result.switched else "")
+        + (" · held" if result.held else "")
+    )
+    who = {key: rid for rid, key in result.assignment.items()}
+    rows = ["| robot | role | task |", "|---|---|---|"]
+    for rid, role in sorted(result.roles.items()):
+        key = result.assignment.get(rid)
+        color = role_colors.get(role, "#999999")
+        rows.append(f'| {rid} | <span style="color:{color}">■</span> {role} | {key or "–"} |')
+    out.append("\n".join(rows))
+    task_lines = []
+    for t in result.tasks:
+        robot = who.get(t.key)
+        task_lines.append(
+            f"{t.priority}. `{t.key}` ({t.role}) at ({t.point.x:.2f}, {t.point.y:.2f})"
+            + (f" ← robot {robot}" if robot is not None else "")
+        )
+    if task_lines:
+        out.append("Tasks:  \n" + "  \n".join(task_lines))
+    if result.dropped:
+        out.append(
+            "Dropped (not enough robots): " + ", ".join(f"`{t.key}`" for t in result.dropped)
+        )
+    return "\n\n".join(out)
+
+
+def analysis_markdown(
+    frame: Frame | None,
+    *,
+    view: Sequence[TeamName],
+    role_colors: Mapping[str, str],
+    frame_ms: float | None = None,
+    latency_ms: float | None = None,
+) -> str:
+    """The analysis read-out for ``frame`` (what the panel shows; also asserted by tests)."""
+    if frame is None:
+        return "Waiting for the first frame…"
+    parts = []
+    for team in view:
+        result = frame.results.get(team)
+        if result is not None:
+            parts.append(team_markdown(team, result, role_colors))
+    if frame.errors:
+        parts.append("**Rule errors**  \n" + "  \n".join(f"`{e}`" for e in frame.errors))
+    timing = f"analysis {frame.analysis_ms:.1f} ms"
+    if frame_ms is not None:
+        timing = f"frame {frame_ms:.1f} ms · " + timing
+    if latency_ms is not None:
+        timing += f" · drag-to-redraw {latency_ms:.1f} ms"
+    parts.append(f"<small>Frame {frame.index}: {timing}</small>")
+    return "\n\n".join(parts)
+
+
+def rules_status(playbook: Playbook, error: RuleError | None) -> str:
+    """The line under the editor: which rules run, and the last error in full."""
+    running = f"Running `{playbook.filename}` ({len(playbook.roles)} roles)."
+    if error is None:
+        return running
+    return f"**Not applied:** `{error}`  \n{running} (the last good rules keep running)"
+
+
+def robot_options(world: World) -> tuple[str, ...]:
+    return tuple(e.label for e in entities(world) if e.kind == "robot") or ("none",)
+
+
+__all__ = [
+    "TEAM_TITLES",
+    "analysis_markdown",
+    "robot_options",
+    "role_legend",
+    "rules_status",
+    "team_markdown",
+]
