@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from .analyzer import Analysis, DecisionState, TaskInfo, analyze
 from .errors import EvalError, Location, RuleError
+from .files import atomic_write, clean_stale_temps, read_text_file
 from .geometry import Vec
 from .planner import FrameResult, Planner
 from .playbook import Playbook, Role, default_playbook_text, load_playbook, parse_playbook
@@ -14,7 +15,6 @@ from .scenario import (
     Expectation,
     Keyframe,
     Scenario,
-    atomic_write,
     dump_scenario,
     load_scenario,
     parse_scenario,
@@ -57,10 +57,12 @@ __all__ = [
     "World",
     "analyze",
     "atomic_write",
+    "clean_stale_temps",
     "default_playbook_text",
     "dump_scenario",
     "load_playbook",
     "load_scenario",
     "parse_playbook",
     "parse_scenario",
+    "read_text_file",
 ]

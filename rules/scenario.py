@@ -8,13 +8,13 @@ from __future__ import annotations
 import math
 import os
 import re
-import tempfile
 from collections.abc import Iterable
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
 from .errors import Location, RuleError
+from .files import atomic_write as atomic_write  # moved to rules/files.py; still importable here
 from .geometry import ZERO, Vec
 from .world import (
     FIELD_PRESETS,
@@ -789,59 +789,3 @@ def _flow_text(value: Any) -> str:
     """A role name as is; a task key like ``marker:1`` quoted (a colon ends a YAML key)."""
     text = str(value)
     return text if re.fullmatch(r"[a-z_][a-z0-9_.]*", text) else _quote(text)
-
-
-def atomic_write(path: str | os.PathLike[str], text: str, *, backup: bool = False) -> None:
-    """Writes ``text`` to ``path`` atomically: a temporary file in the same folder, then rename.
-
-    Readers see the old file or the new one, never a half-written one. A symlink is followed
-    (the file it points to is replaced, the link stays), and the file keeps its permissions.
-
-    Args:
-        path: Destination.
-        text: UTF-8 text.
-        backup: Keep the version being replaced as ``<name>.bak`` (one backup, itself
-            written atomically; ``path`` never goes missing).
-    """
-    p = Path(path)
-    if p.is_symlink():
-        p = p.resolve()
-    p.parent.mkdir(parents=True, exist_ok=True)
-    mode = _file_mode(p)
-    temps: list[str] = []
-    try:
-        if backup and p.exists():
-            temps.append(_write_temp(p.with_name(p.name + ".bak"), p.read_bytes(), mode))
-            os.replace(temps[-1], p.with_name(p.name + ".bak"))
-            temps.pop()
-        temps.append(_write_temp(p, text.encode("utf-8"), mode))
-        os.replace(temps[-1], p)
-        temps.pop()
-    finally:
-        for tmp in temps:
-            Path(tmp).unlink(missing_ok=True)
-
-
-def _file_mode(p: Path) -> int:
-    """The permissions ``p`` has, or those a new file gets under the current umask."""
-    try:
-        return p.stat().st_mode & 0o7777
-    except FileNotFoundError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
-
-
-def _write_temp(target: Path, data: bytes, mode: int) -> str:
-    """A synced temporary file beside ``target`` holding ``data``; returns its path."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, mode)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return tmp
