@@ -31,19 +31,16 @@ def _seconds(text: str) -> float:
 def cmd_serve(args: argparse.Namespace) -> int:
     from .server import serve
 
-    if args.host not in ("127.0.0.1", "localhost", "::1"):
-        print(
-            f"warning: serving on {args.host}: anyone who can reach this address can use the app",
-            file=sys.stderr,
-        )
     try:
         serve(
             rules=Path(args.rules) if args.rules else None,
             scenario=Path(args.scenario) if args.scenario else None,
+            tests=Path(args.tests) if args.tests else None,
             host=args.host,
             port=args.port,
+            token=args.token,
         )
-    except RuleError as exc:
+    except (RuleError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     except OSError as exc:
@@ -314,6 +311,16 @@ def build_parser() -> argparse.ArgumentParser:
         "--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine only)"
     )
     p.add_argument("--port", type=int, default=8080, help="port (default 8080)")
+    p.add_argument(
+        "--tests",
+        metavar="DIR",
+        help="folder 'Save as test' writes into (default ./scenarios, made when first used)",
+    )
+    p.add_argument(
+        "--token",
+        help="token pages must bring as ?token= (default: none on 127.0.0.1, "
+        "a new random one per start on any other --host)",
+    )
     p.set_defaults(func=cmd_serve)
 
     p = sub.add_parser("check", help="run scenario files' expectations headlessly")

@@ -9,8 +9,9 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 
-from ..rules import FrameResult, Playbook, Role, RuleError, World
+from ..rules import FrameResult, Role, RuleError, World
 from .history import Frame
+from .rules_file import RulesFile
 from .world_edits import TeamName, entities
 
 TEAM_TITLES = {"us": "Ours", "them": "Theirs"}
@@ -89,9 +90,28 @@ def analysis_markdown(
     return "\n\n".join(parts)
 
 
-def rules_status(playbook: Playbook, error: RuleError | None) -> str:
-    """The line under the editor: which rules run, and the last error in full."""
-    running = f"Running `{playbook.filename}` ({len(playbook.roles)} roles)."
+def rules_status(rules: RulesFile, error: RuleError | None) -> str:
+    """The lines under the editor: which rules run, whether the file holds them, the last error.
+
+    A failed save is never silent: the rules that run are named, and so is the file that
+    still holds other ones.
+    """
+    n = len(rules.playbook.roles)
+    if rules.saved and rules.saved_text is None:
+        running = f"Running the shipped playbook ({n} roles). *Save* writes `{rules.path}`."
+    elif rules.saved:
+        running = f"Running `{rules.path}` as saved ({n} roles)."
+    elif rules.saved_text is None:
+        running = (
+            f"Running **{rules.source}** ({n} roles), **not saved**: *Save* writes `{rules.path}`."
+        )
+    else:
+        running = (
+            f"Running **{rules.source}** ({n} roles), **not saved**: "
+            f"`{rules.path}` holds other rules."
+        )
+    if rules.save_error is not None:
+        running += f"  \n**Last save failed:** {rules.save_error}"
     if error is None:
         return running
     return f"**Not applied:** `{error}`  \n{running} (the last good rules keep running)"

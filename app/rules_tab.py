@@ -3,6 +3,11 @@
 It owns its controls and the rules actions; the session (its :class:`~.rules_file.RulesFile`)
 does the parsing, reading and writing. The app's frame worker calls :meth:`RulesTab.poll` to
 follow the rules file on disk.
+
+The tab writes only the two places of :class:`~.places.Places`: *Save* writes the rules file
+the command line named, *Save as test* a file in the test folder, under a name the coach may
+choose (a plain file name, never a path). Uploads larger than ``MAX_UPLOAD`` are refused
+before anything decodes or parses them.
 """
 
 from __future__ import annotations
@@ -13,7 +18,9 @@ from typing import Any
 
 import viser
 
-from ..rules import RuleError, atomic_write, default_playbook_text, parse_scenario
+from ..rules import RuleError, atomic_write, parse_scenario
+from .guard import MAX_UPLOAD
+from .places import NameRefused
 from .readout import rules_status
 from .session import Session, unique_test_path
 from .widgets import TabActions, set_value
@@ -58,13 +65,17 @@ class RulesTab:
         s = session
         gui.add_html(EDITOR_CSS)
         self.editor = gui.add_text("Playbook", s.rules_text, multiline=True)
-        self.status = gui.add_markdown(rules_status(s.playbook, None))
+        self.status = gui.add_markdown(rules_status(s.rules, None))
         self.buttons = gui.add_button_group("Rules", ("apply", "save", "reload", "download"))
-        self.save_to = gui.add_text("Save to", str(s.save_path))
         self.upload_rules = gui.add_upload_button("Upload rules", mime_type="*/*")
         self.upload_scenario = gui.add_upload_button("Upload scenario", mime_type="*/*")
         self.download_scenario = gui.add_button("Download scenario")
-        self.test_folder = gui.add_text("Test folder", "./scenarios")
+        self.places = gui.add_markdown(
+            f"Tests are saved in `{s.places.tests}` (`rolecall serve --tests DIR`)."
+        )
+        self.test_name = gui.add_text(
+            "Test name", "", hint="a file name in the test folder; empty: a new name"
+        )
         self.save_test_button = gui.add_button("Save as test")
         self._bind()
 
@@ -77,28 +88,24 @@ class RulesTab:
             if action == "apply":
                 self.apply(self.editor.value, client=event.client)
             elif action == "save":
-                self.save(self.editor.value, Path(self.save_to.value), client=event.client)
+                self.save(self.editor.value, client=event.client)
             elif action == "reload":
                 self.reload(client=event.client)
             elif event.client is not None:
-                name = Path(self.save_to.value).name or "playbook.yaml"
+                name = s.rules_path.name
                 event.client.send_file_download(name, self.editor.value.encode("utf-8"))
 
         @self.upload_rules.on_upload
         def _(event: viser.GuiEvent[Any]) -> None:
             f = self.upload_rules.value
-            text = f.content.decode("utf-8", errors="replace")
-            set_value(self.editor, text)
-            self.apply(text, client=event.client, filename=f.name or "<upload>")
+            self.upload(f.name, f.content, client=event.client)
 
         @self.upload_scenario.on_upload
         def _(event: viser.GuiEvent[Any]) -> None:
             f = self.upload_scenario.value
-            self.load_scenario_text(
-                f.content.decode("utf-8", errors="replace"),
-                f.name or "<upload>",
-                client=event.client,
-            )
+            text = self._uploaded_text(f.name, f.content, event.client)
+            if text is not None:
+                self.load_scenario_text(text, f.name or "<upload>", client=event.client)
 
         @self.download_scenario.on_click
         def _(event: viser.GuiEvent[Any]) -> None:
@@ -107,48 +114,69 @@ class RulesTab:
 
         @self.save_test_button.on_click
         def _(event: viser.GuiEvent[Any]) -> None:
-            self.save_test(Path(self.test_folder.value), client=event.client)
+            self.save_test(self.test_name.value, client=event.client)
 
     # -- rules ------------------------------------------------------------------------------
 
+    def _show_status(self, err: RuleError | None = None) -> None:
+        self.status.content = rules_status(self.session.rules, err)
+
     def _error(self, client: viser.ClientHandle | None, title: str, err: RuleError) -> None:
         """Notification (short file name, line, column, message) plus the full text below."""
-        self.status.content = rules_status(self.session.playbook, err)
+        self._show_status(err)
         self.actions.notices.notify(client, title, short_error(err), error=True, topic="rules")
 
     def _changed(self) -> None:
-        self.status.content = rules_status(self.session.playbook, None)
+        """New rules run: stale rules errors go, the legend and the margin follow."""
+        self.actions.notices.clear_errors("rules")
+        self._show_status()
         self._on_rules_changed()
         self.actions.request_frame()
 
     def apply(
-        self, text: str, *, client: viser.ClientHandle | None = None, filename: str | None = None
+        self,
+        text: str,
+        *,
+        client: viser.ClientHandle | None = None,
+        source: str = "the editor",
+        filename: str | None = None,
     ) -> RuleError | None:
-        """Applies ``text``; on error notifies with file:line:col and keeps the last rules.
-
-        ``filename`` names uploaded rules: the watched file is no longer watched.
-        """
+        """Applies ``text``; on error notifies with file:line:col and keeps the last rules."""
         s = self.session
-        watched = s.rules_path
-        err = s.apply_rules(text, filename=filename)
+        err = s.apply_rules(text, source=source, filename=filename)
         if err is not None:
             self._error(client, "Rules not applied", err)
             return err
         body = f"{len(s.playbook.roles)} roles"
-        if watched is not None and s.rules_path is None:
-            body += f"; {watched} is no longer watched (Save writes these rules)"
+        if not s.rules.saved:
+            body += f"; not saved: {s.rules_path} holds other rules"
         self.actions.notices.notify(client, "Rules applied", body)
         self._changed()
         return None
 
-    def save(
-        self, text: str, path: Path, *, client: viser.ClientHandle | None = None
-    ) -> RuleError | None:
-        """Saves valid rules to ``path`` atomically, keeping ``<name>.bak``."""
+    def save(self, text: str, *, client: viser.ClientHandle | None = None) -> RuleError | None:
+        """Applies ``text`` and writes it to the rules file atomically, keeping ``<name>.bak``.
+
+        A file that cannot be written (read-only, a named pipe, a missing folder) is refused
+        with the reason; the edited rules then keep running, the editor keeps the text, and
+        the notice and the status line say that the file holds other rules.
+        """
+        s = self.session
+        path = s.rules_path
         try:
-            err = self.session.save_rules(text, path)
+            err = s.save_rules(text)
         except OSError as exc:
-            self.actions.notices.notify(client, "Not saved", f"{path}: {exc}", error=True)
+            self.actions.notices.notify(
+                client,
+                "Rules not saved",
+                f"{exc}. Running: your edited rules (applied, not saved); "
+                f"{path} still holds the rules it had.",
+                error=True,
+                topic="rules",
+            )
+            self._show_status()
+            self._on_rules_changed()
+            self.actions.request_frame()
             return RuleError(str(exc))
         if err is not None:
             self._error(client, "Not saved: rules have an error", err)
@@ -157,48 +185,85 @@ class RulesTab:
         self._changed()
         return None
 
+    def upload(
+        self, name: str, content: bytes, *, client: viser.ClientHandle | None = None
+    ) -> RuleError | None:
+        """Rules uploaded by a page: into the editor and applied (the file is not written)."""
+        text = self._uploaded_text(name, content, client)
+        if text is None:
+            return RuleError(f"upload {name!r} refused")
+        set_value(self.editor, text)
+        label = name or "<upload>"
+        return self.apply(text, client=client, source=f"upload {label}", filename=label)
+
+    def _uploaded_text(
+        self, name: str, content: bytes, client: viser.ClientHandle | None
+    ) -> str | None:
+        """The upload's text, or None (and a notice) when it is over ``MAX_UPLOAD``."""
+        if len(content) > MAX_UPLOAD:
+            self.actions.notices.notify(
+                client,
+                "Upload refused",
+                f"{name or 'the file'} is {len(content):,} bytes; the limit is {MAX_UPLOAD:,}.",
+                error=True,
+                topic="files",
+            )
+            return None
+        return content.decode("utf-8", errors="replace")
+
     def poll(self) -> None:
-        """Reloads the watched rules file when it changed, unless the coach has unsaved edits."""
-        s, path = self.session, self.session.rules_path
+        """Reloads the rules file when it changed, unless the coach has unsaved work.
+
+        Unsaved work: editor text that is not running, or running rules the file does not
+        hold (applied, uploaded, or a save that failed). Those are kept, and a notice says
+        the file changed.
+        """
+        s = self.session
         notices = self.actions.notices
         try:
             text = s.rules_file_changed()
         except OSError as exc:
-            notices.notify(None, "Rules file changed but cannot be read", str(exc), error=True)
+            notices.notify(
+                None, "Rules file changed but cannot be read", str(exc), error=True, topic="rules"
+            )
             return
-        if text is None or path is None:
+        if text is None:
             return
-        if self.editor.value != s.rules_text:
+        if self.editor.value != s.rules_text or not s.rules.saved:
             notices.notify(
                 None,
                 "Rules file changed on disk",
-                f"{path}: your edits are kept; Apply them or reload the file",
+                f"{s.rules_path}: your edits are kept; Apply them or reload the file",
             )
             return
-        self._reload(text, path, None)
+        self._reload(text, None)
 
     def reload(self, *, client: viser.ClientHandle | None = None) -> None:
-        """Replaces the editor text with the watched rules file and applies it."""
-        path = self.session.rules_path
-        notices = self.actions.notices
-        if path is None:
-            notices.notify(client, "Nothing to reload", "the running rules are not from a file")
+        """Replaces the editor text with the rules file and applies it."""
+        s = self.session
+        if not s.rules.watched and not s.rules_path.exists():
+            self.actions.notices.notify(
+                client, "Nothing to reload", f"{s.rules_path} does not exist yet: Save writes it"
+            )
             return
         try:
-            text = self.session.read_rules_file(path)
+            text = s.rules.read()
         except OSError as exc:
-            notices.notify(client, "Rules not reloaded", str(exc), error=True)
+            self.actions.notices.notify(
+                client, "Rules not reloaded", str(exc), error=True, topic="rules"
+            )
             return
         set_value(self.editor, text)
-        self._reload(text, path, client)
+        self._reload(text, client)
 
-    def _reload(self, text: str, path: Path, client: viser.ClientHandle | None) -> None:
-        err = self.session.apply_rules(text, filename=str(path))
+    def _reload(self, text: str, client: viser.ClientHandle | None) -> None:
+        s = self.session
+        err = s.reload_rules(text)
         if err is not None:
             self._error(client, "Rules file has an error", err)
             return
         set_value(self.editor, text)
-        self.actions.notices.notify(client, "Rules reloaded", str(path))
+        self.actions.notices.notify(client, "Rules reloaded", str(s.rules_path))
         self._changed()
 
     # -- scenarios and tests ----------------------------------------------------------------
@@ -210,23 +275,39 @@ class RulesTab:
         try:
             scenario = parse_scenario(text, filename=filename)
         except RuleError as err:
-            self.actions.notices.notify(client, "Scenario not loaded", str(err), error=True)
+            self.actions.notices.notify(
+                client, "Scenario not loaded", str(err), error=True, topic="files"
+            )
             return False
         self.session.load_scenario(scenario, by=None if client is None else client.client_id)
         self.actions.notices.notify(client, "Scenario loaded", filename)
         self.actions.request_frame(fit_camera=True)
         return True
 
-    def save_test(self, folder: Path, *, client: viser.ClientHandle | None = None) -> Path | None:
-        """Writes the current world with its expectations into ``folder`` and offers a download."""
+    def save_test(self, name: str = "", *, client: viser.ClientHandle | None = None) -> Path | None:
+        """Writes the current world with its expectations into the test folder.
+
+        ``name`` is a plain file name in the test folder (``.yaml`` added when missing); empty
+        picks a new one. A path, ``..``, a drive, a hidden name or an existing file is refused
+        with a notice. The page also gets the file as a download.
+        """
+        places = self.session.places
         try:
             text, exp = self.session.export_test()
-            folder.mkdir(parents=True, exist_ok=True)
-            path = unique_test_path(folder, exp["situation"])
-            atomic_write(path, text)
-        except (OSError, RuleError) as exc:
-            self.actions.notices.notify(client, "Test not saved", str(exc), error=True)
+            if name.strip():
+                path = places.test_file(name)
+                if path.exists():
+                    raise FileExistsError(f"{path} exists: choose another name")
+                places.make_test_folder()
+            else:
+                path = unique_test_path(places.make_test_folder(), exp["situation"])
+            atomic_write(path, text, make_folder=False)
+        except (OSError, RuleError, NameRefused) as exc:
+            self.actions.notices.notify(
+                client, "Test not saved", str(exc), error=True, topic="files"
+            )
             return None
+        self.actions.notices.clear_errors("files")
         if client is not None:
             client.send_file_download(path.name, text.encode("utf-8"))
         self.actions.notices.notify(client, "Test saved", f"{path} ({self.check_hint(path)})")
@@ -234,19 +315,15 @@ class RulesTab:
 
     def check_hint(self, test: Path) -> str:
         """How to run ``test`` with ``rolecall check`` against the rules that run now."""
-        s, rules = self.session, self.session.rules_path
-        if rules is None and s.playbook.text == default_playbook_text():
+        rules = self.session.rules
+        if rules.saved and rules.saved_text is None:
             return f"run: rolecall check {test}"
-        try:
-            on_disk = None if rules is None else rules.read_text(encoding="utf-8")
-        except OSError:
-            on_disk = None
-        if rules is None or on_disk != s.playbook.text:
+        if not rules.saved:
             return (
                 "the rules that run are not saved: save them first, "
-                f"then run: rolecall check --rules <saved file> {test}"
+                f"then run: rolecall check --rules {rules.path} {test}"
             )
-        return f"run: rolecall check --rules {rules} {test}"
+        return f"run: rolecall check --rules {rules.path} {test}"
 
 
 __all__ = ["EDITOR_CSS", "RulesTab", "short_error"]

@@ -13,6 +13,7 @@ Tests make an app without the worker (``worker=False``) and drive it frame by fr
 from __future__ import annotations
 
 import math
+import sys
 import threading
 import time
 from dataclasses import dataclass
@@ -23,9 +24,12 @@ from typing import Any
 import viser
 
 from ..rules import Scenario, Vec, load_playbook, load_scenario, parse_scenario
+from . import guard
+from .guard import Access, is_loopback, new_token, valid_token
 from .history import Frame
 from .notices import Notices
 from .panels import Panels
+from .places import Places
 from .scene import FieldScene
 from .session import Session
 from .widgets import TabActions
@@ -87,13 +91,24 @@ class App:
         port: TCP port (0 picks a free one).
         worker: Start the frame worker thread; without it nothing happens until the caller
             drives the frames (tests: deterministic, no sleeping).
+        token: The token every request must carry (None: none; see :mod:`.guard`).
     """
 
-    def __init__(self, session: Session, *, host: str, port: int, worker: bool = True) -> None:
+    def __init__(
+        self,
+        session: Session,
+        *,
+        host: str,
+        port: int,
+        worker: bool = True,
+        token: str | None = None,
+    ) -> None:
         self.session = session
         self.server = viser.ViserServer(host=host, port=port, label="rolecall", verbose=False)
         self.host = host
         self.port = self.server.get_port()
+        self.access = Access(port=self.port, loopback=is_loopback(host), token=token)
+        guard.install(self.server, self.access)
         self._pending_lock = threading.Lock()
         self._drags: dict[Entity, _PendingDrag] = {}
         self._drag_by: dict[Entity, int | None] = {}
@@ -120,6 +135,7 @@ class App:
             ),
         )
         self.scene.on_select = self.panels.board.select
+        guard.limit_uploads(self.server, self._upload_refused)
 
         @self.server.on_client_connect
         def _(client: viser.ClientHandle) -> None:
@@ -138,8 +154,23 @@ class App:
 
     @property
     def url(self) -> str:
-        host = "localhost" if self.host in ("0.0.0.0", "::") else self.host
-        return f"http://{host}:{self.port}"
+        """The board's address, with its token when it has one."""
+        host = "localhost" if self.host in ("0.0.0.0", "::", "") else self.host
+        if ":" in host:
+            host = f"[{host}]"
+        query = f"/?token={self.access.token}" if self.access.token else ""
+        return f"http://{host}:{self.port}{query}"
+
+    def _upload_refused(self, client_id: int, name: str, size: int) -> None:
+        client = self.server.get_clients().get(client_id)
+        if client is not None:
+            self.notices.notify(
+                client,
+                "Upload refused",
+                f"{name or 'the file'} is {size:,} bytes; the limit is {guard.MAX_UPLOAD:,}.",
+                error=True,
+                topic="files",
+            )
 
     # -- input ------------------------------------------------------------------------------
 
@@ -307,46 +338,78 @@ class App:
         self.server.stop()
 
 
-def build_session(rules: Path | None = None, scenario: Path | None = None) -> Session:
-    """The session for ``rules`` and ``scenario`` (defaults: shipped playbook and Fig. 6).
+def build_session(
+    rules: Path | None = None, scenario: Path | None = None, tests: Path | None = None
+) -> Session:
+    """The session for ``rules``, ``scenario`` and the test folder ``tests``.
+
+    Defaults: the shipped playbook (saved to ``./playbook.yaml``), the paper's Fig. 6
+    sequence, ``./scenarios``. Nothing is written or created here.
 
     Raises:
         RuleError: A rules or scenario file is missing or broken (``file:line:col: message``).
     """
     playbook = load_playbook(rules)
     scen = load_scenario(scenario) if scenario is not None else default_scenario()
-    # The shipped playbook lives inside the package: nothing to watch, and Save writes
-    # ./playbook.yaml (the session's default save path when there is no rules file).
-    return Session(scen.world, playbook=playbook, rules_path=rules, scenario=scen)
+    return Session(
+        scen.world,
+        playbook=playbook,
+        rules_path=rules,
+        places=Places.of(rules, tests),
+        scenario=scen,
+    )
 
 
 def serve(
     *,
     rules: Path | None = None,
     scenario: Path | None = None,
+    tests: Path | None = None,
     host: str = "127.0.0.1",
     port: int = 8080,
+    token: str | None = None,
     block: bool = True,
     worker: bool = True,
 ) -> App:
     """Starts the board and prints its URL.
 
     A broken rules or scenario file raises :class:`RuleError` before anything is served.
+    Temporary files a killed board left where this one writes are removed first.
 
     Args:
-        rules: Playbook file (default: the shipped playbook).
+        rules: Playbook file (default: the shipped playbook; *Save* writes ./playbook.yaml).
         scenario: Scenario or sequence file (default: the paper's Fig. 6 sequence).
-        host: Interface to bind.
+        tests: The folder *Save as test* writes into (default ./scenarios, made when needed).
+        host: Interface to bind. Anything but loopback requires a token.
         port: TCP port (0 picks a free one).
+        token: The token pages must bring (``?token=``); default: none on loopback, a new
+            random one per start elsewhere.
         block: Serve until interrupted; False returns the running app (``app.stop()``).
         worker: Run the frame worker (tests pass False and draw frames themselves).
 
     Returns:
         The running :class:`App`.
     """
-    session = build_session(rules, scenario)
-    app = App(session, host=host, port=port, worker=worker)
+    session = build_session(rules, scenario, tests)
+    removed = session.places.clean()
+    if removed:
+        names = ", ".join(str(p) for p in removed[:3]) + (" ..." if len(removed) > 3 else "")
+        print(f"removed {len(removed)} temporary files a killed board left: {names}", flush=True)
+    loopback = is_loopback(host)
+    if token is not None:
+        valid_token(token)
+    elif not loopback:
+        token = new_token()
+    app = App(session, host=host, port=port, worker=worker, token=token)
     print(f"rolecall board at {app.url}", flush=True)
+    if not loopback:
+        print(
+            f"warning: serving on {host}: anyone who has this URL can edit the board and save "
+            f"the rules to {session.places.rules_file} and tests into {session.places.tests}. "
+            "Share it only with your team.",
+            file=sys.stderr,
+            flush=True,
+        )
     if block:
         try:
             while True:

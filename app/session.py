@@ -33,6 +33,7 @@ from ..rules import (
     parse_scenario,
 )
 from .history import HISTORY_BYTES, HISTORY_LENGTH, Frame, History, frame_record
+from .places import Places
 from .playback import Playback, driven
 from .rules_file import RulesFile
 from .undo import Edit, Editor, UndoHistory
@@ -74,7 +75,9 @@ class Session:
     Args:
         world: The starting world.
         playbook: The rules that run.
-        rules_path: The rules file on disk (watched and saved to), if any.
+        rules_path: The rules file they were loaded from (``--rules``), if any.
+        places: Where the board writes (default: ``rules_path`` or ``./playbook.yaml``, and
+            ``./scenarios``).
         scenario: The scenario whose keyframes drive playback, if any.
         history_length: Frames kept for the timeline.
         history_bytes: Memory the timeline's frames may take (estimated).
@@ -86,6 +89,7 @@ class Session:
         *,
         playbook: Playbook,
         rules_path: Path | None = None,
+        places: Places | None = None,
         scenario: Scenario | None = None,
         history_length: int = HISTORY_LENGTH,
         history_bytes: int = HISTORY_BYTES,
@@ -93,7 +97,10 @@ class Session:
         self.lock = threading.RLock()
         self._world = sanitized(world)
         self._initial_world = self._world
-        self.rules = RulesFile(playbook, path=rules_path)
+        self.places = places if places is not None else Places.of(rules_path, None)
+        self.rules = RulesFile(
+            playbook, path=self.places.rules_file, from_file=rules_path is not None
+        )
         self._planners: dict[TeamName, Planner] = {
             team: Planner(playbook, team=team) for team in TEAMS
         }
@@ -251,20 +258,21 @@ class Session:
         return self.rules.text
 
     @property
-    def rules_path(self) -> Path | None:
-        """The watched rules file, None when the running rules are not from it."""
+    def rules_path(self) -> Path:
+        """The rules file: the one file of rules the board reads, follows and writes."""
         return self.rules.path
 
-    @property
-    def save_path(self) -> Path:
-        """The file *Save* writes."""
-        return self.rules.save_path
-
-    def apply_rules(self, text: str, *, filename: str | None = None) -> RuleError | None:
+    def apply_rules(
+        self, text: str, *, source: str = "the editor", filename: str | None = None
+    ) -> RuleError | None:
         """Parses ``text`` and swaps it in; on error the last good rules keep running.
 
-        The margin follows the new rules' ``hysteresis``. Rules from another file than the
-        watched one (an upload) stop the watching.
+        The margin follows the new rules' ``hysteresis``.
+
+        Args:
+            text: The rules.
+            source: Where they come from, for the status line ("the editor", an upload).
+            filename: The name errors give (default: the rules file's).
 
         Returns:
             None on success, else the :class:`RuleError` (``str`` is ``file:line:col: message``).
@@ -274,34 +282,53 @@ class Session:
         except RuleError as err:
             return err
         with self.lock:
-            self.rules.apply(playbook, text, filename=filename)
-            for p in self._planners.values():
-                p.playbook = playbook
-                p.margin_override = None  # new rules bring their own margin
+            self.rules.apply(playbook, text, source=source)
+            self._swap_rules(playbook)
         return None
 
-    def save_rules(self, text: str, path: Path) -> RuleError | None:
-        """Applies ``text`` and, if it is valid, writes it to ``path`` (see ``RulesFile.save``).
+    def _swap_rules(self, playbook: Playbook) -> None:
+        for p in self._planners.values():
+            p.playbook = playbook
+            p.margin_override = None  # new rules bring their own margin
+
+    def save_rules(self, text: str) -> RuleError | None:
+        """Applies ``text`` and, if it is valid, writes it to the rules file.
+
+        Returns:
+            The :class:`RuleError` if ``text`` is broken (nothing applied, nothing written).
 
         Raises:
-            OSError: The file cannot be written (the rules were applied).
+            OSError: The file cannot be written. The rules were applied and keep running;
+                ``rules.saved`` is False and ``rules.save_error`` says why.
         """
-        err = self.apply_rules(text, filename=str(path))
+        err = self.apply_rules(text)
         if err is not None:
             return err
         with self.lock:
-            self.rules.save(text, path)
+            self.rules.save(text)
         return None
 
     def rules_file_changed(self) -> str | None:
-        """The watched rules file's new text, if it changed on disk (see ``RulesFile``)."""
+        """The rules file's new text, if it changed on disk (see ``RulesFile.changed_on_disk``)."""
         with self.lock:
             return self.rules.changed_on_disk()
 
-    def read_rules_file(self, path: Path) -> str:
-        """The text of the rules file ``path``, remembered as seen (``OSError`` if unreadable)."""
+    def reload_rules(self, text: str | None = None) -> RuleError | None:
+        """Runs the rules file's ``text`` (read now when None): a reload.
+
+        Raises:
+            OSError: The file cannot be read.
+        """
         with self.lock:
-            return self.rules.read(path)
+            text = self.rules.read() if text is None else text
+        try:
+            playbook = self.rules.parse(text)
+        except RuleError as err:
+            return err
+        with self.lock:
+            self.rules.loaded(playbook, text)
+            self._swap_rules(playbook)
+        return None
 
     @property
     def margin(self) -> float:

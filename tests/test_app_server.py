@@ -39,7 +39,7 @@ def app(tmp_path: Path) -> Iterator[App]:
     """A board of its own, on a copy of the shipped playbook, without the frame worker."""
     rules_file = tmp_path / "playbook.yaml"
     rules_file.write_text(rules.default_playbook_text(), encoding="utf-8")
-    a = serve(rules=rules_file, port=0, block=False, worker=False)
+    a = serve(rules=rules_file, tests=tmp_path / "tests", port=0, block=False, worker=False)
     assert a.process() is not None  # the first frame was requested
     yield a
     a.stop()
@@ -129,10 +129,11 @@ def test_timeline_series() -> None:
 
 def test_build_session_defaults_to_the_shipped_playbook_and_fig6() -> None:
     s = build_session()
-    assert s.rules_path is None and s.playbook.text == rules.default_playbook_text()
+    assert s.playbook.text == rules.default_playbook_text() and not s.rules.watched
     assert s.scenario is not None and s.scenario.path == DEFAULT_SCENARIO
     assert s.has_sequence and s.world == s.scenario.world
-    assert s.save_path == Path("playbook.yaml")
+    assert s.rules_path == Path("playbook.yaml").absolute()
+    assert s.places.tests == Path("scenarios").absolute()
 
 
 def test_broken_start_up_files_raise_rule_errors(tmp_path: Path) -> None:
@@ -223,29 +224,33 @@ def test_apply_broken_rules_keeps_last_good(app: App) -> None:
     assert "Not applied" not in app.panels.rules.status.content
 
 
-def test_save_as_test_writes_a_passing_scenario(app: App, tmp_path: Path) -> None:
-    path = app.panels.rules.save_test(tmp_path / "scenarios")
-    assert path is not None and path.exists()
+def test_save_as_test_writes_a_passing_scenario(app: App) -> None:
+    tests = app.session.places.tests
+    assert not tests.exists()
+    path = app.panels.rules.save_test()
+    assert path is not None and path.parent == tests and path.is_absolute()
     results = run_scenario(rules.load_scenario(path), app.session.playbook)
     assert results and all(r.passed for r in results)
+    named = app.panels.rules.save_test("corner kick")
+    assert named == tests / "corner kick.yaml"
+    assert app.panels.rules.save_test("corner kick") is None  # never overwrites a test
 
 
 def test_check_hint_names_the_rules_only_when_they_are_saved(app: App, tmp_path: Path) -> None:
     tab, s, test = app.panels.rules, app.session, tmp_path / "t.yaml"
     saved = s.rules_path
-    assert saved is not None and saved.read_text(encoding="utf-8") == s.playbook.text
+    assert saved.read_text(encoding="utf-8") == s.playbook.text
     assert tab.check_hint(test) == f"run: rolecall check --rules {saved} {test}"
     unsaved = s.playbook.text.replace("hysteresis: 0.15", "hysteresis: 0.2")
     assert unsaved != s.playbook.text and tab.apply(unsaved) is None
-    hint = tab.check_hint(test)
-    assert "not saved" in hint and str(saved) not in hint
+    assert tab.check_hint(test).startswith("the rules that run are not saved: save them first")
 
 
 def test_check_hint_for_the_shipped_playbook() -> None:
     a = serve(port=0, block=False, worker=False)
     try:
         test = Path("t.yaml")
-        assert a.session.rules_path is None
+        assert not a.session.rules.watched
         assert a.panels.rules.check_hint(test) == f"run: rolecall check {test}"
     finally:
         a.stop()
@@ -476,3 +481,73 @@ def test_the_worker_thread_draws_and_stops(tmp_path: Path) -> None:
     finally:
         a.stop()
     assert a._worker is not None and not a._worker.is_alive()
+
+
+# -- saves under faults ------------------------------------------------------------------------
+
+
+def edited(app: App, margin: float) -> str:
+    text = with_margin(app.session.rules_text, margin)
+    set_value(app.panels.rules.editor, text)
+    return text
+
+
+def test_a_read_only_rules_file_is_refused_and_the_board_says_what_runs(app: App) -> None:
+    tab, s, path = app.panels.rules, app.session, app.session.rules_path
+    on_disk = path.read_text(encoding="utf-8")
+    path.chmod(0o444)
+    text = edited(app, 0.55)
+    assert tab.save(text) is not None
+    assert path.read_text(encoding="utf-8") == on_disk, "the read-only file is not overwritten"
+    assert not path.with_name(path.name + ".bak").exists()
+    assert tab.editor.value == text, "the coach's text stays"
+    assert s.margin == pytest.approx(0.55), "the edited rules run"
+    assert "**not saved**" in tab.status.content and "read-only" in tab.status.content
+    assert f"`{path}` holds other rules" in tab.status.content
+    assert app.notices.errors_shown("rules") == 0  # no page connected; nothing to show
+    # The file is still the one followed: an edit on disk is noticed, and not applied over
+    # the unsaved rules that run.
+    path.chmod(0o644)
+    touch(path, with_margin(on_disk, 0.65), 5)
+    tab.poll()
+    assert s.margin == pytest.approx(0.55) and tab.editor.value == text
+    assert tab.save(text) is None and path.read_text(encoding="utf-8") == text
+    assert "as saved" in tab.status.content and "Last save failed" not in tab.status.content
+
+
+def test_saving_to_a_named_pipe_returns_at_once(tmp_path: Path) -> None:
+    fifo = tmp_path / "playbook.yaml"
+    real = tmp_path / "real.yaml"
+    real.write_text(rules.default_playbook_text(), encoding="utf-8")
+    a = serve(rules=real, tests=tmp_path / "t", port=0, block=False, worker=False)
+    try:
+        real.unlink()
+        os.mkfifo(real)  # the rules file became a named pipe while the board ran
+        t0 = time.monotonic()
+        assert a.panels.rules.save(a.session.rules_text + "\n# x\n") is not None
+        a.panels.rules.poll()  # following the file does not block on it either
+        assert time.monotonic() - t0 < 5
+        assert "named pipe" in a.panels.rules.status.content
+    finally:
+        a.stop()
+    assert not fifo.exists()
+
+
+def test_start_up_removes_the_temporary_files_a_killed_board_left(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    rules_file = tmp_path / "playbook.yaml"
+    rules_file.write_text(rules.default_playbook_text(), encoding="utf-8")
+    tests = tmp_path / "tests"
+    tests.mkdir()
+    stale = [
+        tmp_path / f".playbook.yaml.rolecall-{os.getpid()}-0123abcd.tmp",
+        tests / f".test_x_1.yaml.rolecall-{os.getpid()}-89abcdef.tmp",
+    ]
+    kept = tmp_path / ".playbook.yaml.swp"
+    for p in [*stale, kept]:
+        p.write_text("x")
+    a = serve(rules=rules_file, tests=tests, port=0, block=False, worker=False)
+    a.stop()
+    assert not any(p.exists() for p in stale) and kept.exists()
+    assert "removed 2 temporary files a killed board left" in capsys.readouterr().out

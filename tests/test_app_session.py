@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 import rolecall.rules as rules
+from rolecall.app.places import Places
 from rolecall.app.session import (
     Entity,
     Session,
@@ -130,7 +131,7 @@ def test_broken_rules_keep_the_last_good_ones(session: Session) -> None:
     err = session.apply_rules(good.text.replace("roles:", "roles: [", 1))
     assert isinstance(err, rules.RuleError)
     assert err.location is not None and err.location.line >= 1
-    assert str(err).startswith("<editor>:")
+    assert str(err).startswith(f"{session.rules_path}:")  # the editor edits the rules file
     assert session.playbook is good
     assert session.step().results["us"].situation is not None
     assert session.apply_rules(good.text) is None
@@ -148,10 +149,15 @@ def test_runtime_rule_error_is_reported_and_the_frame_still_draws(session: Sessi
     assert "us" in frame.results
 
 
+def file_session(path: Path, text: str) -> Session:
+    path.write_text(text, encoding="utf-8")
+    return Session(default_world(), playbook=rules.load_playbook(path), rules_path=path)
+
+
 def test_rules_file_is_watched(tmp_path: Path, playbook: rules.Playbook) -> None:
     path = tmp_path / "rules.yaml"
-    path.write_text(playbook.text, encoding="utf-8")
-    s = Session(default_world(), playbook=rules.load_playbook(path), rules_path=path)
+    s = file_session(path, playbook.text)
+    assert s.rules_path == path and s.rules.watched and s.rules.saved
     assert s.rules_file_changed() is None
     changed = playbook.text.replace("hysteresis: 0.15", "hysteresis: 0.4")
     path.write_text(changed, encoding="utf-8")
@@ -159,39 +165,55 @@ def test_rules_file_is_watched(tmp_path: Path, playbook: rules.Playbook) -> None
     assert s.rules_file_changed() == changed
     assert s.rules_file_changed() is None  # seen once
     assert s.playbook.margin == pytest.approx(0.15)  # the caller decides whether to apply
+    assert s.reload_rules(changed) is None
+    assert s.margin == pytest.approx(0.4) and s.rules.saved
     os.utime(path, (2, 2))
-    assert s.apply_rules(changed, filename=str(path)) is None
-    assert s.rules_file_changed() is None  # the running rules: nothing new
-    assert s.rules_path == path
+    assert s.rules_file_changed() is None  # touched, same text: nothing new
 
 
-def test_uploaded_rules_stop_watching_the_file(tmp_path: Path, playbook: rules.Playbook) -> None:
+def test_rules_not_from_the_file_are_unsaved_and_the_file_is_still_followed(
+    tmp_path: Path, playbook: rules.Playbook
+) -> None:
     path = tmp_path / "rules.yaml"
-    path.write_text(playbook.text, encoding="utf-8")
-    s = Session(default_world(), playbook=rules.load_playbook(path), rules_path=path)
-    assert s.apply_rules(playbook.text, filename="up.yaml") is None
-    assert s.rules_path is None
+    s = file_session(path, playbook.text)
+    uploaded = playbook.text + "\n# uploaded\n"
+    assert s.apply_rules(uploaded, source="upload up.yaml", filename="up.yaml") is None
+    assert not s.rules.saved and s.rules.source == "upload up.yaml"
     path.write_text(playbook.text + "\n# touched\n", encoding="utf-8")
     os.utime(path, (3, 3))
-    assert s.rules_file_changed() is None and s.playbook.filename == "up.yaml"
+    assert s.rules_file_changed() is not None  # reported: the caller keeps the unsaved rules
+    assert s.playbook.filename == "up.yaml"
 
 
-def test_save_rules_keeps_the_original_as_backup(tmp_path: Path, session: Session) -> None:
+def test_shipped_rules_save_to_playbook_yaml_and_are_followed_after(
+    tmp_path: Path, playbook: rules.Playbook
+) -> None:
+    places = Places(rules_file=tmp_path / "playbook.yaml", tests=tmp_path / "scenarios")
+    s = Session(default_world(), playbook=playbook, places=places)
+    assert s.rules.saved and not s.rules.watched and s.rules_file_changed() is None
+    assert s.save_rules(playbook.text) is None
+    assert places.rules_file.read_text(encoding="utf-8") == playbook.text
+    assert s.rules.watched and s.rules.saved
+    assert not places.tests.exists(), "the test folder is made when a test is saved"
+
+
+def test_save_rules_keeps_the_original_as_backup(tmp_path: Path, playbook: rules.Playbook) -> None:
     path = tmp_path / "mine.yaml"
     bak = tmp_path / "mine.yaml.bak"
     path.write_text("old", encoding="utf-8")
+    session = Session(default_world(), playbook=playbook, rules_path=path)
     first = session.playbook.text
     second = first + "\n# second save\n"
-    assert session.save_rules(first, path) is None
+    assert session.save_rules(first) is None
     assert path.read_text(encoding="utf-8") == first
     assert bak.read_text(encoding="utf-8") == "old"
-    assert session.save_rules(second, path) is None
+    assert session.save_rules(second) is None
     assert path.read_text(encoding="utf-8") == second
     assert bak.read_text(encoding="utf-8") == "old"  # still the file the session started with
     os.utime(path, (1, 1))
-    assert session.save_rules(second, path) is None
+    assert session.save_rules(second) is None
     assert path.stat().st_mtime == 1  # unchanged text: nothing written
-    assert session.save_rules("roles: [", path) is not None
+    assert session.save_rules("roles: [") is not None
     assert path.read_text(encoding="utf-8") == second  # broken rules not saved
 
 

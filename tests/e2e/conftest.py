@@ -77,7 +77,13 @@ def board(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
     rules_file.write_text(rules_text, encoding="utf-8")
     scenario_file = folder / "world.yaml"
     scenario_file.write_text(dump_scenario(default_world("division_b")), encoding="utf-8")
-    app = serve(rules=rules_file, scenario=scenario_file, port=free_port(), block=False)
+    app = serve(
+        rules=rules_file,
+        scenario=scenario_file,
+        tests=folder / "tests",
+        port=free_port(),
+        block=False,
+    )
     try:
         yield app
     finally:

@@ -1,0 +1,272 @@
+"""Who may use the board: same-origin pages only, and the token when it is shared.
+
+viser serves the page and the websocket on one port through the ``websockets`` library, and
+passes viser's own page server as that library's ``process_request`` hook, which runs for
+every request before the handshake. viser has no option for a check of its own, so
+:func:`install` wraps that hook on the ``websockets.asyncio.server.Server`` viser started
+(found as the one object holding viser's event loop): a request is checked first and then
+handed to viser unchanged. Nothing of viser is forked or patched; if the server cannot be
+found the board refuses to start (it never runs unguarded), and a page that connected before
+the check was in place is disconnected (it reconnects through the check).
+
+The checks (:func:`refusal`), as Jupyter does them:
+
+- the ``Host`` must be the board's own name when it listens on loopback (a foreign name is a
+  DNS-rebinding page);
+- a websocket's ``Origin`` must be the board's own address (``http://<Host>``): a page on
+  another site that opens ``ws://127.0.0.1:8080`` is refused, and so is a client sending none;
+- with a token (required off loopback), every request must carry it: the URL's ``?token=``
+  once, after which the page keeps it in a cookie for its assets and its websocket.
+
+Uploads are limited too (:func:`limit_uploads`): a file larger than ``MAX_UPLOAD`` is dropped
+as its transfer starts, or as soon as its parts add up to more, before anything parses it.
+"""
+
+from __future__ import annotations
+
+import gc
+import hmac
+import http
+import ipaddress
+import re
+import secrets
+import weakref
+from collections.abc import Callable
+from dataclasses import dataclass
+from http.cookies import CookieError, SimpleCookie
+from typing import Any
+from urllib.parse import parse_qs, urlsplit
+
+import viser
+import websockets.asyncio.server as ws_server
+from websockets.http11 import Request, Response
+
+MAX_UPLOAD = 1024 * 1024
+"""Largest file a page may upload (1 MB)."""
+
+LOOPBACK_NAMES = frozenset({"localhost", "127.0.0.1", "::1"})
+
+
+def is_loopback(host: str) -> bool:
+    """Whether binding ``host`` serves this machine only."""
+    if host.strip("[]") in LOOPBACK_NAMES:
+        return True
+    try:
+        return ipaddress.ip_address(host.strip("[]")).is_loopback
+    except ValueError:
+        return False
+
+
+def valid_token(token: str) -> str:
+    """``token`` if it is 8 to 128 URL-safe characters (``ValueError`` otherwise)."""
+    if not re.fullmatch(r"[A-Za-z0-9_-]{8,128}", token):
+        raise ValueError("a token is 8 to 128 characters: letters, digits, '-' and '_'")
+    return token
+
+
+def new_token() -> str:
+    """A random token for one start of the board (URL-safe, 128 bits)."""
+    return secrets.token_urlsafe(16)
+
+
+@dataclass(frozen=True)
+class Access:
+    """What a request must show to be served.
+
+    Attributes:
+        port: The board's port.
+        loopback: The board listens on this machine only: the Host must be a loopback name.
+        token: The token every request must carry, or None.
+    """
+
+    port: int
+    loopback: bool
+    token: str | None
+
+    @property
+    def cookie(self) -> str:
+        """Name of the cookie that keeps the token (per port: cookies ignore ports)."""
+        return f"rolecall-token-{self.port}"
+
+
+def _host_name(host: str) -> str:
+    """``host`` (a Host header or an URL's netloc) without its port, brackets removed."""
+    h = host.strip().lower()
+    if h.startswith("["):
+        return h[1:].partition("]")[0]
+    return h.rpartition(":")[0] if h.count(":") == 1 else h
+
+
+def request_token(access: Access, path: str, headers: Any) -> tuple[str | None, bool]:
+    """The token a request carries and whether it came in the URL (else from the cookie)."""
+    query = parse_qs(urlsplit(path).query)
+    if "token" in query:
+        return query["token"][0], True
+    jar = SimpleCookie()
+    for value in headers.get_all("Cookie") if hasattr(headers, "get_all") else []:
+        try:
+            jar.load(value)
+        except CookieError:
+            continue
+    morsel = jar.get(access.cookie)
+    return (None if morsel is None else morsel.value), False
+
+
+def _single(headers: Any, name: str) -> tuple[str | None, bool]:
+    """The value of header ``name`` and whether it appears at most once."""
+    values = headers.get_all(name) if hasattr(headers, "get_all") else [headers.get(name)]
+    values = [v for v in values if v is not None]
+    return (values[0] if values else None), len(values) <= 1
+
+
+def refusal(access: Access, path: str, headers: Any) -> tuple[http.HTTPStatus, str] | None:
+    """Why a request must be refused (status, message), or None to serve it."""
+    host, one_host = _single(headers, "Host")
+    origin, one_origin = _single(headers, "Origin")
+    if not host or not one_host or not one_origin:
+        return (
+            http.HTTPStatus.BAD_REQUEST,
+            "rolecall: the request must name one Host (and at most one Origin).\n",
+        )
+    if access.loopback and _host_name(host) not in LOOPBACK_NAMES:
+        return (
+            http.HTTPStatus.FORBIDDEN,
+            f"rolecall: this board answers as localhost only, not as {host!r}.\n",
+        )
+    if (headers.get("Upgrade") or "").lower() == "websocket":
+        expected = {f"http://{host.lower()}", f"https://{host.lower()}"}
+        if origin is None or origin.lower().rstrip("/") not in expected:
+            return (
+                http.HTTPStatus.FORBIDDEN,
+                f"rolecall: websocket from origin {origin!r} refused; "
+                f"only the board's own page ({sorted(expected)[0]}) may connect.\n",
+            )
+    if access.token is not None:
+        token, _ = request_token(access, path, headers)
+        if token is None or not hmac.compare_digest(token.encode(), access.token.encode()):
+            return (
+                http.HTTPStatus.FORBIDDEN,
+                "rolecall: this board needs its token: open the URL with ?token=... that "
+                "`rolecall serve` printed.\n",
+            )
+    return None
+
+
+ProcessRequest = Callable[[ws_server.ServerConnection, Request], Any]
+
+
+def guarded(
+    access: Access,
+    inner: ProcessRequest | None,
+    checked: weakref.WeakSet[ws_server.ServerConnection] | None = None,
+) -> ProcessRequest:
+    """``inner`` (viser's page server) behind the checks of :func:`refusal`.
+
+    A page request that brings a valid token in its URL gets it back as a cookie, which its
+    assets and its websocket then carry. Connections that passed go into ``checked``.
+    """
+
+    def process_request(connection: ws_server.ServerConnection, request: Request) -> Any:
+        why = refusal(access, request.path, request.headers)
+        if why is not None:
+            status, text = why
+            connection.logger.info("refused %s: %s", request.path.partition("?")[0], text.strip())
+            return connection.respond(status, text)
+        if checked is not None:
+            checked.add(connection)
+        response = inner(connection, request) if inner is not None else None
+        if access.token is not None and isinstance(response, Response):
+            token, in_url = request_token(access, request.path, request.headers)
+            if in_url and token == access.token:
+                response.headers["Set-Cookie"] = (
+                    f"{access.cookie}={access.token}; Path=/; HttpOnly; SameSite=Strict"
+                )
+        return response
+
+    process_request.rolecall_guard = True  # type: ignore[attr-defined]
+    return process_request
+
+
+def websocket_server(server: viser.ViserServer) -> ws_server.Server:
+    """The ``websockets`` server viser started for ``server`` (the one holding its loop)."""
+    loop = server._websock_server._background_event_loop
+    found = [o for o in gc.get_referrers(loop) if isinstance(o, ws_server.Server)]
+    if len(found) != 1:
+        raise RuntimeError(
+            f"found {len(found)} websocket servers on viser's event loop, expected 1: "
+            "cannot install the origin and token checks, so the board does not start"
+        )
+    return found[0]
+
+
+def install(server: viser.ViserServer, access: Access) -> None:
+    """Puts the checks in front of every request ``server`` receives from now on.
+
+    A websocket that did not pass them (one that connected in the instant between viser's
+    start and this call) is closed before any of its messages is handled: viser runs its
+    connect callbacks before it reads from a connection.
+    """
+    ws = websocket_server(server)
+    if getattr(ws.process_request, "rolecall_guard", False):
+        return
+    checked: weakref.WeakSet[ws_server.ServerConnection] = weakref.WeakSet()
+    ws.process_request = guarded(access, ws.process_request, checked)
+    infra = server._websock_server
+
+    async def backstop(client: Any) -> None:
+        connection = infra._live_connections.get(client.client_id)
+        if connection is not None and connection not in checked:
+            await connection.close(1008, "not checked by rolecall")
+
+    infra.on_client_connect(backstop)
+    infra.disconnect_all_clients()
+
+
+def limit_uploads(
+    server: viser.ViserServer,
+    on_refused: Callable[[int, str, int], None],
+    *,
+    max_bytes: int = MAX_UPLOAD,
+) -> None:
+    """Drops uploads over ``max_bytes`` while they arrive, and calls ``on_refused``.
+
+    ``on_refused(client_id, file name, size in bytes)`` is called once per refused upload.
+    viser buffers upload parts until the whole file is in; these handlers run after viser's
+    own for each message and take an oversized transfer out of its buffers, so its remaining
+    parts are ignored and nothing of it reaches an ``on_upload`` callback.
+    """
+    from viser import _messages  # viser's wire messages: the upload is not in its public API
+
+    states: dict[str, Any] = server.gui._current_file_upload_states
+
+    def drop(client_id: int, uuid: str, size: int) -> None:
+        state = states.pop(uuid, None)
+        if state is not None:
+            on_refused(client_id, str(state.get("filename", "")), size)
+
+    def on_start(client_id: int, message: Any) -> None:
+        if message.size_bytes > max_bytes:
+            drop(client_id, message.transfer_uuid, int(message.size_bytes))
+
+    def on_part(client_id: int, message: Any) -> None:
+        state = states.get(message.transfer_uuid)
+        if state is not None and state["transferred_bytes"] > max_bytes:
+            drop(client_id, message.transfer_uuid, int(state["transferred_bytes"]))
+
+    ws = server._websock_server
+    ws.register_handler(_messages.FileTransferStartUpload, on_start)
+    ws.register_handler(_messages.FileTransferPart, on_part)
+
+
+__all__ = [
+    "MAX_UPLOAD",
+    "Access",
+    "guarded",
+    "install",
+    "is_loopback",
+    "limit_uploads",
+    "new_token",
+    "refusal",
+    "valid_token",
+    "websocket_server",
+]
