@@ -36,13 +36,16 @@ class Panels:
         board: The *Board* tab.
         rules: The *Rules* tab.
         timeline: The *Timeline* tab.
+        top: viser order of a line above everything else (the pages on the board).
     """
 
     def __init__(self, gui: viser.GuiApi, session: Session, actions: TabActions) -> None:
         self.session = session
         gui.configure_theme(control_width="large", dark_mode=False)
         gui.main_panel.set_width(PANEL_WIDTH)  # the rules editor needs the room
-        with gui.add_folder("Analysis"):
+        analysis = gui.add_folder("Analysis")
+        self.top = analysis.order - 0.5
+        with analysis:
             self.status = gui.add_markdown("Starting…")
         with gui.add_folder("Roles"):
             self.legend = gui.add_markdown(role_legend(session.playbook.roles))

@@ -147,6 +147,7 @@ class RulesTab:
         if err is not None:
             self._error(client, "Rules not applied", err)
             return err
+        s.note_edit(f"applied rules from {source}", by=None if client is None else client.client_id)
         body = f"{len(s.playbook.roles)} roles"
         if not s.rules.saved:
             body += f"; not saved: {s.rules_path} holds other rules"
@@ -181,6 +182,7 @@ class RulesTab:
         if err is not None:
             self._error(client, "Not saved: rules have an error", err)
             return err
+        s.note_edit(f"saved the rules to {path}", by=None if client is None else client.client_id)
         self.actions.notices.notify(client, "Rules saved", str(path))
         self._changed()
         return None

@@ -30,6 +30,7 @@ from .history import Frame
 from .notices import Notices
 from .panels import Panels
 from .places import Places
+from .presence import Presence
 from .scene import FieldScene
 from .session import Session
 from .widgets import TabActions
@@ -137,14 +138,18 @@ class App:
         self.scene.on_select = self.panels.board.select
         guard.limit_uploads(self.server, self._upload_refused)
 
+        self.presence = Presence(self.server, session, order=self.panels.top)
+
         @self.server.on_client_connect
         def _(client: viser.ClientHandle) -> None:
             self.scene.reset_camera([client])
             self.scene.fit_when_known(client)
+            self.presence.joined(client)
 
         @self.server.on_client_disconnect
         def _(client: viser.ClientHandle) -> None:
             self.notices.forget(client.client_id)
+            self.presence.left(client.client_id)
 
         self._worker: threading.Thread | None = None
         if worker:
@@ -309,6 +314,7 @@ class App:
             )
             if fit_camera:
                 self.scene.reset_camera()
+            self.presence.announce_edits()
         self.frames_drawn += 1
         return frame
 

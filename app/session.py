@@ -32,7 +32,7 @@ from ..rules import (
     dump_scenario,
     parse_scenario,
 )
-from .history import HISTORY_BYTES, HISTORY_LENGTH, Frame, History, frame_record
+from .history import HISTORY_BYTES, HISTORY_LENGTH, Frame, History, frame_record, replay
 from .places import Places
 from .playback import Playback, driven
 from .rules_file import RulesFile
@@ -143,6 +143,11 @@ class Session:
         self.edit_count += 1
         self.last_edit = Edit(by, label)
 
+    def note_edit(self, label: str, *, by: Editor) -> None:
+        """Records an edit that is not a world edit (new rules) for the other pages' notices."""
+        with self.lock:
+            self._edited_by(by, label)
+
     def checkpoint(self, *, by: Editor = None, label: str = "moved a piece") -> None:
         """Starts one undo step that the following ``move(..., record=False)`` calls grow
         (call once at the start of a drag)."""
@@ -240,10 +245,16 @@ class Session:
         return self._undo.can_redo
 
     def reset_world(self, *, by: Editor = None) -> None:
-        """Back to the scenario's first frame."""
+        """Back to the scenario's first frame, with a fresh timeline and no held assignment.
+
+        The world it leaves stays an undo step.
+        """
         with self.lock:
             self._commit(self._initial_world, by=by, label="reset the board", whole=True)
             self.playback.time = 0.0
+            self.history.clear()
+            for p in self._planners.values():
+                p.reset()
 
     # -- rules and planners -----------------------------------------------------------------
 
@@ -337,9 +348,11 @@ class Session:
 
     @margin.setter
     def margin(self, value: float) -> None:
+        """Sets the margin (``ValueError`` unless finite and >= 0) and replays the timeline."""
         with self.lock:
             for p in self._planners.values():
                 p.margin = float(value)
+            self._replay()
 
     @property
     def hysteresis(self) -> bool:
@@ -347,9 +360,21 @@ class Session:
 
     @hysteresis.setter
     def hysteresis(self, on: bool) -> None:
+        """Switches hysteresis on or off and replays the timeline."""
         with self.lock:
             for p in self._planners.values():
                 p.hysteresis = bool(on)
+            self._replay()
+
+    def _replay(self) -> None:
+        """The timeline's frames decided again with today's margin and switch, at once.
+
+        Each planner then holds what the last frame held under those settings, so the next
+        frame continues the timeline shown.
+        """
+        for team, planner in self._planners.items():
+            if any(team in rec.teams for rec in self.history):
+                replay(self.history, team, planner)
 
     def planner(self, team: TeamName) -> Planner:
         """``team``'s planner (read it; change it through the session)."""

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+import itertools
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,45 +66,51 @@ def score_series(frames: Iterable[FrameRecord], team: TeamName, margin: float) -
 
 
 @dataclass(frozen=True)
-class RoleSeries:
-    """Each robot's role over time as a role index (``roles[i]``); NaN when the robot had none.
+class RoleLanes:
+    """Each robot's roles over time: one lane per robot, drawn in the colour of its role.
+
+    A lane is made of one series per (robot, role): the robot's id where it had that role,
+    NaN elsewhere. A series also holds the frame where the robot's next role starts, so
+    that every stretch, even one frame long, is drawn up to where the next one begins.
 
     Attributes:
         x: Frame numbers.
-        roles: Role names; the y value ``i`` means ``roles[i]``.
-        robots: Robot ids, one series each.
-        values: ``len(robots)`` arrays of role indices.
+        robots: Robot ids (each lane sits at y = its id).
+        series: ``(robot id, role, values)`` per series, ordered by robot then role.
         changes: Number of role changes per robot.
     """
 
     x: np.ndarray
-    roles: list[str]
     robots: list[int]
-    values: list[np.ndarray]
+    series: list[tuple[int, str, np.ndarray]]
     changes: dict[int, int]
 
+    @property
+    def roles(self) -> list[str]:
+        """The roles that appear, in order of first appearance in ``series``."""
+        return list(dict.fromkeys(role for _, role, _ in self.series))
 
-def role_series(
-    frames: Iterable[FrameRecord], team: TeamName, role_order: Sequence[str]
-) -> RoleSeries:
-    """Roles of ``team``'s robots over ``frames``, with roles numbered in ``role_order``."""
+
+def role_lanes(frames: Iterable[FrameRecord], team: TeamName) -> RoleLanes:
+    """The role lanes of ``team``'s robots over ``frames``."""
     rows = records_of(frames, team)
-    roles = list(role_order)
-    for _, r in rows:
-        for name in r.roles.values():
-            if name not in roles:
-                roles.append(name)
-    index = {name: i for i, name in enumerate(roles)}
-    robots = sorted({int(rid) for _, r in rows for rid in r.roles})
+    n = len(rows)
     x = np.array([i for i, _ in rows], dtype=np.float64)
-    values = []
+    robots = sorted({int(rid) for _, r in rows for rid in r.roles})
+    series: list[tuple[int, str, np.ndarray]] = []
     changes: dict[int, int] = {}
     for rid in robots:
-        v = np.array(
-            [float(index[r.roles[rid]]) if rid in r.roles else np.nan for _, r in rows],
-            dtype=np.float64,
-        )
-        values.append(v)
-        finite = v[~np.isnan(v)]
-        changes[rid] = int(np.count_nonzero(np.diff(finite))) if len(finite) > 1 else 0
-    return RoleSeries(x, roles, robots, values, changes)
+        held = [r.roles.get(rid) for _, r in rows]
+        lane: dict[str, np.ndarray] = {}
+        for k, role in enumerate(held):
+            if role is None:
+                continue
+            v = lane.setdefault(role, np.full(n, np.nan))
+            v[k] = rid
+            before = held[k - 1] if k > 0 else None
+            if before is not None and before != role:
+                lane[before][k] = rid  # the previous stretch reaches this frame
+        series += [(rid, role, lane[role]) for role in lane]
+        shown = [role for role in held if role is not None]
+        changes[rid] = sum(a != b for a, b in itertools.pairwise(shown))
+    return RoleLanes(x, robots, series, changes)

@@ -19,27 +19,17 @@ import viser.uplot
 from .history import Frame
 from .readout import TEAM_TITLES
 from .session import Session
-from .timeline import role_series, score_series
+from .timeline import RoleLanes, role_lanes, score_series
 from .widgets import Follower, TabActions, page, set_value
 from .world_edits import TeamName
 
 TIMELINE_PERIOD_S = 0.25
 """The timeline redraws at most this often: rebuilding it costs more than the rest of a frame."""
 
-ROBOT_PALETTE = (
-    "#1f77b4",
-    "#ff7f0e",
-    "#2ca02c",
-    "#d62728",
-    "#9467bd",
-    "#8c564b",
-    "#e377c2",
-    "#7f7f7f",
-    "#bcbd22",
-    "#17becf",
-    "#393b79",
-    "#637939",
-)
+IDLE_COLOR = "#999999"
+"""Colour of a role the playbook does not list."""
+LANE_WIDTH = 9.0
+"""Thickness of a robot's lane in the role chart, CSS pixels."""
 
 
 class TimelineTab:
@@ -98,7 +88,7 @@ class TimelineTab:
             aspect=1.6,
         )
         self.roles_plot: viser.GuiUplotHandle | None = None
-        self._roles_plot_robots: tuple[int, ...] = ()
+        self._roles_plot_keys: tuple[tuple[int, str, str], ...] = ()
         self._drawn_at = -math.inf
         self.stale = False
         self.text = gui.add_markdown("")
@@ -127,14 +117,12 @@ class TimelineTab:
         @self.margin.on_update
         def _(event: viser.GuiEvent[Any]) -> None:
             if event.client is not None:
-                s.margin = float(self.margin.value)
-                act.request_frame()
+                self.set_hysteresis(margin=float(self.margin.value), by=page(event))
 
         @self.hysteresis.on_update
         def _(event: viser.GuiEvent[Any]) -> None:
             if event.client is not None:
-                s.hysteresis = bool(self.hysteresis.value)
-                act.request_frame()
+                self.set_hysteresis(on=bool(self.hysteresis.value), by=page(event))
 
         @self.playback.on_click
         def _(event: viser.GuiEvent[Any]) -> None:
@@ -158,6 +146,20 @@ class TimelineTab:
         @self.robot_speed.on_update
         def _(_: viser.GuiEvent[Any]) -> None:
             s.set_playback(robot_speed=float(self.robot_speed.value))
+
+    def set_hysteresis(
+        self, *, margin: float | None = None, on: bool | None = None, by: int | None = None
+    ) -> None:
+        """Changes the margin or the switch: the shown history is decided again at once."""
+        s = self.session
+        if margin is not None:
+            s.margin = margin
+            s.note_edit(f"margin {margin:.2f} m", by=by)
+        if on is not None:
+            s.hysteresis = on
+            s.note_edit(f"hysteresis {'on' if on else 'off'}", by=by)
+        self._drawn_at = -math.inf  # the next frame redraws the charts, whatever the period
+        self.actions.request_frame()
 
     def playback_action(self, action: str, *, by: int | None = None) -> None:
         """``play``, ``pause`` or ``step`` (a tenth of a second, times the speed)."""
@@ -205,41 +207,54 @@ class TimelineTab:
         sc = score_series(frames, team, s.margin)
         if len(sc.x) >= 2:
             self.scores_plot.data = (sc.x, sc.optimal, sc.band, sc.held, sc.switched, sc.held_back)
-        rs = role_series(frames, team, list(s.playbook.roles))
-        if len(rs.x) >= 2 and rs.robots:
-            robots = tuple(rs.robots)
-            if self.roles_plot is None or robots != self._roles_plot_robots:
-                if self.roles_plot is not None:
-                    self.roles_plot.remove()
-                series = [viser.uplot.Series(label="frame")] + [
-                    viser.uplot.Series(
-                        label=f"robot {rid}",
-                        stroke=ROBOT_PALETTE[i % len(ROBOT_PALETTE)],
-                        width=1.5,
-                    )
-                    for i, rid in enumerate(robots)
-                ]
-                with self.tab:
-                    self.roles_plot = self.gui.add_uplot(
-                        (rs.x, *rs.values),
-                        tuple(series),
-                        title="Role index per robot",
-                        scales={
-                            "x": viser.uplot.Scale(time=False),
-                            "y": viser.uplot.Scale(auto=False, range=(-0.5, len(rs.roles) - 0.5)),
-                        },
-                        aspect=1.6,
-                        order=self.text.order - 0.01,
-                    )
-                self._roles_plot_robots = robots
-            else:
-                self.roles_plot.data = (rs.x, *rs.values)
-        legend = " · ".join(f"{i} {name}" for i, name in enumerate(rs.roles))
+        lanes = role_lanes(frames, team)
+        colors = {name: role.color for name, role in s.playbook.roles.items()}
+        if len(lanes.x) >= 2 and lanes.series:
+            self._draw_lanes(lanes, colors)
+        legend = " ".join(
+            f'<span style="color:{colors.get(role, IDLE_COLOR)}">■</span> {role}'
+            for role in lanes.roles
+        )
         self.text.content = (
             f"Team shown: **{TEAM_TITLES[team]}** · last {len(frames)} frames · "
             f"{sc.switch_count} switches · {sc.held_count} held back · "
-            f"{sum(rs.changes.values())} role changes  \nRole index: {legend}"
+            f"{sum(lanes.changes.values())} role changes  \n{legend}"
         )
+
+    def _draw_lanes(self, lanes: RoleLanes, colors: dict[str, str]) -> None:
+        """The role chart: one lane per robot (at y = its id), in the colour of each role."""
+        keys = tuple((rid, role, colors.get(role, IDLE_COLOR)) for rid, role, _ in lanes.series)
+        data = (lanes.x, *(v for _, _, v in lanes.series))
+        if self.roles_plot is not None and keys == self._roles_plot_keys:
+            self.roles_plot.data = data
+            return
+        if self.roles_plot is not None:
+            self.roles_plot.remove()
+        series = [viser.uplot.Series(label="frame")] + [
+            viser.uplot.Series(
+                label=f"{rid}: {role}", stroke=color, width=LANE_WIDTH, spanGaps=False
+            )
+            for rid, role, color in keys
+        ]
+        lo, hi = min(lanes.robots), max(lanes.robots)
+        with self.tab:
+            self.roles_plot = self.gui.add_uplot(
+                data,
+                tuple(series),
+                title="Role of each robot",
+                scales={
+                    "x": viser.uplot.Scale(time=False),
+                    "y": viser.uplot.Scale(auto=False, range=(lo - 0.5, hi + 0.5)),
+                },
+                axes=(
+                    viser.uplot.Axis(),
+                    viser.uplot.Axis(label="robot", incrs=(1.0,), space=8, grid={"show": False}),
+                ),
+                legend=viser.uplot.Legend(show=False),
+                aspect=max(1.2, 4.0 - 0.2 * len(lanes.robots)),
+                order=self.text.order - 0.01,
+            )
+        self._roles_plot_keys = keys
 
 
 __all__ = ["TIMELINE_PERIOD_S", "TimelineTab"]

@@ -28,10 +28,12 @@ from rolecall.app.scene import (
 )
 from rolecall.app.server import DEFAULT_SCENARIO, App, build_session, field_point, serve
 from rolecall.app.session import Entity, Session, default_world
-from rolecall.app.timeline import role_series, score_series
+from rolecall.app.timeline import role_lanes, score_series
 from rolecall.app.widgets import set_value
 from rolecall.rules import FIELD_PRESETS, Vec
 from rolecall.rules.check import run_scenario
+
+from tests.pages import open_page, wait_until
 
 
 @pytest.fixture
@@ -122,9 +124,23 @@ def test_timeline_series() -> None:
     assert len(sc.x) == 16
     assert np.all(sc.band == pytest.approx(sc.optimal + 0.15))
     assert np.all(sc.held[~np.isnan(sc.held)] >= sc.optimal[~np.isnan(sc.held)] - 1e-9)
-    rs = role_series(frames, "us", list(pb.roles))
-    assert rs.robots == sorted(r.id for r in scenario.world.us.robots)
-    assert sum(rs.changes.values()) > 0
+    lanes = role_lanes(frames, "us")
+    assert lanes.robots == sorted(r.id for r in scenario.world.us.robots)
+    assert sum(lanes.changes.values()) > 0
+    # One lane per robot, at y = its id, one series per role it had: every frame's role is
+    # drawn in that role's series, and a series holds a frame only for its own role or the
+    # frame where the robot's next role starts.
+    for k, rec in enumerate(frames):
+        roles = rec.teams["us"].roles
+        before = frames[k - 1].teams["us"].roles if k else {}
+        for rid, role, values in lanes.series:
+            if roles.get(rid) == role:
+                assert values[k] == rid
+            elif not np.isnan(values[k]):
+                assert before.get(rid) == role and values[k] == rid
+    assert {(rid, role) for rid, role, _ in lanes.series} == {
+        (rid, role) for rec in frames for rid, role in rec.teams["us"].roles.items()
+    }
 
 
 def test_build_session_defaults_to_the_shipped_playbook_and_fig6() -> None:
@@ -551,3 +567,58 @@ def test_start_up_removes_the_temporary_files_a_killed_board_left(
     a.stop()
     assert not any(p.exists() for p in stale) and kept.exists()
     assert "removed 2 temporary files a killed board left" in capsys.readouterr().out
+
+
+# -- two pages on one board (real websocket pages, no browser) ---------------------------------
+
+
+def test_each_page_sees_who_is_on_the_board(app: App) -> None:
+    one = open_page(app)
+    wait_until(lambda: len(app.presence.pages) == 1, "page 1 to join")
+    wait_until(lambda: "you (page 1) only" in one.text(), "page 1's line")
+    two = open_page(app)
+    wait_until(lambda: len(app.presence.pages) == 2, "page 2 to join")
+    wait_until(lambda: "**page 1 (you)** · page 2" in one.text(), "page 1 to see page 2")
+    wait_until(lambda: "page 1 · **page 2 (you)**" in two.text(), "page 2 to see page 1")
+    two.close()
+    wait_until(lambda: "you (page 1) only" in one.text(), "page 1 to see page 2 leave")
+    one.close()
+
+
+def test_another_pages_edit_is_announced_and_undo_takes_back_your_own(app: App) -> None:
+    one, two = open_page(app), open_page(app)
+    wait_until(lambda: len(app.presence.pages) == 2, "both pages")
+    s = app.session
+    start = s.world.referee
+    one.set("Referee", "halt")
+    wait_until(lambda: s.world.referee == "halt", "page 1's edit")
+    app.process()
+    two.set("Division", "division_a")
+    wait_until(lambda: s.world.field.name == "division_a", "page 2's edit")
+    app.process()
+    assert "page 2: field: division_a" in one.note("Edited on another page")
+    assert "page 1: referee: halt" in two.note("Edited on another page")
+    assert not [b for t, b in one.notes if "page 1:" in b], "no notice of your own edits"
+    one.click("Edit", "undo")
+    wait_until(lambda: s.world.referee == start, "page 1's undo")
+    assert s.world.field.name == "division_a", "page 2's later edit stays"
+    one.close()
+    two.close()
+
+
+def test_stale_rule_errors_clear_after_a_good_apply(app: App) -> None:
+    page = open_page(app)
+    wait_until(lambda: len(app.presence.pages) == 1, "the page")
+    good = app.session.rules_text
+    page.set("Playbook", "roles: [")
+    wait_until(lambda: app.panels.rules.editor.value == "roles: [", "the broken text")
+    page.click("Rules", "apply")
+    assert "playbook.yaml:" in page.note("Rules not applied")
+    assert app.notices.errors_shown("rules") == 1
+    page.set("Playbook", good + "\n# fixed\n")
+    wait_until(lambda: app.panels.rules.editor.value.endswith("# fixed\n"), "the fixed text")
+    page.click("Rules", "apply")
+    page.note("Rules applied")
+    wait_until(lambda: page.removed_notes >= 1, "the stale error to be removed")
+    assert app.notices.errors_shown("rules") == 0
+    page.close()

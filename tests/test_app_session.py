@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
+from typing import Any
 
 import pytest
 import rolecall.rules as rules
@@ -405,3 +406,165 @@ def test_hysteresis_off_never_holds_and_switches_at_least_as_often(
         counts[on] = (sc.switch_count, sc.held_count)
     assert counts[True][1] > 0 and counts[False][1] == 0
     assert counts[False][0] >= counts[True][0]
+
+
+# -- the timeline: replayed at once, bounded ---------------------------------------------------
+
+
+def played(
+    playbook: rules.Playbook, *, hysteresis: bool = True, margin: float | None = None
+) -> Session:
+    scenario = rules.load_scenario(STATIC / "fig6_sequence.yaml")
+    s = Session(scenario.world, playbook=playbook, scenario=scenario)
+    s.hysteresis = hysteresis
+    if margin is not None:
+        s.margin = margin
+    for k in range(151):
+        s.seek(k * 0.05)
+        s.step()
+    return s
+
+
+def decided(s: Session, team: str = "us") -> list[tuple[Any, ...]]:
+    return [
+        (r.teams[team].roles, r.teams[team].bottleneck, r.teams[team].switched, r.teams[team].held)
+        for r in s.history
+    ]
+
+
+@pytest.mark.parametrize(("hysteresis", "margin"), [(False, None), (True, 0.5), (True, 0.0)])
+def test_changing_the_hysteresis_redecides_the_history_at_once(
+    playbook: rules.Playbook, hysteresis: bool, margin: float | None
+) -> None:
+    s = played(playbook)
+    frames = len(s.history)
+    if margin is not None:
+        s.margin = margin
+    s.hysteresis = hysteresis
+    assert len(s.history) == frames, "no new frame was needed"
+    fresh = played(playbook, hysteresis=hysteresis, margin=margin)
+    for team in ("us", "them"):
+        assert decided(s, team) == decided(fresh, team), "as if it had run so from the start"
+    # The planners carry on from the replay: the next frame continues the timeline shown.
+    assert s.step().results["us"].roles == fresh.step().results["us"].roles
+
+
+def test_hysteresis_off_in_the_replay_never_holds(playbook: rules.Playbook) -> None:
+    from rolecall.app.timeline import score_series
+
+    s = played(playbook)
+    on = score_series(s.history, "us", s.margin)
+    s.hysteresis = False
+    off = score_series(s.history, "us", s.margin)
+    assert on.held_count > 0 and off.held_count == 0
+    assert off.switch_count >= on.switch_count
+    s.hysteresis = True
+    back = score_series(s.history, "us", s.margin)
+    assert (back.held_count, back.switch_count) == (on.held_count, on.switch_count)
+
+
+def test_reset_clears_the_history(fig6: Session) -> None:
+    for k in range(5):
+        fig6.seek(k * 0.5)
+        fig6.step()
+    fig6.move(Entity.ball(), Vec(1.0, 1.0))
+    fig6.reset_world()
+    assert len(fig6.history) == 0 and fig6.world == fig6.scenario.world  # type: ignore[union-attr]
+    assert fig6.undo(), "the world it left stays an undo step"
+
+
+def test_the_history_is_bounded_by_size() -> None:
+    from rolecall.app.history import History
+
+    h = History(max_frames=1000, max_bytes=50_000)
+    s = played(rules.load_playbook())
+    records = list(s.history)
+    for rec in records:
+        h.append(rec)
+    assert h.nbytes <= 50_000 and 0 < len(h) < len(records)
+    assert list(h)[-1] is records[-1], "the newest frames are kept"
+    assert h.nbytes == sum(r.nbytes for r in h)
+
+
+HEAVY = """
+name: long keys
+roles:
+  keeper: {color: "#7f7f7f", description: k}
+  marker: {color: "#9467bd", description: m}
+  idle: {color: "#bcbd22", description: i}
+idle: idle
+keeper: {role: keeper, at: field.our_goal}
+define:
+  long: "'LONG'"
+situations:
+  - name: open
+    tasks:
+      - role: marker
+        for_each: range(1000)
+        key: "[long, long, it]"
+        at: (it / 1000, 0)
+"""
+
+
+def test_frames_with_huge_task_keys_keep_the_history_small() -> None:
+    """The issue's for_each with long string keys: ~10 MB of keys per frame and team.
+
+    The timeline keeps each key as a number, dropped tasks not at all: memory held after 12
+    more frames grows by far less than one frame's keys.
+    """
+    import tracemalloc
+
+    pb = rules.parse_playbook(HEAVY.replace("'LONG'", "'" + "k" * 4900 + "'"))
+    s = Session(default_world("division_a"), playbook=pb)
+    frame = s.step()
+    keys = sum(len(t.key) for r in frame.results.values() for t in (*r.tasks, *r.dropped))
+    assert keys > 9_000_000, keys
+    tracemalloc.start()
+    try:
+        for _ in range(3):
+            s.step()
+        before = tracemalloc.get_traced_memory()[0]
+        for _ in range(12):
+            s.step()
+        grown = tracemalloc.get_traced_memory()[0] - before
+    finally:
+        tracemalloc.stop()
+    assert grown < 1_000_000, f"{grown:,} bytes kept for 12 frames"
+    assert s.history.nbytes < 200_000
+
+
+# -- two pages on one board --------------------------------------------------------------------
+
+
+def test_undo_takes_back_your_own_edits_first(session: Session) -> None:
+    start = session.world
+    session.set_referee("halt", by=1)  # page 1
+    session.move(Entity.ball(), Vec(1.0, 1.0), by=2)  # page 2, later
+    assert session.undo(by=1)
+    assert session.world.referee == start.referee, "page 1's own edit is undone"
+    assert session.world.ball.pos == Vec(1.0, 1.0), "page 2's later edit stays"
+    assert session.last_edit is not None and session.last_edit.by == 1
+    assert session.redo(by=1) and session.world.referee == "halt"
+    assert session.undo(by=3), "a page without edits of its own undoes the newest"
+    assert session.world.referee == start.referee and session.world.ball.pos == Vec(1.0, 1.0)
+    assert session.undo(by=3) and session.world == start
+
+
+def test_a_drag_by_another_page_is_one_undo_step_of_theirs(session: Session) -> None:
+    start = session.world
+    session.checkpoint(by=2, label="moved the ball")
+    for x in (0.2, 0.4, 0.6):
+        session.move(Entity.ball(), Vec(x, 0.0), record=False, by=2)
+    session.set_referee("halt", by=1)
+    assert session.undo(by=2)
+    assert session.world.ball.pos == start.ball.pos and session.world.referee == "halt"
+
+
+def test_edits_say_who_made_them(session: Session) -> None:
+    n = session.edit_count
+    assert session.remove_robot("them", 5, by=4)
+    assert session.add_robot("them", by=4) == 5
+    assert session.edit_count == n + 2
+    assert session.last_edit is not None
+    assert (session.last_edit.by, session.last_edit.label) == (4, "added them 5")
+    assert session.add_robot("them", by=4) is None and session.edit_count == n + 2
