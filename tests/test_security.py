@@ -20,7 +20,7 @@ from rolecall.app.guard import MAX_UPLOAD
 from rolecall.app.server import App, serve
 from websockets.exceptions import InvalidStatus
 
-from tests.pages import open_page, own_origin
+from tests.pages import open_page, own_origin, wait_until
 
 
 @pytest.fixture
@@ -60,7 +60,8 @@ def files_under(folder: Path) -> set[Path]:
 def test_the_boards_own_page_connects(board: App) -> None:
     page = open_page(board)
     assert "Playbook" in page.uuids
-    page.ws.close()
+    wait_until(lambda: board.presence.pages, "the page to join")
+    page.close()
 
 
 def test_a_foreign_origin_is_refused(board: App) -> None:
@@ -82,7 +83,8 @@ def test_a_dns_rebinding_host_is_refused(board: App) -> None:
     conn.request("GET", "/", headers={"Host": host})
     assert conn.getresponse().status == 403
     page = open_page(board, origin=f"http://localhost:{board.port}", host="localhost")
-    page.ws.close()  # the board's own names are served
+    wait_until(lambda: board.presence.pages, "the page to join")  # its own names are served
+    page.close()
 
 
 def test_nothing_is_handled_from_a_refused_page(board: App, folder: Path) -> None:
@@ -167,7 +169,8 @@ def test_the_token_url_gives_the_page_a_cookie_its_websocket_brings(shared_board
     assert "HttpOnly" in cookie and "SameSite=Strict" in cookie
     ws = open_page(shared_board, Cookie=cookie.split(";")[0])
     assert "Playbook" in ws.uuids
-    ws.ws.close()
+    wait_until(lambda: shared_board.presence.pages, "the page to join")
+    ws.close()
 
 
 # -- what a connected page may write -----------------------------------------------------------

@@ -219,3 +219,55 @@ def markers_not_shown(
                 missing.append(f"{team} {task.key} ({task.role} {colors[task.role]}) at {x},{y}")
     assert checked >= 4, f"only {checked} task points were not covered by a robot"
     return missing
+
+
+ATTACK = """<html><body><script>
+window.result = new Promise((resolve) => {
+  const ws = new WebSocket("ws://127.0.0.1:%d", ["viser-v%s"]);
+  ws.onopen = () => resolve("open");
+  ws.onerror = () => resolve("refused");
+});
+</script></body></html>"""
+
+
+def test_a_page_on_another_site_cannot_open_the_boards_websocket(browser: Any, board: Any) -> None:
+    """The issue's attack: a web page the coach visits opens ws://127.0.0.1:<port>."""
+    import viser
+
+    context = browser.new_context()
+    try:
+        html = ATTACK % (board.port, viser.__version__)
+        context.route("http://evil.example/", lambda route: route.fulfill(body=html))
+        evil = context.new_page()
+        before = set(board.server.get_clients())
+        evil.goto("http://evil.example/")
+        assert evil.evaluate("window.result") == "refused"
+        assert set(board.server.get_clients()) == before
+    finally:
+        context.close()
+
+
+def test_a_second_page_is_shown_and_its_edits_announced(
+    page: Any, browser: Any, board: Any
+) -> None:
+    context = browser.new_context(viewport={"width": 1280, "height": 800})
+    try:
+        other = context.new_page()
+        other.goto(board.url)
+        other.get_by_text("situation:").first.wait_for(timeout=60_000)
+        wait_until(lambda: len(board.presence.pages) == 2, what="the second page to join")
+        page.get_by_text("page 2").first.wait_for(timeout=20_000)
+        assert "(you)" in status_text(other) and "page 1" in status_text(other)
+        other.get_by_role("tab", name="Board").click()
+        selected = board.panels.board.selected()
+        other.get_by_role("button", name="Take out / put back").click()
+        page.get_by_text("Edited on another page").first.wait_for(timeout=20_000)
+        assert f"page 2: took out {selected.label}" in status_text(page)
+        other.get_by_role("button", name="undo").click()  # page 2 takes back its own edit
+        wait_until(
+            lambda: board.session.world.us.robot(selected.id).available,
+            what="page 2's undo",
+        )
+    finally:
+        context.close()
+    wait_until(lambda: len(board.presence.pages) == 1, what="the second page to leave")
