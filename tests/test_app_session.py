@@ -568,3 +568,17 @@ def test_edits_say_who_made_them(session: Session) -> None:
     assert session.last_edit is not None
     assert (session.last_edit.by, session.last_edit.label) == (4, "added them 5")
     assert session.add_robot("them", by=4) is None and session.edit_count == n + 2
+
+
+def test_playback_settings_go_through_the_session(fig6: Session) -> None:
+    fig6.set_playback(speed=2.0, simulate=True, robot_speed=0.5, loop=False)
+    pb = fig6.playback
+    assert (pb.speed, pb.simulate, pb.robot_speed, pb.loop) == (2.0, True, 0.5, False)
+    for bad in (math.nan, math.inf, 0.0, -1.0, 1e9):
+        with pytest.raises(ValueError):
+            fig6.set_playback(speed=bad)
+    assert fig6.playback.speed == 2.0
+    fig6.play()
+    assert fig6.playback.playing
+    fig6.pause()
+    assert not fig6.playback.playing and not fig6.tick(1.0)
