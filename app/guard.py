@@ -18,7 +18,8 @@ The checks (:func:`refusal`), as Jupyter does them:
 - with a token (required off loopback), every request must carry it: the URL's ``?token=``
   once, after which the page keeps it in a cookie for its assets and its websocket.
 
-Uploads are limited too (:func:`limit_uploads`): a file larger than ``MAX_UPLOAD`` is dropped
+Pages cannot ask viser for a public share link (:func:`no_share_links`). Uploads are limited
+too (:func:`limit_uploads`): a file larger than ``MAX_UPLOAD`` is dropped
 as its transfer starts, or as soon as its parts add up to more, before anything parses it.
 """
 
@@ -220,6 +221,18 @@ def install(server: viser.ViserServer, access: Access) -> None:
 
     infra.on_client_connect(backstop)
     infra.disconnect_all_clients()
+    no_share_links(server)
+
+
+def no_share_links(server: viser.ViserServer) -> None:
+    """Stops pages from asking viser for a public share link (a tunnel to share.viser.studio).
+
+    A share link would put the board on the internet; the board is shared on the network it
+    listens on, behind its token. The panel hides the button too.
+    """
+    from viser import _messages
+
+    server._websock_server.unregister_handler(_messages.ShareUrlRequest)
 
 
 def limit_uploads(
@@ -266,6 +279,7 @@ __all__ = [
     "is_loopback",
     "limit_uploads",
     "new_token",
+    "no_share_links",
     "refusal",
     "valid_token",
     "websocket_server",

@@ -41,7 +41,7 @@ class Panels:
 
     def __init__(self, gui: viser.GuiApi, session: Session, actions: TabActions) -> None:
         self.session = session
-        gui.configure_theme(control_width="large", dark_mode=False)
+        gui.configure_theme(control_width="large", dark_mode=False, show_share_button=False)
         gui.main_panel.set_width(PANEL_WIDTH)  # the rules editor needs the room
         analysis = gui.add_folder("Analysis")
         self.top = analysis.order - 0.5

@@ -173,6 +173,18 @@ def test_the_token_url_gives_the_page_a_cookie_its_websocket_brings(shared_board
     ws.close()
 
 
+def test_a_page_cannot_open_a_public_share_link(board: App) -> None:
+    from viser import _messages
+
+    assert _messages.ShareUrlRequest not in board.server._websock_server._incoming_handlers
+    page = open_page(board)
+    page.send(_messages.ShareUrlRequest())
+    page.set("Test name", "sync")  # a message after it: when it is handled, so was the request
+    wait_until(lambda: board.panels.rules.test_name.value == "sync", "the next message")
+    assert board.server._share_tunnel is None
+    page.close()
+
+
 # -- what a connected page may write -----------------------------------------------------------
 
 TRAVERSALS = [
