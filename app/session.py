@@ -105,7 +105,8 @@ class Session:
             team: Planner(playbook, team=team) for team in TEAMS
         }
         self.view: str = "ours"
-        self.history = History(max_frames=history_length, max_bytes=history_bytes)
+        self._history = History(max_frames=history_length, max_bytes=history_bytes)
+        self._replay_due = False
         self._undo = UndoHistory()
         self.playback = Playback(scenario)
         self._frame_index = 0
@@ -252,7 +253,7 @@ class Session:
         with self.lock:
             self._commit(self._initial_world, by=by, label="reset the board", whole=True)
             self.playback.time = 0.0
-            self.history.clear()
+            self._history.clear()
             for p in self._planners.values():
                 p.reset()
 
@@ -352,7 +353,7 @@ class Session:
         with self.lock:
             for p in self._planners.values():
                 p.margin = float(value)
-            self._replay()
+            self._replay_due = True
 
     @property
     def hysteresis(self) -> bool:
@@ -364,17 +365,29 @@ class Session:
         with self.lock:
             for p in self._planners.values():
                 p.hysteresis = bool(on)
-            self._replay()
+            self._replay_due = True
 
-    def _replay(self) -> None:
-        """The timeline's frames decided again with today's margin and switch, at once.
+    @property
+    def history(self) -> History:
+        """The timeline's frames, decided with today's margin and hysteresis switch.
 
-        Each planner then holds what the last frame held under those settings, so the next
-        frame continues the timeline shown.
+        After a change of either, the frames are decided again (from their cost matrices) when
+        the history or the next frame is asked for: at once for the coach, and once for a
+        slider's many updates.
         """
+        with self.lock:
+            self._replay_if_due()
+            return self._history
+
+    def _replay_if_due(self) -> None:
+        """Each planner then holds what the last frame held under today's settings, so the
+        next frame continues the timeline shown."""
+        if not self._replay_due:
+            return
+        self._replay_due = False
         for team, planner in self._planners.items():
-            if any(team in rec.teams for rec in self.history):
-                replay(self.history, team, planner)
+            if any(team in rec.teams for rec in self._history):
+                replay(self._history, team, planner)
 
     def planner(self, team: TeamName) -> Planner:
         """``team``'s planner (read it; change it through the session)."""
@@ -403,6 +416,7 @@ class Session:
         history. Run-time rule errors and planner exceptions are collected, never raised.
         """
         with self.lock:
+            self._replay_if_due()
             world = self._world
             results: dict[TeamName, FrameResult] = {}
             errors: list[str] = []
@@ -426,13 +440,13 @@ class Session:
             )
             self._frame_index += 1
             idle = {team: p.playbook.idle_role for team, p in self._planners.items()}
-            self.history.append(frame_record(frame, idle))
+            self._history.append(frame_record(frame, idle))
             self.last_frame = frame
             return frame
 
     def clear_history(self) -> None:
         with self.lock:
-            self.history.clear()
+            self._history.clear()
 
     # -- playback and simulation ------------------------------------------------------------
 
@@ -523,7 +537,7 @@ class Session:
             self.playback.scenario = scenario
             self.playback.time = 0.0
             self._initial_world = self._world
-            self.history.clear()
+            self._history.clear()
 
     def _drive(self, dt: float) -> bool:
         """Moves our robots toward their task points at ``robot_speed`` for ``dt`` seconds."""

@@ -582,3 +582,25 @@ def test_playback_settings_go_through_the_session(fig6: Session) -> None:
     assert fig6.playback.playing
     fig6.pause()
     assert not fig6.playback.playing and not fig6.tick(1.0)
+
+
+def test_a_sliders_many_updates_replay_the_history_once(
+    playbook: rules.Playbook, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import rolecall.app.session as session_module
+
+    s = played(playbook)
+    calls: list[str] = []
+    real = session_module.replay
+
+    def counting(history: Any, team: Any, planner: Any) -> int:
+        calls.append(team)
+        return real(history, team, planner)
+
+    monkeypatch.setattr(session_module, "replay", counting)
+    for k in range(10):  # a slider dragged: many updates before the next frame
+        s.margin = 0.05 * k
+    assert calls == []
+    assert len(s.history) == 151 and sorted(calls) == ["them", "us"]
+    s.step()
+    assert sorted(calls) == ["them", "us"], "decided once"
