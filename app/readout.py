@@ -17,8 +17,8 @@ from .world_edits import TeamName, entities
 TEAM_TITLES = {"us": "Ours", "them": "Theirs"}
 
 
-def _m(v: float) -> str:
-    return f"{v:.2f} m" if math.isfinite(v) else "–"
+def _m(v: float, unit: str = "m") -> str:
+    return f"{v:.2f} {unit}" if math.isfinite(v) else "–"
 
 
 def role_legend(roles: Mapping[str, Role]) -> str:
@@ -33,10 +33,11 @@ def role_legend(roles: Mapping[str, Role]) -> str:
 
 def team_markdown(team: TeamName, result: FrameResult, role_colors: Mapping[str, str]) -> str:
     """One team's read-out: situation, robot → role, tasks, dropped tasks and scores."""
+    u = result.cost_unit
     out = [f"**{TEAM_TITLES[team]}** situation: `{result.situation or 'none'}`"]
     out.append(
-        f"bottleneck {_m(result.bottleneck)} (optimum {_m(result.optimal_bottleneck)}), "
-        f"total {_m(result.total)} (optimum {_m(result.optimal_total)})"
+        f"bottleneck {_m(result.bottleneck, u)} (optimum {_m(result.optimal_bottleneck, u)}), "
+        f"total {_m(result.total, u)} (optimum {_m(result.optimal_total, u)})"
         + (" · switched" if result.switched else "")
         + (" · held" if result.held else "")
     )

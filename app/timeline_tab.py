@@ -50,8 +50,9 @@ class TimelineTab:
         self.session = session
         self.actions = actions
         s = session
+        unit = s.playbook.cost_unit
         self.margin = gui.add_slider(
-            "Margin (m)", min=0.0, max=2.0, step=0.01, initial_value=round(s.margin, 2)
+            f"Margin ({unit})", min=0.0, max=2.0, step=0.01, initial_value=round(s.margin, 2)
         )
         self.hysteresis = gui.add_checkbox("Hysteresis", initial_value=s.hysteresis)
         self.scores_plot = gui.add_uplot(
@@ -76,7 +77,7 @@ class TimelineTab:
                     points=viser.uplot.Series_Points(show=True, size=6, fill="#ff7f0e"),
                 ),
             ),
-            title="Bottleneck (m)",
+            title=f"Bottleneck ({unit})",
             bands=(viser.uplot.Band(series=(2, 1), fill="rgba(31,119,180,0.12)"),),
             # Markers live on their own fixed scale: NaN (no marker) must not reach an
             # auto-ranged scale, where uPlot would lose the range.
@@ -154,7 +155,7 @@ class TimelineTab:
         s = self.session
         if margin is not None:
             s.margin = margin
-            s.note_edit(f"margin {margin:.2f} m", by=by)
+            s.note_edit(f"margin {margin:.2f} {s.playbook.cost_unit}", by=by)
         if on is not None:
             s.hysteresis = on
             s.note_edit(f"hysteresis {'on' if on else 'off'}", by=by)
@@ -175,8 +176,12 @@ class TimelineTab:
         self.actions.request_frame()
 
     def follow_rules(self) -> None:
-        """The margin slider shows the running rules' margin (new rules bring their own)."""
+        """The margin slider shows the running rules' margin and cost unit (m or s)."""
+        unit = self.session.playbook.cost_unit
         set_value(self.margin, round(self.session.margin, 2))
+        if self.margin.label != f"Margin ({unit})":
+            self.margin.label = f"Margin ({unit})"
+            self.scores_plot.title = f"Bottleneck ({unit})"
 
     # -- per frame --------------------------------------------------------------------------
 

@@ -622,3 +622,18 @@ def test_stale_rule_errors_clear_after_a_good_apply(app: App) -> None:
     wait_until(lambda: page.removed_notes >= 1, "the stale error to be removed")
     assert app.notices.errors_shown("rules") == 0
     page.close()
+
+
+def test_rules_with_time_costs_show_seconds(app: App) -> None:
+    text = (Path(__file__).resolve().parents[1] / "static" / "scenarios").joinpath(
+        "counter_press_rules.yaml"
+    )
+    assert app.panels.rules.apply(text.read_text(encoding="utf-8")) is None
+    assert app.session.playbook.cost_unit == "s"
+    assert app.panels.timeline.margin.label == "Margin (s)"
+    assert app.panels.timeline.scores_plot.title == "Bottleneck (s)"
+    frame = app.process()
+    assert frame is not None
+    assert f"bottleneck {frame.results['us'].bottleneck:.2f} s" in app.panels.status.content
+    assert app.panels.rules.apply(rules.default_playbook_text()) is None
+    assert app.panels.timeline.margin.label == "Margin (m)"
