@@ -1,7 +1,7 @@
 """A recorded match: open an SSL game log, then read worlds from it at any time.
 
 Example:
-    >>> with MatchLog.open("2024-07-20_final.log.gz") as match:
+    >>> with MatchLog.open("2024-07-20_final.log.gz") as match:  # doctest: +SKIP
     ...     for frame in match.frames(start=60, end=90, us="blue"):
     ...         print(frame.t, frame.world.referee, len(frame.world.us.robots))
 
