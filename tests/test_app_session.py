@@ -486,51 +486,54 @@ def test_the_history_is_bounded_by_size() -> None:
     assert h.nbytes == sum(r.nbytes for r in h)
 
 
-HEAVY = """
-name: long keys
-roles:
-  keeper: {color: "#7f7f7f", description: k}
-  marker: {color: "#9467bd", description: m}
-  idle: {color: "#bcbd22", description: i}
-idle: idle
-keeper: {role: keeper, at: field.our_goal}
-define:
-  long: "'LONG'"
-situations:
-  - name: open
-    tasks:
-      - role: marker
-        for_each: range(1000)
-        key: "[long, long, it]"
-        at: (it / 1000, 0)
-"""
+def test_frames_that_hold_a_lot_keep_the_history_small(playbook: rules.Playbook) -> None:
+    """Whatever a frame holds (the issue's frames held 197 MB of task keys), the timeline
+    keeps a small record: task keys as numbers, dropped tasks and messages not at all.
 
-
-def test_frames_with_huge_task_keys_keep_the_history_small() -> None:
-    """The issue's for_each with long string keys: ~10 MB of keys per frame and team.
-
-    The timeline keeps each key as a number, dropped tasks not at all: memory held after 12
-    more frames grows by far less than one frame's keys.
+    The rules now bound keys and tasks; this builds frames past those bounds (100 kB keys,
+    2,000 dropped tasks with 1 kB keys, long messages: ~4 MB per frame and team) and checks
+    that the memory held after 20 of them grows by far less than one frame.
     """
     import tracemalloc
+    from dataclasses import replace
 
-    pb = rules.parse_playbook(HEAVY.replace("'LONG'", "'" + "k" * 4900 + "'"))
-    s = Session(default_world("division_a"), playbook=pb)
-    frame = s.step()
-    keys = sum(len(t.key) for r in frame.results.values() for t in (*r.tasks, *r.dropped))
-    assert keys > 9_000_000, keys
+    from rolecall.app.history import History, frame_record
+    from rolecall.rules import TaskInfo
+
+    s = Session(default_world("division_a"), playbook=playbook)
+    base = s.step()
+
+    def heavy(k: int) -> Any:
+        results = {}
+        for team, r in base.results.items():
+            tasks = [replace(t, key=f"{t.key}:{k}:" + "k" * 100_000) for t in r.tasks]
+            dropped = [
+                TaskInfo(f"{i}:" + "d" * 1000, "marker", Vec(0.0, 0.0), 99) for i in range(2000)
+            ]
+            assignment = {
+                rid: tasks[[t.key for t in r.tasks].index(key)].key
+                for rid, key in r.assignment.items()
+            }
+            results[team] = replace(r, tasks=tasks, dropped=dropped, assignment=assignment)
+        return replace(base, index=k, results=results, errors=("e" * 100_000,))
+
+    history = History()
+    idle = {"us": "idle", "them": "idle"}
+    size = sum(len(t.key) for r in heavy(0).results.values() for t in (*r.tasks, *r.dropped))
+    assert size > 4_000_000
     tracemalloc.start()
     try:
-        for _ in range(3):
-            s.step()
+        history.append(frame_record(heavy(0), idle))
         before = tracemalloc.get_traced_memory()[0]
-        for _ in range(12):
-            s.step()
+        for k in range(1, 21):
+            history.append(frame_record(heavy(k), idle))
         grown = tracemalloc.get_traced_memory()[0] - before
     finally:
         tracemalloc.stop()
-    assert grown < 1_000_000, f"{grown:,} bytes kept for 12 frames"
-    assert s.history.nbytes < 200_000
+    assert grown < 500_000, f"{grown:,} bytes kept for 20 frames of {size:,} bytes of keys"
+    assert history.nbytes < 300_000 and len(history) == 21
+    roles = [rec.teams["us"].roles for rec in history]
+    assert all(r == base.results["us"].roles for r in roles), "the roles shown are kept"
 
 
 # -- two pages on one board --------------------------------------------------------------------
