@@ -42,12 +42,15 @@ class Panels:
     def __init__(self, gui: viser.GuiApi, session: Session, actions: TabActions) -> None:
         self.session = session
         gui.configure_theme(control_width="large", dark_mode=False, show_share_button=False)
-        gui.main_panel.set_width(PANEL_WIDTH)  # the rules editor needs the room
-        analysis = gui.add_folder("Analysis")
-        self.top = analysis.order - 0.5
-        with analysis:
+        # Docked beside the canvas (not floating over it), narrow enough to leave the field 2/3
+        # of a 1280 px window; the tabs come first so the board controls are on screen.
+        gui.main_panel.dock_right()
+        gui.main_panel.set_width(PANEL_WIDTH)
+        # viser orders elements by a global counter from 1: 0 is above everything.
+        self.top = 0.0
+        with gui.add_folder("Analysis", order=1e6 + 1):
             self.status = gui.add_markdown("Starting…")
-        with gui.add_folder("Roles"):
+        with gui.add_folder("Roles", order=1e6):
             self.legend = gui.add_markdown(role_legend(session.playbook.roles))
         tabs = gui.add_tab_group()
         with tabs.add_tab("Board"):

@@ -1,17 +1,28 @@
-"""The 3-D scene: the field to scale, robots, ball, and the analysis drawn over them.
+"""The board's scene: the field to scale, robots, ball, and the analysis drawn over them.
 
-Field geometry is pure (:func:`field_segments`) so tests can check it; :class:`FieldScene`
-creates every scene node once and afterwards only updates it in place. Nodes are created or
-removed only when the number of robots changes.
+Everything that moves is drawn by a few scene nodes whose *geometry* changes (batched meshes for
+robots and the ball, line segments for role lines, rings, headings and text, point clouds for
+task markers). viser applies a node's pose in the browser frame that receives it but a
+geometry change one frame later, after React commits it; so a board that moved robots by pose
+and lines by geometry drew every playback frame with the lines one frame behind the robots.
+Here nothing moves by pose: a frame is one batch of geometry updates, and the page draws it all
+at once. Text (role names, robot numbers) is drawn as line segments too (:mod:`.strokefont`),
+which also lets a role's label carry the role's colour.
+
+Colours are exact: the scene is lit by one ambient light that returns a material's own colour,
+and per-vertex and per-instance colours, which three.js reads as linear values, are sent
+linearised (:func:`linear_rgb`), so ``#d62728`` renders as ``#d62728``, not as pale pink.
+
+Adding a layer (zones, violations, velocity arrows) means one more node made in ``__init__`` and
+one more update in :meth:`FieldScene.update`, which the app calls inside ``server.atomic()``.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-import threading
-from collections.abc import Awaitable, Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Awaitable, Callable, Hashable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -19,32 +30,109 @@ import viser
 
 from ..rules import FieldGeometry, FrameResult, Vec, World
 from ..rules.world import BALL_RADIUS, ROBOT_RADIUS
+from .camera import CAMERA_FOV, TopDownCamera, top_down_camera
+from .labels import Box, LabelRequest, place_labels
 from .session import TEAMS, Entity, Frame, TeamName, team_of
+from .strokefont import text_segments, text_width
 
-TEAM_RGB: dict[str, tuple[int, int, int]] = {"yellow": (245, 205, 20), "blue": (40, 110, 235)}
-IDLE_RGB = (150, 150, 150)
-LINE_RGB = (245, 245, 245)
-GROUND_RGB = (24, 110, 52)
-BALL_RGB = (255, 120, 0)
+RGB = tuple[int, int, int]
+TEAM_RGB: dict[str, RGB] = {"yellow": (250, 210, 20), "blue": (35, 100, 235)}
+IDLE_RGB: RGB = (150, 150, 150)
+LINE_RGB: RGB = (235, 240, 235)
+"""Field markings."""
+GROUND_RGB: RGB = (34, 102, 58)
+"""Grass: a darker, quieter green than a real field, so role colours stand out on it."""
+GOAL_RGB: RGB = (25, 25, 25)
+BALL_RGB: RGB = (255, 120, 0)
+HALO_RGB: RGB = (150, 118, 40)
+"""The ball's grab halo: orange over the grass, opaque."""
+CASING_RGB: RGB = (18, 28, 22)
+"""Dark edge under role lines: keeps every role colour readable on the grass."""
+OUT_RGB: RGB = (120, 128, 124)
+PLATE_RGB = {"us": (255, 255, 255), "them": (222, 226, 230)}
+"""Label plates: white for ours, light grey for theirs."""
+AMBIENT_INTENSITY = math.pi
+"""With no other light, a standard material then shows exactly its own colour."""
+
 ROBOT_HEIGHT = 0.15
+DISC_RADIUS = ROBOT_RADIUS + 0.055
+"""The role disc under a robot: a ring of the role's colour around it."""
+HALO_RADIUS = 0.13
 Z_LINES = 0.002
+Z_RINGS = 0.008
+Z_CASING = 0.014
 Z_ANALYSIS = 0.02
-_UNSET = object()
+Z_MARKERS = 0.026
+Z_TOP = ROBOT_HEIGHT + 0.005
+Z_LEADERS = ROBOT_HEIGHT + 0.012
+Z_PLATES = ROBOT_HEIGHT + 0.02
+Z_TEXT = ROBOT_HEIGHT + 0.03
+PANEL_WIDTH = 430.0
+"""Width of the side panel in CSS pixels, docked right: 1280 px windows keep 2/3 for the field."""
+HIDDEN_Z = -10.0
+"""Empty layers hold one segment here, under the grass: nothing is ever drawn stale."""
+
+OURS_WIDTH, OURS_CASING = 0.035, 0.065
+THEIRS_WIDTH, THEIRS_CASING = 0.03, 0.055
+DASH, DASH_GAP = 0.14, 0.09
+"""The opponents' role lines are dashed (metres)."""
+ID_HEIGHT = 0.085
+ID_STROKE = 0.017
+
+Pose = tuple[tuple[float, float, float], tuple[float, float, float]]
+"""A camera's position and look-at."""
 DragHandler = Callable[[Entity, Any], Awaitable[None]]
+Segment = tuple[Vec, Vec]
+Stroke = tuple[tuple[float, float], tuple[float, float]]
+"""A segment as plain pairs (text strokes; a :class:`Vec` pair is one too)."""
 
 
-def hex_to_rgb(color: str) -> tuple[int, int, int]:
-    """``"#rrggbb"`` to an RGB tuple (grey for anything else)."""
+# -- colours ----------------------------------------------------------------------------------
+
+
+def hex_to_rgb(color: str) -> RGB:
+    """``"#rrggbb"`` (or ``"#rgb"``) to an RGB tuple; grey for anything else."""
     c = color.lstrip("#")
     if len(c) == 3:
         c = "".join(ch * 2 for ch in c)
     try:
+        if len(c) != 6:
+            raise ValueError(c)
         return (int(c[0:2], 16), int(c[2:4], 16), int(c[4:6], 16))
-    except (ValueError, IndexError):
+    except ValueError:
         return IDLE_RGB
 
 
-def _circle(center: Vec, radius: float, n: int = 48) -> list[tuple[Vec, Vec]]:
+def linear_rgb(colors: np.ndarray | Sequence[RGB]) -> np.ndarray:
+    """sRGB bytes to linear-light bytes, for colours three.js reads as linear.
+
+    viser hands per-vertex line colours and per-instance mesh colours to three.js as they are
+    (point-cloud colours it converts itself);
+    three.js takes them as linear and converts to sRGB on output, which lightens every colour
+    (``#d62728`` became ``#ec7473``). Sending them linearised makes the output the colour asked
+    for. Uniform colours (a node's single ``color``) are converted by three.js itself and must
+    not go through this.
+    """
+    c = np.asarray(colors, dtype=np.float64) / 255.0
+    lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    return np.asarray(np.round(lin * 255.0), dtype=np.uint8)
+
+
+def darker(rgb: RGB, k: float = 0.7) -> RGB:
+    """``rgb`` with its brightness scaled by ``k`` (in sRGB)."""
+    return (int(rgb[0] * k), int(rgb[1] * k), int(rgb[2] * k))
+
+
+def text_rgb_on(rgb: RGB) -> RGB:
+    """Dark or white text, whichever reads on a ``rgb`` background."""
+    luma = 0.299 * rgb[0] + 0.587 * rgb[1] + 0.114 * rgb[2]
+    return (20, 20, 20) if luma > 140 else (255, 255, 255)
+
+
+# -- pure geometry ----------------------------------------------------------------------------
+
+
+def _circle(center: Vec, radius: float, n: int = 48) -> list[Segment]:
     pts = [
         Vec(
             center.x + radius * math.cos(2 * math.pi * k / n),
@@ -55,14 +143,14 @@ def _circle(center: Vec, radius: float, n: int = 48) -> list[tuple[Vec, Vec]]:
     return list(itertools.pairwise(pts))
 
 
-def _polyline(points: Sequence[Vec]) -> list[tuple[Vec, Vec]]:
+def _polyline(points: Sequence[Vec]) -> list[Segment]:
     return list(itertools.pairwise(points))
 
 
-def field_segments(field: FieldGeometry) -> list[tuple[Vec, Vec]]:
+def field_segments(field: FieldGeometry) -> list[Segment]:
     """The field markings as 2-D segments: outline, halfway line, centre circle, defence areas."""
     hl, hw = field.half_length, field.half_width
-    segs: list[tuple[Vec, Vec]] = []
+    segs: list[Segment] = []
     segs += _polyline([Vec(-hl, -hw), Vec(hl, -hw), Vec(hl, hw), Vec(-hl, hw), Vec(-hl, -hw)])
     segs.append((Vec(0.0, -hw), Vec(0.0, hw)))
     segs += _circle(Vec(0.0, 0.0), field.center_radius)
@@ -74,73 +162,67 @@ def field_segments(field: FieldGeometry) -> list[tuple[Vec, Vec]]:
     return segs
 
 
-def goal_segments(field: FieldGeometry) -> list[tuple[Vec, Vec]]:
+def goal_segments(field: FieldGeometry) -> list[Segment]:
     """Both goals (posts and back) as 2-D segments."""
     hl, gw, gd = field.half_length, field.goal_width / 2, field.goal_depth
-    segs: list[tuple[Vec, Vec]] = []
+    segs: list[Segment] = []
     for s in (-1.0, 1.0):
         x0, x1 = s * hl, s * (hl + gd)
         segs += _polyline([Vec(x0, -gw), Vec(x1, -gw), Vec(x1, gw), Vec(x0, gw)])
     return segs
 
 
-def to_points(segments: Sequence[tuple[Vec, Vec]], z: float) -> np.ndarray:
-    """2-D segments to viser's ``(N, 2, 3)`` float32 array at height ``z``."""
-    arr = np.zeros((max(len(segments), 1), 2, 3), dtype=np.float32)
-    for i, (a, b) in enumerate(segments):
-        arr[i, 0] = (a.x, a.y, z)
-        arr[i, 1] = (b.x, b.y, z)
-    if not segments:
-        arr[0, :, 2] = -10.0  # a hidden dummy segment below the field
-    return arr
+def dashed(segments: Iterable[Segment], dash: float = DASH, gap: float = DASH_GAP) -> list[Segment]:
+    """Each segment cut into dashes ``dash`` long with ``gap`` between them (from its start)."""
+    out: list[Segment] = []
+    for a, b in segments:
+        d = b - a
+        length = d.norm
+        if length < 1e-9:
+            continue
+        u = d / length
+        s = 0.0
+        while s < length:
+            e = min(s + dash, length)
+            out.append((a + u * s, a + u * e))
+            s = e + gap
+    return out
 
 
-def segment_colors(colors: Sequence[tuple[int, int, int]]) -> np.ndarray:
-    arr = np.zeros((max(len(colors), 1), 2, 3), dtype=np.uint8)
-    for i, c in enumerate(colors):
-        arr[i, :] = c
-    return arr
+def to_points(segments: Sequence[Segment] | Sequence[Stroke], z: float) -> np.ndarray:
+    """2-D segments to viser's ``(N, 2, 3)`` float32 array at height ``z``.
 
-
-CAMERA_FOV = math.radians(30)
-PANEL_WIDTH = 560.0
-"""Width of the side panel in CSS pixels: wide enough for the rules editor."""
-PANEL_PX = PANEL_WIDTH + 45.0
-"""Canvas width the panel covers, with its gap to the edge and some air."""
-
-
-def top_down_camera(
-    field: FieldGeometry, *, fov: float = CAMERA_FOV, aspect: float = 1.65, share: float = 0.7
-) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-    """Camera position and look-at that show the whole field (with boundary) from above.
-
-    The field is fitted into the left ``share`` of a viewport of width/height ``aspect`` so that
-    the side panel on the right does not cover it.
+    No segments gives one hidden segment under the grass (viser needs at least one).
     """
-    full_w = field.width + 2 * field.boundary + 0.4
-    full_l = field.length + 2 * field.boundary + 0.6
-    t = math.tan(fov / 2)
-    h = max(full_w / (2 * t), full_l / (share * aspect * 2 * t))
-    shift = (0.5 - share / 2) * aspect * 2 * t * h
-    # A hair of tilt towards -y keeps the orbit controls' up vector well defined.
-    return (shift, -0.001 * h, h), (shift, 0.0, 0.0)
+    arr = np.zeros((max(len(segments), 1), 2, 3), dtype=np.float32)
+    if segments:
+        xy = np.asarray(segments, dtype=np.float32)
+        arr[:, :, :2] = xy
+        arr[:, :, 2] = z
+    else:
+        arr[0, :, 2] = HIDDEN_Z
+    return arr
 
 
-@dataclass
-class RobotNodes:
-    body: viser.CylinderHandle
-    id_label: viser.LabelHandle
-    role_label: viser.LabelHandle
+def segment_colors(colors: Sequence[RGB]) -> np.ndarray:
+    """One colour per segment to viser's ``(N, 2, 3)`` uint8 array, linearised."""
+    arr = np.zeros((max(len(colors), 1), 2, 3), dtype=np.uint8)
+    if colors:
+        arr[:] = linear_rgb(colors)[:, None, :]
+    return arr
+
+
+# -- what to draw -----------------------------------------------------------------------------
 
 
 @dataclass(frozen=True)
 class Overlay:
     """What to draw for one analysed team (pure: built from a frame, tested headlessly)."""
 
-    lines: list[tuple[Vec, Vec]]
-    line_colors: list[tuple[int, int, int]]
+    lines: list[Segment]
+    line_colors: list[RGB]
     task_points: list[Vec]
-    task_colors: list[tuple[int, int, int]]
+    task_colors: list[RGB]
     roles: dict[int, str]
     idle: list[int]
 
@@ -154,8 +236,8 @@ def overlay_for(
     """Lines from each assigned robot to its task point, task markers, roles and idle robots."""
     robots = {r.id: r for r in team_of(world, team).all_robots}
     roles = {int(k): str(v) for k, v in result.roles.items()}
-    lines: list[tuple[Vec, Vec]] = []
-    line_colors: list[tuple[int, int, int]] = []
+    lines: list[Segment] = []
+    line_colors: list[RGB] = []
     targets = result.targets
     for rid, target in sorted(targets.items()):
         robot = robots.get(rid)
@@ -172,6 +254,199 @@ def overlay_for(
     return Overlay(lines, line_colors, pts, cols, roles, sorted(idle))
 
 
+def role_text(role: str) -> str:
+    """A role's name as the board writes it by the robot."""
+    return role.replace("_", " ")
+
+
+@dataclass(frozen=True)
+class TextStyle:
+    """Sizes of the board's text for one field (metres; bigger fields, bigger text)."""
+
+    height: float
+    stroke: float
+    pad: float
+    gap: float
+    squeeze: float = 0.86
+
+    @staticmethod
+    def for_field(field: FieldGeometry) -> TextStyle:
+        k = max(1.0, (field.length + 2 * field.boundary) / 9.6)
+        return TextStyle(
+            height=0.13 * k, stroke=0.021 * k, pad=0.035 * k, gap=DISC_RADIUS + 0.03 * k
+        )
+
+
+@dataclass
+class Drawing:
+    """One frame's geometry, layer by layer (pure data; :class:`FieldScene` sends it)."""
+
+    instances: list[tuple[Entity, Vec, float, float, RGB]] = field(default_factory=list)
+    """(entity, centre, radius, height, colour) of every disc: role discs, bodies, halo, ball."""
+    plates: list[tuple[Box, RGB]] = field(default_factory=list)
+    text: list[Stroke] = field(default_factory=list)
+    text_colors: list[RGB] = field(default_factory=list)
+    ids: list[Stroke] = field(default_factory=list)
+    id_colors: list[RGB] = field(default_factory=list)
+    leaders: list[Segment] = field(default_factory=list)
+    leader_colors: list[RGB] = field(default_factory=list)
+    headings: list[Segment] = field(default_factory=list)
+    keepers: list[Segment] = field(default_factory=list)
+    lines: dict[TeamName, list[Segment]] = field(default_factory=dict)
+    line_colors: dict[TeamName, list[RGB]] = field(default_factory=dict)
+    idle_rings: dict[TeamName, list[Segment]] = field(default_factory=dict)
+    markers: dict[TeamName, tuple[list[Vec], list[RGB]]] = field(default_factory=dict)
+    labels: dict[Entity, str] = field(default_factory=dict)
+    """The role text shown by each robot."""
+    choices: dict[Hashable, int] = field(default_factory=dict)
+
+
+def draw(
+    frame: Frame,
+    *,
+    view: Sequence[TeamName],
+    role_colors: Mapping[str, str],
+    previous: Mapping[Hashable, int] | None = None,
+) -> Drawing:
+    """Everything the board draws for ``frame`` (pure, so tests can check what a frame shows).
+
+    Args:
+        frame: The processed frame.
+        view: The teams whose analysis is drawn.
+        role_colors: Role name → ``#rrggbb``.
+        previous: Last frame's label spots (keeps labels still while their spot stays clear).
+    """
+    world = frame.world
+    style = TextStyle.for_field(world.field)
+    d = Drawing()
+    role_of: dict[Entity, tuple[str, RGB, TeamName]] = {}
+    for team in TEAMS:
+        result = frame.results.get(team)
+        if team not in view or result is None:
+            continue
+        ov = overlay_for(world, team, result, role_colors)
+        lines, colors = ov.lines, ov.line_colors
+        if team == "them":
+            cut = [dashed([seg]) for seg in lines]
+            colors = [darker(c, 0.8) for c, parts in zip(colors, cut, strict=True) for _ in parts]
+            lines = [p for parts in cut for p in parts]
+        d.lines[team], d.line_colors[team] = lines, colors
+        robots = {r.id: r for r in team_of(world, team).all_robots}
+        d.idle_rings[team] = [
+            s for rid in ov.idle if rid in robots for s in _circle(robots[rid].pos, DISC_RADIUS, 20)
+        ]
+        d.markers[team] = (ov.task_points, ov.task_colors)
+        for rid, role in ov.roles.items():
+            rgb = hex_to_rgb(role_colors.get(role, "#999999"))
+            role_of[Entity.robot(team, rid)] = (role, rgb, team)
+
+    # Discs: role discs first (under), then bodies, the ball's halo and the ball.
+    bodies: list[tuple[Entity, Vec, float, float, RGB]] = []
+    requests: list[LabelRequest] = []
+    obstacles: list[tuple[Vec, float]] = [(world.ball.pos, HALO_RADIUS)]
+    label_color: dict[Entity, tuple[RGB, TeamName]] = {}
+    for team in TEAMS:
+        t = team_of(world, team)
+        team_rgb = TEAM_RGB.get(t.color, IDLE_RGB)
+        for r in t.all_robots:
+            e = Entity.robot(team, r.id)
+            body_rgb = team_rgb if r.available else OUT_RGB
+            bodies.append((e, r.pos, ROBOT_RADIUS, ROBOT_HEIGHT, body_rgb))
+            obstacles.append((r.pos, DISC_RADIUS))
+            d.ids += text_segments(str(r.id), (r.pos.x, r.pos.y), ID_HEIGHT)
+            d.id_colors += [text_rgb_on(body_rgb)] * (len(d.ids) - len(d.id_colors))
+            if r.orientation is not None:
+                o = r.orientation
+                d.headings.append((r.pos, r.pos + Vec(math.cos(o), math.sin(o)) * ROBOT_RADIUS))
+            if r.id == t.keeper_id:
+                d.keepers += _circle(r.pos, ROBOT_RADIUS * 0.75, 20)
+            shown = role_of.get(e)
+            if shown is None and not r.available and team in view:
+                shown = ("out", OUT_RGB, team)
+            if shown is None:
+                continue
+            role, rgb, _ = shown
+            d.instances.append((e, r.pos, DISC_RADIUS, 0.012, rgb))
+            text = role_text(role)
+            d.labels[e] = text
+            label_color[e] = (rgb, team)
+            w = text_width(text, style.height, squeeze=style.squeeze) + 2 * style.pad
+            requests.append(LabelRequest(e, r.pos, w, style.height + 2 * style.pad))
+    d.instances += bodies
+    ball = world.ball.pos
+    d.instances.append((Entity.ball(), ball, HALO_RADIUS, 0.008, HALO_RGB))
+    d.instances.append((Entity.ball(), ball, BALL_RADIUS * 1.4, 0.045, BALL_RGB))
+
+    f = world.field
+    bounds = Box(
+        -f.half_length - f.boundary,
+        -f.half_width - f.boundary,
+        f.half_length + f.boundary,
+        f.half_width + f.boundary,
+    )
+    placed = place_labels(
+        requests, obstacles=obstacles, bounds=bounds, gap=style.gap, previous=previous
+    )
+    for req in requests:
+        p = placed[req.key]
+        assert isinstance(req.key, Entity)
+        rgb, team = label_color[req.key]
+        d.choices[req.key] = p.choice
+        d.plates.append((p.box, PLATE_RGB[team]))
+        c = p.box.center
+        segs = text_segments(
+            d.labels[req.key], (c.x, c.y), style.height, anchor="center", squeeze=style.squeeze
+        )
+        d.text += segs
+        d.text_colors += [darker(rgb, 0.85)] * len(segs)
+        if p.leader:
+            near = p.box.nearest(req.anchor)
+            u = near - req.anchor
+            if u.norm > DISC_RADIUS:
+                d.leaders.append((req.anchor + u / u.norm * DISC_RADIUS, near))
+                d.leader_colors.append(rgb)
+    return d
+
+
+# -- the scene --------------------------------------------------------------------------------
+
+
+def _cylinder_mesh(n: int = 40) -> tuple[np.ndarray, np.ndarray]:
+    """A closed unit cylinder (radius 1, from z=0 to z=1) as vertices and faces."""
+    ang = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    ring = np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    bottom = np.column_stack([ring, np.zeros(n)])
+    top = np.column_stack([ring, np.ones(n)])
+    verts = np.vstack([bottom, top, [[0.0, 0.0, 0.0], [0.0, 0.0, 1.0]]]).astype(np.float32)
+    cb, ct = 2 * n, 2 * n + 1
+    faces = []
+    for i in range(n):
+        j = (i + 1) % n
+        faces += [[i, j, n + j], [i, n + j, n + i], [ct, n + i, n + j], [cb, j, i]]
+    return verts, np.asarray(faces, dtype=np.uint32)
+
+
+def _box_mesh() -> tuple[np.ndarray, np.ndarray]:
+    """A unit box centred on the origin."""
+    v = np.array(
+        [[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)], np.float32
+    )
+    f = np.array(
+        [
+            [0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+            [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3],
+        ],
+        np.uint32,
+    )  # fmt: skip
+    return v, f
+
+
+def _identity(n: int) -> np.ndarray:
+    q = np.zeros((max(n, 1), 4), np.float32)
+    q[:, 0] = 1.0
+    return q
+
+
 class FieldScene:
     """Scene nodes of the board, created once and updated in place.
 
@@ -183,19 +458,22 @@ class FieldScene:
 
     def __init__(self, server: viser.ViserServer, world: World, *, on_drag: DragHandler) -> None:
         self.server = server
-        self.scene = server.scene
+        self.scene = sc = server.scene
         self._on_drag = on_drag
         self._field: FieldGeometry | None = None
-        self.robots: dict[Entity, RobotNodes] = {}
-        self._sent: dict[tuple[int, str], Any] = {}
-        self.camera_for: dict[
-            int, tuple[tuple[float, float, float], tuple[float, float, float]]
-        ] = {}
-        self.scene.set_up_direction("+z")
-        self.scene.configure_default_lights(cast_shadow=False)
-        self.scene.configure_environment_map(None)
-        self.scene.add_light_ambient("/light/ambient", intensity=1.6)
-        self.ground = self.scene.add_box(
+        self.on_select: Callable[[Entity], None] | None = None
+        self.robots: dict[Entity, int] = {}
+        """Robot → index of its body among the draggable instances (what the board shows)."""
+        self.last: Drawing | None = None
+        self._entities: list[Entity] = []
+        self._dragging: dict[int, Entity] = {}
+        self._choices: dict[Hashable, int] = {}
+        self.camera = TopDownCamera(server)
+        sc.set_up_direction("+z")
+        sc.configure_default_lights(enabled=False, cast_shadow=False)
+        sc.configure_environment_map(None)
+        sc.add_light_ambient("/light/ambient", intensity=AMBIENT_INTENSITY)
+        self.ground = sc.add_box(
             "/field/ground",
             color=GROUND_RGB,
             dimensions=(1.0, 1.0, 0.02),
@@ -203,159 +481,119 @@ class FieldScene:
             cast_shadow=False,
             receive_shadow=False,
         )
-        self.lines = self.scene.add_line_segments(
-            "/field/lines", to_points([], Z_LINES), LINE_RGB, thickness=0.02
-        )
-        self.goals = self.scene.add_line_segments(
-            "/field/goals", to_points([], Z_LINES), (20, 20, 20), thickness=0.05
-        )
-        self.ball = self.scene.add_icosphere(
-            "/ball/body",
-            radius=BALL_RADIUS * 2.0,
-            color=BALL_RGB,
-            position=(0.0, 0.0, BALL_RADIUS * 2.0),
-            cast_shadow=False,
-        )
-        # The real ball is 43 mm: a translucent halo gives the coach something to grab.
-        self.ball_halo = self.scene.add_cylinder(
-            "/ball/halo",
-            radius=0.13,
-            height=0.01,
-            color=BALL_RGB,
-            opacity=0.35,
-            position=(0.0, 0.0, 0.01),
+        empty = to_points([], 0.0)
+        self.lines = sc.add_line_segments("/field/lines", empty, LINE_RGB, thickness=0.02)
+        self.goals = sc.add_line_segments("/field/goals", empty, GOAL_RGB, thickness=0.05)
+        cyl_v, cyl_f = _cylinder_mesh()
+        self.pieces = sc.add_batched_meshes_simple(
+            "/pieces",
+            cyl_v,
+            cyl_f,
+            batched_wxyzs=_identity(1),
+            batched_positions=np.array([[0.0, 0.0, HIDDEN_Z]], np.float32),
+            batched_scales=np.ones((1, 3), np.float32),
+            batched_colors=linear_rgb([IDLE_RGB]),
+            lod="off",
             cast_shadow=False,
             receive_shadow=False,
         )
-        for node in (self.ball, self.ball_halo):
-            self._bind_drag(node, Entity.ball())
-        self.on_select: Callable[[Entity], None] | None = None
+        box_v, box_f = _box_mesh()
+        self.plates = sc.add_batched_meshes_simple(
+            "/labels/plates",
+            box_v,
+            box_f,
+            batched_wxyzs=_identity(1),
+            batched_positions=np.array([[0.0, 0.0, HIDDEN_Z]], np.float32),
+            batched_scales=np.ones((1, 3), np.float32),
+            batched_colors=linear_rgb([PLATE_RGB["us"]]),
+            lod="off",
+            cast_shadow=False,
+            receive_shadow=False,
+        )
         self.analysis_lines: dict[TeamName, viser.LineSegmentsHandle] = {}
+        self.casings: dict[TeamName, viser.LineSegmentsHandle] = {}
         self.analysis_rings: dict[TeamName, viser.LineSegmentsHandle] = {}
         self.task_markers: dict[TeamName, viser.PointCloudHandle] = {}
         for team in TEAMS:
-            self.analysis_lines[team] = self.scene.add_line_segments(
+            ours = team == "us"
+            self.casings[team] = sc.add_line_segments(
+                f"/analysis/{team}/casing",
+                empty,
+                CASING_RGB,
+                thickness=OURS_CASING if ours else THEIRS_CASING,
+                visible=False,
+            )
+            self.analysis_lines[team] = sc.add_line_segments(
                 f"/analysis/{team}/lines",
-                to_points([], Z_ANALYSIS),
-                IDLE_RGB,
-                thickness=0.03,
+                empty,
+                segment_colors([]),
+                thickness=OURS_WIDTH if ours else THEIRS_WIDTH,
                 visible=False,
             )
-            self.analysis_rings[team] = self.scene.add_line_segments(
-                f"/analysis/{team}/idle",
-                to_points([], Z_ANALYSIS),
-                IDLE_RGB,
-                thickness=0.025,
-                visible=False,
+            self.analysis_rings[team] = sc.add_line_segments(
+                f"/analysis/{team}/idle", empty, IDLE_RGB, thickness=0.025, visible=False
             )
-            self.task_markers[team] = self.scene.add_point_cloud(
+            self.task_markers[team] = sc.add_point_cloud(
                 f"/analysis/{team}/tasks",
-                np.zeros((1, 3), np.float32),
+                np.array([[0.0, 0.0, HIDDEN_Z]], np.float32),
                 np.array([IDLE_RGB], np.uint8),
-                point_size=0.12,
-                point_shape="diamond",
+                point_size=0.14 if ours else 0.11,
+                point_shape="diamond" if ours else "circle",
                 precision="float32",
                 visible=False,
             )
-        self.headings = self.scene.add_line_segments(
-            "/robots/headings",
-            to_points([], ROBOT_HEIGHT + 0.005),
-            (20, 20, 20),
-            thickness=0.02,
-            visible=False,
+        self.headings = sc.add_line_segments("/robots/headings", empty, GOAL_RGB, thickness=0.02)
+        self.keeper_rings = sc.add_line_segments(
+            "/robots/keepers", empty, (255, 255, 255), thickness=0.018
         )
-        self.keeper_rings = self.scene.add_line_segments(
-            "/robots/keepers",
-            to_points([], ROBOT_HEIGHT + 0.005),
-            (255, 255, 255),
-            thickness=0.02,
-            visible=False,
+        self.ids = sc.add_line_segments(
+            "/robots/ids", empty, segment_colors([]), thickness=ID_STROKE
         )
+        self.leaders = sc.add_line_segments(
+            "/labels/leaders", empty, segment_colors([]), thickness=0.015
+        )
+        self.text = sc.add_line_segments("/labels/text", empty, segment_colors([]), thickness=0.02)
+        self._bind()
         self.set_field(world.field)
-        self.sync_robots(world)
 
-    # -- nodes ------------------------------------------------------------------------------
+    # -- input ------------------------------------------------------------------------------
 
-    def _bind_drag(self, node: Any, entity: Entity) -> None:
+    def _bind(self) -> None:
         handler = self._on_drag
 
-        @node.on_drag
+        @self.pieces.on_drag
         async def _(event: viser.SceneNodeDragEvent[Any]) -> None:
-            await handler(entity, event)
+            key = event.client_id
+            if event.phase == "start":
+                i = event.instance_index
+                if i is None or not 0 <= i < len(self._entities):
+                    return
+                self._dragging[key] = self._entities[i]
+            entity = self._dragging.get(key)
+            if event.phase == "end":
+                self._dragging.pop(key, None)
+            if entity is not None:
+                await handler(entity, event)
 
-    def _put(self, node: Any, attr: str, value: Any) -> None:
-        """Sets a node property only when it changed (keeps the websocket quiet while dragging)."""
-        key = (id(node), attr)
-        if self._sent.get(key, _UNSET) == value:
-            return
-        setattr(node, attr, value)
-        self._sent[key] = value
+        @self.pieces.on_click
+        async def _(event: viser.SceneNodePointerEvent[Any]) -> None:
+            i = event.instance_index
+            if self.on_select is not None and i is not None and 0 <= i < len(self._entities):
+                self.on_select(self._entities[i])
 
-    def _bind_click(self, node: Any, entity: Entity) -> None:
-        @node.on_click
-        async def _(_: viser.SceneNodePointerEvent[Any]) -> None:
-            if self.on_select is not None:
-                self.on_select(entity)
+    # -- field ------------------------------------------------------------------------------
 
     def set_field(self, field: FieldGeometry) -> None:
         """Draws the field markings for ``field`` (updates the existing nodes)."""
         if field == self._field:
             return
         self._field = field
+        self.camera.field = field
         b = field.boundary
         self.ground.dimensions = (field.length + 2 * b + 0.4, field.width + 2 * b, 0.02)
         self.lines.points = to_points(field_segments(field), Z_LINES)
-        self.lines.colors = segment_colors([LINE_RGB] * len(field_segments(field)))
-        goals = goal_segments(field)
-        self.goals.points = to_points(goals, Z_LINES)
-        self.goals.colors = segment_colors([(20, 20, 20)] * len(goals))
-
-    def sync_robots(self, world: World) -> None:
-        """Creates nodes for new robots, removes those of robots that are gone."""
-        wanted = {
-            Entity.robot(team, r.id): team_of(world, team).color
-            for team in TEAMS
-            for r in team_of(world, team).all_robots
-        }
-        for entity in [e for e in self.robots if e not in wanted]:
-            nodes = self.robots.pop(entity)
-            for node in (nodes.body, nodes.id_label, nodes.role_label):
-                for k in [k for k in self._sent if k[0] == id(node)]:
-                    del self._sent[k]
-            nodes.body.remove()
-            nodes.id_label.remove()
-            nodes.role_label.remove()
-        for entity, color in wanted.items():
-            if entity in self.robots:
-                continue
-            name = f"/robots/{entity.team}/{entity.id}"
-            body = self.scene.add_cylinder(
-                f"{name}/body",
-                radius=ROBOT_RADIUS,
-                height=ROBOT_HEIGHT,
-                color=TEAM_RGB.get(color, IDLE_RGB),
-                position=(0.0, 0.0, ROBOT_HEIGHT / 2),
-                cast_shadow=False,
-                receive_shadow=False,
-            )
-            id_label = self.scene.add_label(
-                f"{name}/id",
-                str(entity.id),
-                position=(0.0, 0.0, ROBOT_HEIGHT + 0.01),
-                anchor="center-center",
-                font_screen_scale=0.8,
-            )
-            role_label = self.scene.add_label(
-                f"{name}/role",
-                "",
-                position=(0.0, -0.12, ROBOT_HEIGHT),
-                anchor="top-center",
-                font_screen_scale=0.7,
-                visible=False,
-            )
-            self._bind_drag(body, entity)
-            self._bind_click(body, entity)
-            self.robots[entity] = RobotNodes(body, id_label, role_label)
+        self.goals.points = to_points(goal_segments(field), Z_LINES)
+        self.text.thickness = TextStyle.for_field(field).stroke
 
     # -- per frame --------------------------------------------------------------------------
 
@@ -365,124 +603,114 @@ class FieldScene:
         *,
         view: Iterable[TeamName],
         role_colors: Mapping[str, str],
-    ) -> None:
-        """Moves everything to ``frame``'s world and redraws the analysis (call in ``atomic()``)."""
-        world = frame.world
-        self.set_field(world.field)
-        self.sync_robots(world)
-        bp = world.ball.pos
-        self._put(self.ball, "position", (bp.x, bp.y, BALL_RADIUS * 2.0))
-        self._put(self.ball_halo, "position", (bp.x, bp.y, 0.01))
+    ) -> Drawing:
+        """Draws ``frame`` (call inside ``server.atomic()``: the page then draws it at once)."""
         view = tuple(view)
-        shown_roles: dict[Entity, str] = {}
-        headings: list[tuple[Vec, Vec]] = []
-        keepers: list[tuple[Vec, Vec]] = []
+        self.set_field(frame.world.field)
+        d = draw(frame, view=view, role_colors=role_colors, previous=self._choices)
+        self._choices = d.choices
+        self._set_instances(d.instances)
+        self._set_plates(d.plates)
+        self._segments(self.text, d.text, Z_TEXT, d.text_colors)
+        self._segments(self.ids, d.ids, Z_TOP + 0.004, d.id_colors)
+        self._segments(self.leaders, d.leaders, Z_LEADERS, d.leader_colors)
+        self._segments(self.headings, d.headings, Z_TOP)
+        self._segments(self.keeper_rings, d.keepers, Z_TOP)
         for team in TEAMS:
-            t = team_of(world, team)
-            for r in t.all_robots:
-                nodes = self.robots[Entity.robot(team, r.id)]
-                self._put(nodes.body, "position", (r.pos.x, r.pos.y, ROBOT_HEIGHT / 2))
-                self._put(nodes.body, "opacity", None if r.available else 0.3)
-                self._put(nodes.id_label, "position", (r.pos.x, r.pos.y, ROBOT_HEIGHT + 0.01))
-                self._put(nodes.role_label, "position", (r.pos.x, r.pos.y - 0.12, ROBOT_HEIGHT))
-                if r.orientation is not None:
-                    o = r.orientation
-                    headings.append((r.pos, r.pos + Vec(math.cos(o), math.sin(o)) * ROBOT_RADIUS))
-                if r.id == t.keeper_id:
-                    keepers += _circle(r.pos, ROBOT_RADIUS * 0.6, 16)
-            text = {
-                r.id: ("K" if r.id == t.keeper_id else "")
-                + str(r.id)
-                + ("" if r.available else " out")
-                for r in t.all_robots
-            }
-            for rid, s in text.items():
-                self._put(self.robots[Entity.robot(team, rid)].id_label, "text", s)
-        self._set_segments(
-            self.headings, headings, [(20, 20, 20)] * len(headings), ROBOT_HEIGHT + 0.005
-        )
-        self._set_segments(
-            self.keeper_rings, keepers, [(255, 255, 255)] * len(keepers), ROBOT_HEIGHT + 0.005
-        )
-        for team in TEAMS:
-            result = frame.results.get(team)
-            if team not in view or result is None:
-                self.analysis_lines[team].visible = False
-                self.analysis_rings[team].visible = False
-                self.task_markers[team].visible = False
-                continue
-            ov = overlay_for(world, team, result, role_colors)
-            self._set_segments(self.analysis_lines[team], ov.lines, ov.line_colors)
-            rings: list[tuple[Vec, Vec]] = []
-            robots = {r.id: r for r in team_of(world, team).all_robots}
-            for rid in ov.idle:
-                if rid in robots:
-                    rings += _circle(robots[rid].pos, ROBOT_RADIUS + 0.05, 20)
-            self._set_segments(self.analysis_rings[team], rings, [IDLE_RGB] * len(rings))
+            shown = team in d.lines
+            lines = d.lines.get(team, [])
+            self._segments(self.casings[team], lines, Z_CASING)
+            self._segments(self.analysis_lines[team], lines, Z_ANALYSIS, d.line_colors.get(team))
+            self._segments(self.analysis_rings[team], d.idle_rings.get(team, []), Z_RINGS)
+            pts, cols = d.markers.get(team, ([], []))
             markers = self.task_markers[team]
-            if ov.task_points:
-                markers.points = np.array(
-                    [(p.x, p.y, Z_ANALYSIS) for p in ov.task_points], np.float32
-                )
-                markers.colors = np.array(ov.task_colors, np.uint8)
-                markers.visible = True
+            if pts:
+                markers.points = np.array([(p.x, p.y, Z_MARKERS) for p in pts], np.float32)
+                markers.colors = np.array(cols, np.uint8)  # point clouds take sRGB
             else:
-                markers.visible = False
-            for rid, role in ov.roles.items():
-                shown_roles[Entity.robot(team, rid)] = role + (" (idle)" if rid in ov.idle else "")
-        for entity, nodes in self.robots.items():
-            shown = shown_roles.get(entity)
-            if shown is None:
-                self._put(nodes.role_label, "visible", False)
-            else:
-                self._put(nodes.role_label, "text", shown)
-                self._put(nodes.role_label, "visible", True)
+                markers.points = np.array([[0.0, 0.0, HIDDEN_Z]], np.float32)
+                markers.colors = np.array([IDLE_RGB], np.uint8)
+            for node in (
+                self.casings[team],
+                self.analysis_lines[team],
+                self.analysis_rings[team],
+                markers,
+            ):
+                node.visible = shown
+        self.last = d
+        return d
+
+    def _set_instances(self, items: Sequence[tuple[Entity, Vec, float, float, RGB]]) -> None:
+        n = len(items)
+        pos = np.array([(c.x, c.y, 0.0) for _, c, _, _, _ in items], np.float32)
+        scales = np.array([(r, r, h) for _, _, r, h, _ in items], np.float32)
+        colors = linear_rgb([rgb for *_, rgb in items])
+        self._entities = [e for e, *_ in items]
+        self.robots = {
+            e: i for i, (e, _, r, _, _) in enumerate(items) if e.kind == "robot" and r < DISC_RADIUS
+        }
+        node = self.pieces
+        if len(node.batched_positions) != n:
+            node.batched_wxyzs = _identity(n)
+        node.batched_positions = pos
+        node.batched_scales = scales
+        node.batched_colors = colors
+
+    def _set_plates(self, plates: Sequence[tuple[Box, RGB]]) -> None:
+        if not plates:
+            pos = np.array([[0.0, 0.0, HIDDEN_Z]], np.float32)
+            scales = np.ones((1, 3), np.float32)
+            colors = linear_rgb([PLATE_RGB["us"]])
+        else:
+            pos = np.array([(b.center.x, b.center.y, Z_PLATES) for b, _ in plates], np.float32)
+            scales = np.array([(b.x1 - b.x0, b.y1 - b.y0, 0.004) for b, _ in plates], np.float32)
+            colors = linear_rgb([rgb for _, rgb in plates])
+        node = self.plates
+        if len(node.batched_positions) != len(pos):
+            node.batched_wxyzs = _identity(len(pos))
+        node.batched_positions = pos
+        node.batched_scales = scales
+        node.batched_colors = colors
 
     @staticmethod
-    def _set_segments(
+    def _segments(
         node: viser.LineSegmentsHandle,
-        segs: Sequence[tuple[Vec, Vec]],
-        colors: Sequence[tuple[int, int, int]],
-        z: float = Z_ANALYSIS,
+        segs: Sequence[Segment] | Sequence[Stroke],
+        z: float,
+        colors: Sequence[RGB] | None = None,
     ) -> None:
-        if not segs:
-            node.visible = False
-            return
+        """Sets a line layer's segments (and per-segment colours); empty stays hidden."""
         node.points = to_points(segs, z)
-        node.colors = segment_colors(colors)
-        node.visible = True
+        if colors is not None:
+            node.colors = segment_colors(list(colors) if segs else [])
+
+    # -- camera -----------------------------------------------------------------------------
+
+    @property
+    def camera_for(self) -> dict[int, Pose]:
+        """Client id → the top-down pose its camera was last fitted to."""
+        return self.camera.fitted
 
     def reset_camera(self, clients: Iterable[viser.ClientHandle] | None = None) -> None:
-        """Top-down over the whole field, for every client (or the given ones).
-
-        Once a client has reported its canvas size the field is fitted to it, beside the panel.
-        """
-        assert self._field is not None
-        pos, look = top_down_camera(self._field)
-        self.server.initial_camera.position = pos
-        self.server.initial_camera.look_at = look
-        self.server.initial_camera.fov = CAMERA_FOV
-        self.server.initial_camera.up = (0.0, 0.0, 1.0)
-        for client in clients if clients is not None else self.server.get_clients().values():
-            cam = client.camera
-            if cam.update_timestamp != 0.0 and cam.image_height > 0 and cam.image_width > 0:
-                width = float(cam.image_width)
-                share = min(1.0, max(0.4, (width - PANEL_PX) / width))
-                pos, look = top_down_camera(
-                    self._field, aspect=width / cam.image_height, share=share
-                )
-            with client.atomic():
-                cam.fov = CAMERA_FOV
-                cam.position = pos
-                cam.look_at = look
-            self.camera_for[client.client_id] = (pos, look)
+        """Top-down over the whole field, for every client (or the given ones)."""
+        self.camera.fit(clients)
 
     def fit_when_known(self, client: viser.ClientHandle) -> None:
-        """Fits the camera to ``client``'s canvas as soon as the browser reports its size."""
-        done = threading.Event()
+        """Fits ``client``'s camera to its canvas once known, and keeps it top-down."""
+        self.camera.attach(client)
 
-        @client.camera.on_update
-        def _(cam: viser.CameraHandle) -> None:
-            if not done.is_set():
-                done.set()
-                self.reset_camera([client])
+
+__all__ = [
+    "CAMERA_FOV",
+    "Drawing",
+    "FieldScene",
+    "Overlay",
+    "draw",
+    "field_segments",
+    "goal_segments",
+    "hex_to_rgb",
+    "linear_rgb",
+    "overlay_for",
+    "to_points",
+    "top_down_camera",
+]
