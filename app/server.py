@@ -41,6 +41,8 @@ PLAYBACK_DT = 1.0 / 30.0
 
 
 DEFAULT_SCENARIO = "fig6_sequence.yaml"
+OPENING_TIME = 5.5
+"""Where the default board opens in Fig. 6: our robots on their way, every role line long."""
 
 
 def default_scenario() -> Scenario:
@@ -357,13 +359,17 @@ def build_session(
     """
     playbook = load_playbook(rules)
     scen = load_scenario(scenario) if scenario is not None else default_scenario()
-    return Session(
+    session = Session(
         scen.world,
         playbook=playbook,
         rules_path=rules,
         places=Places.of(rules, tests),
         scenario=scen,
     )
+    if scenario is None:
+        # Fig. 6's keyframes show robots on their targets (no lines to read): open mid-move.
+        session.seek(OPENING_TIME)
+    return session
 
 
 def serve(

@@ -22,9 +22,11 @@ from pathlib import Path
 from typing import Any
 
 from ..rules import (
+    FIELD_PRESETS,
     FrameResult,
     Planner,
     Playbook,
+    Robot,
     RuleError,
     Scenario,
     Vec,
@@ -109,6 +111,8 @@ class Session:
         self._replay_due = False
         self._undo = UndoHistory()
         self.playback = Playback(scenario)
+        self.bench: dict[str, tuple[Robot, ...]] = {}
+        """Robots a division switch took off the field (see :meth:`set_field`)."""
         self._frame_index = 0
         self.last_frame: Frame | None = None
         self.edit_count = 0
@@ -183,9 +187,16 @@ class Session:
             self._commit(with_referee(self._world, command), by=by, label=f"referee: {command}")
 
     def set_field(self, name: str, *, by: Editor = None) -> None:
-        """Switches division; robots beyond the new maximum are removed, positions clamped."""
+        """Switches division, keeping the formation's shape (see :mod:`.formations`).
+
+        Robots beyond the new maximum are benched (the keeper stays on) and come back when a
+        bigger field is chosen again.
+        """
         with self.lock:
-            self._commit(with_field(self._world, name), by=by, label=f"field: {name}")
+            if FIELD_PRESETS[name] == self._world.field:
+                return
+            world, self.bench = with_field(self._world, name, self.bench)
+            self._commit(world, by=by, label=f"field: {name}")
 
     def set_available(
         self, team: TeamName, robot_id: int, available: bool, *, by: Editor = None

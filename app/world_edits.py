@@ -12,6 +12,7 @@ from dataclasses import dataclass, replace
 from typing import Literal
 
 from ..rules import FIELD_PRESETS, REFEREE_COMMANDS, Ball, Robot, Team, Vec, World
+from .formations import Bench, change_field
 
 TeamName = Literal["us", "them"]
 TEAMS: tuple[TeamName, ...] = ("us", "them")
@@ -182,15 +183,14 @@ def with_referee(world: World, command: str) -> World:
     return replace(world, referee=command)
 
 
-def with_field(world: World, name: str) -> World:
-    """``world`` on the preset field ``name``; robots beyond its maximum removed, all clamped."""
-    geometry = FIELD_PRESETS[name]
-    w = replace(world, field=geometry)
-    for team in TEAMS:
-        t = team_of(w, team)
-        keep = tuple(sorted(t.all_robots, key=lambda r: r.id)[: geometry.max_robots])
-        w = with_team(w, team, replace(t, all_robots=keep))
-    return sanitized(w)
+def with_field(world: World, name: str, bench: Bench) -> tuple[World, dict[str, tuple[Robot, ...]]]:
+    """``world`` on the preset field ``name``, keeping the formation's shape, and the new bench.
+
+    Positions scale with the field; robots beyond its maximum go to ``bench`` (the keeper stays
+    on) and benched ones come back when there is room again (see :mod:`.formations`).
+    """
+    w, benched = change_field(world, FIELD_PRESETS[name], bench)
+    return sanitized(w), benched
 
 
 def with_available(world: World, team: TeamName, robot_id: int, available: bool) -> World:

@@ -26,7 +26,14 @@ from rolecall.app.scene import (
     to_points,
     top_down_camera,
 )
-from rolecall.app.server import DEFAULT_SCENARIO, App, build_session, field_point, serve
+from rolecall.app.server import (
+    DEFAULT_SCENARIO,
+    OPENING_TIME,
+    App,
+    build_session,
+    field_point,
+    serve,
+)
 from rolecall.app.session import Entity, Session, default_world
 from rolecall.app.timeline import role_lanes, score_series
 from rolecall.app.widgets import set_value
@@ -147,7 +154,10 @@ def test_build_session_defaults_to_the_shipped_playbook_and_fig6() -> None:
     s = build_session()
     assert s.playbook.text == rules.default_playbook_text() and not s.rules.watched
     assert s.scenario is not None and s.scenario.path == DEFAULT_SCENARIO
-    assert s.has_sequence and s.world == s.scenario.world
+    # It opens mid-move (robots away from their targets, so the role lines show).
+    assert s.has_sequence and s.playback.time == OPENING_TIME and not s.playback.playing
+    result = s.step().results["us"]
+    assert sum(s.world.us.robot(r).pos.dist(p) for r, p in result.targets.items()) > 3.0
     assert s.rules_path == Path("playbook.yaml").absolute()
     assert s.places.tests == Path("scenarios").absolute()
 
@@ -418,14 +428,15 @@ def test_a_frame_does_not_overwrite_the_coachs_new_choice(app: App) -> None:
     app.process(force=True)  # a frame of the world without it
     assert board.referee.value == "halt" and tl.time.value == 4.0
     s.seek(1.0)  # changes of the session's own do reach the controls
-    s.set_referee("normal_start")
+    s.set_referee("stop")
     app.process(force=True)
-    assert board.referee.value == "normal_start" and tl.time.value == 1.0
+    assert board.referee.value == "stop" and tl.time.value == 1.0
 
 
 def test_playback_is_driven_frame_by_frame(app: App) -> None:
     s, tl = app.session, app.panels.timeline
     assert s.has_sequence
+    s.seek(0.0)  # the default board opens mid-move
     tl.playback_action("play")
     assert s.playback.playing
     first = app.tick(0.5)
