@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections import deque
 from collections.abc import Awaitable, Callable, Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -465,6 +466,8 @@ class FieldScene:
         self.robots: dict[Entity, int] = {}
         """Robot → index of its body among the draggable instances (what the board shows)."""
         self.last: Drawing | None = None
+        self.drawn: deque[Drawing] = deque(maxlen=300)
+        """The last frames drawn (the browser tests match what the page drew against them)."""
         self._entities: list[Entity] = []
         self._dragging: dict[int, Entity] = {}
         self._choices: dict[Hashable, int] = {}
@@ -638,6 +641,7 @@ class FieldScene:
             ):
                 node.visible = shown
         self.last = d
+        self.drawn.append(d)
         return d
 
     def _set_instances(self, items: Sequence[tuple[Entity, Vec, float, float, RGB]]) -> None:

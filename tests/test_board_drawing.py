@@ -207,6 +207,6 @@ def test_top_down_means_looking_straight_down_with_the_field_the_right_way_up() 
     assert is_top_down(down)
     assert not is_top_down(qmul(quat_about((1.0, 0.0, 0.0), math.radians(20)), down))  # tilted
     assert not is_top_down(qmul(quat_about((0.0, 0.0, 1.0), math.radians(20)), down))  # rolled
-    pos, look = top_down_camera(FIELD_PRESETS["division_b"], aspect=840 / 800)
+    pos, _look = top_down_camera(FIELD_PRESETS["division_b"], aspect=840 / 800)
     half_view = pos[2] * math.tan(math.radians(15)) * 840 / 800
     assert half_view >= FIELD_PRESETS["division_b"].half_length + 0.3
