@@ -114,14 +114,15 @@ class TopDownCamera:
         server._websock_server.queue_message(viser_messages.RunJavascriptMessage(TOP_DOWN_JS))
 
     def attach(self, client: viser.ClientHandle) -> None:
-        """Fits ``client`` now and again once its canvas size is known; watches its camera."""
-        fitted = threading.Event()
+        """Fits ``client`` now and whenever its canvas changes size; keeps it top-down."""
+        size: list[tuple[int, int]] = []
         self.fit([client])
 
         @client.camera.on_update
         def _(cam: viser.CameraHandle) -> None:
-            if not fitted.is_set():
-                fitted.set()
+            now = (cam.image_width, cam.image_height)
+            if not size or size[0] != now:  # first report, a resize, the panel docking
+                size[:] = [now]
                 self.fit([client])
                 return
             self.correct(client)

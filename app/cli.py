@@ -283,6 +283,10 @@ def cmd_import_snapshot(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    if args.browser:
+        from . import browser_bench
+
+        return browser_bench.main(["--seconds", "6", "--drags", "3"] if args.quick else [])
     from ..assign import bench as assign_bench
     from ..rules import bench as rules_bench
 
@@ -426,6 +430,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="benchmark tables: solver and full frame")
     p.add_argument("--quick", action="store_true", help="fewer repeats, no 1000x1000")
+    p.add_argument(
+        "--browser",
+        action="store_true",
+        help="instead: playback rate and release-to-redraw in headless Chromium, beside a "
+        "bare viser app (needs chromium and playwright)",
+    )
     p.set_defaults(func=cmd_bench)
     return parser
 

@@ -86,7 +86,8 @@ def analysis_markdown(
     if frame_ms is not None:
         timing = f"frame {frame_ms:.1f} ms · " + timing
     if latency_ms is not None:
-        timing += f" · drag-to-redraw {latency_ms:.1f} ms"
+        # The server's part only: the browser's drawing comes on top (rolecall bench --browser).
+        timing += f" · drag-to-redraw {latency_ms:.1f} ms on the server (the page draws after)"
     parts.append(f"<small>Frame {frame.index}: {timing}</small>")
     return "\n\n".join(parts)
 
