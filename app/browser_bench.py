@@ -143,7 +143,7 @@ def measure_rolecall(browser: Any, seconds: float, drags: int) -> tuple[float, l
 
     app = serve(port=0, block=False)
     try:
-        app.load_scenario_text(eleven_a_side_sequence(), "11_a_side.yaml")
+        app.panels.rules.load_scenario_text(eleven_a_side_sequence(), "11_a_side.yaml")
         app.set_view("both")
         context, page, client = _open(browser, app.url, app.server)
         page.get_by_role("tab", name="Timeline").click()

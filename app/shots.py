@@ -56,7 +56,9 @@ def take(folder: Path, *, width: int = 1280, height: int = 800, suffix: str = ""
             _save(page.screenshot(), path, palette=True)
             out.append(path)
             fig3 = resources.files("rolecall.static") / "scenarios" / "fig3_free_kick.yaml"
-            app.load_scenario_text(fig3.read_text(encoding="utf-8"), "fig3_free_kick.yaml")
+            app.panels.rules.load_scenario_text(
+                fig3.read_text(encoding="utf-8"), "fig3_free_kick.yaml"
+            )
             app.set_view("both")
             _settle(page, app)
             path = folder / f"screenshot-both{suffix}.png"

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import contextlib
 import math
-import os
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -20,8 +19,6 @@ import numpy as np
 import pytest
 from rolecall.app.session import Entity, position_of
 from rolecall.rules.geometry import Vec
-
-SCREENSHOT = Path(__file__).resolve().parents[2] / "static" / "screenshot.png"
 
 
 def wait_until(cond: Any, timeout: float = 20.0, what: Any = "condition") -> None:
@@ -162,11 +159,12 @@ def test_broken_rules_are_refused_and_a_fix_applies(page: Any, board: Any) -> No
     assert board.session.playbook is not good
 
 
-def test_screenshot_for_readme(page: Any, board: Any, tmp_path: Path) -> None:
-    """The README image: the paper's Fig. 3 free kick with both teams' analyzers drawn.
+def test_screenshot_shows_task_markers_in_role_colours(
+    page: Any, board: Any, tmp_path: Path
+) -> None:
+    """The paper's Fig. 3 free kick with both analyzers: every marker in its role's colour.
 
-    Written to a temporary folder; with ``ROLECALL_UPDATE_SCREENSHOT=1`` it replaces
-    ``static/screenshot.png`` (so a test run does not dirty the work tree).
+    (The README's images are retaken with ``python -m rolecall.app.shots static``.)
     """
     fig3 = Path(__file__).resolve().parents[2] / "static" / "scenarios" / "fig3_free_kick.yaml"
     assert board.panels.rules.load_scenario_text(fig3.read_text(encoding="utf-8"), fig3.name)
@@ -179,7 +177,7 @@ def test_screenshot_for_readme(page: Any, board: Any, tmp_path: Path) -> None:
             close.click(timeout=1000)
     page.evaluate("document.querySelectorAll('*').forEach(e => { e.scrollTop = 0; })")
     time.sleep(1.5)
-    shot = SCREENSHOT if os.environ.get("ROLECALL_UPDATE_SCREENSHOT") == "1" else tmp_path / "s.png"
+    shot = tmp_path / "s.png"
     frame = board.session.last_frame
     page.screenshot(path=str(shot))
     image = iio.imread(shot)[..., :3].astype(int)

@@ -112,7 +112,7 @@ def test_arrow_keys_in_a_slider_move_the_slider_not_the_view(
     page.get_by_role("tab", name="Timeline").click()
     slider = page.get_by_role("slider").first
     slider.wait_for(state="visible")
-    margin = coach_board.panels.margin.value
+    margin = coach_board.panels.timeline.margin.value
     wxyz, pos = np.array(client.camera.wxyz), np.array(client.camera.position)
     cam = page_camera(page)
     slider.focus()
@@ -121,7 +121,9 @@ def test_arrow_keys_in_a_slider_move_the_slider_not_the_view(
     page.keyboard.down("ArrowLeft")  # held, as the camera's key handler expects
     time.sleep(0.6)
     page.keyboard.up("ArrowLeft")
-    wait_until(lambda: coach_board.panels.margin.value != margin, what="the slider to move")
+    wait_until(
+        lambda: coach_board.panels.timeline.margin.value != margin, what="the slider to move"
+    )
     time.sleep(0.5)
     assert np.allclose(client.camera.wxyz, wxyz, atol=1e-6)
     assert np.allclose(client.camera.position, pos, atol=1e-6)
@@ -244,7 +246,7 @@ def colour_pixels(png: bytes, rgb: tuple[int, int, int], tol: float = 18.0) -> i
 def test_screenshot_shows_the_role_colours_as_they_are(coach_page: Any, coach_board: Any) -> None:
     pytest.importorskip("PIL")
     app, page = coach_board, coach_page
-    assert app.load_scenario_text(FIG3.read_text(encoding="utf-8"), FIG3.name)
+    assert app.panels.rules.load_scenario_text(FIG3.read_text(encoding="utf-8"), FIG3.name)
     app.set_view("both")
     wait_until(lambda: app.session.last_frame.results.get("them") is not None, what="both views")
     client = client_of(app)
