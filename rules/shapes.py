@@ -1,0 +1,491 @@
+"""Keep-out shapes: signed distances, outlines to draw, and the nearest point outside them.
+
+A shape is a region of the plane a robot's centre must not be in (the rulebook's zones, already
+grown by the robot's radius, and the regions a coach names with ``circle(...)``,
+``corridor(...)``, ``defense_area(...)`` in a rules file). Every shape gives
+
+* ``distance(x, y)``: signed, in metres: negative inside (forbidden), positive outside, and
+  1-Lipschitz (moving a point by d changes it by at most d); for discs, corridors, boxes and
+  half-planes it is the exact Euclidean distance to the boundary;
+* ``curves()``: the lines and circles its boundary is made of (for the solver);
+* ``grown(d)``: the shape grown (or, for negative ``d``, shrunk) by ``d`` metres;
+* ``mirrored()``: the shape seen by the other team (half a turn about the centre spot);
+* ``outline(half_length, half_width)``: a polygon to draw, clipped to that rectangle;
+* ``describe()``: JSON-ready data (``kind`` and parameters).
+
+:func:`nearest_outside` finds the point nearest to a given one that lies outside every shape of
+a list: exactly, from the boundary curves (the optimum is the projection onto one boundary curve
+or a crossing of two), not by sampling.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from .geometry import Vec
+
+TOL = 1e-9
+"""A point this close to a boundary (metres) counts as outside: boundaries are legal."""
+
+_SQRT_HALF = math.sqrt(0.5)
+
+
+# --- boundary curves ----------------------------------------------------------------------------
+
+
+class Line:
+    """An infinite line through (px, py) with unit direction (dx, dy)."""
+
+    __slots__ = ("dx", "dy", "px", "py")
+
+    def __init__(self, px: float, py: float, dx: float, dy: float) -> None:
+        self.px, self.py, self.dx, self.dy = px, py, dx, dy
+
+    def gap(self, x: float, y: float) -> float:
+        """Unsigned distance from (x, y) to the line."""
+        return abs((x - self.px) * self.dy - (y - self.py) * self.dx)
+
+    def feet(self, x: float, y: float) -> list[tuple[float, float]]:
+        t = (x - self.px) * self.dx + (y - self.py) * self.dy
+        return [(self.px + self.dx * t, self.py + self.dy * t)]
+
+
+class Circle:
+    """A circle of centre (cx, cy) and radius r."""
+
+    __slots__ = ("cx", "cy", "r")
+
+    def __init__(self, cx: float, cy: float, r: float) -> None:
+        self.cx, self.cy, self.r = cx, cy, r
+
+    def gap(self, x: float, y: float) -> float:
+        return abs(math.hypot(x - self.cx, y - self.cy) - self.r)
+
+    def feet(self, x: float, y: float) -> list[tuple[float, float]]:
+        dx, dy = x - self.cx, y - self.cy
+        n = math.hypot(dx, dy)
+        r, cx, cy = self.r, self.cx, self.cy
+        if n < 1e-12:  # at the centre every point is as near: try the eight compass points
+            return [
+                (cx + r * ux, cy + r * uy)
+                for ux, uy in (
+                    (-1.0, 0.0),
+                    (1.0, 0.0),
+                    (0.0, 1.0),
+                    (0.0, -1.0),
+                    (-_SQRT_HALF, _SQRT_HALF),
+                    (-_SQRT_HALF, -_SQRT_HALF),
+                    (_SQRT_HALF, _SQRT_HALF),
+                    (_SQRT_HALF, -_SQRT_HALF),
+                )
+            ]
+        ux, uy = dx / n, dy / n
+        return [(cx + r * ux, cy + r * uy), (cx - r * ux, cy - r * uy)]
+
+
+Curve = Line | Circle
+
+
+def _crossings(a: Curve, b: Curve) -> list[tuple[float, float]]:
+    """Where two curves cross (empty when parallel, apart or the same)."""
+    if isinstance(a, Line) and isinstance(b, Line):
+        den = a.dx * b.dy - a.dy * b.dx
+        if abs(den) < 1e-12:
+            return []
+        t = ((b.px - a.px) * b.dy - (b.py - a.py) * b.dx) / den
+        return [(a.px + a.dx * t, a.py + a.dy * t)]
+    if isinstance(a, Circle) and isinstance(b, Line):
+        a, b = b, a
+    if isinstance(a, Line) and isinstance(b, Circle):
+        # foot of the centre on the line, then +- along it
+        t = (b.cx - a.px) * a.dx + (b.cy - a.py) * a.dy
+        fx, fy = a.px + a.dx * t, a.py + a.dy * t
+        h2 = b.r * b.r - ((fx - b.cx) ** 2 + (fy - b.cy) ** 2)
+        if h2 < 0:
+            return []
+        h = math.sqrt(h2)
+        return [(fx + a.dx * h, fy + a.dy * h), (fx - a.dx * h, fy - a.dy * h)]
+    assert isinstance(a, Circle) and isinstance(b, Circle)
+    dx, dy = b.cx - a.cx, b.cy - a.cy
+    d = math.hypot(dx, dy)
+    if d < 1e-12 or d > a.r + b.r or d < abs(a.r - b.r):
+        return []
+    m = (d * d + a.r * a.r - b.r * b.r) / (2 * d)
+    h = math.sqrt(max(a.r * a.r - m * m, 0.0))
+    mx, my = a.cx + dx * m / d, a.cy + dy * m / d
+    return [(mx - dy * h / d, my + dx * h / d), (mx + dy * h / d, my - dx * h / d)]
+
+
+# --- shapes -------------------------------------------------------------------------------------
+
+
+def _circle_points(cx: float, cy: float, r: float, a0: float, a1: float, n: int) -> list[Vec]:
+    return [
+        Vec(cx + r * math.cos(a0 + (a1 - a0) * i / n), cy + r * math.sin(a0 + (a1 - a0) * i / n))
+        for i in range(n + 1)
+    ]
+
+
+@dataclass(frozen=True)
+class Outline:
+    """A polygon to draw a shape with.
+
+    Attributes:
+        points: The polygon's corners, in order (not repeated at the end).
+        forbidden_inside: True when the region inside the polygon is the forbidden one; False
+            when everything outside it is (the field margin, the keeper's goal line).
+    """
+
+    points: tuple[Vec, ...]
+    forbidden_inside: bool = True
+
+
+class Shape:
+    """Base class of keep-out shapes (see the module docstring)."""
+
+    kind = "shape"
+
+    def distance(self, x: float, y: float) -> float:
+        raise NotImplementedError
+
+    def curves(self) -> tuple[Curve, ...]:
+        raise NotImplementedError
+
+    def grown(self, d: float) -> Shape:
+        raise NotImplementedError
+
+    def mirrored(self) -> Shape:
+        raise NotImplementedError
+
+    def outline(self, half_length: float, half_width: float, *, segments: int = 48) -> Outline:
+        raise NotImplementedError
+
+    def describe(self) -> dict[str, Any]:
+        raise NotImplementedError
+
+    def contains(self, p: Vec) -> bool:
+        """Whether ``p`` is inside (forbidden); the boundary itself is outside."""
+        return self.distance(p[0], p[1]) < -TOL
+
+
+@dataclass(frozen=True, eq=True)
+class Disc(Shape):
+    """The points closer than ``radius`` to ``(cx, cy)``."""
+
+    cx: float
+    cy: float
+    radius: float
+    kind = "disc"
+
+    def distance(self, x: float, y: float) -> float:
+        return math.hypot(x - self.cx, y - self.cy) - self.radius
+
+    def curves(self) -> tuple[Curve, ...]:
+        return (Circle(self.cx, self.cy, self.radius),)
+
+    def grown(self, d: float) -> Disc:
+        return Disc(self.cx, self.cy, max(self.radius + d, 0.0))
+
+    def mirrored(self) -> Disc:
+        return Disc(0.0 - self.cx, 0.0 - self.cy, self.radius)
+
+    def outline(self, half_length: float, half_width: float, *, segments: int = 48) -> Outline:
+        pts = _circle_points(self.cx, self.cy, self.radius, 0.0, math.tau, segments)[:-1]
+        return Outline(tuple(pts))
+
+    def describe(self) -> dict[str, Any]:
+        return {"kind": "disc", "center": [self.cx, self.cy], "radius": self.radius}
+
+
+@dataclass(frozen=True, eq=True)
+class Capsule(Shape):
+    """The points closer than ``radius`` to the segment (ax, ay)-(bx, by): a stadium."""
+
+    ax: float
+    ay: float
+    bx: float
+    by: float
+    radius: float
+    kind = "capsule"
+
+    def _seg(self, x: float, y: float) -> float:
+        dx, dy = self.bx - self.ax, self.by - self.ay
+        n2 = dx * dx + dy * dy
+        t = 0.0 if n2 == 0 else min(max(((x - self.ax) * dx + (y - self.ay) * dy) / n2, 0.0), 1.0)
+        return math.hypot(x - self.ax - dx * t, y - self.ay - dy * t)
+
+    def distance(self, x: float, y: float) -> float:
+        return self._seg(x, y) - self.radius
+
+    def curves(self) -> tuple[Curve, ...]:
+        r = self.radius
+        out: list[Curve] = [Circle(self.ax, self.ay, r)]
+        dx, dy = self.bx - self.ax, self.by - self.ay
+        n = math.hypot(dx, dy)
+        if n > 1e-12:
+            ux, uy = dx / n, dy / n
+            out.append(Circle(self.bx, self.by, r))
+            out.append(Line(self.ax - uy * r, self.ay + ux * r, ux, uy))
+            out.append(Line(self.ax + uy * r, self.ay - ux * r, ux, uy))
+        return tuple(out)
+
+    def grown(self, d: float) -> Capsule:
+        return Capsule(self.ax, self.ay, self.bx, self.by, max(self.radius + d, 0.0))
+
+    def mirrored(self) -> Capsule:
+        return Capsule(0.0 - self.ax, 0.0 - self.ay, 0.0 - self.bx, 0.0 - self.by, self.radius)
+
+    def outline(self, half_length: float, half_width: float, *, segments: int = 48) -> Outline:
+        a = math.atan2(self.by - self.ay, self.bx - self.ax)
+        n = max(segments // 2, 2)
+        pts = _circle_points(self.bx, self.by, self.radius, a - math.pi / 2, a + math.pi / 2, n)
+        pts += _circle_points(self.ax, self.ay, self.radius, a + math.pi / 2, a + 1.5 * math.pi, n)
+        return Outline(tuple(pts))
+
+    def describe(self) -> dict[str, Any]:
+        return {
+            "kind": "capsule",
+            "a": [self.ax, self.ay],
+            "b": [self.bx, self.by],
+            "radius": self.radius,
+        }
+
+
+@dataclass(frozen=True, eq=True)
+class Box(Shape):
+    """The points closer than ``radius`` to the rectangle [x0, x1] x [y0, y1] (or inside it).
+
+    With ``radius`` 0 it is the rectangle itself; with a positive radius its corners are round
+    (every boundary point is exactly ``radius`` from the rectangle).
+    """
+
+    x0: float
+    x1: float
+    y0: float
+    y1: float
+    radius: float = 0.0
+    kind = "box"
+
+    def distance(self, x: float, y: float) -> float:
+        cx, cy = (self.x0 + self.x1) / 2, (self.y0 + self.y1) / 2
+        qx = abs(x - cx) - (self.x1 - self.x0) / 2
+        qy = abs(y - cy) - (self.y1 - self.y0) / 2
+        if qx > 0 or qy > 0:
+            return math.hypot(max(qx, 0.0), max(qy, 0.0)) - self.radius
+        return max(qx, qy) - self.radius
+
+    def curves(self) -> tuple[Curve, ...]:
+        r = self.radius
+        x0, x1, y0, y1 = self.x0, self.x1, self.y0, self.y1
+        out: list[Curve] = [
+            Line(x0 - r, y0, 0.0, 1.0),
+            Line(x1 + r, y0, 0.0, 1.0),
+            Line(x0, y0 - r, 1.0, 0.0),
+            Line(x0, y1 + r, 1.0, 0.0),
+        ]
+        if r > 0:
+            out += [Circle(x0, y0, r), Circle(x0, y1, r), Circle(x1, y0, r), Circle(x1, y1, r)]
+        return tuple(out)
+
+    def grown(self, d: float) -> Box:
+        if d >= 0 or self.radius + d >= 0:
+            return Box(self.x0, self.x1, self.y0, self.y1, self.radius + d)
+        s = -(self.radius + d)  # shrink the rectangle itself by what the radius cannot give
+        cx, cy = (self.x0 + self.x1) / 2, (self.y0 + self.y1) / 2
+        return Box(
+            min(self.x0 + s, cx), max(self.x1 - s, cx), min(self.y0 + s, cy), max(self.y1 - s, cy)
+        )
+
+    def mirrored(self) -> Box:
+        return Box(0.0 - self.x1, 0.0 - self.x0, 0.0 - self.y1, 0.0 - self.y0, self.radius)
+
+    def outline(self, half_length: float, half_width: float, *, segments: int = 48) -> Outline:
+        r = self.radius
+        x0, x1, y0, y1 = self.x0, self.x1, self.y0, self.y1
+        if r <= 0:
+            return Outline((Vec(x0, y0), Vec(x1, y0), Vec(x1, y1), Vec(x0, y1)))
+        n = max(segments // 4, 1)
+        h = math.pi / 2
+        pts = _circle_points(x1, y0, r, -h, 0.0, n) + _circle_points(x1, y1, r, 0.0, h, n)
+        pts += _circle_points(x0, y1, r, h, 2 * h, n) + _circle_points(x0, y0, r, 2 * h, 3 * h, n)
+        return Outline(tuple(pts))
+
+    def describe(self) -> dict[str, Any]:
+        return {
+            "kind": "box",
+            "x": [self.x0, self.x1],
+            "y": [self.y0, self.y1],
+            "radius": self.radius,
+        }
+
+
+@dataclass(frozen=True, eq=True)
+class HalfPlane(Shape):
+    """The points p with ``nx * p.x + ny * p.y > offset`` (``(nx, ny)`` a unit normal)."""
+
+    nx: float
+    ny: float
+    offset: float
+    kind = "half_plane"
+
+    def distance(self, x: float, y: float) -> float:
+        return self.offset - (self.nx * x + self.ny * y)
+
+    def curves(self) -> tuple[Curve, ...]:
+        return (Line(self.nx * self.offset, self.ny * self.offset, -self.ny, self.nx),)
+
+    def grown(self, d: float) -> HalfPlane:
+        return HalfPlane(self.nx, self.ny, self.offset - d)
+
+    def mirrored(self) -> HalfPlane:
+        return HalfPlane(0.0 - self.nx, 0.0 - self.ny, self.offset)
+
+    def outline(self, half_length: float, half_width: float, *, segments: int = 48) -> Outline:
+        rect = [
+            Vec(-half_length, -half_width),
+            Vec(half_length, -half_width),
+            Vec(half_length, half_width),
+            Vec(-half_length, half_width),
+        ]
+        out: list[Vec] = []
+        for i, a in enumerate(rect):  # Sutherland-Hodgman: keep the forbidden side
+            b = rect[(i + 1) % 4]
+            da, db = self.distance(a.x, a.y), self.distance(b.x, b.y)
+            if da <= 0:
+                out.append(a)
+            if (da < 0) != (db < 0) and da != db:
+                t = da / (da - db)
+                out.append(Vec(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t))
+        return Outline(tuple(out))
+
+    def describe(self) -> dict[str, Any]:
+        return {"kind": "half_plane", "normal": [self.nx, self.ny], "offset": self.offset}
+
+
+@dataclass(frozen=True, eq=True)
+class Outside(Shape):
+    """Everything outside ``inner``: a keep-in region (the field margin, the keeper's line)."""
+
+    inner: Shape
+    kind = "outside"
+
+    def distance(self, x: float, y: float) -> float:
+        return -self.inner.distance(x, y)
+
+    def curves(self) -> tuple[Curve, ...]:
+        return self.inner.curves()
+
+    def grown(self, d: float) -> Outside:
+        return Outside(self.inner.grown(-d))
+
+    def mirrored(self) -> Outside:
+        return Outside(self.inner.mirrored())
+
+    def outline(self, half_length: float, half_width: float, *, segments: int = 48) -> Outline:
+        inner = self.inner.outline(half_length, half_width, segments=segments)
+        return Outline(inner.points, not inner.forbidden_inside)
+
+    def describe(self) -> dict[str, Any]:
+        return {"kind": "outside", "of": self.inner.describe()}
+
+
+@dataclass(frozen=True, eq=True)
+class Both(Shape):
+    """The points inside both ``a`` and ``b`` (drawn as ``a``'s outline)."""
+
+    a: Shape
+    b: Shape
+    kind = "both"
+
+    def distance(self, x: float, y: float) -> float:
+        return max(self.a.distance(x, y), self.b.distance(x, y))
+
+    def curves(self) -> tuple[Curve, ...]:
+        return self.a.curves() + self.b.curves()
+
+    def grown(self, d: float) -> Both:
+        return Both(self.a.grown(d), self.b.grown(d))
+
+    def mirrored(self) -> Both:
+        return Both(self.a.mirrored(), self.b.mirrored())
+
+    def outline(self, half_length: float, half_width: float, *, segments: int = 48) -> Outline:
+        return self.a.outline(half_length, half_width, segments=segments)
+
+    def describe(self) -> dict[str, Any]:
+        return {"kind": "both", "a": self.a.describe(), "b": self.b.describe()}
+
+
+# --- the solver ---------------------------------------------------------------------------------
+
+MAX_SEARCH = 64.0
+"""The solver gives up beyond this distance (metres): larger than any SSL field."""
+
+
+def nearest_outside(p: Vec, shapes: Sequence[Shape], *, margin: float = 0.0) -> tuple[Vec, bool]:
+    """The point nearest to ``p`` that is outside every shape (each grown by ``margin``).
+
+    Exact up to rounding: the nearest legal point is ``p`` itself, the nearest point of one
+    boundary curve, or a crossing of two boundary curves, and every such candidate within the
+    search radius is tried, nearest first.
+
+    Args:
+        p: The point.
+        shapes: The keep-out shapes.
+        margin: Extra room in metres beyond every shape's boundary.
+
+    Returns:
+        ``(point, found)``; ``found`` is False (and ``point`` is ``p``) when no point outside
+        every shape lies within :data:`MAX_SEARCH` metres.
+    """
+    x, y = float(p[0]), float(p[1])
+    gs = [s.grown(margin) for s in shapes] if margin else list(shapes)
+    ds = [s.distance(x, y) for s in gs]
+    if not gs or min(ds) >= -TOL:
+        return p, True
+    lower = max(-d for d in ds if d < -TOL)  # every legal point is at least this far
+
+    def legal(qx: float, qy: float, relevant: list[Shape]) -> bool:
+        return all(s.distance(qx, qy) >= -TOL for s in relevant)
+
+    radius = max(2.0 * lower, lower + 0.1)
+    while radius <= MAX_SEARCH:
+        relevant = [s for s, d in zip(gs, ds, strict=True) if d < radius]
+        curves = [c for s in relevant for c in s.curves() if c.gap(x, y) <= radius]
+        # 1. the nearest points of single curves
+        singles = sorted(
+            ((qx - x) ** 2 + (qy - y) ** 2, qx, qy) for c in curves for qx, qy in c.feet(x, y)
+        )
+        best: tuple[float, float, float] | None = None
+        for d2, qx, qy in singles:
+            if d2 > radius * radius:
+                break
+            if legal(qx, qy, relevant):
+                best = (d2, qx, qy)
+                break
+        if best is not None and math.sqrt(best[0]) <= lower + 1e-12:
+            return Vec(best[1], best[2]), True  # as near as any legal point can be
+        # 2. crossings of two curves, only those nearer than the best so far
+        reach = math.sqrt(best[0]) if best is not None else radius
+        near = [c for c in curves if c.gap(x, y) <= reach + 1e-12]
+        crossings: list[tuple[float, float, float]] = []
+        for i, a in enumerate(near):
+            for b in near[i + 1 :]:
+                for qx, qy in _crossings(a, b):
+                    d2 = (qx - x) ** 2 + (qy - y) ** 2
+                    if d2 <= reach * reach + 1e-12:
+                        crossings.append((d2, qx, qy))
+        crossings.sort()
+        for d2, qx, qy in crossings:
+            if best is not None and d2 >= best[0]:
+                break
+            if legal(qx, qy, relevant):
+                best = (d2, qx, qy)
+                break
+        if best is not None:
+            return Vec(best[1], best[2]), True
+        radius *= 2.0
+    return p, False
