@@ -14,6 +14,7 @@ from typing import Any
 from .budget import Budget, WorkLimitError, sort_steps
 from .errors import EvalError, Location, RuleError
 from .geometry import Vec
+from .inplay import PlayState
 from .library import show
 from .playbook import Definition, Playbook, Situation, TaskSpec
 from .ranking import hysteresis_order
@@ -106,8 +107,13 @@ class Scope(dict[str, Any]):
         defs: dict[str, Definition],
         state: DecisionState,
         budget: Budget | None = None,
+        play: PlayState | None = None,
     ) -> None:
         super().__init__(world.expression_names())
+        if play is None:
+            play = PlayState.of(world.referee)
+        self["ball_in_play"] = play.in_play  # see rules.inplay: whose position rules hold
+        self["rules_for"] = play.rules_for
         self._defs = defs
         self._state = state
         self._decided: dict[str, str] = {}
@@ -303,10 +309,16 @@ def _expand(
 class _Frame:
     """One frame's analysis in progress: what it found so far, and its errors."""
 
-    def __init__(self, playbook: Playbook, world: World, state: DecisionState) -> None:
+    def __init__(
+        self,
+        playbook: Playbook,
+        world: World,
+        state: DecisionState,
+        play: PlayState | None = None,
+    ) -> None:
         self.playbook = playbook
         self.world = world
-        self.scope = Scope(world, {d.name: d for d in playbook.definitions}, state)
+        self.scope = Scope(world, {d.name: d for d in playbook.definitions}, state, play=play)
         self.errors: list[RuleError] = []
         self.situation: Situation | None = None
         self.raw: list[tuple[str, str, Vec]] = []
@@ -368,7 +380,13 @@ def _unique(errors: list[RuleError]) -> tuple[RuleError, ...]:
     return tuple(kept)
 
 
-def analyze(playbook: Playbook, world: World, *, state: DecisionState | None = None) -> Analysis:
+def analyze(
+    playbook: Playbook,
+    world: World,
+    *,
+    state: DecisionState | None = None,
+    play: PlayState | None = None,
+) -> Analysis:
     """Runs the game analyzer for our team (``world.us``; mirror the world for the other team).
 
     Situations are tried in order; the first whose ``when`` is true gives the tasks, in
@@ -383,13 +401,15 @@ def analyze(playbook: Playbook, world: World, *, state: DecisionState | None = N
         playbook: The compiled rules.
         world: The world from the analysed team's point of view.
         state: Decision memory kept between frames (a fresh one if None: no hysteresis).
+        play: Whether the ball is in play and whose rules hold (``ball_in_play`` and
+            ``rules_for`` in expressions); default: the world's command seen alone.
 
     Returns:
         The :class:`Analysis`. Rule errors at run time are collected in ``errors``.
     """
     if state is None:
         state = DecisionState()
-    frame = _Frame(playbook, world, state)
+    frame = _Frame(playbook, world, state, play)
     try:
         frame.run()
     except EvalError as exc:  # the budget, or too many tasks: the frame stops here

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import EvalError, Location, RuleError
+from .inplay import BallInPlay, PlayState
 from .planner import FrameResult, Planner
 from .playbook import Playbook, load_playbook
 from .scenario import Expectation, NotAScenario, Scenario, load_scenario
@@ -247,6 +248,17 @@ def compare(
     return out
 
 
+def play_states(scenario: Scenario) -> list[PlayState]:
+    """Whose rules hold in each frame of ``scenario``: its keyframes tracked in order by
+    :class:`BallInPlay`, or its single world (with its ``ball_in_play:``)."""
+    if not scenario.keyframes:
+        return [PlayState.of(scenario.world.referee, ball_in_play=scenario.ball_in_play)]
+    tracker = BallInPlay()
+    return [
+        tracker.update(kf.world, kf.t, ball_in_play=kf.ball_in_play) for kf in scenario.keyframes
+    ]
+
+
 def _m(p: Any) -> str:
     return f"{p.x:.3f}, {p.y:.3f}"
 
@@ -278,17 +290,20 @@ def run_timeline(
         raise ValueError(f"step must be a positive number of seconds, got {step!r}")
     planner = Planner(playbook, team=team)
     if not scenario.keyframes:
-        yield 0.0, 0, planner.step(scenario.world)
+        yield 0.0, 0, planner.step(scenario.world, play=play_states(scenario)[0])
         return
     frames = scenario.keyframes
+    tracker = BallInPlay()  # the frames between keyframes move the ball too
     for i, kf in enumerate(frames):
         if step is not None and i > 0:
             prev = frames[i - 1].t
             n = math.ceil((kf.t - prev) / step - 1e-9)
             for k in range(1, n):
                 t = prev + k * step
-                yield t, None, planner.step(scenario.world_at(t))
-        yield kf.t, i, planner.step(kf.world)
+                w = scenario.world_at(t)
+                yield t, None, planner.step(w, play=tracker.update(w, t))
+        play = tracker.update(kf.world, kf.t, ball_in_play=kf.ball_in_play)
+        yield kf.t, i, planner.step(kf.world, play=play)
 
 
 def run_frames(
@@ -350,8 +365,9 @@ def run_scenario(
         return [CaseResult(label(i, e), e.loc, list(fails), rules) for i, e in exps]
     results = []
     if not scenario.keyframes:
+        play = play_states(scenario)[0]
         for _, exp in exps:
-            frame = Planner(playbook, team=exp.team).step(scenario.world)
+            frame = Planner(playbook, team=exp.team).step(scenario.world, play=play)
             results.append(
                 CaseResult(label(None, exp), exp.loc, compare(frame, exp, playbook), rules)
             )
@@ -580,6 +596,8 @@ def frame_record(frame: FrameResult, *, t: float | None = None) -> dict[str, Any
         cost_unit=frame.cost_unit,
         hysteresis="switched" if frame.switched else ("held" if frame.held else "steady"),
         errors=[str(e) for e in frame.errors],
+        ball_in_play=None if frame.play is None else frame.play.in_play,
+        rules_for=None if frame.play is None else frame.play.rules_for,
     )
     return record
 

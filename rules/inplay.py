@@ -29,6 +29,9 @@ KICKOFF_TIMEOUT = 10.0
 FREE_KICK_TIMEOUT = {"division_a": 5.0, "division_b": 10.0}
 """Seconds after the free-kick command after which the ball is in play anyway."""
 
+PLAY_NAMES: tuple[str, ...] = ("ball_in_play", "rules_for")
+"""The names rule expressions read from the play state (beside the world's names)."""
+
 IN_PLAY_COMMANDS = frozenset({"normal_start", "force_start"})
 FREE_KICKS = frozenset(
     {"direct_free_us", "direct_free_them", "indirect_free_us", "indirect_free_them"}

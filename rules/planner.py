@@ -16,6 +16,7 @@ from ..assign import Hysteresis, HysteresisStep
 from .analyzer import Analysis, DecisionState, TaskInfo, analyze
 from .errors import RuleError
 from .geometry import Vec
+from .inplay import PlayState
 from .motion import time_to_reach
 from .playbook import Playbook
 from .world import TEAMS, Team, World
@@ -54,6 +55,7 @@ class FrameResult:
         agents: Ids of the robots the assigner saw, in the order of ``cost``'s rows.
         cost: The cost matrix assigned (robots × ``tasks``): with ``agents`` and the task
             keys it is all :meth:`Planner.replay` needs to run the hysteresis again.
+        play: Whether the ball is in play and whose rules held (from our point of view).
     """
 
     team: str
@@ -78,6 +80,7 @@ class FrameResult:
     cost_unit: str = "m"
     agents: tuple[int, ...] = ()
     cost: np.ndarray | None = field(default=None, compare=False, repr=False)
+    play: PlayState | None = None
 
     def role_counts(self) -> dict[str, int]:
         """Number of kept tasks per role."""
@@ -190,10 +193,14 @@ class Planner:
         self._hysteresis.reset()
         return [self._hysteresis.update(list(a), list(k), c) for a, k, c in frames]
 
-    def analyze(self, world: World) -> Analysis:
+    def analyze(self, world: World, *, play: PlayState | None = None) -> Analysis:
         """The analyzer alone, for this planner's team (points in the analysed team's frame)."""
         seen, _ = self._keeper_rule(world.for_team(self._team))
-        return analyze(self._playbook, seen, state=self._decisions)
+        seen_play = None if play is None else self._seen_play(play)
+        return analyze(self._playbook, seen, state=self._decisions, play=seen_play)
+
+    def _seen_play(self, play: PlayState) -> PlayState:
+        return play.mirrored() if self._team == "them" else play
 
     def _keeper_rule(self, seen: World) -> tuple[World, int | None]:
         """The world with a stand-in keeper when the designated one is out of play.
@@ -223,15 +230,24 @@ class Planner:
         assert stand_in is not None
         return replace(seen, us=Team(team.color, stand_in, team.all_robots)), stand_in
 
-    def step(self, world: World) -> FrameResult:
+    def step(self, world: World, *, play: PlayState | None = None) -> FrameResult:
         """Analyzes ``world``, assigns tasks to robots with hysteresis, and returns the frame.
 
         If our designated keeper is out of play, a field player stands in (see
         :meth:`_keeper_rule`; reported in :attr:`FrameResult.stand_in_keeper`).
+
+        Args:
+            world: The world.
+            play: Whether the ball is in play and whose rules hold, from our point of view
+                (a :class:`rules.inplay.BallInPlay` tracks it through a sequence); default:
+                the world's referee command seen alone (:meth:`PlayState.of`).
         """
         t0 = time.perf_counter()
         seen, stand_in = self._keeper_rule(world.for_team(self._team))
-        a = analyze(self._playbook, seen, state=self._decisions)
+        if play is None:
+            play = PlayState.of(world.referee)
+        seen_play = self._seen_play(play)
+        a = analyze(self._playbook, seen, state=self._decisions, play=seen_play)
         players = seen.us.field_players
         ids = [r.id for r in players]
         keys = [t.key for t in a.tasks]
@@ -289,6 +305,7 @@ class Planner:
             cost_unit=self._playbook.cost_unit,
             agents=tuple(int(i) for i in ids),
             cost=cost,
+            play=play,
         )
 
 

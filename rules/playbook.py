@@ -19,6 +19,7 @@ from .budget import ITEM_STEPS, Budget
 from .errors import Location, RuleError
 from .expr import Expr, compile_expr
 from .geometry import Vec
+from .inplay import PLAY_NAMES
 from .motion import MAX_ACCELERATION, MAX_SPEED, MotionLimits
 from .vocabulary import REFEREE, Vocabulary
 from .world import WORLD_NAMES
@@ -236,11 +237,11 @@ class _Reader:
     def __init__(self, filename: str, text: str = "") -> None:
         self.filename = filename
         self.lines = text.splitlines()
-        self.known: frozenset[str] = frozenset(WORLD_NAMES)
+        self.known: frozenset[str] = frozenset(WORLD_NAMES) | frozenset(PLAY_NAMES)
         self.roles: dict[str, Role] = {}
         self.fold_budget = Budget()  # constant folding, file-wide: loading is bounded too
         # Names whose strings are known: comparing them with an unknown word is an error.
-        self.vocabularies: dict[str, Vocabulary] = {"referee": REFEREE}
+        self.vocabularies: dict[str, Vocabulary] = {"referee": REFEREE, "rules_for": REFEREE}
 
     def expr(
         self, node: YNode | None, what: str, where: Location, *, it: bool = False, kind: str = ""
@@ -481,7 +482,7 @@ def _definition_names(dnode: YMap | None) -> list[str]:
         kloc = dnode.key_loc(dname)
         if not isinstance(dname, str) or not _NAME.match(dname):
             raise RuleError(f"definition name {str(dname)[:40]!r} must be a lower-case name", kloc)
-        if dname in WORLD_NAMES or dname == "it":
+        if dname in WORLD_NAMES or dname in PLAY_NAMES or dname == "it":
             raise RuleError(f"{dname!r} is a built-in name; choose another name", kloc)
         names.append(dname)
     return names
@@ -518,7 +519,9 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
 
     # Definitions: names first, so that any definition may use any other (cycles are errors).
     dnode = expect_map(top.get("define"), "define", top.loc) if "define" in top else None
-    reader.known = frozenset(WORLD_NAMES) | frozenset(_definition_names(dnode))
+    reader.known = (
+        frozenset(WORLD_NAMES) | frozenset(PLAY_NAMES) | frozenset(_definition_names(dnode))
+    )
     reader.vocabularies.update(_decision_words(dnode))
     definitions: list[Definition] = []
     if dnode is not None:

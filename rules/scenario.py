@@ -16,6 +16,7 @@ from typing import Any
 from .errors import Location, RuleError
 from .files import atomic_write as atomic_write  # moved to rules/files.py; still importable here
 from .geometry import ZERO, Vec
+from .inplay import BallInPlay, PlayState
 from .world import (
     FIELD_PRESETS,
     REFEREE_COMMANDS,
@@ -48,8 +49,8 @@ MAX_ROBOT_SPEED = 10.0
 MAX_BALL_SPEED = 20.0
 """Largest ball speed a scenario may give, m/s (the rules cap kicks at 6.5 m/s)."""
 WORLD_KEYS = frozenset(WORLD_NAMES)  # a scenario's world keys are the names rules read
-SCENARIO_KEYS = WORLD_KEYS | {"name", "description", "expect", "frames", "rules"}
-FRAME_KEYS = (WORLD_KEYS - {"field"}) | {"t", "expect", "note"}
+SCENARIO_KEYS = WORLD_KEYS | {"name", "description", "expect", "frames", "rules", "ball_in_play"}
+FRAME_KEYS = (WORLD_KEYS - {"field"}) | {"t", "expect", "note", "ball_in_play"}
 TEAM_KEYS = frozenset({"color", "keeper", "robots"})
 ROBOT_KEYS = frozenset({"pos", "vel", "available", "orientation"})
 EXPECT_KEYS = frozenset(
@@ -137,12 +138,16 @@ class Expectation:
 
 @dataclass(frozen=True)
 class Keyframe:
-    """One keyframe of a sequence: a time in seconds, its world, and optional expectations."""
+    """One keyframe of a sequence: a time in seconds, its world, and optional expectations.
+
+    ``ball_in_play`` is what the keyframe states (None: tracked from the frames before it).
+    """
 
     t: float
     world: World
     expect: tuple[Expectation, ...] = ()
     loc: Location | None = None
+    ball_in_play: bool | None = None
 
 
 @dataclass(frozen=True)
@@ -158,6 +163,8 @@ class Scenario:
         description: Optional text.
         rules: The rules file the scenario names (``rules:``), as written, or None.
         rules_loc: Where that ``rules:`` value is.
+        ball_in_play: What a single-world file states (``ball_in_play:``), or None: a set
+            piece's rules hold, normal and force start are in play.
     """
 
     world: World
@@ -168,6 +175,7 @@ class Scenario:
     description: str | None = None
     rules: str | None = None
     rules_loc: Location | None = None
+    ball_in_play: bool | None = None
 
     @property
     def rules_path(self) -> Path | None:
@@ -586,6 +594,17 @@ def _not_a_playbook(m: YMap, filename: str) -> None:
     )
 
 
+def _bool(node: YNode | None, what: str) -> bool:
+    if isinstance(node, YScalar) and isinstance(node.value, bool):
+        return node.value
+    got = "nothing" if node is None else node.kind()
+    raise RuleError(f"{what} must be true or false, got {got}", None if node is None else node.loc)
+
+
+def _ball_in_play(m: YMap) -> bool | None:
+    return _bool(m.get("ball_in_play"), "ball_in_play") if "ball_in_play" in m else None
+
+
 def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
     """Parses a scenario file's text.
 
@@ -615,7 +634,9 @@ def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
             m.key_loc("expect"),
         )
     expectations = _parse_expect(m.at("expect")) if "expect" in m else ()
+    ball_in_play = _ball_in_play(m)
     keyframes: list[Keyframe] = []
+    key_locs: dict[int, Location] = {}
     if "frames" in m:
         frames = expect_seq(m.get("frames"), "frames", m.loc)
         if not frames.items:
@@ -635,8 +656,26 @@ def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
             last_t = t
             current = _parse_world(fm, current)
             exp = _parse_expect(fm.at("expect"), in_sequence=True) if "expect" in fm else ()
-            keyframes.append(Keyframe(t, current, exp, fm.loc))
+            keyframes.append(Keyframe(t, current, exp, fm.loc, _ball_in_play(fm)))
+            if "ball_in_play" in fm:
+                key_locs[index] = fm.key_loc("ball_in_play")
         world = keyframes[0].world
+        if ball_in_play is not None:
+            raise RuleError(
+                "a sequence states ball_in_play: in the keyframes it is about",
+                m.key_loc("ball_in_play"),
+            )
+        tracker = BallInPlay()  # a statement that contradicts its command is a load error
+        for index, kf in enumerate(keyframes):
+            try:
+                tracker.update(kf.world, kf.t, ball_in_play=kf.ball_in_play)
+            except ValueError as exc:
+                raise RuleError(str(exc), key_locs.get(index, kf.loc)) from None
+    elif ball_in_play is not None:
+        try:
+            PlayState.of(world.referee, ball_in_play=ball_in_play)
+        except ValueError as exc:
+            raise RuleError(str(exc), m.key_loc("ball_in_play")) from None
     return Scenario(
         world,
         expectations,
@@ -646,6 +685,7 @@ def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
         description,
         rules=rules,
         rules_loc=rules_loc,
+        ball_in_play=ball_in_play,
     )
 
 
@@ -709,6 +749,7 @@ def dump_scenario(
     expect: dict[str, Any] | Iterable[dict[str, Any]] | None = None,
     name: str | None = None,
     rules: str | None = None,
+    ball_in_play: bool | None = None,
 ) -> str:
     """The scenario file text for ``world`` (positions rounded to the millimetre).
 
@@ -720,6 +761,7 @@ def dump_scenario(
         name: Optional title.
         rules: The rules file the scenario is checked with (``rules:``), written as given:
             relative paths are read relative to the scenario file's folder.
+        ball_in_play: Write ``ball_in_play:`` with this value (None: leave it out).
     """
     lines = []
     if name:
@@ -737,6 +779,8 @@ def dump_scenario(
         )
     if world.placement is not None:
         lines.append(f"placement: {_vec_text(world.placement)}")
+    if ball_in_play is not None:
+        lines.append(f"ball_in_play: {'true' if ball_in_play else 'false'}")
     if expect is not None:
         blocks = [expect] if isinstance(expect, dict) else list(expect)
         lines.append("expect:")
