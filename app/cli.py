@@ -127,9 +127,18 @@ def cmd_analyze(args: argparse.Namespace) -> int:
                 f"{head}situation {rec['situation']}  bottleneck {rec['bottleneck']:.3f} {unit}"
                 f"  total {rec['total']:.3f} {unit}  ({rec['hysteresis']})"
             )
+            moved = {m.robot: m for m in frame.moves.values() if m.moved}
+            moved.update({r: m for r, m in frame.holding.items() if m.moved})
             for rid, role in frame.roles.items():
                 target = frame.targets.get(rid)
+                if target is None and rid in frame.holding:
+                    target = frame.holding[rid].point
                 where = f" -> ({target.x:.2f}, {target.y:.2f})" if target else ""
+                m = moved.get(rid)
+                if m is not None:
+                    where += (
+                        f" (moved from ({m.coach.x:.2f}, {m.coach.y:.2f}): {', '.join(m.rules)})"
+                    )
                 key = frame.assignment.get(rid)
                 task = f" [{key}]" if key is not None and key != role else ""
                 note = "  (standing in as keeper)" if rid == frame.stand_in_keeper else ""
@@ -156,6 +165,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
                 print(f"  failed: {what}: {ft['error']}")
             for e in frame.errors:
                 print(f"  error: {e}")
+            for v in frame.violations:
+                print(f"  illegal (before legalisation): {v.message}")
     if failing:
         print(
             f"error: rule errors in {failing} of {len(records)} frame"

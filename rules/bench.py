@@ -18,7 +18,15 @@ from .planner import Planner
 from .playbook import Playbook, load_playbook
 from .world import DIVISION_A, Ball, Robot, Team, World
 
-REFEREES = ("normal_start", "direct_free_them", "direct_free_us", "stop", "prepare_kickoff_them")
+REFEREES = (
+    "normal_start",
+    "direct_free_them",
+    "direct_free_us",
+    "stop",
+    "prepare_kickoff_them",
+    "prepare_penalty_them",
+    "ball_placement_them",
+)
 
 
 def random_world(rng: random.Random, referee: str, *, n: int = 11) -> World:
@@ -124,11 +132,15 @@ def format_cost_models(rows: list[tuple[str, float, float, float]]) -> str:
 
 def measure(
     playbook: Playbook, *, frames: int = 400, seed: int = 7
-) -> list[tuple[str, float, float, float]]:
+) -> list[tuple[str, float, float, float, float]]:
     """Median and 90th-percentile µs per frame for each referee situation.
 
+    The frames with and without the rulebook (:mod:`rules.rulebook`: zones, judging the
+    coach's points, moving illegal ones, holding spots) alternate on the same worlds.
+
     Returns:
-        Rows ``(referee, analyze µs, full frame µs median, full frame µs p90)``.
+        Rows ``(referee, analyze µs, frame µs without the rulebook, frame µs with it (median),
+        frame µs with it (p90))``.
     """
     rows = []
     for referee in REFEREES:
@@ -143,16 +155,23 @@ def measure(
             analyze(playbook, w, state=state)
             t_an.append(time.perf_counter() - t0)
         planner = Planner(playbook)
-        t_full = []
+        bare = Planner(playbook, rulebook=False)
+        if referee.startswith("ball_placement"):  # a placement point across the field
+            worlds = [replace(w, placement=Vec(-w.ball.pos.x, w.ball.pos.y)) for w in worlds]
+        t_full, t_bare = [], []
         for w in worlds:
             t0 = time.perf_counter()
+            bare.step(w)
+            t1 = time.perf_counter()
             planner.step(w)
-            t_full.append(time.perf_counter() - t0)
+            t_full.append(time.perf_counter() - t1)
+            t_bare.append(t1 - t0)
         t_full.sort()
         rows.append(
             (
                 referee,
                 statistics.median(t_an) * 1e6,
+                statistics.median(t_bare) * 1e6,
                 statistics.median(t_full) * 1e6,
                 t_full[int(0.9 * len(t_full))] * 1e6,
             )
@@ -160,15 +179,22 @@ def measure(
     return rows
 
 
-def format_table(rows: list[tuple[str, float, float, float]]) -> str:
+def format_table(rows: list[tuple[str, float, float, float, float]]) -> str:
     lines = [
         "Full frame, default playbook, Division A, 11 robots a side (keeper outside assignment)",
-        f"{'situation (referee)':<24}{'analyze µs':>12}{'frame µs':>12}"
-        f"{'frame p90 µs':>14}{'of 1 ms':>9}",
+        f"{'situation (referee)':<24}{'analyze µs':>12}{'no rulebook':>13}{'frame µs':>10}"
+        f"{'frame p90 µs':>14}{'rulebook µs':>13}{'of 1 ms':>9}",
     ]
-    for referee, an, full, p90 in rows:
-        lines.append(f"{referee:<24}{an:>12.0f}{full:>12.0f}{p90:>14.0f}{full / 1000:>9.0%}")
-    lines.append("frame = analyze + cost matrix + minimax assignment + hysteresis (Planner.step).")
+    for referee, an, bare, full, p90 in rows:
+        lines.append(
+            f"{referee:<24}{an:>12.0f}{bare:>13.0f}{full:>10.0f}{p90:>14.0f}"
+            f"{full - bare:>13.0f}{full / 1000:>9.0%}"
+        )
+    lines.append(
+        "frame = analyze + legal points (rulebook) + cost matrix + minimax assignment + "
+        "hysteresis + judging (Planner.step); no rulebook = the same frame without the rulebook, "
+        "on the same worlds, alternating."
+    )
     return "\n".join(lines)
 
 

@@ -596,10 +596,23 @@ def frame_record(frame: FrameResult, *, t: float | None = None) -> dict[str, Any
         cost_unit=frame.cost_unit,
         hysteresis="switched" if frame.switched else ("held" if frame.held else "steady"),
         errors=[str(e) for e in frame.errors],
-        ball_in_play=None if frame.play is None else frame.play.in_play,
-        rules_for=None if frame.play is None else frame.play.rules_for,
     )
+    record.update(_rulebook_record(frame))
     return record
+
+
+def _rulebook_record(frame: FrameResult) -> dict[str, Any]:
+    """The rulebook's part of a frame record: play state, moved points, violations."""
+    play = frame.play
+    return {
+        "ball_in_play": None if play is None else play.in_play,
+        "rules_for": None if play is None else play.rules_for,
+        "legal": frame.legal,
+        "violations": [v.describe() for v in frame.violations],
+        "moved": [m.describe() for m in frame.moves.values() if m.moved],
+        "holding": {str(r): m.describe() for r, m in sorted(frame.holding.items())},
+        "unresolved": [v.describe() for v in frame.unresolved],
+    }
 
 
 def _task(t: Any) -> dict[str, Any]:

@@ -17,8 +17,10 @@ from .analyzer import Analysis, DecisionState, TaskInfo, analyze
 from .errors import RuleError
 from .geometry import Vec
 from .inplay import PlayState
+from .legal import LegalFrame, Legalizer, Move
 from .motion import time_to_reach
 from .playbook import Playbook
+from .rulebook import Violation, Zone
 from .world import TEAMS, Team, World
 
 
@@ -56,6 +58,16 @@ class FrameResult:
         cost: The cost matrix assigned (robots × ``tasks``): with ``agents`` and the task
             keys it is all :meth:`Planner.replay` needs to run the hysteresis again.
         play: Whether the ball is in play and whose rules held (from our point of view).
+        moves: Task key -> :class:`Move` for every kept task and the keeper's task: the
+            coach's point, the legal point (what ``tasks`` and ``targets`` hold) and the rules
+            that moved it.
+        holding: Robot id -> :class:`Move` for every robot without a task: where it holds
+            (its place when legal).
+        violations: Every rule the coach's points broke, before legalisation: the keeper's
+            and assigned robots' task points and the idle robots' places, with robot ids.
+        unresolved: Rules the points still break after legalisation (empty unless no legal
+            point was found, or legalisation is off: then the same as ``violations``).
+        zones: The rulebook's zones this frame (from :func:`rules.rulebook.zones`).
     """
 
     team: str
@@ -81,6 +93,16 @@ class FrameResult:
     agents: tuple[int, ...] = ()
     cost: np.ndarray | None = field(default=None, compare=False, repr=False)
     play: PlayState | None = None
+    moves: dict[str, Move] = field(default_factory=dict)
+    holding: dict[int, Move] = field(default_factory=dict)
+    violations: list[Violation] = field(default_factory=list)
+    unresolved: list[Violation] = field(default_factory=list)
+    zones: tuple[Zone, ...] = ()
+
+    @property
+    def legal(self) -> bool:
+        """Whether the coach's points broke no rule (judged before legalisation)."""
+        return not self.violations
 
     def role_counts(self) -> dict[str, int]:
         """Number of kept tasks per role."""
@@ -96,6 +118,9 @@ class Planner:
     Args:
         playbook: The compiled rules.
         team: ``us`` (the world's ``us``) or ``them`` (the world is mirrored for them).
+        rulebook: Judge and legalise every point by the SSL rules (:mod:`rules.rulebook`);
+            False skips the rulebook altogether (the playbook's ``rulebook: {legalize: false}``
+            keeps the judging and only stops the moving).
 
     Example:
         >>> from rolecall.rules import Planner, load_playbook, parse_scenario
@@ -111,7 +136,7 @@ class Planner:
         'ball_handler'
     """
 
-    def __init__(self, playbook: Playbook, *, team: str = "us") -> None:
+    def __init__(self, playbook: Playbook, *, team: str = "us", rulebook: bool = True) -> None:
         if team not in TEAMS:
             raise ValueError(f"team must be one of {', '.join(TEAMS)}, not {team!r}")
         self._team = team
@@ -120,6 +145,7 @@ class Planner:
         self._hysteresis = Hysteresis(margin=playbook.margin, tiebreak=playbook.tiebreak)
         self._margin_override: float | None = None
         self._stand_in: int | None = None
+        self._rulebook = rulebook
 
     @property
     def team(self) -> str:
@@ -248,6 +274,9 @@ class Planner:
             play = PlayState.of(world.referee)
         seen_play = self._seen_play(play)
         a = analyze(self._playbook, seen, state=self._decisions, play=seen_play)
+        legal = Legalizer(seen, seen_play, self._playbook.legalize) if self._rulebook else None
+        if legal is not None:
+            a = legal.tasks(a)
         players = seen.us.field_players
         ids = [r.id for r in players]
         keys = [t.key for t in a.tasks]
@@ -282,6 +311,13 @@ class Planner:
             else:
                 roles[rid] = by_key[key].role
                 targets[rid] = by_key[key].point
+        lf = LegalFrame()
+        if legal is not None:  # robot-specific rules, holding spots, the coach's violations
+            lf = legal.finish(seen, assignment, self._playbook.idle_role, mirror)
+            targets.update(lf.targets)
+            tasks = [
+                replace(t, point=lf.moves[t.key].point) if t.key in lf.moves else t for t in tasks
+            ]
         return FrameResult(
             team=self._team,
             situation=a.situation,
@@ -306,6 +342,11 @@ class Planner:
             agents=tuple(int(i) for i in ids),
             cost=cost,
             play=play,
+            moves=lf.moves,
+            holding=lf.holding,
+            violations=lf.violations,
+            unresolved=lf.unresolved,
+            zones=lf.zones,
         )
 
 

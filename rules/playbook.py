@@ -43,6 +43,7 @@ MOTION_KEYS = frozenset({"max_speed", "max_acceleration"})
 MAX_MARGIN = 1000.0  # hysteresis margins above this (1 km, or 1000 s) are refused
 TOP_KEYS = frozenset(
     {"name", "description", "roles", "idle", "keeper", "assignment", "define", "situations"}
+    | {"rulebook"}
 )
 TASK_KEYS = frozenset({"role", "at", "when", "for_each", "key", "name"})
 SITUATION_KEYS = frozenset({"name", "when", "tasks", "description"})
@@ -156,6 +157,8 @@ class Playbook:
         situations: Situations, in the order they are tried.
         text: The source text.
         filename: The file name as given.
+        legalize: Move every task point to the nearest legal point by the SSL rules (the
+            ``rulebook: {legalize: ...}`` key; default true). Violations are reported either way.
     """
 
     roles: dict[str, Role]
@@ -169,6 +172,7 @@ class Playbook:
     filename: str = "<rules>"
     name: str = ""
     description: str = ""
+    legalize: bool = True
     _situation_index: dict[str, Situation] = field(default_factory=dict, repr=False, compare=False)
     cost: str = "distance"
     motion: dict[str, MotionLimits] = field(
@@ -517,6 +521,16 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
     idle = reader.role(top.get("idle"), top.loc)
     tiebreak, margin, cost, motion = _assignment_settings(top)
 
+    legalize = True
+    if "rulebook" in top:
+        bm = expect_map(top.get("rulebook"), "rulebook", top.loc)
+        bm.check_keys(frozenset({"legalize"}), what="rulebook")
+        if "legalize" in bm:
+            ln = bm.get("legalize")
+            if not (isinstance(ln, YScalar) and isinstance(ln.value, bool)):
+                raise RuleError("rulebook.legalize must be true or false", bm.at("legalize").loc)
+            legalize = ln.value
+
     # Definitions: names first, so that any definition may use any other (cycles are errors).
     dnode = expect_map(top.get("define"), "define", top.loc) if "define" in top else None
     reader.known = (
@@ -555,6 +569,7 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
         description=expect_str(top.get("description"), "description", top.loc)
         if "description" in top
         else "",
+        legalize=legalize,
         _situation_index={s.name: s for s in situations},
     )
 

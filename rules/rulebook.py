@@ -38,12 +38,26 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
+
+import numpy as np
 
 from .geometry import Vec
 from .inplay import PlayState
-from .shapes import Both, Box, Capsule, Disc, HalfPlane, Outline, Outside, Shape, nearest_outside
-from .world import BALL_RADIUS, ROBOT_RADIUS, World
+from .shapes import (
+    Both,
+    Box,
+    Capsule,
+    Disc,
+    HalfPlane,
+    Outline,
+    Outside,
+    Shape,
+    nearest_outside,
+    place,
+)
+from .world import BALL_RADIUS, ROBOT_RADIUS, FieldGeometry, World
 
 BALL_CLEARANCE = 0.5
 """Metres from the ball at stop and the opponents' free kick and kick-off."""
@@ -266,8 +280,7 @@ class Violation:
         }
 
 
-def _area_box(world: World, sign: float, grow: float) -> Box:
-    f = world.field
+def _area_box(f: FieldGeometry, sign: float, grow: float) -> Box:
     hl, half = f.half_length, f.defense_width / 2
     if sign < 0:
         return Box(-hl, -hl + f.defense_depth, -half, half, grow)
@@ -287,87 +300,44 @@ def zones(world: World, play: PlayState | None = None) -> list[Zone]:
     if play is None:
         play = PlayState.of(world.referee)
     r = ROBOT_RADIUS
-    f = world.field
-    hl, hw, b = f.half_length, f.half_width, f.boundary
-    ball = world.ball.pos
     rules = play.rules_for
-    out: list[Zone] = []
     if rules in ("timeout_us", "timeout_them"):
-        return out
+        return []
     if rules == "halt":
+        out: list[Zone] = []
         for robot in world.us.robots:
             keep = Outside(Disc(robot.pos.x, robot.pos.y, HALT_TOLERANCE))
             out.append(Zone("halt", keep, keep, ALL, robot.id))
         return out
-
-    def ball_circle(who: frozenset[str] = ALL) -> Zone:
-        return Zone(
-            "ball_distance",
-            Disc(ball.x, ball.y, BALL_CLEARANCE + r),
-            Disc(ball.x, ball.y, BALL_CLEARANCE),
-            who,
+    ball = world.ball.pos
+    out = []
+    if rules in ("stop", "direct_free_them", "indirect_free_them", "prepare_kickoff_them"):
+        out.append(
+            Zone(
+                "ball_distance",
+                Disc(ball.x, ball.y, BALL_CLEARANCE + r),
+                Disc(ball.x, ball.y, BALL_CLEARANCE),
+            )
         )
-
-    def their_band() -> Zone:
-        return Zone(
-            "their_defense_area",
-            _area_box(world, 1, THEIR_AREA_CLEARANCE + r),
-            _area_box(world, 1, THEIR_AREA_CLEARANCE),
+    if rules in ("prepare_kickoff_us", "prepare_penalty_us") and not play.started:
+        out.append(
+            Zone(
+                "ball_contact",
+                Disc(ball.x, ball.y, BALL_RADIUS + r),
+                Disc(ball.x, ball.y, BALL_RADIUS),
+                ALL if rules == "prepare_kickoff_us" else frozenset({KICKER}),
+            )
         )
-
-    def contact(who: frozenset[str]) -> Zone:
-        return Zone(
-            "ball_contact",
-            Disc(ball.x, ball.y, BALL_RADIUS + r),
-            Disc(ball.x, ball.y, BALL_RADIUS),
-            who,
-        )
-
-    if rules in ("stop", "direct_free_them", "indirect_free_them"):
-        out += [ball_circle(), their_band()]
-    elif rules in ("direct_free_us", "indirect_free_us"):
-        out.append(their_band())
-    elif rules in ("prepare_kickoff_them", "prepare_kickoff_us"):
-        half = HalfPlane(1.0, 0.0, -r)
-        half_area = HalfPlane(1.0, 0.0, 0.0)
-        circle = Disc(0.0, 0.0, f.center_radius + r)
-        circle_area = Disc(0.0, 0.0, f.center_radius)
-        if rules == "prepare_kickoff_them":
-            out += [
-                Zone("kickoff_half", half, half_area),
-                Zone("centre_circle", circle, circle_area),
-                ball_circle(),
-            ]
-        else:
-            others = frozenset({KEEPER, FIELD})
-            inside = Outside(Disc(0.0, 0.0, f.center_radius))
-            out += [
-                Zone("kickoff_half", half, half_area, others),
-                Zone("kickoff_half", Both(half, inside), half_area, frozenset({KICKER})),
-                Zone("centre_circle", circle, circle_area, others),
-            ]
-            if not play.started:
-                out.append(contact(ALL))
-    elif rules == "prepare_penalty_them":
-        line = -(ball.x + PENALTY_BEHIND + r)  # forbidden: x < ball.x + 1 m + r
+    if rules == "prepare_penalty_them":  # forbidden: x < ball.x + 1 m + r
         out.append(
             Zone(
                 "penalty_line",
-                HalfPlane(-1.0, 0.0, line),
+                HalfPlane(-1.0, 0.0, -(ball.x + PENALTY_BEHIND + r)),
                 HalfPlane(-1.0, 0.0, -(ball.x + PENALTY_BEHIND)),
                 PLAYERS,
             )
         )
-        g = f.goal_width / 2
-        out.append(
-            Zone(
-                "keeper_on_line",
-                Outside(Capsule(-hl, -g, -hl, g, r)),
-                Outside(Capsule(-hl, -g, -hl, g, 0.0)),
-                frozenset({KEEPER}),
-            )
-        )
-    elif rules == "prepare_penalty_us":
+    elif rules == "prepare_penalty_us":  # forbidden: x > ball.x - 1 m - r
         out.append(
             Zone(
                 "penalty_line",
@@ -376,8 +346,6 @@ def zones(world: World, play: PlayState | None = None) -> list[Zone]:
                 frozenset({KEEPER, FIELD}),
             )
         )
-        if not play.started:
-            out.append(contact(frozenset({KICKER})))
     elif rules == "ball_placement_them":
         spot = world.placement if world.placement is not None else ball
         out.append(
@@ -387,14 +355,64 @@ def zones(world: World, play: PlayState | None = None) -> list[Zone]:
                 Capsule(ball.x, ball.y, spot.x, spot.y, PLACEMENT_CLEARANCE),
             )
         )
-    # always
-    placing = rules == "ball_placement_us"
+    return out + list(_fixed_zones(world.field, rules))
+
+
+@lru_cache(maxsize=256)
+def _fixed_zones(f: FieldGeometry, rules: str | None) -> tuple[Zone, ...]:
+    """The zones that depend on the field and the command only (not on the ball)."""
+    r = ROBOT_RADIUS
+    hl, hw, b = f.half_length, f.half_width, f.boundary
+    out: list[Zone] = []
+    if rules in (
+        "stop",
+        "direct_free_them",
+        "indirect_free_them",
+        "direct_free_us",
+        "indirect_free_us",
+    ):
+        out.append(
+            Zone(
+                "their_defense_area",
+                _area_box(f, 1, THEIR_AREA_CLEARANCE + r),
+                _area_box(f, 1, THEIR_AREA_CLEARANCE),
+            )
+        )
+    if rules in ("prepare_kickoff_them", "prepare_kickoff_us"):
+        half = HalfPlane(1.0, 0.0, -r)
+        half_area = HalfPlane(1.0, 0.0, 0.0)
+        circle = Disc(0.0, 0.0, f.center_radius + r)
+        circle_area = Disc(0.0, 0.0, f.center_radius)
+        if rules == "prepare_kickoff_them":
+            out += [
+                Zone("kickoff_half", half, half_area),
+                Zone("centre_circle", circle, circle_area),
+            ]
+        else:
+            others = frozenset({KEEPER, FIELD})
+            inside = Outside(Disc(0.0, 0.0, f.center_radius))
+            out += [
+                Zone("kickoff_half", half, half_area, others),
+                Zone("kickoff_half", Both(half, inside), half_area, frozenset({KICKER})),
+                Zone("centre_circle", circle, circle_area, others),
+            ]
+    if rules == "prepare_penalty_them":
+        g = f.goal_width / 2
+        out.append(
+            Zone(
+                "keeper_on_line",
+                Outside(Capsule(-hl, -g, -hl, g, r)),
+                Outside(Capsule(-hl, -g, -hl, g, 0.0)),
+                frozenset({KEEPER}),
+            )
+        )
+    # always (the placer may enter our defence area while placing the ball)
     out.append(
         Zone(
             "our_defense_area",
-            _area_box(world, -1, r),
-            _area_box(world, -1, 0.0),
-            frozenset({FIELD}) if placing else PLAYERS,
+            _area_box(f, -1, r),
+            _area_box(f, -1, 0.0),
+            frozenset({FIELD}) if rules == "ball_placement_us" else PLAYERS,
         )
     )
     out.append(
@@ -404,7 +422,7 @@ def zones(world: World, play: PlayState | None = None) -> list[Zone]:
             Outside(Box(-(hl + b), hl + b, -(hw + b), hw + b)),
         )
     )
-    return out
+    return tuple(out)
 
 
 def has_kicker(play: PlayState) -> bool:
@@ -511,34 +529,85 @@ def check(
     if play is None:
         play = PlayState.of(world.referee)
     ts = list(targets)
+    if not ts:
+        return []
     zs = zones(world, play) if zone_list is None else zone_list
     cats = categories(world, ts, play)
-    out: list[Violation] = []
-    for t, cat in zip(ts, cats, strict=True):
-        x, y = t.point
-        for z in zs:
-            if not z.applies(cat, t.robot):
-                continue
-            d = z.shape.distance(x, y)
-            if d < -1e-9:
-                out.append(Violation(z.rule, t.robot, t.key, t.point, -d, _message(z, t, -d, play)))
-    if spacing:
-        for j, b in enumerate(ts):
-            for a in ts[:j]:
-                gap = a.point.dist(b.point)
-                if gap < SPACING - 1e-9:
-                    out.append(
-                        Violation(
-                            "robot_overlap",
-                            b.robot,
-                            b.key,
-                            b.point,
-                            SPACING - gap,
-                            f"{_who(b)} is {gap:.2f} m from {_who(a)}; robots need "
-                            f"{SPACING:.2f} m [robot_overlap]",
-                            a.key,
-                        )
-                    )
+    pts = np.array([t.point for t in ts], dtype=float).reshape(len(ts), 2)
+    xs, ys = pts[:, 0], pts[:, 1]
+    found: list[list[Violation]] = [[] for _ in ts]
+    for z in zs:
+        mask = np.array([z.applies(c, t.robot) for c, t in zip(cats, ts, strict=True)])
+        if not mask.any():
+            continue
+        d = z.shape.distances(xs, ys)
+        for i in np.flatnonzero((d < -1e-9) & mask):
+            t = ts[i]
+            depth = float(-d[i])
+            found[i].append(
+                Violation(z.rule, t.robot, t.key, t.point, depth, _message(z, t, depth, play))
+            )
+    out = [v for vs in found for v in vs]
+    if spacing and len(ts) > 1:
+        gaps = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
+        for i, j in zip(*np.nonzero(np.triu(gaps < SPACING - 1e-9, 1)), strict=True):
+            a, b, gap = ts[i], ts[j], float(gaps[i, j])
+            out.append(
+                Violation(
+                    "robot_overlap",
+                    b.robot,
+                    b.key,
+                    b.point,
+                    SPACING - gap,
+                    f"{_who(b)} is {gap:.2f} m from {_who(a)}; robots need "
+                    f"{SPACING:.2f} m [robot_overlap]",
+                    a.key,
+                )
+            )
+    return out
+
+
+def place_targets(
+    points: Sequence[Vec],
+    categories: Sequence[str],
+    zone_list: Sequence[Zone],
+    *,
+    fixed: Sequence[Vec] = (),
+    margin: float = LEGAL_MARGIN,
+) -> list[tuple[Vec, tuple[str, ...], bool]]:
+    """Legal points for many targets at once, in priority order, kept :data:`SPACING` apart.
+
+    Robot-specific zones (halt) are left out: use :func:`legal_point` with the robot's id.
+
+    Args:
+        points: The coach's points, in priority order.
+        categories: Each point's category (``keeper``, ``kicker``, ``field``).
+        zone_list: The zones (from :func:`zones`).
+        fixed: Points already taken, which every point keeps :data:`SPACING` from.
+        margin: Room kept beyond a boundary a point is moved to.
+
+    Returns:
+        Per point ``(point, rules, found)`` as :func:`legal_point` gives them.
+    """
+    zs = [z for z in zone_list if z.robot is None]
+    applies = np.array([[c in z.who for c in categories] for z in zs], dtype=bool)
+    placed = place(
+        points,
+        [z.shape for z in zs],
+        gap=SPACING,
+        applies=applies.reshape(len(zs), len(points)),
+        fixed=fixed,
+        margin=margin,
+    )
+    out = []
+    for pl in placed:
+        rules: list[str] = []
+        for k in pl.broken:
+            if zs[k].rule not in rules:
+                rules.append(zs[k].rule)
+        if pl.overlap:
+            rules.append("robot_overlap")
+        out.append((pl.point, tuple(rules), pl.found))
     return out
 
 

@@ -25,6 +25,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from .geometry import Vec
 
 TOL = 1e-9
@@ -151,6 +153,10 @@ class Shape:
     def distance(self, x: float, y: float) -> float:
         raise NotImplementedError
 
+    def distances(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """:meth:`distance` of many points at once (arrays of x and y)."""
+        raise NotImplementedError
+
     def curves(self) -> tuple[Curve, ...]:
         raise NotImplementedError
 
@@ -182,6 +188,9 @@ class Disc(Shape):
 
     def distance(self, x: float, y: float) -> float:
         return math.hypot(x - self.cx, y - self.cy) - self.radius
+
+    def distances(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return np.hypot(x - self.cx, y - self.cy) - self.radius
 
     def curves(self) -> tuple[Curve, ...]:
         return (Circle(self.cx, self.cy, self.radius),)
@@ -219,6 +228,14 @@ class Capsule(Shape):
 
     def distance(self, x: float, y: float) -> float:
         return self._seg(x, y) - self.radius
+
+    def distances(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        dx, dy = self.bx - self.ax, self.by - self.ay
+        n2 = dx * dx + dy * dy
+        if n2 == 0:
+            return np.hypot(x - self.ax, y - self.ay) - self.radius
+        t = np.clip(((x - self.ax) * dx + (y - self.ay) * dy) / n2, 0.0, 1.0)
+        return np.hypot(x - self.ax - dx * t, y - self.ay - dy * t) - self.radius
 
     def curves(self) -> tuple[Curve, ...]:
         r = self.radius
@@ -277,6 +294,12 @@ class Box(Shape):
             return math.hypot(max(qx, 0.0), max(qy, 0.0)) - self.radius
         return max(qx, qy) - self.radius
 
+    def distances(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        qx = np.abs(x - (self.x0 + self.x1) / 2) - (self.x1 - self.x0) / 2
+        qy = np.abs(y - (self.y0 + self.y1) / 2) - (self.y1 - self.y0) / 2
+        out = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
+        return out + np.minimum(np.maximum(qx, qy), 0.0) - self.radius
+
     def curves(self) -> tuple[Curve, ...]:
         r = self.radius
         x0, x1, y0, y1 = self.x0, self.x1, self.y0, self.y1
@@ -334,6 +357,9 @@ class HalfPlane(Shape):
     def distance(self, x: float, y: float) -> float:
         return self.offset - (self.nx * x + self.ny * y)
 
+    def distances(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return self.offset - (self.nx * x + self.ny * y)
+
     def curves(self) -> tuple[Curve, ...]:
         return (Line(self.nx * self.offset, self.ny * self.offset, -self.ny, self.nx),)
 
@@ -375,6 +401,9 @@ class Outside(Shape):
     def distance(self, x: float, y: float) -> float:
         return -self.inner.distance(x, y)
 
+    def distances(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return -self.inner.distances(x, y)
+
     def curves(self) -> tuple[Curve, ...]:
         return self.inner.curves()
 
@@ -402,6 +431,9 @@ class Both(Shape):
 
     def distance(self, x: float, y: float) -> float:
         return max(self.a.distance(x, y), self.b.distance(x, y))
+
+    def distances(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return np.maximum(self.a.distances(x, y), self.b.distances(x, y))
 
     def curves(self) -> tuple[Curve, ...]:
         return self.a.curves() + self.b.curves()
@@ -489,3 +521,106 @@ def nearest_outside(p: Vec, shapes: Sequence[Shape], *, margin: float = 0.0) -> 
             return Vec(best[1], best[2]), True
         radius *= 2.0
     return p, False
+
+
+@dataclass(frozen=True)
+class Placed:
+    """One point of :func:`place`: where it went and why.
+
+    Attributes:
+        point: The point it was moved to (the given point when nothing moved it).
+        broken: Indices (into ``shapes``) of the shapes the given point was inside.
+        overlap: The given point was closer than ``gap`` to a point before it (or a fixed one).
+        found: False when no point outside every shape was found nearby.
+    """
+
+    point: Vec
+    broken: tuple[int, ...] = ()
+    overlap: bool = False
+    found: bool = True
+
+    @property
+    def moved(self) -> bool:
+        return bool(self.broken) or self.overlap
+
+
+def place(
+    points: Sequence[Vec],
+    shapes: Sequence[Shape],
+    *,
+    gap: float = 0.0,
+    applies: np.ndarray | None = None,
+    fixed: Sequence[Vec] = (),
+    margin: float = 0.0,
+) -> list[Placed]:
+    """Places points in order: each outside the shapes and ``gap`` from the points before it.
+
+    A point that is already outside every shape (that applies to it) and at least ``gap`` from
+    every point placed before it and from every ``fixed`` point stays where it is; any other
+    moves to the nearest point that is (:func:`nearest_outside`, with ``margin`` to spare).
+    Earlier points come first: they keep their places and later ones make way.
+
+    Args:
+        points: The points, in priority order.
+        shapes: Keep-out shapes.
+        gap: Least distance between two placed points (and from a fixed one).
+        applies: Optional boolean array (shapes x points): which shapes bind which point.
+        fixed: Points already taken.
+        margin: Room beyond a boundary a moved point keeps.
+
+    Returns:
+        One :class:`Placed` per point, in order.
+    """
+    n = len(points)
+    if n == 0:
+        return []
+    pts = np.array(points, dtype=float).reshape(n, 2)
+    xs, ys = pts[:, 0], pts[:, 1]
+    if shapes:
+        dist = np.stack([s.distances(xs, ys) for s in shapes])
+        bad: np.ndarray = dist < -TOL
+        if applies is not None:
+            bad &= applies
+    else:
+        bad = np.zeros((0, n), dtype=bool)
+    any_bad = np.asarray(bad.any(axis=0))
+    close = np.zeros((n, n), dtype=bool)
+    near_fixed = np.zeros(n, dtype=bool)
+    if gap > 0:
+        if n > 1:
+            d = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
+            close = d < gap - TOL
+        if fixed:
+            fx = np.array(fixed, dtype=float).reshape(len(fixed), 2)
+            df = np.hypot(fx[:, 0, None] - xs[None, :], fx[:, 1, None] - ys[None, :])
+            near_fixed = (df < gap - TOL).any(axis=0)
+    if not any_bad.any() and not near_fixed.any() and not np.triu(close, 1).any():
+        return [Placed(p) for p in points]  # the usual case: nothing to do
+    out: list[Placed] = []
+    moved: list[int] = []
+    is_moved = [False] * n
+    close_rows = close.T.tolist()  # close_rows[i][j]: point j (placed before i) is too close
+    bad_cols = bad.T.tolist()
+    bad_any = any_bad.tolist()
+    fixed_near = near_fixed.tolist()
+    for i, p in enumerate(points):
+        row = close_rows[i]
+        overlap = fixed_near[i] or any(row[j] and not is_moved[j] for j in range(i))
+        if not overlap and moved and gap > 0:
+            x, y = p[0], p[1]
+            overlap = any(
+                math.hypot(out[j].point[0] - x, out[j].point[1] - y) < gap - TOL for j in moved
+            )
+        if not bad_any[i] and not overlap:
+            out.append(Placed(p))
+            continue
+        mine = [s for k, s in enumerate(shapes) if applies is None or applies[k, i]]
+        if gap > 0:
+            mine += [Disc(q[0], q[1], gap) for q in fixed]
+            mine += [Disc(o.point[0], o.point[1], gap) for o in out]
+        q, found = nearest_outside(p, mine, margin=margin)
+        broken = tuple(k for k, b in enumerate(bad_cols[i]) if b)
+        out.append(Placed(q, broken, overlap, found))
+        moved.append(i)
+        is_moved[i] = True
+    return out

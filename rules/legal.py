@@ -1,0 +1,240 @@
+"""Legal targets by construction: the planner's use of the rulebook, one frame at a time.
+
+After the analyzer computes the task points, :class:`Legalizer` moves each one (in priority
+order, the keeper's first) to the nearest point that breaks no rule and keeps two robot radii
+from the points before it; the assignment is then computed on those legal points. After the
+assignment it applies the robot-specific rules (at halt a robot's target is its place), gives
+every robot without a task a legal holding spot (its place when legal), and judges the coach's
+own points (before legalisation) so that the coach learns when the rules relied on the net.
+
+Everything here works in the analysed team's frame (it defends negative x); :meth:`finish`
+returns the results in the world's frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from .analyzer import Analysis, TaskInfo
+from .geometry import Vec
+from .inplay import PlayState
+from .rulebook import (
+    FIELD,
+    KEEPER,
+    KICKER,
+    Target,
+    Violation,
+    Zone,
+    check,
+    has_kicker,
+    legal_point,
+    place_targets,
+    zones,
+)
+from .world import World
+
+
+@dataclass(frozen=True)
+class Move:
+    """Where the rulebook sent one point: the coach's point and the legal one.
+
+    Attributes:
+        key: The task key (the keeper's task key for the keeper; the idle role for a robot
+            without a task).
+        coach: The point the rules file computed (for a robot without a task: where it stands).
+        point: Where the robot is sent: ``coach`` when that was legal or legalisation is off.
+        rules: The rules the coach's point broke (the reasons it moved; empty: it did not).
+        robot: The robot sent there, once assigned (None for a task no robot took).
+        found: False when no legal point was found nearby (``point`` is then ``coach``).
+    """
+
+    key: str
+    coach: Vec
+    point: Vec
+    rules: tuple[str, ...] = ()
+    robot: int | None = None
+    found: bool = True
+
+    @property
+    def moved(self) -> bool:
+        """Whether the robot is sent somewhere else than the coach's point."""
+        return self.point != self.coach
+
+    def mirrored(self) -> Move:
+        return replace(self, coach=self.coach.mirrored(), point=self.point.mirrored())
+
+    def describe(self) -> dict[str, object]:
+        """JSON-ready data."""
+        return {
+            "key": self.key,
+            "robot": self.robot,
+            "coach_point": [round(self.coach.x, 4), round(self.coach.y, 4)],
+            "point": [round(self.point.x, 4), round(self.point.y, 4)],
+            "rules": list(self.rules),
+            "found": self.found,
+        }
+
+
+@dataclass
+class LegalFrame:
+    """What the rulebook did to one frame, in the world's frame (see :class:`FrameResult`)."""
+
+    moves: dict[str, Move] = field(default_factory=dict)
+    holding: dict[int, Move] = field(default_factory=dict)
+    violations: list[Violation] = field(default_factory=list)
+    unresolved: list[Violation] = field(default_factory=list)
+    zones: tuple[Zone, ...] = ()
+    targets: dict[int, Vec] = field(default_factory=dict)
+
+
+class Legalizer:
+    """One frame's legalisation (see the module docstring).
+
+    Args:
+        world: The world seen by the analysed team.
+        play: Whose rules hold, seen by the analysed team.
+        move: Move illegal points (the playbook's ``rulebook: {legalize: ...}``); when False,
+            points stay where the coach put them and are only judged.
+    """
+
+    def __init__(self, world: World, play: PlayState, move: bool = True) -> None:
+        self.world = world
+        self.play = play
+        self.move = move
+        self.zones = zones(world, play)
+        self.moves: dict[str, Move] = {}
+        self.keeper_key: str | None = None
+        self.clean = False
+
+    def tasks(self, a: Analysis) -> Analysis:
+        """``a`` with every kept task's point (and the keeper's) moved to a legal point."""
+        keeper_task = a.keeper_task
+        keys: list[str] = []
+        points: list[Vec] = []
+        cats: list[str] = []
+        if keeper_task is not None:
+            self.keeper_key = keeper_task.key
+            keys.append(keeper_task.key)
+            points.append(keeper_task.point)
+            cats.append(KEEPER)
+        kicker = None
+        if has_kicker(self.play) and a.tasks:
+            ball = self.world.ball.pos
+            kicker = min(a.tasks, key=lambda t: t.point.dist(ball)).key
+        for t in a.tasks:
+            keys.append(t.key)
+            points.append(t.point)
+            cats.append(KICKER if t.key == kicker else FIELD)
+        placed = place_targets(points, cats, self.zones)
+        # With nothing to move, the coach's task points break no rule (judged again, with
+        # the idle robots, in finish() only when there are any).
+        self.clean = not any(rules for _, rules, _ in placed)
+        legal: dict[str, Vec] = {}
+        for key, p, (q, rules, found) in zip(keys, points, placed, strict=True):
+            if not self.move:
+                q, rules, found = p, (), True
+            self.moves[key] = Move(key, p, q, rules, None, found)
+            legal[key] = q
+        if keeper_task is not None:
+            k = keeper_task
+            keeper_task = TaskInfo(k.key, k.role, legal[k.key], k.priority)
+        tasks = tuple(TaskInfo(t.key, t.role, legal[t.key], t.priority) for t in a.tasks)
+        return replace(a, tasks=tasks, keeper_task=keeper_task)
+
+    def finish(
+        self, world: World, assignment: dict[int, str], idle_role: str, mirror: bool
+    ) -> LegalFrame:
+        """After the assignment: robot-specific rules, holding spots, and the judgement.
+
+        Args:
+            world: The world seen by the analysed team (as given to the constructor).
+            assignment: Robot id -> task key.
+            idle_role: The role of robots without a task (the key of their holding spots).
+            mirror: Return everything mirrored (the analysed team is ``them``).
+        """
+        us = world.us
+        keeper = us.keeper
+        robot_zones = any(z.robot is not None for z in self.zones)
+        # The keeper's and assigned robots' points, robot-specific rules applied (halt).
+        targets: dict[int, Vec] = {}
+        order: list[tuple[int, str, str]] = []  # robot, key, category (priority order)
+        if keeper is not None and self.keeper_key is not None:
+            order.append((keeper.id, self.keeper_key, KEEPER))
+        by_key = {k: r for r, k in assignment.items()}
+        kicker = None
+        if has_kicker(self.play):
+            ball = world.ball.pos
+            assigned = [k for k in self.moves if k in by_key]
+            if assigned:
+                kicker = min(assigned, key=lambda k: self.moves[k].coach.dist(ball))
+        for key in self.moves:
+            if key in by_key:
+                order.append((by_key[key], key, KICKER if key == kicker else FIELD))
+        for rid, key, cat in order:
+            m = replace(self.moves[key], robot=rid)
+            if robot_zones and self.move:
+                q, rules, found = legal_point(m.point, self.zones, cat, robot=rid)
+                if "halt" in rules:  # nobody moves: the target is the robot's own place
+                    robot = us.robot(rid)
+                    q = q if robot is None else robot.pos
+                if rules:
+                    m = replace(m, point=q, rules=m.rules + rules, found=m.found and found)
+            self.moves[key] = m
+            targets[rid] = m.point
+        # Robots without a task hold a legal spot: their place when it is legal.
+        holding: dict[int, Move] = {}
+        idle = [r for r in us.robots if r.id not in targets]
+        if idle:
+            cats = [KEEPER if keeper is not None and r.id == keeper.id else FIELD for r in idle]
+            spots: list[tuple[Vec, tuple[str, ...], bool]]
+            if not self.move:
+                spots = [(r.pos, (), True) for r in idle]
+            elif robot_zones:  # halt: each robot holds its own place
+                spots = [
+                    legal_point(r.pos, self.zones, c, robot=r.id)
+                    for r, c in zip(idle, cats, strict=True)
+                ]
+            else:
+                spots = place_targets(
+                    [r.pos for r in idle], cats, self.zones, fixed=list(targets.values())
+                )
+            for r, (q, rules, found) in zip(idle, spots, strict=True):
+                holding[r.id] = Move(idle_role, r.pos, q, rules, r.id, found)
+        # The judgement: the coach's points, before legalisation.
+        if self.clean and not holding and not robot_zones:
+            out = LegalFrame(dict(self.moves), holding, [], [], tuple(self.zones), targets)
+            return _mirrored(out) if mirror else out
+        before = [Target(self.moves[key].coach, rid, key, cat == KEEPER) for rid, key, cat in order]
+        before += [
+            Target(m.coach, rid, idle_role, us.keeper_id == rid) for rid, m in holding.items()
+        ]
+        violations = check(world, before, self.play, zone_list=self.zones)
+        moved = any(m.moved for m in self.moves.values()) or any(m.moved for m in holding.values())
+        unresolved: list[Violation] = []
+        if violations or moved:
+            after = [
+                Target(self.moves[key].point, rid, key, cat == KEEPER) for rid, key, cat in order
+            ]
+            after += [
+                Target(m.point, rid, idle_role, us.keeper_id == rid) for rid, m in holding.items()
+            ]
+            unresolved = check(world, after, self.play, zone_list=self.zones)
+        out = LegalFrame(
+            dict(self.moves), holding, violations, unresolved, tuple(self.zones), targets
+        )
+        return _mirrored(out) if mirror else out
+
+
+def _mirror_violation(v: Violation) -> Violation:
+    return replace(v, point=v.point.mirrored())
+
+
+def _mirrored(f: LegalFrame) -> LegalFrame:
+    return LegalFrame(
+        {k: m.mirrored() for k, m in f.moves.items()},
+        {r: m.mirrored() for r, m in f.holding.items()},
+        [_mirror_violation(v) for v in f.violations],
+        [_mirror_violation(v) for v in f.unresolved],
+        tuple(z.mirrored() for z in f.zones),
+        {r: p.mirrored() for r, p in f.targets.items()},
+    )
