@@ -135,10 +135,11 @@ class Legalizer:
                 q, rules, found = p, (), True
             self.moves[key] = Move(key, p, q, rules, None, found)
             legal[key] = q
+        if not self.move or all(m.point is m.coach for m in self.moves.values()):
+            return a  # nothing moved
         if keeper_task is not None:
-            k = keeper_task
-            keeper_task = TaskInfo(k.key, k.role, legal[k.key], k.priority)
-        tasks = tuple(TaskInfo(t.key, t.role, legal[t.key], t.priority) for t in a.tasks)
+            keeper_task = _at(keeper_task, legal[keeper_task.key])
+        tasks = tuple(_at(t, legal[t.key]) for t in a.tasks)
         return replace(a, tasks=tasks, keeper_task=keeper_task)
 
     def finish(
@@ -171,7 +172,8 @@ class Legalizer:
             if key in by_key:
                 order.append((by_key[key], key, KICKER if key == kicker else FIELD))
         for rid, key, cat in order:
-            m = replace(self.moves[key], robot=rid)
+            m = self.moves[key]
+            m = Move(m.key, m.coach, m.point, m.rules, rid, m.found)
             if robot_zones and self.move:
                 q, rules, found = legal_point(m.point, self.zones, cat, robot=rid)
                 if "halt" in rules:  # nobody moves: the target is the robot's own place
@@ -223,6 +225,10 @@ class Legalizer:
             dict(self.moves), holding, violations, unresolved, tuple(self.zones), targets
         )
         return _mirrored(out) if mirror else out
+
+
+def _at(t: TaskInfo, point: Vec) -> TaskInfo:
+    return t if t.point == point else TaskInfo(t.key, t.role, point, t.priority)
 
 
 def _mirror_violation(v: Violation) -> Violation:

@@ -315,9 +315,7 @@ class Planner:
         if legal is not None:  # robot-specific rules, holding spots, the coach's violations
             lf = legal.finish(seen, assignment, self._playbook.idle_role, mirror)
             targets.update(lf.targets)
-            tasks = [
-                replace(t, point=lf.moves[t.key].point) if t.key in lf.moves else t for t in tasks
-            ]
+            tasks = [_at(t, lf.moves[t.key].point) if t.key in lf.moves else t for t in tasks]
         return FrameResult(
             team=self._team,
             situation=a.situation,
@@ -348,6 +346,11 @@ class Planner:
             unresolved=lf.unresolved,
             zones=lf.zones,
         )
+
+
+def _at(t: TaskInfo, point: Vec) -> TaskInfo:
+    """``t`` sent to ``point`` (``t`` itself when it is already there)."""
+    return t if t.point == point else TaskInfo(t.key, t.role, point, t.priority)
 
 
 def _restore(t: TaskInfo, mirror: bool) -> TaskInfo:

@@ -25,7 +25,9 @@ penalty (either)          ``penalty_line`` 1 m behind the ball; ``keeper_on_line
                           theirs; our kicker may approach (``ball_contact`` before start)
 their ball placement      ``placement_corridor`` 0.5 m from the ball-to-spot segment
 our ball placement        the placer (nearest the ball) may enter our defence area
-always (not at timeout)   ``our_defense_area`` for field players, ``field_margin``
+always (not at timeout)   ``our_defense_area`` for field players, ``field_margin``, and
+                          ``goal`` (not a rule: the goals' frames are in the way; our
+                          keeper may stand in our goal mouth)
 ========================  ============================================================
 
 Targets closer than two robot radii (``robot_overlap``) are also reported. Not checked here:
@@ -41,8 +43,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
 
-import numpy as np
-
 from .geometry import Vec
 from .inplay import PlayState
 from .shapes import (
@@ -56,6 +56,7 @@ from .shapes import (
     Shape,
     nearest_outside,
     place,
+    screen,
 )
 from .world import BALL_RADIUS, ROBOT_RADIUS, FieldGeometry, World
 
@@ -114,6 +115,12 @@ RULES: dict[str, Rule] = {
             "outside our defence area",
             "Field players stay fully outside their own defence area; only the keeper may be "
             "in it.",
+        ),
+        Rule(
+            "goal",
+            "not inside a goal",
+            "A robot cannot stand inside a goal, behind the goal line between the posts (not a "
+            "rule of the rulebook: the goal's frame is in the way).",
         ),
         Rule(
             "field_margin",
@@ -415,6 +422,17 @@ def _fixed_zones(f: FieldGeometry, rules: str | None) -> tuple[Zone, ...]:
             frozenset({FIELD}) if rules == "ball_placement_us" else PLAYERS,
         )
     )
+    g, gd = f.goal_width / 2, f.goal_depth
+    for sign in (-1.0, 1.0):  # the goals: the keeper may stand in our goal mouth
+        x0, x1 = (-hl - gd, -hl) if sign < 0 else (hl, hl + gd)
+        out.append(
+            Zone(
+                "goal",
+                Box(x0, x1, -g, g, r),
+                Box(x0, x1, -g, g),
+                PLAYERS if sign < 0 else ALL,
+            )
+        )
     out.append(
         Zone(
             "field_margin",
@@ -456,6 +474,7 @@ _WHAT = {
     "their_defense_area": "is {edge:.2f} m from their defence area; {cmd} needs 0.2 m",
     "our_defense_area": "is inside our defence area (a field player must stay fully outside)",
     "field_margin": "is beyond the field margin",
+    "goal": "is inside a goal",
     "kickoff_half": "is not in our half at the kick-off",
     "centre_circle": "is inside the centre circle at the kick-off",
     "ball_contact": "touches the ball before the kick",
@@ -533,37 +552,35 @@ def check(
         return []
     zs = zones(world, play) if zone_list is None else zone_list
     cats = categories(world, ts, play)
-    pts = np.array([t.point for t in ts], dtype=float).reshape(len(ts), 2)
-    xs, ys = pts[:, 0], pts[:, 1]
-    found: list[list[Violation]] = [[] for _ in ts]
-    for z in zs:
-        mask = np.array([z.applies(c, t.robot) for c, t in zip(cats, ts, strict=True)])
-        if not mask.any():
-            continue
-        d = z.shape.distances(xs, ys)
-        for i in np.flatnonzero((d < -1e-9) & mask):
-            t = ts[i]
-            depth = float(-d[i])
-            found[i].append(
-                Violation(z.rule, t.robot, t.key, t.point, depth, _message(z, t, depth, play))
-            )
-    out = [v for vs in found for v in vs]
-    if spacing and len(ts) > 1:
-        gaps = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
-        for i, j in zip(*np.nonzero(np.triu(gaps < SPACING - 1e-9, 1)), strict=True):
-            a, b, gap = ts[i], ts[j], float(gaps[i, j])
-            out.append(
-                Violation(
-                    "robot_overlap",
-                    b.robot,
-                    b.key,
-                    b.point,
-                    SPACING - gap,
-                    f"{_who(b)} is {gap:.2f} m from {_who(a)}; robots need "
-                    f"{SPACING:.2f} m [robot_overlap]",
-                    a.key,
+    tests = [(z, screen(z.shape)) for z in zs]
+    out: list[Violation] = []
+    for t, cat in zip(ts, cats, strict=True):
+        x, y = float(t.point[0]), float(t.point[1])
+        for z, inside in tests:
+            if inside(x, y) and z.applies(cat, t.robot):
+                depth = -z.shape.distance(x, y)
+                out.append(
+                    Violation(z.rule, t.robot, t.key, t.point, depth, _message(z, t, depth, play))
                 )
-            )
+    if spacing:
+        limit = SPACING - 1e-9
+        for j, b in enumerate(ts):
+            bx, by = b.point
+            for a in ts[:j]:
+                gap = math.hypot(a.point[0] - bx, a.point[1] - by)
+                if gap < limit:
+                    out.append(
+                        Violation(
+                            "robot_overlap",
+                            b.robot,
+                            b.key,
+                            b.point,
+                            SPACING - gap,
+                            f"{_who(b)} is {gap:.2f} m from {_who(a)}; robots need "
+                            f"{SPACING:.2f} m [robot_overlap]",
+                            a.key,
+                        )
+                    )
     return out
 
 
@@ -590,14 +607,9 @@ def place_targets(
         Per point ``(point, rules, found)`` as :func:`legal_point` gives them.
     """
     zs = [z for z in zone_list if z.robot is None]
-    applies = np.array([[c in z.who for c in categories] for z in zs], dtype=bool)
+    applies = [[c in z.who for c in categories] for z in zs]
     placed = place(
-        points,
-        [z.shape for z in zs],
-        gap=SPACING,
-        applies=applies.reshape(len(zs), len(points)),
-        fixed=fixed,
-        margin=margin,
+        points, [z.shape for z in zs], gap=SPACING, applies=applies, fixed=fixed, margin=margin
     )
     out = []
     for pl in placed:

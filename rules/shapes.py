@@ -21,11 +21,9 @@ or a crossing of two), not by sampling.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
-
-import numpy as np
 
 from .geometry import Vec
 
@@ -153,11 +151,15 @@ class Shape:
     def distance(self, x: float, y: float) -> float:
         raise NotImplementedError
 
-    def distances(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """:meth:`distance` of many points at once (arrays of x and y)."""
-        raise NotImplementedError
-
     def curves(self) -> tuple[Curve, ...]:
+        """The boundary's lines and circles (computed once per shape)."""
+        cached: tuple[Curve, ...] | None = self.__dict__.get("_curves_cache")
+        if cached is None:
+            cached = self._curves()
+            self.__dict__["_curves_cache"] = cached  # frozen fields stay untouched
+        return cached
+
+    def _curves(self) -> tuple[Curve, ...]:
         raise NotImplementedError
 
     def grown(self, d: float) -> Shape:
@@ -176,6 +178,14 @@ class Shape:
         """Whether ``p`` is inside (forbidden); the boundary itself is outside."""
         return self.distance(p[0], p[1]) < -TOL
 
+    def bounds(self) -> tuple[float, float, float, float] | None:
+        """A box (x0, x1, y0, y1) holding the whole forbidden region, or None if unbounded."""
+        return None
+
+    def core(self) -> tuple[float, float, float, float] | None:
+        """A box (x0, x1, y0, y1) wholly outside the forbidden region, or None."""
+        return None
+
 
 @dataclass(frozen=True, eq=True)
 class Disc(Shape):
@@ -189,11 +199,12 @@ class Disc(Shape):
     def distance(self, x: float, y: float) -> float:
         return math.hypot(x - self.cx, y - self.cy) - self.radius
 
-    def distances(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        return np.hypot(x - self.cx, y - self.cy) - self.radius
-
-    def curves(self) -> tuple[Curve, ...]:
+    def _curves(self) -> tuple[Curve, ...]:
         return (Circle(self.cx, self.cy, self.radius),)
+
+    def bounds(self) -> tuple[float, float, float, float] | None:
+        r = self.radius
+        return (self.cx - r, self.cx + r, self.cy - r, self.cy + r)
 
     def grown(self, d: float) -> Disc:
         return Disc(self.cx, self.cy, max(self.radius + d, 0.0))
@@ -229,15 +240,7 @@ class Capsule(Shape):
     def distance(self, x: float, y: float) -> float:
         return self._seg(x, y) - self.radius
 
-    def distances(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        dx, dy = self.bx - self.ax, self.by - self.ay
-        n2 = dx * dx + dy * dy
-        if n2 == 0:
-            return np.hypot(x - self.ax, y - self.ay) - self.radius
-        t = np.clip(((x - self.ax) * dx + (y - self.ay) * dy) / n2, 0.0, 1.0)
-        return np.hypot(x - self.ax - dx * t, y - self.ay - dy * t) - self.radius
-
-    def curves(self) -> tuple[Curve, ...]:
+    def _curves(self) -> tuple[Curve, ...]:
         r = self.radius
         out: list[Curve] = [Circle(self.ax, self.ay, r)]
         dx, dy = self.bx - self.ax, self.by - self.ay
@@ -248,6 +251,15 @@ class Capsule(Shape):
             out.append(Line(self.ax - uy * r, self.ay + ux * r, ux, uy))
             out.append(Line(self.ax + uy * r, self.ay - ux * r, ux, uy))
         return tuple(out)
+
+    def bounds(self) -> tuple[float, float, float, float] | None:
+        r = self.radius
+        return (
+            min(self.ax, self.bx) - r,
+            max(self.ax, self.bx) + r,
+            min(self.ay, self.by) - r,
+            max(self.ay, self.by) + r,
+        )
 
     def grown(self, d: float) -> Capsule:
         return Capsule(self.ax, self.ay, self.bx, self.by, max(self.radius + d, 0.0))
@@ -294,13 +306,7 @@ class Box(Shape):
             return math.hypot(max(qx, 0.0), max(qy, 0.0)) - self.radius
         return max(qx, qy) - self.radius
 
-    def distances(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        qx = np.abs(x - (self.x0 + self.x1) / 2) - (self.x1 - self.x0) / 2
-        qy = np.abs(y - (self.y0 + self.y1) / 2) - (self.y1 - self.y0) / 2
-        out = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
-        return out + np.minimum(np.maximum(qx, qy), 0.0) - self.radius
-
-    def curves(self) -> tuple[Curve, ...]:
+    def _curves(self) -> tuple[Curve, ...]:
         r = self.radius
         x0, x1, y0, y1 = self.x0, self.x1, self.y0, self.y1
         out: list[Curve] = [
@@ -312,6 +318,10 @@ class Box(Shape):
         if r > 0:
             out += [Circle(x0, y0, r), Circle(x0, y1, r), Circle(x1, y0, r), Circle(x1, y1, r)]
         return tuple(out)
+
+    def bounds(self) -> tuple[float, float, float, float] | None:
+        r = self.radius
+        return (self.x0 - r, self.x1 + r, self.y0 - r, self.y1 + r)
 
     def grown(self, d: float) -> Box:
         if d >= 0 or self.radius + d >= 0:
@@ -357,10 +367,7 @@ class HalfPlane(Shape):
     def distance(self, x: float, y: float) -> float:
         return self.offset - (self.nx * x + self.ny * y)
 
-    def distances(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        return self.offset - (self.nx * x + self.ny * y)
-
-    def curves(self) -> tuple[Curve, ...]:
+    def _curves(self) -> tuple[Curve, ...]:
         return (Line(self.nx * self.offset, self.ny * self.offset, -self.ny, self.nx),)
 
     def grown(self, d: float) -> HalfPlane:
@@ -401,11 +408,14 @@ class Outside(Shape):
     def distance(self, x: float, y: float) -> float:
         return -self.inner.distance(x, y)
 
-    def distances(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        return -self.inner.distances(x, y)
-
-    def curves(self) -> tuple[Curve, ...]:
+    def _curves(self) -> tuple[Curve, ...]:
         return self.inner.curves()
+
+    def core(self) -> tuple[float, float, float, float] | None:
+        inner = self.inner
+        if isinstance(inner, Box):  # the rectangle itself is inside the box, so legal here
+            return (inner.x0, inner.x1, inner.y0, inner.y1)
+        return None
 
     def grown(self, d: float) -> Outside:
         return Outside(self.inner.grown(-d))
@@ -432,11 +442,11 @@ class Both(Shape):
     def distance(self, x: float, y: float) -> float:
         return max(self.a.distance(x, y), self.b.distance(x, y))
 
-    def distances(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        return np.maximum(self.a.distances(x, y), self.b.distances(x, y))
-
-    def curves(self) -> tuple[Curve, ...]:
+    def _curves(self) -> tuple[Curve, ...]:
         return self.a.curves() + self.b.curves()
+
+    def bounds(self) -> tuple[float, float, float, float] | None:
+        return self.a.bounds() or self.b.bounds()
 
     def grown(self, d: float) -> Both:
         return Both(self.a.grown(d), self.b.grown(d))
@@ -481,7 +491,10 @@ def nearest_outside(p: Vec, shapes: Sequence[Shape], *, margin: float = 0.0) -> 
     lower = max(-d for d in ds if d < -TOL)  # every legal point is at least this far
 
     def legal(qx: float, qy: float, relevant: list[Shape]) -> bool:
-        return all(s.distance(qx, qy) >= -TOL for s in relevant)
+        for s in relevant:  # noqa: SIM110 (a plain loop: this is the solver's inner loop)
+            if s.distance(qx, qy) < -TOL:
+                return False
+        return True
 
     radius = max(2.0 * lower, lower + 0.1)
     while radius <= MAX_SEARCH:
@@ -544,12 +557,75 @@ class Placed:
         return bool(self.broken) or self.overlap
 
 
+def screen(shape: Shape) -> Callable[[float, float], bool]:
+    """A fast test of whether a point is inside ``shape``: a bounding-box check first, the
+    exact signed distance only for points it cannot rule out."""
+    dist = shape.distance
+    box = shape.bounds()
+    if box is not None:
+        x0, x1, y0, y1 = box
+
+        def inside_bounded(x: float, y: float) -> bool:
+            if x < x0 or x > x1 or y < y0 or y > y1:
+                return False
+            return dist(x, y) < -TOL
+
+        return inside_bounded
+    core = shape.core()
+    if core is not None:
+        c0, c1, c2, c3 = core
+
+        def inside_around(x: float, y: float) -> bool:
+            if c0 <= x <= c1 and c2 <= y <= c3:
+                return False
+            return dist(x, y) < -TOL
+
+        return inside_around
+    return lambda x, y: dist(x, y) < -TOL
+
+
+def _inside_pairs(
+    xy: list[tuple[float, float]],
+    shapes: Sequence[Shape],
+    applies: Sequence[Sequence[bool]] | None,
+) -> dict[int, list[int]]:
+    """Point index -> indices of the shapes it is inside (only points inside any)."""
+    bad: dict[int, list[int]] = {}
+    for k, sh in enumerate(shapes):
+        row = None if applies is None else applies[k]
+        dist = sh.distance
+        box = sh.bounds()
+        core = None if box is not None else sh.core()
+        for i, (x, y) in enumerate(xy):
+            if box is not None:
+                if x < box[0] or x > box[1] or y < box[2] or y > box[3]:
+                    continue
+            elif core is not None and core[0] <= x <= core[1] and core[2] <= y <= core[3]:
+                continue
+            if (row is None or row[i]) and dist(x, y) < -TOL:
+                bad.setdefault(i, []).append(k)
+    return bad
+
+
+def _any_close(xy: list[tuple[float, float]], fixed: list[tuple[float, float]], g2: float) -> bool:
+    """Whether two points (or a point and a fixed one) are closer than sqrt(g2)."""
+    everything = sorted([*fixed, *xy])
+    g = math.sqrt(g2)
+    for i, (x, y) in enumerate(everything):  # sweep along x: only near neighbours compare
+        for qx, qy in everything[i + 1 :]:
+            if qx - x >= g:
+                break
+            if (qx - x) ** 2 + (qy - y) ** 2 < g2:
+                return True
+    return False
+
+
 def place(
     points: Sequence[Vec],
     shapes: Sequence[Shape],
     *,
     gap: float = 0.0,
-    applies: np.ndarray | None = None,
+    applies: Sequence[Sequence[bool]] | None = None,
     fixed: Sequence[Vec] = (),
     margin: float = 0.0,
 ) -> list[Placed]:
@@ -564,63 +640,42 @@ def place(
         points: The points, in priority order.
         shapes: Keep-out shapes.
         gap: Least distance between two placed points (and from a fixed one).
-        applies: Optional boolean array (shapes x points): which shapes bind which point.
+        applies: Optional rows (one per shape) of one bool per point: which shapes bind which
+            point (default: all bind all).
         fixed: Points already taken.
         margin: Room beyond a boundary a moved point keeps.
 
     Returns:
         One :class:`Placed` per point, in order.
     """
-    n = len(points)
-    if n == 0:
-        return []
-    pts = np.array(points, dtype=float).reshape(n, 2)
-    xs, ys = pts[:, 0], pts[:, 1]
-    if shapes:
-        dist = np.stack([s.distances(xs, ys) for s in shapes])
-        bad: np.ndarray = dist < -TOL
-        if applies is not None:
-            bad &= applies
-    else:
-        bad = np.zeros((0, n), dtype=bool)
-    any_bad = np.asarray(bad.any(axis=0))
-    close = np.zeros((n, n), dtype=bool)
-    near_fixed = np.zeros(n, dtype=bool)
-    if gap > 0:
-        if n > 1:
-            d = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
-            close = d < gap - TOL
-        if fixed:
-            fx = np.array(fixed, dtype=float).reshape(len(fixed), 2)
-            df = np.hypot(fx[:, 0, None] - xs[None, :], fx[:, 1, None] - ys[None, :])
-            near_fixed = (df < gap - TOL).any(axis=0)
-    if not any_bad.any() and not near_fixed.any() and not np.triu(close, 1).any():
-        return [Placed(p) for p in points]  # the usual case: nothing to do
+    xy = [(float(p[0]), float(p[1])) for p in points]
+    bad = _inside_pairs(xy, shapes, applies)
+    g2 = (gap - TOL) ** 2 if gap > 0 else 0.0
+    fx = [(float(q[0]), float(q[1])) for q in fixed] if gap > 0 else []
+    if not bad and (gap <= 0 or not _any_close(xy, fx, g2)):
+        return [Placed(p) for p in points]  # the usual case: nothing to move
+    grown: list[Shape] | None = None
     out: list[Placed] = []
-    moved: list[int] = []
-    is_moved = [False] * n
-    close_rows = close.T.tolist()  # close_rows[i][j]: point j (placed before i) is too close
-    bad_cols = bad.T.tolist()
-    bad_any = any_bad.tolist()
-    fixed_near = near_fixed.tolist()
+    taken = list(fx)
     for i, p in enumerate(points):
-        row = close_rows[i]
-        overlap = fixed_near[i] or any(row[j] and not is_moved[j] for j in range(i))
-        if not overlap and moved and gap > 0:
-            x, y = p[0], p[1]
-            overlap = any(
-                math.hypot(out[j].point[0] - x, out[j].point[1] - y) < gap - TOL for j in moved
-            )
-        if not bad_any[i] and not overlap:
-            out.append(Placed(p))
-            continue
-        mine = [s for k, s in enumerate(shapes) if applies is None or applies[k, i]]
+        x, y = xy[i]
+        broken = tuple(bad.get(i, ()))
+        overlap = False
         if gap > 0:
-            mine += [Disc(q[0], q[1], gap) for q in fixed]
-            mine += [Disc(o.point[0], o.point[1], gap) for o in out]
-        q, found = nearest_outside(p, mine, margin=margin)
-        broken = tuple(k for k, b in enumerate(bad_cols[i]) if b)
+            for qx, qy in taken:
+                if (qx - x) ** 2 + (qy - y) ** 2 < g2:
+                    overlap = True
+                    break
+        if not broken and not overlap:
+            out.append(Placed(p))
+            taken.append((x, y))
+            continue
+        if grown is None:
+            grown = [sh.grown(margin) for sh in shapes] if margin else list(shapes)
+        mine = [sh for k, sh in enumerate(grown) if applies is None or applies[k][i]]
+        if gap > 0:
+            mine += [Disc(qx, qy, gap + margin) for qx, qy in taken]
+        q, found = nearest_outside(p, mine)
         out.append(Placed(q, broken, overlap, found))
-        moved.append(i)
-        is_moved[i] = True
+        taken.append((float(q[0]), float(q[1])))
     return out

@@ -63,32 +63,49 @@ def rules_broken(w: World, p: tuple[float, float], *, keeper: bool = False, play
 @pytest.mark.parametrize(
     ("referee", "expected"),
     [
-        ("stop", {"ball_distance", "their_defense_area", "our_defense_area", "field_margin"}),
+        (
+            "stop",
+            {"ball_distance", "their_defense_area", "our_defense_area", "field_margin", "goal"},
+        ),
         (
             "direct_free_them",
-            {"ball_distance", "their_defense_area", "our_defense_area", "field_margin"},
+            {"ball_distance", "their_defense_area", "our_defense_area", "field_margin", "goal"},
         ),
-        ("direct_free_us", {"their_defense_area", "our_defense_area", "field_margin"}),
-        ("normal_start", {"our_defense_area", "field_margin"}),
-        ("force_start", {"our_defense_area", "field_margin"}),
+        ("direct_free_us", {"their_defense_area", "our_defense_area", "field_margin", "goal"}),
+        ("normal_start", {"our_defense_area", "field_margin", "goal"}),
+        ("force_start", {"our_defense_area", "field_margin", "goal"}),
         (
             "prepare_kickoff_them",
-            {"kickoff_half", "centre_circle", "ball_distance", "our_defense_area", "field_margin"},
+            {
+                "kickoff_half",
+                "centre_circle",
+                "ball_distance",
+                "our_defense_area",
+                "field_margin",
+                "goal",
+            },
         ),
         (
             "prepare_kickoff_us",
-            {"kickoff_half", "centre_circle", "ball_contact", "our_defense_area", "field_margin"},
+            {
+                "kickoff_half",
+                "centre_circle",
+                "ball_contact",
+                "our_defense_area",
+                "field_margin",
+                "goal",
+            },
         ),
         (
             "prepare_penalty_them",
-            {"penalty_line", "keeper_on_line", "our_defense_area", "field_margin"},
+            {"penalty_line", "keeper_on_line", "our_defense_area", "field_margin", "goal"},
         ),
         (
             "prepare_penalty_us",
-            {"penalty_line", "ball_contact", "our_defense_area", "field_margin"},
+            {"penalty_line", "ball_contact", "our_defense_area", "field_margin", "goal"},
         ),
-        ("ball_placement_them", {"placement_corridor", "our_defense_area", "field_margin"}),
-        ("ball_placement_us", {"our_defense_area", "field_margin"}),
+        ("ball_placement_them", {"placement_corridor", "our_defense_area", "field_margin", "goal"}),
+        ("ball_placement_us", {"our_defense_area", "field_margin", "goal"}),
         ("timeout_us", set()),
         ("halt", {"halt"}),
     ],
@@ -102,7 +119,7 @@ def test_ball_in_play_lifts_the_set_piece_rules() -> None:
     w = world("direct_free_them", ball=(1.0, 1.0))
     assert "ball_distance" in {z.rule for z in zones(w)}
     played = PlayState.of("direct_free_them", ball_in_play=True)
-    assert {z.rule for z in zones(w, played)} == {"our_defense_area", "field_margin"}
+    assert {z.rule for z in zones(w, played)} == {"our_defense_area", "field_margin", "goal"}
     # the normal start after their kick-off keeps the kick-off positions
     pending = PlayState("normal_start", "prepare_kickoff_them", True)
     assert "centre_circle" in {z.rule for z in zones(world("normal_start"), pending)}
@@ -209,8 +226,17 @@ def test_our_ball_placement_lets_the_placer_into_our_defence_area() -> None:
 def test_field_margin() -> None:
     w = world("normal_start")
     edge = 4.5 + 0.3 - R
-    assert rules_broken(w, (edge + 0.01, 0.0)) == {"field_margin"}
-    assert not rules_broken(w, (edge - 0.01, 0.0))
+    assert rules_broken(w, (edge + 0.01, 2.0)) == {"field_margin"}
+    assert not rules_broken(w, (edge - 0.01, 2.0))
+
+
+def test_nobody_stands_inside_a_goal_but_our_keeper_may_in_ours() -> None:
+    w = world("normal_start")
+    assert rules_broken(w, (-4.6, 0.0)) == {"goal"}  # and not our_defense_area: behind the line
+    assert not rules_broken(w, (-4.6, 0.0), keeper=True)
+    assert rules_broken(w, (4.6, 0.3), keeper=True) == {"goal"}
+    assert not rules_broken(w, (-4.6, 0.5 + R + 0.01))  # beside the goal, behind the area
+    assert rules_broken(w, (-4.55, 1.0)) == {"our_defense_area"}
 
 
 def test_halt_nobody_moves() -> None:
