@@ -21,11 +21,13 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from dataclasses import field as dataclass_field
+from functools import lru_cache
 from numbers import Real
 from typing import Any, cast
 
 from .budget import sort_steps
 from .geometry import Vec
+from .shapes import Box, Capsule, Disc, HalfPlane, Outside, Shape, nearest_outside, place
 from .world import Ball, FieldGeometry, Robot, Team
 
 MAX_LIST = 10_000
@@ -752,3 +754,249 @@ def _mirror_y(p: Any) -> Vec:
 )
 def _side(p: Any) -> str:
     return "left" if _point(p, "p").y > 0 else "right"
+
+
+# --- keeping clear: shapes to stay out of, and the nearest points outside them ------------------
+# The SSL rules keep robots out of regions (the ball's circle, the defence areas, the placement
+# corridor, the other half at kick-off); these functions let a coach name such regions and find
+# the nearest point outside them, so that a playbook's points are legal by their own logic.
+# The shapes are those of rules.shapes (the rulebook's zones are made of the same ones).
+
+
+def _shapes(x: Any, arg: str) -> list[Shape]:
+    if x is None:
+        return []
+    if isinstance(x, Shape):
+        return [x]
+    if type(x) is list or type(x) is tuple:
+        for item in x:
+            if not isinstance(item, Shape):
+                raise FunctionError(
+                    f"expected shapes (circle(...), corridor(...), defense_area(...), "
+                    f"half_plane(...), off_field(...)) in '{arg}', got {show(item)}",
+                    arg,
+                )
+        return list(x)
+    raise FunctionError(f"expected a shape or a list of shapes for '{arg}', got {show(x)}", arg)
+
+
+def _length(x: Any, arg: str) -> float:
+    v = _num(x, arg)
+    if not math.isfinite(v) or v < 0:
+        raise FunctionError(f"'{arg}' must be a distance of 0 or more metres, got {v!r}", arg)
+    return float(v)
+
+
+@_register(
+    "circle(center, radius)",
+    "The disc of points closer than radius to center: a shape to keep out of (e.g. "
+    "circle(ball.pos, 0.5 + field.robot_radius)).",
+)
+def _circle(center: Any, radius: Any) -> Shape:
+    c = _point(center, "center")
+    return Disc(float(c.x), float(c.y), _length(radius, "radius"))
+
+
+@_register(
+    "corridor(a, b, width)",
+    "The points closer than width to the segment a-b (a stadium), e.g. the ball-placement "
+    "corridor corridor(ball.pos, placement, 0.6).",
+)
+def _corridor(a: Any, b: Any, width: Any) -> Shape:
+    pa, pb = _point(a, "a"), _point(b, "b")
+    return Capsule(float(pa.x), float(pa.y), float(pb.x), float(pb.y), _length(width, "width"))
+
+
+@_register(
+    "defense_area(side='ours', margin=0)",
+    "Our (or 'theirs') defence area grown by margin (corners rounded: every point of its edge "
+    "is margin from the area), as a shape.",
+    field=True,
+    choices={"side": SIDES},
+)
+def _defense_area_shape(f: FieldGeometry, side: Any, margin: Any) -> Shape:
+    return _area_shape(f, _side_sign(side), _length(margin, "margin"))
+
+
+@lru_cache(maxsize=64)
+def _area_shape(f: FieldGeometry, sgn: int, m: float) -> Shape:
+    """Cached: the shape (and its boundary curves) depends on the field and margin only."""
+    half = f.defense_width / 2
+    if sgn < 0:
+        return Box(-f.half_length, -f.half_length + f.defense_depth, -half, half, m)
+    return Box(f.half_length - f.defense_depth, f.half_length, -half, half, m)
+
+
+@_register(
+    "goal(side='ours', margin=0)",
+    "Our (or 'theirs') goal, from its goal line to its back, grown by margin, as a shape "
+    "(robots cannot stand in it).",
+    field=True,
+    choices={"side": SIDES},
+)
+def _goal_shape(f: FieldGeometry, side: Any, margin: Any) -> Shape:
+    return _goal_box(f, _side_sign(side), _length(margin, "margin"))
+
+
+@lru_cache(maxsize=64)
+def _goal_box(f: FieldGeometry, sgn: int, m: float) -> Shape:
+    g, hl = f.goal_width / 2, f.half_length
+    if sgn < 0:
+        return Box(-hl - f.goal_depth, -hl, -g, g, m)
+    return Box(hl, hl + f.goal_depth, -g, g, m)
+
+
+@_register(
+    "half_plane(point, normal)",
+    "The points beyond the line through point, on the side normal points to, as a shape: "
+    "half_plane((-0.13, 0), (1, 0)) is everything with x > -0.13.",
+)
+def _half_plane(point: Any, normal: Any) -> Shape:
+    p, n = _point(point, "point"), _vec(normal, "normal")
+    length = n.norm
+    if length == 0 or not math.isfinite(length):
+        raise FunctionError("the normal must be a non-zero vector", "normal")
+    nx, ny = n.x / length, n.y / length
+    return HalfPlane(nx, ny, nx * p.x + ny * p.y)
+
+
+@_register(
+    "off_field(margin=0)",
+    "Everything beyond the playing area grown by margin, as a shape: off_field(field.boundary "
+    "- field.robot_radius) is where a robot's centre cannot go.",
+    field=True,
+)
+def _off_field(f: FieldGeometry, margin: Any) -> Shape:
+    return _off_field_shape(f, float(_num(margin, "margin")))
+
+
+@lru_cache(maxsize=64)
+def _off_field_shape(f: FieldGeometry, m: float) -> Shape:
+    hx, hy = f.half_length + m, f.half_width + m
+    if hx <= 0 or hy <= 0:
+        raise FunctionError(f"margin {m!r} shrinks the field to nothing", "margin")
+    return Outside(Box(-hx, hx, -hy, hy))
+
+
+def _outside_work(args: Sequence[Any]) -> int:
+    shapes = args[1]
+    m = len(shapes) if type(shapes) in (list, tuple) else 1
+    return 1 + 8 * m * m  # at worst every pair of the shapes' boundary curves is crossed
+
+
+def _spread_work(args: Sequence[Any]) -> int:
+    points, avoid = args[0], args[2]
+    n = len(points) if type(points) in (list, tuple) else 1
+    m = len(avoid) if type(avoid) in (list, tuple) else 1
+    return 1 + n * m + n * (m + n) ** 2 // 8  # a check per point, a search per moved point
+
+
+@_register(
+    "outside(p, shapes)",
+    "The point nearest p that is outside every shape (a shape or a list of shapes; p itself if "
+    "it already is).",
+    work=_outside_work,
+)
+def _outside(p: Any, shapes: Any) -> Vec:
+    q = _point(p, "p")
+    found = nearest_outside(q, _shapes(shapes, "shapes"))
+    if not found[1]:
+        raise FunctionError("no point outside every shape was found near p", "shapes")
+    return new_vec(float(found[0][0]), float(found[0][1]))
+
+
+@_register(
+    "spread(points, gap, avoid=none)",
+    "The points in order, each moved to the nearest place at least gap from the points before "
+    "it and outside every shape of avoid (a point already there stays): earlier points keep "
+    "their places.",
+    work=_spread_work,
+)
+def _spread(points: Any, gap: Any, avoid: Any) -> list[Vec]:
+    pts = [_point(x, "points") for x in _list(points, "points")]
+    g = _length(gap, "gap")
+    placed = place(pts, _shapes(avoid, "avoid"), gap=g)
+    if not all(pl.found for pl in placed):
+        raise FunctionError("spread found no free place for a point", "points")
+    return [new_vec(float(pl.point[0]), float(pl.point[1])) for pl in placed]
+
+
+@_register(
+    "defense_line(p, offset=0, margin=0)",
+    "Where the ray from our goal centre toward p crosses the line margin from our defence area "
+    "(round at the corners), moved offset metres along that line (positive: toward positive y; "
+    "it ends at the goal line): defenders side by side without overlapping.",
+    field=True,
+)
+def _defense_line(f: FieldGeometry, p: Any, offset: Any, margin: Any) -> Vec:
+    q = _point(p, "p")
+    d = _num(offset, "offset")
+    m = _length(margin, "margin")
+    hl, depth, w = f.half_length, f.defense_depth, f.defense_width / 2
+    arc = math.pi / 2 * m
+    total = 2 * depth + 2 * arc + 2 * w
+    ux, uy = q.x + hl, q.y  # from the goal centre
+    if ux <= 0 and uy == 0:
+        s = total / 2
+    elif ux <= 0:
+        s = total if uy > 0 else 0.0
+    else:
+        s = _line_position(ux, uy, depth, w, m, arc)
+    s = min(max(s + d, 0.0), total)
+    x, y = _line_point(s, depth, w, m, arc)
+    return new_vec(x - hl, y)
+
+
+def _line_position(ux: float, uy: float, depth: float, w: float, m: float, arc: float) -> float:
+    """Arc length (from the goal line at negative y) where the ray (ux, uy) crosses the line."""
+    t = (depth + m) / ux  # the front edge
+    if abs(uy * t) <= w:
+        return depth + arc + (uy * t + w)
+    t = (w + m) / abs(uy)  # a side edge
+    if ux * t <= depth:
+        return ux * t if uy < 0 else 2 * depth + 2 * arc + 2 * w - ux * t
+    # a round corner: the ray leaves the circle of radius m about the area's corner
+    cy = math.copysign(w, uy)
+    b = ux * depth + uy * cy
+    c = depth * depth + cy * cy - m * m
+    n2 = ux * ux + uy * uy
+    t = (b + math.sqrt(max(b * b - n2 * c, 0.0))) / n2
+    a = math.atan2(uy * t - cy, ux * t - depth)
+    if uy < 0:
+        return depth + m * (a + math.pi / 2)
+    return depth + arc + 2 * w + m * a
+
+
+def _line_point(s: float, depth: float, w: float, m: float, arc: float) -> tuple[float, float]:
+    """The point at arc length s along the line (x measured from the goal line)."""
+    if s <= depth:
+        return s, -w - m
+    s -= depth
+    if s <= arc and m > 0:
+        a = s / m - math.pi / 2
+        return depth + m * math.cos(a), -w + m * math.sin(a)
+    s -= arc
+    if s <= 2 * w:
+        return depth + m, -w + s
+    s -= 2 * w
+    if s <= arc and m > 0:
+        a = s / m
+        return depth + m * math.cos(a), w + m * math.sin(a)
+    s -= arc
+    return depth - s, w + m
+
+
+@_register(
+    "index_of(list, item)",
+    "The position of item in the list (0 for the first; error if it is not there), e.g. a "
+    "for_each item's place in the list it came from.",
+)
+def _index_of(xs: Any, item: Any) -> int:
+    items = _list(xs, "list")
+    for i, x in enumerate(items):
+        if x is item:
+            return i
+    for i, x in enumerate(items):
+        if x == item:
+            return i
+    raise FunctionError(f"{show(item)} is not in the list", "item")

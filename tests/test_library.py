@@ -86,6 +86,16 @@ EXPECTED = [
     "project",
     "mirror_y",
     "side",
+    "circle",
+    "corridor",
+    "defense_area",
+    "goal",
+    "half_plane",
+    "off_field",
+    "outside",
+    "spread",
+    "defense_line",
+    "index_of",
 ]
 
 

@@ -95,8 +95,8 @@ def test_a_when_that_fails_on_some_worlds_is_reported() -> None:
 def test_parts_that_never_run_are_notes_not_errors() -> None:
     # A misspelt command (referee == 'stopp') is a load error now: never applies on purpose.
     text = SHIPPED.replace("when: referee == 'stop'", "when: referee == 'stop' and false").replace(
-        "      - role: clearer\n        at: (-0.8, 0)",
-        "      - role: clearer\n        when: ball.pos.x > 100\n        at: (-0.8, 0)",
+        "      - role: clearer\n        at: kickoff_them_spots[2]",
+        "      - role: clearer\n        when: ball.pos.x > 100\n        at: kickoff_them_spots[2]",
     )
     findings = lint_playbook(parse_playbook(text, filename="coach.yaml"))
     assert [f.severity for f in findings] == ["note", "note"]

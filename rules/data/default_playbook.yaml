@@ -3,6 +3,13 @@
 # The RoboCup 2017 task set of the STOx's 2018 ETDP (Defender, Ball Handler, Marker, Supporter,
 # Attacker, Distractor, Clearer) over every referee situation. Distances are metres; we always
 # defend the goal at negative x. Format: rules/README.md.
+#
+# Legal by its own logic: every point keeps the SSL rules (../shared/SSL-RULES.md; measured
+# from the robot's edge) with 4 cm to spare, and our robots 0.22 m apart, without relying on the
+# planner's safety net. Each situation lists its points in priority order and spreads them with
+# spread(..., gap, avoid=keep_out): a point already legal stays, one that is not moves to the
+# nearest legal place. `rolecall audit` and tests/test_legal_property.py check it on thousands of
+# random legal worlds.
 name: rolecall default playbook
 description: >
   The STOx 2018 task set. The keeper has its own task; every other available robot gets a task
@@ -71,16 +78,64 @@ define:
     by: dist(it, our_goal) + 0.5 * dist(it, ball.pos) + 4 * max(0, 0.4 - dist(it, ball.pos))
     margin: 0.3
 
-  keeper_spot: (our_goal.x + 0.15, clamp(ball.pos.y * 0.3, 0.1 - field.goal_width / 2, field.goal_width / 2 - 0.1))
+  # --- The rules, as shapes to keep out of (4 cm to spare; robots 0.22 m apart) ---------------
+  r: field.robot_radius
+  room: 0.04
+  gap: 2 * r + 0.04
+  ball_circle: circle(ball.pos, 0.5 + r + room)            # stop, their free kick and kick-off
+  our_area: defense_area(margin=r + room)                  # field players stay fully outside
+  their_band: defense_area(side='theirs', margin=0.2 + r + room)   # stop and free kicks
+  walls: off_field(margin=field.boundary - r - room)       # the field margin ...
+  goals: "[goal(margin=r + room), goal(side='theirs', margin=r + room), walls]"   # ... and the goals
+  placement_spot: "placement if placement != none else ball.pos"
+  placement_lane: corridor(ball.pos, placement_spot, 0.5 + r + room)
+  their_half: half_plane((-r - room, 0), (1, 0))          # kick-off: stay in our half ...
+  centre_circle: circle(field.center, field.center_radius + r + room)   # ... outside the circle
+  # 1 m behind the penalty ball (never leaving less than half a metre of field to stand on,
+  # should the ball be dragged off its mark)
+  behind_their_penalty: half_plane((min(ball.pos.x + 1 + r + room, field.half_length - 0.5), 0), (-1, 0))
+  behind_our_penalty: >
+    half_plane((max(ball.pos.x - 1 - r - room, field.defense_depth + 0.5 - field.half_length), 0), (1, 0))
+  # The shapes our field players keep out of, for the rules that hold now (rules_for is the
+  # command whose position rules hold: a set piece until the ball is in play).
+  keep_out: >
+    goals + ([ball_circle, our_area, their_band]
+    if rules_for in ['stop', 'direct_free_them', 'indirect_free_them']
+    else [our_area, their_band] if rules_for in ['direct_free_us', 'indirect_free_us']
+    else [their_half, centre_circle, ball_circle, our_area]
+    if rules_for in ['prepare_kickoff_them', 'prepare_kickoff_us']
+    else [behind_their_penalty, our_area] if rules_for == 'prepare_penalty_them'
+    else [behind_our_penalty, our_area] if rules_for == 'prepare_penalty_us'
+    else [placement_lane, our_area] if rules_for == 'ball_placement_them'
+    else [our_area])
 
-  # Shot line from our goal to the ball, and the defenders' spot where it leaves the defence area.
-  block_dir: "unit(ball.pos - our_goal) if dist(ball.pos, our_goal) > 0.01 else (1, 0)"
-  defense_spot: defense_edge(ball.pos, margin=0.2)
-  side_step: rotate(block_dir, 1.5708) * 0.13
+  # The keeper: where it is at halt (nobody moves); on the goal line between the posts at their
+  # penalty, else 15 cm in front of it,
+  # kept from the ball (stop, their free kick and kick-off), from the placement corridor, and
+  # out of our placer's way.
+  keeper_y: clamp(ball.pos.y * 0.3, 0.1 - field.goal_width / 2, field.goal_width / 2 - 0.1)
+  keeper_spot: >
+    (us.keeper.pos if us.keeper != none else our_goal) if rules_for == 'halt'
+    else (our_goal.x, keeper_y) if rules_for == 'prepare_penalty_them'
+    else outside((our_goal.x + 0.15, keeper_y),
+                 [ball_circle, walls]
+                 if rules_for in ['stop', 'direct_free_them', 'indirect_free_them', 'prepare_kickoff_them']
+                 else [placement_lane, walls] if rules_for == 'ball_placement_them'
+                 else [circle(placer_spot, gap), walls] if rules_for == 'ball_placement_us'
+                 else [walls])
+  # Every field player also keeps its distance from the keeper.
+  clear_of_keeper: keep_out + [circle(keeper_spot, gap)]
 
-  # Set pieces against us: the wall stands 0.65 m from the ball on the goal side (rule: 0.5 m).
-  wall_spot: clamp_field(toward(ball.pos, our_goal, 0.65), margin=-0.1)
-  clear_spot: clamp_field(lerp(ball.pos, our_goal, 0.45), margin=-0.2)
+  # Defenders on the line 0.2 m from our defence area, between ball and goal: one on the shot
+  # line (and one beside it), or two side by side; along the line, so they never overlap.
+  defense_spot: defense_line(ball.pos, 0, margin=0.2)
+  defense_next: defense_line(ball.pos, -gap, margin=0.2)
+  defense_left: defense_line(ball.pos, 0.13, margin=0.2)
+  defense_right: defense_line(ball.pos, -0.13, margin=0.2)
+
+  # Set pieces against us: the wall 0.65 m from the ball on the goal side (rule: 0.5 m).
+  wall_spot: toward(ball.pos, our_goal, 0.65)
+  clear_spot: lerp(ball.pos, our_goal, 0.45)
   press_spot: toward(ball.pos, our_goal, 0.15)
 
   # Our own attack.
@@ -91,6 +146,51 @@ define:
   attack_spot: (field.half_length - field.defense_depth - 0.6, far_y * field.defense_width * 0.3)
   distract_spot: (field.half_length - field.defense_depth - 0.5, -far_y * field.half_width * 0.65)
   outlet_spot: (clamp(ball.pos.x + 2.5, -1.0, field.half_length - field.defense_depth - 0.5), far_y * field.half_width * 0.6)
+
+  # Markers stand between their opponent and our goal (or the ball).
+  goal_side: map(threats, to=toward(it.pos, our_goal, 0.4))
+  ball_side_marks: map(threats, to=toward(it.pos, ball.pos, 0.4))
+
+  # Each situation's points in priority order, spread 0.22 m apart outside the shapes.
+  # Markers come last; a marker task finds its point by its opponent's place among the threats.
+  placement_us_spots: >
+    spread([placement_spot, defense_spot] + goal_side, gap,
+           avoid=clear_of_keeper + [circle(placer_spot, gap)])
+  placer_spot: outside(ball.pos, goals)                   # the placer may enter our area
+  placement_them_spots: spread([defense_left, defense_right] + goal_side, gap, avoid=clear_of_keeper)
+  kickoff_us_spots: >
+    spread([(-0.25, field.half_width * 0.5), (-0.25, -field.half_width * 0.5), defense_left, defense_right,
+            (-field.half_length * 0.45, field.half_width * 0.6), (-field.half_length * 0.45, -field.half_width * 0.6),
+            (-field.half_length * 0.45, field.half_width * 0.3), (-field.half_length * 0.45, -field.half_width * 0.3),
+            (-field.half_length * 0.45, 0)], gap,
+           avoid=clear_of_keeper + [circle(kick_spot, gap)])
+  # At their kick-off a marker covers its opponent from our side of the half-way line.
+  kickoff_marks: map(threats, to=(min(toward(it.pos, our_goal, 0.5).x, -0.25), toward(it.pos, our_goal, 0.5).y))
+  kickoff_them_spots: >
+    spread([defense_left, defense_right, (-0.8, 0)] + kickoff_marks, gap, avoid=clear_of_keeper)
+  penalty_us_spots: >
+    spread(map([1, -1, 2, -2, 3, -3, 4, -4, 5, -5], to=(ball.pos.x - 1.3, it * 0.45)), gap,
+           avoid=clear_of_keeper + [circle(kick_spot, gap)])
+  penalty_them_spots: >
+    spread(map([0, 1, -1, 2, -2, 3, -3, 4, -4, 5], to=(ball.pos.x + 1.3, it * 0.45)), gap,
+           avoid=clear_of_keeper)
+  free_kick_us_spots: >
+    spread([support_spot, attack_spot, distract_spot, defense_spot, support_spot_2] + goal_side, gap,
+           avoid=clear_of_keeper + [circle(kick_spot, gap)])
+  free_kick_them_spots: >
+    spread([wall_spot] + ball_side_marks[:2] + [clear_spot, defense_spot, defense_next]
+           + ball_side_marks[2:], gap, avoid=clear_of_keeper)
+  stop_spots: >
+    spread([wall_spot, defense_spot] + goal_side[:2] + [outlet_spot, defense_next] + goal_side[2:],
+           gap, avoid=clear_of_keeper)
+  attack_spots: >
+    spread([kick_spot, support_spot, attack_spot, support_spot_2, defense_left, defense_right,
+            distract_spot] + goal_side, gap, avoid=clear_of_keeper)
+  own_half_spots: >
+    spread([press_spot, clear_spot, defense_left, defense_right] + goal_side, gap, avoid=clear_of_keeper)
+  their_half_spots: >
+    spread([press_spot, outlet_spot, defense_spot, defense_next] + ball_side_marks, gap,
+           avoid=clear_of_keeper)
 
 situations:
   - name: halt
@@ -103,203 +203,207 @@ situations:
     when: referee == 'ball_placement_us'
     tasks:
       - role: ball_handler
-        at: ball.pos
+        at: placer_spot
       - role: supporter
         name: receiver
-        at: "placement if placement != none else ball.pos"
+        at: placement_us_spots[0]
       - role: defender
-        at: defense_spot
+        at: placement_us_spots[1]
       - role: marker
         for_each: threats
-        at: toward(it.pos, our_goal, 0.4)
+        at: placement_us_spots[2 + index_of(threats, it)]
 
   - name: ball_placement_them
-    description: They place the ball; we keep away and cover.
+    description: They place the ball; we keep 0.5 m from its corridor and cover.
     when: referee == 'ball_placement_them'
     tasks:
       - role: defender
-        at: defense_spot + side_step
+        at: placement_them_spots[0]
       - role: defender
-        at: defense_spot - side_step
+        at: placement_them_spots[1]
       - role: marker
         for_each: threats
-        at: toward(it.pos, our_goal, 0.4)
+        at: placement_them_spots[2 + index_of(threats, it)]
 
   - name: kickoff_us
-    when: referee == 'prepare_kickoff_us'
+    description: Our kick-off (and its normal start, until the ball is in play).
+    when: rules_for == 'prepare_kickoff_us'
     tasks:
       - role: ball_handler
-        at: (-0.2, 0)
+        at: kick_spot
       - role: attacker
-        at: (-0.25, field.half_width * 0.5)
+        at: kickoff_us_spots[0]
       - role: attacker
-        at: (-0.25, -field.half_width * 0.5)
+        at: kickoff_us_spots[1]
       - role: defender
-        at: defense_spot + side_step
+        at: kickoff_us_spots[2]
       - role: defender
-        at: defense_spot - side_step
+        at: kickoff_us_spots[3]
       - role: supporter
-        for_each: "[1, -1, 0.5, -0.5, 0]"
-        at: (-field.half_length * 0.45, it * field.half_width * 0.6)
+        for_each: "[4, 5, 6, 7, 8]"
+        key: it - 3
+        at: kickoff_us_spots[it]
 
   - name: kickoff_them
-    description: Their kick-off; we stay in our half and outside the centre circle.
-    when: referee == 'prepare_kickoff_them'
+    description: Their kick-off; we stay in our half and outside the centre circle, markers spread.
+    when: rules_for == 'prepare_kickoff_them'
     tasks:
       - role: defender
-        at: defense_spot + side_step
+        at: kickoff_them_spots[0]
       - role: defender
-        at: defense_spot - side_step
+        at: kickoff_them_spots[1]
       - role: clearer
-        at: (-0.8, 0)
+        at: kickoff_them_spots[2]
       - role: marker
         for_each: threats
-        at: (min(toward(it.pos, our_goal, 0.5).x, -0.7), toward(it.pos, our_goal, 0.5).y)
+        at: kickoff_them_spots[3 + index_of(threats, it)]
 
   - name: penalty_us
     description: Our penalty; the kicker at the ball, everybody else 1 m behind it.
-    when: referee == 'prepare_penalty_us'
+    when: rules_for == 'prepare_penalty_us'
     tasks:
       - role: ball_handler
         at: kick_spot
       - role: supporter
-        for_each: "[1, -1, 2, -2, 3, -3, 4, -4, 5, -5]"
-        at: (ball.pos.x - 1.3, it * 0.45)
+        for_each: range(10)
+        key: "[1, -1, 2, -2, 3, -3, 4, -4, 5, -5][it]"
+        at: penalty_us_spots[it]
 
   - name: penalty_them
-    description: Their penalty; everybody but our keeper 1 m behind the ball, ready for a rebound.
-    when: referee == 'prepare_penalty_them'
+    description: Their penalty; our keeper on the line, everybody else 1 m behind the ball.
+    when: rules_for == 'prepare_penalty_them'
     tasks:
       - role: clearer
-        at: (ball.pos.x + 1.3, 0)
+        at: penalty_them_spots[0]
       - role: defender
-        for_each: "[1, -1, 2, -2, 3, -3, 4, -4, 5]"
-        at: (ball.pos.x + 1.3, it * 0.45)
+        for_each: "[1, 2, 3, 4, 5, 6, 7, 8, 9]"
+        key: "[1, -1, 2, -2, 3, -3, 4, -4, 5][it - 1]"
+        at: penalty_them_spots[it]
 
   - name: attack_free_kick
     description: Our free kick (the paper's Fig. 3, yellow); the distractor pulls markers away.
-    when: referee in ['direct_free_us', 'indirect_free_us']
+    when: rules_for in ['direct_free_us', 'indirect_free_us']
     tasks:
       - role: ball_handler
         at: kick_spot
       - role: supporter
-        at: support_spot
+        at: free_kick_us_spots[0]
       - role: attacker
-        at: attack_spot
+        at: free_kick_us_spots[1]
       - role: distractor
-        at: distract_spot
+        at: free_kick_us_spots[2]
       - role: defender
-        at: defense_spot
+        at: free_kick_us_spots[3]
       - role: supporter
-        at: support_spot_2
+        at: free_kick_us_spots[4]
       - role: marker
         for_each: threats
-        at: toward(it.pos, our_goal, 0.4)
+        at: free_kick_us_spots[5 + index_of(threats, it)]
 
   - name: defend_free_kick
     description: Their free kick (Fig. 3, blue; Fig. 6 start); a wall, markers on the pass lanes.
-    when: referee in ['direct_free_them', 'indirect_free_them']
+    when: rules_for in ['direct_free_them', 'indirect_free_them']
     tasks:
       - role: ball_handler
-        at: wall_spot
+        at: free_kick_them_spots[0]
       - role: marker
         for_each: threats[:2]
-        at: toward(it.pos, ball.pos, 0.35)
+        at: free_kick_them_spots[1 + index_of(threats, it)]
       - role: clearer
-        at: clear_spot
+        at: free_kick_them_spots[min(2, len(threats)) + 1]
       - role: defender
-        at: defense_spot
+        at: free_kick_them_spots[min(2, len(threats)) + 2]
       - role: defender
-        at: defense_spot - side_step
+        at: free_kick_them_spots[min(2, len(threats)) + 3]
       - role: marker
         for_each: threats[2:]
-        at: toward(it.pos, ball.pos, 0.35)
+        at: free_kick_them_spots[4 + index_of(threats, it)]
 
   - name: stop
     description: Stopped game; keep 0.5 m from the ball and cover.
     when: referee == 'stop'
     tasks:
       - role: ball_handler
-        at: wall_spot
+        at: stop_spots[0]
       - role: defender
-        at: defense_spot
+        at: stop_spots[1]
       - role: marker
         for_each: threats[:2]
-        at: toward(it.pos, our_goal, 0.4)
+        at: stop_spots[2 + index_of(threats, it)]
       - role: supporter
-        at: outlet_spot
+        at: stop_spots[min(2, len(threats)) + 2]
       - role: defender
-        at: defense_spot - side_step
+        at: stop_spots[min(2, len(threats)) + 3]
       - role: marker
         for_each: threats[2:]
-        at: toward(it.pos, our_goal, 0.4)
+        at: stop_spots[4 + index_of(threats, it)]
 
   - name: attack
     description: Open play with the ball; the back line stays, the front grows as the ball goes up.
     when: possession == 'us'
     tasks:
       - role: ball_handler
-        at: kick_spot
+        at: attack_spots[0]
       - role: supporter
-        at: support_spot
+        at: attack_spots[1]
       - role: marker
         for_each: threats[:1]
         when: zone == 'back'
-        at: toward(it.pos, our_goal, 0.4)
+        at: attack_spots[7 + index_of(threats, it)]
       - role: attacker
         name: attacker       # one key for both attacker lines: the robot keeps it as zone changes
         when: zone == 'middle'
-        at: attack_spot
+        at: attack_spots[2]
       - role: supporter
         when: zone == 'front'
-        at: support_spot_2
+        at: attack_spots[3]
       - role: defender
-        at: defense_spot + side_step
+        at: attack_spots[4]
       - role: defender
-        at: defense_spot - side_step
+        at: attack_spots[5]
       - role: attacker
         name: attacker
         when: zone != 'middle'
-        at: attack_spot
+        at: attack_spots[2]
       - role: distractor
-        at: distract_spot
+        at: attack_spots[6]
       - role: marker
         for_each: threats[1:]
-        at: toward(it.pos, our_goal, 0.4)
+        at: attack_spots[7 + index_of(threats, it)]
 
   - name: defend_own_half
     description: Open play, ball not ours, in our half; press the ball, clear, close the goal.
     when: ball_half == 'ours'
     tasks:
       - role: ball_handler
-        at: press_spot
+        at: own_half_spots[0]
       - role: clearer
-        at: clear_spot
+        at: own_half_spots[1]
       - role: marker
         for_each: threats[:1]
-        at: toward(it.pos, our_goal, 0.4)
+        at: own_half_spots[4 + index_of(threats, it)]
       - role: defender
-        at: defense_spot + side_step
+        at: own_half_spots[2]
       - role: defender
-        at: defense_spot - side_step
+        at: own_half_spots[3]
       - role: marker
         for_each: threats[1:]
-        at: toward(it.pos, our_goal, 0.4)
+        at: own_half_spots[4 + index_of(threats, it)]
 
   - name: defend_their_half
     description: Open play, ball not ours, in their half; press high, mark, keep an outlet.
     tasks:
       - role: ball_handler
-        at: press_spot
+        at: their_half_spots[0]
       - role: marker
         for_each: threats[:2]
-        at: toward(it.pos, ball.pos, 0.4)
+        at: their_half_spots[4 + index_of(threats, it)]
       - role: defender
-        at: defense_spot
+        at: their_half_spots[2]
       - role: supporter
-        at: outlet_spot
+        at: their_half_spots[1]
       - role: marker
         for_each: threats[2:]
-        at: toward(it.pos, ball.pos, 0.4)
+        at: their_half_spots[4 + index_of(threats, it)]
       - role: defender
-        at: defense_spot - side_step
+        at: their_half_spots[3]
