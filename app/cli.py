@@ -1,4 +1,4 @@
-"""The ``rolecall`` command line: serve, check, analyze, lint, bench."""
+"""The ``rolecall`` command line: serve, check, analyze, lint, audit, bench."""
 
 from __future__ import annotations
 
@@ -293,6 +293,39 @@ def cmd_import_snapshot(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_audit(args: argparse.Namespace) -> int:
+    from ..rules.audit import DEFAULT_OUTPUT, audit, format_report, print_progress, worst_scenario
+    from ..rules.scenario import atomic_write
+
+    try:
+        playbook = _load_rules(args.rules)
+    except RuleError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    if args.worlds < 1:
+        print("error: --worlds must be at least 1", file=sys.stderr)
+        return 2
+    report = audit(
+        playbook,
+        seed=args.seed,
+        per_command=args.worlds,
+        team=args.team,
+        progress=None if args.quiet else print_progress,
+    )
+    print(format_report(report, name=args.rules or "the shipped playbook"))
+    text = worst_scenario(report, rules=args.rules)
+    if text is not None and args.out != "-":
+        out = Path(args.out or DEFAULT_OUTPUT)
+        try:
+            atomic_write(out, text)
+        except OSError as exc:
+            print(f"error: cannot write {out}: {exc.strerror}", file=sys.stderr)
+            return 1
+        rules = f" --rules {args.rules}" if args.rules else ""
+        print(f"worst example written to {out} (rolecall check{rules} {out})")
+    return 0 if report.violations == 0 and not report.errors else 1
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     if args.browser:
         from . import browser_bench
@@ -438,6 +471,28 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--no-expect", action="store_true", help="write the world only, no expect:")
     p.set_defaults(func=cmd_import_snapshot)
+    p = sub.add_parser("audit", help="SSL-rule violations of a playbook on random legal worlds")
+    p.add_argument("--rules", help="rules file (default: the shipped playbook)")
+    p.add_argument(
+        "--worlds",
+        type=int,
+        default=125,
+        metavar="N",
+        help="worlds per command and division (default 125: 6,000 worlds in all)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
+    p.add_argument(
+        "--team", choices=("us", "them"), default="us", help="whose analyzer (default us)"
+    )
+    p.add_argument(
+        "-o",
+        "--out",
+        metavar="FILE",
+        help="where to write the worst example as a scenario (default ./audit-worst.yaml; "
+        "'-' writes nothing)",
+    )
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=cmd_audit)
 
     p = sub.add_parser("bench", help="benchmark tables: solver and full frame")
     p.add_argument("--quick", action="store_true", help="fewer repeats, no 1000x1000")

@@ -62,13 +62,17 @@ from .world_edits import (
 
 
 def expectation(result: FrameResult) -> dict[str, Any]:
-    """The ``expect:`` block pinning a frame: situation, tasks per role, roles per robot."""
+    """The ``expect:`` block pinning a frame: situation, tasks per role, roles per robot, and
+    ``legal: false`` when the rules' own points break an SSL rule (so the test says so)."""
     counts = Counter(t.role for t in result.tasks)
-    return {
+    out: dict[str, Any] = {
         "situation": result.situation,
         "tasks": dict(sorted(counts.items())),
         "roles": {int(k): str(v) for k, v in sorted(result.roles.items())},
     }
+    if result.violations:
+        out["legal"] = False
+    return out
 
 
 class Session:

@@ -245,6 +245,37 @@ def compare(
         fail("switched", f"switched: expected {str(exp.switched).lower()}, but {why}")
     for err in frame.errors:
         out.append(Failure(err.location, _error_text(err), "error"))
+    out += _legality(frame, exp)
+    return out
+
+
+MAX_VIOLATIONS = 8
+"""Illegal targets listed per expectation; the rest are counted."""
+
+
+def _legality(frame: FrameResult, exp: Expectation) -> list[Failure]:
+    """``legal:`` (true unless stated): the coach's points, before legalisation, break no rule."""
+    loc = exp.key_locs.get("legal", exp.loc)
+    vs = frame.violations
+    if exp.legal is False:
+        if vs:
+            return []
+        return [
+            Failure(
+                loc, "legal: expected an illegal frame (legal: false), but no point breaks a rule"
+            )
+        ]
+    out = [
+        Failure(loc, f"illegal target (before legalisation): {v.message}")
+        for v in vs[:MAX_VIOLATIONS]
+    ]
+    if len(vs) > MAX_VIOLATIONS:
+        rules = sorted({v.rule for v in vs[MAX_VIOLATIONS:]})
+        out.append(
+            Failure(
+                loc, f"... and {len(vs) - MAX_VIOLATIONS} more illegal targets ({', '.join(rules)})"
+            )
+        )
     return out
 
 

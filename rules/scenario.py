@@ -65,6 +65,7 @@ EXPECT_KEYS = frozenset(
         "tolerance",
         "held",
         "switched",
+        "legal",
     }
 )
 SEQUENCE_ONLY_KEYS = ("held", "switched")
@@ -96,6 +97,8 @@ class Expectation:
             optimum this frame (None: not checked).
         switched: In a sequence, whether the roles changed to the optimum this frame, giving
             up held pairs (None: not checked).
+        legal: ``True``/None: the coach's points must break no SSL rule (judged before
+            legalisation); ``False``: the scenario means to show an illegal frame.
     """
 
     team: str
@@ -110,6 +113,7 @@ class Expectation:
     tolerance: float | None = None
     held: bool | None = None
     switched: bool | None = None
+    legal: bool | None = None
 
     @property
     def point_tolerance(self) -> float:
@@ -133,6 +137,8 @@ class Expectation:
             value = getattr(self, name)
             if value is not None:
                 out[name] = value
+        if self.legal is not None:
+            out["legal"] = self.legal
         return out
 
 
@@ -572,6 +578,7 @@ def _parse_expect(node: YNode, *, in_sequence: bool = False) -> tuple[Expectatio
             tolerance=tolerance,
             held=flags.get("held"),
             switched=flags.get("switched"),
+            legal=_bool(m.get("legal"), "expect.legal") if "legal" in m else None,
         ),
     )
 
@@ -826,6 +833,8 @@ def _expect_lines(block: dict[str, Any]) -> list[str]:
     for key in SEQUENCE_ONLY_KEYS:
         if block.get(key) is not None:
             out.append(f"{key}: {'true' if block[key] else 'false'}")
+    if block.get("legal") is not None:
+        out.append(f"legal: {'true' if block['legal'] else 'false'}")
     return out or ["{}"]
 
 

@@ -221,7 +221,10 @@ def test_analyze_fails_on_rule_errors_and_lists_the_failing_task(tmp_path: Path)
 
 
 def test_analyze_json_gives_the_optimum_when_hysteresis_holds_another() -> None:
-    r = rolecall("analyze", str(SCENARIOS / "fig6_sequence.yaml"), "--json")
+    # The playbook before the rulebook holds its roles in frame 2 of the Fig. 6 play (the
+    # shipped one switches there: its clearer no longer stands on the defenders).
+    old = str(ROOT / "tests" / "data" / "old_playbook.yaml")
+    r = rolecall("analyze", "--rules", old, str(SCENARIOS / "fig6_sequence.yaml"), "--json")
     assert r.returncode == 0, r.stderr
     seq = load_scenario(SCENARIOS / "fig6_sequence.yaml")
     held = [(i, rec) for i, rec in enumerate(json.loads(r.stdout)) if rec["hysteresis"] == "held"]
@@ -273,7 +276,12 @@ def test_check_uses_the_rules_each_scenario_names_and_groups_by_them(tmp_path: P
     corner.write_text(CORNER_RULES.replace("'0.15'", "0.15"))
     tests = tmp_path / "tests"
     tests.mkdir()
-    named = "rules: ../rules/corner.yaml\n" + CORNER_WORLD + "expect: {situation: corner}\n"
+    # The corner rules put their defender 0.15 m from the ball: an illegal frame, said so.
+    named = (
+        "rules: ../rules/corner.yaml\n"
+        + CORNER_WORLD
+        + "expect: {situation: corner, legal: false}\n"
+    )
     (tests / "corner.yaml").write_text(named)
     (tests / "fig6.yaml").write_text((SCENARIOS / "fig6_moment_1.yaml").read_text())
     r = rolecall("check", str(tests))
@@ -289,7 +297,7 @@ def test_check_uses_the_rules_each_scenario_names_and_groups_by_them(tmp_path: P
     r = rolecall("check", "--rules", str(ROOT / "rules/data/default_playbook.yaml"), str(tests))
     assert r.returncode == 1
     assert r.stdout.startswith(
-        f"{tests / 'corner.yaml'}:{where(named, 'corner}')}: expect: unknown situation 'corner'"
+        f"{tests / 'corner.yaml'}:{where(named, 'corner,')}: expect: unknown situation 'corner'"
     ), r.stdout
     assert "expected corner, got" not in r.stdout
     # A rules file that is not there: located at the scenario's rules: key.
