@@ -28,6 +28,7 @@ from .rulebook import (
     check,
     has_kicker,
     legal_point,
+    no_rules,
     place_targets,
     zones,
 )
@@ -125,7 +126,7 @@ class Legalizer:
             keys.append(t.key)
             points.append(t.point)
             cats.append(KICKER if t.key == kicker else FIELD)
-        placed = place_targets(points, cats, self.zones)
+        placed = place_targets(points, cats, self.zones, spacing=not no_rules(self.play))
         # With nothing to move, the coach's task points break no rule (judged again, with
         # the idle robots, in finish() only when there are any).
         self.clean = not any(rules for _, rules, _ in placed)
@@ -198,7 +199,11 @@ class Legalizer:
                 ]
             else:
                 spots = place_targets(
-                    [r.pos for r in idle], cats, self.zones, fixed=list(targets.values())
+                    [r.pos for r in idle],
+                    cats,
+                    self.zones,
+                    fixed=list(targets.values()),
+                    spacing=not no_rules(self.play),
                 )
             for r, (q, rules, found) in zip(idle, spots, strict=True):
                 holding[r.id] = Move(idle_role, r.pos, q, rules, r.id, found)

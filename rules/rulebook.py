@@ -443,6 +443,11 @@ def _fixed_zones(f: FieldGeometry, rules: str | None) -> tuple[Zone, ...]:
     return tuple(out)
 
 
+def no_rules(play: PlayState) -> bool:
+    """Whether no position rule holds at all (a timeout: robots may be handled anywhere)."""
+    return play.rules_for in ("timeout_us", "timeout_them")
+
+
 def has_kicker(play: PlayState) -> bool:
     """Whether the rules of ``play`` let one of our robots (the one nearest the ball) approach
     it: our kick-off, our penalty, our ball placement."""
@@ -540,7 +545,8 @@ def check(
             overlap is reported on the later target of the two.
         play: Which command's rules hold (default: the world's command alone).
         zone_list: The zones, if already computed by :func:`zones`.
-        spacing: Also report targets closer than two robot radii.
+        spacing: Also report targets closer than two robot radii (not at a timeout, when no
+            position rule holds).
 
     Returns:
         The violations, target by target.
@@ -562,7 +568,7 @@ def check(
                 out.append(
                     Violation(z.rule, t.robot, t.key, t.point, depth, _message(z, t, depth, play))
                 )
-    if spacing:
+    if spacing and not no_rules(play):
         limit = SPACING - 1e-9
         for j, b in enumerate(ts):
             bx, by = b.point
@@ -591,6 +597,7 @@ def place_targets(
     *,
     fixed: Sequence[Vec] = (),
     margin: float = LEGAL_MARGIN,
+    spacing: bool = True,
 ) -> list[tuple[Vec, tuple[str, ...], bool]]:
     """Legal points for many targets at once, in priority order, kept :data:`SPACING` apart.
 
@@ -602,6 +609,7 @@ def place_targets(
         zone_list: The zones (from :func:`zones`).
         fixed: Points already taken, which every point keeps :data:`SPACING` from.
         margin: Room kept beyond a boundary a point is moved to.
+        spacing: Keep the points :data:`SPACING` apart (False: only the zones).
 
     Returns:
         Per point ``(point, rules, found)`` as :func:`legal_point` gives them.
@@ -609,7 +617,12 @@ def place_targets(
     zs = [z for z in zone_list if z.robot is None]
     applies = [[c in z.who for c in categories] for z in zs]
     placed = place(
-        points, [z.shape for z in zs], gap=SPACING, applies=applies, fixed=fixed, margin=margin
+        points,
+        [z.shape for z in zs],
+        gap=SPACING if spacing else 0.0,
+        applies=applies,
+        fixed=fixed,
+        margin=margin,
     )
     out = []
     for pl in placed:

@@ -247,6 +247,13 @@ def _rng(seed: int, division: str, label: str, index: int) -> random.Random:
     return random.Random(f"rolecall-sampling:{seed}:{division}:{label}:{index}")
 
 
+def sample_frame(seed: int, division: str | FieldGeometry, case: Case) -> Sample:
+    """One random legal world for one case (see :func:`cases`) and division."""
+    f = _field(division)
+    rng = random.Random(f"rolecall-sampling-one:{seed}:{f.name}:{case.label}")
+    return Sample(_world(rng, f, case), case.play, case.label, f.name)
+
+
 def sample_frames(
     seed: int = 0,
     per_command: int = 10,

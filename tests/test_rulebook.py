@@ -255,6 +255,13 @@ def test_overlapping_targets_are_reported_on_the_later_one() -> None:
     assert check(w, [a, Target(Vec(0.18, 0.0), 2, "d")]) == []
 
 
+def test_at_a_timeout_no_position_rule_holds() -> None:
+    w = world("timeout_them")
+    a, b = Target(Vec(0.0, 0.0), 1, "a"), Target(Vec(0.05, 0.0), 2, "b")
+    assert check(w, [a, b]) == []
+    assert len(check(world("normal_start"), [a, b])) == 1
+
+
 def test_division_a_geometry() -> None:
     w = world("normal_start", field=DIVISION_A)
     assert rules_broken(w, (-6.0 + 1.8 + 0.05, 1.0)) == {"our_defense_area"}
