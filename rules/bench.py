@@ -132,7 +132,7 @@ def format_cost_models(rows: list[tuple[str, float, float, float]]) -> str:
 
 def measure(
     playbook: Playbook, *, frames: int = 400, seed: int = 7
-) -> list[tuple[str, float, float, float, float]]:
+) -> list[tuple[str, float, float, float, float, float]]:
     """Median and 90th-percentile µs per frame for each referee situation.
 
     The frames with and without the rulebook (:mod:`rules.rulebook`: zones, judging the
@@ -140,7 +140,7 @@ def measure(
 
     Returns:
         Rows ``(referee, analyze µs, frame µs without the rulebook, frame µs with it (median),
-        frame µs with it (p90))``.
+        frame µs with it (p90), the rulebook's µs (median of the per-frame differences))``.
     """
     rows = []
     for referee in REFEREES:
@@ -148,24 +148,24 @@ def measure(
         worlds = [random_world(rng, referee)]
         for _ in range(frames - 1):
             worlds.append(jitter(worlds[-1], rng, 0.02))
-        state = DecisionState()
-        t_an = []
-        for w in worlds:
-            t0 = time.perf_counter()
-            analyze(playbook, w, state=state)
-            t_an.append(time.perf_counter() - t0)
-        planner = Planner(playbook)
-        bare = Planner(playbook, rulebook=False)
         if referee.startswith("ball_placement"):  # a placement point across the field
             worlds = [replace(w, placement=Vec(-w.ball.pos.x, w.ball.pos.y)) for w in worlds]
-        t_full, t_bare = [], []
-        for w in worlds:
+        state = DecisionState()
+        planner = Planner(playbook)
+        bare = Planner(playbook, rulebook=False)
+        t_an, t_full, t_bare, t_rule = [], [], [], []
+        for w in worlds:  # the three alternate, so that the machine's load hits them alike
             t0 = time.perf_counter()
-            bare.step(w)
+            analyze(playbook, w, state=state)
             t1 = time.perf_counter()
+            bare.step(w)
+            t2 = time.perf_counter()
             planner.step(w)
-            t_full.append(time.perf_counter() - t1)
-            t_bare.append(t1 - t0)
+            t3 = time.perf_counter()
+            t_an.append(t1 - t0)
+            t_bare.append(t2 - t1)
+            t_full.append(t3 - t2)
+            t_rule.append((t3 - t2) - (t2 - t1))
         t_full.sort()
         rows.append(
             (
@@ -174,26 +174,27 @@ def measure(
                 statistics.median(t_bare) * 1e6,
                 statistics.median(t_full) * 1e6,
                 t_full[int(0.9 * len(t_full))] * 1e6,
+                statistics.median(t_rule) * 1e6,
             )
         )
     return rows
 
 
-def format_table(rows: list[tuple[str, float, float, float, float]]) -> str:
+def format_table(rows: list[tuple[str, float, float, float, float, float]]) -> str:
     lines = [
         "Full frame, default playbook, Division A, 11 robots a side (keeper outside assignment)",
         f"{'situation (referee)':<24}{'analyze µs':>12}{'no rulebook':>13}{'frame µs':>10}"
         f"{'frame p90 µs':>14}{'rulebook µs':>13}{'of 1 ms':>9}",
     ]
-    for referee, an, bare, full, p90 in rows:
+    for referee, an, bare, full, p90, rule in rows:
         lines.append(
             f"{referee:<24}{an:>12.0f}{bare:>13.0f}{full:>10.0f}{p90:>14.0f}"
-            f"{full - bare:>13.0f}{full / 1000:>9.0%}"
+            f"{rule:>13.0f}{full / 1000:>9.0%}"
         )
     lines.append(
         "frame = analyze + legal points (rulebook) + cost matrix + minimax assignment + "
-        "hysteresis + judging (Planner.step); no rulebook = the same frame without the rulebook, "
-        "on the same worlds, alternating."
+        "hysteresis + judging (Planner.step); no rulebook = the same frame without the rulebook; "
+        "rulebook = median per-frame difference. The three alternate on the same worlds."
     )
     return "\n".join(lines)
 
