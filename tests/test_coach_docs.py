@@ -150,7 +150,7 @@ situations:
       - role: ball_handler
         at: toward(ball.pos, field.our_goal, 0.65)
       - role: defender
-        at: defense_edge(ball.pos)
+        at: defense_edge(ball.pos, margin=0.1)
 """
 
 
@@ -164,14 +164,14 @@ def test_the_minimax_worked_example_holds() -> None:
     ]
     # The numbers in the table.
     robots = [Vec(-2.5, 0), Vec(-2, 2.5)]
-    wall, defend = Vec(-2, 0), Vec(-3.5, 0)
+    wall, defend = Vec(-2, 0), Vec(-3.4, 0)
     cost = np.array([[r.dist(wall), r.dist(defend)] for r in robots])
     near_to_wall = (cost[0, 0], cost[1, 1])
     far_to_wall = (cost[0, 1], cost[1, 0])
-    for (a, b), longest, total in ((near_to_wall, 2.92, 3.42), (far_to_wall, 2.50, 3.50)):
+    for (a, b), longest, total in ((near_to_wall, 2.87, 3.37), (far_to_wall, 2.50, 3.40)):
         assert round(max(a, b), 2) == longest and round(a + b, 2) == total
         assert re.search(rf"\*?\*?{longest:.2f} m\*?\*? \| {total:.2f} m \|", text)
-    assert math.isclose(cost[1, 1], math.sqrt(8.5))
+    assert math.isclose(cost[1, 1], math.sqrt(8.21))
     # Minimax sends the far robot (row 1) to the wall (column 0); minimum total does not.
     rows, cols = minimax_assignment(cost)
     assert dict(zip(rows.tolist(), cols.tolist(), strict=True)) == {0: 1, 1: 0}
