@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 from .geometry import Vec
 
@@ -496,6 +496,14 @@ def nearest_outside(p: Vec, shapes: Sequence[Shape], *, margin: float = 0.0) -> 
                 return False
         return True
 
+    # The usual case: the way out of the deepest shape is free, and no legal point is nearer.
+    deepest = gs[min(range(len(ds)), key=ds.__getitem__)]
+    close_by = [s for s, d in zip(gs, ds, strict=True) if d < 2.0 * lower + 1e-9]
+    for c in deepest.curves():
+        for qx, qy in c.feet(x, y):
+            if abs(math.hypot(qx - x, qy - y) - lower) <= 1e-9 and legal(qx, qy, close_by):
+                return Vec(qx, qy), True
+
     radius = max(2.0 * lower, lower + 0.1)
     while radius <= MAX_SEARCH:
         relevant = [s for s, d in zip(gs, ds, strict=True) if d < radius]
@@ -536,9 +544,8 @@ def nearest_outside(p: Vec, shapes: Sequence[Shape], *, margin: float = 0.0) -> 
     return p, False
 
 
-@dataclass(frozen=True)
-class Placed:
-    """One point of :func:`place`: where it went and why.
+class Placed(NamedTuple):
+    """One point of :func:`place`: where it went and why (a named tuple: cheap to make).
 
     Attributes:
         point: The point it was moved to (the given point when nothing moved it).
