@@ -918,7 +918,7 @@ def _spread(points: Any, gap: Any, avoid: Any) -> list[Vec]:
     placed = place(pts, _shapes(avoid, "avoid"), gap=g)
     if not all(pl.found for pl in placed):
         raise FunctionError("spread found no free place for a point", "points")
-    return [new_vec(float(pl.point[0]), float(pl.point[1])) for pl in placed]
+    return [pl.point if type(pl.point) is Vec else new_vec(*map(float, pl.point)) for pl in placed]
 
 
 @_register(
