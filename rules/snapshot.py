@@ -266,6 +266,8 @@ def snapshot_text(
     }
     if team != "us":
         expect["team"] = team
+    if frame.violations:  # the rules' own points break an SSL rule: the test says so
+        expect["legal"] = False
     return dump_scenario(parsed.world, name=name, expect=expect)
 
 

@@ -25,7 +25,8 @@ from .match import MatchLog
 
 
 def expectation(result: FrameResult, team: str = "us") -> dict[str, Any]:
-    """The ``expect:`` block pinning a frame: situation, tasks per role, roles per robot."""
+    """The ``expect:`` block pinning a frame: situation, tasks per role, roles per robot (and
+    ``legal: false`` when the rules' points break an SSL rule)."""
     block: dict[str, Any] = {
         "situation": result.situation,
         "tasks": dict(sorted(Counter(t.role for t in result.tasks).items())),
@@ -33,6 +34,8 @@ def expectation(result: FrameResult, team: str = "us") -> dict[str, Any]:
     }
     if team != "us":
         block["team"] = team
+    if result.violations:  # the rules' own points break an SSL rule: the test says so
+        block["legal"] = False
     return block
 
 
