@@ -220,6 +220,9 @@ def worst_scenario(report: AuditReport, *, rules: str | None = None) -> str | No
 
 
 def print_progress(done: int, total: int) -> None:
-    """A one-line progress report on stderr."""
-    end = "\n" if done >= total else ""
-    print(f"\raudit: {done:,}/{total:,} worlds", end=end, file=sys.stderr, flush=True)
+    """A progress report on stderr: one line rewritten on a terminal, else every tenth."""
+    if sys.stderr.isatty():
+        end = "\n" if done >= total else ""
+        print(f"\raudit: {done:,}/{total:,} worlds", end=end, file=sys.stderr, flush=True)
+    elif done >= total or done % max(1, total // 10) < 200:
+        print(f"audit: {done:,}/{total:,} worlds", file=sys.stderr, flush=True)

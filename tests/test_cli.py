@@ -122,6 +122,15 @@ def test_analyze_broken_scenario_is_a_message_not_a_traceback(tmp_path: Path) ->
     assert "Traceback" not in r.stderr
 
 
+def test_check_agrees_with_the_apps_playback_on_the_shipped_sequence() -> None:
+    # The app plays sequences back at 30 frames a second, interpolating between keyframes;
+    # hysteresis and decisions then see every world in between. The shipped play must pass
+    # both ways, or the board would show other roles than the test pins.
+    for step in ("0.1", str(1 / 30), str(1 / 60)):
+        r = rolecall("check", "--step", step, str(SCENARIOS / "fig6_sequence.yaml"))
+        assert r.returncode == 0, f"--step {step}:\n{r.stdout}{r.stderr}"
+
+
 def test_the_sequence_is_the_six_moments() -> None:
     seq = load_scenario(SCENARIOS / "fig6_sequence.yaml")
     moments = [load_scenario(SCENARIOS / f"fig6_moment_{i}.yaml") for i in range(1, 7)]
@@ -221,12 +230,13 @@ def test_analyze_fails_on_rule_errors_and_lists_the_failing_task(tmp_path: Path)
 
 
 def test_analyze_json_gives_the_optimum_when_hysteresis_holds_another() -> None:
-    # The playbook before the rulebook holds its roles in frame 2 of the Fig. 6 play (the
-    # shipped one switches there: its clearer no longer stands on the defenders).
+    # The playbook before the rulebook holds its roles in frame 2 of the Fig. 6 play as it was
+    # then (tests/data keeps both: the shipped ones no longer hold there).
     old = str(ROOT / "tests" / "data" / "old_playbook.yaml")
-    r = rolecall("analyze", "--rules", old, str(SCENARIOS / "fig6_sequence.yaml"), "--json")
+    play = ROOT / "tests" / "data" / "fig6_sequence_old.yaml"
+    r = rolecall("analyze", "--rules", old, str(play), "--json")
     assert r.returncode == 0, r.stderr
-    seq = load_scenario(SCENARIOS / "fig6_sequence.yaml")
+    seq = load_scenario(play)
     held = [(i, rec) for i, rec in enumerate(json.loads(r.stdout)) if rec["hysteresis"] == "held"]
     assert held, "the Fig. 6 play holds its roles at least once"
     for i, rec in held:

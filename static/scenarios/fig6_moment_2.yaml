@@ -9,9 +9,9 @@ us:
     0: [-4.3, 0.1]
     1: [-2.2, 1.1]
     2: [-2.45, -0.25]
-    3: [-2.55, 1.55]
+    3: [-2.65, 1.45]
     4: [-3, 0.7]
-    5: [-3.4, 0.35]
+    5: [-3.4, 0.15]
 them:
   color: blue
   keeper: 0
@@ -26,4 +26,4 @@ ball: [-2.45, 1.7]
 expect:
   situation: defend_own_half
   tasks: {ball_handler: 1, clearer: 1, defender: 2, marker: 1}
-  roles: {0: keeper, 1: ball_handler, 2: marker, 3: defender, 4: defender, 5: clearer}
+  roles: {0: keeper, 1: ball_handler, 2: marker, 3: defender, 4: clearer, 5: defender}

@@ -1,9 +1,10 @@
 # Fig. 6 of the STOx 2018 ETDP as one play: the six moments as keyframes (seconds).
 # The app plays it back (interpolating between keyframes); rolecall check runs the keyframes
 # in order through one planner, so hysteresis carries over from frame to frame.
-# Frame 2 once expected robot 4 as clearer and 5 as defender: hysteresis held that pairing
-# while the old playbook put the clearer 0.16 m from both defenders (robots overlapping). With
-# the clearer kept clear, the assignment switches to the one of fig6_moment_2.yaml.
+# The keyframes are set so that rolecall check agrees with the app's playback: keyframes only
+# or stepped through the interpolated worlds (--step 0.1, 1/30 or 1/60 s) give the same roles.
+# At frame 2 their robot 3 has the ball by more than the possession margin (0.1 m), and robots
+# 4 and 5 keep clearer and defender from frame 1 whichever way the play got there.
 name: "Fig. 6 play"
 field: division_b
 frames:
@@ -18,9 +19,9 @@ frames:
     note: "They pass to 3, who dribbles at our goal: press, clear, mark, two defenders."
     referee: normal_start
     ball: [-2.45, 1.7]
-    us: {robots: {0: [-4.3, 0.1], 1: [-2.2, 1.1], 2: [-2.45, -0.25], 3: [-2.55, 1.55], 4: [-3, 0.7], 5: [-3.4, 0.35]}}
+    us: {robots: {0: [-4.3, 0.1], 1: [-2.2, 1.1], 2: [-2.45, -0.25], 3: [-2.65, 1.45], 4: [-3, 0.7], 5: [-3.4, 0.15]}}
     them: {robots: {0: [4.3, 0], 1: [-1.4, 0.9], 2: [-2.6, -0.45], 3: [-2.35, 1.8], 4: [0.2, -0.8], 5: [1.2, 0.3]}}
-    expect: {situation: defend_own_half, tasks: {ball_handler: 1, clearer: 1, defender: 2, marker: 1}, roles: {0: keeper, 1: ball_handler, 2: marker, 3: defender, 4: defender, 5: clearer}}
+    expect: {situation: defend_own_half, tasks: {ball_handler: 1, clearer: 1, defender: 2, marker: 1}, roles: {0: keeper, 1: ball_handler, 2: marker, 3: defender, 4: clearer, 5: defender}}
   - t: 3.0
     note: "We win the ball deep in our half: the back line stays, one supporter, one marker."
     referee: normal_start
