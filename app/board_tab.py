@@ -39,6 +39,18 @@ class BoardTab:
             hint="ours, theirs, or both (Fig. 3)",
         )
         self.referee = gui.add_dropdown("Referee", REFEREE_COMMANDS, initial_value=s.world.referee)
+        self.ball_in_play = gui.add_checkbox(
+            "Ball in play",
+            initial_value=False,
+            disabled=True,
+            hint="Tick when the free kick or kick-off is taken: its restrictions lift. Ticked "
+            "by itself once the ball moves 5 cm in playback, at force start or the timeout.",
+        )
+        self.show_zones = gui.add_checkbox(
+            "Show zones",
+            initial_value=True,
+            hint="The SSL rules' zones of the referee command, drawn faint on the field.",
+        )
         self.division = gui.add_dropdown(
             "Division",
             tuple(FIELD_PRESETS),
@@ -71,6 +83,17 @@ class BoardTab:
         def _(event: viser.GuiEvent[Any]) -> None:
             if event.client is not None:
                 s.set_referee(self.referee.value, by=page(event))
+                act.request_frame()
+
+        @self.ball_in_play.on_update
+        def _(event: viser.GuiEvent[Any]) -> None:
+            if event.client is not None:
+                s.declare_ball_in_play(bool(self.ball_in_play.value), by=page(event))
+                act.request_frame()
+
+        @self.show_zones.on_update
+        def _(event: viser.GuiEvent[Any]) -> None:
+            if event.client is not None:
                 act.request_frame()
 
         @self.division.on_update
@@ -163,6 +186,19 @@ class BoardTab:
         if frame.world.field.name in FIELD_PRESETS:
             self._follow.show(self.division, frame.world.field.name)
         self._follow.show(self.view, self.session.view)
+        self.show_play()
+
+    def show_play(self) -> None:
+        """The *Ball in play* box shows the frame's state; it is live only where the coach may
+        change it (a kick that may be taken, or their own statement)."""
+        tracker = self.session.play_tracker
+        info = tracker.info
+        if info is None or tracker.pending is not None:
+            return  # a coach's click the next frame takes: do not undo it
+        if bool(self.ball_in_play.value) != info.state.in_play:
+            set_value(self.ball_in_play, info.state.in_play)
+        if self.ball_in_play.disabled == info.can_change:
+            self.ball_in_play.disabled = not info.can_change
 
 
 __all__ = ["BoardTab"]

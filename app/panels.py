@@ -86,6 +86,7 @@ class Panels:
             role_colors=role_colors,
             frame_ms=frame_ms,
             latency_ms=latency_ms,
+            play=self.session.play_tracker.info,
         )
 
 

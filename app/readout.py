@@ -10,7 +10,9 @@ import math
 from collections.abc import Mapping, Sequence
 
 from ..rules import FrameResult, Role, RuleError, World
+from .ball_in_play import PlayInfo, play_markdown
 from .history import Frame
+from .rulebook_readout import rulebook_markdown
 from .rules_file import RulesFile
 from .world_edits import TeamName, entities
 
@@ -71,15 +73,20 @@ def analysis_markdown(
     role_colors: Mapping[str, str],
     frame_ms: float | None = None,
     latency_ms: float | None = None,
+    play: PlayInfo | None = None,
 ) -> str:
-    """The analysis read-out for ``frame`` (what the panel shows; also asserted by tests)."""
+    """The analysis read-out for ``frame`` (what the panel shows; also asserted by tests).
+
+    ``play``: whether the ball is in play (the session's ``play_tracker.info``), shown first.
+    """
     if frame is None:
         return "Waiting for the first frame…"
-    parts = []
+    parts = [play_markdown(play)] if play is not None else []
     for team in view:
         result = frame.results.get(team)
         if result is not None:
             parts.append(team_markdown(team, result, role_colors))
+            parts.append(rulebook_markdown(result))
     if frame.errors:
         parts.append("**Rule errors**  \n" + "  \n".join(f"`{e}`" for e in frame.errors))
     timing = f"analysis {frame.analysis_ms:.1f} ms"

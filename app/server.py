@@ -31,6 +31,7 @@ from .notices import Notices
 from .panels import Panels
 from .places import Places
 from .presence import Presence
+from .rulebook_layer import RulebookLayer
 from .scene import FieldScene
 from .session import Session
 from .widgets import TabActions
@@ -128,6 +129,7 @@ class App:
         self.notices = Notices(self.server)
         self.scene = FieldScene(self.server, session.world, on_drag=self._on_drag)
         self.scene.reset_camera([])
+        self.rulebook = RulebookLayer(self.server.scene)
         self.panels = Panels(
             self.server.gui,
             session,
@@ -307,6 +309,12 @@ class App:
         colors = self.role_colors()
         with self.server.atomic():
             self.scene.update(frame, view=s.view_teams, role_colors=colors)
+            self.rulebook.update(
+                frame,
+                view=s.view_teams,
+                role_colors=colors,
+                zones=bool(self.panels.board.show_zones.value),
+            )
             self.panels.update(frame)
             t1 = time.perf_counter()
             self.frame_ms = (t1 - t0) * 1000.0

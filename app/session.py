@@ -34,6 +34,7 @@ from ..rules import (
     dump_scenario,
     parse_scenario,
 )
+from .ball_in_play import PlayTracker
 from .history import HISTORY_BYTES, HISTORY_LENGTH, Frame, History, frame_record, replay
 from .places import Places
 from .playback import Playback, driven
@@ -121,6 +122,9 @@ class Session:
         self.last_frame: Frame | None = None
         self.edit_count = 0
         self.last_edit: Edit | None = None
+        self.play_tracker = PlayTracker()
+        """Whether the ball is in play: fed every world :meth:`step` analyses (see
+        :mod:`.ball_in_play`); ``play_tracker.info`` is the last frame's."""
 
     # -- world ------------------------------------------------------------------------------
 
@@ -269,6 +273,7 @@ class Session:
             self._commit(self._initial_world, by=by, label="reset the board", whole=True)
             self.playback.time = 0.0
             self._history.clear()
+            self.play_tracker.reset()
             for p in self._planners.values():
                 p.reset()
 
@@ -424,11 +429,17 @@ class Session:
 
     # -- frames -----------------------------------------------------------------------------
 
-    def step(self) -> Frame:
+    def step(self, *, t: float | None = None) -> Frame:
         """Analyses the current world with both teams' planners and records the frame.
 
         Both planners run every frame so that switching the view keeps their hysteresis
         history. Run-time rule errors and planner exceptions are collected, never raised.
+
+        Args:
+            t: The world's time in seconds, for the ball-in-play tracker
+                (:attr:`play_tracker`): a log replay or the live feed passes its frames' times
+                (a jump back starts the tracking afresh). Default: the sequence time, its
+                keyframes fed on the way.
         """
         with self.lock:
             self._replay_if_due()
@@ -436,9 +447,13 @@ class Session:
             results: dict[TeamName, FrameResult] = {}
             errors: list[str] = []
             t0 = time.perf_counter()
+            now = self.playback.time if t is None else t
+            seq = self.scenario if t is None and self.playback.has_sequence else None
+            kfs = seq.keyframes if seq is not None else ()
+            play = self.play_tracker.update(world, now, keyframes=kfs)
             for team, planner in self._planners.items():
                 try:
-                    result = planner.step(world)
+                    result = planner.step(world, play=play)
                 except Exception as exc:  # a broken rule must not stop the board
                     errors.append(f"{team}: {exc}")
                     continue
@@ -447,7 +462,7 @@ class Session:
             analysis_ms = (time.perf_counter() - t0) * 1000.0
             frame = Frame(
                 index=self._frame_index,
-                time=self.playback.time,
+                time=now,
                 world=world,
                 results=results,
                 errors=tuple(errors),
@@ -458,6 +473,13 @@ class Session:
             self._history.append(frame_record(frame, idle))
             self.last_frame = frame
             return frame
+
+    def declare_ball_in_play(self, in_play: bool, *, by: Editor = None) -> None:
+        """The coach says the set piece's kick is taken (True) or not yet (False), from the
+        next frame on; see :class:`~.ball_in_play.PlayTracker`."""
+        with self.lock:
+            self.play_tracker.declare(in_play)
+            self._edited_by(by, "ball in play" if in_play else "ball not yet in play")
 
     def clear_history(self) -> None:
         with self.lock:
@@ -553,6 +575,7 @@ class Session:
             self.playback.time = 0.0
             self._initial_world = self._world
             self._history.clear()
+            self.play_tracker.reset()
 
     def _drive(self, dt: float) -> bool:
         """Moves our robots toward their task points at ``robot_speed`` for ``dt`` seconds."""

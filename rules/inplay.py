@@ -140,7 +140,27 @@ class BallInPlay:
         """The last frame's state, or None before the first frame."""
         return self._state
 
-    def update(self, world: World, t: float, *, ball_in_play: bool | None = None) -> PlayState:
+    @property
+    def since(self) -> float | None:
+        """When the current command's clock started (seconds, the frames' time): a set piece's
+        timeout counts from here. None before the first frame."""
+        return None if self._t is None else self._start_t
+
+    def moved_by_hand(self, world: World) -> None:
+        """The ball was put where ``world`` has it by hand (a coach dragged it, a log jumped),
+        not kicked: its movement toward the 0.05 m is measured from here on. Whether the ball
+        is in play, and whose rules hold, do not change."""
+        bx, by = world.ball.pos
+        self._ball0 = (bx, by)
+
+    def update(
+        self,
+        world: World,
+        t: float,
+        *,
+        ball_in_play: bool | None = None,
+        stated_by: str = "the scenario",
+    ) -> PlayState:
         """The state of ``world`` at time ``t`` (seconds), given the frames before it.
 
         Args:
@@ -149,6 +169,7 @@ class BallInPlay:
             ball_in_play: What the frame states, if anything (a scenario's ``ball_in_play:``).
                 ``True`` puts the ball in play from this frame on; ``False`` holds the set
                 piece's rules and measures the ball's movement and the timeout afresh from here.
+            stated_by: Who states it, for the reason (``stated by the scenario``).
 
         Raises:
             ValueError: When ``ball_in_play`` contradicts the command (see :meth:`PlayState.of`).
@@ -183,7 +204,7 @@ class BallInPlay:
         if ball_in_play is True and self._lifted is None:
             if not (self._started and self._set_piece in KICKS):
                 PlayState.of(command, ball_in_play=True)  # raises, saying why
-            self._lifted = "stated by the scenario"
+            self._lifted = f"stated by {stated_by}"
         elif ball_in_play is False and self._lifted is not None:
             if self._set_piece is None or not self._started:
                 PlayState.of(command, ball_in_play=False)  # raises, saying why
