@@ -337,6 +337,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
     code = assign_bench.main(["--quick"] if args.quick else [])
     print()
     code |= rules_bench.main(["--frames", "100" if args.quick else "400"])
+    from . import board_bench
+
+    print()
+    code |= board_bench.main(["--frames", "60" if args.quick else "200"])
     from ..rules.sslog import bench as log_bench
 
     print()

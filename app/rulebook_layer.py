@@ -37,6 +37,7 @@ import viser
 
 from ..rules import FieldGeometry, FrameResult, Vec
 from ..rules.rulebook import Zone
+from ..rules.shapes import Shape
 from .history import Frame
 from .rulebook_style import VIOLATION_RGB, ZONE_RGB, drawn_zones
 from .scene import (
@@ -123,26 +124,63 @@ class ZoneGeometry:
 
     Attributes:
         rules: The rules drawn, in order, each once.
-        outline: Outline segments (field coordinates).
-        outline_colors: One colour per outline segment.
+        outline: Outline segments as viser takes them: ``(N, 2, 3)`` float32 at the outline's
+            height (one segment under the grass when there is none).
         fill: Triangles of the forbidden regions filled, as ``(vertices (V, 3), faces (F, 3))``
             (vertices at the fill's height); None when nothing is filled.
     """
 
     rules: tuple[str, ...]
-    outline: tuple[Segment, ...]
-    outline_colors: tuple[RGB, ...]
+    outline: np.ndarray
     fill: tuple[np.ndarray, np.ndarray] | None
 
+    @property
+    def segments(self) -> list[Segment]:
+        """The outline as 2-D segments (none for an empty outline)."""
+        if self.outline[0, 0, 2] == HIDDEN_Z:
+            return []
+        return [
+            (Vec(float(a[0]), float(a[1])), Vec(float(b[0]), float(b[1]))) for a, b in self.outline
+        ]
 
-NO_ZONES = ZoneGeometry((), (), (), None)
+
+@dataclass(frozen=True, eq=False)
+class _Part:
+    """One zone's share: outline segments ``(N, 2, 3)``, and fill vertices and faces."""
+
+    outline: np.ndarray
+    verts: np.ndarray
+    faces: np.ndarray
+
+
+@lru_cache(maxsize=256)
+def _part(area: Shape, hl: float, hw: float, *, fill: bool) -> _Part | None:
+    """One rule region's outline (dashed unless filled) and fill, clipped to ``hl`` × ``hw``."""
+    shape = area.outline(hl, hw, segments=64)
+    pts = shape.points
+    if len(pts) < 2:
+        return None
+    edges = loop(pts)
+    if not fill:
+        edges = dashed(edges)
+    outline = to_points(edges, Z_OUTLINE)
+    if fill and shape.forbidden_inside and len(pts) >= 3:
+        verts = np.array([(p.x, p.y, Z_FILL) for p in pts], np.float32)
+        faces = np.array(fan(pts), np.uint32).reshape(-1, 3)
+    else:
+        verts, faces = np.zeros((0, 3), np.float32), np.zeros((0, 3), np.uint32)
+    return _Part(outline, verts, faces)
+
+
+NO_ZONES = ZoneGeometry((), to_points([], Z_OUTLINE), None)
 
 
 @lru_cache(maxsize=64)
 def zone_geometry(
     field: FieldGeometry, filled: tuple[Zone, ...], outlined: tuple[Zone, ...] = ()
 ) -> ZoneGeometry:
-    """Outlines and fills of the zones (cached: the same zones give the same object).
+    """Outlines and fills of the zones (cached: the same zones give the same object; each
+    zone's own share is cached too, so a frame whose ball moved rebuilds only the ball's).
 
     Args:
         field: The field (regions without bounds are clipped to it and its margin).
@@ -154,27 +192,31 @@ def zone_geometry(
     mine = {(z.rule, z.area) for z in first}
     other = [z for z in drawn_zones(outlined) if (z.rule, z.area) not in mine]
     rules: list[str] = []
-    segs: list[Segment] = []
-    verts: list[tuple[float, float, float]] = []
-    faces: list[tuple[int, int, int]] = []
+    parts: list[_Part] = []
     for zones, fill in ((first, True), (other, False)):
         for z in zones:
-            shape = z.area.outline(hl, hw, segments=64)
-            pts = shape.points
-            if len(pts) < 2:
+            part = _part(z.area, hl, hw, fill=fill)
+            if part is None:
                 continue
+            parts.append(part)
             if z.rule not in rules:
                 rules.append(z.rule)
-            edges = loop(pts)
-            segs += edges if fill else dashed(edges)
-            if fill and shape.forbidden_inside and len(pts) >= 3:
-                base = len(verts)
-                verts += [(p.x, p.y, Z_FILL) for p in pts]
-                faces += [(base + a, base + b, base + c) for a, b, c in fan(pts)]
+    if not parts:
+        return ZoneGeometry(tuple(rules), NO_ZONES.outline, None)
+    outline = np.concatenate([p.outline for p in parts])
     mesh = None
-    if faces:
-        mesh = (np.asarray(verts, np.float32), np.asarray(faces, np.uint32))
-    return ZoneGeometry(tuple(rules), tuple(segs), (ZONE_LINE_RGB,) * len(segs), mesh)
+    if any(len(p.faces) for p in parts):
+        base = np.cumsum([0] + [len(p.verts) for p in parts[:-1]])
+        verts = np.concatenate([p.verts for p in parts])
+        faces = np.concatenate([p.faces + np.uint32(b) for p, b in zip(parts, base, strict=True)])
+        mesh = (verts, faces.astype(np.uint32))
+    return ZoneGeometry(tuple(rules), outline, mesh)
+
+
+def clear_zone_cache() -> None:
+    """Forgets every zone geometry built (the benchmark's cache misses)."""
+    zone_geometry.cache_clear()
+    _part.cache_clear()
 
 
 # -- what to draw -------------------------------------------------------------------------------
@@ -283,8 +325,8 @@ class RulebookLayer:
             cast_shadow=False,
             receive_shadow=False,
         )
-        self.outline = scene.add_line_segments(
-            "/rulebook/zones/outline", empty, segment_colors([]), thickness=ZONE_WIDTH
+        self.outline = scene.add_line_segments(  # one colour: three.js converts it itself
+            "/rulebook/zones/outline", empty, ZONE_LINE_RGB, thickness=ZONE_WIDTH
         )
         self.moves = scene.add_line_segments(
             "/rulebook/moves", empty, segment_colors([]), thickness=MOVE_WIDTH
@@ -306,6 +348,8 @@ class RulebookLayer:
         self.drawn: deque[RulebookDrawing] = deque(maxlen=300)
         self.sends = 0
         """Layers sent to the page so far (a frame that changes nothing sends none)."""
+        self.zone_sends = 0
+        """Times the zones were sent (a frame with the zones of the frame before sends none)."""
 
     def update(
         self,
@@ -340,9 +384,9 @@ class RulebookLayer:
             v, f = g.fill
         self.fill.vertices = v
         self.fill.faces = f
-        self.outline.points = to_points(list(g.outline), Z_OUTLINE)
-        self.outline.colors = segment_colors(list(g.outline_colors))
+        self.outline.points = g.outline
         self.sends += 1
+        self.zone_sends += 1
 
     def _set(
         self,
@@ -369,6 +413,7 @@ __all__ = [
     "RulebookDrawing",
     "RulebookLayer",
     "ZoneGeometry",
+    "clear_zone_cache",
     "faint",
     "rulebook_drawing",
     "zone_geometry",

@@ -102,10 +102,10 @@ def test_a_stop_draws_the_ball_circle_and_both_defence_areas_rules(
     assert not in_triangles(ball + Vec(0.0, -0.7), verts, faces)
     assert not in_triangles(Vec(-1.0, -2.0), verts, faces)
     # The ball circle's outline is the rule's own line: 0.5 m from the ball.
-    on_circle = [p for s in g.outline for p in s if abs(p.dist(ball) - BALL_CLEARANCE) < 1e-6]
+    on_circle = [p for s in g.segments for p in s if abs(p.dist(ball) - BALL_CLEARANCE) < 1e-5]
     assert len(on_circle) >= 64
     # The margin's outline runs along the field's outer edge.
-    xs = [p.x for s in g.outline for p in s]
+    xs = [p.x for s in g.segments for p in s]
     assert max(xs) == pytest.approx(f.half_length + f.boundary)
 
 
@@ -182,7 +182,8 @@ def test_zones_off_draws_no_zones_but_still_the_violations(close: rules.Playbook
 
 def test_geometry_of_no_zones_is_empty() -> None:
     g = zone_geometry(rules.FIELD_PRESETS["division_b"], ())
-    assert isinstance(g, ZoneGeometry) and g.rules == () and g.fill is None and not g.outline
+    assert isinstance(g, ZoneGeometry) and g.rules == () and g.fill is None and not g.segments
+    assert g.outline[:, :, 2].max() < -1  # one segment under the grass
 
 
 # -- moved points and violations -----------------------------------------------------------------
@@ -460,3 +461,32 @@ def test_the_board_tab_box_follows_the_state(app: App) -> None:
     app.session.set_referee("force_start")
     app.process(force=True)
     assert board.ball_in_play.value and board.ball_in_play.disabled
+
+
+def test_the_board_benchmark_runs_and_a_still_ball_sends_nothing(shipped: rules.Playbook) -> None:
+    from rolecall.app import board_bench
+
+    rows = {label: sends for label, _, _, _, sends in board_bench.measure(shipped, frames=4)}
+    assert rows["stop, all moving"] == 1.0  # the ball circle moves every frame
+    assert rows["stop, ball still"] == 0.25  # the first frame only
+    assert rows["normal_start, all moving"] == 0.25  # open play: the zones never move
+    assert "zones sent" in board_bench.format_table([("x", 1.0, 0.5, 0.1, 0.0)])
+
+
+def test_ball_in_play_measures_from_where_the_ball_was_put_by_hand() -> None:
+    from dataclasses import replace
+
+    from rolecall.rules.inplay import BallInPlay
+
+    world = replace(default_world("division_b"), referee="direct_free_them")
+    t = BallInPlay()
+    assert not t.update(world, 0.0).in_play and t.since == 0.0
+    dragged = replace(world, ball=rules.Ball(Vec(1.0, 0.0)))
+    t.moved_by_hand(dragged)
+    assert not t.update(dragged, 1.0).in_play  # a metre away, but put there
+    kicked = replace(world, ball=rules.Ball(Vec(1.06, 0.0)))
+    assert t.update(kicked, 1.1).reason == "ball moved 0.06 m"
+    again = BallInPlay()
+    again.update(world, 0.0)
+    said = again.update(world, 0.5, ball_in_play=True, stated_by="the coach")
+    assert said.in_play and said.reason == "stated by the coach"

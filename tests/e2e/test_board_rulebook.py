@@ -35,9 +35,7 @@ def rule_board(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
 
     folder: Path = tmp_path_factory.mktemp("rulebook")
     (folder / "close.yaml").write_text(CLOSE, encoding="utf-8")
-    (folder / "world.yaml").write_text(
-        dump_scenario(default_world("division_b")), encoding="utf-8"
-    )
+    (folder / "world.yaml").write_text(dump_scenario(default_world("division_b")), encoding="utf-8")
     app = serve(
         rules=folder / "close.yaml",
         scenario=folder / "world.yaml",
@@ -96,8 +94,10 @@ def show(board: Any, referee: str) -> None:
     board.session.set_referee(referee)
     board.request_frame()
     wait_until(
-        lambda: board.session.last_frame is not None
-        and board.session.last_frame.world.referee == referee,
+        lambda: (
+            board.session.last_frame is not None
+            and board.session.last_frame.world.referee == referee
+        ),
         what=f"a frame at {referee}",
     )
     time.sleep(1.5)  # the page draws it
