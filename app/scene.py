@@ -35,6 +35,7 @@ from .camera import CAMERA_FOV, TopDownCamera, top_down_camera
 from .labels import Box, LabelRequest, place_labels
 from .session import TEAMS, Entity, Frame, TeamName, team_of
 from .strokefont import text_segments, text_width
+from .velocity import velocity_arrows
 
 RGB = tuple[int, int, int]
 TEAM_RGB: dict[str, RGB] = {"yellow": (250, 210, 20), "blue": (35, 100, 235)}
@@ -64,6 +65,7 @@ Z_RINGS = 0.008
 Z_CASING = 0.014
 Z_ANALYSIS = 0.02
 Z_MARKERS = 0.026
+Z_ARROWS = 0.03
 Z_TOP = ROBOT_HEIGHT + 0.005
 Z_LEADERS = ROBOT_HEIGHT + 0.012
 Z_PLATES = ROBOT_HEIGHT + 0.02
@@ -300,6 +302,9 @@ class Drawing:
     labels: dict[Entity, str] = field(default_factory=dict)
     """The role text shown by each robot."""
     choices: dict[Hashable, int] = field(default_factory=dict)
+    arrows: list[Segment] = field(default_factory=list)
+    """Velocity arrows (:mod:`.velocity`), coloured by team (the ball's orange)."""
+    arrow_colors: list[RGB] = field(default_factory=list)
 
 
 def draw(
@@ -374,6 +379,7 @@ def draw(
             w = text_width(text, style.height, squeeze=style.squeeze) + 2 * style.pad
             requests.append(LabelRequest(e, r.pos, w, style.height + 2 * style.pad))
     d.instances += bodies
+    d.arrows, d.arrow_colors = velocity_arrows(world, TEAM_RGB, BALL_RGB)
     ball = world.ball.pos
     d.instances.append((Entity.ball(), ball, HALO_RADIUS, 0.008, HALO_RGB))
     d.instances.append((Entity.ball(), ball, BALL_RADIUS * 1.4, 0.045, BALL_RGB))
@@ -455,12 +461,22 @@ class FieldScene:
         server: The viser server.
         world: The first world (sets the field and the robots).
         on_drag: ``async`` handler called with the entity and viser's drag event.
+        on_velocity_drag: ``async`` handler of shift-drags (they set velocities), if any.
     """
 
-    def __init__(self, server: viser.ViserServer, world: World, *, on_drag: DragHandler) -> None:
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        world: World,
+        *,
+        on_drag: DragHandler,
+        on_velocity_drag: DragHandler | None = None,
+    ) -> None:
         self.server = server
         self.scene = sc = server.scene
         self._on_drag = on_drag
+        self._on_velocity_drag = on_velocity_drag
+        self._aiming: dict[int, Entity] = {}
         self._field: FieldGeometry | None = None
         self.on_select: Callable[[Entity], None] | None = None
         self.robots: dict[Entity, int] = {}
@@ -556,6 +572,9 @@ class FieldScene:
             "/labels/leaders", empty, segment_colors([]), thickness=0.015
         )
         self.text = sc.add_line_segments("/labels/text", empty, segment_colors([]), thickness=0.02)
+        self.arrows = sc.add_line_segments(
+            "/robots/velocities", empty, segment_colors([]), thickness=0.028
+        )
         self._bind()
         self.set_field(world.field)
 
@@ -577,6 +596,24 @@ class FieldScene:
                 self._dragging.pop(key, None)
             if entity is not None:
                 await handler(entity, event)
+
+        aim = self._on_velocity_drag
+        if aim is not None:
+            on_drag: Any = self.pieces.on_drag  # mypy cannot merge viser's overloads here
+
+            @on_drag(modifier="shift")
+            async def _(event: viser.SceneNodeDragEvent[Any]) -> None:
+                key = event.client_id
+                if event.phase == "start":
+                    i = event.instance_index
+                    if i is None or not 0 <= i < len(self._entities):
+                        return
+                    self._aiming[key] = self._entities[i]
+                entity = self._aiming.get(key)
+                if event.phase == "end":
+                    self._aiming.pop(key, None)
+                if entity is not None:
+                    await aim(entity, event)
 
         @self.pieces.on_click
         async def _(event: viser.SceneNodePointerEvent[Any]) -> None:
@@ -619,6 +656,7 @@ class FieldScene:
         self._segments(self.leaders, d.leaders, Z_LEADERS, d.leader_colors)
         self._segments(self.headings, d.headings, Z_TOP)
         self._segments(self.keeper_rings, d.keepers, Z_TOP)
+        self._segments(self.arrows, d.arrows, Z_ARROWS, d.arrow_colors)
         for team in TEAMS:
             shown = team in d.lines
             lines = d.lines.get(team, [])

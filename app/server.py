@@ -34,6 +34,8 @@ from .presence import Presence
 from .rulebook_layer import RulebookLayer
 from .scene import FieldScene
 from .session import Session
+from .sources import WorldSource
+from .velocity import velocity_from_pointer
 from .widgets import TabActions
 from .world_edits import Entity, position_of
 
@@ -116,6 +118,10 @@ class App:
         self._pending_lock = threading.Lock()
         self._drags: dict[Entity, _PendingDrag] = {}
         self._drag_by: dict[Entity, int | None] = {}
+        self._aims: dict[Entity, _PendingDrag] = {}
+        self._aim_by: dict[Entity, int | None] = {}
+        self.source: WorldSource | None = None
+        """A match log or the live feed the board shows (see :mod:`.sources`), if any."""
         self._grab: dict[tuple[int, Entity], tuple[Vec, float]] = {}
         self._pending_since: float | None = None
         self._fit_camera = False
@@ -127,7 +133,12 @@ class App:
         self.latency_ms: float | None = None
         self.frames_drawn = 0
         self.notices = Notices(self.server)
-        self.scene = FieldScene(self.server, session.world, on_drag=self._on_drag)
+        self.scene = FieldScene(
+            self.server,
+            session.world,
+            on_drag=self._on_drag,
+            on_velocity_drag=self._on_velocity_drag,
+        )
         self.scene.reset_camera([])
         self.rulebook = RulebookLayer(self.server.scene)
         self.panels = Panels(
@@ -208,6 +219,33 @@ class App:
             return
         self.push_drag(entity, p + offset, begin=event.phase == "start", by=event.client_id)
 
+    async def _on_velocity_drag(self, entity: Entity, event: viser.SceneNodeDragEvent[Any]) -> None:
+        """A shift-drag from a piece: its velocity follows the pointer (see :mod:`.velocity`)."""
+        try:
+            camera = tuple(float(v) for v in event.client.camera.position)
+        except Exception:  # camera not yet known
+            camera = None
+        center = position_of(self.session.world, entity)
+        z = float(event.start_position[2])
+        p = field_point(event.end_position, camera, z)  # type: ignore[arg-type]
+        if center is None or p is None:
+            return
+        vel = velocity_from_pointer(entity, center, p)
+        if vel is not None:
+            self.push_velocity(entity, vel, begin=event.phase == "start", by=event.client_id)
+
+    def push_velocity(
+        self, entity: Entity, vel: Vec, *, begin: bool = False, by: int | None = None
+    ) -> None:
+        """Queues ``entity``'s new velocity for the next frame (newest wins), like a drag."""
+        with self._pending_lock:
+            old = self._aims.get(entity)
+            self._aims[entity] = _PendingDrag(vel, begin or (old is not None and old.begin))
+            self._aim_by[entity] = by
+            if self._pending_since is None:
+                self._pending_since = time.perf_counter()
+        self._wake.set()
+
     def push_drag(
         self, entity: Entity, pos: Vec, *, begin: bool = False, by: int | None = None
     ) -> None:
@@ -235,6 +273,10 @@ class App:
                 self._pending_since = time.perf_counter()
         self._wake.set()
 
+    def wake(self) -> None:
+        """Wakes the worker for a round without asking for a frame (a source's request)."""
+        self._wake.set()
+
     def reset_camera(self, client: viser.ClientHandle | None = None) -> None:
         """Top-down over the whole field for ``client`` (None: every page)."""
         self.scene.reset_camera(None if client is None else [client])
@@ -244,7 +286,9 @@ class App:
     def _run(self) -> None:
         last_tick = time.perf_counter()
         while not self._stop.is_set():
-            playing = self.session.playback.playing
+            playing = self.session.playback.playing or (
+                self.source is not None and self.source.running
+            )
             self._wake.wait(PLAYBACK_DT if playing else 0.25)
             self._wake.clear()
             if self._stop.is_set():
@@ -270,11 +314,16 @@ class App:
             self._last_poll = now
             self.panels.rules.poll()
         dirty = self.session.tick(dt) if dt > 0 else False
+        if self.source is not None:
+            dirty = self.source.advance(dt) or dirty
         return self.process(force=dirty)
 
     def tick(self, dt: float) -> Frame | None:
         """Advances playback by ``dt`` seconds and draws that frame (tests, no worker)."""
-        return self.process(force=self.session.tick(dt))
+        dirty = self.session.tick(dt)
+        if self.source is not None:
+            dirty = self.source.advance(dt) or dirty
+        return self.process(force=dirty)
 
     def process(self, *, force: bool = False) -> Frame | None:
         """Applies pending drags, runs the planners and redraws; returns the frame drawn.
@@ -288,10 +337,12 @@ class App:
         with self._pending_lock:
             drags, self._drags = self._drags, {}
             drag_by, self._drag_by = self._drag_by, {}
+            aims, self._aims = self._aims, {}
+            aim_by, self._aim_by = self._aim_by, {}
             since, self._pending_since = self._pending_since, None
             fit_camera, self._fit_camera = self._fit_camera, False
         timeline = self.panels.timeline
-        if not drags and since is None and not force:
+        if not drags and not aims and since is None and not force:
             if timeline.stale:  # the frames stopped: draw what was skipped
                 with self.server.atomic():
                     timeline.redraw()
@@ -305,6 +356,11 @@ class App:
                     by=by, label=f"moved {'the ball' if entity.kind == 'ball' else entity.label}"
                 )
             s.move(entity, d.pos, record=False, by=by)
+        for entity, d in aims.items():
+            by = aim_by.get(entity)
+            if d.begin:
+                s.checkpoint(by=by, label=f"set the velocity of {entity.title}")
+            s.set_velocity(entity, d.pos, record=False, by=by)
         frame = s.step()
         colors = self.role_colors()
         with self.server.atomic():
@@ -351,6 +407,8 @@ class App:
         self._wake.set()
         if self._worker is not None:
             self._worker.join(timeout=5.0)
+        if self.source is not None:
+            self.source.close()
         self.server.stop()
 
 

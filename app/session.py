@@ -40,6 +40,7 @@ from .places import Places
 from .playback import Playback, driven
 from .rules_file import RulesFile
 from .undo import Edit, Editor, UndoHistory
+from .velocity import velocity_of, with_velocity
 from .world_edits import (
     TEAMS,
     VIEW_MODES,
@@ -189,6 +190,37 @@ class Session:
                 self._undo.extend(self._world, new, by=by)
                 self._world = new
             return position_of(self._world, entity)
+
+    def set_velocity(
+        self, entity: Entity, vel: Vec, *, record: bool = True, by: Editor = None
+    ) -> Vec | None:
+        """Sets the ball's or a robot's velocity (capped, see :mod:`.velocity`); returns it,
+        None if rejected (NaN, no such robot). ``record=False`` joins ``checkpoint``'s step."""
+        with self.lock:
+            if not finite(vel) or velocity_of(self._world, entity) is None:
+                return None
+            new = with_velocity(self._world, entity, vel)
+            if record:
+                self._commit(new, by=by, label=f"set the velocity of {entity.title}")
+            else:
+                self.playback.playing = False
+                self._undo.extend(self._world, new, by=by)
+                self._world = new
+            return velocity_of(self._world, entity)
+
+    def show_source(self, world: World, *, time: float, keep_edit: bool = False) -> World:
+        """Shows a world from a match log or the live feed at ``time`` (its seconds).
+
+        Like playback, it is no undo step (``keep_edit``: the coach's edited world it replaces
+        is kept as one), and *Reset* comes back to it. Returns the world now shown.
+        """
+        with self.lock:
+            world = sanitized(world)
+            if keep_edit:
+                self._undo.record_all(self._world, world, by=None, label="left an edited board")
+            self._world = self._initial_world = world
+            self.playback.time = time
+            return world
 
     def set_referee(self, command: str, *, by: Editor = None) -> None:
         with self.lock:
