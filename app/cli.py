@@ -7,6 +7,7 @@ import errno
 import math
 import sys
 from pathlib import Path
+from typing import Any
 
 from ..rules.errors import RuleError
 from ..rules.playbook import Playbook
@@ -29,9 +30,11 @@ def _seconds(text: str) -> float:
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
+    from ..rules.sslog.records import LogFormatError
     from .server import serve
 
     try:
+        games = _serve_games(args)
         serve(
             rules=Path(args.rules) if args.rules else None,
             scenario=Path(args.scenario) if args.scenario else None,
@@ -39,18 +42,89 @@ def cmd_serve(args: argparse.Namespace) -> int:
             host=args.host,
             port=args.port,
             token=args.token,
+            **games,
         )
-    except (RuleError, ValueError) as exc:
+    except (RuleError, ValueError, LogFormatError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     except OSError as exc:
-        if exc.errno in (errno.EADDRINUSE, errno.EADDRNOTAVAIL, errno.EACCES):
+        if str(exc.strerror).startswith("cannot listen on"):  # the live feed's sockets
+            print(f"error: {exc.strerror}", file=sys.stderr)
+        elif exc.errno in (errno.EADDRINUSE, errno.EADDRNOTAVAIL, errno.EACCES):
             where = f"cannot serve on {args.host}:{args.port}: "
             print(f"error: {where}{exc.strerror}", file=sys.stderr)
         else:
             print(f"error: {exc}", file=sys.stderr)
         return 1
     return 0
+
+
+def _endpoint(text: str, default: tuple[str, int], interface: str) -> Any:
+    """``ADDR:PORT``, ``ADDR`` or ``:PORT`` as a live feed endpoint (``none``: not listened)."""
+    from ..rules.sslog.live import Endpoint
+
+    if text.lower() == "none":
+        return None
+    addr, sep, port = text.rpartition(":")
+    if not sep:
+        addr, port = text, str(default[1])
+    try:
+        number = int(port)
+    except ValueError:
+        raise ValueError(f"{text!r}: expected ADDR:PORT, ADDR or :PORT") from None
+    if not 0 <= number <= 65535:
+        raise ValueError(f"{text!r}: the port must be 0 to 65535")
+    endpoint = Endpoint(addr or default[0], number, interface)
+    try:
+        endpoint.multicast  # noqa: B018 - validates the address
+    except ValueError:
+        raise ValueError(f"{text!r}: {endpoint.address!r} is not an IPv4 address") from None
+    return endpoint
+
+
+def _serve_games(args: argparse.Namespace) -> dict[str, Any]:
+    """``serve``'s match-log or live-feed options, checked (``ValueError`` says what is wrong)."""
+    live_flags = [f for f in ("vision", "tracker", "referee", "interface") if getattr(args, f)]
+    if args.log and args.live:
+        raise ValueError("--log and --live: show a match log or the live game, not both")
+    if (args.log or args.live) and args.scenario:
+        raise ValueError("--scenario cannot be used with --log or --live")
+    if live_flags and not args.live:
+        raise ValueError(f"--{live_flags[0]} needs --live")
+    if (args.source != "auto" or args.rate is not None or args.at) and not args.log:
+        raise ValueError("--source, --rate and --at need --log")
+    if args.us is not None and not (args.log or args.live):
+        raise ValueError("--us needs --log or --live")
+    if args.log:
+        match: dict[str, object] = {"us": args.us or "yellow", "source": args.source}
+        if args.rate is not None:
+            match["rate"] = args.rate
+        if args.at:
+            match["at"] = args.at
+        return {"log": Path(args.log), "match": match}
+    if args.live:
+        from ..rules.sslog.live import REFEREE, TRACKER, VISION
+        from .live_source import LiveOptions
+
+        us = (args.us or "yellow").lower()
+        if us not in ("yellow", "blue"):
+            raise ValueError(f"--us with --live is a colour, yellow or blue, not {args.us!r}")
+        iface = args.interface or ""
+        vision = _endpoint(
+            args.vision or f"{VISION.address}:{VISION.port}", (VISION.address, VISION.port), iface
+        )
+        tracker = (
+            _endpoint(args.tracker, (TRACKER.address, TRACKER.port), iface)
+            if args.tracker
+            else None
+        )
+        referee = _endpoint(
+            args.referee or f"{REFEREE.address}:{REFEREE.port}", (REFEREE.address, 10003), iface
+        )
+        if vision is None and tracker is None:
+            raise ValueError("--vision none needs --tracker: the board needs positions")
+        return {"live": LiveOptions(vision=vision, tracker=tracker, referee=referee, us=us)}
+    return {}
 
 
 def cmd_check(args: argparse.Namespace) -> int:
@@ -372,6 +446,60 @@ def build_parser() -> argparse.ArgumentParser:
         "--token",
         help="token pages must bring as ?token= (default: none on 127.0.0.1, "
         "a new random one per start on any other --host)",
+    )
+    g = p.add_argument_group("a recorded match (--log) or the game in front of you (--live)")
+    g.add_argument("--log", metavar="FILE", help="an SSL game log (.log or .log.gz) to scrub")
+    g.add_argument(
+        "--us",
+        default=None,
+        metavar="COLOR|TEAM",
+        help="our team: yellow, blue or (with --log) a team name from the log (default yellow)",
+    )
+    g.add_argument(
+        "--source",
+        choices=("auto", "vision", "tracker"),
+        default="auto",
+        help="with --log: positions from SSL-Vision or a tracker (default: tracker if logged)",
+    )
+    g.add_argument(
+        "--rate",
+        type=float,
+        default=None,
+        metavar="HZ",
+        help="with --log: frames per second of match time analysed (default 30)",
+    )
+    g.add_argument(
+        "--at", type=_log_time, default=0.0, metavar="T", help="with --log: open at T (m:ss)"
+    )
+    g.add_argument(
+        "--live",
+        action="store_true",
+        help="listen to SSL-Vision and the game controller and show the game",
+    )
+    g.add_argument(
+        "--vision",
+        metavar="ADDR:PORT",
+        help="with --live: SSL-Vision's multicast group, or a unicast address to bind "
+        "(default 224.5.23.2:10006; none: not listened)",
+    )
+    g.add_argument(
+        "--tracker",
+        nargs="?",
+        const="224.5.23.2:10010",
+        metavar="ADDR:PORT",
+        help="with --live: positions from a tracker instead of vision (default 224.5.23.2:10010)",
+    )
+    g.add_argument(
+        "--referee",
+        metavar="ADDR:PORT",
+        help="with --live: the game controller's group or a unicast address "
+        "(default 224.5.23.1:10003; none: not listened)",
+    )
+    g.add_argument(
+        "--interface",
+        metavar="IP",
+        help="with --live: the address of the network interface that joins the multicast "
+        "groups (default: the system's choice)",
     )
     p.set_defaults(func=cmd_serve)
 

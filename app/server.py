@@ -24,9 +24,13 @@ from typing import Any
 import viser
 
 from ..rules import Scenario, Vec, load_playbook, load_scenario, parse_scenario
+from ..rules.sslog.records import open_source
 from . import guard
 from .guard import Access, is_loopback, new_token, valid_token
 from .history import Frame
+from .live_panel import attach_live
+from .live_source import LiveOptions
+from .match_panel import attach_match
 from .notices import Notices
 from .panels import Panels
 from .places import Places
@@ -34,7 +38,7 @@ from .presence import Presence
 from .rulebook_layer import RulebookLayer
 from .scene import FieldScene
 from .session import Session
-from .sources import WorldSource
+from .sources import WorldSource, waiting_world
 from .velocity import velocity_from_pointer
 from .widgets import TabActions
 from .world_edits import Entity, position_of
@@ -413,23 +417,31 @@ class App:
 
 
 def build_session(
-    rules: Path | None = None, scenario: Path | None = None, tests: Path | None = None
+    rules: Path | None = None,
+    scenario: Path | None = None,
+    tests: Path | None = None,
+    *,
+    waiting: bool = False,
 ) -> Session:
     """The session for ``rules``, ``scenario`` and the test folder ``tests``.
 
     Defaults: the shipped playbook (saved to ``./playbook.yaml``), the paper's Fig. 6
-    sequence, ``./scenarios``. Nothing is written or created here.
+    sequence, ``./scenarios``. ``waiting``: an empty field instead of a scenario, for a match
+    log or the live feed to fill. Nothing is written or created here.
 
     Raises:
         RuleError: A rules or scenario file is missing or broken (``file:line:col: message``).
     """
     playbook = load_playbook(rules)
+    places = Places.of(rules, tests)
+    if waiting:
+        return Session(waiting_world(), playbook=playbook, rules_path=rules, places=places)
     scen = load_scenario(scenario) if scenario is not None else default_scenario()
     session = Session(
         scen.world,
         playbook=playbook,
         rules_path=rules,
-        places=Places.of(rules, tests),
+        places=places,
         scenario=scen,
     )
     if scenario is None:
@@ -448,6 +460,9 @@ def serve(
     token: str | None = None,
     block: bool = True,
     worker: bool = True,
+    log: Path | None = None,
+    match: dict[str, Any] | None = None,
+    live: LiveOptions | None = None,
 ) -> App:
     """Starts the board and prints its URL.
 
@@ -464,11 +479,23 @@ def serve(
             random one per start elsewhere.
         block: Serve until interrupted; False returns the running app (``app.stop()``).
         worker: Run the frame worker (tests pass False and draw frames themselves).
+        log: An SSL game log to show (``serve --log``): indexed while the board serves.
+        match: Options of the log's :class:`~.match_source.MatchPlayer` (``us``, ``source``,
+            ``rate``, ``lead_in``, ``at``).
+        live: Listen to SSL-Vision and the game controller (``serve --live``).
 
     Returns:
         The running :class:`App`.
+
+    Raises:
+        LogFormatError: ``log`` is not an SSL game log.
+        OSError: The board's port, or a socket of the live feed, cannot be bound.
     """
-    session = build_session(rules, scenario, tests)
+    if log is not None and live is not None:
+        raise ValueError("show a match log or the live game, not both")
+    if log is not None:
+        open_source(log).close()  # not a log: say so now, before serving
+    session = build_session(rules, scenario, tests, waiting=log is not None or live is not None)
     removed = session.places.clean()
     if removed:
         names = ", ".join(str(p) for p in removed[:3]) + (" ..." if len(removed) > 3 else "")
@@ -479,6 +506,14 @@ def serve(
     elif not loopback:
         token = new_token()
     app = App(session, host=host, port=port, worker=worker, token=token)
+    try:
+        if log is not None:
+            attach_match(app, log, **(match or {}))
+        elif live is not None:
+            attach_live(app, live)
+    except BaseException:
+        app.stop()
+        raise
     print(f"rolecall board at {app.url}", flush=True)
     if not loopback:
         print(

@@ -261,6 +261,10 @@ class LiveFeed:
 
     # -- reading -------------------------------------------------------------------------------
 
+    def now(self) -> float:
+        """Seconds since the feed was made, on the clock of :attr:`LiveFrame.t`."""
+        return time.monotonic() - self._t0
+
     def latest(self) -> LiveFrame | None:
         """The newest frame, or None before the first vision or tracker packet."""
         with self._lock:
