@@ -23,6 +23,8 @@ from rolecall.rules.sslog import MatchLog
 from rolecall.rules.sslog.records import LogFormatError
 from rolecall.rules.sslog.synth import Synth, write_log
 
+from tests.pages import open_page
+
 DURATION = 70.0
 
 
@@ -385,3 +387,41 @@ def test_cut_names_are_plain_file_names() -> None:
     assert name == "cut_2024_07_20_final_12m31s5.yaml"
     assert cut_name(Path("a.log"), 5.0, 9.25) == "cut_a_0m05s0_to_0m09s2.yaml"
     assert cut_name(Path("....log"), 0.0, None) == "cut_match_0m00s0.yaml"
+
+
+def test_a_log_that_fails_while_indexing_says_why_on_the_page(
+    match_log: Path, tmp_path: Path
+) -> None:
+    """The synthetic log has no tracker packets: asking for them fails after the page is up."""
+    app = serve(
+        tests=tmp_path / "t",
+        port=0,
+        block=False,
+        worker=False,
+        log=match_log,
+        match={"source": "tracker"},
+    )
+    page = open_page(app)
+    try:
+        p = player(app)
+        assert not p.wait_ready()
+        app.work()
+        assert p.status == "failed" and not p.running
+        status = app.match_panel.status.content  # type: ignore[attr-defined]
+        assert "could not be opened" in status and "holds no tracker packets" in status
+        assert "holds no tracker packets" in page.note("Log not opened")
+        assert app.process(force=True) is not None  # the board still works
+    finally:
+        page.close()
+        app.stop()
+
+
+def test_serve_log_on_the_command_line_refuses_a_file_that_is_no_log(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from rolecall.app.cli import main
+
+    bad = tmp_path / "notes.log"
+    bad.write_text("hello\n")
+    assert main(["serve", "--log", str(bad), "--port", "0"]) == 1
+    assert "not an SSL game log" in capsys.readouterr().err
