@@ -63,6 +63,11 @@ class BoardTab:
         self.remove = gui.add_button("Remove robot")
         self.add_robot = gui.add_button_group("Add robot", ("ours", "theirs"))
         self.edit = gui.add_button_group("Edit", ("undo", "redo", "reset"))
+        self.velocity_drags = gui.add_checkbox(
+            "Drag sets velocity",
+            initial_value=False,
+            hint="a drag from a piece sets its velocity, as a shift-drag does (touch screens)",
+        )
         self._follow = Follower(self.referee, self.division)
         self._bind()
 
@@ -165,6 +170,11 @@ class BoardTab:
         """Shows ``entity`` in the robot dropdown (a click on a robot)."""
         if entity.label in self.robot.options:
             set_value(self.robot, entity.label)
+
+    @property
+    def drag_sets_velocity(self) -> bool:
+        """Whether a plain drag sets velocities (the *Drag sets velocity* box)."""
+        return bool(self.velocity_drags.value)
 
     def selected(self) -> Entity | None:
         try:

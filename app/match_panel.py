@@ -175,6 +175,7 @@ class MatchPanel:
         self._follow_command = Follower(self.command)
         self._follow_us = Follower(self.us)
         self._options: tuple[str, ...] = ()
+        self._options_key: tuple[str, str, int] | None = None
         self._failed_shown = False
         self._bind()
         player.observers.append(self.refresh)
@@ -284,12 +285,17 @@ class MatchPanel:
     def command_options(self) -> tuple[str, ...]:
         """The list's options: the commands of the kind picked, from our side."""
         p = self.player
+        key = (self.kind.value, p.color, len(p.commands))
+        if key == self._options_key:
+            return self._options
         shown = [
             p.command_text(c)
             for c in p.commands
             if of_kind(command_for(c.command, p.color), self.kind.value)
         ]
-        return (NO_COMMAND, *shown)
+        self._options_key = key
+        self._options = (NO_COMMAND, *shown)
+        return self._options
 
     def refresh(self) -> None:
         """Follows the player: progress, read-out, slider, lists (the worker, every round)."""
@@ -315,8 +321,7 @@ class MatchPanel:
             self.us.disabled = False
         self._follow.show(self.time, min(round(p.time, 1), duration))
         options = self.command_options()
-        if options != self._options:
-            self._options = options
+        if tuple(self.command.options) != options:
             self.command.options = options  # viser may reset the value: follow it afresh
             self._follow_command = Follower(self.command)
         i = p.current_command()

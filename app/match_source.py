@@ -21,6 +21,7 @@ import math
 import re
 import sys
 import threading
+from bisect import bisect_right
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -186,6 +187,7 @@ class MatchPlayer:
         """The coach edited the board: the match waits until play, seek or resume."""
         self.frames_analysed = 0
         self._commands: list[CommandEvent] = []
+        self._command_times: list[float] = []
         self._opened: MatchLog | None = None
         self._thread: threading.Thread | None = None
         self._closed = False
@@ -268,13 +270,8 @@ class MatchPlayer:
     def current_command(self, t: float | None = None) -> int | None:
         """Index of the command in force at ``t`` (default: the time shown)."""
         t = self.time if t is None else t
-        found = None
-        for i, c in enumerate(self._commands):
-            if c.t <= t + 1e-6:
-                found = i
-            else:
-                break
-        return found
+        i = bisect_right(self._command_times, t + 1e-6) - 1
+        return i if i >= 0 else None
 
     def command_time(self, step: int, kind: str = "all") -> float | None:
         """Time of the next (``step=1``) or previous (``-1``) command of ``kind`` from the time
@@ -372,6 +369,7 @@ class MatchPlayer:
             self.log = opened
             self._open_at_first_robots, first_needed = False, self._open_at_first_robots
             self._commands = opened.commands()
+            self._command_times = [c.t for c in self._commands]
             self.status = "ready"
             if first_needed:
                 with self._log_lock:
@@ -459,7 +457,7 @@ class MatchPlayer:
         if not frames:  # past the last frame: the last one there is
             self._frames(max(0.0, t - 1.0 / self.rate))
             frames = self._pull(self.duration)[-1:]
-        for f in frames[-round(self.lead_in * self.rate) - 1 : -1]:
+        for f in frames[:-1]:  # the lead-in
             self._analyse(f)
         if frames:
             self._show(frames[-1])

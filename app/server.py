@@ -200,6 +200,9 @@ class App:
 
     async def _on_drag(self, entity: Entity, event: viser.SceneNodeDragEvent[Any]) -> None:
         """Stores the newest target of a drag; never computes a frame itself."""
+        if self.panels.board.drag_sets_velocity:  # the Board tab's box: drags aim, as shift does
+            await self._on_velocity_drag(entity, event)
+            return
         key = (event.client_id, entity)
         try:
             camera = tuple(float(v) for v in event.client.camera.position)

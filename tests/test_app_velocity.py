@@ -6,8 +6,10 @@ The app runs without its frame worker: the tests queue what viser's shift-drag h
 
 from __future__ import annotations
 
+import asyncio
 import math
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -187,7 +189,10 @@ def test_the_scene_binds_a_shift_drag_and_routes_it_to_the_velocity(app: App) ->
     index = next(i for i, e in enumerate(app.scene._entities) if e == US3)
     shift = next(b for b in bindings if b.modifier == "shift")
     client = SimpleNamespace(camera=SimpleNamespace(position=(0.0, 0.0, 10.0)))
-    import asyncio
+
+    def run(coroutine: object) -> None:  # on a thread of its own: a loop may run in this one
+        with ThreadPoolExecutor(1) as pool:
+            pool.submit(asyncio.run, coroutine).result()  # type: ignore[arg-type]
 
     for phase, end in (("start", pos + Vec(0.2, 0.0)), ("end", pos + Vec(0.5, 0.0))):
         event = SimpleNamespace(
@@ -198,7 +203,42 @@ def test_the_scene_binds_a_shift_drag_and_routes_it_to_the_velocity(app: App) ->
             start_position=(pos.x, pos.y, 0.1),
             end_position=(end.x, end.y, 0.1),
         )
-        asyncio.run(shift.callback(event))  # type: ignore[arg-type]
+        run(shift.callback(event))  # type: ignore[arg-type]
     app.process()
     assert app.session.world.us.robot(3).vel == pytest.approx((1.0, 0.0))  # type: ignore[union-attr]
     assert app.session.world.us.robot(3).pos == pos  # type: ignore[union-attr]
+
+
+def test_on_a_touch_screen_the_board_tab_box_makes_plain_drags_set_velocities(app: App) -> None:
+    """No shift key on a tablet: *Drag sets velocity* routes the plain drag to the velocity."""
+    from rolecall.app.widgets import set_value
+
+    bindings = app.scene.pieces._impl.drag_cb
+    plain = next(b for b in bindings if b.modifier is None)
+    pos = app.session.world.us.robot(3).pos  # type: ignore[union-attr]
+    index = next(i for i, e in enumerate(app.scene._entities) if e == US3)
+    client = SimpleNamespace(camera=SimpleNamespace(position=(0.0, 0.0, 10.0)))
+
+    def drag(to: Vec) -> None:
+        for phase, end in (("start", pos + (to - pos) * 0.5), ("end", to)):
+            event = SimpleNamespace(
+                client=client,
+                client_id=3,
+                phase=phase,
+                instance_index=index,
+                start_position=(pos.x, pos.y, 0.1),
+                end_position=(end.x, end.y, 0.1),
+            )
+            with ThreadPoolExecutor(1) as pool:
+                pool.submit(asyncio.run, plain.callback(event)).result()  # type: ignore[arg-type]
+        app.process()
+
+    set_value(app.panels.board.velocity_drags, True)
+    drag(pos + Vec(0.0, -0.4))
+    robot = app.session.world.us.robot(3)
+    assert robot is not None and robot.pos == pos and robot.vel == pytest.approx((0.0, -0.8))
+    set_value(app.panels.board.velocity_drags, False)
+    drag(pos + Vec(0.0, -0.4))  # a plain drag moves it again
+    robot = app.session.world.us.robot(3)
+    assert robot is not None and robot.pos == pytest.approx((pos.x, pos.y - 0.4))
+    assert robot.vel == pytest.approx((0.0, -0.8))  # and it keeps its velocity
