@@ -407,18 +407,20 @@ class MatchPlayer:
                 changed = self._play(dt) or changed
             return changed
 
-    def _show(self, frame: LogFrame) -> None:
+    def _show(self, frame: LogFrame, *, fresh: bool = False) -> None:
         keep = self.what_if
         self.what_if = False
-        self._shown = self.session.show_source(frame.world, time=frame.t, keep_edit=keep)
+        self._shown = self.session.show_source(
+            frame.world, time=frame.t, keep_edit=keep, fresh=fresh
+        )
         self._last = frame
         if frame.world.field != self._field:
             self._field = frame.world.field
             self._request_frame(fit_camera=True)
 
-    def _analyse(self, frame: LogFrame) -> None:
+    def _analyse(self, frame: LogFrame, *, fresh: bool = False) -> None:
         """Shows ``frame`` without drawing it and runs the planners (the timeline records it)."""
-        self._show(frame)
+        self._show(frame, fresh=fresh)
         self.session.step()
         self.frames_analysed += 1
 
@@ -450,17 +452,15 @@ class MatchPlayer:
     def _jump(self, t: float) -> None:
         """Shows the match at ``t``: fresh planners and timeline, the lead-in analysed."""
         t = min(max(0.0, t), self.duration)
-        self.session.clear_history()
-        self.session.reset_planners()
         self._frames(max(0.0, t - self.lead_in))
         frames = self._pull(t)
         if not frames:  # past the last frame: the last one there is
             self._frames(max(0.0, t - 1.0 / self.rate))
             frames = self._pull(self.duration)[-1:]
-        for f in frames[:-1]:  # the lead-in
-            self._analyse(f)
+        for i, f in enumerate(frames[:-1]):  # the lead-in
+            self._analyse(f, fresh=i == 0)
         if frames:
-            self._show(frames[-1])
+            self._show(frames[-1], fresh=len(frames) == 1)
         self.time = t
 
     def _play(self, dt: float) -> bool:

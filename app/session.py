@@ -208,16 +208,26 @@ class Session:
                 self._world = new
             return velocity_of(self._world, entity)
 
-    def show_source(self, world: World, *, time: float, keep_edit: bool = False) -> World:
-        """Shows a world from a match log or the live feed at ``time`` (its seconds).
+    def show_source(
+        self, world: World, *, time: float, keep_edit: bool = False, fresh: bool = False
+    ) -> World:
+        """Shows a world from a match log or the live feed at ``time`` (its seconds; the next
+        :meth:`step` analyses it at that time).
 
         Like playback, it is no undo step (``keep_edit``: the coach's edited world it replaces
-        is kept as one), and *Reset* comes back to it. Returns the world now shown.
+        is kept as one), and *Reset* comes back to it. ``fresh``: a jump in the match, after
+        which the planners, the timeline and the ball-in-play tracking start afresh. Returns
+        the world now shown.
         """
         with self.lock:
             world = sanitized(world)
             if keep_edit:
                 self._undo.record_all(self._world, world, by=None, label="left an edited board")
+            if fresh:
+                self._history.clear()
+                self.play_tracker.reset()
+                for p in self._planners.values():
+                    p.reset()
             self._world = self._initial_world = world
             self.playback.time = time
             return world

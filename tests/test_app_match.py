@@ -425,3 +425,28 @@ def test_serve_log_on_the_command_line_refuses_a_file_that_is_no_log(
     bad.write_text("hello\n")
     assert main(["serve", "--log", str(bad), "--port", "0"]) == 1
     assert "not an SSL game log" in capsys.readouterr().err
+
+
+def test_the_ball_in_play_is_tracked_in_match_time(app: App) -> None:
+    """The log's own times reach the ball-in-play tracker: their free kick starts at 53 s, the
+    ball is in play once it has moved 5 cm in the match; a coach's drag is not a kick."""
+    p = player(app)
+    p.seek(53.0)
+    app.work()
+    info = app.session.play_tracker.info
+    assert info is not None and not info.state.in_play
+    assert info.state.rules_for == "direct_free_them" and info.since == pytest.approx(53.0)
+    app.push_drag(Entity.ball(), app.session.world.ball.pos + Vec(1.0, 0.0), begin=True)
+    app.process()
+    info = app.session.play_tracker.info
+    assert info is not None and not info.state.in_play  # a what-if drag: not taken
+    p.play()
+    app.work()
+    for _ in range(3):
+        app.work(dt=0.1)  # the synthetic ball rolls on at about 0.5 m/s
+    info = app.session.play_tracker.info
+    assert info is not None and info.state.in_play and "moved" in info.state.reason
+    p.seek(53.0)  # a jump starts the tracking afresh, from the lead-in
+    app.work()
+    info = app.session.play_tracker.info
+    assert info is not None and not info.state.in_play and info.since == pytest.approx(53.0)
