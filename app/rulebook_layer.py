@@ -27,7 +27,6 @@ look-up and sends nothing.
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -345,7 +344,6 @@ class RulebookLayer:
         self._zones: ZoneGeometry | None = None
         self._sent: dict[str, object] = {}
         self.last: RulebookDrawing | None = None
-        self.drawn: deque[RulebookDrawing] = deque(maxlen=300)
         self.sends = 0
         """Layers sent to the page so far (a frame that changes nothing sends none)."""
         self.zone_sends = 0
@@ -371,7 +369,6 @@ class RulebookLayer:
             self.holding.colors = np.array([IDLE_RGB] * len(pts), np.uint8)
             self.sends += 1
         self.last = d
-        self.drawn.append(d)
         return d
 
     def _set_zones(self, g: ZoneGeometry) -> None:

@@ -482,8 +482,9 @@ class FieldScene:
         self.robots: dict[Entity, int] = {}
         """Robot → index of its body among the draggable instances (what the board shows)."""
         self.last: Drawing | None = None
-        self.drawn: deque[Drawing] = deque(maxlen=300)
-        """The last frames drawn (the browser tests match what the page drew against them)."""
+        self.drawn: deque[Drawing] = deque(maxlen=1)
+        """The last frame drawn; a browser test that matches what the page drew against the
+        frames gives it a longer memory (``scene.drawn = deque(maxlen=300)``)."""
         self._entities: list[Entity] = []
         self._dragging: dict[int, Entity] = {}
         self._choices: dict[Hashable, int] = {}

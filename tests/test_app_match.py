@@ -297,10 +297,8 @@ def test_memory_follows_what_is_shown(app: App) -> None:
     the timeline's bounded frames and the frame shown, not what was played."""
     import gc
     import tracemalloc
-    from collections import deque
 
     p = player(app)
-    app.scene.drawn = deque(maxlen=1)  # the browser tests' record of drawn frames (bounded)
     app.session.history.max_frames = 90  # a shorter timeline fills sooner (the default: 600)
     p.seek(2.0)
     app.work()

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -189,7 +190,7 @@ def test_playback_frames_show_one_instant(coach_page: Any, coach_board: Any) -> 
         "keep": True,
     }
     page.evaluate(SAMPLER_JS, spec)
-    app.scene.drawn.clear()
+    app.scene.drawn = deque(maxlen=300)  # remember every frame drawn while the page samples
     app.session.play()
     app.request_frame()
     time.sleep(8.0)
