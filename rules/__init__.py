@@ -16,6 +16,7 @@ from .scenario import (
     Keyframe,
     Scenario,
     dump_scenario,
+    dump_sequence,
     load_scenario,
     parse_scenario,
 )
@@ -60,6 +61,7 @@ __all__ = [
     "clean_stale_temps",
     "default_playbook_text",
     "dump_scenario",
+    "dump_sequence",
     "load_playbook",
     "load_scenario",
     "parse_playbook",

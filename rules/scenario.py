@@ -5,10 +5,11 @@ See ``rules/README.md`` for the format. Every error names the file, line and col
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 import re
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
@@ -723,23 +724,34 @@ def _vec_text(v: Vec) -> str:
     return f"[{_num(v.x)}, {_num(v.y)}]"
 
 
-def _team_text(name: str, team: Team) -> list[str]:
+def _team_text(name: str, team: Team, prev: Team | None = None) -> list[str]:
+    """``name:`` and its team; with ``prev`` (the keyframe before) nothing is inherited:
+    robots gone are written ``id: ~``, and a velocity or availability the robot had before is
+    written even when it is back to the default."""
     keeper = "~" if team.keeper_id is None else str(team.keeper_id)
     lines = [f"{name}:", f"  color: {team.color}", f"  keeper: {keeper}", "  robots:"]
-    if not team.all_robots:
+    before = {r.id: r for r in prev.all_robots} if prev is not None else {}
+    if not team.all_robots and not before:
         lines[-1] = "  robots: {}"
     for r in team.all_robots:
+        old = before.pop(r.id, None)
         extra = []
-        if r.vel != ZERO:
+        if r.vel != ZERO or (old is not None and old.vel != ZERO):
             extra.append(f"vel: {_vec_text(r.vel)}")
-        if not r.available:
-            extra.append("available: false")
+        if not r.available or (old is not None and not old.available):
+            extra.append(f"available: {'true' if r.available else 'false'}")
         if r.orientation is not None:
             extra.append(f"orientation: {_num(r.orientation)}")
+        elif old is not None and old.orientation is not None:
+            raise ValueError(
+                f"{name} robot {r.id} loses its orientation between keyframes: a keyframe "
+                "cannot unset it"
+            )
         if extra:
             lines.append(f"    {r.id}: {{pos: {_vec_text(r.pos)}, {', '.join(extra)}}}")
         else:
             lines.append(f"    {r.id}: {_vec_text(r.pos)}")
+    lines += [f"    {rid}: ~" for rid in sorted(before)]
     return lines
 
 
@@ -800,6 +812,94 @@ def dump_scenario(
                 lines += body
             else:
                 lines += [indent + b for b in body]
+    return "\n".join(lines) + "\n"
+
+
+def _world_lines(world: World, prev: World | None) -> list[str]:
+    """A world's keys (not the field); with ``prev``, as a keyframe that inherits nothing."""
+    lines = [f"referee: {world.referee}"]
+    lines += _team_text("us", world.us, prev.us if prev is not None else None)
+    lines += _team_text("them", world.them, prev.them if prev is not None else None)
+    if world.ball.vel == ZERO and (prev is None or prev.ball.vel == ZERO):
+        lines.append(f"ball: {_vec_text(world.ball.pos)}")
+    else:
+        lines.append(
+            f"ball: {{pos: {_vec_text(world.ball.pos)}, vel: {_vec_text(world.ball.vel)}}}"
+        )
+    if world.placement is not None:
+        lines.append(f"placement: {_vec_text(world.placement)}")
+    elif prev is not None and prev.placement is not None:
+        lines.append("placement: ~")
+    return lines
+
+
+def _expect_block_lines(expect: dict[str, Any] | Iterable[dict[str, Any]]) -> list[str]:
+    """``expect:`` and its block(s), indented under it."""
+    blocks = [expect] if isinstance(expect, dict) else list(expect)
+    lines = ["expect:"]
+    for block in blocks:
+        body = _expect_lines(block)
+        if len(blocks) > 1:
+            lines += ["  - " + body[0]] + ["    " + b for b in body[1:]]
+        else:
+            lines += ["  " + b for b in body]
+    return lines
+
+
+def dump_sequence(
+    keyframes: Sequence[tuple[float, World, str | None]],
+    *,
+    expect: Mapping[int, dict[str, Any] | Iterable[dict[str, Any]]] | None = None,
+    name: str | None = None,
+    rules: str | None = None,
+) -> str:
+    """A sequence file (``frames:``): one keyframe per ``(t, world, note)``.
+
+    Every keyframe states the whole world (each robot, the ball, the referee command), and
+    nothing is inherited from the keyframe before: robots that left are written ``id: ~``, a
+    velocity or availability that changed back is written. Positions are rounded to the
+    millimetre, as :func:`dump_scenario` writes them.
+
+    Args:
+        keyframes: Times in seconds (increasing), worlds (all on one field) and notes (None:
+            no ``note:``).
+        expect: ``expect:`` block(s) per keyframe index, as plain data (see
+            :func:`dump_scenario`; ``held`` and ``switched`` too).
+        name: Optional title.
+        rules: The rules file the sequence is checked with (``rules:``), as in
+            :func:`dump_scenario`.
+
+    Raises:
+        ValueError: No keyframes, times that do not increase, worlds on different fields, or a
+            robot whose orientation a later keyframe drops (a keyframe cannot unset one).
+    """
+    if not keyframes:
+        raise ValueError("a sequence needs at least one keyframe")
+    times = [t for t, _, _ in keyframes]
+    if any(not math.isfinite(t) for t in times) or any(
+        b <= a for a, b in itertools.pairwise(times)
+    ):
+        raise ValueError(f"keyframe times must be finite and increase, got {times}")
+    geometry = keyframes[0][1].field
+    if any(w.field != geometry for _, w, _ in keyframes):
+        raise ValueError("every keyframe of a sequence is on the sequence's one field")
+    lines = []
+    if name:
+        lines.append(f"name: {_quote(name)}")
+    if rules:
+        lines.append(f"rules: {_quote(rules)}")
+    lines += [f"field: {_field_text(geometry)}", "frames:"]
+    prev: World | None = None
+    for i, (t, world, note) in enumerate(keyframes):
+        body = [f"t: {t:.6g}"]
+        if note:
+            body.append(f"note: {_quote(note)}")
+        body += _world_lines(world, prev)
+        block = None if expect is None else expect.get(i)
+        if block is not None:
+            body += _expect_block_lines(block)
+        lines += ["  - " + body[0]] + ["    " + b for b in body[1:]]
+        prev = world
     return "\n".join(lines) + "\n"
 
 
