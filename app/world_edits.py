@@ -12,10 +12,9 @@ from dataclasses import dataclass, replace
 from typing import Literal
 
 from ..rules import FIELD_PRESETS, REFEREE_COMMANDS, Ball, Robot, Team, Vec, World
+from ..rules.world import TEAMS, TeamName
 from .formations import Bench, change_field
 
-TeamName = Literal["us", "them"]
-TEAMS: tuple[TeamName, ...] = ("us", "them")
 VIEW_MODES: dict[str, tuple[TeamName, ...]] = {
     "ours": ("us",),
     "theirs": ("them",),

@@ -8,14 +8,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Literal
 
 from .geometry import ZERO, Vec
 
 ROBOT_RADIUS = 0.09
 BALL_RADIUS = 0.0215
 
-TEAMS: tuple[str, ...] = ("us", "them")
+TeamName = Literal["us", "them"]
+"""A side an analyzer runs for."""
+TEAMS: tuple[TeamName, ...] = ("us", "them")
 """The two sides an analyzer can run for: ``us`` (the world as given) or ``them`` (mirrored)."""
 TEAM_COLORS: tuple[str, ...] = ("yellow", "blue")
 """The SSL team colours."""
