@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import sys
 from collections import deque
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Hashable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -64,6 +64,8 @@ class TeamRecord:
         bottleneck: Bottleneck of the assignment executed.
         switched: The assignment switched to the optimum.
         held: Hysteresis kept the current pairs over a better optimum.
+        cost_unit: Unit of the scores and the cost matrix: ``"m"``, or ``"s"`` under
+            ``cost: time``.
     """
 
     agents: tuple[int, ...]
@@ -77,6 +79,7 @@ class TeamRecord:
     bottleneck: float
     switched: bool
     held: bool
+    cost_unit: str = "m"
 
     @property
     def nbytes(self) -> int:
@@ -131,6 +134,7 @@ def team_record(result: FrameResult, idle_role: str) -> TeamRecord:
         bottleneck=float(result.bottleneck),
         switched=bool(result.switched),
         held=bool(result.held),
+        cost_unit=sys.intern(result.cost_unit),
     )
 
 
@@ -195,25 +199,43 @@ class History:
         return self._records[i]
 
 
-def replay(history: History, team: TeamName, planner: Planner) -> int:
+def replay(
+    history: History,
+    team: TeamName,
+    planner: Planner,
+    keys: Iterable[Hashable] = (),
+) -> int:
     """Re-runs ``planner``'s assignment hysteresis over ``team``'s recorded cost matrices.
 
     The planner's current margin and hysteresis switch apply; the records' held bottleneck,
     switches and roles are rewritten to what those settings decide, and the planner ends
     holding what the last frame held, so the next live frame continues from there.
 
+    Args:
+        history: The recorded frames.
+        team: Whose records.
+        planner: The team's planner (left holding the last frame's pairs).
+        keys: The task keys the next live frame will use (the last frame's): the records keep
+            a number per key (:func:`task_identity`), and the planner must end up holding the
+            keys themselves, or the next frame would find none of its pairs held.
+
     Returns:
         The number of frames replayed.
     """
+    named = {task_identity(str(k)): k for k in keys}
     rows = [rec.teams.get(team) for rec in history]
-    steps = iter(planner.replay([(r.agents, r.tasks, r.cost) for r in rows if r is not None]))
+
+    def tasks_of(r: TeamRecord) -> tuple[Hashable, ...]:
+        return tuple(named.get(i, i) for i in r.tasks)
+
+    steps = iter(planner.replay([(r.agents, tasks_of(r), r.cost) for r in rows if r is not None]))
     new: list[TeamRecord | None] = []
     for r in rows:
         if r is None:
             new.append(None)
             continue
         step = next(steps)
-        role_of = dict(zip(r.tasks, r.task_roles, strict=True))
+        role_of = dict(zip(tasks_of(r), r.task_roles, strict=True))
         roles: dict[int, str] = dict(r.fixed_roles)
         for rid in r.agents:
             task = step.assignment.get(rid)

@@ -447,9 +447,11 @@ class Session:
         if not self._replay_due:
             return
         self._replay_due = False
+        last = self.last_frame.results if self.last_frame is not None else {}
         for team, planner in self._planners.items():
             if any(team in rec.teams for rec in self._history):
-                replay(self._history, team, planner)
+                keys = [t.key for t in last[team].tasks] if team in last else []
+                replay(self._history, team, planner, keys)
 
     def planner(self, team: TeamName) -> Planner:
         """``team``'s planner (read it; change it through the session)."""
