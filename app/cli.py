@@ -429,7 +429,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("serve", help="open the strategy board in the browser")
-    p.add_argument("--rules", help="rules file (default: the shipped playbook)")
+    p.add_argument(
+        "--rules",
+        help="rules file (default: the --scenario's rules: key, else the shipped playbook)",
+    )
     p.add_argument(
         "--scenario", help="scenario or sequence file (default: the paper's Fig. 6 play)"
     )

@@ -7,9 +7,12 @@ dropdown's options: text only, no viser.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 
 from ..rules import FrameResult, Role, RuleError, World
+from ..rules.lint import Finding
 from .ball_in_play import PlayInfo, play_markdown
 from .history import Frame
 from .rulebook_readout import rulebook_markdown
@@ -19,7 +22,9 @@ from .world_edits import TeamName, entities
 TEAM_TITLES = {"us": "Ours", "them": "Theirs"}
 
 
-def _m(v: float, unit: str = "m") -> str:
+def score_text(v: float, unit: str) -> str:
+    """A score in the rules' cost unit (``0.32 m``, ``1.10 s`` under ``cost: time``);
+    ``–`` when there is none."""
     return f"{v:.2f} {unit}" if math.isfinite(v) else "–"
 
 
@@ -37,9 +42,10 @@ def team_markdown(team: TeamName, result: FrameResult, role_colors: Mapping[str,
     """One team's read-out: situation, robot → role, tasks, dropped tasks and scores."""
     u = result.cost_unit
     out = [f"**{TEAM_TITLES[team]}** situation: `{result.situation or 'none'}`"]
+    best_b, best_t = score_text(result.optimal_bottleneck, u), score_text(result.optimal_total, u)
     out.append(
-        f"bottleneck {_m(result.bottleneck, u)} (optimum {_m(result.optimal_bottleneck, u)}), "
-        f"total {_m(result.total, u)} (optimum {_m(result.optimal_total, u)})"
+        f"bottleneck {score_text(result.bottleneck, u)} (optimum {best_b}), "
+        f"total {score_text(result.total, u)} (optimum {best_t})"
         + (" · switched" if result.switched else "")
         + (" · held" if result.held else "")
     )
@@ -126,6 +132,50 @@ def rules_status(rules: RulesFile, error: RuleError | None) -> str:
     return f"**Not applied:** `{error}`  \n{running} (the last good rules keep running)"
 
 
+LINT_SHOWN = 12
+"""Findings the Rules tab lists at most (the rest are counted)."""
+
+
+def _md_escape(text: str) -> str:
+    """``text`` shown literally in markdown (no emphasis, links, tables or HTML from it)."""
+    return re.sub(r"([\\`*_\[\]|#<>])", r"\\\1", text)
+
+
+def finding_line(f: Finding) -> str:
+    """One lint finding as ``name:line:col: message (context; world)``, file name only."""
+    where = ""
+    if f.location is not None:
+        where = f"{Path(f.location.file).name}:{f.location.line}:{f.location.column}: "
+    short = Finding(None, f.message, f.severity, f.context, f.first_world, f.worlds)
+    return where + str(short)
+
+
+def lint_counts(findings: Sequence[Finding]) -> str:
+    """``2 errors, 1 note``."""
+    errors = sum(f.is_error for f in findings)
+    notes = len(findings) - errors
+    return f"{errors} error{'' if errors == 1 else 's'}, {notes} note{'' if notes == 1 else 's'}"
+
+
+def lint_markdown(findings: Sequence[Finding] | None, *, limit: int = LINT_SHOWN) -> str:
+    """What the Rules tab says about the running rules' lint (``rolecall lint``'s findings).
+
+    Errors come first, then notes, each with ``file:line:column``; None: the lint is running.
+    """
+    if findings is None:
+        return "<small>Lint: running…</small>"
+    if not findings:
+        return (
+            "<small>Lint: clean (every definition, situation and task ran on the sample "
+            "worlds without an error).</small>"
+        )
+    lines = [f"**Lint: {lint_counts(findings)}** (as `rolecall lint` reports them)"]
+    lines += [f"- {_md_escape(finding_line(f))}" for f in findings[:limit]]
+    if len(findings) > limit:
+        lines.append(f"- … and {len(findings) - limit} more (run `rolecall lint --rules FILE`)")
+    return "\n".join(lines)
+
+
 def robot_options(world: World) -> tuple[str, ...]:
     return tuple(e.label for e in entities(world) if e.kind == "robot") or ("none",)
 
@@ -133,8 +183,12 @@ def robot_options(world: World) -> tuple[str, ...]:
 __all__ = [
     "TEAM_TITLES",
     "analysis_markdown",
+    "finding_line",
+    "lint_counts",
+    "lint_markdown",
     "robot_options",
     "role_legend",
     "rules_status",
+    "score_text",
     "team_markdown",
 ]

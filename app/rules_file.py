@@ -50,6 +50,8 @@ class RulesFile:
         watched: Whether changes of the file on disk are followed.
         saved_text: What the file held when the board last read or wrote it (None: never).
         save_error: Why the last save failed (None after a good one).
+        origin: How the command line chose the rules: ``"--rules"``, ``"named by X's rules:
+            key"`` (``serve --scenario X``), or ``"shipped"``.
     """
 
     def __init__(self, playbook: Playbook, *, path: Path, from_file: bool) -> None:
@@ -61,7 +63,16 @@ class RulesFile:
         self.source = path.name if from_file else "the shipped playbook"
         self.mtime = mtime(path) if from_file else None
         self.save_error: str | None = None
+        self.origin = "--rules" if from_file else "shipped"
         self._backed_up = False
+
+    def describe(self) -> str:
+        """Which rules run and where *Save* writes them, for the start-up line."""
+        if not self.watched and self.saved_text is None:
+            return f"the shipped playbook (Save writes {self.path})"
+        if self.saved:
+            return f"{self.path} ({self.origin}; Save writes it)"
+        return f"{self.source}, not saved (Save writes {self.path})"
 
     @property
     def saved(self) -> bool:

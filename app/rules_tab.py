@@ -12,16 +12,20 @@ before anything decodes or parses them.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import viser
 
-from ..rules import RuleError, atomic_write, parse_scenario
+from ..rules import RuleError, Scenario, atomic_write, parse_scenario
+from ..rules.scenario import NotAScenario
+from ..rules.snapshot import is_snapshot, scenario_from_snapshot
 from .guard import MAX_UPLOAD
+from .lint_runner import LintResult, LintRunner
 from .places import NameRefused
-from .readout import rules_status
+from .readout import finding_line, lint_counts, lint_markdown, rules_status
 from .session import Session, unique_test_path
 from .widgets import TabActions, set_value
 
@@ -39,6 +43,27 @@ def short_error(err: RuleError) -> str:
     if loc is None:
         return str(err)
     return f"{Path(loc.file).name}:{loc.line}:{loc.column}: {err.message}"
+
+
+_SCENARIO_KEY = re.compile(r"^(us|them|ball|frames|referee|field)\s*:", re.M)
+_RULES_KEY = re.compile(r"^(roles|situations|define|assignment|keeper|idle)\s*:", re.M)
+
+
+def looks_like_scenario(text: str, filename: str = "<upload>") -> bool:
+    """Whether an uploaded file is a scenario or a Sumatra snapshot rather than rules.
+
+    A file that parses as a scenario is one; so is a broken file with a scenario's top-level
+    keys (``us:``, ``frames:``, ...) and none of a playbook's (``roles:``, ``situations:``).
+    """
+    if is_snapshot(text):
+        return True
+    try:
+        parse_scenario(text, filename=filename)
+    except NotAScenario:
+        return False
+    except RuleError:
+        return bool(_SCENARIO_KEY.search(text)) and not _RULES_KEY.search(text)
+    return True
 
 
 class RulesTab:
@@ -66,6 +91,8 @@ class RulesTab:
         gui.add_html(EDITOR_CSS)
         self.editor = gui.add_text("Playbook", s.rules_text, multiline=True)
         self.status = gui.add_markdown(rules_status(s.rules, None))
+        self.lint_view = gui.add_markdown(lint_markdown(None))
+        self.linter = LintRunner(self._lint_done)
         self.buttons = gui.add_button_group("Rules", ("apply", "save", "reload", "download"))
         self.upload_rules = gui.add_upload_button("Upload rules", mime_type="*/*")
         self.upload_scenario = gui.add_upload_button("Upload scenario", mime_type="*/*")
@@ -78,6 +105,7 @@ class RulesTab:
         )
         self.save_test_button = gui.add_button("Save as test")
         self._bind()
+        self.linter.submit(s.playbook)
 
     def _bind(self) -> None:
         s = self.session
@@ -116,6 +144,10 @@ class RulesTab:
         def _(event: viser.GuiEvent[Any]) -> None:
             self.save_test(self.test_name.value, client=event.client)
 
+    def close(self) -> None:
+        """Stops the background lint (the board is stopping)."""
+        self.linter.close()
+
     # -- rules ------------------------------------------------------------------------------
 
     def _show_status(self, err: RuleError | None = None) -> None:
@@ -126,12 +158,40 @@ class RulesTab:
         self._show_status(err)
         self.actions.notices.notify(client, title, short_error(err), error=True, topic="rules")
 
-    def _changed(self) -> None:
-        """New rules run: stale rules errors go, the legend and the margin follow."""
+    def _changed(self, client: viser.ClientHandle | None = None) -> None:
+        """New rules run: stale rules errors go, the legend and the margin follow, and the
+        lint runs on them in the background (:meth:`_lint_done` shows what it finds)."""
         self.actions.notices.clear_errors("rules")
         self._show_status()
         self._on_rules_changed()
         self.actions.request_frame()
+        self.lint_view.content = lint_markdown(None)
+        self.linter.submit(self.session.playbook, context=client)
+
+    def _lint_done(self, result: LintResult) -> None:
+        """Lists the running rules' lint findings (called on the lint thread).
+
+        Errors are an error notice that stays until the next clean lint; notes alone a
+        notice that goes by itself. A clean lint takes stale lint notices away.
+        """
+        if result.playbook is not self.session.playbook:
+            return  # other rules run by now: their own lint follows
+        self.lint_view.content = lint_markdown(result.findings)
+        notices = self.actions.notices
+        notices.clear_errors("lint")
+        if not result.findings:
+            return
+        client = result.context if isinstance(result.context, viser.ClientHandle) else None
+        body = "  \n".join(finding_line(f) for f in result.findings[:3])
+        if len(result.findings) > 3:
+            body += f"  \n… {len(result.findings) - 3} more in the Rules tab"
+        notices.notify(
+            client,
+            f"Lint: {lint_counts(result.findings)}",
+            body,
+            error=result.errors > 0,
+            topic="lint",
+        )
 
     def apply(
         self,
@@ -152,7 +212,7 @@ class RulesTab:
         if not s.rules.saved:
             body += f"; not saved: {s.rules_path} holds other rules"
         self.actions.notices.notify(client, "Rules applied", body)
-        self._changed()
+        self._changed(client)
         return None
 
     def save(self, text: str, *, client: viser.ClientHandle | None = None) -> RuleError | None:
@@ -178,24 +238,34 @@ class RulesTab:
             self._show_status()
             self._on_rules_changed()
             self.actions.request_frame()
+            self.lint_view.content = lint_markdown(None)
+            self.linter.submit(s.playbook, context=client)
             return RuleError(str(exc))
         if err is not None:
             self._error(client, "Not saved: rules have an error", err)
             return err
         s.note_edit(f"saved the rules to {path}", by=None if client is None else client.client_id)
         self.actions.notices.notify(client, "Rules saved", str(path))
-        self._changed()
+        self._changed(client)
         return None
 
     def upload(
         self, name: str, content: bytes, *, client: viser.ClientHandle | None = None
     ) -> RuleError | None:
-        """Rules uploaded by a page: into the editor and applied (the file is not written)."""
+        """Rules uploaded by a page: into the editor and applied (the file is not written).
+
+        A scenario or a Sumatra snapshot uploaded here is loaded as a scenario instead (the
+        editor keeps its text), and the notice says so.
+        """
         text = self._uploaded_text(name, content, client)
         if text is None:
             return RuleError(f"upload {name!r} refused")
-        set_value(self.editor, text)
         label = name or "<upload>"
+        if looks_like_scenario(text, label):
+            if self.load_scenario_text(text, label, client=client):
+                return None
+            return RuleError(f"{label}: a scenario that could not be loaded")
+        set_value(self.editor, text)
         return self.apply(text, client=client, source=f"upload {label}", filename=label)
 
     def _uploaded_text(
@@ -266,66 +336,106 @@ class RulesTab:
             return
         set_value(self.editor, text)
         self.actions.notices.notify(client, "Rules reloaded", str(s.rules_path))
-        self._changed()
+        self._changed(client)
 
     # -- scenarios and tests ----------------------------------------------------------------
 
     def load_scenario_text(
         self, text: str, filename: str, *, client: viser.ClientHandle | None = None
     ) -> bool:
-        """Loads an uploaded scenario: its first frame on the board, its keyframes to play."""
+        """Loads an uploaded scenario: its first frame on the board, its keyframes to play.
+
+        ``text`` is a scenario file (YAML) or a TIGERs Sumatra snapshot (JSON, read as
+        Division A with us yellow, as ``rolecall import-snapshot`` reads it by default). The
+        board keeps running its rules, even when the scenario names others (``rules:``); the
+        notice says so.
+        """
+        snapshot = is_snapshot(text)
         try:
-            scenario = parse_scenario(text, filename=filename)
-        except RuleError as err:
-            self.actions.notices.notify(
-                client, "Scenario not loaded", str(err), error=True, topic="files"
+            scenario: Scenario = (
+                scenario_from_snapshot(text, filename=filename)
+                if snapshot
+                else parse_scenario(text, filename=filename)
             )
+        except RuleError as err:
+            what = "Snapshot not loaded" if snapshot else "Scenario not loaded"
+            self.actions.notices.notify(client, what, str(err), error=True, topic="files")
             return False
         self.session.load_scenario(scenario, by=None if client is None else client.client_id)
-        self.actions.notices.notify(client, "Scenario loaded", filename)
+        body = filename
+        if snapshot:
+            body += (
+                f" (a Sumatra snapshot on {scenario.world.field.name}, us yellow; "
+                "rolecall import-snapshot --us blue --field division_b reads it otherwise)"
+            )
+        if scenario.rules is not None:
+            body += (
+                f"; it names the rules {scenario.rules}: the board keeps running "
+                f"{self.session.rules.source} (rolecall serve --scenario FILE runs the "
+                "scenario's rules)"
+            )
+        self.actions.notices.clear_errors("files")
+        self.actions.notices.notify(client, "Scenario loaded", body)
         self.actions.request_frame(fit_camera=True)
         return True
 
     def save_test(self, name: str = "", *, client: viser.ClientHandle | None = None) -> Path | None:
-        """Writes the current world with its expectations into the test folder.
+        """Writes the frame the board shows, with its expectations, into the test folder.
 
-        ``name`` is a plain file name in the test folder (``.yaml`` added when missing); empty
-        picks a new one. A path, ``..``, a drive, a hidden name or an existing file is refused
-        with a notice. The page also gets the file as a download.
+        The test pins the roles shown (with the earlier keyframes that make hysteresis hold
+        them, when it held them), the task keys and points, and names the rules file it was
+        made with (see :meth:`Session.export_test`). ``name`` is a plain file name in the test
+        folder (``.yaml`` added when missing); empty picks a new one. A path, ``..``, a drive,
+        a hidden name or an existing file is refused with a notice. The page also gets the
+        file as a download; the notice gives the absolute path, the ``rolecall check``
+        command, and anything the coach must know (held roles, unsaved rules).
         """
         places = self.session.places
         try:
-            text, exp = self.session.export_test()
+            exported = self.session.export_test(places.tests)
             if name.strip():
                 path = places.test_file(name)
                 if path.exists():
                     raise FileExistsError(f"{path} exists: choose another name")
                 places.make_test_folder()
             else:
-                path = unique_test_path(places.make_test_folder(), exp["situation"])
-            atomic_write(path, text, make_folder=False)
-        except (OSError, RuleError, NameRefused) as exc:
+                path = unique_test_path(places.make_test_folder(), exported.situation)
+            atomic_write(path, exported.text, make_folder=False)
+        except (OSError, RuleError, NameRefused, ValueError) as exc:
             self.actions.notices.notify(
                 client, "Test not saved", str(exc), error=True, topic="files"
             )
             return None
         self.actions.notices.clear_errors("files")
         if client is not None:
-            client.send_file_download(path.name, text.encode("utf-8"))
-        self.actions.notices.notify(client, "Test saved", f"{path} ({self.check_hint(path)})")
+            client.send_file_download(path.name, exported.text.encode("utf-8"))
+        lines = [f"{path} ({self.check_hint(path, names_rules=exported.rules is not None)})"]
+        lines += [f"{h}." for h in exported.held]
+        lines += [f"Note: {n}." for n in exported.notes]
+        ok = exported.reproduces and exported.passes
+        self.actions.notices.notify(
+            client,
+            "Test saved" if ok else "Test saved, but it does not hold what the board shows",
+            "  \n".join(lines),
+            error=not ok,
+            topic="files",
+        )
         return path
 
-    def check_hint(self, test: Path) -> str:
-        """How to run ``test`` with ``rolecall check`` against the rules that run now."""
+    def check_hint(self, test: Path, *, names_rules: bool = False) -> str:
+        """How to run ``test`` with ``rolecall check`` against the rules that run now.
+
+        ``names_rules``: the test names its rules file (``rules:``), so no ``--rules`` is needed.
+        """
         rules = self.session.rules
-        if rules.saved and rules.saved_text is None:
-            return f"run: rolecall check {test}"
         if not rules.saved:
             return (
                 "the rules that run are not saved: save them first, "
                 f"then run: rolecall check --rules {rules.path} {test}"
             )
+        if names_rules or rules.saved_text is None:
+            return f"run: rolecall check {test}"
         return f"run: rolecall check --rules {rules.path} {test}"
 
 
-__all__ = ["EDITOR_CSS", "RulesTab", "short_error"]
+__all__ = ["EDITOR_CSS", "RulesTab", "looks_like_scenario", "short_error"]

@@ -23,7 +23,7 @@ from typing import Any
 
 import viser
 
-from ..rules import Scenario, Vec, load_playbook, load_scenario, parse_scenario
+from ..rules import RuleError, Scenario, Vec, load_playbook, load_scenario, parse_scenario
 from ..rules.sslog.records import open_source
 from . import guard
 from .guard import Access, is_loopback, new_token, valid_token
@@ -416,7 +416,24 @@ class App:
             self._worker.join(timeout=5.0)
         if self.source is not None:
             self.source.close()
+        self.panels.rules.close()
         self.server.stop()
+
+
+def scenario_rules(scenario: Scenario) -> Path | None:
+    """The rules file ``scenario`` names (``rules:``, relative to it), or None.
+
+    Raises:
+        RuleError: The named file cannot be read, located at the scenario's ``rules:`` key.
+    """
+    path = scenario.rules_path
+    if path is not None and not path.is_file():
+        raise RuleError(
+            f"rules: {scenario.rules!r} names {path}, which is not a file "
+            "(give --rules FILE to run other rules)",
+            scenario.rules_loc,
+        )
+    return path
 
 
 def build_session(
@@ -428,18 +445,26 @@ def build_session(
 ) -> Session:
     """The session for ``rules``, ``scenario`` and the test folder ``tests``.
 
-    Defaults: the shipped playbook (saved to ``./playbook.yaml``), the paper's Fig. 6
-    sequence, ``./scenarios``. ``waiting``: an empty field instead of a scenario, for a match
-    log or the live feed to fill. Nothing is written or created here.
+    Defaults: the scenario's own rules (its ``rules:`` key, relative to it) or else the
+    shipped playbook (saved to ``./playbook.yaml``), the paper's Fig. 6 sequence,
+    ``./scenarios``. ``waiting``: an empty field instead of a scenario, for a match log or the
+    live feed to fill. ``session.rules.origin`` says where the rules came from. Nothing is
+    written or created here.
 
     Raises:
         RuleError: A rules or scenario file is missing or broken (``file:line:col: message``).
     """
-    playbook = load_playbook(rules)
-    places = Places.of(rules, tests)
     if waiting:
+        playbook = load_playbook(rules)
+        places = Places.of(rules, tests)
         return Session(waiting_world(), playbook=playbook, rules_path=rules, places=places)
     scen = load_scenario(scenario) if scenario is not None else default_scenario()
+    origin = "--rules"
+    if rules is None and scenario is not None:
+        rules = scenario_rules(scen)
+        origin = f"named by {scenario}'s rules: key"
+    playbook = load_playbook(rules)
+    places = Places.of(rules, tests)
     session = Session(
         scen.world,
         playbook=playbook,
@@ -447,6 +472,8 @@ def build_session(
         places=places,
         scenario=scen,
     )
+    if rules is not None:
+        session.rules.origin = origin
     if scenario is None:
         # Fig. 6's keyframes show robots on their targets (no lines to read): open mid-move.
         session.seek(OPENING_TIME)
@@ -518,6 +545,7 @@ def serve(
         app.stop()
         raise
     print(f"rolecall board at {app.url}", flush=True)
+    print(f"rules: {session.rules.describe()}", flush=True)
     if not loopback:
         print(
             f"warning: serving on {host}: anyone who has this URL can edit the board and save "

@@ -17,9 +17,8 @@ from __future__ import annotations
 import math
 import threading
 import time
-from collections import Counter
+from dataclasses import replace
 from pathlib import Path
-from typing import Any
 
 from ..rules import (
     FIELD_PRESETS,
@@ -32,9 +31,10 @@ from ..rules import (
     Vec,
     World,
     dump_scenario,
-    parse_scenario,
 )
+from ..rules.world import TEAMS
 from .ball_in_play import PlayTracker
+from .export import ExportedTest, expectation, export_test, rules_reference
 from .history import HISTORY_BYTES, HISTORY_LENGTH, Frame, History, frame_record, replay
 from .places import Places
 from .playback import Playback, driven
@@ -42,7 +42,6 @@ from .rules_file import RulesFile
 from .undo import Edit, Editor, UndoHistory
 from .velocity import velocity_of, with_velocity
 from .world_edits import (
-    TEAMS,
     VIEW_MODES,
     Entity,
     TeamName,
@@ -61,20 +60,6 @@ from .world_edits import (
     with_team,
     without_robot,
 )
-
-
-def expectation(result: FrameResult) -> dict[str, Any]:
-    """The ``expect:`` block pinning a frame: situation, tasks per role, roles per robot, and
-    ``legal: false`` when the rules' own points break an SSL rule (so the test says so)."""
-    counts = Counter(t.role for t in result.tasks)
-    out: dict[str, Any] = {
-        "situation": result.situation,
-        "tasks": dict(sorted(counts.items())),
-        "roles": {int(k): str(v) for k, v in sorted(result.roles.items())},
-    }
-    if result.violations:
-        out["legal"] = False
-    return out
 
 
 class Session:
@@ -499,7 +484,7 @@ class Session:
                 try:
                     result = planner.step(world, play=play)
                 except Exception as exc:  # a broken rule must not stop the board
-                    errors.append(f"{team}: {exc}")
+                    errors.append(f"{team}: {str(exc) or type(exc).__name__}")
                     continue
                 results[team] = result
                 errors.extend(f"{team}: {e}" for e in result.errors)
@@ -634,17 +619,32 @@ class Session:
 
     # -- exporting --------------------------------------------------------------------------
 
-    def export_test(self) -> tuple[str, dict[str, Any]]:
-        """The current world as a rule test: the file text and its ``expect:`` block.
+    def export_test(self, folder: Path | None = None) -> ExportedTest:
+        """The frame the board showed last as a rule test that ``rolecall check`` reproduces.
 
-        The file rounds positions to the millimetre, so the expectation is computed on the world
-        read back from that text, by a fresh planner with the playbook's own settings: exactly
-        what ``rolecall check`` computes for the file, so the saved test passes.
+        The roles shown, with the hysteresis state that produced them (earlier keyframes when
+        hysteresis held them), the task keys and points, and the rules file (``rules:``,
+        relative to ``folder``, the test folder by default). See :mod:`.export`.
         """
         with self.lock:
-            world = parse_scenario(dump_scenario(self._world)).world
-            exp = expectation(Planner(self.playbook, team="us").step(world))
-        return dump_scenario(world, expect=exp), exp
+            shown = self.last_frame if self.last_frame is not None else self.step()
+            records = list(self.history)
+            teams = self.view_teams
+            playbook = self.playbook
+            rules, rules_note = rules_reference(self.rules, folder or self.places.tests)
+            why_not = []
+            if not self.hysteresis:
+                why_not.append("hysteresis is switched off on the board")
+            elif abs(self.margin - playbook.margin) > 1e-9:
+                unit = playbook.cost_unit
+                why_not.append(
+                    f"the board's margin is {self.margin:.2f} {unit}, the rules' hysteresis "
+                    f"{playbook.margin:.2f} {unit}, and rolecall check uses the rules'"
+                )
+        exported = export_test(shown, records, playbook, teams=teams, rules=rules, why_not=why_not)
+        if rules_note is not None:
+            exported = replace(exported, notes=(*exported.notes, rules_note))
+        return exported
 
     def scenario_yaml(self) -> str:
         """The current world as a scenario file without expectations."""
@@ -666,6 +666,7 @@ __all__ = [
     "VIEW_MODES",
     "Editor",
     "Entity",
+    "ExportedTest",
     "Frame",
     "Playback",
     "Session",

@@ -242,9 +242,10 @@ def test_new_rules_bring_their_own_margin(session: Session) -> None:
 
 def test_exported_test_passes_rolecall_check(tmp_path: Path, fig6: Session) -> None:
     fig6.move(Entity.ball(), Vec(-1.0, -0.5))
-    text, exp = fig6.export_test()
-    path = unique_test_path(tmp_path, exp["situation"])
-    path.write_text(text, encoding="utf-8")
+    exported = fig6.export_test()
+    assert exported.reproduces and exported.passes and exported.keyframes == 1
+    path = unique_test_path(tmp_path, exported.situation)
+    path.write_text(exported.text, encoding="utf-8")
     scenario = rules.load_scenario(path)
     results = run_scenario(scenario, fig6.playbook)
     assert results and all(r.passed for r in results), [str(f) for r in results for f in r.failures]
@@ -259,7 +260,8 @@ def test_exported_test_next_to_a_decision_boundary_passes(
     # expectation must be the one for the rounded world the file holds.
     session.set_referee("normal_start")
     session.move(Entity.ball(), Vec(x, 1.0))
-    text, exp = session.export_test()
+    exported = session.export_test()
+    text, exp = exported.text, exported.expectations["us"]
     path = tmp_path / "boundary.yaml"
     path.write_text(text, encoding="utf-8")
     assert rules.load_scenario(path).world.ball.pos == Vec(0.0, 1.0)
@@ -273,7 +275,9 @@ def test_expectation_counts_kept_tasks(fig6: Session) -> None:
     result = fig6.step().results["us"]
     exp = expectation(result)
     assert exp["tasks"] == result.role_counts()
-    assert exp["roles"] == result.roles
+    assert exp["roles"].keys() == result.roles.keys()
+    for rid, want in exp["roles"].items():  # the task key, or the role of a robot without one
+        assert want == result.assignment.get(rid, result.roles[rid]) or rid not in result.agents
 
 
 def test_sequence_playback_interpolates(fig6: Session) -> None:
@@ -596,9 +600,9 @@ def test_a_sliders_many_updates_replay_the_history_once(
     calls: list[str] = []
     real = session_module.replay
 
-    def counting(history: Any, team: Any, planner: Any) -> int:
+    def counting(history: Any, team: Any, planner: Any, keys: Any = ()) -> int:
         calls.append(team)
-        return real(history, team, planner)
+        return real(history, team, planner, keys)
 
     monkeypatch.setattr(session_module, "replay", counting)
     for k in range(10):  # a slider dragged: many updates before the next frame
@@ -607,3 +611,37 @@ def test_a_sliders_many_updates_replay_the_history_once(
     assert len(s.history) == 151 and sorted(calls) == ["them", "us"]
     s.step()
     assert sorted(calls) == ["them", "us"], "decided once"
+
+
+def test_after_a_margin_change_the_next_frame_keeps_holding(fig6: Session) -> None:
+    # Robots 4 and 5 dragged past each other: hysteresis holds 4 clearer, 5 defender.
+    fig6.step()
+    for k in range(1, 9):
+        u = k / 10
+        fig6.move(Entity.robot("us", 4), Vec(-2.9, 0.6) + (Vec(-3.25, 0.5) - Vec(-2.9, 0.6)) * u)
+        fig6.move(Entity.robot("us", 5), Vec(-3.4, 0.4) + (Vec(-2.95, 0.62) - Vec(-3.4, 0.4)) * u)
+        if k == 7:
+            held = fig6.step().results["us"]
+            assert held.held and held.roles[4] == "clearer"
+            fig6.margin = 1.0  # the timeline is decided again from the recorded costs
+            continue
+    after = fig6.step().results["us"]
+    assert after.held, "the replay leaves the planner holding the shown pairs, by task key"
+    assert (after.roles[4], after.roles[5]) == ("clearer", "defender")
+    assert fig6.history[-1].teams["us"].held
+
+
+class _Silent(Exception):
+    """An exception whose text is empty."""
+
+
+def test_a_planner_failure_without_a_message_is_still_said(
+    session: Session, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def fail(world: Any) -> Any:
+        raise _Silent()
+
+    monkeypatch.setattr(session.planner("them"), "step", fail)
+    frame = session.step()
+    assert "them" not in frame.results and "us" in frame.results
+    assert frame.errors == ("them: _Silent",)
