@@ -17,7 +17,7 @@ import viser
 import viser.uplot
 
 from .history import Frame
-from .readout import TEAM_TITLES
+from .readout import TEAM_TITLES, score_text
 from .session import Session
 from .timeline import RoleLanes, role_lanes, score_series
 from .widgets import Follower, TabActions, page, set_value
@@ -209,7 +209,16 @@ class TimelineTab:
         s = self.session
         team: TeamName = s.view_teams[0]
         frames = list(s.history)
-        sc = score_series(frames, team, s.margin)
+        rows = [f.teams[team] for f in frames if team in f.teams]
+        unit = rows[-1].cost_unit if rows else s.playbook.cost_unit
+        # One chart, one unit: frames scored in another unit (before new rules with another
+        # cost:) are not plotted, and the text says so.
+        scored = [f for f in frames if team in f.teams and f.teams[team].cost_unit == unit]
+        other = len(rows) - len(scored)
+        title = f"Bottleneck ({unit})"
+        if self.scores_plot.title != title:
+            self.scores_plot.title = title
+        sc = score_series(scored, team, s.margin)
         if len(sc.x) >= 2:
             self.scores_plot.data = (sc.x, sc.optimal, sc.band, sc.held, sc.switched, sc.held_back)
         lanes = role_lanes(frames, team)
@@ -220,10 +229,24 @@ class TimelineTab:
             f'<span style="color:{colors.get(role, IDLE_COLOR)}">■</span> {role}'
             for role in lanes.roles
         )
+        now = ""
+        if rows:
+            last = rows[-1]
+            now = (
+                f"bottleneck {score_text(last.bottleneck, unit)} "
+                f"(optimum {score_text(last.optimal_bottleneck, unit)}, "
+                f"margin {s.margin:.2f} {s.playbook.cost_unit}) · "
+            )
+        skipped = (
+            f" · {other} earlier frame{'' if other == 1 else 's'} scored in another unit "
+            "not plotted"
+            if other
+            else ""
+        )
         self.text.content = (
-            f"Team shown: **{TEAM_TITLES[team]}** · last {len(frames)} frames · "
+            f"Team shown: **{TEAM_TITLES[team]}** · last {len(frames)} frames · {now}"
             f"{sc.switch_count} switches · {sc.held_count} held back · "
-            f"{sum(lanes.changes.values())} role changes  \n{legend}"
+            f"{sum(lanes.changes.values())} role changes{skipped}  \n{legend}"
         )
 
     def _draw_lanes(self, lanes: RoleLanes, colors: dict[str, str]) -> None:
