@@ -7,10 +7,13 @@ file with a fresh planner. So the test carries the hysteresis state that produce
 roles as keyframes before the shown one: a short sequence that the planner runs in order, as
 ``check`` does, holding what the board held.
 
-The keyframes are found, not guessed: each candidate is run through fresh planners with the
-rules' own settings, on the worlds as the file writes them (millimetres), and the first whose
-last frame decides exactly what the board showed (situation, every robot's task, held or
-not) is written. The candidates, shortest first:
+The keyframes are found, not guessed: each candidate is written as the file would be and run
+the way ``rolecall check`` runs it (fresh planners with the rules' own settings, the worlds as
+the file holds them, to the millimetre, the ball in play tracked from keyframe to keyframe),
+and the first whose last frame decides exactly what the board showed (situation, every
+robot's task and point, held or not, legal or not) is written. Where ``check``'s tracking of
+the ball in play would differ from the board's (which reads each world's referee command),
+the keyframe states the board's answer (``ball_in_play:``). The candidates, shortest first:
 
 1. the shown world alone (nothing held: the optimum is what was shown);
 2. the board's frame where the held roles were chosen (the last frame whose roles were that
@@ -30,6 +33,7 @@ the rules'), the file expects what ``check`` decides and :attr:`ExportedTest.not
 
 from __future__ import annotations
 
+import copy
 import os
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
@@ -39,14 +43,15 @@ from typing import Any
 
 from ..rules import (
     FrameResult,
-    Planner,
     Playbook,
+    RuleError,
     World,
     dump_scenario,
     dump_sequence,
     parse_scenario,
 )
-from ..rules.check import run_scenario
+from ..rules.check import run_frames, run_scenario
+from ..rules.inplay import BallInPlay, PlayState
 from ..rules.scenario import DEFAULT_TOLERANCE
 from .history import Frame, FrameRecord
 from .readout import TEAM_TITLES
@@ -127,8 +132,9 @@ def expectation(
     Returns:
         ``situation``, ``tasks`` (kept tasks per role), ``roles`` (robot id → task key, or
         role for a robot without a task), optionally ``points``, ``tolerance``, ``held``, and
-        ``legal``: false when the rules' own points break an SSL rule (judged before the
-        rulebook moves them), so that the test says so and ``check`` passes it.
+        ``legal: false`` when the rules' own points break an SSL rule (judged before the
+        rulebook moves them), so that the test says so and ``check`` passes it (``true`` is
+        the default and not written).
     """
     block: dict[str, Any] = {}
     if team != "us":
@@ -143,7 +149,8 @@ def expectation(
         block["tolerance"] = TEST_TOLERANCE
     if held is not None:
         block["held"] = held
-    block["legal"] = result.legal
+    if not result.legal:
+        block["legal"] = False  # legal: true is the default, as cut and import-snapshot write
     return block
 
 
@@ -178,14 +185,65 @@ def held_summary(team: TeamName, result: FrameResult) -> str | None:
     return f"{TEAM_TITLES[team]}: hysteresis held " + ", ".join(parts)
 
 
-def _replay(worlds: Sequence[World], playbook: Playbook, team: TeamName) -> FrameResult:
-    """The last frame of ``worlds`` run in order through a fresh planner (as ``check`` runs)."""
-    planner = Planner(playbook, team=team)
-    result = None
-    for w in worlds:
-        result = planner.step(w)
-    assert result is not None
-    return result
+def play_statements(worlds: Sequence[World], last: PlayState | None = None) -> dict[int, bool]:
+    """The ``ball_in_play:`` keyframes ``0, 1, ...`` (one second apart) must state so that
+    ``check`` holds the position rules the board held.
+
+    The board decides each world by its referee command (:meth:`PlayState.of`), ``last`` for
+    the last one when given; ``check`` tracks a sequence (a free kick is in play once the ball
+    moved 5 cm, ...). Where the two differ, the keyframe states the board's answer.
+    """
+    tracker = BallInPlay()
+    out: dict[int, bool] = {}
+    for i, w in enumerate(worlds):
+        want = last if last is not None and i == len(worlds) - 1 else PlayState.of(w.referee)
+        probe = copy.deepcopy(tracker)
+        got = probe.update(w, float(i))
+        if (got.rules_for, got.started) != (want.rules_for, want.started):
+            stated = copy.deepcopy(tracker)
+            try:
+                stated.update(w, float(i), ball_in_play=want.in_play)
+            except ValueError:
+                pass  # it cannot be stated: the check of the candidate decides
+            else:
+                out[i], probe = want.in_play, stated
+        tracker = probe
+    return out
+
+
+def render(
+    frames: Sequence[tuple[str, World]],
+    *,
+    blocks: Sequence[dict[str, Any]] = (),
+    play: PlayState | None = None,
+    name: str | None = None,
+    rules: str | None = None,
+) -> str:
+    """The test file for ``frames`` (``(note, world)``; one: a single world), with ``blocks``
+    as the last frame's ``expect:`` and the ball-in-play statements a sequence needs."""
+    expect = list(blocks) or None
+    if len(frames) == 1:
+        return dump_scenario(frames[0][1], expect=expect, name=name, rules=rules)
+    worlds = [w for _, w in frames]
+    return dump_sequence(
+        [(float(i), w, note) for i, (note, w) in enumerate(frames)],
+        expect=None if expect is None else {len(frames) - 1: expect},
+        ball_in_play=play_statements(worlds, play),
+        name=name,
+        rules=rules,
+    )
+
+
+def checked(
+    text: str, playbook: Playbook, teams: Sequence[TeamName]
+) -> dict[TeamName, FrameResult]:
+    """What ``rolecall check`` decides for the last frame of ``text``, per team."""
+    scenario = parse_scenario(text)
+    out: dict[TeamName, FrameResult] = {}
+    for team in teams:
+        for _, frame in run_frames(scenario, playbook, team):
+            out[team] = frame
+    return out
 
 
 def _distinct(frames: Iterable[tuple[str, World]]) -> list[tuple[str, World]]:
@@ -208,14 +266,19 @@ class _Finder:
         self.playbook = playbook
         self.teams = teams
         self.last = rounded(shown.world)
+        self.play = shown.results[teams[0]].play if teams else None
         self.tried: set[tuple[World, ...]] = set()
 
     def reproduces(self, frames: Sequence[tuple[str, World]]) -> dict[TeamName, FrameResult] | None:
+        """What check decides for ``frames`` when it is what the board showed, else None."""
         worlds = tuple(w for _, w in frames)
         if worlds in self.tried:
             return None
         self.tried.add(worlds)
-        got = {team: _replay(worlds, self.playbook, team) for team in self.teams}
+        try:
+            got = checked(render(frames, play=self.play), self.playbook, self.teams)
+        except (ValueError, RuleError):  # a sequence the format cannot hold
+            return None
         if all(same_decision(got[t], self.shown.results[t]) for t in self.teams):
             return got
         return None
@@ -318,10 +381,8 @@ def export_test(
     teams = [t for t in teams if t in shown.results]
     finder = _Finder(shown, playbook, teams)
     chosen: list[tuple[str, World]] | None = None
-    got: dict[TeamName, FrameResult] | None = None
     for frames in _candidates(finder, records):
-        got = finder.reproduces(frames)
-        if got is not None:
+        if finder.reproduces(frames) is not None:
             chosen = finder.thinned(frames) if len(frames) > 3 else frames
             break
     notes: list[str] = []
@@ -333,22 +394,13 @@ def export_test(
             f"rolecall check does not decide the roles the board shows ({why}): "
             "the test expects what check decides"
         )
-    results = {t: _replay([w for _, w in chosen], playbook, t) for t in teams}
+    results = checked(render(chosen, play=finder.play), playbook, teams)
     sequence = len(chosen) > 1
     blocks = [
         expectation(results[t], team=t, held=results[t].held if sequence else None) for t in teams
     ]
-    if sequence:
-        text = dump_sequence(
-            [(float(i), w, note) for i, (note, w) in enumerate(chosen)],
-            expect={len(chosen) - 1: blocks} if blocks else None,
-            name=name,
-            rules=rules,
-        )
-    else:
-        text = dump_scenario(chosen[0][1], expect=blocks or None, name=name, rules=rules)
-    scenario = parse_scenario(text)
-    passes = bool(blocks) and all(r.passed for r in run_scenario(scenario, playbook))
+    text = render(chosen, blocks=blocks, play=finder.play, name=name, rules=rules)
+    passes = bool(blocks) and all(r.passed for r in run_scenario(parse_scenario(text), playbook))
     if any(results[t].errors for t in teams):
         notes.append("the frame has rule errors: the test fails until they are fixed")
     held = tuple(s for t in teams if (s := held_summary(t, shown.results[t])) is not None)
@@ -375,9 +427,12 @@ __all__ = [
     "POINT_MATCH",
     "TEST_TOLERANCE",
     "ExportedTest",
+    "checked",
     "expectation",
     "export_test",
     "held_summary",
+    "play_statements",
+    "render",
     "rounded",
     "rules_reference",
     "same_decision",

@@ -850,6 +850,7 @@ def dump_sequence(
     keyframes: Sequence[tuple[float, World, str | None]],
     *,
     expect: Mapping[int, dict[str, Any] | Iterable[dict[str, Any]]] | None = None,
+    ball_in_play: Mapping[int, bool] | None = None,
     name: str | None = None,
     rules: str | None = None,
 ) -> str:
@@ -865,6 +866,8 @@ def dump_sequence(
             no ``note:``).
         expect: ``expect:`` block(s) per keyframe index, as plain data (see
             :func:`dump_scenario`; ``held`` and ``switched`` too).
+        ball_in_play: ``ball_in_play:`` per keyframe index, where a keyframe states it
+            (elsewhere it is tracked from the keyframes before, see :mod:`.inplay`).
         name: Optional title.
         rules: The rules file the sequence is checked with (``rules:``), as in
             :func:`dump_scenario`.
@@ -895,6 +898,8 @@ def dump_sequence(
         if note:
             body.append(f"note: {_quote(note)}")
         body += _world_lines(world, prev)
+        if ball_in_play is not None and i in ball_in_play:
+            body.append(f"ball_in_play: {'true' if ball_in_play[i] else 'false'}")
         block = None if expect is None else expect.get(i)
         if block is not None:
             body += _expect_block_lines(block)

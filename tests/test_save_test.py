@@ -321,3 +321,47 @@ def test_dump_sequence_refuses_what_a_sequence_cannot_hold(frames, message) -> N
         frames = [(0.0, w, None), (1.0, replace(w, field=rules.FIELD_PRESETS["division_a"]), None)]
     with pytest.raises(ValueError, match=message):
         dump_sequence(frames)
+
+
+# -- the ball in play ------------------------------------------------------------------------------
+
+
+def test_play_statements_keep_the_boards_set_piece() -> None:
+    from rolecall.app.export import play_statements
+
+    w = load_scenario(FIG6).world  # their free kick
+    moved = replace(w, ball=replace(w.ball, pos=w.ball.pos + Vec(0.2, 0.0)))
+    # check alone would put the ball in play once it moved 5 cm; the board reads the command.
+    assert play_statements([w, moved]) == {1: False}
+    assert play_statements([w, w]) == {}
+    kickoff = replace(w, referee="prepare_kickoff_us")
+    start = replace(w, referee="normal_start")
+    # After a kick-off command check keeps its positions at the normal start; the board not.
+    assert play_statements([kickoff, start]) == {1: True}
+
+
+def test_a_ball_dragged_during_the_free_kick_is_saved_as_the_board_saw_it(held: Session) -> None:
+    held.move(Entity.ball(), held.world.ball.pos + Vec(0.0, -0.1))
+    held.step()
+    assert shown(held).held
+    exported = held.export_test()
+    assert exported.reproduces and exported.passes and exported.keyframes == 2
+    # check alone would call the free kick taken (the ball moved 10 cm): the file says not.
+    assert "    ball_in_play: false\n" in exported.text
+    unstated = parse_scenario(exported.text.replace("    ball_in_play: false\n", ""))
+    failures = [str(f) for r in run_scenario(unstated, held.playbook) for f in r.failures]
+    assert any("situation: expected defend_free_kick, got defend_own_half" in f for f in failures)
+
+
+def test_a_frame_whose_rules_break_an_ssl_rule_is_saved_legal_false(tmp_path: Path) -> None:
+    from tests.test_check_legal import CLOSE_MARKER, WORLD
+
+    playbook = rules.parse_playbook(CLOSE_MARKER, filename="close.yaml")
+    s = Session(parse_scenario(WORLD).world, playbook=playbook)
+    s.step()
+    assert not shown(s).legal
+    exported = s.export_test(tmp_path)
+    assert exported.expectations["us"]["legal"] is False
+    assert exported.passes, "check fails an illegal frame unless the test says legal: false"
+    legal = rules.Planner(rules.load_playbook()).step(parse_scenario(WORLD).world)
+    assert "legal" not in expectation(legal)
