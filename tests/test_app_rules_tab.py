@@ -11,16 +11,24 @@ import json
 import threading
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 import rolecall.rules as rules
-from rolecall.app.lint_runner import LintResult, LintRunner
+from rolecall.app.lint_runner import (
+    LintResult,
+    LintRunner,
+    ProcessLint,
+    finding_data,
+    finding_of,
+    serve_lint,
+)
 from rolecall.app.readout import finding_line, lint_markdown
 from rolecall.app.rules_tab import looks_like_scenario
 from rolecall.app.server import App, build_session, serve
 from rolecall.app.session import Entity
 from rolecall.rules import RuleError
-from rolecall.rules.lint import Finding
+from rolecall.rules.lint import Finding, lint_playbook
 
 from tests.pages import open_page, wait_until
 
@@ -51,25 +59,37 @@ def app(tmp_path: Path) -> Iterator[App]:
 # -- the lint on Apply -------------------------------------------------------------------------
 
 
+LINT_S = 180.0
+"""How long a test waits for a lint: the helper process starts once, and the machine may be
+busy (the lint takes 0.2 to 3 s)."""
+
+
+def linted(tab: Any, before: int) -> None:
+    """Waits until the lint of rules submitted after generation ``before`` was shown."""
+    wait_until(lambda: tab.linter.generation > before, "the lint to be asked for")
+    assert tab.linter.wait(LINT_S), "the lint to finish"
+
+
 def test_the_rules_at_start_are_linted(app: App) -> None:
     tab = app.panels.rules
-    assert tab.linter.wait()
+    assert tab.linter.wait(LINT_S)
     assert tab.lint_view.content.startswith("<small>Lint: clean")
 
 
 def test_apply_lists_the_lint_findings_and_a_clean_apply_clears_them(app: App) -> None:
     tab = app.panels.rules
-    assert tab.linter.wait()
+    assert tab.linter.wait(LINT_S)
     page = open_page(app)
     wait_until(lambda: len(app.presence.pages) == 1, "the page")
     text, line, col = with_string_argument()
     page.set("Playbook", text)
     wait_until(lambda: tab.editor.value == text, "the edited text")
+    before = tab.linter.generation
     page.click("Rules", "apply")
     page.note("Rules applied")  # the rules load: the mistake shows only when they run
+    linted(tab, before)
     body = page.note("Lint: 1 error, 0 notes")
     assert f"playbook.yaml:{line}:{col}: toward(): expected a number for 'd'" in body
-    assert tab.linter.wait()
     shown = tab.lint_view.content
     assert "**Lint: 1 error, 0 notes**" in shown
     assert f"playbook.yaml:{line}:{col}: toward(): expected a number" in shown
@@ -78,8 +98,10 @@ def test_apply_lists_the_lint_findings_and_a_clean_apply_clears_them(app: App) -
     removed = page.removed_notes
     page.set("Playbook", SHIPPED)
     wait_until(lambda: tab.editor.value == SHIPPED, "the fixed text")
+    before = tab.linter.generation
     page.click("Rules", "apply")
-    wait_until(lambda: "Lint: clean" in tab.lint_view.content, "a clean lint")
+    linted(tab, before)
+    assert "Lint: clean" in tab.lint_view.content
     wait_until(lambda: page.removed_notes > removed, "the stale lint notice to go")
     assert app.notices.errors_shown("lint") == 0
     page.close()
@@ -88,15 +110,15 @@ def test_apply_lists_the_lint_findings_and_a_clean_apply_clears_them(app: App) -
 def test_a_broken_apply_keeps_the_running_rules_findings(app: App) -> None:
     tab = app.panels.rules
     text, line, _ = with_string_argument()
-    assert tab.apply(text) is None and tab.linter.wait()
+    assert tab.apply(text) is None and tab.linter.wait(LINT_S)
     assert tab.apply("roles: [") is not None  # not applied: the lint is about the running rules
-    assert tab.linter.wait()
+    assert tab.linter.wait(LINT_S)
     assert f"playbook.yaml:{line}:" in tab.lint_view.content
 
 
 def test_a_drag_never_waits_for_the_lint(app: App) -> None:
     tab = app.panels.rules
-    assert tab.linter.wait()
+    assert tab.linter.wait(LINT_S)
     started, release = threading.Event(), threading.Event()
 
     def slow_lint(playbook: rules.Playbook) -> list[Finding]:
@@ -113,7 +135,7 @@ def test_a_drag_never_waits_for_the_lint(app: App) -> None:
     assert frame is not None and frame.world.ball.pos == rules.Vec(1.0, 0.5)
     assert "Lint: running" in tab.lint_view.content
     release.set()
-    assert tab.linter.wait()
+    assert tab.linter.wait(LINT_S)
     assert "Lint: clean" in tab.lint_view.content
 
 
@@ -146,6 +168,65 @@ def test_a_closed_runner_delivers_nothing() -> None:
     runner.submit(rules.load_playbook())
     assert not runner.wait(timeout=0.3)
     assert delivered == []
+
+
+def test_the_helper_process_finds_what_the_lint_finds() -> None:
+    text, line, col = with_string_argument()
+    here = lint_playbook(rules.parse_playbook(text, filename="/a/coach.yaml"))
+    helper = ProcessLint()
+    try:
+        got = helper(rules.parse_playbook(text, filename="/a/coach.yaml"))
+        assert got == here and got[0].location == rules.Location("/a/coach.yaml", line, col)
+        assert helper.broken is None and helper.runs == 1
+        # The same text from another file: answered at once, located in that file.
+        again = helper(rules.parse_playbook(text, filename="/b/other.yaml"))
+        assert helper.runs == 1
+        assert again[0].location == rules.Location("/b/other.yaml", line, col)
+        assert [f.message for f in again] == [f.message for f in here]
+    finally:
+        helper._end()
+
+
+def test_a_helper_that_cannot_start_leaves_the_lint_on_a_thread(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    helper = ProcessLint()
+
+    def no_python() -> Any:
+        raise OSError("no python here")
+
+    monkeypatch.setattr(helper, "_helper", no_python)
+    text, _, _ = with_string_argument()
+    pb = rules.parse_playbook(text, filename="coach.yaml")
+    assert helper(pb) == lint_playbook(pb)
+    assert helper.broken == "OSError: no python here"
+    assert "the lint helper process failed (OSError: no python here)" in capsys.readouterr().err
+
+
+def test_the_helper_answers_a_broken_request_without_dying() -> None:
+    import io
+
+    out = io.StringIO()
+    good = json.dumps({"text": SHIPPED, "filename": "p.yaml"})
+    serve_lint(io.StringIO('{"text": "roles: [", "filename": "x.yaml"}\n' + good + "\n"), out)
+    first, second = (json.loads(line) for line in out.getvalue().splitlines())
+    assert first["error"].startswith("RuleError: x.yaml:1:")
+    assert second == {"findings": []}
+    f = Finding(rules.Location("a.yaml", 2, 3), "m", "note", "ctx", "world", 4)
+    assert finding_of(json.loads(json.dumps(finding_data(f)))) == f
+
+
+def test_the_lint_benchmark_measures_the_three_ways() -> None:
+    from rolecall.app.lint_bench import measure, report
+
+    times = measure(frames=2, rounds=1)
+    assert {k: len(v) for k, v in times.items()} == {
+        "no lint": 2,
+        "lint on a thread": 2,
+        "lint in the helper process": 2,
+    }
+    table = report(times)
+    assert table.count("\n") == 4 and "| no lint |" in table and "1.00x |" in table
 
 
 def test_lint_markdown_escapes_and_limits() -> None:
