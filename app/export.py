@@ -185,18 +185,27 @@ def held_summary(team: TeamName, result: FrameResult) -> str | None:
     return f"{TEAM_TITLES[team]}: hysteresis held " + ", ".join(parts)
 
 
-def play_statements(worlds: Sequence[World], last: PlayState | None = None) -> dict[int, bool]:
-    """The ``ball_in_play:`` keyframes ``0, 1, ...`` (one second apart) must state so that
-    ``check`` holds the position rules the board held.
+Moment = tuple[str, World, PlayState | None]
+"""A keyframe to be: its note, its world (as the file holds it), and whose position rules the
+board held in it (None: the world's referee command alone, :meth:`PlayState.of`)."""
 
-    The board decides each world by its referee command (:meth:`PlayState.of`), ``last`` for
-    the last one when given; ``check`` tracks a sequence (a free kick is in play once the ball
-    moved 5 cm, ...). Where the two differ, the keyframe states the board's answer.
+
+def _wanted(world: World, play: PlayState | None) -> PlayState:
+    return play if play is not None else PlayState.of(world.referee)
+
+
+def play_statements(frames: Sequence[Moment]) -> dict[int, bool]:
+    """The ``ball_in_play:`` keyframes ``0, 1, ...`` (one second apart) must state so that
+    ``check`` holds the position rules the board held in each.
+
+    ``check`` tracks a sequence from keyframe to keyframe (a free kick is in play once the ball
+    moved 5 cm, ...); the board tracked its own frames (a coach's drag is not a kick, the coach
+    may declare a kick taken). Where the two differ, the keyframe states the board's answer.
     """
     tracker = BallInPlay()
     out: dict[int, bool] = {}
-    for i, w in enumerate(worlds):
-        want = last if last is not None and i == len(worlds) - 1 else PlayState.of(w.referee)
+    for i, (_, w, play) in enumerate(frames):
+        want = _wanted(w, play)
         probe = copy.deepcopy(tracker)
         got = probe.update(w, float(i))
         if (got.rules_for, got.started) != (want.rules_for, want.started):
@@ -211,24 +220,43 @@ def play_statements(worlds: Sequence[World], last: PlayState | None = None) -> d
     return out
 
 
+def _single_statement(world: World, play: PlayState | None) -> bool | None:
+    """``ball_in_play:`` for a single world, where the board's state is not the command's own
+    (a free kick the board counts as taken); None where none is needed or possible."""
+    want = _wanted(world, play)
+    alone = PlayState.of(world.referee)
+    if (want.rules_for, want.started) == (alone.rules_for, alone.started):
+        return None
+    try:
+        PlayState.of(world.referee, ball_in_play=want.in_play)
+    except ValueError:
+        return None  # a single world cannot say it (a kick-off's normal start): a sequence can
+    return want.in_play
+
+
 def render(
-    frames: Sequence[tuple[str, World]],
+    frames: Sequence[Moment],
     *,
     blocks: Sequence[dict[str, Any]] = (),
-    play: PlayState | None = None,
     name: str | None = None,
     rules: str | None = None,
 ) -> str:
-    """The test file for ``frames`` (``(note, world)``; one: a single world), with ``blocks``
-    as the last frame's ``expect:`` and the ball-in-play statements a sequence needs."""
+    """The test file for ``frames`` (one: a single world), with ``blocks`` as the last frame's
+    ``expect:`` and the ball-in-play statements the board's play states need."""
     expect = list(blocks) or None
     if len(frames) == 1:
-        return dump_scenario(frames[0][1], expect=expect, name=name, rules=rules)
-    worlds = [w for _, w in frames]
+        _, world, play = frames[0]
+        return dump_scenario(
+            world,
+            expect=expect,
+            name=name,
+            rules=rules,
+            ball_in_play=_single_statement(world, play),
+        )
     return dump_sequence(
-        [(float(i), w, note) for i, (note, w) in enumerate(frames)],
+        [(float(i), w, note) for i, (note, w, _) in enumerate(frames)],
         expect=None if expect is None else {len(frames) - 1: expect},
-        ball_in_play=play_statements(worlds, play),
+        ball_in_play=play_statements(frames),
         name=name,
         rules=rules,
     )
@@ -246,44 +274,48 @@ def checked(
     return out
 
 
-def _distinct(frames: Iterable[tuple[str, World]]) -> list[tuple[str, World]]:
-    """``frames`` without a world equal to the one before it (the planner decides it again
+def _distinct(frames: Iterable[Moment]) -> list[Moment]:
+    """``frames`` without a moment equal to the one before it (the planner decides it again
     the same way)."""
-    out: list[tuple[str, World]] = []
-    for note, w in frames:
-        if out and out[-1][1] == w:
-            out[-1] = (note, w)
+    out: list[Moment] = []
+    for m in frames:
+        if out and out[-1][1:] == m[1:]:
+            out[-1] = m
             continue
-        out.append((note, w))
+        out.append(m)
     return out
 
 
 class _Finder:
-    """Tries candidate keyframes (rounded worlds) until one reproduces the shown frame."""
+    """Tries candidate keyframes until one reproduces the shown frame."""
 
     def __init__(self, shown: Frame, playbook: Playbook, teams: Sequence[TeamName]) -> None:
         self.shown = shown
         self.playbook = playbook
         self.teams = teams
-        self.last = rounded(shown.world)
-        self.play = shown.results[teams[0]].play if teams else None
-        self.tried: set[tuple[World, ...]] = set()
+        play = shown.results[teams[0]].play if teams else None
+        self.last: Moment = (
+            f"frame {shown.index} on the board: what the coach saw",
+            rounded(shown.world),
+            play,
+        )
+        self.tried: set[tuple[tuple[World, PlayState | None], ...]] = set()
 
-    def reproduces(self, frames: Sequence[tuple[str, World]]) -> dict[TeamName, FrameResult] | None:
+    def reproduces(self, frames: Sequence[Moment]) -> dict[TeamName, FrameResult] | None:
         """What check decides for ``frames`` when it is what the board showed, else None."""
-        worlds = tuple(w for _, w in frames)
-        if worlds in self.tried:
+        key = tuple((w, p) for _, w, p in frames)
+        if key in self.tried:
             return None
-        self.tried.add(worlds)
+        self.tried.add(key)
         try:
-            got = checked(render(frames, play=self.play), self.playbook, self.teams)
+            got = checked(render(frames), self.playbook, self.teams)
         except (ValueError, RuleError):  # a sequence the format cannot hold
             return None
         if all(same_decision(got[t], self.shown.results[t]) for t in self.teams):
             return got
         return None
 
-    def thinned(self, frames: list[tuple[str, World]]) -> list[tuple[str, World]]:
+    def thinned(self, frames: list[Moment]) -> list[Moment]:
         """``frames`` with every earlier keyframe the result does not need left out."""
         if len(frames) > THIN_LIMIT:
             return frames
@@ -297,12 +329,9 @@ class _Finder:
         return frames
 
 
-def _candidates(
-    finder: _Finder, records: Sequence[FrameRecord]
-) -> Iterable[list[tuple[str, World]]]:
+def _candidates(finder: _Finder, records: Sequence[FrameRecord]) -> Iterable[list[Moment]]:
     shown, last = finder.shown, finder.last
-    now_note = f"frame {shown.index} on the board: what the coach saw"
-    yield [(now_note, last)]
+    yield [last]
     field = shown.world.field
     past = [r for r in records if r.index < shown.index and r.world.field == field]
     anchors: dict[int, FrameRecord] = {}
@@ -314,11 +343,11 @@ def _candidates(
                 break
     if anchors:
         here = "where the roles held later were chosen"
-        first = [
-            (f"frame {i} on the board: {here}", rounded(r.world))
+        first: list[Moment] = [
+            (f"frame {i} on the board: {here}", rounded(r.world), r.play)
             for i, r in sorted(anchors.items())
         ]
-        yield [*first, (now_note, last)]
+        yield [*first, last]
     staged = shown.world
     for team in finder.teams:
         result = shown.results[team]
@@ -326,12 +355,14 @@ def _candidates(
             staged = moved(staged, Entity.robot(team, rid), target)
     if staged != shown.world:
         on_tasks = "the robots on the task points they hold: these roles are the optimum here"
-        yield [(on_tasks, rounded(staged)), (now_note, last)]
+        yield [(on_tasks, rounded(staged), last[2]), last]
     start = min(anchors) if anchors else (past[0].index if past else shown.index)
     chain = _distinct(
-        (f"frame {r.index} on the board", rounded(r.world)) for r in past if r.index >= start
+        (f"frame {r.index} on the board", rounded(r.world), r.play)
+        for r in past
+        if r.index >= start
     )
-    yield [*chain[-(MAX_CHAIN - 1) :], (now_note, last)]
+    yield [*chain[-(MAX_CHAIN - 1) :], last]
 
 
 def rules_reference(rules: RulesFile, folder: Path) -> tuple[str | None, str | None]:
@@ -380,7 +411,7 @@ def export_test(
     """
     teams = [t for t in teams if t in shown.results]
     finder = _Finder(shown, playbook, teams)
-    chosen: list[tuple[str, World]] | None = None
+    chosen: list[Moment] | None = None
     for frames in _candidates(finder, records):
         if finder.reproduces(frames) is not None:
             chosen = finder.thinned(frames) if len(frames) > 3 else frames
@@ -388,18 +419,18 @@ def export_test(
     notes: list[str] = []
     reproduces = chosen is not None
     if chosen is None:
-        chosen = [(f"frame {shown.index} on the board", finder.last)]
+        chosen = [finder.last]
         why = "; ".join(why_not) or "the timeline no longer holds the frames that chose them"
         notes.append(
             f"rolecall check does not decide the roles the board shows ({why}): "
             "the test expects what check decides"
         )
-    results = checked(render(chosen, play=finder.play), playbook, teams)
+    results = checked(render(chosen), playbook, teams)
     sequence = len(chosen) > 1
     blocks = [
         expectation(results[t], team=t, held=results[t].held if sequence else None) for t in teams
     ]
-    text = render(chosen, blocks=blocks, play=finder.play, name=name, rules=rules)
+    text = render(chosen, blocks=blocks, name=name, rules=rules)
     passes = bool(blocks) and all(r.passed for r in run_scenario(parse_scenario(text), playbook))
     if any(results[t].errors for t in teams):
         notes.append("the frame has rule errors: the test fails until they are fixed")
@@ -427,6 +458,7 @@ __all__ = [
     "POINT_MATCH",
     "TEST_TOLERANCE",
     "ExportedTest",
+    "Moment",
     "checked",
     "expectation",
     "export_test",

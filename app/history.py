@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..rules import FrameResult, Planner, World
+from ..rules.inplay import PlayState
 from .world_edits import TeamName
 
 HISTORY_LENGTH = 600
@@ -100,12 +101,15 @@ class FrameRecord:
         time: Sequence time in seconds.
         world: The world analysed (its size is counted in ``nbytes``).
         teams: Per analysed team, what its planner decided.
+        play: Whose position rules held (the ball in play or not, from our point of view), as
+            the board tracked it; None when no planner reported it.
     """
 
     index: int
     time: float
     world: World
     teams: Mapping[TeamName, TeamRecord]
+    play: PlayState | None = None
 
     @property
     def nbytes(self) -> int:
@@ -144,7 +148,8 @@ def frame_record(frame: Frame, idle_roles: Mapping[TeamName, str]) -> FrameRecor
         team: team_record(result, idle_roles.get(team, "idle"))
         for team, result in frame.results.items()
     }
-    return FrameRecord(frame.index, frame.time, frame.world, teams)
+    play = next((r.play for r in frame.results.values() if r.play is not None), None)
+    return FrameRecord(frame.index, frame.time, frame.world, teams, play)
 
 
 class History:

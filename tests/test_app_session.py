@@ -638,7 +638,7 @@ class _Silent(Exception):
 def test_a_planner_failure_without_a_message_is_still_said(
     session: Session, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    def fail(world: Any) -> Any:
+    def fail(world: Any, **_: Any) -> Any:
         raise _Silent()
 
     monkeypatch.setattr(session.planner("them"), "step", fail)

@@ -21,6 +21,7 @@ from rolecall.app.server import App, serve
 from rolecall.app.session import Entity, Session
 from rolecall.rules import Vec, dump_scenario, dump_sequence, load_scenario, parse_scenario
 from rolecall.rules.check import run_scenario
+from rolecall.rules.inplay import PlayState
 
 STATIC = Path(__file__).resolve().parents[1] / "static" / "scenarios"
 FIG6 = STATIC / "fig6_sequence.yaml"
@@ -331,13 +332,28 @@ def test_play_statements_keep_the_boards_set_piece() -> None:
 
     w = load_scenario(FIG6).world  # their free kick
     moved = replace(w, ball=replace(w.ball, pos=w.ball.pos + Vec(0.2, 0.0)))
-    # check alone would put the ball in play once it moved 5 cm; the board reads the command.
-    assert play_statements([w, moved]) == {1: False}
-    assert play_statements([w, w]) == {}
+    # check alone would put the ball in play once it moved 5 cm; the board had not.
+    assert play_statements([("", w, None), ("", moved, None)]) == {1: False}
+    assert play_statements([("", w, None), ("", w, None)]) == {}
     kickoff = replace(w, referee="prepare_kickoff_us")
     start = replace(w, referee="normal_start")
-    # After a kick-off command check keeps its positions at the normal start; the board not.
-    assert play_statements([kickoff, start]) == {1: True}
+    # After a kick-off command check keeps its positions at the normal start; so did the
+    # board here (its tracked state), and nothing needs stating ...
+    held_kickoff = PlayState("normal_start", "prepare_kickoff_us", True)
+    assert play_statements([("", kickoff, None), ("", start, held_kickoff)]) == {}
+    # ... but a board that saw the normal start alone had the ball in play.
+    assert play_statements([("", kickoff, None), ("", start, None)]) == {1: True}
+
+
+def test_a_free_kick_the_coach_declared_taken_is_saved_in_play(held: Session) -> None:
+    held.declare_ball_in_play(True)
+    held.step()
+    assert shown(held).play is not None and shown(held).play.in_play
+    exported = held.export_test()
+    assert exported.reproduces and exported.passes
+    assert "ball_in_play: true" in exported.text
+    stated = exported.text.replace("ball_in_play: true", "ball_in_play: false")
+    assert not all(r.passed for r in run_scenario(parse_scenario(stated), held.playbook))
 
 
 def test_a_ball_dragged_during_the_free_kick_is_saved_as_the_board_saw_it(held: Session) -> None:
