@@ -319,7 +319,17 @@ __all__ = [
 ]
 
 
-if __name__ == "__main__":
+def _helper_main() -> int:
+    """The helper process: low priority, and quiet when the board has gone (its pipes close)."""
     if hasattr(os, "nice"):  # background work: the board's frames come first
         os.nice(10)
-    serve_lint(sys.stdin, sys.stdout)
+    try:
+        serve_lint(sys.stdin, sys.stdout)
+    except (BrokenPipeError, KeyboardInterrupt):
+        # The board ended while a lint ran: nobody to answer. Keep the exit quiet too.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(_helper_main())

@@ -216,6 +216,26 @@ def test_the_helper_answers_a_broken_request_without_dying() -> None:
     assert finding_of(json.loads(json.dumps(finding_data(f)))) == f
 
 
+def test_the_helper_ends_quietly_when_the_board_goes_mid_lint() -> None:
+    import subprocess
+    import sys
+
+    helper = subprocess.Popen(
+        [sys.executable, "-m", "rolecall.app.lint_runner"],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert helper.stdin is not None and helper.stdout is not None and helper.stderr is not None
+    helper.stdin.write(json.dumps({"text": SHIPPED, "filename": "p.yaml"}) + "\n")
+    helper.stdin.flush()
+    helper.stdout.close()  # the board is gone before the answer
+    helper.stdin.close()
+    assert helper.wait(LINT_S) == 0
+    assert helper.stderr.read() == ""
+
+
 def test_the_lint_benchmark_measures_the_three_ways() -> None:
     from rolecall.app.lint_bench import measure, report
 
