@@ -12,8 +12,9 @@ the way ``rolecall check`` runs it (fresh planners with the rules' own settings,
 the file holds them, to the millimetre, the ball in play tracked from keyframe to keyframe),
 and the first whose last frame decides exactly what the board showed (situation, every
 robot's task and point, held or not, legal or not) is written. Where ``check``'s tracking of
-the ball in play would differ from the board's (which reads each world's referee command),
-the keyframe states the board's answer (``ball_in_play:``). The candidates, shortest first:
+the ball in play from keyframe to keyframe would differ from the board's own (recorded with
+each frame of the timeline), the keyframe states the board's answer (``ball_in_play:``).
+The candidates, shortest first:
 
 1. the shown world alone (nothing held: the optimum is what was shown);
 2. the board's frame where the held roles were chosen (the last frame whose roles were that
