@@ -620,14 +620,20 @@ class Session:
     # -- exporting --------------------------------------------------------------------------
 
     def export_test(self, folder: Path | None = None) -> ExportedTest:
-        """The frame the board showed last as a rule test that ``rolecall check`` reproduces.
+        """The board's frame as a rule test that ``rolecall check`` reproduces.
+
+        The frame is the last one drawn; after an edit not drawn yet (the worker is a frame
+        behind, or there is none), the current world is analysed first, as the next frame
+        would.
 
         The roles shown, with the hysteresis state that produced them (earlier keyframes when
         hysteresis held them), the task keys and points, and the rules file (``rules:``,
         relative to ``folder``, the test folder by default). See :mod:`.export`.
         """
         with self.lock:
-            shown = self.last_frame if self.last_frame is not None else self.step()
+            shown = self.last_frame
+            if shown is None or shown.world != self._world:
+                shown = self.step()  # an edit the worker has not drawn yet: draw it first
             records = list(self.history)
             teams = self.view_teams
             playbook = self.playbook
