@@ -131,7 +131,17 @@ class Scope(dict[str, Any]):
         owner, where = budget.owner, budget.where
         budget.owner, budget.where = d, d.loc  # str(d) names it in a budget error
         try:
-            value = self._evaluate(d)
+            if d.kind == "value":  # Expr.__call__, inline: this scope carries the budget
+                expr = d.expr
+                assert expr is not None
+                try:
+                    value = expr.fn(self)
+                except EvalError:
+                    raise
+                except Exception as e:
+                    raise expr.located(e) from None
+            else:
+                value = self._evaluate(d)
         except WorkLimitError:
             raise  # the frame stops; nothing is remembered
         except EvalError as exc:
@@ -154,6 +164,8 @@ class Scope(dict[str, Any]):
         return self._rank(d)
 
     def _number(self, value: Any, what: str, expr: Any) -> float:
+        if type(value) is float and value - value == 0.0:  # finite float: the usual case
+            return value
         if (
             isinstance(value, bool)
             or not isinstance(value, int | float)
@@ -163,9 +175,18 @@ class Scope(dict[str, Any]):
         return float(value)
 
     def _choose(self, d: Definition) -> str:
-        scores = {
-            name: self._number(e(self), f"score of option {name!r}", e) for name, e in d.options
-        }
+        scores = {}
+        for name, e in d.options:
+            try:  # e(self): Expr.__call__, inline (this scope carries the budget)
+                value = e.fn(self)
+            except EvalError:
+                raise
+            except Exception as exc:
+                raise e.located(exc) from None
+            if type(value) is float and value - value == 0.0:  # what _number gives it
+                scores[name] = value
+            else:
+                scores[name] = self._number(value, f"score of option {name!r}", e)
         best = min(scores, key=scores.__getitem__)  # first option wins exact ties
         current = self._state.choices.get(d.name)
         if current in scores and scores[current] - scores[best] <= d.margin:
@@ -180,10 +201,16 @@ class Scope(dict[str, Any]):
         if not isinstance(items, list):
             raise EvalError(f"rank: needs a list, got {show(items)}", d.expr.location)
         by = d.by
-        metric = [self._number(m, "rank metric (by:)", by) for m in by.each(self, items)]
+        metric = by.each(self, items)
+        for i, m in enumerate(metric):
+            if not (type(m) is float and m - m == 0.0):  # what _number gives a finite float
+                metric[i] = self._number(m, "rank metric (by:)", by)
         # Remembering the order, sorting and re-ranking.
         self.budget.spend(sort_steps(len(items)) + RANK_STEPS * len(items), by.location)
-        ids = [_identity(it, i) for i, it in enumerate(items)]
+        ids = []
+        for i, it in enumerate(items):
+            rid = getattr(it, "id", None)
+            ids.append(("id", rid) if isinstance(rid, int) else _identity(it, i))
         previous = self._state.orders.get(d.name, [])
         prev_pos = {key: i for i, key in enumerate(previous)}
         newcomer = len(prev_pos)
@@ -210,6 +237,11 @@ def _identity(item: Any, index: int) -> Any:
 
 
 def _point(value: Any, spec: TaskSpec) -> Vec:
+    if type(value) is Vec:  # the usual case: finite floats within reach are returned anew
+        x, y = value
+        big = MAX_COORD
+        if type(x) is float and type(y) is float and -big <= x <= big and -big <= y <= big:
+            return Vec(x, y)
     if isinstance(value, Vec):
         p = value
     elif isinstance(getattr(value, "pos", None), Vec):
@@ -282,9 +314,13 @@ def _expand(
     except EvalError as exc:
         errors.append(exc.with_context(where))
         return out
+    # One scope for every item, its ``it`` rebound (what bind_it gives, without a new scope
+    # per item: the item's expressions run one at a time and no value keeps the scope).
+    bound = bind_it(scope, None)
+    at = spec.at
     for index, item in enumerate(items):
         try:
-            bound = bind_it(scope, item)
+            bound.item = item
             if spec.when is not None and not _truth(spec.when(bound), spec.when):
                 continue
             if spec.key is not None:
@@ -292,7 +328,13 @@ def _expand(
             else:
                 rid = getattr(item, "id", None)
                 ident = str(rid) if isinstance(rid, int) else str(index)
-            out.append((f"{spec.name}:{ident}", spec.role, _point(spec.at(bound), spec)))
+            try:  # at(bound): Expr.__call__, inline (the scope carries the budget)
+                point = at.fn(bound)
+            except EvalError:
+                raise
+            except Exception as e:
+                raise at.located(e) from None
+            out.append((f"{spec.name}:{ident}", spec.role, _point(point, spec)))
             if len(out) > room:
                 raise _TooManyTasks(
                     f"{where} made more than {MAX_TASKS:,} tasks this frame; a team has at most "

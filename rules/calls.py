@@ -11,7 +11,7 @@ import ast
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-from .budget import ITEM_STEPS, char_steps, copy_steps
+from .budget import ITEM_STEPS, Budget, char_steps, copy_steps
 from .errors import EvalError, Location, RuleError, hint
 from .geometry import Vec
 from .library import Function, FunctionError, show
@@ -85,17 +85,32 @@ def lazy_thunk(sub: Fn, steps: int, loc: Location) -> Fn:
     """Turns a compiled special-form argument into a maker of ``key(item)`` callables.
 
     Each ``key(item)`` spends ``steps`` (the sub-expression's size) plus :data:`ITEM_STEPS`
-    from the frame's budget, then evaluates ``sub`` with ``it`` bound to the item.
+    from the frame's budget, then evaluates ``sub`` with ``it`` bound to the item. One
+    :class:`ItScope` serves all the items of one call, its ``item`` rebound each time: a
+    ``key`` runs one item at a time (nothing in the language can call it from inside its own
+    sub-expression) and no value keeps a scope, so this is the scope a fresh one would be.
     """
     steps += ITEM_STEPS
 
     def make(scope: Mapping[str, Any]) -> Callable[[Any], Any]:
         budget = scope.budget  # type: ignore[attr-defined]
-        spend = budget.spend
+        if type(budget) is not Budget:
+            spend = budget.spend
+
+            def key_any(item: Any) -> Any:
+                spend(steps, loc)
+                return sub(ItScope(scope, item, budget))
+
+            return key_any
+
+        inner = ItScope(scope, None, budget)  # one scope for every item, rebound per item
 
         def key(item: Any) -> Any:
-            spend(steps, loc)
-            return sub(ItScope(scope, item, budget))
+            budget.left -= steps  # Budget.spend, inline
+            if budget.left < 0:
+                raise budget.error(loc)
+            inner.item = item
+            return sub(inner)
 
         return key
 
@@ -199,7 +214,11 @@ def call_closure(
                 r = impl(a)
             except Exception as e:
                 raise _convert(e, name, loc, arg_locs) from None
-            if type(r) is float and r - r == 0.0:
+            tr = type(r)
+            if tr is float:
+                if r - r == 0.0:
+                    return r
+            elif tr is Vec and r.x - r.x == 0.0 and r.y - r.y == 0.0:  # _checked's own answer
                 return r
             return _checked(r, (a,), scope.budget, loc, name)  # type: ignore[attr-defined]
 
@@ -217,7 +236,11 @@ def call_closure(
                 r = impl(a, b)
             except Exception as e:
                 raise _convert(e, name, loc, arg_locs) from None
-            if type(r) is float and r - r == 0.0:
+            tr = type(r)
+            if tr is float:
+                if r - r == 0.0:
+                    return r
+            elif tr is Vec and r.x - r.x == 0.0 and r.y - r.y == 0.0:  # _checked's own answer
                 return r
             return _checked(r, (a, b), scope.budget, loc, name)  # type: ignore[attr-defined]
 
@@ -236,7 +259,11 @@ def call_closure(
                 r = impl(a, b, c)
             except Exception as e:
                 raise _convert(e, name, loc, arg_locs) from None
-            if type(r) is float and r - r == 0.0:
+            tr = type(r)
+            if tr is float:
+                if r - r == 0.0:
+                    return r
+            elif tr is Vec and r.x - r.x == 0.0 and r.y - r.y == 0.0:  # _checked's own answer
                 return r
             return _checked(r, (a, b, c), scope.budget, loc, name)  # type: ignore[attr-defined]
 

@@ -7,14 +7,31 @@ The operations themselves, on values, are in :mod:`rules.operators`.
 from __future__ import annotations
 
 import ast
+import operator
 from collections.abc import Mapping
 from typing import Any
 
+from .budget import COPIES_PER_STEP
 from .calls import Fn
 from .compiler import Compiled, Compiler, Handler
 from .errors import EvalError, Location
-from .library import FunctionError, truth
-from .operators import BAD_BINOPS, BINOPS, CMPOPS, UNARYOPS, Comparison, add, sum_steps
+from .geometry import Vec
+from .library import FunctionError, new_vec, truth
+from .operators import (
+    BAD_BINOPS,
+    BIG,
+    BINOPS,
+    CMPOPS,
+    UNARYOPS,
+    Comparison,
+    add,
+    div,
+    mul,
+    neg,
+    not_,
+    sub,
+    sum_steps,
+)
 from .vocabulary import string_literals
 
 __all__ = ["HANDLERS"]
@@ -38,7 +55,21 @@ def compile_bin_op(c: Compiler, node: ast.BinOp, depth: int, bound: bool) -> Com
         def plus(scope: Mapping[str, Any]) -> Any:
             a, b = lfn(scope), rfn(scope)
             ta = type(a)
-            if ta is list or ta is tuple or ta is str:  # joining lists or strings: pay
+            if ta is float or ta is int:  # numbers: add's own result, without the calls
+                tb = type(b)
+                if tb is float or tb is int:
+                    r = a + b
+                    if type(r) is float:
+                        if r - r == 0.0:
+                            return r
+                    elif -BIG <= r <= BIG:
+                        return r
+            elif ta is Vec:
+                if type(b) is Vec:
+                    x, y = a.x + b.x, a.y + b.y
+                    if x - x == 0.0 and y - y == 0.0:
+                        return new_vec(x, y)
+            elif ta is list or ta is tuple or ta is str:  # joining lists or strings: pay
                 scope.budget.spend(sum_steps(a, b), loc)  # type: ignore[attr-defined]
             try:
                 return add(a, b)
@@ -46,6 +77,52 @@ def compile_bin_op(c: Compiler, node: ast.BinOp, depth: int, bound: bool) -> Com
                 raise EvalError(e.message, loc) from None
 
         return c.fold(plus, [left, right])
+
+    if op is sub or op is mul:  # two numbers computed here; anything else (and errors) by op
+        fast = operator.sub if op is sub else operator.mul
+
+        def arithmetic(scope: Mapping[str, Any]) -> Any:
+            try:
+                a = lfn(scope)
+                b = rfn(scope)
+                ta, tb = type(a), type(b)
+                if (ta is float or ta is int) and (tb is float or tb is int):
+                    r = fast(a, b)
+                    if type(r) is float:
+                        if r - r == 0.0:
+                            return r
+                    elif -BIG <= r <= BIG:
+                        return r
+                return op(a, b)
+            except FunctionError as e:
+                raise EvalError(e.message, loc) from None
+            except ZeroDivisionError:
+                raise EvalError("division by zero", loc) from None
+            except ArithmeticError:
+                raise EvalError("the result is too large", loc) from None
+
+        return c.fold(arithmetic, [left, right])
+
+    if op is div:
+
+        def divide(scope: Mapping[str, Any]) -> Any:
+            try:
+                a = lfn(scope)
+                b = rfn(scope)
+                ta, tb = type(a), type(b)
+                if (ta is float or ta is int) and (tb is float or tb is int) and b:
+                    r = a / b
+                    if r - r == 0.0:
+                        return r
+                return op(a, b)
+            except FunctionError as e:
+                raise EvalError(e.message, loc) from None
+            except ZeroDivisionError:
+                raise EvalError("division by zero", loc) from None
+            except ArithmeticError:
+                raise EvalError("the result is too large", loc) from None
+
+        return c.fold(divide, [left, right])
 
     def binop(scope: Mapping[str, Any]) -> Any:
         try:
@@ -69,6 +146,33 @@ def compile_unary_op(c: Compiler, node: ast.UnaryOp, depth: int, bound: bool) ->
     operand = c.compile(node.operand, depth, bound)
     ofn = operand.fn
     loc = c.loc(node)
+
+    if op is neg:
+
+        def negative(scope: Mapping[str, Any]) -> Any:
+            try:
+                a = ofn(scope)
+                ta = type(a)
+                if ta is float or ta is int:  # what neg gives a number
+                    return -a
+                return op(a)
+            except FunctionError as e:
+                raise EvalError(e.message, loc) from None
+
+        return c.fold(negative, [operand])
+
+    if op is not_:
+
+        def negation(scope: Mapping[str, Any]) -> Any:
+            try:
+                a = ofn(scope)
+                if a is True or a is False:  # what not_ gives a bool
+                    return not a
+                return op(a)
+            except FunctionError as e:
+                raise EvalError(e.message, loc) from None
+
+        return c.fold(negation, [operand])
 
     def unary(scope: Mapping[str, Any]) -> Any:
         try:
@@ -96,12 +200,24 @@ def compile_bool_op(c: Compiler, node: ast.BoolOp, depth: int, bound: bool) -> C
     if isinstance(node.op, ast.And):
 
         def and_(scope: Mapping[str, Any]) -> bool:
-            return all(test(fn(scope), loc) for fn, loc in items)
+            for fn, loc in items:  # all(...), short-circuit, without a call per bool
+                value = fn(scope)
+                if value is True:
+                    continue
+                if value is False or not test(value, loc):
+                    return False
+            return True
 
         return c.fold(and_, values)
 
     def or_(scope: Mapping[str, Any]) -> bool:
-        return any(test(fn(scope), loc) for fn, loc in items)
+        for fn, loc in items:  # any(...), short-circuit, without a call per bool
+            value = fn(scope)
+            if value is False:
+                continue
+            if value is True or test(value, loc):
+                return True
+        return False
 
     return c.fold(or_, values)
 
@@ -132,6 +248,54 @@ def compile_compare(c: Compiler, node: ast.Compare, depth: int, bound: bool) -> 
 
     if len(chain) == 1:
         op, rfn, loc = chain[0]
+        symbol = CMP_SYMBOLS[type(node.ops[0])]
+        ordered = _ORDERED.get(symbol)
+        if ordered is not None:  # < <= > >=: two numbers compared here, the rest by op
+
+            def order1(scope: Mapping[str, Any]) -> bool:
+                a, b = ffn(scope), rfn(scope)
+                ta, tb = type(a), type(b)
+                if (ta is float or ta is int) and (tb is float or tb is int):
+                    return ordered(a, b)
+                try:
+                    return op(a, b, scope.budget, loc)  # type: ignore[attr-defined]
+                except FunctionError as e:
+                    raise EvalError(e.message, loc) from None
+
+            return c.fold(order1, parts)
+
+        if symbol in ("==", "!="):
+            same = symbol == "=="
+
+            def equal1(scope: Mapping[str, Any]) -> bool:
+                a, b = ffn(scope), rfn(scope)
+                ta = type(a)
+                if ta is type(b) and (ta is str or ta is float or ta is int):  # equal's own test
+                    return (a == b) is same
+                try:
+                    return op(a, b, scope.budget, loc)  # type: ignore[attr-defined]
+                except FunctionError as e:
+                    raise EvalError(e.message, loc) from None
+
+            return c.fold(equal1, parts)
+
+        if symbol in ("in", "not in"):
+            inside = symbol == "in"
+
+            def in1(scope: Mapping[str, Any]) -> bool:
+                a, b = ffn(scope), rfn(scope)
+                if type(a) is str and type(b) is list:  # in_'s text-in-a-list case
+                    budget = scope.budget  # type: ignore[attr-defined]
+                    budget.left -= len(b) // COPIES_PER_STEP  # Budget.spend, inline
+                    if budget.left < 0:
+                        raise budget.error(loc)
+                    return (a in b) is inside
+                try:
+                    return op(a, b, scope.budget, loc)  # type: ignore[attr-defined]
+                except FunctionError as e:
+                    raise EvalError(e.message, loc) from None
+
+            return c.fold(in1, parts)
 
         def compare1(scope: Mapping[str, Any]) -> bool:
             a, b = ffn(scope), rfn(scope)
@@ -155,6 +319,15 @@ def compile_compare(c: Compiler, node: ast.Compare, depth: int, bound: bool) -> 
         return True
 
     return c.fold(compare, parts)
+
+
+CMP_SYMBOLS: dict[type, str] = {t: symbol for t, (symbol, _) in CMPOPS.items()}
+_ORDERED: dict[str, Any] = {
+    "<": operator.lt,
+    "<=": operator.le,
+    ">": operator.gt,
+    ">=": operator.ge,
+}
 
 
 def _check_words(

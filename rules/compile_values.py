@@ -10,15 +10,17 @@ from __future__ import annotations
 import ast
 import math
 import operator
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from .budget import copy_steps
+from .calls import Fn
 from .compiler import ATTRS, CONSTANT_NAMES, Compiled, Compiler, Handler, attr_message, constant
 from .errors import EvalError, Location, hint
 from .geometry import Vec
 from .library import FUNCTIONS, MAX_STRING, FunctionError, is_number, new_vec, show
 from .operators import BIG, LISTS, as_index, item
+from .scopes import ItScope
 from .vocabulary import ATTRIBUTE_WORDS
 
 __all__ = ["HANDLERS"]
@@ -59,14 +61,30 @@ def compile_name(c: Compiler, node: ast.Name, depth: int, bound: bool) -> Compil
             raise c.error(_unknown_name(c, name, bound), node)
         c.free.add(name)
     loc = c.loc(node)
+    vocab = None if bound and name == "it" else c.vocabularies.get(name)
+    # Inside a special form or a for_each the scope is an ItScope: ``it`` is its item and every
+    # other name comes from its root (what ItScope.__getitem__ would find, without the calls).
+    if name == "it":
+
+        def lookup_it(scope: Mapping[str, Any]) -> Any:
+            if type(scope) is ItScope:
+                return scope.item
+            try:
+                return scope[name]
+            except KeyError:
+                raise EvalError(f"'{name}' has no value here", loc) from None
+
+        return Compiled(lookup_it, vocab=vocab, name=name)
 
     def lookup(scope: Mapping[str, Any]) -> Any:
         try:
+            if type(scope) is ItScope:
+                return scope.root[name]
             return scope[name]
         except KeyError:
             raise EvalError(f"'{name}' has no value here", loc) from None
 
-    return Compiled(lookup, vocab=None if bound and name == "it" else c.vocabularies.get(name))
+    return Compiled(lookup, vocab=vocab, name=name)
 
 
 def _unknown_name(c: Compiler, name: str, bound: bool) -> str:
@@ -83,15 +101,28 @@ def _unknown_name(c: Compiler, name: str, bound: bool) -> str:
 
 def compile_attribute(c: Compiler, node: ast.Attribute, depth: int, bound: bool) -> Compiled:
     """``obj.attr``: ``x``/``y`` of a Vec, or an attribute a world type whitelists."""
-    """A name the expression may read (or ``true``/``false``/``none``, or ``it`` where bound)."""
     attr = node.attr
     loc = c.source.end_loc(node, len(attr))
     if attr.startswith("_"):
         raise c.error(f"attributes starting with '_' are not allowed ('{attr}')", loc)
     value = c.compile(node.value, depth, bound)
     vfn = value.fn
-    if attr in ("x", "y"):
-        index = 0 if attr == "x" else 1
+    index = _XY.get(attr)
+    # The types whose EXPR_ATTRS whitelist this name; nothing else is ever read.
+    owners = frozenset(t for t, allowed in ATTRS.items() if attr in allowed)
+    read = operator.attrgetter(attr)
+    step: _Step = (attr, loc, index, owners, read)
+    base = value.path if value.path is not None else None
+    if base is None and value.name is not None:
+        base = (value.name, c.loc(node.value), ())
+    if base is not None:  # a chain name.a.b...: one closure reads it all
+        name, nloc, steps = base
+        result = Compiled(_chain(name, nloc, (*steps, step)))
+        result.path = (name, nloc, (*steps, step))
+        if index is None:
+            result.vocab = ATTRIBUTE_WORDS.get(attr)
+        return result
+    if index is not None:
 
         def vec_part(scope: Mapping[str, Any]) -> Any:
             obj = vfn(scope)
@@ -100,9 +131,6 @@ def compile_attribute(c: Compiler, node: ast.Attribute, depth: int, bound: bool)
             raise EvalError(attr_message(obj, attr), loc)
 
         return c.fold(vec_part, [value])
-    # The types whose EXPR_ATTRS whitelist this name; nothing else is ever read.
-    owners = frozenset(t for t, allowed in ATTRS.items() if attr in allowed)
-    read = operator.attrgetter(attr)
 
     def get(scope: Mapping[str, Any]) -> Any:
         obj = vfn(scope)
@@ -114,6 +142,63 @@ def compile_attribute(c: Compiler, node: ast.Attribute, depth: int, bound: bool)
     result = c.fold(get, [value])
     result.vocab = ATTRIBUTE_WORDS.get(attr)
     return result
+
+
+_XY = {"x": 0, "y": 1}
+_Step = tuple[str, Location, "int | None", frozenset[type], Callable[[Any], Any]]
+"""One attribute of a chain: its name, where it is, 0/1 for a Vec's x/y (else None), the
+types that whitelist it and its reader."""
+
+
+def _chain(name: str, nloc: Location, steps: tuple[_Step, ...]) -> Fn:
+    """The closure of ``name.a.b...``: the name's lookup and each attribute's, in one call.
+
+    Exactly what the nested closures do (the same values, the same errors in the same order),
+    without a call per node: the name as :func:`compile_name` reads it, then each attribute as
+    :func:`compile_attribute` does.
+    """
+    it = name == "it"
+
+    if len(steps) == 1 and steps[0][2] is None:  # name.attr: ball.pos, it.pos, field.width
+        attr, loc, _, owners, read = steps[0]
+
+        def name_attr(scope: Mapping[str, Any]) -> Any:
+            try:
+                if type(scope) is ItScope:
+                    obj = scope.item if it else scope.root[name]
+                else:
+                    obj = scope[name]
+            except KeyError:
+                raise EvalError(f"'{name}' has no value here", nloc) from None
+            if type(obj) in owners:
+                r = read(obj)
+                return list(r) if type(r) is tuple else r
+            raise EvalError(attr_message(obj, attr), loc)
+
+        return name_attr
+
+    def chain(scope: Mapping[str, Any]) -> Any:
+        try:
+            if type(scope) is ItScope:
+                obj = scope.item if it else scope.root[name]
+            else:
+                obj = scope[name]
+        except KeyError:
+            raise EvalError(f"'{name}' has no value here", nloc) from None
+        for attr, loc, index, owners, read in steps:
+            if index is not None:
+                if type(obj) is not Vec:
+                    raise EvalError(attr_message(obj, attr), loc)
+                obj = obj[index]
+            elif type(obj) in owners:
+                obj = read(obj)
+                if type(obj) is tuple:
+                    obj = list(obj)
+            else:
+                raise EvalError(attr_message(obj, attr), loc)
+        return obj
+
+    return chain
 
 
 def compile_subscript(c: Compiler, node: ast.Subscript, depth: int, bound: bool) -> Compiled:
@@ -133,9 +218,25 @@ def compile_subscript(c: Compiler, node: ast.Subscript, depth: int, bound: bool)
     ifn = index.fn
     iloc = c.loc(sl)
 
+    if index.const and type(index.value) is int and not value.const:  # xs[2]: a list item
+        k = index.value
+
+        def item_at(scope: Mapping[str, Any]) -> Any:
+            xs = vfn(scope)
+            if type(xs) is list and -len(xs) <= k < len(xs):  # item's own answer
+                return xs[k]
+            try:
+                return item(xs, k)
+            except FunctionError as e:
+                raise EvalError(e.message, iloc if e.arg == "index" else vloc) from None
+
+        return Compiled(item_at)
+
     def item_(scope: Mapping[str, Any]) -> Any:
         xs = vfn(scope)
         i = ifn(scope)
+        if type(xs) is list and type(i) is int and -len(xs) <= i < len(xs):  # item's own answer
+            return xs[i]
         try:
             return item(xs, i)
         except FunctionError as e:
@@ -207,7 +308,15 @@ def compile_tuple(c: Compiler, node: ast.Tuple, depth: int, bound: bool) -> Comp
 def compile_list(c: Compiler, node: ast.List, depth: int, bound: bool) -> Compiled:
     """``[a, b, ...]``."""
     """``(x, y)``: a point from two numbers (no other tuples)."""
-    elts = [c.compile(e, depth, bound).fn for e in node.elts]
+    compiled = [c.compile(e, depth, bound) for e in node.elts]
+    elts = [e.fn for e in compiled]
+    if all(e.const for e in compiled):  # ['stop', 'halt']: a new list of the same items
+        values = [e.value for e in compiled]
+
+        def constant_list(scope: Mapping[str, Any]) -> list[Any]:
+            return list(values)
+
+        return Compiled(constant_list)
 
     def list_(scope: Mapping[str, Any]) -> list[Any]:
         return [e(scope) for e in elts]

@@ -67,17 +67,29 @@ DISALLOWED: dict[type, str] = {
 
 class Compiled:
     """A compiled node: its closure, its value when it is a compile-time constant, and the
-    strings it can give when they are known (a :class:`Vocabulary`)."""
+    strings it can give when they are known (a :class:`Vocabulary`).
 
-    __slots__ = ("const", "fn", "value", "vocab")
+    ``name`` is the name a plain name lookup reads and ``path`` the name and attribute steps
+    of a chain such as ``ball.pos.x`` (None for any other node), so that the nodes around them
+    can read the scope themselves instead of calling one closure per node.
+    """
+
+    __slots__ = ("const", "fn", "name", "path", "value", "vocab")
 
     def __init__(
-        self, fn: Fn, const: bool = False, value: Any = None, vocab: Vocabulary | None = None
+        self,
+        fn: Fn,
+        const: bool = False,
+        value: Any = None,
+        vocab: Vocabulary | None = None,
+        name: str | None = None,
     ) -> None:
         self.fn = fn
         self.const = const
         self.value = value
         self.vocab = vocab
+        self.name = name
+        self.path: tuple[str, Location, tuple[Any, ...]] | None = None
 
 
 Handler = Callable[["Compiler", Any, int, bool], Compiled]

@@ -67,12 +67,13 @@ class Expr:
             among the allowed names).
         constant: True when the value was computed at compile time (no names referenced).
         value: That value when ``constant``, else None.
+        fn: The compiled closure (see :meth:`located`).
         size: The steps of work one evaluation costs (its nodes that run), before lists,
             strings, sorts and special-form items, which are charged as they happen.
         vocab: The strings its value can take, when they are known (e.g. ``referee``).
     """
 
-    __slots__ = ("_fn", "constant", "location", "names", "size", "text", "value", "vocab")
+    __slots__ = ("_fn", "constant", "fn", "location", "names", "size", "text", "value", "vocab")
 
     def __init__(
         self,
@@ -86,6 +87,10 @@ class Expr:
         self.location = location
         self.names = names
         self._fn = compiled.fn
+        self.fn = compiled.fn
+        """The compiled closure itself, for callers whose scope carries a budget and that
+        turn its exceptions into located errors with :meth:`located` (as :meth:`__call__`
+        does): one call less per evaluation."""
         self.constant = compiled.const
         self.value = compiled.value if compiled.const else None
         self.size = max(size, 1)
@@ -129,9 +134,18 @@ class Expr:
         fn = self._fn
         try:
             budget.spend(len(items) * (self.size + ITEM_STEPS), self.location)
-            return [fn(ItScope(scope, it, budget)) for it in items]
+            inner = ItScope(scope, None, budget)  # one scope, rebound per item (as calls.py)
+            out = []
+            for it in items:
+                inner.item = it
+                out.append(fn(inner))
+            return out
         except Exception as e:
             raise self._located(e) from None
+
+    def located(self, e: Exception) -> EvalError:
+        """The EvalError to raise for an exception from evaluating this expression."""
+        return self._located(e)
 
     def _located(self, e: Exception) -> EvalError:
         """The EvalError to raise for an exception from evaluating this expression."""

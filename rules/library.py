@@ -329,6 +329,9 @@ def _values(values: list[Any], name: str) -> list[Any] | tuple[Any, ...]:
     return values
 
 
+_PLAIN_NUMBERS = frozenset({int, float})
+
+
 def _extreme(values: list[Any], by: Key | None, name: str, pick: Callable[..., Any]) -> Any:
     if by is None and len(values) == 2:  # max(0, x): two numbers, the common case
         a, b = values
@@ -338,6 +341,8 @@ def _extreme(values: list[Any], by: Key | None, name: str, pick: Callable[..., A
     if not items:
         raise FunctionError(f"{name}() of an empty list")
     if by is None:
+        if {type(v) for v in items} <= _PLAIN_NUMBERS:  # all numbers, without a call each
+            return pick(items)
         if all(is_number(v) for v in items) or all(isinstance(v, str) for v in items):
             return pick(items)
         bad = next(v for v in items if not is_number(v))
@@ -417,6 +422,8 @@ def _sign(x: Any) -> int:
 
 @_register("clamp(x, lo, hi)", "x limited to the interval [lo, hi].")
 def _clamp(x: Any, lo: Any, hi: Any) -> Any:
+    if type(x) is float and type(lo) is float and type(hi) is float and lo <= hi:
+        return min(max(x, lo), hi)  # numbers, lo <= hi: what the checks below let through
     _num(x, "x")
     if _num(lo, "lo") > _num(hi, "hi"):
         raise FunctionError(f"lo ({lo!r}) is greater than hi ({hi!r})", "lo")
@@ -553,7 +560,10 @@ def _vec_fn(x: Any, y: Any) -> Vec:
 
 @_register("dist(a, b)", "Distance between two points (Vecs, robots or the ball).")
 def _dist(a: Any, b: Any) -> float:
-    return _point(a, "a").dist(_point(b, "b"))
+    ta, tb = type(a), type(b)  # _point's checks, inline (the commonest call of a frame)
+    pa = a if ta is Vec else a.pos if ta is Robot or ta is Ball else _point(a, "a")
+    pb = b if tb is Vec else b.pos if tb is Robot or tb is Ball else _point(b, "b")
+    return math.hypot(pa.x - pb.x, pa.y - pb.y)  # Vec.dist
 
 
 @_register("norm(v)", "Length of a vector.")
@@ -596,7 +606,10 @@ def _rotate(v: Any, a: Any) -> Vec:
 
 @_register("lerp(a, b, t)", "a + (b - a) * t for points or numbers (t = 0 gives a, 1 gives b).")
 def _lerp(a: Any, b: Any, t: Any) -> Any:
-    _num(t, "t")
+    if type(t) is not float:
+        _num(t, "t")
+    if type(a) is Vec and type(b) is Vec:  # the common case, without the checks' calls
+        return new_vec(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t)
     if is_number(a) and is_number(b):
         return a + (b - a) * t
     pa, pb = _point(a, "a"), _point(b, "b")
@@ -609,8 +622,11 @@ def _lerp(a: Any, b: Any, t: Any) -> Any:
     "exceed the distance or be negative).",
 )
 def _toward(a: Any, b: Any, d: Any) -> Vec:
-    pa, pb = _point(a, "a"), _point(b, "b")
-    _num(d, "d")
+    ta, tb = type(a), type(b)  # _point's checks, inline
+    pa = a if ta is Vec else a.pos if ta is Robot or ta is Ball else _point(a, "a")
+    pb = b if tb is Vec else b.pos if tb is Robot or tb is Ball else _point(b, "b")
+    if type(d) is not float:
+        _num(d, "d")
     dx, dy = pb.x - pa.x, pb.y - pa.y
     n = math.hypot(dx, dy)
     if n == 0:

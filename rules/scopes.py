@@ -16,14 +16,19 @@ __all__ = ["BudgetScope", "ItScope", "bind_it", "frame_budget"]
 
 
 class ItScope(Mapping[str, Any]):
-    """The scope inside a special form: ``it`` is the item, everything else comes from outside."""
+    """The scope inside a special form: ``it`` is the item, everything else comes from outside.
 
-    __slots__ = ("budget", "item", "parent")
+    ``root`` is the first scope up the chain that is not an ``ItScope``: every name but ``it``
+    comes from there (inner items hide outer ones), so compiled lookups read it directly.
+    """
+
+    __slots__ = ("budget", "item", "parent", "root")
 
     def __init__(self, parent: Mapping[str, Any], item: Any, budget: Budget) -> None:
         self.parent = parent
         self.item = item
         self.budget = budget
+        self.root: Mapping[str, Any] = parent.root if type(parent) is ItScope else parent
 
     def __getitem__(self, key: str) -> Any:
         if key == "it":
