@@ -40,7 +40,7 @@ from .solver import assignment_cost, minimax_assignment, validate_cost, validate
 __all__ = ["Hysteresis", "HysteresisStep"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class HysteresisStep:
     """What :meth:`Hysteresis.update` decided for one frame.
 
@@ -66,6 +66,31 @@ class HysteresisStep:
     switched: bool
     held: bool
     refilled: tuple[Hashable, ...]
+
+    def __init__(
+        self,
+        assignment: dict[Hashable, Hashable],
+        optimal: dict[Hashable, Hashable],
+        bottleneck: float,
+        total: float,
+        optimal_bottleneck: float,
+        optimal_total: float,
+        switched: bool,
+        held: bool,
+        refilled: tuple[Hashable, ...],
+    ) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["assignment"] = assignment
+        d["optimal"] = optimal
+        d["bottleneck"] = bottleneck
+        d["total"] = total
+        d["optimal_bottleneck"] = optimal_bottleneck
+        d["optimal_total"] = optimal_total
+        d["switched"] = switched
+        d["held"] = held
+        d["refilled"] = refilled
 
 
 def _check_unique(ids: list[Hashable], what: str) -> dict[Hashable, int]:

@@ -22,7 +22,7 @@ from .scopes import bind_it
 from .world import World
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class TaskInfo:
     """One task of a frame.
 
@@ -37,6 +37,15 @@ class TaskInfo:
     role: str
     point: Vec
     priority: int
+
+    def __init__(self, key: str, role: str, point: Vec, priority: int) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["key"] = key
+        d["role"] = role
+        d["point"] = point
+        d["priority"] = priority
 
 
 @dataclass

@@ -51,7 +51,7 @@ def free_kick_timeout(world: World) -> float:
     return FREE_KICK_TIMEOUT["division_a" if f.max_robots >= 11 else "division_b"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class PlayState:
     """Which position rules hold in one frame.
 
@@ -70,6 +70,17 @@ class PlayState:
     rules_for: str | None
     started: bool = False
     reason: str = ""
+
+    def __init__(
+        self, command: str, rules_for: str | None, started: bool = False, reason: str = ""
+    ) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["command"] = command
+        d["rules_for"] = rules_for
+        d["started"] = started
+        d["reason"] = reason
 
     @property
     def in_play(self) -> bool:

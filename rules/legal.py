@@ -35,7 +35,7 @@ from .rulebook import (
 from .world import World
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Move:
     """Where the rulebook sent one point: the coach's point and the legal one.
 
@@ -55,6 +55,25 @@ class Move:
     rules: tuple[str, ...] = ()
     robot: int | None = None
     found: bool = True
+
+    def __init__(
+        self,
+        key: str,
+        coach: Vec,
+        point: Vec,
+        rules: tuple[str, ...] = (),
+        robot: int | None = None,
+        found: bool = True,
+    ) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["key"] = key
+        d["coach"] = coach
+        d["point"] = point
+        d["rules"] = rules
+        d["robot"] = robot
+        d["found"] = found
 
     @property
     def moved(self) -> bool:

@@ -47,6 +47,11 @@ MAX_ACCELERATION: Final = 50.0
 _SPLITS: Final = 16  # α = 0, π/32, ..., 15π/32: the splits between along and across
 _SIN: Final = np.sin(np.pi / 2 * np.arange(_SPLITS) / _SPLITS).reshape(-1, 1)
 _SIN_FLAT: Final = _SIN[1:, 0]  # the splits with sin > 0
+# By k, the number of splits before the crossing (0..15): the interpolation's ends
+# _SIN_FLAT[max(k - 1, 0)] and _SIN_FLAT[min(k, 14)], and whether k is strictly inside.
+_SIN_LO: Final = _SIN_FLAT[np.maximum(np.arange(_SPLITS) - 1, 0)]
+_SIN_HI: Final = _SIN_FLAT[np.minimum(np.arange(_SPLITS), _SPLITS - 2)]
+_INSIDE: Final = (np.arange(_SPLITS) > 0) & (np.arange(_SPLITS) < _SPLITS - 1)
 _COS: Final = np.sqrt(1.0 - _SIN**2)
 _INV_COS: Final = 1.0 / _COS
 _INV_SIN: Final = 1.0 / _SIN[1:]
@@ -209,13 +214,13 @@ def time_to_reach(
     d = (zt[None, :] - zp[:, None]).ravel()
     dist = np.abs(d)
     v = np.repeat(zv, n)
-    here = dist == 0.0
-    if here.any():  # on the target itself: the line is the robot's own direction of motion
+    if not dist.all():  # on the target itself: the line is the robot's own direction of motion
+        here = dist == 0.0
         speed = np.abs(v)
         d = np.where(here, np.where(speed > 0.0, v, 1.0), d)
         q = np.conj(d) * v / np.abs(d)
     else:
-        q = np.conj(d) * v
+        q = np.conj(d) * v  # not in place: numpy's in-place complex product rounds otherwise
         with np.errstate(invalid="ignore"):  # NaN input: reported below, on the result
             q /= dist
     along = q.real
@@ -250,13 +255,14 @@ def _split_time(
     best = np.maximum(t_along[1:], t_across).min(axis=0)
     # refine: interpolate the split linearly where the two times cross (gap changes sign)
     neg = gap < 0.0
-    k = neg.sum(axis=0)  # splits before the crossing
+    k = np.count_nonzero(neg, axis=0)  # splits before the crossing
     g0 = np.where(neg, gap, -np.inf).max(axis=0)  # last negative gap (-inf: none)
     g1 = np.where(neg, np.inf, gap).min(axis=0)  # first non-negative gap (inf: none)
-    inside = (k > 0) & (k < _SPLITS - 1)
-    lo = _SIN_FLAT[np.maximum(k - 1, 0)]
-    hi = _SIN_FLAT[np.minimum(k, _SPLITS - 2)]
-    frac = np.where(inside, -g0 / np.where(inside, g1 - g0, 1.0), 1.0)
+    inside = _INSIDE[k]  # 0 < k < _SPLITS - 1
+    lo = _SIN_LO[k]  # _SIN_FLAT[max(k - 1, 0)]
+    hi = _SIN_HI[k]  # _SIN_FLAT[min(k, _SPLITS - 2)]
+    frac = np.ones_like(g0)  # -g0 / (g1 - g0) where inside, else 1
+    np.divide(np.negative(g0), np.subtract(g1, g0), out=frac, where=inside)
     sin = lo + (hi - lo) * frac
     inv_cos = 1.0 / np.sqrt(1.0 - sin * sin)
     refined = _stop_time(dist * inv_cos, along * inv_cos, vmax, amax, inv_a)

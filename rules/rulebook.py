@@ -171,7 +171,7 @@ RULES: dict[str, Rule] = {
 }
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Zone:
     """A region some of our robots' centres must keep out of, and the rule behind it.
 
@@ -191,6 +191,23 @@ class Zone:
     area: Shape
     who: frozenset[str] = ALL
     robot: int | None = None
+
+    def __init__(
+        self,
+        rule: str,
+        shape: Shape,
+        area: Shape,
+        who: frozenset[str] = ALL,
+        robot: int | None = None,
+    ) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["rule"] = rule
+        d["shape"] = shape
+        d["area"] = area
+        d["who"] = who
+        d["robot"] = robot
 
     def contains(self, p: Vec) -> bool:
         """Whether a robot centred at ``p`` breaks this zone's rule."""
@@ -233,7 +250,7 @@ class Zone:
         }
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Target:
     """A point one of our robots is sent to (or holds), as :func:`check` reads it.
 
@@ -250,8 +267,23 @@ class Target:
     key: str | None = None
     keeper: bool = False
 
+    def __init__(
+        self,
+        point: Vec,
+        robot: int | None = None,
+        key: str | None = None,
+        keeper: bool = False,
+    ) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["point"] = point
+        d["robot"] = robot
+        d["key"] = key
+        d["keeper"] = keeper
 
-@dataclass(frozen=True)
+
+@dataclass(frozen=True, init=False)
 class Violation:
     """One target that breaks one rule.
 
@@ -274,6 +306,27 @@ class Violation:
     distance: float
     message: str
     other: str | None = None
+
+    def __init__(
+        self,
+        rule: str,
+        robot: int | None,
+        key: str | None,
+        point: Vec,
+        distance: float,
+        message: str,
+        other: str | None = None,
+    ) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["rule"] = rule
+        d["robot"] = robot
+        d["key"] = key
+        d["point"] = point
+        d["distance"] = distance
+        d["message"] = message
+        d["other"] = other
 
     def describe(self) -> dict[str, Any]:
         """JSON-ready data."""

@@ -187,7 +187,7 @@ class Shape:
         return None
 
 
-@dataclass(frozen=True, eq=True)
+@dataclass(frozen=True, eq=True, init=False)
 class Disc(Shape):
     """The points closer than ``radius`` to ``(cx, cy)``."""
 
@@ -195,6 +195,14 @@ class Disc(Shape):
     cy: float
     radius: float
     kind = "disc"
+
+    def __init__(self, cx: float, cy: float, radius: float) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["cx"] = cx
+        d["cy"] = cy
+        d["radius"] = radius
 
     def distance(self, x: float, y: float) -> float:
         return math.hypot(x - self.cx, y - self.cy) - self.radius
@@ -220,7 +228,7 @@ class Disc(Shape):
         return {"kind": "disc", "center": [self.cx, self.cy], "radius": self.radius}
 
 
-@dataclass(frozen=True, eq=True)
+@dataclass(frozen=True, eq=True, init=False)
 class Capsule(Shape):
     """The points closer than ``radius`` to the segment (ax, ay)-(bx, by): a stadium."""
 
@@ -230,6 +238,16 @@ class Capsule(Shape):
     by: float
     radius: float
     kind = "capsule"
+
+    def __init__(self, ax: float, ay: float, bx: float, by: float, radius: float) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["ax"] = ax
+        d["ay"] = ay
+        d["bx"] = bx
+        d["by"] = by
+        d["radius"] = radius
 
     def _seg(self, x: float, y: float) -> float:
         dx, dy = self.bx - self.ax, self.by - self.ay
@@ -283,7 +301,7 @@ class Capsule(Shape):
         }
 
 
-@dataclass(frozen=True, eq=True)
+@dataclass(frozen=True, eq=True, init=False)
 class Box(Shape):
     """The points closer than ``radius`` to the rectangle [x0, x1] x [y0, y1] (or inside it).
 
@@ -297,6 +315,16 @@ class Box(Shape):
     y1: float
     radius: float = 0.0
     kind = "box"
+
+    def __init__(self, x0: float, x1: float, y0: float, y1: float, radius: float = 0.0) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["x0"] = x0
+        d["x1"] = x1
+        d["y0"] = y0
+        d["y1"] = y1
+        d["radius"] = radius
 
     def distance(self, x: float, y: float) -> float:
         cx, cy = (self.x0 + self.x1) / 2, (self.y0 + self.y1) / 2
@@ -355,7 +383,7 @@ class Box(Shape):
         }
 
 
-@dataclass(frozen=True, eq=True)
+@dataclass(frozen=True, eq=True, init=False)
 class HalfPlane(Shape):
     """The points p with ``nx * p.x + ny * p.y > offset`` (``(nx, ny)`` a unit normal)."""
 
@@ -363,6 +391,14 @@ class HalfPlane(Shape):
     ny: float
     offset: float
     kind = "half_plane"
+
+    def __init__(self, nx: float, ny: float, offset: float) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["nx"] = nx
+        d["ny"] = ny
+        d["offset"] = offset
 
     def distance(self, x: float, y: float) -> float:
         return self.offset - (self.nx * x + self.ny * y)
@@ -398,12 +434,18 @@ class HalfPlane(Shape):
         return {"kind": "half_plane", "normal": [self.nx, self.ny], "offset": self.offset}
 
 
-@dataclass(frozen=True, eq=True)
+@dataclass(frozen=True, eq=True, init=False)
 class Outside(Shape):
     """Everything outside ``inner``: a keep-in region (the field margin, the keeper's line)."""
 
     inner: Shape
     kind = "outside"
+
+    def __init__(self, inner: Shape) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["inner"] = inner
 
     def distance(self, x: float, y: float) -> float:
         return -self.inner.distance(x, y)
@@ -431,13 +473,20 @@ class Outside(Shape):
         return {"kind": "outside", "of": self.inner.describe()}
 
 
-@dataclass(frozen=True, eq=True)
+@dataclass(frozen=True, eq=True, init=False)
 class Both(Shape):
     """The points inside both ``a`` and ``b`` (drawn as ``a``'s outline)."""
 
     a: Shape
     b: Shape
     kind = "both"
+
+    def __init__(self, a: Shape, b: Shape) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["a"] = a
+        d["b"] = b
 
     def distance(self, x: float, y: float) -> float:
         return max(self.a.distance(x, y), self.b.distance(x, y))
