@@ -94,7 +94,10 @@ class HysteresisStep:
 
 
 def _check_unique(ids: list[Hashable], what: str) -> dict[Hashable, int]:
-    index: dict[Hashable, int] = {}
+    index = {key: i for i, key in enumerate(ids)}
+    if len(index) == len(ids):
+        return index
+    index = {}  # a duplicate: find the first, for the message
     for i, key in enumerate(ids):
         if key in index:
             raise ValueError(f"duplicate {what} id {key!r} (positions {index[key]} and {i})")
@@ -200,7 +203,7 @@ class Hysteresis:
         kept: dict[int, int] = {}
         for agent, task in self._current.items():
             i, j = agent_index.get(agent), task_index.get(task)
-            if i is not None and j is not None and c[i, j] < math.inf:
+            if i is not None and j is not None and c.item(i, j) < math.inf:
                 kept[i] = j
         held_pairs = self._held_candidate(c, kept)
 

@@ -369,7 +369,7 @@ class _Frame:
     ) -> None:
         self.playbook = playbook
         self.world = world
-        self.scope = Scope(world, {d.name: d for d in playbook.definitions}, state, play=play)
+        self.scope = Scope(world, playbook.definition_index, state, play=play)
         self.errors: list[RuleError] = []
         self.situation: Situation | None = None
         self.raw: list[tuple[str, str, Vec]] = []
@@ -385,14 +385,13 @@ class _Frame:
         # Every expression once (what a frame evaluates at most, but per item), up front.
         scope.budget.spend(self.playbook.size, Location(self.playbook.filename, 1, 1))
         # Decisions are evaluated every frame so that their memory follows the play, used or not.
-        for d in self.playbook.definitions:
-            if d.kind != "value":
-                try:
-                    scope[d.name]
-                except WorkLimitError:
-                    raise
-                except EvalError as exc:
-                    self.errors.append(exc)
+        for d in self.playbook.decisions:
+            try:
+                scope[d.name]
+            except WorkLimitError:
+                raise
+            except EvalError as exc:
+                self.errors.append(exc)
         for s in self.playbook.situations:
             if s.when is None:
                 self.situation = s

@@ -73,11 +73,13 @@ def bind_arguments(f: Function, node: ast.Call, error: ErrorAt) -> dict[str, Any
 
 
 def list_thunk(fns: list[Fn]) -> Fn:
-    """The closure giving the list of the values of ``fns`` (a varargs parameter)."""
+    """The closure giving the list of the values of ``fns`` (a varargs parameter); its
+    ``elements`` attribute holds ``fns``, for :func:`call_closure`'s own closures."""
 
     def values(scope: Mapping[str, Any]) -> list[Any]:
         return [f(scope) for f in fns]
 
+    values.elements = tuple(fns)  # type: ignore[attr-defined]
     return values
 
 
@@ -119,7 +121,7 @@ def lazy_thunk(sub: Fn, steps: int, loc: Location) -> Fn:
 
 def _field_of(scope: Mapping[str, Any]) -> FieldGeometry:
     try:
-        f = scope["field"]
+        f = scope.root["field"] if type(scope) is ItScope else scope["field"]
     except KeyError:
         raise FunctionError("the field geometry ('field') is not available here") from None
     if type(f) is not FieldGeometry:
@@ -269,6 +271,15 @@ def call_closure(
 
         return call3
 
+    if f.needs_field and not varargs and work is None and 1 <= len(thunks) <= 3:
+        return _field_call(impl, name, thunks, loc, arg_locs)
+    if varargs and work is None and name in _EXTREMES and len(thunks) == 2:
+        fns = getattr(thunks[0], "elements", None)
+        if fns is not None and len(fns) == 2 and getattr(thunks[1], "constant", False):
+            by = thunks[1]({})
+            if by is None:  # min(a, b) / max(a, b): the commonest varargs call
+                return _extreme2(impl, name, _EXTREMES[name], fns, loc, arg_locs)
+
     needs_field = f.needs_field
 
     def call(scope: Mapping[str, Any]) -> Any:
@@ -289,3 +300,119 @@ def call_closure(
         return _checked(r, args, budget, loc, name)
 
     return call
+
+
+_EXTREMES: dict[str, Callable[..., Any]] = {"min": min, "max": max}
+"""The library's min and max, by name, and what they give two numbers (library._extreme)."""
+
+
+def _extreme2(
+    impl: Callable[..., Any],
+    name: str,
+    pick: Callable[..., Any],
+    fns: Sequence[Fn],
+    loc: Location,
+    arg_locs: dict[str | None, Location],
+) -> Fn:
+    """``min(a, b)`` / ``max(a, b)`` without ``by=``: what the generic closure does (the same
+    steps paid, the same value, the same errors), two numbers picked without its calls."""
+    f0, f1 = fns
+
+    def extreme2(scope: Mapping[str, Any]) -> Any:
+        a = f0(scope)
+        b = f1(scope)
+        budget = scope.budget  # type: ignore[attr-defined]
+        ta, tb = type(a), type(b)
+        if (ta is float or ta is int) and (tb is float or tb is int):
+            budget.left -= 2  # sizes(): the two values of the varargs list
+            if budget.left < 0:
+                raise budget.error(loc)
+            r = pick(a, b)
+            if type(r) is int or r - r == 0.0:
+                return r
+            return _checked(r, [[a, b], None], budget, loc, name)
+        args: list[Any] = [[a, b], None]
+        steps = sizes(args, True)
+        if steps:
+            budget.spend(steps, loc)
+        try:
+            r = impl(*args)
+        except Exception as e:
+            raise _convert(e, name, loc, arg_locs) from None
+        tr = type(r)
+        if tr is float and r - r == 0.0:
+            return r
+        if tr is list or tr is str:
+            args = [*args, *args[0]]  # a list it was given is not a list it built
+        return _checked(r, args, budget, loc, name)
+
+    return extreme2
+
+
+def _field_call(
+    impl: Callable[..., Any],
+    name: str,
+    thunks: list[Fn],
+    loc: Location,
+    arg_locs: dict[str | None, Location],
+) -> Fn:
+    """A field function's call of one to three arguments: the generic closure's steps,
+    without its list comprehension and generic sizes."""
+    if len(thunks) == 1:
+        (t0,) = thunks
+
+        def field1(scope: Mapping[str, Any]) -> Any:
+            a = t0(scope)
+            if type(a) in _SIZED:
+                steps = sizes((a,))
+                if steps:
+                    scope.budget.spend(steps, loc)  # type: ignore[attr-defined]
+            try:
+                r = impl(_field_of(scope), a)
+            except Exception as e:
+                raise _convert(e, name, loc, arg_locs) from None
+            if type(r) is float and r - r == 0.0:
+                return r
+            return _checked(r, [a], scope.budget, loc, name)  # type: ignore[attr-defined]
+
+        return field1
+
+    if len(thunks) == 2:
+        t0, t1 = thunks
+
+        def field2(scope: Mapping[str, Any]) -> Any:
+            a = t0(scope)
+            b = t1(scope)
+            if type(a) in _SIZED or type(b) in _SIZED:
+                steps = sizes((a, b))
+                if steps:
+                    scope.budget.spend(steps, loc)  # type: ignore[attr-defined]
+            try:
+                r = impl(_field_of(scope), a, b)
+            except Exception as e:
+                raise _convert(e, name, loc, arg_locs) from None
+            if type(r) is float and r - r == 0.0:
+                return r
+            return _checked(r, [a, b], scope.budget, loc, name)  # type: ignore[attr-defined]
+
+        return field2
+
+    t0, t1, t2 = thunks
+
+    def field3(scope: Mapping[str, Any]) -> Any:
+        a = t0(scope)
+        b = t1(scope)
+        c = t2(scope)
+        if type(a) in _SIZED or type(b) in _SIZED or type(c) in _SIZED:
+            steps = sizes((a, b, c))
+            if steps:
+                scope.budget.spend(steps, loc)  # type: ignore[attr-defined]
+        try:
+            r = impl(_field_of(scope), a, b, c)
+        except Exception as e:
+            raise _convert(e, name, loc, arg_locs) from None
+        if type(r) is float and r - r == 0.0:
+            return r
+        return _checked(r, [a, b, c], scope.budget, loc, name)  # type: ignore[attr-defined]
+
+    return field3

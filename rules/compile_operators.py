@@ -16,7 +16,7 @@ from .calls import Fn
 from .compiler import Compiled, Compiler, Handler
 from .errors import EvalError, Location
 from .geometry import Vec
-from .library import FunctionError, new_vec, truth
+from .library import MAX_LIST, FunctionError, new_vec, truth
 from .operators import (
     BAD_BINOPS,
     BIG,
@@ -69,6 +69,14 @@ def compile_bin_op(c: Compiler, node: ast.BinOp, depth: int, bound: bool) -> Com
                     x, y = a.x + b.x, a.y + b.y
                     if x - x == 0.0 and y - y == 0.0:
                         return new_vec(x, y)
+            elif ta is list and type(b) is list:  # joining two lists: pay, then add's own
+                n = len(a) + len(b)
+                budget = scope.budget  # type: ignore[attr-defined]
+                budget.left -= n // COPIES_PER_STEP  # Budget.spend(sum_steps(a, b)), inline
+                if budget.left < 0:
+                    raise budget.error(loc)
+                if n <= MAX_LIST:
+                    return [*a, *b]
             elif ta is list or ta is tuple or ta is str:  # joining lists or strings: pay
                 scope.budget.spend(sum_steps(a, b), loc)  # type: ignore[attr-defined]
             try:
@@ -284,12 +292,19 @@ def compile_compare(c: Compiler, node: ast.Compare, depth: int, bound: bool) -> 
 
             def in1(scope: Mapping[str, Any]) -> bool:
                 a, b = ffn(scope), rfn(scope)
-                if type(a) is str and type(b) is list:  # in_'s text-in-a-list case
-                    budget = scope.budget  # type: ignore[attr-defined]
-                    budget.left -= len(b) // COPIES_PER_STEP  # Budget.spend, inline
-                    if budget.left < 0:
-                        raise budget.error(loc)
-                    return (a in b) is inside
+                if type(b) is list:
+                    if type(a) is str:  # in_'s text-in-a-list case
+                        budget = scope.budget  # type: ignore[attr-defined]
+                        budget.left -= len(b) // COPIES_PER_STEP  # Budget.spend, inline
+                        if budget.left < 0:
+                            raise budget.error(loc)
+                        return (a in b) is inside
+                    if a is None:  # in_ pays an item each and finds none only as none
+                        budget = scope.budget  # type: ignore[attr-defined]
+                        budget.left -= len(b)
+                        if budget.left < 0:
+                            raise budget.error(loc)
+                        return (None in b) is inside
                 try:
                     return op(a, b, scope.budget, loc)  # type: ignore[attr-defined]
                 except FunctionError as e:

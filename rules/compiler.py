@@ -97,11 +97,12 @@ Handler = Callable[["Compiler", Any, int, bool], Compiled]
 
 
 def constant(value: Any) -> Compiled:
-    """A compiled constant."""
+    """A compiled constant (its closure's ``constant`` attribute says so)."""
 
     def const(scope: Mapping[str, Any]) -> Any:
         return value
 
+    const.constant = True  # type: ignore[attr-defined]
     return Compiled(const, True, value)
 
 

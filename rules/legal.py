@@ -148,14 +148,25 @@ class Legalizer:
         placed = place_targets(points, cats, self.zones, spacing=not no_rules(self.play))
         # With nothing to move, the coach's task points break no rule (judged again, with
         # the idle robots, in finish() only when there are any).
-        self.clean = not any(rules for _, rules, _ in placed)
+        self.clean = True
+        for _, rules, _ in placed:
+            if rules:
+                self.clean = False
+                break
         legal: dict[str, Vec] = {}
+        moves = self.moves
+        move = self.move
         for key, p, (q, rules, found) in zip(keys, points, placed, strict=True):
-            if not self.move:
+            if not move:
                 q, rules, found = p, (), True
-            self.moves[key] = Move(key, p, q, rules, None, found)
+            moves[key] = Move(key, p, q, rules, None, found)
             legal[key] = q
-        if not self.move or all(m.point is m.coach for m in self.moves.values()):
+        if not move:
+            return a
+        for m in moves.values():
+            if m.point is not m.coach:
+                break
+        else:
             return a  # nothing moved
         if keeper_task is not None:
             keeper_task = _at(keeper_task, legal[keeper_task.key])

@@ -83,7 +83,7 @@ class TaskSpec:
     key: Expr | None = None
     loc: Location | None = None
 
-    @property
+    @cached_property
     def item_steps(self) -> int:
         """The steps of work one item of ``for_each`` costs (``it`` bound, at, when, key)."""
         return ITEM_STEPS + sum(e.size for e in (self.at, self.when, self.key) if e is not None)
@@ -186,6 +186,16 @@ class Playbook:
 
     def situation(self, name: str) -> Situation:
         return self._situation_index[name]
+
+    @cached_property
+    def definition_index(self) -> dict[str, Definition]:
+        """The definitions by name (what every frame's scope looks names up in)."""
+        return {d.name: d for d in self.definitions}
+
+    @cached_property
+    def decisions(self) -> tuple[Definition, ...]:
+        """The ``choose`` and ``rank`` definitions, in file order: every frame evaluates them."""
+        return tuple(d for d in self.definitions if d.kind != "value")
 
     @cached_property
     def size(self) -> int:

@@ -668,7 +668,13 @@ def place_targets(
         Per point ``(point, rules, found)`` as :func:`legal_point` gives them.
     """
     zs = [z for z in zone_list if z.robot is None]
-    applies = [[c in z.who for c in categories] for z in zs]
+    rows: dict[frozenset[str], list[bool]] = {}  # zones binding the same robots share a row
+    applies = []
+    for z in zs:
+        row = rows.get(z.who)
+        if row is None:
+            row = rows[z.who] = [c in z.who for c in categories]
+        applies.append(row)
     placed = place(
         points,
         [z.shape for z in zs],

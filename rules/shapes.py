@@ -534,10 +534,16 @@ def nearest_outside(p: Vec, shapes: Sequence[Shape], *, margin: float = 0.0) -> 
     """
     x, y = float(p[0]), float(p[1])
     gs = [s.grown(margin) for s in shapes] if margin else list(shapes)
-    ds = [s.distance(x, y) for s in gs]
+    hypot = math.hypot
+    ds = [  # Disc.distance inline: place() hands over a disc per point already placed
+        hypot(x - s.cx, y - s.cy) - s.radius if type(s) is Disc else s.distance(x, y) for s in gs
+    ]
     if not gs or min(ds) >= -TOL:
         return p, True
-    lower = max(-d for d in ds if d < -TOL)  # every legal point is at least this far
+    lower = 0.0  # every legal point is at least this far: the deepest containing shape
+    for d in ds:
+        if d < -TOL and -d > lower:
+            lower = -d
 
     def legal(qx: float, qy: float, relevant: list[Shape]) -> bool:
         for s in relevant:  # noqa: SIM110 (a plain loop: this is the solver's inner loop)
@@ -651,12 +657,17 @@ def _inside_pairs(
         row = None if applies is None else applies[k]
         dist = sh.distance
         box = sh.bounds()
-        core = None if box is not None else sh.core()
-        for i, (x, y) in enumerate(xy):
-            if box is not None:
-                if x < box[0] or x > box[1] or y < box[2] or y > box[3]:
+        if box is not None:
+            x0, x1, y0, y1 = box
+            for i, (x, y) in enumerate(xy):
+                if x < x0 or x > x1 or y < y0 or y > y1:
                     continue
-            elif core is not None and core[0] <= x <= core[1] and core[2] <= y <= core[3]:
+                if (row is None or row[i]) and dist(x, y) < -TOL:
+                    bad.setdefault(i, []).append(k)
+            continue
+        core = sh.core()
+        for i, (x, y) in enumerate(xy):
+            if core is not None and core[0] <= x <= core[1] and core[2] <= y <= core[3]:
                 continue
             if (row is None or row[i]) and dist(x, y) < -TOL:
                 bad.setdefault(i, []).append(k)
@@ -708,11 +719,13 @@ def place(
     bad = _inside_pairs(xy, shapes, applies)
     g2 = (gap - TOL) ** 2 if gap > 0 else 0.0
     fx = [(float(q[0]), float(q[1])) for q in fixed] if gap > 0 else []
+    new = tuple.__new__  # Placed(p): the named tuple made without its Python __new__
     if not bad and (gap <= 0 or not _any_close(xy, fx, g2)):
-        return [Placed(p) for p in points]  # the usual case: nothing to move
+        return [new(Placed, (p, (), False, True)) for p in points]  # the usual case
     grown: list[Shape] | None = None
     out: list[Placed] = []
     taken = list(fx)
+    discs: list[Shape] = []  # Disc(qx, qy, gap + margin) of taken[k], made once when needed
     for i, p in enumerate(points):
         x, y = xy[i]
         broken = tuple(bad.get(i, ()))
@@ -723,14 +736,15 @@ def place(
                     overlap = True
                     break
         if not broken and not overlap:
-            out.append(Placed(p))
+            out.append(new(Placed, (p, (), False, True)))
             taken.append((x, y))
             continue
         if grown is None:
             grown = [sh.grown(margin) for sh in shapes] if margin else list(shapes)
         mine = [sh for k, sh in enumerate(grown) if applies is None or applies[k][i]]
         if gap > 0:
-            mine += [Disc(qx, qy, gap + margin) for qx, qy in taken]
+            discs += [Disc(qx, qy, gap + margin) for qx, qy in taken[len(discs) :]]
+            mine += discs
         q, found = nearest_outside(p, mine)
         out.append(Placed(q, broken, overlap, found))
         taken.append((float(q[0]), float(q[1])))
