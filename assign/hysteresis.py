@@ -31,11 +31,21 @@ from __future__ import annotations
 import math
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .solver import assignment_cost, minimax_assignment, validate_cost, validate_tiebreak
+from .solver import (
+    _convert,
+    _finite_range,
+    _minimax,
+    _prepare,
+    _raise_bad_value,
+    minimax_assignment,
+    validate_cost,
+    validate_tiebreak,
+)
 
 __all__ = ["Hysteresis", "HysteresisStep"]
 
@@ -91,6 +101,13 @@ class HysteresisStep:
         d["switched"] = switched
         d["held"] = held
         d["refilled"] = refilled
+
+
+def _score(values: list[Any]) -> tuple[float, float]:
+    """``(bottleneck, total)`` of an assignment's costs: :func:`assignment_cost`'s rule."""
+    if not values:
+        return 0.0, 0.0
+    return float(max(values)), math.fsum(values)
 
 
 def _check_unique(ids: list[Hashable], what: str) -> dict[Hashable, int]:
@@ -192,27 +209,25 @@ class Hysteresis:
         agent_index = _check_unique(agent_list, "agent")
         task_index = _check_unique(task_list, "task")
         m, n = len(agent_list), len(task_list)
-        c = self._cost(cost, m, n)
+        c, f, lo, hi = self._prepared(cost, m, n)
 
-        rows, cols = minimax_assignment(c, tiebreak=self._tiebreak)
-        opt_b, opt_t = assignment_cost(c, rows, cols)
-        optimal = {
-            agent_list[i]: task_list[j] for i, j in zip(rows.tolist(), cols.tolist(), strict=True)
-        }
+        rows, cols = _minimax(c, f, lo, hi, self._tiebreak)  # minimax_assignment, validated
+        cl = c.tolist()  # the costs as Python numbers: what assignment_cost reads, at once
+        row_list, col_list = rows.tolist(), cols.tolist()
+        opt_b, opt_t = _score([cl[i][j] for i, j in zip(row_list, col_list, strict=True)])
+        optimal = {agent_list[i]: task_list[j] for i, j in zip(row_list, col_list, strict=True)}
 
         kept: dict[int, int] = {}
         for agent, task in self._current.items():
             i, j = agent_index.get(agent), task_index.get(task)
-            if i is not None and j is not None and c.item(i, j) < math.inf:
+            if i is not None and j is not None and cl[i][j] < math.inf:
                 kept[i] = j
         held_pairs = self._held_candidate(c, kept)
 
         if held_pairs is None or not self._enabled:
             take_optimum = True
         else:
-            hr = np.fromiter(held_pairs, dtype=np.intp, count=len(held_pairs))
-            hc = np.fromiter(held_pairs.values(), dtype=np.intp, count=len(held_pairs))
-            held_b, held_t = assignment_cost(c, hr, hc)
+            held_b, held_t = _score([cl[i][j] for i, j in held_pairs.items()])
             take_optimum = held_b - opt_b > self._margin or held_t - opt_t > self._margin
 
         if take_optimum:
@@ -254,6 +269,27 @@ class Hysteresis:
                 f"cost has shape {c.shape}, expected ({m}, {n}) = (len(agents), len(tasks))"
             )
         return c
+
+    @staticmethod
+    def _prepared(
+        cost: ArrayLike, m: int, n: int
+    ) -> tuple[NDArray[Any], NDArray[np.float64], float, float]:
+        """:meth:`_cost`, then what :func:`minimax_assignment` prepares from it (its float64
+        view and finite range), with the same checks and errors in the same order."""
+        if (m == 0 or n == 0) and np.size(np.asarray(cost)) == 0:
+            return _prepare(np.zeros((m, n)))
+        c = _convert(cost)  # validate_cost, whose minimum is also _prepare's
+        f = c if c.dtype == np.float64 else np.asarray(c, dtype=np.float64)
+        lo = float(f.min()) if c.size else 0.0
+        if c.size and not lo > -math.inf:  # NaN propagates through min
+            _raise_bad_value(f)
+        if c.shape != (m, n):
+            raise ValueError(
+                f"cost has shape {c.shape}, expected ({m}, {n}) = (len(agents), len(tasks))"
+            )
+        if not c.size:
+            return c, f, 0.0, 0.0
+        return c, f, *_finite_range(f, lo)
 
     def _held_candidate(
         self, c: NDArray[np.float64], kept: dict[int, int]

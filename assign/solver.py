@@ -312,9 +312,7 @@ def _bottleneck(
 
 def _forbid(w: NDArray[np.float64], drop: NDArray[np.bool_]) -> NDArray[np.float64]:
     """A copy of ``w`` with ``+inf`` where ``drop``."""
-    out = w.copy()
-    out[drop] = _INF
-    return out
+    return np.where(drop, _INF, w)
 
 
 def _bisect(
@@ -382,7 +380,13 @@ def minimax_assignment(
         ([0, 1], [0, 1])
     """
     tb = validate_tiebreak(tiebreak)
-    c, f, lo, hi = _prepare(cost)
+    return _minimax(*_prepare(cost), tb)
+
+
+def _minimax(
+    c: Matrix, f: NDArray[np.float64], lo: float, hi: float, tb: str
+) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """:func:`minimax_assignment` of a matrix :func:`_prepare` gave (and a valid tie-break)."""
     if c.size == 0:
         return _empty()
     b, rows, cols = _bottleneck(c, _heuristic(f, lo, hi))

@@ -19,6 +19,7 @@ from .library import show
 from .playbook import Definition, Playbook, Situation, TaskSpec
 from .ranking import hysteresis_order
 from .scopes import bind_it
+from .statics import StaticValue, need, static_values
 from .world import World
 
 
@@ -106,9 +107,13 @@ class Scope(dict[str, Any]):
 
     It carries the frame's :class:`Budget` (``budget``): every expression evaluated in the
     frame spends from it, and its ``owner`` names what is running, for the error.
+
+    ``statics`` (from :func:`rules.statics.static_values`) holds the definitions of the
+    field alone: one is taken from there, with the steps its evaluation would spend charged,
+    whenever those fit in the budget (see :mod:`rules.statics`).
     """
 
-    __slots__ = ("_decided", "_defs", "_failed", "_state", "budget")
+    __slots__ = ("_decided", "_defs", "_failed", "_state", "_statics", "budget")
 
     def __init__(
         self,
@@ -117,6 +122,7 @@ class Scope(dict[str, Any]):
         state: DecisionState,
         budget: Budget | None = None,
         play: PlayState | None = None,
+        statics: dict[str, StaticValue | None] | None = None,
     ) -> None:
         super().__init__(world.expression_names())
         if play is None:
@@ -127,6 +133,7 @@ class Scope(dict[str, Any]):
         self._state = state
         self._decided: dict[str, str] = {}
         self._failed: dict[str, EvalError] = {}
+        self._statics = statics
         self.budget = budget if budget is not None else Budget()
 
     def __missing__(self, name: str) -> Any:
@@ -136,6 +143,17 @@ class Scope(dict[str, Any]):
         d = self._defs.get(name)
         if d is None:
             raise KeyError(name)
+        statics = self._statics
+        if statics is not None and name in statics:  # the field's own: charged, not evaluated
+            plan: list[str] = []
+            steps = need(name, statics, self, plan)
+            if steps is not None and steps <= self.budget.left:  # no spend on the way fails
+                self.budget.left -= steps
+                for known in plan:
+                    entry = statics[known]
+                    assert entry is not None
+                    self[known] = entry.value
+                return dict.__getitem__(self, name)
         budget = self.budget
         owner, where = budget.owner, budget.where
         budget.owner, budget.where = d, d.loc  # str(d) names it in a budget error
@@ -312,7 +330,14 @@ def _expand(
         if spec.for_each is None:
             if spec.when is not None and not _truth(spec.when(scope), spec.when):
                 return out
-            out.append((spec.name, spec.role, _point(spec.at(scope), spec)))
+            at = spec.at
+            try:  # at(scope): Expr.__call__, inline (this scope carries the budget)
+                point = at.fn(scope)
+            except EvalError:
+                raise
+            except Exception as e:
+                raise at.located(e) from None
+            out.append((spec.name, spec.role, _point(point, spec)))
             return out
         items = spec.for_each(scope)
         if not isinstance(items, list):
@@ -369,7 +394,8 @@ class _Frame:
     ) -> None:
         self.playbook = playbook
         self.world = world
-        self.scope = Scope(world, playbook.definition_index, state, play=play)
+        statics = static_values(playbook, world.field) if playbook.static_definitions else None
+        self.scope = Scope(world, playbook.definition_index, state, play=play, statics=statics)
         self.errors: list[RuleError] = []
         self.situation: Situation | None = None
         self.raw: list[tuple[str, str, Vec]] = []
@@ -397,8 +423,15 @@ class _Frame:
                 self.situation = s
                 break
             scope.budget.owner, scope.budget.where = s, s.loc  # str(s) names it
+            when = s.when
             try:
-                if _truth(s.when(scope), s.when):
+                try:  # when(scope): Expr.__call__, inline (this scope carries the budget)
+                    value = when.fn(scope)
+                except EvalError:
+                    raise
+                except Exception as e:
+                    raise when.located(e) from None
+                if value is True or (value is not False and _truth(value, when)):
                     self.situation = s
                     break
             except WorkLimitError:

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, replace
 from functools import cached_property
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 from ..assign import TIEBREAKS
 from .budget import ITEM_STEPS, Budget
@@ -196,6 +197,31 @@ class Playbook:
     def decisions(self) -> tuple[Definition, ...]:
         """The ``choose`` and ``rank`` definitions, in file order: every frame evaluates them."""
         return tuple(d for d in self.definitions if d.kind != "value")
+
+    @cached_property
+    def static_definitions(self) -> frozenset[str]:
+        """The value definitions of the field alone: their expressions read ``field`` and
+        other such definitions only, so every frame on one field gives them the same values
+        (:mod:`rules.statics`)."""
+        static: set[str] = set()
+        grew = True
+        while grew:
+            grew = False
+            for d in self.definitions:
+                if (
+                    d.kind == "value"
+                    and d.name not in static
+                    and d.expr is not None
+                    and d.expr.names <= static | {"field"}
+                ):
+                    static.add(d.name)
+                    grew = True
+        return frozenset(static)
+
+    @cached_property
+    def static_cache(self) -> dict[Any, Any]:
+        """Per field, what the static definitions gave and cost (kept by :mod:`rules.statics`)."""
+        return {}
 
     @cached_property
     def size(self) -> int:

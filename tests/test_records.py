@@ -1,0 +1,48 @@
+"""The frozen records a frame makes by the dozen write their fields themselves (faster than
+the generated __init__): each must still take exactly its fields, in order, with the same
+defaults, and stay frozen, equal by value and hashable."""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+
+import pytest
+from rolecall.assign.hysteresis import HysteresisStep
+from rolecall.rules.analyzer import TaskInfo
+from rolecall.rules.geometry import Vec
+from rolecall.rules.inplay import PlayState
+from rolecall.rules.legal import Move
+from rolecall.rules.rulebook import Target, Violation, Zone
+from rolecall.rules.shapes import Both, Box, Capsule, Disc, HalfPlane, Outside
+
+RECORDS = [Both, Box, Capsule, Disc, HalfPlane, Outside, Move, Zone, Target, Violation]
+RECORDS += [TaskInfo, HysteresisStep, PlayState]
+
+
+@pytest.mark.parametrize("cls", RECORDS, ids=lambda c: c.__name__)
+def test_the_constructor_takes_the_fields_with_their_defaults(cls: type) -> None:
+    params = list(inspect.signature(cls.__init__).parameters.values())[1:]
+    fields = [f for f in dataclasses.fields(cls) if f.init]
+    assert [p.name for p in params] == [f.name for f in fields]
+    for p, f in zip(params, fields, strict=True):
+        missing = p.default is inspect.Parameter.empty
+        assert missing == (f.default is dataclasses.MISSING), f.name
+        if not missing:
+            assert p.default == f.default, f.name
+
+
+def test_records_stay_frozen_equal_by_value_and_rebuildable() -> None:
+    disc = Disc(1.0, 2.0, 0.5)
+    assert disc == Disc(cx=1.0, cy=2.0, radius=0.5) and hash(disc) == hash(Disc(1.0, 2.0, 0.5))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        disc.cx = 3.0  # type: ignore[misc]
+    move = Move("marker:3", Vec(0.0, 0.0), Vec(1.0, 0.0), ("ball_distance",))
+    assert move.robot is None and move.found is True
+    assert dataclasses.replace(move, robot=4) == Move(
+        "marker:3", Vec(0.0, 0.0), Vec(1.0, 0.0), ("ball_distance",), 4, True
+    )
+    assert Box(0.0, 1.0, 0.0, 1.0).radius == 0.0
+    assert repr(TaskInfo("k", "r", Vec(0.0, 1.0), 2)) == (
+        "TaskInfo(key='k', role='r', point=Vec(x=0.0, y=1.0), priority=2)"
+    )
