@@ -122,16 +122,20 @@ def _stop_time(
     """
     half_inv_a = 0.5 * inv_a
     au = np.abs(u)
-    sb = s - (u * au) * half_inv_a  # < 0 exactly when the point is inside the stopping distance
+    sb = u * au  # then s - u|u|/2A: < 0 exactly when the point is inside the stopping distance
+    sb *= half_inv_a
+    np.subtract(s, sb, out=sb)
     brake = sb < 0.0
     brake |= u < 0.0
     # brake first: then at rest |sb| away
     np.abs(sb, out=sb)
     knee = v * v * inv_a  # distance from rest to rest at which the top speed is just reached
-    t_brake = np.sqrt(sb * inv_a)
+    t_brake = sb * inv_a
+    np.sqrt(t_brake, out=t_brake)
     np.minimum(t_brake, v * inv_a, out=t_brake)
     t_brake *= 2.0
-    t_brake += au * inv_a
+    au *= inv_a
+    t_brake += au
     sb -= knee
     np.maximum(sb, 0.0, out=sb)
     sb /= v
@@ -140,10 +144,13 @@ def _stop_time(
     u1 = np.minimum(u, v)
     h = u1 * u1
     h *= half_inv_a  # u'²/2A
-    s1 = (u * u) * half_inv_a - h
+    s1 = u * u
+    s1 *= half_inv_a
+    s1 -= h
     np.subtract(s, s1, out=s1)  # s' = s - (u² - u'²)/2A
     peak = s1 * a
-    peak += a * h
+    sb = np.multiply(a, h, out=sb)  # a * h (sb's room is free again)
+    peak += sb
     np.maximum(peak, 0.0, out=peak)
     np.sqrt(peak, out=peak)
     np.minimum(peak, v, out=peak)
@@ -156,7 +163,8 @@ def _stop_time(
     np.maximum(s1, 0.0, out=s1)
     s1 /= v
     peak += s1
-    return np.where(brake, t_brake, peak)
+    np.copyto(peak, t_brake, where=brake)  # np.where(brake, t_brake, peak), in place
+    return peak
 
 
 def _across_time(

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
 from .geometry import Vec
@@ -315,6 +315,8 @@ class Box(Shape):
     y1: float
     radius: float = 0.0
     kind = "box"
+    half: tuple[float, float, float, float] = field(init=False, repr=False, compare=False)
+    """The centre and half sizes ``(cx, cy, hx, hy)``, computed once (distance's own terms)."""
 
     def __init__(self, x0: float, x1: float, y0: float, y1: float, radius: float = 0.0) -> None:
         # Frozen: each field is set once, here, through __dict__ (what the generated
@@ -325,11 +327,12 @@ class Box(Shape):
         d["y0"] = y0
         d["y1"] = y1
         d["radius"] = radius
+        d["half"] = ((x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2, (y1 - y0) / 2)
 
     def distance(self, x: float, y: float) -> float:
-        cx, cy = (self.x0 + self.x1) / 2, (self.y0 + self.y1) / 2
-        qx = abs(x - cx) - (self.x1 - self.x0) / 2
-        qy = abs(y - cy) - (self.y1 - self.y0) / 2
+        cx, cy, hx, hy = self.half
+        qx = abs(x - cx) - hx
+        qy = abs(y - cy) - hy
         if qx > 0 or qy > 0:
             return math.hypot(max(qx, 0.0), max(qy, 0.0)) - self.radius
         return max(qx, qy) - self.radius
