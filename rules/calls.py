@@ -8,6 +8,7 @@ arguments, calls the implementation and turns its failures into located errors.
 from __future__ import annotations
 
 import ast
+import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -17,7 +18,7 @@ from .geometry import Vec
 from .library import Function, FunctionError, show
 from .operators import finite
 from .scopes import ItScope
-from .world import FieldGeometry
+from .world import Ball, FieldGeometry, Robot
 
 __all__ = ["Fn", "bind_arguments", "call_closure", "lazy_thunk", "list_thunk", "sizes"]
 
@@ -228,6 +229,8 @@ def call_closure(
 
     if not f.needs_field and not varargs and work is None and len(thunks) == 2:
         t0, t1 = thunks
+        if name == "dist":  # the commonest call of a frame: a closure of its own
+            return _dist2(impl, t0, t1, loc, arg_locs)
 
         def call2(scope: Mapping[str, Any]) -> Any:
             a = t0(scope)
@@ -416,3 +419,34 @@ def _field_call(
         return _checked(r, [a, b, c], scope.budget, loc, name)  # type: ignore[attr-defined]
 
     return field3
+
+
+def _dist2(
+    impl: Callable[..., Any], t0: Fn, t1: Fn, loc: Location, arg_locs: dict[str | None, Location]
+) -> Fn:
+    """``dist(a, b)``: call2's closure, with the distance of two points (Vecs, robots, the
+    ball) computed here as the library's dist does, and ``it`` read in line."""
+    first_it = getattr(t0, "reads_it", False)
+    hypot = math.hypot
+
+    def dist2(scope: Mapping[str, Any]) -> Any:
+        a = scope.item if first_it and type(scope) is ItScope else t0(scope)
+        b = t1(scope)
+        ta, tb = type(a), type(b)
+        pa = a if ta is Vec else a.pos if ta is Robot or ta is Ball else None
+        pb = b if tb is Vec else b.pos if tb is Robot or tb is Ball else None
+        if type(pa) is Vec and type(pb) is Vec:  # library._dist's value: Vec.dist
+            r = hypot(pa.x - pb.x, pa.y - pb.y)
+            if r - r == 0.0:
+                return r
+        if ta in _SIZED or tb in _SIZED:  # call2 from here on
+            scope.budget.spend(sizes((a, b)), loc)  # type: ignore[attr-defined]
+        try:
+            r = impl(a, b)
+        except Exception as e:
+            raise _convert(e, "dist", loc, arg_locs) from None
+        if type(r) is float and r - r == 0.0:
+            return r
+        return _checked(r, (a, b), scope.budget, loc, "dist")  # type: ignore[attr-defined]
+
+    return dist2

@@ -74,6 +74,7 @@ def compile_name(c: Compiler, node: ast.Name, depth: int, bound: bool) -> Compil
             except KeyError:
                 raise EvalError(f"'{name}' has no value here", loc) from None
 
+        lookup_it.reads_it = True  # type: ignore[attr-defined]  # calls may read it in line
         return Compiled(lookup_it, vocab=vocab, name=name)
 
     def lookup(scope: Mapping[str, Any]) -> Any:
