@@ -163,8 +163,7 @@ def _stop_time(
     np.maximum(s1, 0.0, out=s1)
     s1 /= v
     peak += s1
-    np.copyto(peak, t_brake, where=brake)  # np.where(brake, t_brake, peak), in place
-    return peak
+    return np.where(brake, t_brake, peak)
 
 
 def _across_time(
@@ -257,13 +256,18 @@ def _split_time(
     # splits with sin > 0 (sin = 0, no sideways acceleration, only serves pairs with nothing
     # to cancel).
     inv_a = 1.0 / amax
-    t_along = _stop_time(dist * _INV_COS, along * _INV_COS, vmax, amax, inv_a)
+    # The split alpha = 0 (row 0) only serves pairs with nothing to cancel (w = 0): when
+    # every pair has some, it is left out (the result is then ``best`` itself).
+    at_rest = not w.all()
+    inv_cos = _INV_COS if at_rest else _INV_COS[1:]
+    t_along = _stop_time(dist * inv_cos, along * inv_cos, vmax, amax, inv_a)
+    t_turning = t_along[1:] if at_rest else t_along  # the splits with sin > 0
     t_across = _across_time(w * _INV_SIN, vmax, inv_a)
-    gap = t_along[1:] - t_across  # grows with the split: along slower, across faster
-    best = np.maximum(t_along[1:], t_across).min(axis=0)
+    gap = t_turning - t_across  # grows with the split: along slower, across faster
+    best = np.maximum(t_turning, t_across).min(axis=0)
     # refine: interpolate the split linearly where the two times cross (gap changes sign)
     neg = gap < 0.0
-    k = np.count_nonzero(neg, axis=0)  # splits before the crossing
+    k = neg.sum(axis=0)  # splits before the crossing
     g0 = np.where(neg, gap, -np.inf).max(axis=0)  # last negative gap (-inf: none)
     g1 = np.where(neg, np.inf, gap).min(axis=0)  # first non-negative gap (inf: none)
     inside = _INSIDE[k]  # 0 < k < _SPLITS - 1
@@ -276,6 +280,8 @@ def _split_time(
     refined = _stop_time(dist * inv_cos, along * inv_cos, vmax, amax, inv_a)
     np.maximum(refined, _across_time(w / sin, vmax, inv_a), out=refined)
     np.minimum(best, refined, out=best)
+    if not at_rest:
+        return best
     return np.where(w > 0.0, best, np.minimum(best, t_along[0]))
 
 
