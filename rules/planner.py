@@ -9,6 +9,7 @@ from __future__ import annotations
 import time
 from collections.abc import Hashable, Iterable, Sequence
 from dataclasses import dataclass, field, replace
+from itertools import chain
 
 import numpy as np
 
@@ -281,10 +282,10 @@ class Planner:
         ids = [r.id for r in players]
         keys = [t.key for t in a.tasks]
         if players and a.tasks:
-            rp = np.array([r.pos for r in players], dtype=float)
-            tp = np.array([t.point for t in a.tasks], dtype=float)
+            rp = _xy([r.pos for r in players])
+            tp = _xy([t.point for t in a.tasks])
             if self._playbook.cost == "time":  # seconds to stop on the task point
-                rv = np.array([r.vel for r in players], dtype=float)
+                rv = _xy([r.vel for r in players])
                 cost = time_to_reach(rp, rv, tp, self._playbook.motion[self._team])
             else:
                 cost = np.hypot(rp[:, None, 0] - tp[None, :, 0], rp[:, None, 1] - tp[None, :, 1])
@@ -294,7 +295,7 @@ class Planner:
         assignment: dict[int, str] = {int(r): str(k) for r, k in h.assignment.items()}
 
         mirror = self._team == "them"
-        tasks = [_restore(t, mirror) for t in a.tasks]
+        tasks = [_restore(t, mirror) for t in a.tasks] if mirror else list(a.tasks)
         by_key = {t.key: t for t in tasks}
         roles: dict[int, str] = {}
         targets: dict[int, Vec] = {}
@@ -337,7 +338,7 @@ class Planner:
             optimal_assignment={int(r): str(k) for r, k in h.optimal.items()},
             stand_in_keeper=stand_in,
             cost_unit=self._playbook.cost_unit,
-            agents=tuple(int(i) for i in ids),
+            agents=tuple(map(int, ids)),
             cost=cost,
             play=play,
             moves=lf.moves,
@@ -346,6 +347,13 @@ class Planner:
             unresolved=lf.unresolved,
             zones=lf.zones,
         )
+
+
+def _xy(points: list[Vec]) -> np.ndarray:
+    """The points as a ``(k, 2)`` float array (what ``np.array(points, dtype=float)`` gives,
+    from one flat iterator: several times faster for a few Vecs)."""
+    flat = np.fromiter(chain.from_iterable(points), dtype=float, count=2 * len(points))
+    return flat.reshape(len(points), 2)
 
 
 def _at(t: TaskInfo, point: Vec) -> TaskInfo:
