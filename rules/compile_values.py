@@ -13,7 +13,7 @@ import operator
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from .budget import copy_steps
+from .budget import COPIES_PER_STEP, copy_steps
 from .calls import Fn
 from .compiler import ATTRS, CONSTANT_NAMES, Compiled, Compiler, Handler, attr_message, constant
 from .errors import EvalError, Location, hint
@@ -275,6 +275,27 @@ def _slice(
         r = list(xs[a:b:step])
         scope.budget.spend(copy_steps(len(r)), vloc)  # type: ignore[attr-defined]
         return r
+
+    if all(p.const for p in parts):  # xs[2:], xs[:2]: the bounds known now
+        try:
+            ca, cb, cs = (bound_of(p.value, k) for k, p in enumerate(parts))
+        except EvalError:
+            return Compiled(slice_)  # a bad bound: the error at run time, in its place
+        if cs == 0:
+            return Compiled(slice_)
+
+        def const_slice(scope: Mapping[str, Any]) -> Any:
+            xs = vfn(scope)
+            if type(xs) not in LISTS:
+                raise EvalError(f"cannot slice {show(xs)} (only lists can be sliced)", vloc)
+            r = list(xs[ca:cb:cs])
+            budget = scope.budget  # type: ignore[attr-defined]
+            budget.left -= len(r) // COPIES_PER_STEP  # Budget.spend(copy_steps(...)), inline
+            if budget.left < 0:
+                raise budget.error(vloc)
+            return r
+
+        return Compiled(const_slice)
 
     return Compiled(slice_)
 
