@@ -297,6 +297,8 @@ class Hysteresis:
         """Still-valid pairs plus an optimal fill of the rest; ``None`` if that is infeasible."""
         m, n = c.shape
         pairs = dict(kept)
+        if len(kept) == m or len(kept) == n:  # every agent or every task kept: nothing to fill
+            return pairs
         used = set(kept.values())
         free_rows = [i for i in range(m) if i not in kept]
         free_cols = [j for j in range(n) if j not in used]
