@@ -421,6 +421,10 @@ def _field_call(
     return field3
 
 
+_POS_OWNERS = frozenset({Robot, Ball})
+"""The world types that have a ``pos`` (checked against the compiled reader's own)."""
+
+
 def _dist2(
     impl: Callable[..., Any], t0: Fn, t1: Fn, loc: Location, arg_locs: dict[str | None, Location]
 ) -> Fn:
@@ -428,6 +432,76 @@ def _dist2(
     ball) computed here as the library's dist does, and ``it`` read in line."""
     first_it = getattr(t0, "reads_it", False)
     hypot = math.hypot
+    attr = getattr(t1, "reads_attr", None)
+    if first_it and attr is not None and attr[2] == _POS_OWNERS and not attr[1]:
+        # dist(it, ball.pos): both arguments read here; anything unusual by their closures
+        bname = attr[0]
+
+        def dist_it_pos(scope: Mapping[str, Any]) -> Any:
+            if type(scope) is ItScope:
+                a = scope.item
+                root = scope.root
+            else:
+                a = t0(scope)
+                root = scope
+            try:
+                obj = root[bname]
+            except KeyError:
+                obj = None
+            b: Any
+            if type(obj) is Ball or type(obj) is Robot:  # name_attr's own answer: obj.pos
+                b = obj.pos
+                if type(b) is tuple:
+                    b = list(b)
+            else:
+                b = t1(scope)  # its error (or value), as the closure gives it
+            pb = b if type(b) is Vec else None
+            pa = a if type(a) is Vec else a.pos if type(a) is Robot or type(a) is Ball else None
+            if type(pa) is Vec and type(pb) is Vec:
+                r = hypot(pa.x - pb.x, pa.y - pb.y)
+                if r - r == 0.0:
+                    return r
+            return rest(scope, a, b)
+
+    name = getattr(t1, "reads_name", None)
+    if first_it and name is not None and name != "it":
+        # dist(it, our_goal): both arguments read here; a missing name by its closure
+
+        def dist_it_name(scope: Mapping[str, Any]) -> Any:
+            if type(scope) is ItScope:
+                a = scope.item
+                try:
+                    b = scope.root[name]
+                except KeyError:
+                    b = t1(scope)  # its error, as the closure gives it
+            else:
+                a = t0(scope)
+                b = t1(scope)
+            ta, tb = type(a), type(b)
+            pa = a if ta is Vec else a.pos if ta is Robot or ta is Ball else None
+            pb = b if tb is Vec else b.pos if tb is Robot or tb is Ball else None
+            if type(pa) is Vec and type(pb) is Vec:
+                r = hypot(pa.x - pb.x, pa.y - pb.y)
+                if r - r == 0.0:
+                    return r
+            return rest(scope, a, b)
+
+    def rest(scope: Mapping[str, Any], a: Any, b: Any) -> Any:
+        """call2 from its arguments on (what dist2 does when they are not two points)."""
+        if type(a) in _SIZED or type(b) in _SIZED:
+            scope.budget.spend(sizes((a, b)), loc)  # type: ignore[attr-defined]
+        try:
+            r = impl(a, b)
+        except Exception as e:
+            raise _convert(e, "dist", loc, arg_locs) from None
+        if type(r) is float and r - r == 0.0:
+            return r
+        return _checked(r, (a, b), scope.budget, loc, "dist")  # type: ignore[attr-defined]
+
+    if first_it and attr is not None and attr[2] == _POS_OWNERS and not attr[1]:
+        return dist_it_pos
+    if first_it and name is not None and name != "it":
+        return dist_it_name
 
     def dist2(scope: Mapping[str, Any]) -> Any:
         a = scope.item if first_it and type(scope) is ItScope else t0(scope)

@@ -85,6 +85,7 @@ def compile_name(c: Compiler, node: ast.Name, depth: int, bound: bool) -> Compil
         except KeyError:
             raise EvalError(f"'{name}' has no value here", loc) from None
 
+    lookup.reads_name = name  # type: ignore[attr-defined]  # calls may read it in line
     return Compiled(lookup, vocab=vocab, name=name)
 
 
@@ -176,6 +177,8 @@ def _chain(name: str, nloc: Location, steps: tuple[_Step, ...]) -> Fn:
                 return list(r) if type(r) is tuple else r
             raise EvalError(attr_message(obj, attr), loc)
 
+        # calls may read it in line: (the name, whether it is 'it', its owners, the reader)
+        name_attr.reads_attr = (name, it, owners, read)  # type: ignore[attr-defined]
         return name_attr
 
     def chain(scope: Mapping[str, Any]) -> Any:
