@@ -109,6 +109,10 @@ def compile_bin_op(c: Compiler, node: ast.BinOp, depth: int, bound: bool) -> Com
             except ArithmeticError:
                 raise EvalError("the result is too large", loc) from None
 
+        if left.const != right.const:  # one side a number written in the file: in line
+            k = left.value if left.const else right.value
+            if type(k) is float or type(k) is int:
+                return Compiled(_with_constant(op, fast, k, left.const, lfn, rfn, loc))
         return c.fold(arithmetic, [left, right])
 
     if op is div:
@@ -334,6 +338,56 @@ def compile_compare(c: Compiler, node: ast.Compare, depth: int, bound: bool) -> 
         return True
 
     return c.fold(compare, parts)
+
+
+def _with_constant(
+    op: Any, fast: Any, k: float, left: bool, lfn: Fn, rfn: Fn, loc: Location
+) -> Fn:
+    """The closure of ``k - x``/``k * x`` (``left``) or ``x - k``/``x * k``, ``k`` a number
+    constant: compile_bin_op's arithmetic closure without the call for the constant."""
+    if left:
+
+        def constant_left(scope: Mapping[str, Any]) -> Any:
+            try:
+                b = rfn(scope)
+                tb = type(b)
+                if tb is float or tb is int:
+                    r = fast(k, b)
+                    if type(r) is float:
+                        if r - r == 0.0:
+                            return r
+                    elif -BIG <= r <= BIG:
+                        return r
+                return op(k, b)
+            except FunctionError as e:
+                raise EvalError(e.message, loc) from None
+            except ZeroDivisionError:
+                raise EvalError("division by zero", loc) from None
+            except ArithmeticError:
+                raise EvalError("the result is too large", loc) from None
+
+        return constant_left
+
+    def constant_right(scope: Mapping[str, Any]) -> Any:
+        try:
+            a = lfn(scope)
+            ta = type(a)
+            if ta is float or ta is int:
+                r = fast(a, k)
+                if type(r) is float:
+                    if r - r == 0.0:
+                        return r
+                elif -BIG <= r <= BIG:
+                    return r
+            return op(a, k)
+        except FunctionError as e:
+            raise EvalError(e.message, loc) from None
+        except ZeroDivisionError:
+            raise EvalError("division by zero", loc) from None
+        except ArithmeticError:
+            raise EvalError("the result is too large", loc) from None
+
+    return constant_right
 
 
 CMP_SYMBOLS: dict[type, str] = {t: symbol for t, (symbol, _) in CMPOPS.items()}
