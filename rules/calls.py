@@ -170,8 +170,10 @@ def _checked(r: Any, args: Sequence[Any], budget: Any, loc: Location, name: str)
         if r.x - r.x == 0.0 and r.y - r.y == 0.0:  # finite (NaN and inf give NaN)
             return r
     elif tr is list or tr is str:
-        if all(r is not a for a in args):
-            budget.spend(copy_steps(len(r)) if tr is list else char_steps(len(r)), loc)
+        for a in args:  # a list it was given is not a list it built
+            if r is a:
+                return r
+        budget.spend(copy_steps(len(r)) if tr is list else char_steps(len(r)), loc)
         return r
     elif tr is not float:
         return r

@@ -797,6 +797,8 @@ def _shapes(x: Any, arg: str) -> list[Shape]:
 
 
 def _length(x: Any, arg: str) -> float:
+    if type(x) is float and x >= 0.0 and x - x == 0.0:  # a finite distance: the usual case
+        return x
     v = _num(x, arg)
     if not math.isfinite(v) or v < 0:
         raise FunctionError(f"'{arg}' must be a distance of 0 or more metres, got {v!r}", arg)
@@ -929,7 +931,7 @@ def _outside(p: Any, shapes: Any) -> Vec:
     work=_spread_work,
 )
 def _spread(points: Any, gap: Any, avoid: Any) -> list[Vec]:
-    pts = [_point(x, "points") for x in _list(points, "points")]
+    pts = [x if type(x) is Vec else _point(x, "points") for x in _list(points, "points")]
     g = _length(gap, "gap")
     placed = place(pts, _shapes(avoid, "avoid"), gap=g)
     if not all(pl.found for pl in placed):
@@ -945,8 +947,8 @@ def _spread(points: Any, gap: Any, avoid: Any) -> list[Vec]:
     field=True,
 )
 def _defense_line(f: FieldGeometry, p: Any, offset: Any, margin: Any) -> Vec:
-    q = _point(p, "p")
-    d = _num(offset, "offset")
+    q = p if type(p) is Vec else _point(p, "p")
+    d = offset if type(offset) is float or type(offset) is int else _num(offset, "offset")
     m = _length(margin, "margin")
     hl, depth, w = f.half_length, f.defense_depth, f.defense_width / 2
     arc = math.pi / 2 * m
