@@ -32,6 +32,7 @@ from .operators import (
     sub,
     sum_steps,
 )
+from .scopes import ItScope
 from .vocabulary import string_literals
 
 __all__ = ["HANDLERS"]
@@ -275,6 +276,58 @@ def compile_compare(c: Compiler, node: ast.Compare, depth: int, bound: bool) -> 
                     raise EvalError(e.message, loc) from None
 
             return c.fold(order1, parts)
+
+        name = first.name if first.name != "it" else None
+        right = parts[1]
+        if symbol in ("==", "!=") and name is not None and right.const:
+            # referee == 'stop': the name read and the constant in line
+            same = symbol == "=="
+            k = right.value
+
+            def equal_name(scope: Mapping[str, Any]) -> bool:
+                try:
+                    a = scope.root[name] if type(scope) is ItScope else scope[name]
+                except KeyError:
+                    a = ffn(scope)  # the name's own error
+                ta = type(a)
+                if ta is type(k) and (ta is str or ta is float or ta is int):
+                    return (a == k) is same
+                try:
+                    return op(a, k, scope.budget, loc)  # type: ignore[attr-defined]
+                except FunctionError as e:
+                    raise EvalError(e.message, loc) from None
+
+            return Compiled(equal_name)
+
+        items = getattr(rfn, "items", None)
+        if symbol in ("in", "not in") and name is not None and items is not None:
+            # rules_for in ['stop', ...]: the name read and the constant list in line (in_
+            # only reads the list, so the list itself serves, not a copy)
+            inside = symbol == "in"
+
+            def in_name(scope: Mapping[str, Any]) -> bool:
+                try:
+                    a = scope.root[name] if type(scope) is ItScope else scope[name]
+                except KeyError:
+                    a = ffn(scope)  # the name's own error
+                if type(a) is str:  # in_'s text-in-a-list case
+                    budget = scope.budget  # type: ignore[attr-defined]
+                    budget.left -= len(items) // COPIES_PER_STEP  # Budget.spend, inline
+                    if budget.left < 0:
+                        raise budget.error(loc)
+                    return (a in items) is inside
+                if a is None:  # in_ pays an item each and finds none only as none
+                    budget = scope.budget  # type: ignore[attr-defined]
+                    budget.left -= len(items)
+                    if budget.left < 0:
+                        raise budget.error(loc)
+                    return (None in items) is inside
+                try:
+                    return op(a, list(items), scope.budget, loc)  # type: ignore[attr-defined]
+                except FunctionError as e:
+                    raise EvalError(e.message, loc) from None
+
+            return Compiled(in_name)
 
         if symbol in ("==", "!="):
             same = symbol == "=="

@@ -341,6 +341,7 @@ def compile_list(c: Compiler, node: ast.List, depth: int, bound: bool) -> Compil
         def constant_list(scope: Mapping[str, Any]) -> list[Any]:
             return list(values)
 
+        constant_list.items = values  # type: ignore[attr-defined]  # for read-only uses
         return Compiled(constant_list)
 
     def list_(scope: Mapping[str, Any]) -> list[Any]:

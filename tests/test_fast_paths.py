@@ -88,10 +88,11 @@ def test_fast_paths_answer_as_the_general_closures(fast: str, slow: str) -> None
 
 
 def test_a_missing_name_is_reported_the_same_way() -> None:
-    for text in ("map(robots, to=dist(it, ball.pos))", "map(robots, to=dist(it, g))"):
+    texts = ("map(robots, to=dist(it, ball.pos))", "map(robots, to=dist(it, g))")
+    for text in (*texts, "s == 'ab'", "s in ['ab', 'c']", "map(robots, to=s != 'x')"):
         names = set(BASE)
         expr = compile_expr(text, location=LOC, names=names)
-        for missing in ("ball", "g"):
+        for missing in ("ball", "g", "s"):
             scope = {k: v for k, v in BASE.items() if k != missing}
             if missing not in text:
                 continue
