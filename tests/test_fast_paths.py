@@ -100,3 +100,38 @@ def test_a_missing_name_is_reported_the_same_way() -> None:
         scope = {k: v for k, v in BASE.items() if k != missing}
         with pytest.raises(EvalError, match=f"'{missing}' has no value here"):
             expr(BudgetScope(scope, Budget()))
+
+
+VALUES: list[Any] = [1.5, -2.0, 0.0, -0.0, 3, 0, -7, 2**60, 2**1023, 1e308, -1e308, 5e-324]
+VALUES += [True, None, "ab", Vec(1.0, -2.0), [1, 2]]
+
+
+@pytest.mark.parametrize("symbol", ["+", "-", "*", "/", "<", "<=", ">", ">=", "==", "!="])
+def test_operators_answer_as_the_operator_functions(symbol: str) -> None:
+    """The closures' number fast paths against rules.operators itself, on edge values."""
+    from rolecall.rules import operators
+
+    binops = {s: f for s, f in operators.BINOPS.values()}
+    cmps = {s: f for s, f in operators.CMPOPS.values()}
+    expr = compile_expr(f"a {symbol} b", location=LOC, names={"a", "b"})
+    for a in VALUES:
+        for b in VALUES:
+            try:
+                if symbol in binops:
+                    want: tuple[str, Any] = ("value", binops[symbol](a, b))
+                else:
+                    want = ("value", cmps[symbol](a, b, Budget(), LOC))
+            except operators.FunctionError as e:
+                want = ("error", e.message)
+            except ZeroDivisionError:
+                want = ("error", "division by zero")
+            except ArithmeticError:
+                want = ("error", "the result is too large")
+            try:
+                got: tuple[str, Any] = ("value", expr(BudgetScope({"a": a, "b": b}, Budget())))
+            except EvalError as e:
+                got = ("error", e.message)
+            if want[0] == "value" and got[0] == "value":
+                assert type(got[1]) is type(want[1]) and repr(got[1]) == repr(want[1]), (a, b)
+            else:
+                assert got == want, (a, b)
