@@ -85,6 +85,9 @@ def compile_bin_op(c: Compiler, node: ast.BinOp, depth: int, bound: bool) -> Com
             except FunctionError as e:
                 raise EvalError(e.message, loc) from None
 
+        k = left.value if left.const else right.value
+        if left.const != right.const and (type(k) is float or type(k) is int):
+            return Compiled(_plus_constant(k, left.const, lfn, rfn, loc))
         return c.fold(plus, [left, right])
 
     if op is sub or op is mul:  # two numbers computed here; anything else (and errors) by op
@@ -391,6 +394,48 @@ def compile_compare(c: Compiler, node: ast.Compare, depth: int, bound: bool) -> 
         return True
 
     return c.fold(compare, parts)
+
+
+def _plus_constant(k: float, left: bool, lfn: Fn, rfn: Fn, loc: Location) -> Fn:
+    """``k + x`` (``left``) or ``x + k``, ``k`` a number constant: compile_bin_op's plus
+    closure without the call for the constant."""
+    if left:
+
+        def plus_left(scope: Mapping[str, Any]) -> Any:
+            b = rfn(scope)
+            tb = type(b)
+            if tb is float or tb is int:
+                r = k + b
+                if type(r) is float:
+                    if r - r == 0.0:
+                        return r
+                elif -BIG <= r <= BIG:
+                    return r
+            try:
+                return add(k, b)
+            except FunctionError as e:
+                raise EvalError(e.message, loc) from None
+
+        return plus_left
+
+    def plus_right(scope: Mapping[str, Any]) -> Any:
+        a = lfn(scope)
+        ta = type(a)
+        if ta is float or ta is int:
+            r = a + k
+            if type(r) is float:
+                if r - r == 0.0:
+                    return r
+            elif -BIG <= r <= BIG:
+                return r
+        elif ta is list or ta is tuple or ta is str:  # plus pays for joining (nothing, here)
+            scope.budget.spend(sum_steps(a, k), loc)  # type: ignore[attr-defined]
+        try:
+            return add(a, k)
+        except FunctionError as e:
+            raise EvalError(e.message, loc) from None
+
+    return plus_right
 
 
 def _with_constant(

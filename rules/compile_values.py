@@ -344,6 +344,28 @@ def compile_list(c: Compiler, node: ast.List, depth: int, bound: bool) -> Compil
         constant_list.items = values  # type: ignore[attr-defined]  # for read-only uses
         return Compiled(constant_list)
 
+    if len(elts) == 1:  # small lists without the comprehension's own call
+        (e0,) = elts
+
+        def list1(scope: Mapping[str, Any]) -> list[Any]:
+            return [e0(scope)]
+
+        return Compiled(list1)
+    if len(elts) == 2:
+        e0, e1 = elts
+
+        def list2(scope: Mapping[str, Any]) -> list[Any]:
+            return [e0(scope), e1(scope)]
+
+        return Compiled(list2)
+    if len(elts) == 3:
+        e0, e1, e2 = elts
+
+        def list3(scope: Mapping[str, Any]) -> list[Any]:
+            return [e0(scope), e1(scope), e2(scope)]
+
+        return Compiled(list3)
+
     def list_(scope: Mapping[str, Any]) -> list[Any]:
         return [e(scope) for e in elts]
 
