@@ -541,22 +541,21 @@ def nearest_outside(p: Vec, shapes: Sequence[Shape], *, margin: float = 0.0) -> 
     ds = [  # Disc.distance inline: place() hands over a disc per point already placed
         hypot(x - s.cx, y - s.cy) - s.radius if type(s) is Disc else s.distance(x, y) for s in gs
     ]
-    if not gs or min(ds) >= -TOL:
+    if not gs:
         return p, True
-    lower = 0.0  # every legal point is at least this far: the deepest containing shape
-    for d in ds:
-        if d < -TOL and -d > lower:
-            lower = -d
-
-    def legal(qx: float, qy: float, relevant: list[Shape]) -> bool:
-        for s in relevant:  # noqa: SIM110 (a plain loop: this is the solver's inner loop)
-            if s.distance(qx, qy) < -TOL:
-                return False
-        return True
+    deep, low = 0, ds[0]  # the deepest shape (the first of the least distance) and its depth
+    for i, d in enumerate(ds):
+        if d < low:
+            deep, low = i, d
+    if low >= -TOL:
+        return p, True
+    lower = -low  # every legal point is at least this far
+    legal = _legal
 
     # The usual case: the way out of the deepest shape is free, and no legal point is nearer.
-    deepest = gs[min(range(len(ds)), key=ds.__getitem__)]
-    close_by = [s for s, d in zip(gs, ds, strict=True) if d < 2.0 * lower + 1e-9]
+    deepest = gs[deep]
+    close = 2.0 * lower + 1e-9
+    close_by = [s for s, d in zip(gs, ds, strict=True) if d < close]
     for c in deepest.curves():
         for qx, qy in c.feet(x, y):
             if abs(math.hypot(qx - x, qy - y) - lower) <= 1e-9 and legal(qx, qy, close_by):
@@ -600,6 +599,14 @@ def nearest_outside(p: Vec, shapes: Sequence[Shape], *, margin: float = 0.0) -> 
             return Vec(best[1], best[2]), True
         radius *= 2.0
     return p, False
+
+
+def _legal(qx: float, qy: float, relevant: list[Shape]) -> bool:
+    """Whether (qx, qy) is outside every shape of ``relevant`` (the solver's inner loop)."""
+    for s in relevant:  # noqa: SIM110 (a plain loop: this is the solver's inner loop)
+        if s.distance(qx, qy) < -TOL:
+            return False
+    return True
 
 
 class Placed(NamedTuple):
