@@ -222,6 +222,24 @@ def compile_subscript(c: Compiler, node: ast.Subscript, depth: int, bound: bool)
     ifn = index.fn
     iloc = c.loc(sl)
 
+    name = value.name if value.name != "it" else None
+    if name is not None and not index.const:  # spots[2 + index_of(threats, it)]
+
+        def name_item(scope: Mapping[str, Any]) -> Any:
+            try:
+                xs = scope.root[name] if type(scope) is ItScope else scope[name]
+            except KeyError:
+                xs = vfn(scope)  # the name's own error
+            i = ifn(scope)
+            if type(xs) is list and type(i) is int and -len(xs) <= i < len(xs):
+                return xs[i]
+            try:
+                return item(xs, i)
+            except FunctionError as e:
+                raise EvalError(e.message, iloc if e.arg == "index" else vloc) from None
+
+        return Compiled(name_item)
+
     if index.const and type(index.value) is int and not value.const:  # xs[2]: a list item
         k = index.value
 

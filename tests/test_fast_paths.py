@@ -64,6 +64,8 @@ FAST_SLOW = [
     ("s in ['ab', 'c']", "first([s]) in first([['ab', 'c']])"),
     ("robots[1:]", "first([robots])[first([1]):]"),
     ("robots[2]", "first([robots])[first([2])]"),
+    ("robots[k - 1]", "first([robots])[first([k - 1])]"),
+    ("robots[x]", "first([robots])[first([x])]"),
 ]
 SCOPES: list[dict[str, Any]] = [
     {},
