@@ -31,16 +31,26 @@ from __future__ import annotations
 import math
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .solver import assignment_cost, minimax_assignment, validate_cost, validate_tiebreak
+from .solver import (
+    _convert,
+    _finite_range,
+    _minimax,
+    _prepare,
+    _raise_bad_value,
+    minimax_assignment,
+    validate_cost,
+    validate_tiebreak,
+)
 
 __all__ = ["Hysteresis", "HysteresisStep"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class HysteresisStep:
     """What :meth:`Hysteresis.update` decided for one frame.
 
@@ -67,9 +77,44 @@ class HysteresisStep:
     held: bool
     refilled: tuple[Hashable, ...]
 
+    def __init__(
+        self,
+        assignment: dict[Hashable, Hashable],
+        optimal: dict[Hashable, Hashable],
+        bottleneck: float,
+        total: float,
+        optimal_bottleneck: float,
+        optimal_total: float,
+        switched: bool,
+        held: bool,
+        refilled: tuple[Hashable, ...],
+    ) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["assignment"] = assignment
+        d["optimal"] = optimal
+        d["bottleneck"] = bottleneck
+        d["total"] = total
+        d["optimal_bottleneck"] = optimal_bottleneck
+        d["optimal_total"] = optimal_total
+        d["switched"] = switched
+        d["held"] = held
+        d["refilled"] = refilled
+
+
+def _score(values: list[Any]) -> tuple[float, float]:
+    """``(bottleneck, total)`` of an assignment's costs: :func:`assignment_cost`'s rule."""
+    if not values:
+        return 0.0, 0.0
+    return float(max(values)), math.fsum(values)
+
 
 def _check_unique(ids: list[Hashable], what: str) -> dict[Hashable, int]:
-    index: dict[Hashable, int] = {}
+    index = {key: i for i, key in enumerate(ids)}
+    if len(index) == len(ids):
+        return index
+    index = {}  # a duplicate: find the first, for the message
     for i, key in enumerate(ids):
         if key in index:
             raise ValueError(f"duplicate {what} id {key!r} (positions {index[key]} and {i})")
@@ -164,27 +209,25 @@ class Hysteresis:
         agent_index = _check_unique(agent_list, "agent")
         task_index = _check_unique(task_list, "task")
         m, n = len(agent_list), len(task_list)
-        c = self._cost(cost, m, n)
+        c, f, lo, hi = self._prepared(cost, m, n)
 
-        rows, cols = minimax_assignment(c, tiebreak=self._tiebreak)
-        opt_b, opt_t = assignment_cost(c, rows, cols)
-        optimal = {
-            agent_list[i]: task_list[j] for i, j in zip(rows.tolist(), cols.tolist(), strict=True)
-        }
+        rows, cols = _minimax(c, f, lo, hi, self._tiebreak)  # minimax_assignment, validated
+        cl = c.tolist()  # the costs as Python numbers: what assignment_cost reads, at once
+        row_list, col_list = rows.tolist(), cols.tolist()
+        opt_b, opt_t = _score([cl[i][j] for i, j in zip(row_list, col_list, strict=True)])
+        optimal = {agent_list[i]: task_list[j] for i, j in zip(row_list, col_list, strict=True)}
 
         kept: dict[int, int] = {}
         for agent, task in self._current.items():
             i, j = agent_index.get(agent), task_index.get(task)
-            if i is not None and j is not None and c[i, j] < math.inf:
+            if i is not None and j is not None and cl[i][j] < math.inf:
                 kept[i] = j
         held_pairs = self._held_candidate(c, kept)
 
         if held_pairs is None or not self._enabled:
             take_optimum = True
         else:
-            hr = np.fromiter(held_pairs, dtype=np.intp, count=len(held_pairs))
-            hc = np.fromiter(held_pairs.values(), dtype=np.intp, count=len(held_pairs))
-            held_b, held_t = assignment_cost(c, hr, hc)
+            held_b, held_t = _score([cl[i][j] for i, j in held_pairs.items()])
             take_optimum = held_b - opt_b > self._margin or held_t - opt_t > self._margin
 
         if take_optimum:
@@ -227,12 +270,35 @@ class Hysteresis:
             )
         return c
 
+    @staticmethod
+    def _prepared(
+        cost: ArrayLike, m: int, n: int
+    ) -> tuple[NDArray[Any], NDArray[np.float64], float, float]:
+        """:meth:`_cost`, then what :func:`minimax_assignment` prepares from it (its float64
+        view and finite range), with the same checks and errors in the same order."""
+        if (m == 0 or n == 0) and np.size(np.asarray(cost)) == 0:
+            return _prepare(np.zeros((m, n)))
+        c = _convert(cost)  # validate_cost, whose minimum is also _prepare's
+        f = c if c.dtype == np.float64 else np.asarray(c, dtype=np.float64)
+        lo = float(f.min()) if c.size else 0.0
+        if c.size and not lo > -math.inf:  # NaN propagates through min
+            _raise_bad_value(f)
+        if c.shape != (m, n):
+            raise ValueError(
+                f"cost has shape {c.shape}, expected ({m}, {n}) = (len(agents), len(tasks))"
+            )
+        if not c.size:
+            return c, f, 0.0, 0.0
+        return c, f, *_finite_range(f, lo)
+
     def _held_candidate(
         self, c: NDArray[np.float64], kept: dict[int, int]
     ) -> dict[int, int] | None:
         """Still-valid pairs plus an optimal fill of the rest; ``None`` if that is infeasible."""
         m, n = c.shape
         pairs = dict(kept)
+        if len(kept) == m or len(kept) == n:  # every agent or every task kept: nothing to fill
+            return pairs
         used = set(kept.values())
         free_rows = [i for i in range(m) if i not in kept]
         free_cols = [j for j in range(n) if j not in used]

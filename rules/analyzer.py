@@ -19,10 +19,11 @@ from .library import show
 from .playbook import Definition, Playbook, Situation, TaskSpec
 from .ranking import hysteresis_order
 from .scopes import bind_it
+from .statics import StaticValue, need, static_values
 from .world import World
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class TaskInfo:
     """One task of a frame.
 
@@ -37,6 +38,15 @@ class TaskInfo:
     role: str
     point: Vec
     priority: int
+
+    def __init__(self, key: str, role: str, point: Vec, priority: int) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["key"] = key
+        d["role"] = role
+        d["point"] = point
+        d["priority"] = priority
 
 
 @dataclass
@@ -97,9 +107,13 @@ class Scope(dict[str, Any]):
 
     It carries the frame's :class:`Budget` (``budget``): every expression evaluated in the
     frame spends from it, and its ``owner`` names what is running, for the error.
+
+    ``statics`` (from :func:`rules.statics.static_values`) holds the definitions of the
+    field alone: one is taken from there, with the steps its evaluation would spend charged,
+    whenever those fit in the budget (see :mod:`rules.statics`).
     """
 
-    __slots__ = ("_decided", "_defs", "_failed", "_state", "budget")
+    __slots__ = ("_decided", "_defs", "_failed", "_state", "_statics", "budget")
 
     def __init__(
         self,
@@ -108,6 +122,7 @@ class Scope(dict[str, Any]):
         state: DecisionState,
         budget: Budget | None = None,
         play: PlayState | None = None,
+        statics: dict[str, StaticValue | None] | None = None,
     ) -> None:
         super().__init__(world.expression_names())
         if play is None:
@@ -118,6 +133,7 @@ class Scope(dict[str, Any]):
         self._state = state
         self._decided: dict[str, str] = {}
         self._failed: dict[str, EvalError] = {}
+        self._statics = statics
         self.budget = budget if budget is not None else Budget()
 
     def __missing__(self, name: str) -> Any:
@@ -127,11 +143,32 @@ class Scope(dict[str, Any]):
         d = self._defs.get(name)
         if d is None:
             raise KeyError(name)
+        statics = self._statics
+        if statics is not None and name in statics:  # the field's own: charged, not evaluated
+            plan: list[str] = []
+            steps = need(name, statics, self, plan)
+            if steps is not None and steps <= self.budget.left:  # no spend on the way fails
+                self.budget.left -= steps
+                for known in plan:
+                    entry = statics[known]
+                    assert entry is not None
+                    self[known] = entry.value
+                return dict.__getitem__(self, name)
         budget = self.budget
         owner, where = budget.owner, budget.where
         budget.owner, budget.where = d, d.loc  # str(d) names it in a budget error
         try:
-            value = self._evaluate(d)
+            if d.kind == "value":  # Expr.__call__, inline: this scope carries the budget
+                expr = d.expr
+                assert expr is not None
+                try:
+                    value = expr.fn(self)
+                except EvalError:
+                    raise
+                except Exception as e:
+                    raise expr.located(e) from None
+            else:
+                value = self._evaluate(d)
         except WorkLimitError:
             raise  # the frame stops; nothing is remembered
         except EvalError as exc:
@@ -154,6 +191,8 @@ class Scope(dict[str, Any]):
         return self._rank(d)
 
     def _number(self, value: Any, what: str, expr: Any) -> float:
+        if type(value) is float and value - value == 0.0:  # finite float: the usual case
+            return value
         if (
             isinstance(value, bool)
             or not isinstance(value, int | float)
@@ -163,9 +202,18 @@ class Scope(dict[str, Any]):
         return float(value)
 
     def _choose(self, d: Definition) -> str:
-        scores = {
-            name: self._number(e(self), f"score of option {name!r}", e) for name, e in d.options
-        }
+        scores = {}
+        for name, e in d.options:
+            try:  # e(self): Expr.__call__, inline (this scope carries the budget)
+                value = e.fn(self)
+            except EvalError:
+                raise
+            except Exception as exc:
+                raise e.located(exc) from None
+            if type(value) is float and value - value == 0.0:  # what _number gives it
+                scores[name] = value
+            else:
+                scores[name] = self._number(value, f"score of option {name!r}", e)
         best = min(scores, key=scores.__getitem__)  # first option wins exact ties
         current = self._state.choices.get(d.name)
         if current in scores and scores[current] - scores[best] <= d.margin:
@@ -180,10 +228,16 @@ class Scope(dict[str, Any]):
         if not isinstance(items, list):
             raise EvalError(f"rank: needs a list, got {show(items)}", d.expr.location)
         by = d.by
-        metric = [self._number(m, "rank metric (by:)", by) for m in by.each(self, items)]
+        metric = by.each(self, items)
+        for i, m in enumerate(metric):
+            if not (type(m) is float and m - m == 0.0):  # what _number gives a finite float
+                metric[i] = self._number(m, "rank metric (by:)", by)
         # Remembering the order, sorting and re-ranking.
         self.budget.spend(sort_steps(len(items)) + RANK_STEPS * len(items), by.location)
-        ids = [_identity(it, i) for i, it in enumerate(items)]
+        ids = []
+        for i, it in enumerate(items):
+            rid = getattr(it, "id", None)
+            ids.append(("id", rid) if isinstance(rid, int) else _identity(it, i))
         previous = self._state.orders.get(d.name, [])
         prev_pos = {key: i for i, key in enumerate(previous)}
         newcomer = len(prev_pos)
@@ -210,6 +264,11 @@ def _identity(item: Any, index: int) -> Any:
 
 
 def _point(value: Any, spec: TaskSpec) -> Vec:
+    if type(value) is Vec:  # the usual case: finite floats within reach are returned anew
+        x, y = value
+        big = MAX_COORD
+        if type(x) is float and type(y) is float and -big <= x <= big and -big <= y <= big:
+            return Vec(x, y)
     if isinstance(value, Vec):
         p = value
     elif isinstance(getattr(value, "pos", None), Vec):
@@ -271,7 +330,14 @@ def _expand(
         if spec.for_each is None:
             if spec.when is not None and not _truth(spec.when(scope), spec.when):
                 return out
-            out.append((spec.name, spec.role, _point(spec.at(scope), spec)))
+            at = spec.at
+            try:  # at(scope): Expr.__call__, inline (this scope carries the budget)
+                point = at.fn(scope)
+            except EvalError:
+                raise
+            except Exception as e:
+                raise at.located(e) from None
+            out.append((spec.name, spec.role, _point(point, spec)))
             return out
         items = spec.for_each(scope)
         if not isinstance(items, list):
@@ -282,9 +348,13 @@ def _expand(
     except EvalError as exc:
         errors.append(exc.with_context(where))
         return out
+    # One scope for every item, its ``it`` rebound (what bind_it gives, without a new scope
+    # per item: the item's expressions run one at a time and no value keeps the scope).
+    bound = bind_it(scope, None)
+    at = spec.at
     for index, item in enumerate(items):
         try:
-            bound = bind_it(scope, item)
+            bound.item = item
             if spec.when is not None and not _truth(spec.when(bound), spec.when):
                 continue
             if spec.key is not None:
@@ -292,7 +362,13 @@ def _expand(
             else:
                 rid = getattr(item, "id", None)
                 ident = str(rid) if isinstance(rid, int) else str(index)
-            out.append((f"{spec.name}:{ident}", spec.role, _point(spec.at(bound), spec)))
+            try:  # at(bound): Expr.__call__, inline (the scope carries the budget)
+                point = at.fn(bound)
+            except EvalError:
+                raise
+            except Exception as e:
+                raise at.located(e) from None
+            out.append((f"{spec.name}:{ident}", spec.role, _point(point, spec)))
             if len(out) > room:
                 raise _TooManyTasks(
                     f"{where} made more than {MAX_TASKS:,} tasks this frame; a team has at most "
@@ -318,7 +394,8 @@ class _Frame:
     ) -> None:
         self.playbook = playbook
         self.world = world
-        self.scope = Scope(world, {d.name: d for d in playbook.definitions}, state, play=play)
+        statics = static_values(playbook, world.field) if playbook.static_definitions else None
+        self.scope = Scope(world, playbook.definition_index, state, play=play, statics=statics)
         self.errors: list[RuleError] = []
         self.situation: Situation | None = None
         self.raw: list[tuple[str, str, Vec]] = []
@@ -334,21 +411,27 @@ class _Frame:
         # Every expression once (what a frame evaluates at most, but per item), up front.
         scope.budget.spend(self.playbook.size, Location(self.playbook.filename, 1, 1))
         # Decisions are evaluated every frame so that their memory follows the play, used or not.
-        for d in self.playbook.definitions:
-            if d.kind != "value":
-                try:
-                    scope[d.name]
-                except WorkLimitError:
-                    raise
-                except EvalError as exc:
-                    self.errors.append(exc)
+        for d in self.playbook.decisions:
+            try:
+                scope[d.name]
+            except WorkLimitError:
+                raise
+            except EvalError as exc:
+                self.errors.append(exc)
         for s in self.playbook.situations:
             if s.when is None:
                 self.situation = s
                 break
             scope.budget.owner, scope.budget.where = s, s.loc  # str(s) names it
+            when = s.when
             try:
-                if _truth(s.when(scope), s.when):
+                try:  # when(scope): Expr.__call__, inline (this scope carries the budget)
+                    value = when.fn(scope)
+                except EvalError:
+                    raise
+                except Exception as e:
+                    raise when.located(e) from None
+                if value is True or (value is not False and _truth(value, when)):
                     self.situation = s
                     break
             except WorkLimitError:

@@ -8,16 +8,17 @@ arguments, calls the implementation and turns its failures into located errors.
 from __future__ import annotations
 
 import ast
+import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-from .budget import ITEM_STEPS, char_steps, copy_steps
+from .budget import ITEM_STEPS, Budget, char_steps, copy_steps
 from .errors import EvalError, Location, RuleError, hint
 from .geometry import Vec
 from .library import Function, FunctionError, show
 from .operators import finite
 from .scopes import ItScope
-from .world import FieldGeometry
+from .world import Ball, FieldGeometry, Robot
 
 __all__ = ["Fn", "bind_arguments", "call_closure", "lazy_thunk", "list_thunk", "sizes"]
 
@@ -73,11 +74,13 @@ def bind_arguments(f: Function, node: ast.Call, error: ErrorAt) -> dict[str, Any
 
 
 def list_thunk(fns: list[Fn]) -> Fn:
-    """The closure giving the list of the values of ``fns`` (a varargs parameter)."""
+    """The closure giving the list of the values of ``fns`` (a varargs parameter); its
+    ``elements`` attribute holds ``fns``, for :func:`call_closure`'s own closures."""
 
     def values(scope: Mapping[str, Any]) -> list[Any]:
         return [f(scope) for f in fns]
 
+    values.elements = tuple(fns)  # type: ignore[attr-defined]
     return values
 
 
@@ -85,17 +88,32 @@ def lazy_thunk(sub: Fn, steps: int, loc: Location) -> Fn:
     """Turns a compiled special-form argument into a maker of ``key(item)`` callables.
 
     Each ``key(item)`` spends ``steps`` (the sub-expression's size) plus :data:`ITEM_STEPS`
-    from the frame's budget, then evaluates ``sub`` with ``it`` bound to the item.
+    from the frame's budget, then evaluates ``sub`` with ``it`` bound to the item. One
+    :class:`ItScope` serves all the items of one call, its ``item`` rebound each time: a
+    ``key`` runs one item at a time (nothing in the language can call it from inside its own
+    sub-expression) and no value keeps a scope, so this is the scope a fresh one would be.
     """
     steps += ITEM_STEPS
 
     def make(scope: Mapping[str, Any]) -> Callable[[Any], Any]:
         budget = scope.budget  # type: ignore[attr-defined]
-        spend = budget.spend
+        if type(budget) is not Budget:
+            spend = budget.spend
+
+            def key_any(item: Any) -> Any:
+                spend(steps, loc)
+                return sub(ItScope(scope, item, budget))
+
+            return key_any
+
+        inner = ItScope(scope, None, budget)  # one scope for every item, rebound per item
 
         def key(item: Any) -> Any:
-            spend(steps, loc)
-            return sub(ItScope(scope, item, budget))
+            budget.left -= steps  # Budget.spend, inline
+            if budget.left < 0:
+                raise budget.error(loc)
+            inner.item = item
+            return sub(inner)
 
         return key
 
@@ -104,7 +122,7 @@ def lazy_thunk(sub: Fn, steps: int, loc: Location) -> Fn:
 
 def _field_of(scope: Mapping[str, Any]) -> FieldGeometry:
     try:
-        f = scope["field"]
+        f = scope.root["field"] if type(scope) is ItScope else scope["field"]
     except KeyError:
         raise FunctionError("the field geometry ('field') is not available here") from None
     if type(f) is not FieldGeometry:
@@ -152,8 +170,10 @@ def _checked(r: Any, args: Sequence[Any], budget: Any, loc: Location, name: str)
         if r.x - r.x == 0.0 and r.y - r.y == 0.0:  # finite (NaN and inf give NaN)
             return r
     elif tr is list or tr is str:
-        if all(r is not a for a in args):
-            budget.spend(copy_steps(len(r)) if tr is list else char_steps(len(r)), loc)
+        for a in args:  # a list it was given is not a list it built
+            if r is a:
+                return r
+        budget.spend(copy_steps(len(r)) if tr is list else char_steps(len(r)), loc)
         return r
     elif tr is not float:
         return r
@@ -199,7 +219,11 @@ def call_closure(
                 r = impl(a)
             except Exception as e:
                 raise _convert(e, name, loc, arg_locs) from None
-            if type(r) is float and r - r == 0.0:
+            tr = type(r)
+            if tr is float:
+                if r - r == 0.0:
+                    return r
+            elif tr is Vec and r.x - r.x == 0.0 and r.y - r.y == 0.0:  # _checked's own answer
                 return r
             return _checked(r, (a,), scope.budget, loc, name)  # type: ignore[attr-defined]
 
@@ -207,6 +231,8 @@ def call_closure(
 
     if not f.needs_field and not varargs and work is None and len(thunks) == 2:
         t0, t1 = thunks
+        if name == "dist":  # the commonest call of a frame: a closure of its own
+            return _dist2(impl, t0, t1, loc, arg_locs)
 
         def call2(scope: Mapping[str, Any]) -> Any:
             a = t0(scope)
@@ -217,7 +243,11 @@ def call_closure(
                 r = impl(a, b)
             except Exception as e:
                 raise _convert(e, name, loc, arg_locs) from None
-            if type(r) is float and r - r == 0.0:
+            tr = type(r)
+            if tr is float:
+                if r - r == 0.0:
+                    return r
+            elif tr is Vec and r.x - r.x == 0.0 and r.y - r.y == 0.0:  # _checked's own answer
                 return r
             return _checked(r, (a, b), scope.budget, loc, name)  # type: ignore[attr-defined]
 
@@ -236,11 +266,24 @@ def call_closure(
                 r = impl(a, b, c)
             except Exception as e:
                 raise _convert(e, name, loc, arg_locs) from None
-            if type(r) is float and r - r == 0.0:
+            tr = type(r)
+            if tr is float:
+                if r - r == 0.0:
+                    return r
+            elif tr is Vec and r.x - r.x == 0.0 and r.y - r.y == 0.0:  # _checked's own answer
                 return r
             return _checked(r, (a, b, c), scope.budget, loc, name)  # type: ignore[attr-defined]
 
         return call3
+
+    if f.needs_field and not varargs and work is None and 1 <= len(thunks) <= 3:
+        return _field_call(impl, name, thunks, loc, arg_locs)
+    if varargs and work is None and name in _EXTREMES and len(thunks) == 2:
+        fns = getattr(thunks[0], "elements", None)
+        if fns is not None and len(fns) == 2 and getattr(thunks[1], "constant", False):
+            by = thunks[1]({})
+            if by is None:  # min(a, b) / max(a, b): the commonest varargs call
+                return _extreme2(impl, name, _EXTREMES[name], fns, loc, arg_locs)
 
     needs_field = f.needs_field
 
@@ -262,3 +305,224 @@ def call_closure(
         return _checked(r, args, budget, loc, name)
 
     return call
+
+
+_EXTREMES: dict[str, Callable[..., Any]] = {"min": min, "max": max}
+"""The library's min and max, by name, and what they give two numbers (library._extreme)."""
+
+
+def _extreme2(
+    impl: Callable[..., Any],
+    name: str,
+    pick: Callable[..., Any],
+    fns: Sequence[Fn],
+    loc: Location,
+    arg_locs: dict[str | None, Location],
+) -> Fn:
+    """``min(a, b)`` / ``max(a, b)`` without ``by=``: what the generic closure does (the same
+    steps paid, the same value, the same errors), two numbers picked without its calls."""
+    f0, f1 = fns
+
+    def extreme2(scope: Mapping[str, Any]) -> Any:
+        a = f0(scope)
+        b = f1(scope)
+        budget = scope.budget  # type: ignore[attr-defined]
+        ta, tb = type(a), type(b)
+        if (ta is float or ta is int) and (tb is float or tb is int):
+            budget.left -= 2  # sizes(): the two values of the varargs list
+            if budget.left < 0:
+                raise budget.error(loc)
+            r = pick(a, b)
+            if type(r) is int or r - r == 0.0:
+                return r
+            return _checked(r, [[a, b], None], budget, loc, name)
+        args: list[Any] = [[a, b], None]
+        steps = sizes(args, True)
+        if steps:
+            budget.spend(steps, loc)
+        try:
+            r = impl(*args)
+        except Exception as e:
+            raise _convert(e, name, loc, arg_locs) from None
+        tr = type(r)
+        if tr is float and r - r == 0.0:
+            return r
+        if tr is list or tr is str:
+            args = [*args, *args[0]]  # a list it was given is not a list it built
+        return _checked(r, args, budget, loc, name)
+
+    return extreme2
+
+
+def _field_call(
+    impl: Callable[..., Any],
+    name: str,
+    thunks: list[Fn],
+    loc: Location,
+    arg_locs: dict[str | None, Location],
+) -> Fn:
+    """A field function's call of one to three arguments: the generic closure's steps,
+    without its list comprehension and generic sizes."""
+    if len(thunks) == 1:
+        (t0,) = thunks
+
+        def field1(scope: Mapping[str, Any]) -> Any:
+            a = t0(scope)
+            if type(a) in _SIZED:
+                steps = sizes((a,))
+                if steps:
+                    scope.budget.spend(steps, loc)  # type: ignore[attr-defined]
+            try:
+                r = impl(_field_of(scope), a)
+            except Exception as e:
+                raise _convert(e, name, loc, arg_locs) from None
+            if type(r) is float and r - r == 0.0:
+                return r
+            return _checked(r, [a], scope.budget, loc, name)  # type: ignore[attr-defined]
+
+        return field1
+
+    if len(thunks) == 2:
+        t0, t1 = thunks
+
+        def field2(scope: Mapping[str, Any]) -> Any:
+            a = t0(scope)
+            b = t1(scope)
+            if type(a) in _SIZED or type(b) in _SIZED:
+                steps = sizes((a, b))
+                if steps:
+                    scope.budget.spend(steps, loc)  # type: ignore[attr-defined]
+            try:
+                r = impl(_field_of(scope), a, b)
+            except Exception as e:
+                raise _convert(e, name, loc, arg_locs) from None
+            if type(r) is float and r - r == 0.0:
+                return r
+            return _checked(r, [a, b], scope.budget, loc, name)  # type: ignore[attr-defined]
+
+        return field2
+
+    t0, t1, t2 = thunks
+
+    def field3(scope: Mapping[str, Any]) -> Any:
+        a = t0(scope)
+        b = t1(scope)
+        c = t2(scope)
+        if type(a) in _SIZED or type(b) in _SIZED or type(c) in _SIZED:
+            steps = sizes((a, b, c))
+            if steps:
+                scope.budget.spend(steps, loc)  # type: ignore[attr-defined]
+        try:
+            r = impl(_field_of(scope), a, b, c)
+        except Exception as e:
+            raise _convert(e, name, loc, arg_locs) from None
+        if type(r) is float and r - r == 0.0:
+            return r
+        return _checked(r, [a, b, c], scope.budget, loc, name)  # type: ignore[attr-defined]
+
+    return field3
+
+
+_POS_OWNERS = frozenset({Robot, Ball})
+"""The world types that have a ``pos`` (checked against the compiled reader's own)."""
+
+
+def _dist2(
+    impl: Callable[..., Any], t0: Fn, t1: Fn, loc: Location, arg_locs: dict[str | None, Location]
+) -> Fn:
+    """``dist(a, b)``: call2's closure, with the distance of two points (Vecs, robots, the
+    ball) computed here as the library's dist does, and ``it`` read in line."""
+    first_it = getattr(t0, "reads_it", False)
+    hypot = math.hypot
+    attr = getattr(t1, "reads_attr", None)
+    if first_it and attr is not None and attr[2] == _POS_OWNERS and not attr[1]:
+        # dist(it, ball.pos): both arguments read here; anything unusual by their closures
+        bname = attr[0]
+
+        def dist_it_pos(scope: Mapping[str, Any]) -> Any:
+            if type(scope) is ItScope:
+                a = scope.item
+                root = scope.root
+            else:
+                a = t0(scope)
+                root = scope
+            try:
+                obj = root[bname]
+            except KeyError:
+                obj = None
+            b: Any
+            if type(obj) is Ball or type(obj) is Robot:  # name_attr's own answer: obj.pos
+                b = obj.pos
+                if type(b) is tuple:
+                    b = list(b)
+            else:
+                b = t1(scope)  # its error (or value), as the closure gives it
+            pb = b if type(b) is Vec else None
+            pa = a if type(a) is Vec else a.pos if type(a) is Robot or type(a) is Ball else None
+            if type(pa) is Vec and type(pb) is Vec:
+                r = hypot(pa.x - pb.x, pa.y - pb.y)
+                if r - r == 0.0:
+                    return r
+            return rest(scope, a, b)
+
+    name = getattr(t1, "reads_name", None)
+    if first_it and name is not None and name != "it":
+        # dist(it, our_goal): both arguments read here; a missing name by its closure
+
+        def dist_it_name(scope: Mapping[str, Any]) -> Any:
+            if type(scope) is ItScope:
+                a = scope.item
+                try:
+                    b = scope.root[name]
+                except KeyError:
+                    b = t1(scope)  # its error, as the closure gives it
+            else:
+                a = t0(scope)
+                b = t1(scope)
+            ta, tb = type(a), type(b)
+            pa = a if ta is Vec else a.pos if ta is Robot or ta is Ball else None
+            pb = b if tb is Vec else b.pos if tb is Robot or tb is Ball else None
+            if type(pa) is Vec and type(pb) is Vec:
+                r = hypot(pa.x - pb.x, pa.y - pb.y)
+                if r - r == 0.0:
+                    return r
+            return rest(scope, a, b)
+
+    def rest(scope: Mapping[str, Any], a: Any, b: Any) -> Any:
+        """call2 from its arguments on (what dist2 does when they are not two points)."""
+        if type(a) in _SIZED or type(b) in _SIZED:
+            scope.budget.spend(sizes((a, b)), loc)  # type: ignore[attr-defined]
+        try:
+            r = impl(a, b)
+        except Exception as e:
+            raise _convert(e, "dist", loc, arg_locs) from None
+        if type(r) is float and r - r == 0.0:
+            return r
+        return _checked(r, (a, b), scope.budget, loc, "dist")  # type: ignore[attr-defined]
+
+    if first_it and attr is not None and attr[2] == _POS_OWNERS and not attr[1]:
+        return dist_it_pos
+    if first_it and name is not None and name != "it":
+        return dist_it_name
+
+    def dist2(scope: Mapping[str, Any]) -> Any:
+        a = scope.item if first_it and type(scope) is ItScope else t0(scope)
+        b = t1(scope)
+        ta, tb = type(a), type(b)
+        pa = a if ta is Vec else a.pos if ta is Robot or ta is Ball else None
+        pb = b if tb is Vec else b.pos if tb is Robot or tb is Ball else None
+        if type(pa) is Vec and type(pb) is Vec:  # library._dist's value: Vec.dist
+            r = hypot(pa.x - pb.x, pa.y - pb.y)
+            if r - r == 0.0:
+                return r
+        if ta in _SIZED or tb in _SIZED:  # call2 from here on
+            scope.budget.spend(sizes((a, b)), loc)  # type: ignore[attr-defined]
+        try:
+            r = impl(a, b)
+        except Exception as e:
+            raise _convert(e, "dist", loc, arg_locs) from None
+        if type(r) is float and r - r == 0.0:
+            return r
+        return _checked(r, (a, b), scope.budget, loc, "dist")  # type: ignore[attr-defined]
+
+    return dist2

@@ -47,6 +47,11 @@ MAX_ACCELERATION: Final = 50.0
 _SPLITS: Final = 16  # α = 0, π/32, ..., 15π/32: the splits between along and across
 _SIN: Final = np.sin(np.pi / 2 * np.arange(_SPLITS) / _SPLITS).reshape(-1, 1)
 _SIN_FLAT: Final = _SIN[1:, 0]  # the splits with sin > 0
+# By k, the number of splits before the crossing (0..15): the interpolation's ends
+# _SIN_FLAT[max(k - 1, 0)] and _SIN_FLAT[min(k, 14)], and whether k is strictly inside.
+_SIN_LO: Final = _SIN_FLAT[np.maximum(np.arange(_SPLITS) - 1, 0)]
+_SIN_HI: Final = _SIN_FLAT[np.minimum(np.arange(_SPLITS), _SPLITS - 2)]
+_INSIDE: Final = (np.arange(_SPLITS) > 0) & (np.arange(_SPLITS) < _SPLITS - 1)
 _COS: Final = np.sqrt(1.0 - _SIN**2)
 _INV_COS: Final = 1.0 / _COS
 _INV_SIN: Final = 1.0 / _SIN[1:]
@@ -117,16 +122,20 @@ def _stop_time(
     """
     half_inv_a = 0.5 * inv_a
     au = np.abs(u)
-    sb = s - (u * au) * half_inv_a  # < 0 exactly when the point is inside the stopping distance
+    sb = u * au  # then s - u|u|/2A: < 0 exactly when the point is inside the stopping distance
+    sb *= half_inv_a
+    np.subtract(s, sb, out=sb)
     brake = sb < 0.0
     brake |= u < 0.0
     # brake first: then at rest |sb| away
     np.abs(sb, out=sb)
     knee = v * v * inv_a  # distance from rest to rest at which the top speed is just reached
-    t_brake = np.sqrt(sb * inv_a)
+    t_brake = sb * inv_a
+    np.sqrt(t_brake, out=t_brake)
     np.minimum(t_brake, v * inv_a, out=t_brake)
     t_brake *= 2.0
-    t_brake += au * inv_a
+    au *= inv_a
+    t_brake += au
     sb -= knee
     np.maximum(sb, 0.0, out=sb)
     sb /= v
@@ -135,10 +144,13 @@ def _stop_time(
     u1 = np.minimum(u, v)
     h = u1 * u1
     h *= half_inv_a  # u'²/2A
-    s1 = (u * u) * half_inv_a - h
+    s1 = u * u
+    s1 *= half_inv_a
+    s1 -= h
     np.subtract(s, s1, out=s1)  # s' = s - (u² - u'²)/2A
     peak = s1 * a
-    peak += a * h
+    sb = np.multiply(a, h, out=sb)  # a * h (sb's room is free again)
+    peak += sb
     np.maximum(peak, 0.0, out=peak)
     np.sqrt(peak, out=peak)
     np.minimum(peak, v, out=peak)
@@ -209,13 +221,13 @@ def time_to_reach(
     d = (zt[None, :] - zp[:, None]).ravel()
     dist = np.abs(d)
     v = np.repeat(zv, n)
-    here = dist == 0.0
-    if here.any():  # on the target itself: the line is the robot's own direction of motion
+    if not dist.all():  # on the target itself: the line is the robot's own direction of motion
+        here = dist == 0.0
         speed = np.abs(v)
         d = np.where(here, np.where(speed > 0.0, v, 1.0), d)
         q = np.conj(d) * v / np.abs(d)
     else:
-        q = np.conj(d) * v
+        q = np.conj(d) * v  # not in place: numpy's in-place complex product rounds otherwise
         with np.errstate(invalid="ignore"):  # NaN input: reported below, on the result
             q /= dist
     along = q.real
@@ -244,24 +256,32 @@ def _split_time(
     # splits with sin > 0 (sin = 0, no sideways acceleration, only serves pairs with nothing
     # to cancel).
     inv_a = 1.0 / amax
-    t_along = _stop_time(dist * _INV_COS, along * _INV_COS, vmax, amax, inv_a)
+    # The split alpha = 0 (row 0) only serves pairs with nothing to cancel (w = 0): when
+    # every pair has some, it is left out (the result is then ``best`` itself).
+    at_rest = not w.all()
+    inv_cos = _INV_COS if at_rest else _INV_COS[1:]
+    t_along = _stop_time(dist * inv_cos, along * inv_cos, vmax, amax, inv_a)
+    t_turning = t_along[1:] if at_rest else t_along  # the splits with sin > 0
     t_across = _across_time(w * _INV_SIN, vmax, inv_a)
-    gap = t_along[1:] - t_across  # grows with the split: along slower, across faster
-    best = np.maximum(t_along[1:], t_across).min(axis=0)
+    gap = t_turning - t_across  # grows with the split: along slower, across faster
+    best = np.maximum(t_turning, t_across).min(axis=0)
     # refine: interpolate the split linearly where the two times cross (gap changes sign)
     neg = gap < 0.0
     k = neg.sum(axis=0)  # splits before the crossing
     g0 = np.where(neg, gap, -np.inf).max(axis=0)  # last negative gap (-inf: none)
     g1 = np.where(neg, np.inf, gap).min(axis=0)  # first non-negative gap (inf: none)
-    inside = (k > 0) & (k < _SPLITS - 1)
-    lo = _SIN_FLAT[np.maximum(k - 1, 0)]
-    hi = _SIN_FLAT[np.minimum(k, _SPLITS - 2)]
-    frac = np.where(inside, -g0 / np.where(inside, g1 - g0, 1.0), 1.0)
+    inside = _INSIDE[k]  # 0 < k < _SPLITS - 1
+    lo = _SIN_LO[k]  # _SIN_FLAT[max(k - 1, 0)]
+    hi = _SIN_HI[k]  # _SIN_FLAT[min(k, _SPLITS - 2)]
+    frac = np.ones_like(g0)  # -g0 / (g1 - g0) where inside, else 1
+    np.divide(np.negative(g0), np.subtract(g1, g0), out=frac, where=inside)
     sin = lo + (hi - lo) * frac
     inv_cos = 1.0 / np.sqrt(1.0 - sin * sin)
     refined = _stop_time(dist * inv_cos, along * inv_cos, vmax, amax, inv_a)
     np.maximum(refined, _across_time(w / sin, vmax, inv_a), out=refined)
     np.minimum(best, refined, out=best)
+    if not at_rest:
+        return best
     return np.where(w > 0.0, best, np.minimum(best, t_along[0]))
 
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
 from .geometry import Vec
@@ -187,7 +187,7 @@ class Shape:
         return None
 
 
-@dataclass(frozen=True, eq=True)
+@dataclass(frozen=True, eq=True, init=False)
 class Disc(Shape):
     """The points closer than ``radius`` to ``(cx, cy)``."""
 
@@ -195,6 +195,14 @@ class Disc(Shape):
     cy: float
     radius: float
     kind = "disc"
+
+    def __init__(self, cx: float, cy: float, radius: float) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["cx"] = cx
+        d["cy"] = cy
+        d["radius"] = radius
 
     def distance(self, x: float, y: float) -> float:
         return math.hypot(x - self.cx, y - self.cy) - self.radius
@@ -220,7 +228,7 @@ class Disc(Shape):
         return {"kind": "disc", "center": [self.cx, self.cy], "radius": self.radius}
 
 
-@dataclass(frozen=True, eq=True)
+@dataclass(frozen=True, eq=True, init=False)
 class Capsule(Shape):
     """The points closer than ``radius`` to the segment (ax, ay)-(bx, by): a stadium."""
 
@@ -230,6 +238,16 @@ class Capsule(Shape):
     by: float
     radius: float
     kind = "capsule"
+
+    def __init__(self, ax: float, ay: float, bx: float, by: float, radius: float) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["ax"] = ax
+        d["ay"] = ay
+        d["bx"] = bx
+        d["by"] = by
+        d["radius"] = radius
 
     def _seg(self, x: float, y: float) -> float:
         dx, dy = self.bx - self.ax, self.by - self.ay
@@ -283,7 +301,7 @@ class Capsule(Shape):
         }
 
 
-@dataclass(frozen=True, eq=True)
+@dataclass(frozen=True, eq=True, init=False)
 class Box(Shape):
     """The points closer than ``radius`` to the rectangle [x0, x1] x [y0, y1] (or inside it).
 
@@ -297,11 +315,24 @@ class Box(Shape):
     y1: float
     radius: float = 0.0
     kind = "box"
+    half: tuple[float, float, float, float] = field(init=False, repr=False, compare=False)
+    """The centre and half sizes ``(cx, cy, hx, hy)``, computed once (distance's own terms)."""
+
+    def __init__(self, x0: float, x1: float, y0: float, y1: float, radius: float = 0.0) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["x0"] = x0
+        d["x1"] = x1
+        d["y0"] = y0
+        d["y1"] = y1
+        d["radius"] = radius
+        d["half"] = ((x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2, (y1 - y0) / 2)
 
     def distance(self, x: float, y: float) -> float:
-        cx, cy = (self.x0 + self.x1) / 2, (self.y0 + self.y1) / 2
-        qx = abs(x - cx) - (self.x1 - self.x0) / 2
-        qy = abs(y - cy) - (self.y1 - self.y0) / 2
+        cx, cy, hx, hy = self.half
+        qx = abs(x - cx) - hx
+        qy = abs(y - cy) - hy
         if qx > 0 or qy > 0:
             return math.hypot(max(qx, 0.0), max(qy, 0.0)) - self.radius
         return max(qx, qy) - self.radius
@@ -355,7 +386,7 @@ class Box(Shape):
         }
 
 
-@dataclass(frozen=True, eq=True)
+@dataclass(frozen=True, eq=True, init=False)
 class HalfPlane(Shape):
     """The points p with ``nx * p.x + ny * p.y > offset`` (``(nx, ny)`` a unit normal)."""
 
@@ -363,6 +394,14 @@ class HalfPlane(Shape):
     ny: float
     offset: float
     kind = "half_plane"
+
+    def __init__(self, nx: float, ny: float, offset: float) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["nx"] = nx
+        d["ny"] = ny
+        d["offset"] = offset
 
     def distance(self, x: float, y: float) -> float:
         return self.offset - (self.nx * x + self.ny * y)
@@ -398,12 +437,18 @@ class HalfPlane(Shape):
         return {"kind": "half_plane", "normal": [self.nx, self.ny], "offset": self.offset}
 
 
-@dataclass(frozen=True, eq=True)
+@dataclass(frozen=True, eq=True, init=False)
 class Outside(Shape):
     """Everything outside ``inner``: a keep-in region (the field margin, the keeper's line)."""
 
     inner: Shape
     kind = "outside"
+
+    def __init__(self, inner: Shape) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["inner"] = inner
 
     def distance(self, x: float, y: float) -> float:
         return -self.inner.distance(x, y)
@@ -431,13 +476,20 @@ class Outside(Shape):
         return {"kind": "outside", "of": self.inner.describe()}
 
 
-@dataclass(frozen=True, eq=True)
+@dataclass(frozen=True, eq=True, init=False)
 class Both(Shape):
     """The points inside both ``a`` and ``b`` (drawn as ``a``'s outline)."""
 
     a: Shape
     b: Shape
     kind = "both"
+
+    def __init__(self, a: Shape, b: Shape) -> None:
+        # Frozen: each field is set once, here, through __dict__ (what the generated
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        d = self.__dict__
+        d["a"] = a
+        d["b"] = b
 
     def distance(self, x: float, y: float) -> float:
         return max(self.a.distance(x, y), self.b.distance(x, y))
@@ -485,20 +537,25 @@ def nearest_outside(p: Vec, shapes: Sequence[Shape], *, margin: float = 0.0) -> 
     """
     x, y = float(p[0]), float(p[1])
     gs = [s.grown(margin) for s in shapes] if margin else list(shapes)
-    ds = [s.distance(x, y) for s in gs]
-    if not gs or min(ds) >= -TOL:
+    hypot = math.hypot
+    ds = [  # Disc.distance inline: place() hands over a disc per point already placed
+        hypot(x - s.cx, y - s.cy) - s.radius if type(s) is Disc else s.distance(x, y) for s in gs
+    ]
+    if not gs:
         return p, True
-    lower = max(-d for d in ds if d < -TOL)  # every legal point is at least this far
-
-    def legal(qx: float, qy: float, relevant: list[Shape]) -> bool:
-        for s in relevant:  # noqa: SIM110 (a plain loop: this is the solver's inner loop)
-            if s.distance(qx, qy) < -TOL:
-                return False
-        return True
+    deep, low = 0, ds[0]  # the deepest shape (the first of the least distance) and its depth
+    for i, d in enumerate(ds):
+        if d < low:
+            deep, low = i, d
+    if low >= -TOL:
+        return p, True
+    lower = -low  # every legal point is at least this far
+    legal = _legal
 
     # The usual case: the way out of the deepest shape is free, and no legal point is nearer.
-    deepest = gs[min(range(len(ds)), key=ds.__getitem__)]
-    close_by = [s for s, d in zip(gs, ds, strict=True) if d < 2.0 * lower + 1e-9]
+    deepest = gs[deep]
+    close = 2.0 * lower + 1e-9
+    close_by = [s for s, d in zip(gs, ds, strict=True) if d < close]
     for c in deepest.curves():
         for qx, qy in c.feet(x, y):
             if abs(math.hypot(qx - x, qy - y) - lower) <= 1e-9 and legal(qx, qy, close_by):
@@ -542,6 +599,14 @@ def nearest_outside(p: Vec, shapes: Sequence[Shape], *, margin: float = 0.0) -> 
             return Vec(best[1], best[2]), True
         radius *= 2.0
     return p, False
+
+
+def _legal(qx: float, qy: float, relevant: list[Shape]) -> bool:
+    """Whether (qx, qy) is outside every shape of ``relevant`` (the solver's inner loop)."""
+    for s in relevant:  # noqa: SIM110 (a plain loop: this is the solver's inner loop)
+        if s.distance(qx, qy) < -TOL:
+            return False
+    return True
 
 
 class Placed(NamedTuple):
@@ -602,12 +667,17 @@ def _inside_pairs(
         row = None if applies is None else applies[k]
         dist = sh.distance
         box = sh.bounds()
-        core = None if box is not None else sh.core()
-        for i, (x, y) in enumerate(xy):
-            if box is not None:
-                if x < box[0] or x > box[1] or y < box[2] or y > box[3]:
+        if box is not None:
+            x0, x1, y0, y1 = box
+            for i, (x, y) in enumerate(xy):
+                if x < x0 or x > x1 or y < y0 or y > y1:
                     continue
-            elif core is not None and core[0] <= x <= core[1] and core[2] <= y <= core[3]:
+                if (row is None or row[i]) and dist(x, y) < -TOL:
+                    bad.setdefault(i, []).append(k)
+            continue
+        core = sh.core()
+        for i, (x, y) in enumerate(xy):
+            if core is not None and core[0] <= x <= core[1] and core[2] <= y <= core[3]:
                 continue
             if (row is None or row[i]) and dist(x, y) < -TOL:
                 bad.setdefault(i, []).append(k)
@@ -659,11 +729,13 @@ def place(
     bad = _inside_pairs(xy, shapes, applies)
     g2 = (gap - TOL) ** 2 if gap > 0 else 0.0
     fx = [(float(q[0]), float(q[1])) for q in fixed] if gap > 0 else []
+    new = tuple.__new__  # Placed(p): the named tuple made without its Python __new__
     if not bad and (gap <= 0 or not _any_close(xy, fx, g2)):
-        return [Placed(p) for p in points]  # the usual case: nothing to move
+        return [new(Placed, (p, (), False, True)) for p in points]  # the usual case
     grown: list[Shape] | None = None
     out: list[Placed] = []
     taken = list(fx)
+    discs: list[Shape] = []  # Disc(qx, qy, gap + margin) of taken[k], made once when needed
     for i, p in enumerate(points):
         x, y = xy[i]
         broken = tuple(bad.get(i, ()))
@@ -674,14 +746,15 @@ def place(
                     overlap = True
                     break
         if not broken and not overlap:
-            out.append(Placed(p))
+            out.append(new(Placed, (p, (), False, True)))
             taken.append((x, y))
             continue
         if grown is None:
             grown = [sh.grown(margin) for sh in shapes] if margin else list(shapes)
         mine = [sh for k, sh in enumerate(grown) if applies is None or applies[k][i]]
         if gap > 0:
-            mine += [Disc(qx, qy, gap + margin) for qx, qy in taken]
+            discs += [Disc(qx, qy, gap + margin) for qx, qy in taken[len(discs) :]]
+            mine += discs
         q, found = nearest_outside(p, mine)
         out.append(Placed(q, broken, overlap, found))
         taken.append((float(q[0]), float(q[1])))
