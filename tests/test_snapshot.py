@@ -73,6 +73,9 @@ def test_every_11v11_snapshot_loads_and_gets_a_full_assignment(path: Path, us: s
     assert set(frame.assignment) == players, "every field player has a task"
     assert len(frame.tasks) >= len(players)
     assert frame.situation is not None
+    broken = [f"{v.rule}: {v.message}" for v in frame.violations]
+    assert broken == [], "the shipped playbook's own points break no rule"
+    assert frame.unresolved == [], "and every target the board draws is legal"
 
 
 @needs_snapshots
