@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -11,13 +11,16 @@ import numpy as np
 from .history import FrameRecord, records_of
 from .world_edits import TeamName
 
+FRAME_LABEL = "frame"
+TIME_LABEL = "time (s)"
+
 
 @dataclass(frozen=True)
 class ScoreSeries:
     """Per-frame scores of one team's planner.
 
     Attributes:
-        x: Frame numbers.
+        x: Seconds or frame numbers (see :func:`frame_axis`).
         optimal: Bottleneck of the optimal assignment in each frame.
         held: Bottleneck of the assignment actually used (hysteresis may keep an older one).
         band: ``optimal + margin``: the held bottleneck stays below it unless the planner switches.
@@ -31,6 +34,7 @@ class ScoreSeries:
     band: np.ndarray
     switched: np.ndarray
     held_back: np.ndarray
+    x_label: str = FRAME_LABEL
 
     @property
     def switch_count(self) -> int:
@@ -41,15 +45,31 @@ class ScoreSeries:
         return int(np.count_nonzero(~np.isnan(self.held_back)))
 
 
+def frame_axis(frames: Sequence[FrameRecord]) -> tuple[np.ndarray, str]:
+    """The x values of ``frames`` and their axis label.
+
+    Seconds (the sequence's, the match's or the live feed's clock) when the frames' times run
+    forward over a span, so a match reads in match time; frame numbers otherwise (edits on
+    a still board all share one time, and a sequence that looped runs back).
+    """
+    times = np.array([f.time for f in frames], dtype=np.float64)
+    if len(times) >= 2 and np.all(np.isfinite(times)):
+        steps = np.diff(times)
+        if np.all(steps >= 0.0) and times[-1] > times[0]:
+            return times, TIME_LABEL
+    return np.array([f.index for f in frames], dtype=np.float64), FRAME_LABEL
+
+
 def _f(v: float) -> float:
     return v if np.isfinite(v) else float("nan")
 
 
 def score_series(frames: Iterable[FrameRecord], team: TeamName, margin: float) -> ScoreSeries:
     """Scores of ``team`` over ``frames`` (frames without a result for ``team`` are skipped)."""
+    frames = [f for f in frames if team in f.teams]
     rows = records_of(frames, team)
     n = len(rows)
-    x = np.array([i for i, _ in rows], dtype=np.float64)
+    x, x_label = frame_axis(frames)
     optimal = np.array([_f(r.optimal_bottleneck) for _, r in rows], dtype=np.float64)
     held = np.array([_f(r.bottleneck) for _, r in rows], dtype=np.float64)
     switched = np.full(n, np.nan)
@@ -62,7 +82,7 @@ def score_series(frames: Iterable[FrameRecord], team: TeamName, margin: float) -
     # Scores must be finite for uPlot's auto range (a frame without tasks scores 0).
     optimal = np.nan_to_num(optimal, nan=0.0)
     held = np.nan_to_num(held, nan=0.0)
-    return ScoreSeries(x, optimal, held, optimal + margin, switched, held_back)
+    return ScoreSeries(x, optimal, held, optimal + margin, switched, held_back, x_label)
 
 
 @dataclass(frozen=True)
@@ -74,7 +94,7 @@ class RoleLanes:
     that every stretch, even one frame long, is drawn up to where the next one begins.
 
     Attributes:
-        x: Frame numbers.
+        x: Seconds or frame numbers (see :func:`frame_axis`).
         robots: Robot ids (each lane sits at y = its id).
         series: ``(robot id, role, values)`` per series, ordered by robot then role.
         changes: Number of role changes per robot.
@@ -84,6 +104,7 @@ class RoleLanes:
     robots: list[int]
     series: list[tuple[int, str, np.ndarray]]
     changes: dict[int, int]
+    x_label: str = FRAME_LABEL
 
     @property
     def roles(self) -> list[str]:
@@ -93,9 +114,10 @@ class RoleLanes:
 
 def role_lanes(frames: Iterable[FrameRecord], team: TeamName) -> RoleLanes:
     """The role lanes of ``team``'s robots over ``frames``."""
+    frames = [f for f in frames if team in f.teams]
     rows = records_of(frames, team)
     n = len(rows)
-    x = np.array([i for i, _ in rows], dtype=np.float64)
+    x, x_label = frame_axis(frames)
     robots = sorted({int(rid) for _, r in rows for rid in r.roles})
     series: list[tuple[int, str, np.ndarray]] = []
     changes: dict[int, int] = {}
@@ -113,4 +135,4 @@ def role_lanes(frames: Iterable[FrameRecord], team: TeamName) -> RoleLanes:
         series += [(rid, role, lane[role]) for role in lane]
         shown = [role for role in held if role is not None]
         changes[rid] = sum(a != b for a, b in itertools.pairwise(shown))
-    return RoleLanes(x, robots, series, changes)
+    return RoleLanes(x, robots, series, changes, x_label)

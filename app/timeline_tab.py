@@ -88,8 +88,9 @@ class TimelineTab:
             },
             aspect=1.6,
         )
+        self._scores_x_label = ""
         self.roles_plot: viser.GuiUplotHandle | None = None
-        self._roles_plot_keys: tuple[tuple[int, str, str], ...] = ()
+        self._roles_plot_keys: tuple[object, ...] = ()
         self._drawn_at = -math.inf
         self.stale = False
         self.text = gui.add_markdown("")
@@ -219,6 +220,11 @@ class TimelineTab:
         if self.scores_plot.title != title:
             self.scores_plot.title = title
         sc = score_series(scored, team, s.margin)
+        if sc.x_label != self._scores_x_label:
+            self._scores_x_label = sc.x_label
+            self.scores_plot.axes = (viser.uplot.Axis(label=sc.x_label), viser.uplot.Axis())
+            rest = self.scores_plot.series[1:]
+            self.scores_plot.series = (viser.uplot.Series(label=sc.x_label), *rest)
         if len(sc.x) >= 2:
             self.scores_plot.data = (sc.x, sc.optimal, sc.band, sc.held, sc.switched, sc.held_back)
         lanes = role_lanes(frames, team)
@@ -251,18 +257,21 @@ class TimelineTab:
 
     def _draw_lanes(self, lanes: RoleLanes, colors: dict[str, str]) -> None:
         """The role chart: one lane per robot (at y = its id), in the colour of each role."""
-        keys = tuple((rid, role, colors.get(role, IDLE_COLOR)) for rid, role, _ in lanes.series)
+        lane_keys = tuple(
+            (rid, role, colors.get(role, IDLE_COLOR)) for rid, role, _ in lanes.series
+        )
+        keys = (lanes.x_label, lane_keys)
         data = (lanes.x, *(v for _, _, v in lanes.series))
         if self.roles_plot is not None and keys == self._roles_plot_keys:
             self.roles_plot.data = data
             return
         if self.roles_plot is not None:
             self.roles_plot.remove()
-        series = [viser.uplot.Series(label="frame")] + [
+        series = [viser.uplot.Series(label=lanes.x_label)] + [
             viser.uplot.Series(
                 label=f"{rid}: {role}", stroke=color, width=LANE_WIDTH, spanGaps=False
             )
-            for rid, role, color in keys
+            for rid, role, color in lane_keys
         ]
         lo, hi = min(lanes.robots), max(lanes.robots)
         with self.tab:
@@ -275,7 +284,7 @@ class TimelineTab:
                     "y": viser.uplot.Scale(auto=False, range=(lo - 0.5, hi + 0.5)),
                 },
                 axes=(
-                    viser.uplot.Axis(),
+                    viser.uplot.Axis(label=lanes.x_label),
                     viser.uplot.Axis(label="robot", incrs=(1.0,), space=8, grid={"show": False}),
                 ),
                 legend=viser.uplot.Legend(show=False),

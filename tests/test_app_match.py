@@ -448,3 +448,21 @@ def test_the_ball_in_play_is_tracked_in_match_time(app: App) -> None:
     app.work()
     info = app.session.play_tracker.info
     assert info is not None and not info.state.in_play and info.since == pytest.approx(53.0)
+
+
+def test_the_timeline_reads_in_match_time(app: App) -> None:
+    p = player(app)
+    p.seek(30.0)
+    app.work()
+    p.play()
+    for _ in range(30):  # one second of the match
+        app.work(dt=1 / 30)
+    p.pause()
+    tl = app.panels.timeline
+    tl.redraw()
+    times = [rec.time for rec in app.session.history]
+    assert times[-1] == pytest.approx(31.0)
+    assert tl.scores_plot.axes[0].get("label") == "time (s)"
+    x = tl.scores_plot.data[0]
+    assert list(x) == pytest.approx(times)  # seconds of the match, not frame numbers
+    assert tl.roles_plot is not None and tl.roles_plot.data[0][-1] == pytest.approx(31.0)

@@ -129,9 +129,11 @@ def test_timeline_series() -> None:
     frames = list(s.history)
     sc = score_series(frames, "us", 0.15)
     assert len(sc.x) == 16
+    assert sc.x_label == "time (s)" and list(sc.x) == pytest.approx([k * 0.5 for k in range(16)])
     assert np.all(sc.band == pytest.approx(sc.optimal + 0.15))
     assert np.all(sc.held[~np.isnan(sc.held)] >= sc.optimal[~np.isnan(sc.held)] - 1e-9)
     lanes = role_lanes(frames, "us")
+    assert lanes.x_label == "time (s)" and list(lanes.x) == list(sc.x)
     assert lanes.robots == sorted(r.id for r in scenario.world.us.robots)
     assert sum(lanes.changes.values()) > 0
     # One lane per robot, at y = its id, one series per role it had: every frame's role is
@@ -148,6 +150,19 @@ def test_timeline_series() -> None:
     assert {(rid, role) for rid, role, _ in lanes.series} == {
         (rid, role) for rec in frames for rid, role in rec.teams["us"].roles.items()
     }
+    # Played back to the start again, the sequence's clock runs back: frame numbers then.
+    s.seek(0.0)
+    s.step()
+    assert score_series(list(s.history), "us", 0.15).x_label == "frame"
+
+
+def test_the_timeline_numbers_frames_of_edits_on_a_still_board() -> None:
+    s = Session(default_world(), playbook=rules.load_playbook())
+    for k in range(4):
+        s.move(Entity("ball"), Vec(0.2 * k, 0.1))
+        s.step()
+    sc = score_series(list(s.history), "us", 0.15)
+    assert sc.x_label == "frame" and list(sc.x) == [f.index for f in s.history]
 
 
 def test_build_session_defaults_to_the_shipped_playbook_and_fig6() -> None:
