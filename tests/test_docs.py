@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import argparse
 import re
 
 import pytest
+from rolecall.app.cli import build_parser
 from rolecall.rules import Planner, RuleError, parse_playbook, parse_scenario
 from rolecall.rules.check import compare
 from rolecall.rules.library import FUNCTIONS
@@ -36,3 +38,28 @@ def test_the_documented_error_format_is_what_coaches_get() -> None:
         parse_playbook(text, filename="my.yaml")
     pattern = r"my\.yaml:\d+:\d+: unknown role 'markr' \(did you mean 'marker'\?\)"
     assert re.match(pattern, str(info.value))
+
+
+def test_every_command_line_option_is_in_the_readme_table() -> None:
+    """Each option of each subcommand appears in a row of the README's *Command line* table."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    table = readme.split("## Command line")[1].split("\n## ")[0]
+    subparsers = next(
+        a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)
+    )
+    missing = []
+    for name, sub in subparsers.choices.items():
+        cells = [
+            re.split(r"(?<!\\)\|", line)[1]
+            for line in table.splitlines()
+            if f"`rolecall {name}" in line
+        ]
+        assert cells, f"no row for rolecall {name}"
+        for action in sub._actions:
+            options = [o for o in action.option_strings if o not in ("-h", "--help")]
+            written = (
+                re.search(re.escape(o) + r"(?![\w-])", cell) for o in options for cell in cells
+            )
+            if options and not any(written):
+                missing.append(f"rolecall {name} {options[-1]}")
+    assert not missing, f"not in the README's command table: {missing}"
