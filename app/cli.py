@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import errno
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -91,7 +92,7 @@ def _serve_games(args: argparse.Namespace) -> dict[str, Any]:
         raise ValueError("--scenario cannot be used with --log or --live")
     if live_flags and not args.live:
         raise ValueError(f"--{live_flags[0]} needs --live")
-    if (args.source != "auto" or args.rate is not None or args.at) and not args.log:
+    if (args.source != "auto" or args.rate is not None or args.at is not None) and not args.log:
         raise ValueError("--source, --rate and --at need --log")
     if args.us is not None and not (args.log or args.live):
         raise ValueError("--us needs --log or --live")
@@ -99,7 +100,7 @@ def _serve_games(args: argparse.Namespace) -> dict[str, Any]:
         match: dict[str, object] = {"us": args.us or "yellow", "source": args.source}
         if args.rate is not None:
             match["rate"] = args.rate
-        if args.at:
+        if args.at is not None:
             match["at"] = args.at
         return {"log": Path(args.log), "match": match}
     if args.live:
@@ -472,7 +473,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="with --log: frames per second of match time analysed (default 30)",
     )
     g.add_argument(
-        "--at", type=_log_time, default=0.0, metavar="T", help="with --log: open at T (m:ss)"
+        "--at",
+        type=_log_time,
+        default=None,
+        metavar="T",
+        help="with --log: open at T (m:ss; default: the first robots seen)",
     )
     g.add_argument(
         "--live",
@@ -647,6 +652,12 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args))
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:
+        # The reader went away (``rolecall check -v | head``): stop quietly, as other
+        # command-line tools do; Python's own flush at exit must not fail again.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141  # 128 + SIGPIPE, the shell's code for it
 
 
 if __name__ == "__main__":

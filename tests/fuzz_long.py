@@ -50,7 +50,7 @@ def campaign(
     name: str, strategy: st.SearchStrategy[Any], check: Callable[[Any], str], n: int
 ) -> None:
     counts: Counter[str] = Counter()
-    slowest = [0.0, ""]
+    slowest: list[Any] = [0.0, None]
 
     @settings(
         max_examples=n,
@@ -64,7 +64,7 @@ def campaign(
         counts[check(value)] += 1
         dt = time.perf_counter() - t0
         if dt > slowest[0]:
-            slowest[0], slowest[1] = dt, repr(value)[:80]
+            slowest[0], slowest[1] = dt, value
 
     t0 = time.perf_counter()
     run()
@@ -73,6 +73,14 @@ def campaign(
         f"{name:<34}{total:>8,} inputs  {counts['ok']:>7,} ok  {counts['error']:>7,} RuleError"
         f"  slowest {slowest[0] * 1000:6.1f} ms  ({time.perf_counter() - t0:5.0f} s)"
     )
+    if slowest[1] is not None:
+        # Timed again: a pause of the machine shows as a slowest input that re-runs fast.
+        again = []
+        for _ in range(3):
+            t1 = time.perf_counter()
+            check(slowest[1])
+            again.append(time.perf_counter() - t1)
+        print(f"{'':<34}slowest input, re-run {min(again) * 1000:.1f} ms: {repr(slowest[1])[:100]}")
 
 
 def fuzz(n: int) -> None:

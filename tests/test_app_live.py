@@ -180,12 +180,25 @@ def test_serve_flags_are_checked(capsys: pytest.CaptureFixture[str]) -> None:
         (["serve", "--live", "--us", "TIGERs"], "a colour"),
         (["serve", "--live", "--vision", "none"], "needs --tracker"),
         (["serve", "--rate", "60"], "need --log"),
+        (["serve", "--at", "0"], "need --log"),
         (["serve", "--us", "blue"], "--us needs --log or --live"),
         (["serve", "--log", "x.log", "--scenario", "s.yaml"], "--scenario cannot"),
     ]
     for argv, message in cases:
         assert main(argv) == 1, argv
         assert message in capsys.readouterr().err, argv
+
+
+def test_serve_log_opens_where_at_says_even_at_zero() -> None:
+    from rolecall.app.cli import _serve_games, build_parser
+
+    def match(*flags: str) -> dict[str, object]:
+        got = _serve_games(build_parser().parse_args(["serve", "--log", "x.log", *flags]))
+        return dict(got["match"])
+
+    assert "at" not in match()  # no --at: the first robots the log shows
+    assert match("--at", "0")["at"] == 0.0  # 0:00 is a time like any other
+    assert match("--at", "1:05")["at"] == 65.0
 
 
 def test_the_endpoint_flags_make_what_the_feed_takes() -> None:

@@ -371,3 +371,23 @@ def test_lint_reports_a_string_argument_with_line_and_column(tmp_path: Path) -> 
         "(in situation 'corner', task 1 (defender); on "
     ), lines
     assert lines[-1].startswith("1 error, 0 notes")
+
+
+def test_a_reader_that_goes_away_ends_the_output_quietly() -> None:
+    import os
+
+    scenarios = Path(__file__).resolve().parents[1] / "static" / "scenarios"
+    read_end, write_end = os.pipe()
+    os.close(read_end)  # like `| head -1` once it has its line: nobody reads any more
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-m", "rolecall", "check", "-v", str(scenarios)],
+            stdout=write_end,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=120,
+        )
+    finally:
+        os.close(write_end)
+    assert "Traceback" not in proc.stderr and "BrokenPipeError" not in proc.stderr, proc.stderr
+    assert proc.returncode == 141  # 128 + SIGPIPE, as the shell reports a reader gone
