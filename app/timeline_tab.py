@@ -16,10 +16,11 @@ import numpy as np
 import viser
 import viser.uplot
 
+from .charts import Shape, SwapPlot
 from .history import Frame
 from .readout import TEAM_TITLES, score_text
 from .session import Session
-from .timeline import RoleLanes, role_lanes, score_series
+from .timeline import FRAME_LABEL, RoleLanes, role_lanes, score_series
 from .widgets import Follower, TabActions, page, set_value
 from .world_edits import TeamName
 
@@ -32,12 +33,77 @@ LANE_WIDTH = 9.0
 """Thickness of a robot's lane in the role chart, CSS pixels."""
 
 
+def scores_shape(x_label: str, unit: str) -> Shape:
+    """The score chart's options: x read as ``x_label``, scores in ``unit`` (m or s)."""
+    return {
+        "series": (
+            viser.uplot.Series(label=x_label),
+            viser.uplot.Series(label="optimal", stroke="#1f77b4", width=1.5),
+            viser.uplot.Series(label="optimal+margin", stroke="#9ecae1", width=1),
+            viser.uplot.Series(label="held", stroke="#d62728", width=2),
+            viser.uplot.Series(
+                label="switched",
+                scale="ev",
+                stroke="#2ca02c",
+                width=0,
+                points=viser.uplot.Series_Points(show=True, size=8, fill="#2ca02c"),
+            ),
+            viser.uplot.Series(
+                label="held back",
+                scale="ev",
+                stroke="#ff7f0e",
+                width=0,
+                points=viser.uplot.Series_Points(show=True, size=6, fill="#ff7f0e"),
+            ),
+        ),
+        "title": f"Bottleneck ({unit})",
+        "bands": (viser.uplot.Band(series=(2, 1), fill="rgba(31,119,180,0.12)"),),
+        # Markers live on their own fixed scale: NaN (no marker) must not reach an
+        # auto-ranged scale, where uPlot would lose the range.
+        "scales": {
+            "x": viser.uplot.Scale(time=False),
+            "y": viser.uplot.Scale(auto=True),
+            "ev": viser.uplot.Scale(auto=False, range=(0.0, 1.0)),
+        },
+        "axes": (viser.uplot.Axis(label=x_label), viser.uplot.Axis()),
+        "aspect": 1.6,
+    }
+
+
+def lanes_shape(lanes: RoleLanes, colors: dict[str, str]) -> Shape:
+    """The role chart's options: one lane per robot (at y = its id), in each role's colour."""
+    series = [viser.uplot.Series(label=lanes.x_label)] + [
+        viser.uplot.Series(
+            label=f"{rid}: {role}",
+            stroke=colors.get(role, IDLE_COLOR),
+            width=LANE_WIDTH,
+            spanGaps=False,
+        )
+        for rid, role, _ in lanes.series
+    ]
+    lo, hi = min(lanes.robots), max(lanes.robots)
+    return {
+        "series": tuple(series),
+        "title": "Role of each robot",
+        "scales": {
+            "x": viser.uplot.Scale(time=False),
+            "y": viser.uplot.Scale(auto=False, range=(lo - 0.5, hi + 0.5)),
+        },
+        "axes": (
+            viser.uplot.Axis(label=lanes.x_label),
+            viser.uplot.Axis(label="robot", incrs=(1.0,), space=8, grid={"show": False}),
+        ),
+        "legend": viser.uplot.Legend(show=False),
+        "aspect": max(1.2, 4.0 - 0.2 * len(lanes.robots)),
+    }
+
+
 class TimelineTab:
     """Controls and charts of the *Timeline* tab (create it inside the tab's ``with`` block).
 
     Args:
         gui: The server's GUI.
-        tab: The tab itself (charts whose series change are made again inside it).
+        tab: The tab itself (the role chart is made inside it once there are lanes).
         session: The board's state.
         actions: Callbacks into the app.
     """
@@ -55,42 +121,12 @@ class TimelineTab:
             f"Margin ({unit})", min=0.0, max=2.0, step=0.01, initial_value=round(s.margin, 2)
         )
         self.hysteresis = gui.add_checkbox("Hysteresis", initial_value=s.hysteresis)
-        self.scores_plot = gui.add_uplot(
+        self._scores = SwapPlot(
+            gui,
             (np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)),
-            (
-                viser.uplot.Series(label="frame"),
-                viser.uplot.Series(label="optimal", stroke="#1f77b4", width=1.5),
-                viser.uplot.Series(label="optimal+margin", stroke="#9ecae1", width=1),
-                viser.uplot.Series(label="held", stroke="#d62728", width=2),
-                viser.uplot.Series(
-                    label="switched",
-                    scale="ev",
-                    stroke="#2ca02c",
-                    width=0,
-                    points=viser.uplot.Series_Points(show=True, size=8, fill="#2ca02c"),
-                ),
-                viser.uplot.Series(
-                    label="held back",
-                    scale="ev",
-                    stroke="#ff7f0e",
-                    width=0,
-                    points=viser.uplot.Series_Points(show=True, size=6, fill="#ff7f0e"),
-                ),
-            ),
-            title=f"Bottleneck ({unit})",
-            bands=(viser.uplot.Band(series=(2, 1), fill="rgba(31,119,180,0.12)"),),
-            # Markers live on their own fixed scale: NaN (no marker) must not reach an
-            # auto-ranged scale, where uPlot would lose the range.
-            scales={
-                "x": viser.uplot.Scale(time=False),
-                "y": viser.uplot.Scale(auto=True),
-                "ev": viser.uplot.Scale(auto=False, range=(0.0, 1.0)),
-            },
-            aspect=1.6,
+            scores_shape(FRAME_LABEL, unit),
         )
-        self._scores_x_label = ""
-        self.roles_plot: viser.GuiUplotHandle | None = None
-        self._roles_plot_keys: tuple[object, ...] = ()
+        self._roles: SwapPlot | None = None
         self._drawn_at = -math.inf
         self.stale = False
         self.text = gui.add_markdown("")
@@ -112,6 +148,16 @@ class TimelineTab:
         )
         self._follow = Follower(self.time)
         self._bind()
+
+    @property
+    def scores_plot(self) -> viser.GuiUplotHandle:
+        """The score chart the page shows."""
+        return self._scores.handle
+
+    @property
+    def roles_plot(self) -> viser.GuiUplotHandle | None:
+        """The role chart the page shows (None before the first lanes)."""
+        return None if self._roles is None else self._roles.handle
 
     def _bind(self) -> None:
         s, act = self.session, self.actions
@@ -182,7 +228,7 @@ class TimelineTab:
         set_value(self.margin, round(self.session.margin, 2))
         if self.margin.label != f"Margin ({unit})":
             self.margin.label = f"Margin ({unit})"
-            self.scores_plot.title = f"Bottleneck ({unit})"
+            self._scores.reshape(title=f"Bottleneck ({unit})")
 
     # -- per frame --------------------------------------------------------------------------
 
@@ -216,17 +262,13 @@ class TimelineTab:
         # cost:) are not plotted, and the text says so.
         scored = [f for f in frames if team in f.teams and f.teams[team].cost_unit == unit]
         other = len(rows) - len(scored)
-        title = f"Bottleneck ({unit})"
-        if self.scores_plot.title != title:
-            self.scores_plot.title = title
         sc = score_series(scored, team, s.margin)
-        if sc.x_label != self._scores_x_label:
-            self._scores_x_label = sc.x_label
-            self.scores_plot.axes = (viser.uplot.Axis(label=sc.x_label), viser.uplot.Axis())
-            rest = self.scores_plot.series[1:]
-            self.scores_plot.series = (viser.uplot.Series(label=sc.x_label), *rest)
+        shape = scores_shape(sc.x_label, unit)
         if len(sc.x) >= 2:
-            self.scores_plot.data = (sc.x, sc.optimal, sc.band, sc.held, sc.switched, sc.held_back)
+            data = (sc.x, sc.optimal, sc.band, sc.held, sc.switched, sc.held_back)
+            self._scores.show(data, shape)
+        elif shape != self._scores.shape:
+            self._scores.reshape(**shape)
         lanes = role_lanes(frames, team)
         colors = {name: role.color for name, role in s.playbook.roles.items()}
         if len(lanes.x) >= 2 and lanes.series:
@@ -257,41 +299,14 @@ class TimelineTab:
 
     def _draw_lanes(self, lanes: RoleLanes, colors: dict[str, str]) -> None:
         """The role chart: one lane per robot (at y = its id), in the colour of each role."""
-        lane_keys = tuple(
-            (rid, role, colors.get(role, IDLE_COLOR)) for rid, role, _ in lanes.series
-        )
-        keys = (lanes.x_label, lane_keys)
         data = (lanes.x, *(v for _, _, v in lanes.series))
-        if self.roles_plot is not None and keys == self._roles_plot_keys:
-            self.roles_plot.data = data
-            return
-        if self.roles_plot is not None:
-            self.roles_plot.remove()
-        series = [viser.uplot.Series(label=lanes.x_label)] + [
-            viser.uplot.Series(
-                label=f"{rid}: {role}", stroke=color, width=LANE_WIDTH, spanGaps=False
-            )
-            for rid, role, color in lane_keys
-        ]
-        lo, hi = min(lanes.robots), max(lanes.robots)
-        with self.tab:
-            self.roles_plot = self.gui.add_uplot(
-                data,
-                tuple(series),
-                title="Role of each robot",
-                scales={
-                    "x": viser.uplot.Scale(time=False),
-                    "y": viser.uplot.Scale(auto=False, range=(lo - 0.5, hi + 0.5)),
-                },
-                axes=(
-                    viser.uplot.Axis(label=lanes.x_label),
-                    viser.uplot.Axis(label="robot", incrs=(1.0,), space=8, grid={"show": False}),
-                ),
-                legend=viser.uplot.Legend(show=False),
-                aspect=max(1.2, 4.0 - 0.2 * len(lanes.robots)),
-                order=self.text.order - 0.01,
-            )
-        self._roles_plot_keys = keys
+        shape = lanes_shape(lanes, colors)
+        if self._roles is None:
+            with self.tab:
+                self._roles = SwapPlot(
+                    self.gui, data, shape, order=self.text.order - 0.01, shown=False
+                )
+        self._roles.show(data, shape)
 
 
 __all__ = ["TIMELINE_PERIOD_S", "TimelineTab"]
