@@ -156,6 +156,8 @@ class RulesTab:
     def _error(self, client: viser.ClientHandle | None, title: str, err: RuleError) -> None:
         """Notification (short file name, line, column, message) plus the full text below."""
         self._show_status(err)
+        # The rules as they are now have this error: earlier rules errors are stale.
+        self.actions.notices.clear_errors("rules")
         self.actions.notices.notify(client, title, short_error(err), error=True, topic="rules")
 
     def _changed(self, client: viser.ClientHandle | None = None) -> None:

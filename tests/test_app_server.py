@@ -632,6 +632,26 @@ def test_another_pages_edit_is_announced_and_undo_takes_back_your_own(app: App) 
     two.close()
 
 
+def test_a_new_rule_error_replaces_the_one_it_makes_stale(app: App) -> None:
+    """Two broken Applies in a row: the page shows the second error only, not both."""
+    page = open_page(app)
+    wait_until(lambda: len(app.presence.pages) == 1, "the page")
+    page.set("Playbook", "roles: [")
+    wait_until(lambda: app.panels.rules.editor.value == "roles: [", "the broken text")
+    page.click("Rules", "apply")
+    first = page.note("Rules not applied")
+    assert "YAML" in first
+    seen = len(page.notes)
+    broken = app.session.rules_text.replace("role: keeper", "role: goalie_x", 1)
+    page.set("Playbook", broken)
+    wait_until(lambda: app.panels.rules.editor.value == broken, "the second broken text")
+    page.click("Rules", "apply")
+    assert "unknown role 'goalie_x'" in page.note("Rules not applied", since=seen)
+    wait_until(lambda: page.removed_notes >= 1, "the first error to be removed")
+    assert app.notices.errors_shown("rules") == 1
+    page.close()
+
+
 def test_stale_rule_errors_clear_after_a_good_apply(app: App) -> None:
     page = open_page(app)
     wait_until(lambda: len(app.presence.pages) == 1, "the page")
