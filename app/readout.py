@@ -88,13 +88,16 @@ def analysis_markdown(
     if frame is None:
         return "Waiting for the first frame…"
     parts = [play_markdown(play)] if play is not None else []
+    if frame.errors:  # first: they are why robots below stand idle
+        parts.append(
+            "**Rule errors** (tasks they stop are missing below)  \n"
+            + "  \n".join(f"`{e}`" for e in frame.errors)
+        )
     for team in view:
         result = frame.results.get(team)
         if result is not None:
             parts.append(team_markdown(team, result, role_colors))
             parts.append(rulebook_markdown(result))
-    if frame.errors:
-        parts.append("**Rule errors**  \n" + "  \n".join(f"`{e}`" for e in frame.errors))
     timing = f"analysis {frame.analysis_ms:.1f} ms"
     if frame_ms is not None:
         timing = f"frame {frame_ms:.1f} ms · " + timing

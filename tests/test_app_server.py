@@ -117,6 +117,26 @@ def test_overlay_and_markdown_from_a_real_frame() -> None:
     assert "keeper" in role_legend(pb.roles)
 
 
+def test_rule_errors_come_first_in_the_read_out() -> None:
+    """A task that fails at run time leaves robots idle: the reason is read first, not last."""
+    scenario = rules.load_scenario(
+        Path(__file__).resolve().parents[1] / "static" / "scenarios" / "fig6_sequence.yaml"
+    )
+    text = rules.default_playbook_text().replace(
+        "toward(ball.pos, our_goal, 0.65)", "toward(ball.pos, our_goal, '0.15')", 1
+    )
+    assert "'0.15'" in text
+    pb = rules.parse_playbook(text, filename="playbook.yaml")
+    s = Session(scenario.world, playbook=pb, scenario=scenario)
+    s.set_view("both")
+    frame = s.step()
+    assert frame.results["us"].situation == "defend_free_kick" and frame.errors
+    colors = {n: r.color for n, r in pb.roles.items()}
+    md = analysis_markdown(frame, view=("us", "them"), role_colors=colors)
+    assert "expected a number for 'd'" in md and "playbook.yaml:" in md
+    assert md.index("Rule errors") < md.index("**Ours** situation"), md
+
+
 def test_timeline_series() -> None:
     scenario = rules.load_scenario(
         Path(__file__).resolve().parents[1] / "static" / "scenarios" / "fig6_sequence.yaml"
