@@ -438,9 +438,7 @@ def _plus_constant(k: float, left: bool, lfn: Fn, rfn: Fn, loc: Location) -> Fn:
     return plus_right
 
 
-def _with_constant(
-    op: Any, fast: Any, k: float, left: bool, lfn: Fn, rfn: Fn, loc: Location
-) -> Fn:
+def _with_constant(op: Any, fast: Any, k: float, left: bool, lfn: Fn, rfn: Fn, loc: Location) -> Fn:
     """The closure of ``k - x``/``k * x`` (``left``) or ``x - k``/``x * k``, ``k`` a number
     constant: compile_bin_op's arithmetic closure without the call for the constant."""
     if left:
