@@ -182,7 +182,10 @@ def held_summary(team: TeamName, result: FrameResult) -> str | None:
         if best != key:
             now = role_of.get(key, key)
             optimum = "no task" if best is None else role_of.get(best, best)
-            parts.append(f"robot {rid} {now} (optimum: {optimum})")
+            if optimum == now:  # the same role, another task: name the tasks
+                parts.append(f"robot {rid} {now}, task {key} (optimum: task {best})")
+            else:
+                parts.append(f"robot {rid} {now} (optimum: {optimum})")
     return f"{TEAM_TITLES[team]}: hysteresis held " + ", ".join(parts)
 
 

@@ -67,6 +67,29 @@ def test_the_board_holds_a_non_optimal_assignment(held: Session) -> None:
     assert (alone.roles[4], alone.roles[5]) == ("defender", "clearer")
 
 
+def test_the_held_note_names_the_tasks_when_the_roles_are_the_same(held: Session) -> None:
+    """Two defenders held on each other's task: the note says which task, not 'defender
+    (optimum: defender)'."""
+    import dataclasses
+
+    from rolecall.app.export import held_summary
+
+    r = shown(held)
+    keys = [t.key for t in r.tasks if t.role == r.roles[5]]
+    assert len(keys) == 1
+    other = dataclasses.replace(next(t for t in r.tasks if t.key == keys[0]), key="x.2")
+    swapped = dataclasses.replace(
+        r,
+        tasks=(*r.tasks, other),
+        assignment={**r.assignment, 5: keys[0], 1: "x.2"},
+        optimal_assignment={**r.optimal_assignment, 5: "x.2", 1: keys[0]},
+    )
+    note = held_summary("us", swapped)
+    assert note is not None
+    assert f"robot 5 {r.roles[5]}, task {keys[0]} (optimum: task x.2)" in note, note
+    assert "robot 4 clearer (optimum: defender)" in note
+
+
 def test_saved_test_expects_the_roles_shown_and_check_passes(
     held: Session, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
