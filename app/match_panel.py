@@ -27,6 +27,7 @@ from .match_source import (
     stage_text,
 )
 from .places import NameRefused, Places
+from .rules_file import check_hint
 from .session import Session
 from .widgets import Follower, TabActions, set_value
 
@@ -273,7 +274,7 @@ class MatchPanel:
             client.send_file_download(path.name, cut.text.encode("utf-8"))
         what = "stretch" if stretch else "moment"
         hint = (
-            f"run: rolecall check --rules {s.rules_path} {path}"
+            check_hint(s.rules, path)
             if self.cut_expect.value
             else "a scenario without expect: (load it with --scenario)"
         )

@@ -164,4 +164,21 @@ class RulesFile:
         self.watched = True
 
 
-__all__ = ["MAX_RULES_BYTES", "RulesFile", "mtime"]
+def check_hint(rules: RulesFile, test: Path, *, names_rules: bool = False) -> str:
+    """How to run ``test`` with ``rolecall check`` against the rules that run now.
+
+    ``names_rules``: the test names its rules file (``rules:``), so no ``--rules`` is needed.
+    The shipped playbook, unchanged, needs no ``--rules`` either (its Save path may not exist);
+    rules not saved must be saved first.
+    """
+    if not rules.saved:
+        return (
+            "the rules that run are not saved: save them first, "
+            f"then run: rolecall check --rules {rules.path} {test}"
+        )
+    if names_rules or rules.saved_text is None:
+        return f"run: rolecall check {test}"
+    return f"run: rolecall check --rules {rules.path} {test}"
+
+
+__all__ = ["MAX_RULES_BYTES", "RulesFile", "check_hint", "mtime"]

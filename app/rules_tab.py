@@ -26,6 +26,7 @@ from .guard import MAX_UPLOAD
 from .lint_runner import LintResult, LintRunner
 from .places import NameRefused
 from .readout import finding_line, lint_counts, lint_markdown, rules_status
+from .rules_file import check_hint
 from .session import Session, unique_test_path
 from .widgets import TabActions, set_value
 
@@ -429,15 +430,7 @@ class RulesTab:
 
         ``names_rules``: the test names its rules file (``rules:``), so no ``--rules`` is needed.
         """
-        rules = self.session.rules
-        if not rules.saved:
-            return (
-                "the rules that run are not saved: save them first, "
-                f"then run: rolecall check --rules {rules.path} {test}"
-            )
-        if names_rules or rules.saved_text is None:
-            return f"run: rolecall check {test}"
-        return f"run: rolecall check --rules {rules.path} {test}"
+        return check_hint(self.session.rules, test, names_rules=names_rules)
 
 
 __all__ = ["EDITOR_CSS", "RulesTab", "looks_like_scenario", "short_error"]

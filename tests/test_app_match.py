@@ -466,3 +466,28 @@ def test_the_timeline_reads_in_match_time(app: App) -> None:
     x = tl.scores_plot.data[0]
     assert list(x) == pytest.approx(times)  # seconds of the match, not frame numbers
     assert tl.roles_plot is not None and tl.roles_plot.data[0][-1] == pytest.approx(31.0)
+
+
+def test_a_cut_tells_a_check_command_that_runs(
+    match_log: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """On the shipped playbook there is no rules file: the notice must not name one."""
+    from rolecall.app.cli import main as rolecall
+
+    monkeypatch.chdir(tmp_path)  # Save would write ./playbook.yaml, which does not exist
+    app = serve(tests=tmp_path / "t", port=0, block=False, worker=False, log=match_log)
+    try:
+        assert isinstance(app.source, MatchPlayer) and app.source.wait_ready()
+        app.work()
+        said: list[str] = []
+        monkeypatch.setattr(app.notices, "notify", lambda c, title, body, **k: said.append(body))
+        player(app).seek(53.5)
+        app.work()
+        cut = app.match_panel.save_cut(stretch=False)  # type: ignore[attr-defined]
+        assert cut is not None
+        (body,) = said
+        command = body.split("run: ", 1)[1].rstrip(")").split()
+        assert command[:2] == ["rolecall", "check"] and command[-1] == str(cut), body
+        assert rolecall(command[1:]) == 0, body
+    finally:
+        app.stop()
