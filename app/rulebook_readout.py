@@ -6,6 +6,8 @@ in the *Analysis* read-out under each team's tasks.
 
 from __future__ import annotations
 
+import re
+
 from ..rules import FrameResult
 from ..rules.rulebook import RULES, spoken
 from .rulebook_style import VIOLATION_HEX, drawn_zones
@@ -14,10 +16,21 @@ MAX_ROWS = 12
 """Rows of a table shown at most (the rest are counted)."""
 
 
-def rule_title(name: str) -> str:
-    """A rule's few words (``0.5 m from the ball``), or its name when unknown."""
+_WHOSE = {"our": "their", "their": "our"}
+
+
+def rule_title(name: str, team: str = "us") -> str:
+    """A rule's few words (``0.5 m from the ball``), or its name when unknown.
+
+    The rulebook speaks for the team it checks; the panel always speaks for the coach's team,
+    so under ``team="them"`` "our" and "their" trade places (their robots keep 0.2 m from
+    *our* defence area), as the command in the same line (``their free kick``) does.
+    """
     rule = RULES.get(name)
-    return rule.title if rule is not None else name
+    title = rule.title if rule is not None else name
+    if team != "them":
+        return title
+    return re.sub(r"\b(our|their)\b", lambda m: _WHOSE[m.group(1)], title)
 
 
 def _robot(rid: int | None) -> str:
@@ -40,7 +53,7 @@ def rulebook_markdown(result: FrameResult) -> str:
     """
     play = result.play
     command = (play.rules_for or play.command) if play is not None else None
-    titles = [rule_title(z.rule) for z in drawn_zones(result.zones)]
+    titles = [rule_title(z.rule, result.team) for z in drawn_zones(result.zones)]
     titles = list(dict.fromkeys(titles))
     where = f" ({spoken(command)})" if command and play is not None and not play.in_play else ""
     head = f"Zones{where}: " + (", ".join(titles) if titles else "none")
@@ -52,7 +65,7 @@ def rulebook_markdown(result: FrameResult) -> str:
         ]
         for v in result.violations[:MAX_ROWS]:
             rows.append(
-                f"| **{rule_title(v.rule)}** | {_robot(v.robot)} | `{v.key or '–'}` | "
+                f"| **{rule_title(v.rule, result.team)}** | {_robot(v.robot)} | `{v.key or '–'}` | "
                 f"{v.distance:.2f} m |"
             )
         n = len(result.violations)
@@ -66,7 +79,7 @@ def rulebook_markdown(result: FrameResult) -> str:
         out.append(
             "**Still illegal after moving** (no legal point nearby): "
             + "; ".join(
-                f"`{v.key or '–'}` robot {_robot(v.robot)}: {rule_title(v.rule)}"
+                f"`{v.key or '–'}` robot {_robot(v.robot)}: {rule_title(v.rule, result.team)}"
                 for v in result.unresolved[:MAX_ROWS]
             )
         )
@@ -75,7 +88,7 @@ def rulebook_markdown(result: FrameResult) -> str:
     if moved:
         rows = ["| moved | robot | by | because |", "|---|---|---|---|"]
         for m in moved[:MAX_ROWS]:
-            why = ", ".join(rule_title(r) for r in m.rules) or "–"
+            why = ", ".join(rule_title(r, result.team) for r in m.rules) or "–"
             rows.append(
                 f"| `{m.key}` | {_robot(m.robot)} | {m.coach.dist(m.point):.2f} m | {why} |"
             )

@@ -245,6 +245,22 @@ def test_the_panel_names_rule_robot_task_and_distance(close: rules.Playbook) -> 
     assert text in full
 
 
+def test_their_read_out_names_the_areas_as_the_coach_does(shipped: rules.Playbook) -> None:
+    """Under *Theirs*, "their defence area" must still mean the opponents' (at +x), as in
+    the heading "Zones (their free kick)", not the analysed team's opponents' (ours)."""
+    s = Session(default_world("division_b"), playbook=shipped)
+    s.set_view("both")
+    s.set_referee("direct_free_them")
+    frame = s.step()
+    ours = rulebook_markdown(frame.results["us"])
+    theirs = rulebook_markdown(frame.results["them"])
+    assert ours.startswith("Zones (their free kick): 0.5 m from the ball, ")
+    assert "0.2 m from their defence area" in ours and "outside our defence area" in ours
+    assert theirs.startswith("Zones (their free kick): ")
+    assert "0.2 m from our defence area" in theirs, theirs
+    assert "outside their defence area" in theirs, theirs
+
+
 def test_a_legal_frame_says_so(shipped: rules.Playbook) -> None:
     text = rulebook_markdown(frame_at(shipped, "direct_free_them").results["us"])
     assert "Every point keeps the SSL rules." in text and "breaks" not in text
