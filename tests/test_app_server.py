@@ -117,6 +117,26 @@ def test_overlay_and_markdown_from_a_real_frame() -> None:
     assert "keeper" in role_legend(pb.roles)
 
 
+def test_rule_errors_come_first_in_the_read_out() -> None:
+    """A task that fails at run time leaves robots idle: the reason is read first, not last."""
+    scenario = rules.load_scenario(
+        Path(__file__).resolve().parents[1] / "static" / "scenarios" / "fig6_sequence.yaml"
+    )
+    text = rules.default_playbook_text().replace(
+        "toward(ball.pos, our_goal, 0.65)", "toward(ball.pos, our_goal, '0.15')", 1
+    )
+    assert "'0.15'" in text
+    pb = rules.parse_playbook(text, filename="playbook.yaml")
+    s = Session(scenario.world, playbook=pb, scenario=scenario)
+    s.set_view("both")
+    frame = s.step()
+    assert frame.results["us"].situation == "defend_free_kick" and frame.errors
+    colors = {n: r.color for n, r in pb.roles.items()}
+    md = analysis_markdown(frame, view=("us", "them"), role_colors=colors)
+    assert "expected a number for 'd'" in md and "playbook.yaml:" in md
+    assert md.index("Rule errors") < md.index("**Ours** situation"), md
+
+
 def test_timeline_series() -> None:
     scenario = rules.load_scenario(
         Path(__file__).resolve().parents[1] / "static" / "scenarios" / "fig6_sequence.yaml"
@@ -630,6 +650,26 @@ def test_another_pages_edit_is_announced_and_undo_takes_back_your_own(app: App) 
     assert s.world.field.name == "division_a", "page 2's later edit stays"
     one.close()
     two.close()
+
+
+def test_a_new_rule_error_replaces_the_one_it_makes_stale(app: App) -> None:
+    """Two broken Applies in a row: the page shows the second error only, not both."""
+    page = open_page(app)
+    wait_until(lambda: len(app.presence.pages) == 1, "the page")
+    page.set("Playbook", "roles: [")
+    wait_until(lambda: app.panels.rules.editor.value == "roles: [", "the broken text")
+    page.click("Rules", "apply")
+    first = page.note("Rules not applied")
+    assert "YAML" in first
+    seen = len(page.notes)
+    broken = app.session.rules_text.replace("role: keeper", "role: goalie_x", 1)
+    page.set("Playbook", broken)
+    wait_until(lambda: app.panels.rules.editor.value == broken, "the second broken text")
+    page.click("Rules", "apply")
+    assert "unknown role 'goalie_x'" in page.note("Rules not applied", since=seen)
+    wait_until(lambda: page.removed_notes >= 1, "the first error to be removed")
+    assert app.notices.errors_shown("rules") == 1
+    page.close()
 
 
 def test_stale_rule_errors_clear_after_a_good_apply(app: App) -> None:
