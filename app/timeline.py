@@ -111,6 +111,31 @@ class RoleLanes:
         """The roles that appear, in order of first appearance in ``series``."""
         return list(dict.fromkeys(role for _, role, _ in self.series))
 
+    def compacted(self) -> RoleLanes:
+        """The same lanes drawn from the frames where a role changes, and no others.
+
+        A lane is flat between changes, so the chart loses nothing: every stretch still runs
+        from its first frame to where the next begins. What goes to the page is a few points
+        per change instead of one per frame for each of the lanes' series (the page redraws
+        the chart while the board plays, and its cost grows with the points).
+        """
+        n = len(self.x)
+        if n <= 2 or not self.series:
+            return self
+        values = np.stack([v for _, _, v in self.series])
+        shown = ~np.isnan(values)
+        # A frame is kept where any series starts or stops, and the frame before it (so a
+        # stretch's last frame and the next one's first are both drawn), with both ends.
+        edge = np.any(shown[:, 1:] != shown[:, :-1], axis=0)
+        keep = np.zeros(n, dtype=bool)
+        keep[0] = keep[-1] = True
+        keep[1:] |= edge
+        keep[:-1] |= edge
+        if keep.all():
+            return self
+        series = [(rid, role, v[keep]) for rid, role, v in self.series]
+        return RoleLanes(self.x[keep], self.robots, series, self.changes, self.x_label)
+
 
 def role_lanes(frames: Iterable[FrameRecord], team: TeamName) -> RoleLanes:
     """The role lanes of ``team``'s robots over ``frames``."""

@@ -703,3 +703,33 @@ def test_rules_with_time_costs_show_seconds(app: App) -> None:
     assert f"bottleneck {frame.results['us'].bottleneck:.2f} s" in app.panels.status.content
     assert app.panels.rules.apply(rules.default_playbook_text()) is None
     assert app.panels.timeline.margin.label == "Margin (m)"
+
+
+def test_compacted_role_lanes_draw_the_same_stretches_from_fewer_points() -> None:
+    scenario = rules.load_scenario(
+        Path(__file__).resolve().parents[1] / "static" / "scenarios" / "fig6_sequence.yaml"
+    )
+    s = Session(scenario.world, playbook=rules.load_playbook(), scenario=scenario)
+    for k in range(120):
+        s.seek(k * 0.1)
+        s.step()
+    lanes = role_lanes(list(s.history), "us")
+    small = lanes.compacted()
+    assert len(small.x) < len(lanes.x) / 2  # roles change far less often than frames
+
+    def stretches(x: np.ndarray, v: np.ndarray) -> list[tuple[float, float, float]]:
+        """(start x, end x, y) of each run of drawn points, as uPlot draws them."""
+        runs, start = [], None
+        for k in range(len(v) + 1):
+            on = k < len(v) and not np.isnan(v[k])
+            if on and start is None:
+                start = k
+            if not on and start is not None:
+                assert np.all(v[start:k] == v[start]), "a lane is flat within a stretch"
+                runs.append((float(x[start]), float(x[k - 1]), float(v[start])))
+                start = None
+        return runs
+
+    assert [(r, role) for r, role, _ in small.series] == [(r, role) for r, role, _ in lanes.series]
+    for (_, _, big), (_, _, few) in zip(lanes.series, small.series, strict=True):
+        assert stretches(small.x, few) == stretches(lanes.x, big)

@@ -76,8 +76,8 @@ def measure(frames: int = HALF_FRAMES, *, rules: str | None = None) -> list[tupl
                         f"{wall:.1f}",
                         f"{cpu:.1f}",
                         f"{wall / n * 1e6:.0f}",
-                        f"{real / wall:.0f}x",
-                        f"{real / cpu:.0f}x",
+                        f"{real / wall:.1f}x",
+                        f"{real / cpu:.1f}x",
                     )
                 )
         finally:
