@@ -180,13 +180,9 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     from ..rules.check import analyze_records
     from ..rules.scenario import load_scenario
 
-    try:
-        scenario = load_scenario(args.scenario)
-        rules = args.rules or scenario.rules_path
-        playbook = _load_rules(None if rules is None else str(rules))
-    except RuleError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    scenario = load_scenario(args.scenario)
+    rules = args.rules or scenario.rules_path
+    playbook = _load_rules(None if rules is None else str(rules))
     records = analyze_records(scenario, playbook, team=args.team)
     failing = sum(bool(frame.errors) for frame, _ in records)
     if args.json:
@@ -302,11 +298,7 @@ def _add_log_options(p: argparse.ArgumentParser) -> None:
 def cmd_analyze_log(args: argparse.Namespace) -> int:
     from ..rules.sslog.commands import run_analyze
 
-    try:
-        playbook = _load_rules(args.rules)
-    except RuleError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    playbook = _load_rules(args.rules)
     return run_analyze(
         args.log,
         playbook,
@@ -323,11 +315,7 @@ def cmd_analyze_log(args: argparse.Namespace) -> int:
 def cmd_cut(args: argparse.Namespace) -> int:
     from ..rules.sslog.commands import run_cut
 
-    try:
-        playbook = None if args.no_expect else _load_rules(args.rules)
-    except RuleError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    playbook = None if args.no_expect else _load_rules(args.rules)
     return run_cut(
         args.log,
         args.output,
@@ -344,19 +332,15 @@ def cmd_cut(args: argparse.Namespace) -> int:
 def cmd_import_snapshot(args: argparse.Namespace) -> int:
     from ..rules.snapshot import import_snapshot
 
-    try:
-        playbook = None if args.no_expect else _load_rules(args.rules)
-        text = import_snapshot(
-            args.snapshot,
-            us=args.us,
-            field=args.field,
-            yellow_defends=args.yellow_defends,
-            playbook=playbook,
-            team=args.team,
-        )
-    except RuleError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    playbook = None if args.no_expect else _load_rules(args.rules)
+    text = import_snapshot(
+        args.snapshot,
+        us=args.us,
+        field=args.field,
+        yellow_defends=args.yellow_defends,
+        playbook=playbook,
+        team=args.team,
+    )
     from ..rules.scenario import atomic_write
 
     try:
@@ -372,11 +356,7 @@ def cmd_audit(args: argparse.Namespace) -> int:
     from ..rules.audit import DEFAULT_OUTPUT, audit, format_report, print_progress, worst_scenario
     from ..rules.scenario import atomic_write
 
-    try:
-        playbook = _load_rules(args.rules)
-    except RuleError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    playbook = _load_rules(args.rules)
     if args.worlds < 1:
         print("error: --worlds must be at least 1", file=sys.stderr)
         return 2
@@ -652,6 +632,9 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args))
     except KeyboardInterrupt:
         return 130
+    except RuleError as exc:  # rules or a scenario that do not load: a located message
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
     except BrokenPipeError:
         # The reader went away (``rolecall check -v | head``): stop quietly, as other
         # command-line tools do; Python's own flush at exit must not fail again.

@@ -22,7 +22,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections import deque
-from collections.abc import Awaitable, Callable, Hashable, Iterable, Mapping, Sequence
+from collections.abc import Awaitable, Callable, Coroutine, Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -581,40 +581,33 @@ class FieldScene:
 
     # -- input ------------------------------------------------------------------------------
 
-    def _bind(self) -> None:
-        handler = self._on_drag
+    def _piece_drag(
+        self, held: dict[Any, Entity], handler: Callable[[Entity, Any], Awaitable[None]]
+    ) -> Callable[[viser.SceneNodeDragEvent[Any]], Coroutine[Any, Any, None]]:
+        """A drag callback of the pieces: the piece grabbed at ``start`` (kept per client in
+        ``held``) goes to ``handler`` with every event of that drag, ``end`` included."""
 
-        @self.pieces.on_drag
-        async def _(event: viser.SceneNodeDragEvent[Any]) -> None:
+        async def on_event(event: viser.SceneNodeDragEvent[Any]) -> None:
             key = event.client_id
             if event.phase == "start":
                 i = event.instance_index
                 if i is None or not 0 <= i < len(self._entities):
                     return
-                self._dragging[key] = self._entities[i]
-            entity = self._dragging.get(key)
+                held[key] = self._entities[i]
+            entity = held.get(key)
             if event.phase == "end":
-                self._dragging.pop(key, None)
+                held.pop(key, None)
             if entity is not None:
                 await handler(entity, event)
 
+        return on_event
+
+    def _bind(self) -> None:
+        self.pieces.on_drag(self._piece_drag(self._dragging, self._on_drag))
         aim = self._on_velocity_drag
         if aim is not None:
             on_drag: Any = self.pieces.on_drag  # mypy cannot merge viser's overloads here
-
-            @on_drag(modifier="shift")
-            async def _(event: viser.SceneNodeDragEvent[Any]) -> None:
-                key = event.client_id
-                if event.phase == "start":
-                    i = event.instance_index
-                    if i is None or not 0 <= i < len(self._entities):
-                        return
-                    self._aiming[key] = self._entities[i]
-                entity = self._aiming.get(key)
-                if event.phase == "end":
-                    self._aiming.pop(key, None)
-                if entity is not None:
-                    await aim(entity, event)
+            on_drag(modifier="shift")(self._piece_drag(self._aiming, aim))
 
         @self.pieces.on_click
         async def _(event: viser.SceneNodePointerEvent[Any]) -> None:
