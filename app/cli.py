@@ -31,7 +31,7 @@ def _seconds(text: str) -> float:
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
-    from ..rules.sslog.records import LogFormatError
+    from ..rules.sources.records import LogFormatError
     from .server import serve
 
     try:
@@ -62,7 +62,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
 
 def _endpoint(text: str, default: tuple[str, int], interface: str) -> Any:
     """``ADDR:PORT``, ``ADDR`` or ``:PORT`` as a live feed endpoint (``none``: not listened)."""
-    from ..rules.sslog.live import Endpoint
+    from ..rules.sources.live import Endpoint
 
     if text.lower() == "none":
         return None
@@ -104,8 +104,8 @@ def _serve_games(args: argparse.Namespace) -> dict[str, Any]:
             match["at"] = args.at
         return {"log": Path(args.log), "match": match}
     if args.live:
-        from ..rules.sslog.live import REFEREE, TRACKER, VISION
-        from .live_source import LiveOptions
+        from ..rules.sources.live import REFEREE, TRACKER, VISION
+        from .games.live_source import LiveOptions
 
         us = (args.us or "yellow").lower()
         if us not in ("yellow", "blue"):
@@ -129,7 +129,7 @@ def _serve_games(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    from ..rules.check import check_paths
+    from ..rules.testing.check import check_paths
 
     playbook = None
     if args.rules:
@@ -177,8 +177,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if args.scenario is None:
         print("error: analyze needs a SCENARIO file or --log FILE", file=sys.stderr)
         return 2
-    from ..rules.check import analyze_records
     from ..rules.scenario import load_scenario
+    from ..rules.testing.check import analyze_records
 
     scenario = load_scenario(args.scenario)
     rules = args.rules or scenario.rules_path
@@ -249,7 +249,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
 
 def cmd_lint(args: argparse.Namespace) -> int:
-    from ..rules.lint import lint_playbook, sample_worlds
+    from ..rules.testing.lint import lint_playbook, sample_worlds
 
     try:
         playbook = _load_rules(args.rules)
@@ -272,7 +272,7 @@ def cmd_lint(args: argparse.Namespace) -> int:
 
 
 def _log_time(text: str) -> float:
-    from ..rules.sslog.analysis import parse_time
+    from ..rules.review.logs import parse_time
 
     try:
         return parse_time(text)
@@ -296,7 +296,7 @@ def _add_log_options(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_analyze_log(args: argparse.Namespace) -> int:
-    from ..rules.sslog.commands import run_analyze
+    from ..rules.review.commands import run_analyze
 
     playbook = _load_rules(args.rules)
     return run_analyze(
@@ -313,7 +313,7 @@ def cmd_analyze_log(args: argparse.Namespace) -> int:
 
 
 def cmd_cut(args: argparse.Namespace) -> int:
-    from ..rules.sslog.commands import run_cut
+    from ..rules.review.commands import run_cut
 
     playbook = None if args.no_expect else _load_rules(args.rules)
     return run_cut(
@@ -330,7 +330,7 @@ def cmd_cut(args: argparse.Namespace) -> int:
 
 
 def cmd_import_snapshot(args: argparse.Namespace) -> int:
-    from ..rules.snapshot import import_snapshot
+    from ..rules.testing.snapshots import import_snapshot
 
     playbook = None if args.no_expect else _load_rules(args.rules)
     text = import_snapshot(
@@ -353,8 +353,14 @@ def cmd_import_snapshot(args: argparse.Namespace) -> int:
 
 
 def cmd_audit(args: argparse.Namespace) -> int:
-    from ..rules.audit import DEFAULT_OUTPUT, audit, format_report, print_progress, worst_scenario
     from ..rules.scenario import atomic_write
+    from ..rules.testing.audit import (
+        DEFAULT_OUTPUT,
+        audit,
+        format_report,
+        print_progress,
+        worst_scenario,
+    )
 
     playbook = _load_rules(args.rules)
     if args.worlds < 1:
@@ -383,7 +389,7 @@ def cmd_audit(args: argparse.Namespace) -> int:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     if args.browser:
-        from . import browser_bench
+        from .bench import browser as browser_bench
 
         return browser_bench.main(["--seconds", "6", "--drags", "3"] if args.quick else [])
     from ..assign import bench as assign_bench
@@ -392,11 +398,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
     code = assign_bench.main(["--quick"] if args.quick else [])
     print()
     code |= rules_bench.main(["--frames", "100" if args.quick else "400"])
-    from . import board_bench
+    from .bench import board as board_bench
 
     print()
     code |= board_bench.main(["--frames", "60" if args.quick else "200"])
-    from ..rules.sslog import bench as log_bench
+    from ..rules.sources import bench as log_bench
 
     print()
     code |= log_bench.main(["--quick"] if args.quick else [])

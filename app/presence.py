@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import viser
 
-from .session import Session
+from .board.session import Session
 
 ANNOUNCE_S = 3.0
 """How long a notice about another page's edit stays; edits within it update the notice."""

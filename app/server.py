@@ -24,24 +24,24 @@ from typing import Any
 import viser
 
 from ..rules import RuleError, Scenario, Vec, load_playbook, load_scenario, parse_scenario
-from ..rules.sslog.records import open_source
+from ..rules.sources.records import open_source
 from . import guard
+from .board.history import Frame
+from .board.places import Places
+from .board.session import Session
+from .board.velocity import velocity_from_pointer
+from .board.world_edits import Entity, position_of
+from .games.live_panel import attach_live
+from .games.live_source import LiveOptions
+from .games.match_panel import attach_match
+from .games.sources import WorldSource, waiting_world
 from .guard import Access, is_loopback, new_token, valid_token
-from .history import Frame
-from .live_panel import attach_live
-from .live_source import LiveOptions
-from .match_panel import attach_match
-from .notices import Notices
-from .panels import Panels
-from .places import Places
+from .panel.notices import Notices
+from .panel.panels import Panels
+from .panel.widgets import TabActions
 from .presence import Presence
-from .rulebook_layer import RulebookLayer
-from .scene import FieldScene
-from .session import Session
-from .sources import WorldSource, waiting_world
-from .velocity import velocity_from_pointer
-from .widgets import TabActions
-from .world_edits import Entity, position_of
+from .scene.field import FieldScene
+from .scene.rulebook_layer import RulebookLayer
 
 RULES_POLL_S = 1.0
 PLAYBACK_DT = 1.0 / 30.0
@@ -93,7 +93,7 @@ def field_point(
 class App:
     """A running board: viser server, scene, panel and the frame worker.
 
-    Use :func:`serve` to make one. ``app.session`` holds all state.
+    Use :func:`serve` to make one. ``app.board.session`` holds all state.
 
     Args:
         session: The board's state.

@@ -1,5 +1,14 @@
 """rolecall's game analyzer: world model, YAML playbooks, safe expressions, headless tests.
 
+The core (world, geometry, shapes, motion, playbook, statics, analyzer, legalisation, planner,
+ranking, scenario files, YAML with locations, errors, files) and five sub-packages:
+
+- :mod:`.expr`: the safe expression language and its function library;
+- :mod:`.sslrules`: the league's rules (zones per command, ball in play);
+- :mod:`.testing`: ``check``, the pytest plugin, ``lint``, ``audit``, snapshots as tests;
+- :mod:`.review`: a match run through the planner (``analyze --log``, ``cut``);
+- :mod:`.sources`: SSL game logs, the live feed, the log writer (world and geometry only).
+
 Depends on :mod:`rolecall.assign` only; knows nothing of the browser app.
 """
 

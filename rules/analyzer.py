@@ -11,14 +11,14 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from .budget import Budget, WorkLimitError, sort_steps
 from .errors import EvalError, Location, RuleError
+from .expr.budget import Budget, WorkLimitError, sort_steps
+from .expr.library import show
+from .expr.scopes import bind_it
 from .geometry import Vec
-from .inplay import PlayState
-from .library import show
 from .playbook import Definition, Playbook, Situation, TaskSpec
 from .ranking import hysteresis_order
-from .scopes import bind_it
+from .sslrules.inplay import PlayState
 from .statics import StaticValue, need, static_values
 from .world import World
 
@@ -127,7 +127,7 @@ class Scope(dict[str, Any]):
         super().__init__(world.expression_names())
         if play is None:
             play = PlayState.of(world.referee)
-        self["ball_in_play"] = play.in_play  # see rules.inplay: whose position rules hold
+        self["ball_in_play"] = play.in_play  # see rules.sslrules.inplay: whose position rules hold
         self["rules_for"] = play.rules_for
         self._defs = defs
         self._state = state

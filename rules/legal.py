@@ -17,8 +17,8 @@ from dataclasses import dataclass, field, replace
 
 from .analyzer import Analysis, TaskInfo
 from .geometry import Vec
-from .inplay import PlayState
-from .rulebook import (
+from .sslrules.inplay import PlayState
+from .sslrules.rulebook import (
     FIELD,
     KEEPER,
     KICKER,

@@ -17,11 +17,11 @@ from ..assign import Hysteresis, HysteresisStep
 from .analyzer import Analysis, DecisionState, TaskInfo, analyze
 from .errors import RuleError
 from .geometry import Vec
-from .inplay import PlayState
 from .legal import LegalFrame, Legalizer, Move
 from .motion import time_to_reach
 from .playbook import Playbook
-from .rulebook import Violation, Zone
+from .sslrules.inplay import PlayState
+from .sslrules.rulebook import Violation, Zone
 from .world import TEAMS, Team, World
 
 
@@ -68,7 +68,7 @@ class FrameResult:
             and assigned robots' task points and the idle robots' places, with robot ids.
         unresolved: Rules the points still break after legalisation (empty unless no legal
             point was found, or legalisation is off: then the same as ``violations``).
-        zones: The rulebook's zones this frame (from :func:`rules.rulebook.zones`).
+        zones: The rulebook's zones this frame (from :func:`rules.sslrules.rulebook.zones`).
     """
 
     team: str
@@ -119,7 +119,7 @@ class Planner:
     Args:
         playbook: The compiled rules.
         team: ``us`` (the world's ``us``) or ``them`` (the world is mirrored for them).
-        rulebook: Judge and legalise every point by the SSL rules (:mod:`rules.rulebook`);
+        rulebook: Judge and legalise every point by the SSL rules (:mod:`rules.sslrules.rulebook`);
             False skips the rulebook altogether (the playbook's ``rulebook: {legalize: false}``
             keeps the judging and only stops the moving).
 
@@ -266,7 +266,7 @@ class Planner:
         Args:
             world: The world.
             play: Whether the ball is in play and whose rules hold, from our point of view
-                (a :class:`rules.inplay.BallInPlay` tracks it through a sequence); default:
+                (a :class:`rules.sslrules.inplay.BallInPlay` tracks it through a sequence); default:
                 the world's referee command seen alone (:meth:`PlayState.of`).
         """
         t0 = time.perf_counter()

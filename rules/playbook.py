@@ -16,13 +16,13 @@ from pathlib import Path
 from typing import Any
 
 from ..assign import TIEBREAKS
-from .budget import ITEM_STEPS, Budget
 from .errors import Location, RuleError
 from .expr import Expr, compile_expr
+from .expr.budget import ITEM_STEPS, Budget
+from .expr.vocabulary import REFEREE, Vocabulary
 from .geometry import Vec
-from .inplay import PLAY_NAMES
 from .motion import MAX_ACCELERATION, MAX_SPEED, MotionLimits
-from .vocabulary import REFEREE, Vocabulary
+from .sslrules.inplay import PLAY_NAMES
 from .world import WORLD_NAMES
 from .yamlsrc import (
     SANE,

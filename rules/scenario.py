@@ -17,7 +17,7 @@ from typing import Any
 from .errors import Location, RuleError
 from .files import atomic_write as atomic_write  # moved to rules/files.py; still importable here
 from .geometry import ZERO, Vec
-from .inplay import BallInPlay, PlayState
+from .sslrules.inplay import BallInPlay, PlayState
 from .world import (
     FIELD_PRESETS,
     REFEREE_COMMANDS,

@@ -25,7 +25,7 @@ from __future__ import annotations
 import contextlib
 from typing import Any, NamedTuple
 
-from .budget import WORK_LIMIT, Budget
+from .expr.budget import WORK_LIMIT, Budget
 from .playbook import Definition, Playbook
 from .world import FieldGeometry
 

@@ -29,17 +29,17 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from rolecall.app.bench.frame import REFEREES, jitter, random_world, with_velocities
 from rolecall.rules import load_playbook
 from rolecall.rules.analyzer import DecisionState, _Frame
-from rolecall.rules.bench import REFEREES, jitter, random_world, with_velocities
 from rolecall.rules.errors import RuleError
 from rolecall.rules.geometry import Vec
-from rolecall.rules.inplay import BallInPlay, PlayState
 from rolecall.rules.planner import FrameResult, Planner
 from rolecall.rules.playbook import Playbook
-from rolecall.rules.sampling import sample_frames
 from rolecall.rules.scenario import NotAScenario, load_scenario
 from rolecall.rules.shapes import Shape
+from rolecall.rules.sslrules.inplay import BallInPlay, PlayState
+from rolecall.rules.testing.sampling import sample_frames
 from rolecall.rules.world import World
 
 ROOT = Path(__file__).resolve().parent.parent

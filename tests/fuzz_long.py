@@ -160,10 +160,10 @@ CALIBRATION = {
 
 
 def calibrate() -> None:
-    from rolecall.rules.budget import WORK_LIMIT, Budget
     from rolecall.rules.errors import Location
     from rolecall.rules.expr import compile_expr
-    from rolecall.rules.scopes import BudgetScope
+    from rolecall.rules.expr.budget import WORK_LIMIT, Budget
+    from rolecall.rules.expr.scopes import BudgetScope
     from test_fuzz import WORLD
 
     names: dict[str, Any] = WORLD.expression_names()

@@ -6,6 +6,7 @@ import random
 from dataclasses import replace
 
 import pytest
+from rolecall.app.bench.frame import jitter, random_world
 from rolecall.rules import (
     DIVISION_A,
     DIVISION_B,
@@ -21,8 +22,7 @@ from rolecall.rules import (
     load_scenario,
     parse_playbook,
 )
-from rolecall.rules.bench import jitter, random_world
-from rolecall.rules.budget import WORK_LIMIT, WorkLimitError
+from rolecall.rules.expr.budget import WORK_LIMIT, WorkLimitError
 
 from tests.conftest import SCENARIOS
 

@@ -14,15 +14,15 @@ from pathlib import Path
 
 import pytest
 import rolecall.rules as rules
+from rolecall.app.board.session import Entity
 from rolecall.app.cli import main
-from rolecall.app.live_panel import live_status
-from rolecall.app.live_source import LiveOptions, LivePlayer
+from rolecall.app.games.live_panel import live_status
+from rolecall.app.games.live_source import LiveOptions, LivePlayer
 from rolecall.app.server import App, serve
-from rolecall.app.session import Entity
 from rolecall.rules import Vec
-from rolecall.rules.sslog.live import Endpoint
-from rolecall.rules.sslog.records import MESSAGE_REFEREE_2013, MESSAGE_VISION_2014
-from rolecall.rules.sslog.synth import Synth, records
+from rolecall.rules.sources.live import Endpoint
+from rolecall.rules.sources.records import MESSAGE_REFEREE_2013, MESSAGE_VISION_2014
+from rolecall.rules.sources.synth import Synth, records
 
 LOOPBACK = "127.0.0.1"
 MAX_PACKETS = 200

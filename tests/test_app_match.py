@@ -13,15 +13,15 @@ from pathlib import Path
 
 import pytest
 import rolecall.rules as rules
-from rolecall.app.match_panel import match_status
-from rolecall.app.match_source import MatchPlayer, cut_name
+from rolecall.app.board.session import Entity
+from rolecall.app.games.match_panel import match_status
+from rolecall.app.games.match_source import MatchPlayer, cut_name
 from rolecall.app.server import App, serve
-from rolecall.app.session import Entity
 from rolecall.rules import Vec
-from rolecall.rules.check import run_scenario
-from rolecall.rules.sslog import MatchLog
-from rolecall.rules.sslog.records import LogFormatError
-from rolecall.rules.sslog.synth import Synth, write_log
+from rolecall.rules.sources import MatchLog
+from rolecall.rules.sources.records import LogFormatError
+from rolecall.rules.sources.synth import Synth, write_log
+from rolecall.rules.testing.check import run_scenario
 
 from tests.pages import open_page
 
@@ -120,7 +120,7 @@ def test_next_and_previous_command_jump_and_filter_by_kind(app: App) -> None:
 
 
 def set_kind(panel: object, kind: str) -> None:
-    from rolecall.app.widgets import set_value
+    from rolecall.app.panel.widgets import set_value
 
     set_value(panel.kind, kind)  # type: ignore[attr-defined]
 
@@ -267,7 +267,7 @@ def test_cut_a_moment_and_a_stretch_into_the_test_folder(app: App, tmp_path: Pat
 
 
 def set_length(panel: object, seconds: float) -> None:
-    from rolecall.app.widgets import set_value
+    from rolecall.app.panel.widgets import set_value
 
     set_value(panel.cut_length, seconds)  # type: ignore[attr-defined]
 
@@ -284,7 +284,7 @@ def test_a_cut_name_that_is_not_a_plain_file_name_is_refused(app: App, name: str
 
 
 def test_a_cut_without_expect_is_a_plain_scenario(app: App) -> None:
-    from rolecall.app.widgets import set_value
+    from rolecall.app.panel.widgets import set_value
 
     panel = app.match_panel  # type: ignore[attr-defined]
     set_value(panel.cut_expect, False)

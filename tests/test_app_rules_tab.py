@@ -15,7 +15,7 @@ from typing import Any
 
 import pytest
 import rolecall.rules as rules
-from rolecall.app.lint_runner import (
+from rolecall.app.board.lint_runner import (
     LintResult,
     LintRunner,
     ProcessLint,
@@ -23,12 +23,12 @@ from rolecall.app.lint_runner import (
     finding_of,
     serve_lint,
 )
-from rolecall.app.readout import finding_line, lint_markdown
-from rolecall.app.rules_tab import looks_like_scenario
+from rolecall.app.board.session import Entity
+from rolecall.app.panel.readout import finding_line, lint_markdown
+from rolecall.app.panel.rules_tab import looks_like_scenario
 from rolecall.app.server import App, build_session, serve
-from rolecall.app.session import Entity
 from rolecall.rules import RuleError
-from rolecall.rules.lint import Finding, lint_playbook
+from rolecall.rules.testing.lint import Finding, lint_playbook
 
 from tests.pages import open_page, wait_until
 
@@ -221,7 +221,7 @@ def test_the_helper_ends_quietly_when_the_board_goes_mid_lint() -> None:
     import sys
 
     helper = subprocess.Popen(
-        [sys.executable, "-m", "rolecall.app.lint_runner"],
+        [sys.executable, "-m", "rolecall.app.board.lint_runner"],
         stdin=subprocess.PIPE,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -237,7 +237,7 @@ def test_the_helper_ends_quietly_when_the_board_goes_mid_lint() -> None:
 
 
 def test_the_lint_benchmark_measures_the_three_ways() -> None:
-    from rolecall.app.lint_bench import measure, report
+    from rolecall.app.bench.lint import measure, report
 
     times = measure(frames=2, rounds=1)
     assert {k: len(v) for k, v in times.items()} == {

@@ -17,8 +17,11 @@ from typing import Any
 import numpy as np
 import pytest
 import rolecall.rules as rules
-from rolecall.app.readout import analysis_markdown, role_legend
-from rolecall.app.scene import (
+from rolecall.app.board.session import Entity, Session, default_world
+from rolecall.app.board.timeline import role_lanes, score_series
+from rolecall.app.panel.readout import analysis_markdown, role_legend
+from rolecall.app.panel.widgets import set_value
+from rolecall.app.scene.field import (
     field_segments,
     goal_segments,
     hex_to_rgb,
@@ -34,11 +37,8 @@ from rolecall.app.server import (
     field_point,
     serve,
 )
-from rolecall.app.session import Entity, Session, default_world
-from rolecall.app.timeline import role_lanes, score_series
-from rolecall.app.widgets import set_value
 from rolecall.rules import FIELD_PRESETS, Vec
-from rolecall.rules.check import run_scenario
+from rolecall.rules.testing.check import run_scenario
 
 from tests.pages import open_page, wait_until
 
@@ -443,7 +443,7 @@ def test_timeline_redraws_at_most_every_period_and_once_the_frames_stop(
     app: App, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     # A period far longer than the test: a slow machine cannot make the second frame "late".
-    monkeypatch.setattr("rolecall.app.timeline_tab.TIMELINE_PERIOD_S", 3600.0)
+    monkeypatch.setattr("rolecall.app.panel.timeline_tab.TIMELINE_PERIOD_S", 3600.0)
     tl = app.panels.timeline
     app.process(force=True)
     drawn = tl._drawn_at

@@ -9,8 +9,8 @@ from typing import Any
 
 import pytest
 import rolecall.rules as rules
-from rolecall.app.places import Places
-from rolecall.app.session import (
+from rolecall.app.board.places import Places
+from rolecall.app.board.session import (
     Entity,
     Session,
     default_world,
@@ -20,7 +20,7 @@ from rolecall.app.session import (
     unique_test_path,
 )
 from rolecall.rules import Vec
-from rolecall.rules.check import check_paths, run_scenario
+from rolecall.rules.testing.check import check_paths, run_scenario
 
 STATIC = Path(__file__).resolve().parents[1] / "static" / "scenarios"
 
@@ -396,7 +396,7 @@ def test_play_step_load_scenario_and_reset(fig6: Session) -> None:
 def test_hysteresis_off_never_holds_and_switches_at_least_as_often(
     playbook: rules.Playbook,
 ) -> None:
-    from rolecall.app.timeline import score_series
+    from rolecall.app.board.timeline import score_series
 
     scenario = rules.load_scenario(STATIC / "fig6_sequence.yaml")
     counts = {}
@@ -454,7 +454,7 @@ def test_changing_the_hysteresis_redecides_the_history_at_once(
 
 
 def test_hysteresis_off_in_the_replay_never_holds(playbook: rules.Playbook) -> None:
-    from rolecall.app.timeline import score_series
+    from rolecall.app.board.timeline import score_series
 
     s = played(playbook)
     on = score_series(s.history, "us", s.margin)
@@ -478,7 +478,7 @@ def test_reset_clears_the_history(fig6: Session) -> None:
 
 
 def test_the_history_is_bounded_by_size() -> None:
-    from rolecall.app.history import History
+    from rolecall.app.board.history import History
 
     h = History(max_frames=1000, max_bytes=50_000)
     s = played(rules.load_playbook())
@@ -501,7 +501,7 @@ def test_frames_that_hold_a_lot_keep_the_history_small(playbook: rules.Playbook)
     import tracemalloc
     from dataclasses import replace
 
-    from rolecall.app.history import History, frame_record
+    from rolecall.app.board.history import History, frame_record
     from rolecall.rules import TaskInfo
 
     s = Session(default_world("division_a"), playbook=playbook)
@@ -594,7 +594,7 @@ def test_playback_settings_go_through_the_session(fig6: Session) -> None:
 def test_a_sliders_many_updates_replay_the_history_once(
     playbook: rules.Playbook, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import rolecall.app.session as session_module
+    import rolecall.app.board.session as session_module
 
     s = played(playbook)
     calls: list[str] = []

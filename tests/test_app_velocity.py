@@ -15,9 +15,8 @@ from types import SimpleNamespace
 
 import pytest
 import rolecall.rules as rules
-from rolecall.app.server import App, serve
-from rolecall.app.session import Entity, Session, default_world
-from rolecall.app.velocity import (
+from rolecall.app.board.session import Entity, Session, default_world
+from rolecall.app.board.velocity import (
     ARROW_SECONDS,
     MIN_ARROW_SPEED,
     arrow,
@@ -25,9 +24,10 @@ from rolecall.app.velocity import (
     velocity_of,
     with_velocity,
 )
+from rolecall.app.server import App, serve
 from rolecall.rules import Vec
-from rolecall.rules.check import run_scenario
 from rolecall.rules.scenario import MAX_BALL_SPEED, MAX_ROBOT_SPEED
+from rolecall.rules.testing.check import run_scenario
 from rolecall.rules.world import ROBOT_RADIUS
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "static" / "scenarios"
@@ -211,7 +211,7 @@ def test_the_scene_binds_a_shift_drag_and_routes_it_to_the_velocity(app: App) ->
 
 def test_on_a_touch_screen_the_board_tab_box_makes_plain_drags_set_velocities(app: App) -> None:
     """No shift key on a tablet: *Drag sets velocity* routes the plain drag to the velocity."""
-    from rolecall.app.widgets import set_value
+    from rolecall.app.panel.widgets import set_value
 
     bindings = app.scene.pieces._impl.drag_cb
     plain = next(b for b in bindings if b.modifier is None)

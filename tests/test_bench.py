@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from rolecall.assign import bench
+from rolecall.app.bench import solver as bench
 
 
 def test_run_and_format_small() -> None:

@@ -9,12 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rolecall.rules as rules
-from rolecall.app.camera import is_top_down, top_down_camera
-from rolecall.app.formations import change_field
-from rolecall.app.labels import Box, LabelRequest, place_labels
-from rolecall.app.scene import DISC_RADIUS, dashed, draw, hex_to_rgb, linear_rgb
-from rolecall.app.session import Entity, Session, default_world
-from rolecall.app.strokefont import CAP_HEIGHT, glyphs, text_segments, text_width
+from rolecall.app.board.formations import change_field
+from rolecall.app.board.session import Entity, Session, default_world
+from rolecall.app.scene.camera import is_top_down, top_down_camera
+from rolecall.app.scene.field import DISC_RADIUS, dashed, draw, hex_to_rgb, linear_rgb
+from rolecall.app.scene.labels import Box, LabelRequest, place_labels
+from rolecall.app.scene.strokefont import CAP_HEIGHT, glyphs, text_segments, text_width
 from rolecall.rules import FIELD_PRESETS, Vec
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "static" / "scenarios"

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import viser
 import viser.uplot
-from rolecall.app.charts import SwapPlot
+from rolecall.app.panel.charts import SwapPlot
 
 
 @pytest.fixture()

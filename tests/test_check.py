@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 from rolecall.rules import parse_playbook, parse_scenario
-from rolecall.rules.check import check_paths, run_scenario, validate_expectations
+from rolecall.rules.testing.check import check_paths, run_scenario, validate_expectations
 
 from tests.conftest import ROOT, SCENARIOS
 
@@ -161,7 +161,15 @@ def test_the_pytest_plugin_honours_the_rules_key(tmp_path: Path) -> None:
 
     def pytest_run(*args: str) -> subprocess.CompletedProcess[str]:
         return subprocess.run(
-            [sys.executable, "-m", "pytest", "-p", "rolecall.rules.pytest_plugin", "-q", *args],
+            [
+                sys.executable,
+                "-m",
+                "pytest",
+                "-p",
+                "rolecall.rules.testing.pytest_plugin",
+                "-q",
+                *args,
+            ],
             cwd=tmp_path,
             capture_output=True,
             text=True,

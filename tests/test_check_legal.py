@@ -7,11 +7,11 @@ import sys
 from pathlib import Path
 
 import pytest
-from rolecall.app.session import expectation
+from rolecall.app.board.session import expectation
 from rolecall.rules import Planner, RuleError, load_playbook, parse_playbook, parse_scenario
-from rolecall.rules.audit import AuditReport, audit, format_report, worst_scenario
-from rolecall.rules.check import run_scenario
-from rolecall.rules.sampling import sample_frames
+from rolecall.rules.testing.audit import AuditReport, audit, format_report, worst_scenario
+from rolecall.rules.testing.check import run_scenario
+from rolecall.rules.testing.sampling import sample_frames
 
 from tests.conftest import ROOT
 

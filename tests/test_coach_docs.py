@@ -19,8 +19,8 @@ from rolecall.rules import (
     parse_playbook,
     parse_scenario,
 )
-from rolecall.rules.check import run_scenario
 from rolecall.rules.expr import compile_expr
+from rolecall.rules.testing.check import run_scenario
 from rolecall.rules.world import FieldGeometry
 from scipy.optimize import linear_sum_assignment
 

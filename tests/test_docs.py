@@ -8,8 +8,8 @@ import re
 import pytest
 from rolecall.app.cli import build_parser
 from rolecall.rules import Planner, RuleError, parse_playbook, parse_scenario
-from rolecall.rules.check import compare
-from rolecall.rules.library import FUNCTIONS
+from rolecall.rules.expr.library import FUNCTIONS
+from rolecall.rules.testing.check import compare
 
 from tests.conftest import ROOT
 

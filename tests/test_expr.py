@@ -10,7 +10,9 @@ from typing import Any
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from rolecall.rules.budget import (
+from rolecall.rules.errors import EvalError, Location, RuleError
+from rolecall.rules.expr import MAX_TEXT, Expr, compile_expr, is_constant
+from rolecall.rules.expr.budget import (
     WORK_LIMIT,
     Budget,
     WorkLimitError,
@@ -18,8 +20,6 @@ from rolecall.rules.budget import (
     copy_steps,
     sort_steps,
 )
-from rolecall.rules.errors import EvalError, Location, RuleError
-from rolecall.rules.expr import MAX_TEXT, Expr, compile_expr, is_constant
 from rolecall.rules.geometry import Vec
 from rolecall.rules.world import DIVISION_B, Ball, Robot, Team, World
 
@@ -767,7 +767,7 @@ def spent(text: str, **extra: Any) -> int:
     """Steps one evaluation spends from a budget of its own (beyond the expression's size)."""
     budget = Budget()
     scope = {**SCOPE, "xs": [3, 1, 2], "n": 4, "s": "hello", **extra}
-    from rolecall.rules.scopes import BudgetScope
+    from rolecall.rules.expr.scopes import BudgetScope
 
     comp(text, NAMES | set(extra))(BudgetScope(scope, budget))
     return budget.used
@@ -830,7 +830,7 @@ def test_equality_and_membership_keep_bools_apart_from_numbers() -> None:
 
 
 def test_one_budget_is_shared_by_every_expression_of_a_scope() -> None:
-    from rolecall.rules.scopes import BudgetScope
+    from rolecall.rules.expr.scopes import BudgetScope
 
     budget = Budget(40_000)
     scope = BudgetScope({**SCOPE, "big": BIG}, budget)
@@ -862,7 +862,7 @@ def test_a_budget_error_names_what_ran_and_where() -> None:
 
 
 def test_out_of_memory_carries_a_message(monkeypatch: pytest.MonkeyPatch) -> None:
-    from rolecall.rules import library
+    from rolecall.rules.expr import library
 
     def hungry(x: Any) -> Any:
         raise MemoryError

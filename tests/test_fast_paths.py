@@ -11,11 +11,11 @@ from __future__ import annotations
 from typing import Any
 
 import pytest
-from rolecall.rules.budget import Budget
 from rolecall.rules.errors import EvalError, Location
 from rolecall.rules.expr import compile_expr
+from rolecall.rules.expr.budget import Budget
+from rolecall.rules.expr.scopes import BudgetScope
 from rolecall.rules.geometry import Vec
-from rolecall.rules.scopes import BudgetScope
 from rolecall.rules.world import DIVISION_B, Ball, Robot, Team
 
 LOC = Location("rules.yaml", 1, 1)
@@ -114,8 +114,8 @@ VALUES += [True, None, "ab", Vec(1.0, -2.0), [1, 2]]
 
 @pytest.mark.parametrize("symbol", ["+", "-", "*", "/", "<", "<=", ">", ">=", "==", "!="])
 def test_operators_answer_as_the_operator_functions(symbol: str) -> None:
-    """The closures' number fast paths against rules.operators itself, on edge values."""
-    from rolecall.rules import operators
+    """The closures' number fast paths against rules.expr.operators itself, on edge values."""
+    from rolecall.rules.expr import operators
 
     binops = {s: f for s, f in operators.BINOPS.values()}
     cmps = {s: f for s, f in operators.CMPOPS.values()}

@@ -21,13 +21,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from rolecall.rules import Planner, RuleError, World, parse_playbook, parse_scenario
-from rolecall.rules.budget import Budget
 from rolecall.rules.errors import EvalError, Location
 from rolecall.rules.expr import compile_expr
+from rolecall.rules.expr.budget import Budget
+from rolecall.rules.expr.library import FUNCTIONS
+from rolecall.rules.expr.scopes import BudgetScope
 from rolecall.rules.geometry import Vec
-from rolecall.rules.library import FUNCTIONS
 from rolecall.rules.playbook import default_playbook_text
-from rolecall.rules.scopes import BudgetScope
 from rolecall.rules.world import DIVISION_A, WORLD_NAMES, Ball, Robot, Team
 from rolecall.rules.yamlsrc import parse_yaml
 

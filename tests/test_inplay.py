@@ -16,8 +16,8 @@ from rolecall.rules import (
     parse_playbook,
     parse_scenario,
 )
-from rolecall.rules.check import play_states
-from rolecall.rules.inplay import BallInPlay, PlayState
+from rolecall.rules.sslrules.inplay import BallInPlay, PlayState
+from rolecall.rules.testing.check import play_states
 
 
 def at(referee: str, ball: tuple[float, float] = (0.0, 0.0), field=DIVISION_B) -> World:  # type: ignore[no-untyped-def]

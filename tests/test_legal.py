@@ -6,9 +6,9 @@ import json
 
 import pytest
 from rolecall.rules import DIVISION_B, Ball, Planner, Robot, Team, Vec, World, parse_playbook
-from rolecall.rules.check import frame_record
-from rolecall.rules.inplay import PlayState
-from rolecall.rules.rulebook import SPACING, Target, check
+from rolecall.rules.sslrules.inplay import PlayState
+from rolecall.rules.sslrules.rulebook import SPACING, Target, check
+from rolecall.rules.testing.check import frame_record
 
 ROLES = """
 roles:

@@ -1,6 +1,7 @@
 """The shipped playbook breaks no SSL rule on random legal worlds (judged before legalisation).
 
-Thousands of worlds per division from :mod:`rules.sampling` (every referee command, the normal
+Thousands of worlds per division from :mod:`rules.testing.sampling` (every referee command, the
+normal
 start after each kick-off and penalty, free kicks already taken; a fixed seed), for both teams'
 analyzers, plus hypothesis searching for a world that breaks it: our robots anywhere the
 always-rules allow, including the edge cases hypothesis favours.
@@ -17,9 +18,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from rolecall.rules import Planner, Robot, Vec, World, load_playbook
-from rolecall.rules.inplay import PlayState
-from rolecall.rules.rulebook import FIELD, SPACING, zones
-from rolecall.rules.sampling import DIVISIONS, Sample, cases, sample_frame, sample_frames
+from rolecall.rules.sslrules.inplay import PlayState
+from rolecall.rules.sslrules.rulebook import FIELD, SPACING, zones
+from rolecall.rules.testing.sampling import DIVISIONS, Sample, cases, sample_frame, sample_frames
 from rolecall.rules.world import BALL_RADIUS, FIELD_PRESETS, ROBOT_RADIUS
 
 SEED = 20260709

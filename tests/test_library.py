@@ -1,4 +1,5 @@
-"""Tests for the rule function library (rules.library), called through the expression compiler."""
+"""Tests for the rule function library (rules.expr.library), called through the expression
+compiler."""
 
 from __future__ import annotations
 
@@ -8,9 +9,8 @@ from typing import Any
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from rolecall.rules import library
 from rolecall.rules.errors import EvalError, Location, RuleError
-from rolecall.rules.expr import compile_expr
+from rolecall.rules.expr import compile_expr, library
 from rolecall.rules.geometry import Vec
 from rolecall.rules.world import DIVISION_A, DIVISION_B, Ball, FieldGeometry, Robot, Team
 

@@ -11,7 +11,7 @@ from rolecall.rules import (
     parse_playbook,
     parse_scenario,
 )
-from rolecall.rules.lint import Finding, lint_playbook, sample_worlds
+from rolecall.rules.testing.lint import Finding, lint_playbook, sample_worlds
 
 SHIPPED = default_playbook_text()
 SITUATIONS = [s.name for s in load_playbook().situations]

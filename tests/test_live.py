@@ -11,7 +11,7 @@ import threading
 import time
 
 import pytest
-from rolecall.rules.sslog.live import (
+from rolecall.rules.sources.live import (
     REFEREE,
     TRACKER,
     VISION,

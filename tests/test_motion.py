@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 from rolecall.assign import TIEBREAKS, exhaustive_assignment, minimax_assignment
 from rolecall.rules import Planner, RuleError, load_playbook, load_scenario, parse_playbook
-from rolecall.rules.check import analyze_json, run_scenario
 from rolecall.rules.motion import MotionLimits, stop_time, time_to_reach
 from rolecall.rules.playbook import default_playbook_text
 from rolecall.rules.scenario import parse_scenario
+from rolecall.rules.testing.check import analyze_json, run_scenario
 
 from tests.conftest import SCENARIOS
 
@@ -378,7 +378,7 @@ def test_velocities_are_read() -> None:
 
 
 def test_bench_times_both_cost_models_on_the_same_worlds() -> None:
-    from rolecall.rules import bench
+    from rolecall.app.bench import frame as bench
 
     rows = bench.measure_cost_models(load_playbook(), frames=3)
     assert [r[0] for r in rows] == list(bench.REFEREES)

@@ -11,10 +11,10 @@ import pytest
 from rolecall.assign.hysteresis import HysteresisStep
 from rolecall.rules.analyzer import TaskInfo
 from rolecall.rules.geometry import Vec
-from rolecall.rules.inplay import PlayState
 from rolecall.rules.legal import Move
-from rolecall.rules.rulebook import Target, Violation, Zone
 from rolecall.rules.shapes import Both, Box, Capsule, Disc, HalfPlane, Outside
+from rolecall.rules.sslrules.inplay import PlayState
+from rolecall.rules.sslrules.rulebook import Target, Violation, Zone
 
 RECORDS = [Both, Box, Capsule, Disc, HalfPlane, Outside, Move, Zone, Target, Violation]
 RECORDS += [TaskInfo, HysteresisStep, PlayState]

@@ -10,15 +10,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from rolecall.rules import DIVISION_A, DIVISION_B, Ball, Robot, Team, Vec, World
-from rolecall.rules.inplay import PlayState
-from rolecall.rules.rulebook import (
-    RULES,
-    SPACING,
-    Target,
-    check,
-    legal_point,
-    zones,
-)
 from rolecall.rules.shapes import (
     Both,
     Box,
@@ -28,6 +19,15 @@ from rolecall.rules.shapes import (
     Outside,
     Shape,
     nearest_outside,
+)
+from rolecall.rules.sslrules.inplay import PlayState
+from rolecall.rules.sslrules.rulebook import (
+    RULES,
+    SPACING,
+    Target,
+    check,
+    legal_point,
+    zones,
 )
 
 R = 0.09

@@ -10,10 +10,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rolecall.rules as rules
-from rolecall.app.ball_in_play import PlayInfo, PlayTracker, play_markdown
-from rolecall.app.history import Frame
-from rolecall.app.readout import analysis_markdown
-from rolecall.app.rulebook_layer import (
+from rolecall.app.board.ball_in_play import PlayInfo, PlayTracker, play_markdown
+from rolecall.app.board.history import Frame
+from rolecall.app.board.session import Entity, Session, default_world
+from rolecall.app.panel.readout import analysis_markdown
+from rolecall.app.panel.rulebook_readout import rulebook_markdown
+from rolecall.app.scene.rulebook_layer import (
     COACH_RADIUS,
     NO_ZONES,
     VIOLATION_RADIUS,
@@ -21,13 +23,11 @@ from rolecall.app.rulebook_layer import (
     rulebook_drawing,
     zone_geometry,
 )
-from rolecall.app.rulebook_readout import rulebook_markdown
 from rolecall.app.server import App, serve
-from rolecall.app.session import Entity, Session, default_world
 from rolecall.rules import Vec
-from rolecall.rules.check import run_timeline
-from rolecall.rules.inplay import PlayState
-from rolecall.rules.rulebook import BALL_CLEARANCE, THEIR_AREA_CLEARANCE
+from rolecall.rules.sslrules.inplay import PlayState
+from rolecall.rules.sslrules.rulebook import BALL_CLEARANCE, THEIR_AREA_CLEARANCE
+from rolecall.rules.testing.check import run_timeline
 
 CLOSE = """
 name: close to the ball
@@ -299,7 +299,7 @@ def test_the_zones_box_hides_the_zones(app: App) -> None:
     app.process(force=True)
     assert len(app.rulebook.outline.points) > 10
     board = app.panels.board
-    from rolecall.app.widgets import set_value
+    from rolecall.app.panel.widgets import set_value
 
     set_value(board.show_zones, False)
     app.process(force=True)
@@ -480,7 +480,7 @@ def test_the_board_tab_box_follows_the_state(app: App) -> None:
 
 
 def test_the_board_benchmark_runs_and_a_still_ball_sends_nothing(shipped: rules.Playbook) -> None:
-    from rolecall.app import board_bench
+    from rolecall.app.bench import board as board_bench
 
     rows = {label: sends for label, _, _, _, sends in board_bench.measure(shipped, frames=4)}
     assert rows["stop, all moving"] == 1.0  # the ball circle moves every frame
@@ -492,7 +492,7 @@ def test_the_board_benchmark_runs_and_a_still_ball_sends_nothing(shipped: rules.
 def test_ball_in_play_measures_from_where_the_ball_was_put_by_hand() -> None:
     from dataclasses import replace
 
-    from rolecall.rules.inplay import BallInPlay
+    from rolecall.rules.sslrules.inplay import BallInPlay
 
     world = replace(default_world("division_b"), referee="direct_free_them")
     t = BallInPlay()

@@ -6,9 +6,9 @@ import itertools
 
 import pytest
 from rolecall.rules import REFEREE_COMMANDS
-from rolecall.rules.inplay import PlayState
-from rolecall.rules.rulebook import Target, check
-from rolecall.rules.sampling import cases, penalty_mark, sample_frames, sample_worlds
+from rolecall.rules.sslrules.inplay import PlayState
+from rolecall.rules.sslrules.rulebook import Target, check
+from rolecall.rules.testing.sampling import cases, penalty_mark, sample_frames, sample_worlds
 from rolecall.rules.world import BALL_RADIUS, ROBOT_RADIUS
 
 SAMPLES = sample_frames(seed=5, per_command=6)

@@ -15,13 +15,13 @@ from pathlib import Path
 
 import pytest
 import rolecall.rules as rules
+from rolecall.app.board.export import expectation, rounded
+from rolecall.app.board.session import Entity, Session
 from rolecall.app.cli import main as rolecall
-from rolecall.app.export import expectation, rounded
 from rolecall.app.server import App, serve
-from rolecall.app.session import Entity, Session
 from rolecall.rules import Vec, dump_scenario, dump_sequence, load_scenario, parse_scenario
-from rolecall.rules.check import run_scenario
-from rolecall.rules.inplay import PlayState
+from rolecall.rules.sslrules.inplay import PlayState
+from rolecall.rules.testing.check import run_scenario
 
 STATIC = Path(__file__).resolve().parents[1] / "static" / "scenarios"
 FIG6 = STATIC / "fig6_sequence.yaml"
@@ -72,7 +72,7 @@ def test_the_held_note_names_the_tasks_when_the_roles_are_the_same(held: Session
     (optimum: defender)'."""
     import dataclasses
 
-    from rolecall.app.export import held_summary
+    from rolecall.app.board.export import held_summary
 
     r = shown(held)
     keys = [t.key for t in r.tasks if t.role == r.roles[5]]
@@ -351,7 +351,7 @@ def test_dump_sequence_refuses_what_a_sequence_cannot_hold(frames, message) -> N
 
 
 def test_play_statements_keep_the_boards_set_piece() -> None:
-    from rolecall.app.export import play_statements
+    from rolecall.app.board.export import play_statements
 
     w = load_scenario(FIG6).world  # their free kick
     moved = replace(w, ball=replace(w.ball, pos=w.ball.pos + Vec(0.2, 0.0)))

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import pytest
 from rolecall.rules import DIVISION_B, Planner, RuleError, load_playbook, load_scenario
-from rolecall.rules.check import run_scenario
-from rolecall.rules.snapshot import is_snapshot, parse_snapshot, scenario_from_snapshot
+from rolecall.rules.testing.check import run_scenario
+from rolecall.rules.testing.snapshots import is_snapshot, parse_snapshot, scenario_from_snapshot
 
 from tests.conftest import ROOT
 

@@ -2,7 +2,7 @@
 
 Every log here is written by the test itself in the league's format: the framing by hand
 (``struct``, big-endian, as the format description says), the payloads with the protobuf
-classes generated from ``rules/sslog/ssl_log.proto``. Damaged files (a truncated last record,
+classes generated from ``rules/sources/ssl_log.proto``. Damaged files (a truncated last record,
 an unknown message type, a corrupted payload or header) must be read past and reported with
 their byte offset, never crash the reader.
 """
@@ -19,12 +19,12 @@ from pathlib import Path
 
 import pytest
 from rolecall.rules import DIVISION_A, DIVISION_B, load_playbook, load_scenario
-from rolecall.rules.check import run_scenario
-from rolecall.rules.sslog import LogFormatError, LogWriter, MatchLog, command_for
-from rolecall.rules.sslog import ssl_log_pb2 as pb
-from rolecall.rules.sslog.analysis import format_time, parse_time
-from rolecall.rules.sslog.gzseek import GzipReader
-from rolecall.rules.sslog.synth import CARDED, Synth, truth, write_log
+from rolecall.rules.review.logs import format_time, parse_time
+from rolecall.rules.sources import LogFormatError, LogWriter, MatchLog, command_for
+from rolecall.rules.sources import ssl_log_pb2 as pb
+from rolecall.rules.sources.gzseek import GzipReader
+from rolecall.rules.sources.synth import CARDED, Synth, truth, write_log
+from rolecall.rules.testing.check import run_scenario
 
 from tests.conftest import ROOT
 
@@ -648,7 +648,7 @@ def test_cut_refuses_times_outside_the_log(synth_log: Path, tmp_path: Path) -> N
 
 
 def test_the_benchmark_table_runs_small() -> None:
-    from rolecall.rules.sslog import bench
+    from rolecall.app.bench import logs as bench
 
     rows = bench.measure(120)
     text = bench.format_table(rows, 120)
@@ -658,7 +658,7 @@ def test_the_benchmark_table_runs_small() -> None:
 
 def test_their_analysis_of_a_log_equals_the_planners_for_them(synth_log: Path) -> None:
     from rolecall.rules import Planner
-    from rolecall.rules.sslog.analysis import analyze_log
+    from rolecall.rules.review.logs import analyze_log
 
     playbook = load_playbook()
     with MatchLog.open(synth_log) as log:

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from rolecall.rules.sslog.synth import Synth, records
+from rolecall.rules.sources.synth import Synth, records
 
 from tests.conftest import ROOT
 
@@ -30,7 +30,7 @@ MEMORY_BOUND_MB = 64
 
 PROBE = """
 import json, os, resource, sys, time
-import rolecall.rules.sslog as s
+import rolecall.rules.sources as s
 def peak(): return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 def now():  # resident memory at this moment (Linux); the peak elsewhere
     try:

@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 from rolecall.rules import analyzer
 from rolecall.rules.analyzer import DecisionState, _Frame, analyze
-from rolecall.rules.budget import WORK_LIMIT, Budget
+from rolecall.rules.expr.budget import WORK_LIMIT, Budget
 from rolecall.rules.playbook import Playbook, load_playbook, parse_playbook
-from rolecall.rules.sampling import sample_frames
 from rolecall.rules.statics import static_values
+from rolecall.rules.testing.sampling import sample_frames
 from rolecall.rules.world import DIVISION_A, DIVISION_B
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -67,8 +67,8 @@ def browser() -> Iterator[Any]:
 @pytest.fixture(scope="module")
 def board(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
     """A running board on a free port with a copy of the default playbook and a known world."""
+    from rolecall.app.board.session import default_world
     from rolecall.app.server import serve
-    from rolecall.app.session import default_world
     from rolecall.rules import default_playbook_text, dump_scenario
 
     folder: Path = tmp_path_factory.mktemp("board")

@@ -17,7 +17,7 @@ from typing import Any
 import imageio.v3 as iio
 import numpy as np
 import pytest
-from rolecall.app.session import Entity, position_of
+from rolecall.app.board.session import Entity, position_of
 from rolecall.rules.geometry import Vec
 
 
@@ -164,7 +164,7 @@ def test_screenshot_shows_task_markers_in_role_colours(
 ) -> None:
     """The paper's Fig. 3 free kick with both analyzers: every marker in its role's colour.
 
-    (The README's images are retaken with ``python -m rolecall.app.shots static``.)
+    (The README's images are retaken with ``python -m rolecall.app.bench.shots static``.)
     """
     fig3 = Path(__file__).resolve().parents[2] / "static" / "scenarios" / "fig3_free_kick.yaml"
     assert board.panels.rules.load_scenario_text(fig3.read_text(encoding="utf-8"), fig3.name)

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from rolecall.app.rulebook_style import VIOLATION_RGB
+from rolecall.app.scene.rulebook_style import VIOLATION_RGB
 from rolecall.rules import Vec
 
 from tests.test_rulebook_board import CLOSE
@@ -29,8 +29,8 @@ W, H = 1280, 800
 @pytest.fixture(scope="module")
 def rule_board(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
     """A board running rules that put the ball handler 0.2 m behind the ball."""
+    from rolecall.app.board.session import default_world
     from rolecall.app.server import serve
-    from rolecall.app.session import default_world
     from rolecall.rules import dump_scenario
 
     folder: Path = tmp_path_factory.mktemp("rulebook")

@@ -18,9 +18,9 @@ from typing import Any
 
 import numpy as np
 import pytest
-from rolecall.app.browser import SAMPLER_JS, wait_for_viewer
-from rolecall.app.camera import is_top_down
-from rolecall.app.scene import hex_to_rgb
+from rolecall.app.bench.chromium import SAMPLER_JS, wait_for_viewer
+from rolecall.app.scene.camera import is_top_down
+from rolecall.app.scene.field import hex_to_rgb
 from rolecall.rules import Vec
 
 from .test_board_browser import camera_still, project, wait_until

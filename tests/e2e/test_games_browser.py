@@ -15,13 +15,13 @@ from typing import Any
 
 import numpy as np
 import pytest
-from rolecall.app.browser import wait_for_viewer
-from rolecall.app.match_source import MatchPlayer
-from rolecall.app.scene import ROBOT_HEIGHT
-from rolecall.app.velocity import ARROW_SECONDS
+from rolecall.app.bench.chromium import wait_for_viewer
+from rolecall.app.board.velocity import ARROW_SECONDS
+from rolecall.app.games.match_source import MatchPlayer
+from rolecall.app.scene.field import ROBOT_HEIGHT
 from rolecall.rules import Vec
-from rolecall.rules.sslog import MatchLog
-from rolecall.rules.sslog.synth import Synth, write_log
+from rolecall.rules.sources import MatchLog
+from rolecall.rules.sources.synth import Synth, write_log
 from rolecall.rules.world import ROBOT_RADIUS
 
 from .conftest import free_port

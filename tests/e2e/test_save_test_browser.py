@@ -13,8 +13,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from rolecall.app.board.session import Entity
 from rolecall.app.cli import main as rolecall
-from rolecall.app.session import Entity
 from rolecall.rules import default_playbook_text, load_scenario
 
 from tests.test_save_test import DRAG, FIG6, HELD_STEP

@@ -12,8 +12,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from rolecall.app.browser import wait_for_viewer
-from rolecall.app.timeline import FRAME_LABEL, TIME_LABEL
+from rolecall.app.bench.chromium import wait_for_viewer
+from rolecall.app.board.timeline import FRAME_LABEL, TIME_LABEL
 
 from .conftest import free_port
 from .test_board_browser import wait_until

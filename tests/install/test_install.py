@@ -148,8 +148,8 @@ def test_wheel_holds_one_top_level_package(env: Env) -> None:
         "rolecall/rules/data/default_playbook.yaml",
         "rolecall/static/scenarios/fig6_sequence.yaml",
         "rolecall/__main__.py",
-        "rolecall/rules/sslog/ssl_log_pb2.py",
-        "rolecall/rules/sslog/ssl_log.proto",
+        "rolecall/rules/sources/ssl_log_pb2.py",
+        "rolecall/rules/sources/ssl_log.proto",
     ):
         assert data in names
     assert not any(n.startswith("rolecall/tests/") for n in names)

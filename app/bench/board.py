@@ -1,0 +1,149 @@
+"""Board benchmark: what drawing a frame costs the server, with and without the rulebook's layers.
+
+``rolecall bench`` (after the full-frame tables) or ``python -m rolecall.app.bench.board``.
+Per frame, inside ``server.atomic()`` as the app does it (a viser server with no page
+connected: the cost is building and queueing the updates): the scene (robots, discs, role lines,
+labels, markers) and the rulebook's layers (zones, moved points, violations,
+:mod:`.rulebook_layer`), on the same frames, one after the other. Both teams' analyzers are
+drawn, 11 a side in Division A, the default playbook.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import random
+import statistics
+import time
+from dataclasses import replace
+
+import viser
+
+from ...rules import Planner, Playbook, World, load_playbook
+from ...rules.sslrules.inplay import PlayState
+from ..board.history import Frame
+from ..board.session import TEAMS, TeamName
+from ..scene.field import FieldScene
+from ..scene.rulebook_layer import RulebookLayer, clear_zone_cache, zone_geometry
+from .frame import jitter, random_world
+
+CASES: tuple[tuple[str, str, bool], ...] = (
+    ("stop, all moving", "stop", True),
+    ("stop, ball still", "stop", False),
+    ("direct_free_them, all moving", "direct_free_them", True),
+    ("prepare_penalty_them, moving", "prepare_penalty_them", True),
+    ("normal_start, all moving", "normal_start", True),
+)
+"""(label, referee command, whether the ball moves from frame to frame)."""
+
+
+def frames_for(
+    playbook: Playbook, referee: str, *, moving_ball: bool, n: int, seed: int = 7
+) -> list[Frame]:
+    """``n`` analysed frames of a jittering 11-a-side world (the ball still unless asked)."""
+    rng = random.Random(seed)
+    worlds: list[World] = [random_world(rng, referee)]
+    for _ in range(n - 1):
+        w = jitter(worlds[-1], rng, 0.02)
+        worlds.append(w if moving_ball else replace(w, ball=worlds[0].ball))
+    planners: dict[TeamName, Planner] = {t: Planner(playbook, team=t) for t in TEAMS}
+    play = PlayState.of(referee)
+    return [
+        Frame(
+            index=k,
+            time=0.0,
+            world=w,
+            results={team: p.step(w, play=play) for team, p in planners.items()},
+            errors=(),
+            analysis_ms=0.0,
+        )
+        for k, w in enumerate(worlds)
+    ]
+
+
+def measure(
+    playbook: Playbook, *, frames: int = 200
+) -> list[tuple[str, float, float, float, float]]:
+    """Rows ``(case, scene µs, rulebook µs, zone geometry µs when new, zones sent per frame)``
+    (medians over the frames)."""
+    with contextlib.redirect_stdout(io.StringIO()):  # viser's banner: not part of the table
+        server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    colors = {name: role.color for name, role in playbook.roles.items()}
+    view: tuple[TeamName, ...] = TEAMS
+    rows = []
+    try:
+        for label, referee, moving in CASES:
+            fs = frames_for(playbook, referee, moving_ball=moving, n=frames)
+            scene = FieldScene(server, fs[0].world, on_drag=_no_drag)
+            layer = RulebookLayer(server.scene)
+            t_scene, t_rule, t_geom = [], [], []
+            sends0 = layer.zone_sends
+            for f in fs:
+                t0 = time.perf_counter()
+                with server.atomic():
+                    scene.update(f, view=view, role_colors=colors)
+                t1 = time.perf_counter()
+                with server.atomic():
+                    layer.update(f, view=view, role_colors=colors)
+                t2 = time.perf_counter()
+                t_scene.append(t1 - t0)
+                t_rule.append(t2 - t1)
+            sends = (layer.zone_sends - sends0) / len(fs)
+            for f in fs[:20]:  # a cache miss: the zones' outlines and fills built anew
+                clear_zone_cache()
+                us, them = f.results["us"].zones, f.results["them"].zones
+                t0 = time.perf_counter()
+                zone_geometry(f.world.field, tuple(us), tuple(them))
+                t_geom.append(time.perf_counter() - t0)
+            rows.append(
+                (
+                    label,
+                    statistics.median(t_scene) * 1e6,
+                    statistics.median(t_rule) * 1e6,
+                    statistics.median(t_geom) * 1e6,
+                    sends,
+                )
+            )
+    finally:
+        with contextlib.redirect_stdout(io.StringIO()):
+            server.stop()
+    return rows
+
+
+async def _no_drag(entity: object, event: object) -> None:
+    return None
+
+
+def format_table(rows: list[tuple[str, float, float, float, float]]) -> str:
+    lines = [
+        "Board drawing per frame on the server, both analyzers, Division A, 11 a side",
+        f"{'case':<30}{'scene µs':>10}{'rulebook µs':>13}{'rulebook/scene':>16}"
+        f"{'new zones µs':>14}{'zones sent':>12}",
+    ]
+    for label, scene, rule, geom, sends in rows:
+        lines.append(
+            f"{label:<30}{scene:>10.0f}{rule:>13.0f}{rule / scene:>16.2f}{geom:>14.0f}"
+            f"{sends:>12.2f}"
+        )
+    lines.append(
+        "scene = FieldScene.update (robots, discs, role lines, labels, markers); rulebook = "
+        "RulebookLayer.update (zones, moved points, violations), same frames, one after the "
+        "other; new zones = building a frame's zone outlines and fills from nothing (every "
+        "cache missed: the first frame of a command); zones sent = times per frame the zones "
+        "went to the page (0: the frame's zones were the frame before's)."
+    )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m rolecall.app.bench.board", description=__doc__)
+    parser.add_argument("--frames", type=int, default=200, help="frames per case (default 200)")
+    parser.add_argument("--rules", help="rules file (default: the shipped playbook)")
+    args = parser.parse_args(argv)
+    print(format_table(measure(load_playbook(args.rules), frames=args.frames)))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

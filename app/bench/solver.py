@@ -1,0 +1,302 @@
+"""Benchmark: minimax assignment vs scipy's plain LSA vs the ETDP's exhaustive method.
+
+Run ``python -m rolecall.app.bench.solver [--quick] [--repeats N]`` (also ``rolecall bench``).
+Matrices are
+field-like: robots and targets uniform on a 12 × 9 m field, Euclidean distances, fixed seed.
+Every cell is the median time of one call in microseconds, all from the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import math
+import statistics
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import linear_sum_assignment
+
+from ...assign.exhaustive import count_orderings, exhaustive_assignment
+from ...assign.solver import TIEBREAKS, minimax_assignment
+
+__all__ = ["DEFAULT_SIZES", "BenchRow", "field_costs", "format_table", "main", "run_benchmark"]
+
+DEFAULT_SIZES: tuple[tuple[int, int], ...] = (
+    *((k, k) for k in range(3, 12)),
+    (11, 5),
+    (100, 100),
+    (1000, 1000),
+)
+FIELD = (12.0, 9.0)  # Division A playing area, metres
+_DIRECT_LIMIT = 400_000  # run the exhaustive method directly up to this many orderings
+_LEX_LIMIT = 200  # lexicographic: ~levels/L solves with L = 4 at 1000 x 1000 (minutes)
+
+
+@dataclass(frozen=True)
+class BenchRow:
+    """One size of the benchmark; times are median microseconds per call (``None`` = n/a).
+
+    Attributes:
+        shape: ``(agents, tasks)``.
+        ours: Our ``minimax_assignment`` time per tie-break.
+        lsa: scipy's plain ``linear_sum_assignment`` (a floor: an easier problem).
+        exhaustive: The exhaustive method (tie-break ``"sum"``).
+        exhaustive_extrapolated: ``exhaustive`` is time per ordering × number of orderings.
+        orderings: Number of orderings the exhaustive method tries.
+        notes: Why a cell is n/a.
+    """
+
+    shape: tuple[int, int]
+    ours: dict[str, float | None]
+    lsa: float
+    exhaustive: float | None
+    exhaustive_extrapolated: bool
+    orderings: int
+    notes: tuple[str, ...] = field(default=())
+    per_ordering: float = math.nan
+
+    @property
+    def exhaustive_log10(self) -> float | None:
+        """log10 of ``exhaustive`` (finite even when the extrapolation overflows float)."""
+        if self.exhaustive is None:
+            return None
+        if math.isfinite(self.exhaustive):
+            return math.log10(self.exhaustive)
+        return (math.log(self.per_ordering) + _log_perm(*self.shape)) / math.log(10)
+
+    @property
+    def ours_over_lsa(self) -> float | None:
+        """``ours("sum") / lsa``."""
+        ours = self.ours.get("sum")
+        return None if ours is None else ours / self.lsa
+
+    @property
+    def exhaustive_over_ours(self) -> float | None:
+        """``exhaustive / ours("sum")``."""
+        ours = self.ours.get("sum")
+        log = self.exhaustive_log10
+        if ours is None or log is None:
+            return None
+        rel = log - math.log10(ours)
+        return 10**rel if rel < 300 else math.inf
+
+
+def field_costs(m: int, n: int, rng: np.random.Generator) -> NDArray[np.float64]:
+    """Distances from ``m`` robots to ``n`` targets, all uniform on the 12 × 9 m field."""
+    half = np.array(FIELD) / 2
+    robots = rng.uniform(-half, half, (m, 2))
+    targets = rng.uniform(-half, half, (n, 2))
+    return np.sqrt(((robots[:, None, :] - targets[None, :, :]) ** 2).sum(axis=2))
+
+
+def _median_us(
+    fn: Callable[[NDArray[np.float64]], object],
+    matrices: Sequence[NDArray[np.float64]],
+    *,
+    repeats: int,
+    inner: int,
+) -> float:
+    """Median over ``repeats × inner`` passes of the mean time per call over ``matrices``.
+
+    Each pass calls ``fn`` once per matrix in turn (a new matrix every call, as frames are),
+    so no method profits from solving the very same matrix again and again.
+    """
+    samples = []
+    for _ in range(repeats * inner):
+        start = time.perf_counter()
+        for c in matrices:
+            fn(c)
+        samples.append((time.perf_counter() - start) / len(matrices) * 1e6)
+    return statistics.median(samples)
+
+
+def _plan(m: int, n: int, quick: bool) -> tuple[int, int]:
+    """(number of matrices, calls per timing sample) for a size."""
+    k = max(m, n)
+    if k <= 11:
+        return (6, 10) if quick else (20, 20)
+    if k <= 100:
+        return (2, 1) if quick else (5, 2)
+    return 1, 1
+
+
+def run_benchmark(
+    *,
+    repeats: int = 5,
+    quick: bool = False,
+    seed: int = 2018,
+    sizes: Sequence[tuple[int, int]] | None = None,
+) -> list[BenchRow]:
+    """Time every method on every size and return one :class:`BenchRow` per size.
+
+    Args:
+        repeats: Timing repetitions per matrix (the 1000 × 1000 row uses at most 3).
+        quick: Fewer matrices and calls, and no 1000 × 1000 row.
+        seed: Seed of the random field positions.
+        sizes: Shapes to run (default :data:`DEFAULT_SIZES`).
+
+    Returns:
+        The rows, in the order of ``sizes``.
+    """
+    if repeats < 1:
+        raise ValueError(f"repeats must be >= 1, got {repeats}")
+    shapes = list(DEFAULT_SIZES if sizes is None else sizes)
+    if quick:
+        shapes = [s for s in shapes if max(s) < 1000]
+    rng = np.random.default_rng(seed)
+    per_ordering = _per_ordering_us(rng, repeats=repeats, quick=quick)
+    rows = []
+    for m, n in shapes:
+        count, inner = _plan(m, n, quick)
+        reps = repeats if max(m, n) < 1000 else min(repeats, 3)
+        mats = [field_costs(m, n, rng) for _ in range(count)]
+        notes: list[str] = []
+        ours: dict[str, float | None] = {}
+        for tb in TIEBREAKS:
+            if tb == "lexicographic" and max(m, n) > _LEX_LIMIT:
+                ours[tb] = None
+                notes.append(
+                    "lexicographic n/a above 200x200: at 1000x1000 it fixes only ~4 cost levels "
+                    "per 1000x1000 LSA + Bellman-Ford, i.e. thousands of solves (minutes)"
+                )
+                continue
+            lex_reps = 1 if tb == "lexicographic" and max(m, n) > 11 else reps
+            ours[tb] = _median_us(
+                functools.partial(minimax_assignment, tiebreak=tb),
+                mats,
+                repeats=lex_reps,
+                inner=inner,
+            )
+        lsa = _median_us(linear_sum_assignment, mats, repeats=reps, inner=inner)
+        orderings = count_orderings(m, n)
+        if orderings <= _DIRECT_LIMIT:
+            exh: float | None = _median_us(
+                exhaustive_assignment,
+                mats[: max(1, count // 4)],
+                repeats=1 if quick else 2,
+                inner=1,
+            )
+            extrapolated = False
+        else:
+            log_us = math.log(per_ordering) + _log_perm(m, n)
+            exh = math.exp(log_us) if log_us < 700 else math.inf  # 1000! overflows float
+            extrapolated = True
+        rows.append(
+            BenchRow((m, n), ours, lsa, exh, extrapolated, orderings, tuple(notes), per_ordering)
+        )
+    return rows
+
+
+def _log_perm(m: int, n: int) -> float:
+    """Natural log of m!/(m-n)! for the larger side m (exact enough for display)."""
+    big, small = max(m, n), min(m, n)
+    return math.lgamma(big + 1) - math.lgamma(big - small + 1)
+
+
+def _per_ordering_us(rng: np.random.Generator, *, repeats: int, quick: bool) -> float:
+    """Exhaustive time per ordering, measured at 8 × 8 (quick) or 9 × 9."""
+    k = 8 if quick else 9
+    mats = [field_costs(k, k, rng) for _ in range(2)]
+    t = _median_us(exhaustive_assignment, mats, repeats=min(repeats, 2), inner=1)
+    return t / count_orderings(k, k)
+
+
+def _fmt_log(log10: float) -> str:
+    exp = math.floor(log10)
+    return f"{10 ** (log10 - exp):.1f}e+{exp}"
+
+
+def _fmt_time(us: float | None, approx: bool = False, log10: float | None = None) -> str:
+    if us is None:
+        return "n/a"
+    if not math.isfinite(us) and log10 is not None:
+        return ("~" if approx else "") + _fmt_log(log10)
+    text = f"{us:.3g}" if us < 1e6 else f"{us:.2e}"
+    return ("~" if approx else "") + text
+
+
+def _fmt_ratio(r: float | None, approx: bool = False) -> str:
+    if r is None:
+        return "n/a"
+    text = f"{r:.2f}" if r < 100 else f"{r:.3g}" if r < 1e6 else f"{r:.2e}"
+    return ("~" if approx else "") + text
+
+
+def _fmt_big_ratio(r: BenchRow) -> str:
+    log = r.exhaustive_log10
+    ours = r.ours.get("sum")
+    if log is None or ours is None:
+        return "n/a"
+    rel = log - math.log10(ours)
+    if rel > 300:
+        return "~" + _fmt_log(rel)
+    return _fmt_ratio(10**rel, r.exhaustive_extrapolated)
+
+
+def format_table(rows: Sequence[BenchRow]) -> str:
+    """Plain-text table of benchmark rows, with the footnotes it needs."""
+    head = [
+        "size",
+        *(f"ours:{tb}" for tb in TIEBREAKS),
+        "scipy LSA",
+        "exhaustive",
+        "ours/LSA",
+        "exh/ours",
+    ]
+    body = []
+    for r in rows:
+        body.append(
+            [
+                f"{r.shape[0]}x{r.shape[1]}",
+                *(_fmt_time(r.ours[tb]) for tb in TIEBREAKS),
+                _fmt_time(r.lsa),
+                _fmt_time(r.exhaustive, r.exhaustive_extrapolated, r.exhaustive_log10),
+                _fmt_ratio(r.ours_over_lsa),
+                _fmt_big_ratio(r),
+            ]
+        )
+    widths = [max(len(row[i]) for row in [head, *body]) for i in range(len(head))]
+    lines = ["  ".join(h.rjust(w) for h, w in zip(head, widths, strict=True))]
+    lines.append("  ".join("-" * w for w in widths))
+    lines += ["  ".join(c.rjust(w) for c, w in zip(row, widths, strict=True)) for row in body]
+    lines.append("")
+    lines.append(
+        "Median microseconds per call on field-like distances (12 x 9 m, fixed seed). "
+        "scipy LSA = plain linear_sum_assignment (minimum sum: an easier problem, a floor)."
+    )
+    lines.append(
+        "Exhaustive = the ETDP's method (every ordering, vectorised numpy), tie-break sum; "
+        "'~' = extrapolated: time per ordering measured at 9x9 (8x8 with --quick) times the "
+        "number of orderings m!/(m-n)!."
+    )
+    notes = sorted({note for r in rows for note in r.notes})
+    lines += notes
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: print the benchmark table; returns the exit status."""
+    parser = argparse.ArgumentParser(
+        prog="rolecall bench", description="Benchmark the minimax role assignment."
+    )
+    parser.add_argument("--quick", action="store_true", help="fewer repeats, no 1000x1000")
+    parser.add_argument("--repeats", type=int, default=None, help="timing repetitions (>= 1)")
+    args = parser.parse_args(argv)
+    repeats = args.repeats if args.repeats is not None else (2 if args.quick else 5)
+    if repeats < 1:
+        parser.error("--repeats must be >= 1")
+    start = time.perf_counter()
+    rows = run_benchmark(repeats=repeats, quick=args.quick)
+    print(format_table(rows))
+    print(f"({math.ceil(time.perf_counter() - start)} s)")
+    sys.stdout.flush()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

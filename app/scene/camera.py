@@ -1,0 +1,167 @@
+"""The board's camera: straight down on the field, pan and zoom only.
+
+viser's camera is an orbit camera (camera-controls under the hood): a left drag rotates, arrow
+keys rotate, and its key handler ignores only text inputs, so arrows on a focused slider turn
+the view. The board locks it in two independent ways:
+
+* in the browser, :data:`TOP_DOWN_JS` (sent once, replayed to every page) pins the orbit's polar
+  and azimuth angles, makes the left button and one finger pan instead of rotate, and keeps key
+  presses that start inside a control away from the camera's key handler;
+* on the server, :class:`TopDownCamera` puts any camera that still reports a tilt or a roll
+  (another client build, the orbit-origin tool) back above the point it looks at.
+
+Zoom is bounded so the field cannot be lost: from a few metres above the grass to a little more
+than the whole field with its run-off.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections.abc import Iterable
+
+import numpy as np
+import viser
+from viser import _messages as viser_messages
+
+from ...rules import FieldGeometry
+
+CAMERA_FOV = math.radians(30)
+TILT_TOLERANCE = math.radians(0.5)
+"""A reported view this far from straight down (or rolled this far) is put back."""
+MIN_HEIGHT = 1.5
+"""Closest zoom, metres above the field."""
+MAX_ZOOM_OUT = 1.6
+"""Furthest zoom, in multiples of the height that fits the whole field."""
+
+TOP_DOWN_JS = r"""
+(() => {
+  if (window.__rolecallTopDown) return;
+  const state = (window.__rolecallTopDown = { controls: null, blockedKeys: 0 });
+  const lock = () => {
+    const m = window.__viserMutable;
+    const cc = m && m.cameraControl;
+    if (!cc || state.controls === cc) return;
+    cc.minPolarAngle = 0;
+    cc.maxPolarAngle = 0;
+    cc.minAzimuthAngle = 0;
+    cc.maxAzimuthAngle = 0;
+    cc.azimuthRotateSpeed = 0;
+    cc.polarRotateSpeed = 0;
+    cc.mouseButtons.left = cc.mouseButtons.right;  // the right button pans: so does the left
+    cc.touches.one = cc.touches.three;  // three fingers pan: so does one
+    state.controls = cc;
+  };
+  lock();
+  setInterval(lock, 250);  // the controls are re-created on remounts: lock the new ones too
+  const cameraKeys = new Set(["KeyW", "KeyA", "KeyS", "KeyD", "KeyQ", "KeyE",
+    "ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight"]);
+  // The camera listens on document; controls (sliders, buttons) get the key first, on the way
+  // up. Stopping it at <body> keeps it from the camera, never from the control.
+  document.body.addEventListener("keydown", (event) => {
+    if (!cameraKeys.has(event.code)) return;
+    const t = event.target;
+    if (t === document.body || t === document.documentElement || t instanceof HTMLCanvasElement)
+      return;
+    event.stopPropagation();
+    state.blockedKeys += 1;
+  });
+})();
+"""
+
+
+def top_down_camera(
+    field: FieldGeometry, *, fov: float = CAMERA_FOV, aspect: float = 1.65
+) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """Camera position and look-at that show the whole field with its run-off from above.
+
+    ``aspect`` is the canvas' width over height (the panel is docked beside the canvas, so the
+    canvas is all field).
+    """
+    full_w = field.width + 2 * field.boundary + 0.3
+    full_l = field.length + 2 * field.boundary + 0.5
+    t = math.tan(fov / 2)
+    h = max(full_w / (2 * t), full_l / (aspect * 2 * t))
+    # A hair of tilt towards -y keeps the orbit's up vector defined (screen up = field +y).
+    return (0.0, -0.001 * h, h), (0.0, 0.0, 0.0)
+
+
+def is_top_down(wxyz: np.ndarray, *, tolerance: float = TILT_TOLERANCE) -> bool:
+    """Whether a camera orientation (viser's, OpenCV axes) looks straight down, +y up on screen."""
+    w, x, y, z = (float(v) for v in wxyz)
+    # Columns of the rotation matrix: camera x (screen right), y (screen down), z (forward).
+    right = np.array([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)])
+    forward = np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+    tilt = math.acos(max(-1.0, min(1.0, -forward[2])))
+    roll = math.acos(max(-1.0, min(1.0, right[0])))
+    return tilt <= tolerance and roll <= tolerance
+
+
+class TopDownCamera:
+    """Fits every client's camera over the field and keeps it top-down.
+
+    Args:
+        server: The viser server.
+    """
+
+    def __init__(self, server: viser.ViserServer) -> None:
+        self.server = server
+        self.field: FieldGeometry | None = None
+        self.fitted: dict[int, tuple[tuple[float, float, float], tuple[float, float, float]]] = {}
+        self.corrections = 0
+        self._lock = threading.Lock()
+        # Persistent: viser replays it to every page that connects later.
+        server._websock_server.queue_message(viser_messages.RunJavascriptMessage(TOP_DOWN_JS))
+
+    def attach(self, client: viser.ClientHandle) -> None:
+        """Fits ``client`` now and whenever its canvas changes size; keeps it top-down."""
+        size: list[tuple[int, int]] = []
+        self.fit([client])
+
+        @client.camera.on_update
+        def _(cam: viser.CameraHandle) -> None:
+            now = (cam.image_width, cam.image_height)
+            if not size or size[0] != now:  # first report, a resize, the panel docking
+                size[:] = [now]
+                self.fit([client])
+                return
+            self.correct(client)
+
+    def fit(self, clients: Iterable[viser.ClientHandle] | None = None) -> None:
+        """Top-down over the whole field, for every client (or the given ones)."""
+        field = self.field
+        if field is None:
+            return
+        pos, look = top_down_camera(field)
+        init = self.server.initial_camera
+        init.position, init.look_at, init.fov, init.up = pos, look, CAMERA_FOV, (0.0, 0.0, 1.0)
+        for client in clients if clients is not None else self.server.get_clients().values():
+            cam = client.camera
+            known = cam.update_timestamp != 0.0 and cam.image_height > 0 and cam.image_width > 0
+            if known:
+                pos, look = top_down_camera(field, aspect=cam.image_width / cam.image_height)
+            with client.atomic():
+                cam.fov = CAMERA_FOV
+                cam.up_direction = (0.0, 0.0, 1.0)
+                cam.position = pos
+                cam.look_at = look
+                if known:
+                    cam.max_orbit_distance = max(pos[2] * MAX_ZOOM_OUT, MIN_HEIGHT * 2)
+                    cam.min_orbit_distance = MIN_HEIGHT
+            self.fitted[client.client_id] = (pos, look)
+
+    def correct(self, client: viser.ClientHandle) -> bool:
+        """Puts a tilted or rolled camera back above the point it looks at; True if it did."""
+        cam = client.camera
+        if cam.update_timestamp == 0.0 or is_top_down(cam.wxyz):
+            return False
+        with self._lock:
+            look = np.asarray(cam.look_at, dtype=float)
+            height = float(np.linalg.norm(np.asarray(cam.position) - look))
+            height = max(height, MIN_HEIGHT)
+            with client.atomic():
+                cam.up_direction = (0.0, 0.0, 1.0)
+                cam.position = (look[0], look[1] - 0.001 * height, height)
+                cam.look_at = (look[0], look[1], 0.0)
+            self.corrections += 1
+        return True
