@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import difflib
+import os
 from collections.abc import Collection
 from dataclasses import dataclass
+
+from .files import MAX_TEXT_BYTES, read_failure, read_text_file
 
 
 @dataclass(frozen=True)
@@ -92,3 +95,27 @@ def hint(name: str, known: Collection[str], label: str = "known") -> str:
     if candidates and len(candidates) <= 12:
         return f" ({label}: {', '.join(candidates)})"
     return ""
+
+
+def read_source(
+    path: str | os.PathLike[str], what: str, *, max_bytes: int | None = MAX_TEXT_BYTES
+) -> str:
+    """The text of the file a loader reads (rules, scenario, snapshot), through the safe reader.
+
+    A named pipe, a device, a folder, a file over ``max_bytes``, a missing or unreadable file
+    and text that is not UTF-8 are refused in one line (:func:`~.files.read_text_file`).
+
+    Args:
+        path: The file.
+        what: What it is, for the message (``rules file``, ``scenario``, ``snapshot``).
+        max_bytes: The size limit.
+
+    Raises:
+        RuleError: ``cannot read <what>: <why>`` at the file's first line.
+    """
+    try:
+        return read_text_file(path, max_bytes=max_bytes)
+    except OSError as exc:
+        raise RuleError(
+            f"cannot read {what}: {read_failure(exc)}", Location(str(path), 1, 1)
+        ) from None

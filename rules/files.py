@@ -4,20 +4,33 @@
 the target, so a reader (or a crash, or ``kill -9``) sees the old file or the new one, never
 half of one. Its temporary files carry a recognisable name, ``.<name>.rolecall-<pid>-<random>.tmp``,
 so that :func:`clean_stale_temps` can remove the ones a killed process left behind, and
-nothing else. :func:`read_text_file` reads only regular files, never blocking on a named pipe,
-and refuses files above a size.
+nothing else.
+
+Every file rolecall reads comes through here: :func:`read_text_file` and :func:`read_bytes_file`
+(rules, scenarios, snapshots) and :func:`open_regular_file` (game logs, read as a stream) open
+only regular files, never blocking on a named pipe, a device (``/dev/zero``) or a folder, and
+refuse files above a size (:data:`MAX_TEXT_BYTES` by default for the text files).
+
+:func:`create_new_file` is the one way to write into a folder someone else may have filled (the
+board's test folder): a new plain file only, never through a symlink (a dangling one included),
+whole or not at all.
 
 Standard library only (no rolecall imports), so a test can load this module alone.
 """
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import os
 import re
 import secrets
 import stat
 from pathlib import Path
+from typing import BinaryIO
+
+MAX_TEXT_BYTES = 8 * 1024 * 1024
+"""Largest rules file, scenario or snapshot read from disk (the shipped ones are under 40 kB)."""
 
 TEMP_PATTERN = re.compile(r"^\.(?P<name>.+)\.rolecall-(?P<pid>\d+)-[0-9a-f]{8}\.tmp$")
 """Names of rolecall's temporary files; nothing else is ever cleaned."""
@@ -178,18 +191,34 @@ def _sync_folder(folder: Path) -> None:
         os.close(fd)
 
 
-def _read_regular(path: Path, max_bytes: int | None) -> bytes:
-    """The bytes of a regular file, opened without blocking (a named pipe never hangs)."""
-    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0)
+def _open_regular(path: Path) -> int:
+    """A descriptor on the regular file ``path``, opened without blocking, then blocking again.
+
+    ``O_NONBLOCK`` makes opening a named pipe with no writer return at once (instead of waiting
+    for one for ever); the file's type is then checked on the descriptor itself (no race with
+    a swap of the name), and only a regular file is kept.
+    """
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0)
     fd = os.open(path, flags)
     try:
         st = os.fstat(fd)
         if not stat.S_ISREG(st.st_mode):
             raise NotRegularFile(path, f"is {_kind(st.st_mode)}; only regular files are read")
-        if max_bytes is not None and st.st_size > max_bytes:
-            raise FileTooLarge(
-                path, f"is {st.st_size:,} bytes; the limit is {max_bytes:,}", errno.EFBIG
-            )
+        if hasattr(os, "set_blocking"):
+            os.set_blocking(fd, True)
+    except BaseException:
+        os.close(fd)
+        raise
+    return fd
+
+
+def _read_regular(path: Path, max_bytes: int | None) -> bytes:
+    """The bytes of a regular file, opened without blocking (a named pipe never hangs)."""
+    fd = _open_regular(path)
+    try:
+        size = os.fstat(fd).st_size
+        if max_bytes is not None and size > max_bytes:
+            raise FileTooLarge(path, f"is {size:,} bytes; the limit is {max_bytes:,}", errno.EFBIG)
         chunks: list[bytes] = []
         total = 0
         while chunk := os.read(fd, 1 << 20):
@@ -202,7 +231,20 @@ def _read_regular(path: Path, max_bytes: int | None) -> bytes:
         os.close(fd)
 
 
-def read_text_file(path: str | os.PathLike[str], *, max_bytes: int | None = None) -> str:
+def read_bytes_file(
+    path: str | os.PathLike[str], *, max_bytes: int | None = MAX_TEXT_BYTES
+) -> bytes:
+    """The bytes of the regular file ``path`` (at most ``max_bytes``; None: no limit).
+
+    Raises:
+        NotRegularFile: ``path`` is a named pipe, a folder, a device... (never blocks on it).
+        FileTooLarge: The file has more than ``max_bytes`` bytes.
+        OSError: It cannot be read (missing, no permission).
+    """
+    return _read_regular(Path(path), max_bytes)
+
+
+def read_text_file(path: str | os.PathLike[str], *, max_bytes: int | None = MAX_TEXT_BYTES) -> str:
     """The UTF-8 text of the regular file ``path`` (at most ``max_bytes`` bytes).
 
     Raises:
@@ -217,6 +259,118 @@ def read_text_file(path: str | os.PathLike[str], *, max_bytes: int | None = None
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise FileRefused(p, f"is not UTF-8 text (byte {exc.start})", errno.EILSEQ) from None
+
+
+def open_regular_file(path: str | os.PathLike[str], *, buffering: int = -1) -> BinaryIO:
+    """The regular file ``path`` opened for reading in binary (a stream, for large files).
+
+    Raises:
+        NotRegularFile: ``path`` is a named pipe, a folder, a device... (never blocks on it).
+        OSError: It cannot be opened (missing, no permission).
+    """
+    fd = _open_regular(Path(path))
+    try:
+        return os.fdopen(fd, "rb", buffering=buffering)
+    except BaseException:
+        os.close(fd)
+        raise
+
+
+def read_failure(exc: OSError) -> str:
+    """Why reading failed, in a few words: the refusal's reason, or the system's message."""
+    if isinstance(exc, FileRefused):
+        return exc.why
+    return str(exc.strerror or exc)
+
+
+def create_new_file(path: str | os.PathLike[str], text: str) -> Path:
+    """Writes ``text`` as the new file ``path``: never over anything, never through a link.
+
+    The folder is opened once (``O_DIRECTORY``) and everything happens relative to it: the text
+    goes to a temporary file created there with ``O_CREAT | O_EXCL | O_NOFOLLOW``, is synced,
+    and is then hard-linked to its name, which fails if anything at all has that name (a file,
+    a folder, a symlink, a dangling one too): the file appears whole or not at all, and only
+    inside the folder. Where a file system has no hard links, the name itself is created with
+    ``O_EXCL | O_NOFOLLOW`` and written (still never through a link, nor over a file).
+
+    Returns:
+        The true path written: the folder's real path (symlinks resolved) and the name.
+
+    Raises:
+        FileExistsError: Something already has that name (the message names it).
+        OSError: The folder cannot be opened or written.
+    """
+    p = Path(path)
+    name = p.name
+    if not name or name in (".", "..") or os.sep in name:
+        raise FileRefused(p, "is not a plain file name")
+    folder = p.parent
+    dir_flags = os.O_RDONLY | getattr(os, "O_DIRECTORY", 0)
+    dfd = os.open(folder, dir_flags)
+    true_path = Path(os.path.realpath(folder)) / name
+    nofollow = getattr(os, "O_NOFOLLOW", 0)
+    data = text.encode("utf-8")
+    mode = _file_mode(true_path)
+    try:
+        if os.path.lexists(true_path):
+            raise _exists(true_path)
+        tmp_name = temp_path(p).name
+        fd = os.open(tmp_name, os.O_WRONLY | os.O_CREAT | os.O_EXCL | nofollow, 0o600, dir_fd=dfd)
+        try:
+            _write_all(fd, data)
+            os.fchmod(fd, mode)
+        finally:
+            os.close(fd)
+        try:
+            os.link(tmp_name, name, src_dir_fd=dfd, dst_dir_fd=dfd, follow_symlinks=False)
+        except FileExistsError:
+            raise _exists(true_path) from None
+        except OSError as exc:
+            if exc.errno not in _NO_HARD_LINKS:
+                raise
+            _create_in_place(dfd, name, data, mode, true_path)
+        finally:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp_name, dir_fd=dfd)
+        with contextlib.suppress(OSError):
+            os.fsync(dfd)
+    finally:
+        os.close(dfd)
+    return true_path
+
+
+_NO_HARD_LINKS = frozenset({errno.EPERM, errno.EOPNOTSUPP, errno.ENOTSUP, errno.EMLINK})
+"""What ``link`` says on a file system without hard links (FAT, some network shares)."""
+
+
+def _exists(path: Path) -> FileExistsError:
+    what = "a symlink" if path.is_symlink() else "something"
+    return FileExistsError(
+        errno.EEXIST, f"{path} exists ({what} has that name): choose another name", str(path)
+    )
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view) :]
+    os.fsync(fd)
+
+
+def _create_in_place(dfd: int, name: str, data: bytes, mode: int, true_path: Path) -> None:
+    """The fallback of :func:`create_new_file`: create the name exclusively and write it."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0)
+    try:
+        fd = os.open(name, flags, mode, dir_fd=dfd)
+    except FileExistsError:
+        raise _exists(true_path) from None
+    try:
+        _write_all(fd, data)
+    except BaseException:
+        os.close(fd)
+        os.unlink(name, dir_fd=dfd)
+        raise
+    os.close(fd)
 
 
 def _running(pid: int) -> bool:
@@ -260,6 +414,7 @@ def clean_stale_temps(folder: str | os.PathLike[str]) -> list[Path]:
 
 
 __all__ = [
+    "MAX_TEXT_BYTES",
     "TEMP_PATTERN",
     "FileRefused",
     "FileTooLarge",
@@ -268,6 +423,10 @@ __all__ = [
     "atomic_write",
     "check_writable",
     "clean_stale_temps",
+    "create_new_file",
+    "open_regular_file",
+    "read_bytes_file",
+    "read_failure",
     "read_text_file",
     "temp_path",
 ]

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from ..assign import TIEBREAKS
-from .errors import Location, RuleError
+from .errors import Location, RuleError, read_source
 from .expr import Expr, compile_expr
 from .expr.budget import ITEM_STEPS, Budget
 from .expr.vocabulary import REFEREE, Vocabulary
@@ -260,15 +260,8 @@ def load_playbook(path: str | os.PathLike[str] | None = None) -> Playbook:
     """
     if path is None:
         return parse_playbook(default_playbook_text(), filename=DEFAULT_PLAYBOOK_NAME)
-    p = Path(path)
-    name = str(p)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise RuleError(f"cannot read rules file: {exc.strerror}", Location(name, 1, 1)) from None
-    except UnicodeDecodeError:
-        raise RuleError("rules file is not UTF-8 text", Location(name, 1, 1)) from None
-    return parse_playbook(text, filename=name)
+    name = str(Path(path))
+    return parse_playbook(read_source(name, "rules file"), filename=name)
 
 
 class _Reader:

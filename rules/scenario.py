@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
-from .errors import Location, RuleError
+from .errors import Location, RuleError, read_source
 from .files import atomic_write as atomic_write  # moved to rules/files.py; still importable here
 from .geometry import ZERO, Vec
 from .sslrules.inplay import BallInPlay, PlayState
@@ -699,16 +699,7 @@ def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
 
 def load_scenario(path: str | os.PathLike[str]) -> Scenario:
     """Reads and parses a scenario file (see :func:`parse_scenario`)."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise RuleError(
-            f"cannot read scenario: {exc.strerror}", Location(str(path), 1, 1)
-        ) from None
-    except UnicodeDecodeError:
-        raise RuleError("scenario is not UTF-8 text", Location(str(path), 1, 1)) from None
-    return parse_scenario(text, filename=str(path))
+    return parse_scenario(read_source(path, "scenario"), filename=str(path))
 
 
 # ---------------------------------------------------------------------------------------------

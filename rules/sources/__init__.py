@@ -1,6 +1,7 @@
 """Official SSL game logs and live SSL-Vision / game-controller feeds, as rolecall worlds.
 
-Imports the core's world and geometry only: nothing here runs the analyzer or the planner.
+Imports the core's world, geometry and safe file reader (:mod:`rolecall.rules.files`) only:
+nothing here runs the analyzer or the planner.
 
 - :class:`MatchLog` opens a ``.log`` or ``.log.gz`` (indexing it once, with progress) and reads
   worlds at any time, for either team (:mod:`.match`);

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO, Protocol
 
+from ..files import open_regular_file, read_failure
 from .gzseek import GzipReader
 
 MAGIC = b"SSL_LOG_FILE"
@@ -123,7 +124,7 @@ class PlainSource:
 
 def is_gzip(path: str | os.PathLike[str]) -> bool:
     """Whether the file starts with the gzip magic (whatever its name says)."""
-    with open(path, "rb") as fh:
+    with open_regular_file(path) as fh:
         return fh.read(2) == b"\x1f\x8b"
 
 
@@ -135,15 +136,15 @@ def open_source(path: str | os.PathLike[str]) -> PlainSource | GzipReader:
     """
     p = Path(path)
     try:
-        fh = open(p, "rb", buffering=1 << 16)  # noqa: SIM115 - owned by the source
+        fh = open_regular_file(p, buffering=1 << 16)  # a pipe or a device is refused at once
     except OSError as exc:
-        raise LogFormatError(f"{path}: cannot open: {exc.strerror}") from None
+        raise LogFormatError(f"{path}: cannot open: {read_failure(exc)}") from None
     if fh.read(2) == b"\x1f\x8b":
         fh.seek(0)
         source: PlainSource | GzipReader = GzipReader(fh)
     else:
         fh.seek(0)
-        source = PlainSource(fh, p.stat().st_size)
+        source = PlainSource(fh, os.fstat(fh.fileno()).st_size)
     head = source.read(FILE_HEADER_SIZE)
     if isinstance(source, GzipReader) and source.error is not None:
         source.close()

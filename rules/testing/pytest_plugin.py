@@ -12,7 +12,6 @@ command line; the scenario's own ``rules:`` key (relative to the scenario file);
 
 from __future__ import annotations
 
-import os
 import re
 from collections.abc import Iterator
 from pathlib import Path
@@ -21,9 +20,10 @@ from typing import Any
 import pytest
 
 from ..errors import RuleError
-from ..playbook import Playbook, load_playbook
+from ..files import read_text_file
+from ..playbook import Playbook
 from ..scenario import Scenario, load_scenario
-from .check import DEFAULT_RULES, CaseResult, run_scenario
+from .check import DEFAULT_RULES, CaseResult, RulesCache, run_scenario
 
 _EXPECT = re.compile(r"^\s*(-\s+)?expect\s*:", re.MULTILINE)
 
@@ -46,28 +46,32 @@ def pytest_collect_file(parent: pytest.Collector, file_path: Path) -> pytest.Col
     if file_path.suffix not in (".yaml", ".yml"):
         return None
     try:
-        text = file_path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError):
+        text = read_text_file(file_path)
+    except OSError:  # a pipe, a device, too large, not UTF-8: not a scenario test
         return None
     if not _EXPECT.search(text):
         return None
     return ScenarioFile.from_parent(parent, path=file_path)
 
 
-_PLAYBOOKS: dict[str, Playbook | RuleError] = {}
+RULES_CACHE = pytest.StashKey["RulesCache"]()
+"""Where a pytest run keeps its :class:`~.check.RulesCache` (``config.stash``): each rules
+file is loaded once per run, as ``rolecall check`` loads it once per command."""
 
 
-def _load(path: str) -> Playbook:
-    cached = _PLAYBOOKS.get(path)
-    if cached is None:
-        try:
-            cached = load_playbook(path or None)
-        except RuleError as exc:
-            cached = exc
-        _PLAYBOOKS[path] = cached
-    if isinstance(cached, RuleError):
-        raise ScenarioFailure([f"broken rules: {cached}"])
-    return cached
+def rules_cache(config: pytest.Config) -> RulesCache:
+    """The run's rules cache (made on first use)."""
+    cache = config.stash.get(RULES_CACHE, None)
+    if cache is None:
+        cache = config.stash[RULES_CACHE] = RulesCache()
+    return cache
+
+
+def _load(config: pytest.Config, path: str) -> Playbook:
+    got = rules_cache(config).load(Path(path) if path else None)
+    if isinstance(got, RuleError):
+        raise ScenarioFailure([f"broken rules: {got}"])
+    return got
 
 
 def _configured(config: pytest.Config, option: str) -> str:
@@ -82,16 +86,14 @@ def _playbook(config: pytest.Config, scenario: Scenario | None = None) -> tuple[
     option = config.getoption("--rolecall-rules")
     if option:
         path = _configured(config, option)
-        return path, _load(path)
-    named = None if scenario is None else scenario.rules_path
-    if named is not None:
-        if not named.is_file():
-            where = f"{scenario.rules_loc}: " if scenario and scenario.rules_loc else ""
-            raise ScenarioFailure([f"{where}broken rules: rules: {named}: no such rules file"])
-        path = os.path.normpath(str(named))
-        return path, _load(path)
+        return path, _load(config, path)
+    if scenario is not None and scenario.rules_path is not None:
+        label, got = rules_cache(config).for_scenario(scenario)
+        if isinstance(got, RuleError):
+            raise ScenarioFailure([f"broken rules: {got}"])
+        return label, got
     path = _configured(config, config.getini("rolecall_rules") or "")
-    return path or DEFAULT_RULES, _load(path)
+    return path or DEFAULT_RULES, _load(config, path)
 
 
 class ScenarioFailure(Exception):

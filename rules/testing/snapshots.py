@@ -28,7 +28,7 @@ from collections import Counter
 from pathlib import Path
 from typing import Any
 
-from ..errors import Location, RuleError
+from ..errors import Location, RuleError, read_source
 from ..geometry import Vec
 from ..planner import Planner
 from ..playbook import Playbook
@@ -302,14 +302,7 @@ def import_snapshot(
         RuleError: Unreadable, not a snapshot, or a bad value (file and JSON path named).
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise RuleError(
-            f"cannot read snapshot: {exc.strerror}", Location(str(path), 1, 1)
-        ) from None
-    except UnicodeDecodeError:
-        raise RuleError("snapshot is not UTF-8 text", Location(str(path), 1, 1)) from None
+    text = read_source(path, "snapshot")
     world = parse_snapshot(
         text, filename=str(path), us=us, field=field, yellow_defends=yellow_defends
     )
