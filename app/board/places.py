@@ -3,16 +3,23 @@
 Nothing a page sends is ever used as a path. A page may name a test file, and only a plain
 file name is taken (:func:`safe_file_name`): a separator, ``..``, a drive, an absolute path,
 a hidden name or another suffix than ``.yaml`` is refused with a message that says why.
+
+Every file written into the test folder (*Save as test*, the match panel's *Cut*) is a new
+plain file (:meth:`Places.save_test`, through :func:`~rolecall.rules.files.create_new_file`):
+never over a file, never through a symlink (a dangling one planted in a cloned folder too),
+whole or not at all; an auto-chosen name skips every name already taken.
 """
 
 from __future__ import annotations
 
+import itertools
 import os
 import re
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath, PureWindowsPath
 
-from ...rules import clean_stale_temps
+from ...rules.files import clean_stale_temps, create_new_file
 
 DEFAULT_RULES_FILE = Path("playbook.yaml")
 """Where *Save* writes when the board runs the shipped playbook (in the folder it started in)."""
@@ -97,10 +104,64 @@ class Places:
         self.tests.mkdir(exist_ok=True)
         return self.tests
 
+    def save_test(self, text: str, name: str = "", *, names: Iterable[str] = ()) -> Path:
+        """Writes ``text`` as a new test file in the test folder; returns its true path.
+
+        Args:
+            text: The file's text.
+            name: A plain file name the coach gave (:func:`safe_file_name`); empty: the first
+                free one of ``names``.
+            names: Names to try in turn when ``name`` is empty (see :func:`numbered`). A name
+                anything has already (a file, a folder, a symlink, a dangling one) is skipped.
+
+        Raises:
+            NameRefused: ``name`` is not a plain ``.yaml`` file name.
+            FileExistsError: Something has the name given (or every candidate is taken).
+            OSError: The test folder cannot be made or written.
+        """
+        if name.strip():
+            path = self.test_file(name)
+            self.make_test_folder()
+            return create_new_file(path, text)
+        folder = self.make_test_folder()
+        for candidate in itertools.islice(names, MAX_CANDIDATES):
+            try:
+                return create_new_file(folder / safe_file_name(candidate), text)
+            except FileExistsError:
+                continue
+        raise FileExistsError(f"no free test file name in {folder}")
+
     def clean(self) -> list[Path]:
         """Removes the temporary files a killed board left where it writes; returns them."""
         folders = {self.rules_file.parent, self.rules_file.resolve().parent, self.tests}
         return [p for folder in sorted(folders) for p in clean_stale_temps(folder)]
 
 
-__all__ = ["DEFAULT_RULES_FILE", "DEFAULT_TESTS", "NameRefused", "Places", "safe_file_name"]
+MAX_CANDIDATES = 10_000
+"""How many auto-chosen names :meth:`Places.save_test` tries before it gives up."""
+
+
+def numbered(stem: str, *, first: int = 1, bare: bool = False) -> Iterator[str]:
+    """``<stem>_<first>.yaml``, ``<stem>_<first + 1>.yaml``, ... (``bare``: ``<stem>.yaml``
+    first): the names :meth:`Places.save_test` tries."""
+    if bare:
+        yield f"{stem}.yaml"
+    for n in itertools.count(first):
+        yield f"{stem}_{n}.yaml"
+
+
+def test_stem(situation: str | None) -> str:
+    """``test_<situation>``, the stem of an exported test's name (``test_world`` without one)."""
+    return "test_" + "".join(c if c.isalnum() or c == "_" else "_" for c in (situation or "world"))
+
+
+__all__ = [
+    "DEFAULT_RULES_FILE",
+    "DEFAULT_TESTS",
+    "MAX_CANDIDATES",
+    "NameRefused",
+    "Places",
+    "numbered",
+    "safe_file_name",
+    "test_stem",
+]

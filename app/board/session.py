@@ -14,7 +14,9 @@ first, and the board announces an edit to the other pages (:attr:`Session.last_e
 
 from __future__ import annotations
 
+import itertools
 import math
+import os
 import threading
 import time
 from dataclasses import replace
@@ -36,7 +38,7 @@ from ...rules.world import TEAMS
 from .ball_in_play import PlayTracker
 from .export import ExportedTest, expectation, export_test, rules_reference
 from .history import HISTORY_BYTES, HISTORY_LENGTH, Frame, History, frame_record, replay
-from .places import Places
+from .places import MAX_CANDIDATES, Places, numbered, test_stem
 from .playback import Playback, driven
 from .rules_file import RulesFile
 from .undo import Edit, Editor, UndoHistory
@@ -658,11 +660,12 @@ class Session:
 
 
 def unique_test_path(folder: Path, situation: str | None) -> Path:
-    """A new file name in ``folder`` for an exported test (``test_<situation>_<n>.yaml``)."""
-    stem = "test_" + "".join(c if c.isalnum() or c == "_" else "_" for c in (situation or "world"))
-    for n in range(1, 10_000):
-        p = folder / f"{stem}_{n}.yaml"
-        if not p.exists():
+    """The first name in ``folder`` nothing has (``test_<situation>_<n>.yaml``; a dangling
+    symlink counts as taken). Writing goes through :meth:`Places.save_test`, which skips a
+    name taken meanwhile."""
+    for name in itertools.islice(numbered(test_stem(situation)), MAX_CANDIDATES):
+        p = folder / name
+        if not os.path.lexists(p):
             return p
     raise FileExistsError(f"no free test file name in {folder}")
 

@@ -14,10 +14,9 @@ from typing import Any
 
 import viser
 
-from ...rules import atomic_write
 from ...rules.review.logs import format_time
 from ...rules.sources.referee import command_for
-from ..board.places import NameRefused, Places
+from ..board.places import NameRefused, Places, numbered, safe_file_name
 from ..board.rules_file import check_hint
 from ..board.session import Session
 from ..panel.widgets import Follower, TabActions, set_value
@@ -46,30 +45,16 @@ def us_options(names: dict[str, str]) -> tuple[str, ...]:
 
 
 def save_in_test_folder(places: Places, name: str, fallback: str, text: str) -> Path:
-    """Writes ``text`` as the test file ``name`` (or a new ``fallback``-based name when empty).
+    """Writes ``text`` as the new test file ``name`` (or ``fallback``, ``<stem>_2``, ... when
+    empty) through :meth:`Places.save_test`; returns the true path written.
 
     Raises:
         NameRefused: ``name`` is not a plain ``.yaml`` file name.
-        FileExistsError: A file of that name exists.
+        FileExistsError: Something (a file, a symlink) has the name given.
         OSError: The test folder cannot be made or written.
     """
-    if name.strip():
-        path = places.test_file(name)
-        if path.exists():
-            raise FileExistsError(f"{path} exists: choose another name")
-        places.make_test_folder()
-    else:
-        folder = places.make_test_folder()
-        base = places.test_file(fallback)
-        path = base
-        n = 2
-        while path.exists():
-            path = folder / f"{base.stem}_{n}{base.suffix}"
-            n += 1
-            if n > 10_000:
-                raise FileExistsError(f"no free file name for {base.name} in {folder}")
-    atomic_write(path, text, make_folder=False)
-    return path
+    stem = Path(safe_file_name(fallback)).stem
+    return places.save_test(text, name, names=numbered(stem, first=2, bare=True))
 
 
 def match_status(player: MatchPlayer) -> str:

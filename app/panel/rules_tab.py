@@ -19,13 +19,13 @@ from typing import Any
 
 import viser
 
-from ...rules import RuleError, Scenario, atomic_write, parse_scenario
+from ...rules import RuleError, Scenario, parse_scenario
 from ...rules.scenario import NotAScenario
 from ...rules.testing.snapshots import is_snapshot, scenario_from_snapshot
 from ..board.lint_runner import LintResult, LintRunner
-from ..board.places import NameRefused
+from ..board.places import NameRefused, numbered, test_stem
 from ..board.rules_file import check_hint
-from ..board.session import Session, unique_test_path
+from ..board.session import Session
 from ..guard import MAX_UPLOAD
 from .readout import finding_line, lint_counts, lint_markdown, rules_status
 from .widgets import TabActions, set_value
@@ -396,14 +396,9 @@ class RulesTab:
         places = self.session.places
         try:
             exported = self.session.export_test(places.tests)
-            if name.strip():
-                path = places.test_file(name)
-                if path.exists():
-                    raise FileExistsError(f"{path} exists: choose another name")
-                places.make_test_folder()
-            else:
-                path = unique_test_path(places.make_test_folder(), exported.situation)
-            atomic_write(path, exported.text, make_folder=False)
+            path = places.save_test(
+                exported.text, name, names=numbered(test_stem(exported.situation))
+            )
         except (OSError, RuleError, NameRefused, ValueError) as exc:
             self.actions.notices.notify(
                 client, "Test not saved", str(exc), error=True, topic="files"
