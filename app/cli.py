@@ -341,7 +341,7 @@ def cmd_import_snapshot(args: argparse.Namespace) -> int:
         playbook=playbook,
         team=args.team,
     )
-    from ..rules.scenario import atomic_write
+    from ..rules.files import atomic_write
 
     try:
         atomic_write(args.output, text)
@@ -353,7 +353,7 @@ def cmd_import_snapshot(args: argparse.Namespace) -> int:
 
 
 def cmd_audit(args: argparse.Namespace) -> int:
-    from ..rules.scenario import atomic_write
+    from ..rules.files import atomic_write
     from ..rules.testing.audit import (
         DEFAULT_OUTPUT,
         audit,

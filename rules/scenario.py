@@ -15,11 +15,13 @@ from pathlib import Path
 from typing import Any
 
 from .errors import Location, RuleError, read_source
-from .files import atomic_write as atomic_write  # moved to rules/files.py; still importable here
 from .geometry import ZERO, Vec
 from .sslrules.inplay import BallInPlay, PlayState
 from .world import (
     FIELD_PRESETS,
+    MAX_BALL_SPEED,
+    MAX_ROBOT_ID,
+    MAX_ROBOT_SPEED,
     REFEREE_COMMANDS,
     TEAM_COLORS,
     TEAMS,
@@ -44,11 +46,6 @@ from .yamlsrc import (
     suggest,
 )
 
-MAX_ROBOT_ID = 15
-MAX_ROBOT_SPEED = 10.0
-"""Largest robot speed a scenario may give, m/s (SSL robots drive at most 3-5 m/s)."""
-MAX_BALL_SPEED = 20.0
-"""Largest ball speed a scenario may give, m/s (the rules cap kicks at 6.5 m/s)."""
 WORLD_KEYS = frozenset(WORLD_NAMES)  # a scenario's world keys are the names rules read
 SCENARIO_KEYS = WORLD_KEYS | {"name", "description", "expect", "frames", "rules", "ball_in_play"}
 FRAME_KEYS = (WORLD_KEYS - {"field"}) | {"t", "expect", "note", "ball_in_play"}

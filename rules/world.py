@@ -14,6 +14,12 @@ from .geometry import ZERO, Vec
 
 ROBOT_RADIUS = 0.09
 BALL_RADIUS = 0.0215
+MAX_ROBOT_ID = 15
+"""Largest robot id (SSL-Vision's ids are 0 to 15 per team)."""
+MAX_ROBOT_SPEED = 10.0
+"""Largest robot speed a world may hold, m/s (SSL robots drive at most 3-5 m/s)."""
+MAX_BALL_SPEED = 20.0
+"""Largest ball speed a world may hold, m/s (the rules cap kicks at 6.5 m/s)."""
 
 TeamName = Literal["us", "them"]
 """A side an analyzer runs for."""

@@ -26,9 +26,8 @@ from rolecall.app.board.velocity import (
 )
 from rolecall.app.server import App, serve
 from rolecall.rules import Vec
-from rolecall.rules.scenario import MAX_BALL_SPEED, MAX_ROBOT_SPEED
 from rolecall.rules.testing.check import run_scenario
-from rolecall.rules.world import ROBOT_RADIUS
+from rolecall.rules.world import MAX_BALL_SPEED, MAX_ROBOT_SPEED, ROBOT_RADIUS
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "static" / "scenarios"
 US3 = Entity.robot("us", 3)

@@ -15,13 +15,14 @@ from pathlib import Path
 
 import pytest
 import rolecall.rules as rules
-from rolecall.app.board.export import expectation, rounded
+from rolecall.app.board.export import rounded
 from rolecall.app.board.session import Entity, Session
 from rolecall.app.cli import main as rolecall
 from rolecall.app.server import App, serve
 from rolecall.rules import Vec, dump_scenario, dump_sequence, load_scenario, parse_scenario
 from rolecall.rules.sslrules.inplay import PlayState
 from rolecall.rules.testing.check import run_scenario
+from rolecall.rules.testing.expectations import expectation
 
 STATIC = Path(__file__).resolve().parents[1] / "static" / "scenarios"
 FIG6 = STATIC / "fig6_sequence.yaml"
@@ -211,7 +212,7 @@ def test_an_unchanged_board_saves_one_world(tmp_path: Path) -> None:
 def test_expectation_pins_task_keys_and_points() -> None:
     scenario = load_scenario(FIG6)
     frame = rules.Planner(rules.load_playbook()).step(scenario.world)
-    exp = expectation(frame, held=False)
+    exp = expectation(frame, points=True, held=False)
     assert exp["roles"] == {0: "keeper", 1: "ball_handler", 2: "marker:2", 3: "marker:3",
                             4: "clearer", 5: "defender"}  # fmt: skip
     assert exp["points"].keys() == frame.targets.keys()

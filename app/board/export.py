@@ -36,7 +36,6 @@ from __future__ import annotations
 
 import copy
 import os
-from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -51,16 +50,14 @@ from ...rules import (
     dump_sequence,
     parse_scenario,
 )
-from ...rules.scenario import DEFAULT_TOLERANCE
 from ...rules.sslrules.inplay import BallInPlay, PlayState
 from ...rules.testing.check import run_frames, run_scenario
+from ...rules.testing.expectations import expectation
 from ..panel.readout import TEAM_TITLES
 from .history import Frame, FrameRecord
 from .rules_file import RulesFile
 from .world_edits import Entity, TeamName, moved
 
-TEST_TOLERANCE = DEFAULT_TOLERANCE
-"""The ``tolerance:`` a saved test's ``points:`` are checked with (metres)."""
 POINT_MATCH = 0.005
 """How far (metres) a target computed on the file's rounded world may be from the board's and
 still count as the same decision (rounding moves a robot by at most 0.7 mm)."""
@@ -102,57 +99,6 @@ class ExportedTest:
 def rounded(world: World) -> World:
     """``world`` as a scenario file holds it (positions to the millimetre)."""
     return parse_scenario(dump_scenario(world)).world
-
-
-def task_of(result: FrameResult, rid: int) -> str:
-    """What ``expect: roles:`` pins for robot ``rid``: its task key, or its role if it has none.
-
-    The keeper's task key is the keeper task's (``rolecall check`` reads it the same way).
-    """
-    key = result.assignment.get(rid)
-    if key is None and result.keeper_task is not None and rid in result.targets:
-        key = result.keeper_task.key
-    return key if key is not None else result.roles[rid]
-
-
-def expectation(
-    result: FrameResult,
-    *,
-    team: TeamName = "us",
-    points: bool = True,
-    held: bool | None = None,
-) -> dict[str, Any]:
-    """The ``expect:`` block pinning ``result``.
-
-    Args:
-        result: The frame to pin.
-        team: Whose analyzer it is (``team: them`` is written for the other side).
-        points: Also pin every target point (``points:``, ``tolerance:``).
-        held: Pin whether hysteresis held the roles (sequences only); None: not pinned.
-
-    Returns:
-        ``situation``, ``tasks`` (kept tasks per role), ``roles`` (robot id → task key, or
-        role for a robot without a task), optionally ``points``, ``tolerance``, ``held``, and
-        ``legal: false`` when the rules' own points break an SSL rule (judged before the
-        rulebook moves them), so that the test says so and ``check`` passes it (``true`` is
-        the default and not written).
-    """
-    block: dict[str, Any] = {}
-    if team != "us":
-        block["team"] = team
-    block["situation"] = result.situation
-    block["tasks"] = dict(sorted(Counter(t.role for t in result.tasks).items()))
-    block["roles"] = {int(rid): task_of(result, rid) for rid in sorted(result.roles)}
-    if points and result.targets:
-        block["points"] = {
-            int(rid): [p.x, p.y] for rid, p in sorted(result.targets.items()) if rid in result.roles
-        }
-        block["tolerance"] = TEST_TOLERANCE
-    if held is not None:
-        block["held"] = held
-    if not result.legal:
-        block["legal"] = False  # legal: true is the default, as cut and import-snapshot write
-    return block
 
 
 def same_decision(got: FrameResult, shown: FrameResult) -> bool:
@@ -432,7 +378,8 @@ def export_test(
     results = checked(render(chosen), playbook, teams)
     sequence = len(chosen) > 1
     blocks = [
-        expectation(results[t], team=t, held=results[t].held if sequence else None) for t in teams
+        expectation(results[t], team=t, points=True, held=results[t].held if sequence else None)
+        for t in teams
     ]
     text = render(chosen, blocks=blocks, name=name, rules=rules)
     passes = bool(blocks) and all(r.passed for r in run_scenario(parse_scenario(text), playbook))
@@ -460,11 +407,9 @@ def export_test(
 __all__ = [
     "MAX_CHAIN",
     "POINT_MATCH",
-    "TEST_TOLERANCE",
     "ExportedTest",
     "Moment",
     "checked",
-    "expectation",
     "export_test",
     "held_summary",
     "play_statements",
@@ -472,5 +417,4 @@ __all__ = [
     "rounded",
     "rules_reference",
     "same_decision",
-    "task_of",
 ]

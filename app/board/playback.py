@@ -13,11 +13,11 @@ from collections.abc import Mapping
 from dataclasses import replace
 
 from ...rules import Scenario, Vec, World
+from ...rules.world import MAX_ROBOT_SPEED
 from .world_edits import finite, sanitized, with_team
 
 MAX_SPEED = 10.0
 """Fastest playback (times real time)."""
-MAX_ROBOT_SPEED = 10.0
 """Fastest simulated robot, m/s."""
 
 

@@ -34,9 +34,10 @@ from ...rules import (
     World,
     dump_scenario,
 )
+from ...rules.testing.expectations import expectation
 from ...rules.world import TEAMS
 from .ball_in_play import PlayTracker
-from .export import ExportedTest, expectation, export_test, rules_reference
+from .export import ExportedTest, export_test, rules_reference
 from .history import HISTORY_BYTES, HISTORY_LENGTH, Frame, History, frame_record, replay
 from .places import MAX_CANDIDATES, Places, numbered, test_stem
 from .playback import Playback, driven

@@ -4,7 +4,7 @@ A piece's arrow runs from its centre to where it would be ``ARROW_SECONDS`` late
 velocity, so a shift-drag from a robot to a point sets the velocity that reaches that point in
 ``ARROW_SECONDS``. Releasing on the piece itself (within its radius) sets it still. Speeds are
 kept within what a scenario file may state (``MAX_ROBOT_SPEED``, ``MAX_BALL_SPEED`` of
-:mod:`rolecall.rules.scenario`), so every world the board holds can be saved and read back.
+:mod:`rolecall.rules.world`), so every world the board holds can be saved and read back.
 """
 
 from __future__ import annotations
@@ -14,8 +14,7 @@ from dataclasses import replace
 
 from ...rules import Vec, World
 from ...rules.geometry import ZERO
-from ...rules.scenario import MAX_BALL_SPEED, MAX_ROBOT_SPEED
-from ...rules.world import BALL_RADIUS, ROBOT_RADIUS
+from ...rules.world import BALL_RADIUS, MAX_BALL_SPEED, MAX_ROBOT_SPEED, ROBOT_RADIUS
 from .world_edits import TEAMS, Entity, finite, team_of, with_team
 
 ARROW_SECONDS = 0.5

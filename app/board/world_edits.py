@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 from typing import Literal
 
 from ...rules import FIELD_PRESETS, REFEREE_COMMANDS, Ball, Robot, Team, Vec, World
-from ...rules.world import TEAMS, TeamName
+from ...rules.world import MAX_ROBOT_ID, TEAMS, TeamName
 from .formations import Bench, change_field
 
 VIEW_MODES: dict[str, tuple[TeamName, ...]] = {
@@ -23,7 +23,6 @@ VIEW_MODES: dict[str, tuple[TeamName, ...]] = {
 }
 """Which team's analyzer is drawn (Fig. 3 of the paper shows both)."""
 
-MAX_ROBOT_ID = 15
 """Largest robot id the SSL allows."""
 
 
@@ -235,7 +234,6 @@ def entities(world: World) -> Iterable[Entity]:
 
 
 __all__ = [
-    "MAX_ROBOT_ID",
     "TEAMS",
     "VIEW_MODES",
     "Entity",

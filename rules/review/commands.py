@@ -12,8 +12,8 @@ from pathlib import Path
 from typing import TextIO
 
 from ..errors import RuleError
+from ..files import atomic_write
 from ..playbook import Playbook
-from ..scenario import atomic_write
 from ..sources.match import MatchLog
 from ..sources.records import LogFormatError
 from .cut import cut_scenario

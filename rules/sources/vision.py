@@ -23,9 +23,8 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
+from ..world import MAX_ROBOT_ID
 from .ssl_log_pb2 import BLUE, YELLOW, SSL_DetectionFrame, TrackedFrame
-
-MAX_ROBOT_ID = 15
 
 
 class Seen(NamedTuple):
