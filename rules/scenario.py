@@ -821,7 +821,7 @@ def _world_lines(world: World, prev: World | None) -> list[str]:
     return lines
 
 
-def _expect_block_lines(expect: dict[str, Any] | Iterable[dict[str, Any]]) -> list[str]:
+def expect_block_lines(expect: dict[str, Any] | Iterable[dict[str, Any]]) -> list[str]:
     """``expect:`` and its block(s), indented under it."""
     blocks = [expect] if isinstance(expect, dict) else list(expect)
     lines = ["expect:"]
@@ -890,7 +890,7 @@ def dump_sequence(
             body.append(f"ball_in_play: {'true' if ball_in_play[i] else 'false'}")
         block = None if expect is None else expect.get(i)
         if block is not None:
-            body += _expect_block_lines(block)
+            body += expect_block_lines(block)
         lines += ["  - " + body[0]] + ["    " + b for b in body[1:]]
         prev = world
     return "\n".join(lines) + "\n"

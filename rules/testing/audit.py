@@ -17,9 +17,10 @@ from dataclasses import dataclass, field, replace
 
 from ..planner import FrameResult, Planner
 from ..playbook import Playbook
-from ..scenario import dump_scenario
+from ..scenario import dump_scenario, expect_block_lines
 from ..sslrules.inplay import FREE_KICKS
 from ..sslrules.rulebook import Violation
+from .expectations import expectation
 from .sampling import DIVISIONS, Sample, cases, sample_frames
 
 DEFAULT_OUTPUT = "audit-worst.yaml"
@@ -198,9 +199,7 @@ def worst_scenario(report: AuditReport, *, rules: str | None = None) -> str | No
     if len(frame.violations) > 20:
         head.append(f"#   ... and {len(frame.violations) - 20} more")
     head.append("# rolecall check passes this file once every point is legal.")
-    expect: dict[str, object] = {"legal": True}
-    if frame.situation is not None:
-        expect = {"situation": frame.situation, "legal": True}
+    expect = expectation(frame, decision=False, legal=True)
     play = sample.play
     name = f"audit worst: {sample.case}"
     if play.rules_for is not None and play.rules_for != play.command:
@@ -210,10 +209,8 @@ def worst_scenario(report: AuditReport, *, rules: str | None = None) -> str | No
         body = [ln for ln in lines if ln.startswith(("name:", "field:"))]
         body += ["frames:", "  - t: 0"]
         body += ["    " + ln for ln in lines if not ln.startswith(("name:", "field:"))]
-        body += ["  - t: 0.1", f"    referee: {play.command}", "    expect:"]
-        body += [
-            f"      {k}: {str(v).lower() if isinstance(v, bool) else v}" for k, v in expect.items()
-        ]
+        body += ["  - t: 0.1", f"    referee: {play.command}"]
+        body += ["    " + ln for ln in expect_block_lines(expect)]
         return "\n".join(head + body) + "\n"
     in_play = True if play.in_play and play.command in FREE_KICKS else None
     text = dump_scenario(sample.world, expect=expect, name=name, ball_in_play=in_play)
