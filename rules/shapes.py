@@ -23,9 +23,12 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from .geometry import Vec
+
+if TYPE_CHECKING:
+    from .world import FieldGeometry
 
 TOL = 1e-9
 """A point this close to a boundary (metres) counts as outside: boundaries are legal."""
@@ -517,6 +520,16 @@ class Both(Shape):
 
 MAX_SEARCH = 64.0
 """The solver gives up beyond this distance (metres): larger than any SSL field."""
+
+
+def defense_area(f: FieldGeometry, sign: float, grow: float = 0.0) -> Box:
+    """The defence area on the side of ``sign`` (negative: ours, at negative x; positive:
+    theirs) grown by ``grow`` metres (corners rounded), as a :class:`Box`: the one definition
+    the expression library and the rulebook share."""
+    hl, half = f.half_length, f.defense_width / 2
+    if sign < 0:
+        return Box(-hl, -hl + f.defense_depth, -half, half, grow)
+    return Box(hl - f.defense_depth, hl, -half, half, grow)
 
 
 def nearest_outside(p: Vec, shapes: Sequence[Shape], *, margin: float = 0.0) -> tuple[Vec, bool]:

@@ -184,7 +184,7 @@ def test_the_helper_process_finds_what_the_lint_finds() -> None:
         assert again[0].location == rules.Location("/b/other.yaml", line, col)
         assert [f.message for f in again] == [f.message for f in here]
     finally:
-        helper._end()
+        helper.end()
 
 
 def test_a_helper_that_cannot_start_leaves_the_lint_on_a_thread(

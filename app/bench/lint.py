@@ -43,12 +43,12 @@ def measure(frames: int = 25, rounds: int = 4) -> dict[str, list[float]]:
     helper = ProcessLint()
     try:
         playbook = app.session.playbook
-        helper._lint(playbook)  # start the helper first: its start-up is not a drag's cost
+        helper.lint_uncached(playbook)  # start the helper first: its start-up is not a drag's cost
         _frames(app, 10)
         ways: dict[str, Callable[[Playbook], object] | None] = {
             "no lint": None,
             "lint on a thread": lint_findings,
-            "lint in the helper process": helper._lint,
+            "lint in the helper process": helper.lint_uncached,
         }
         out: dict[str, list[float]] = {name: [] for name in ways}
         for _ in range(rounds):
@@ -65,7 +65,7 @@ def measure(frames: int = 25, rounds: int = 4) -> dict[str, list[float]]:
                 worker.join()
         return out
     finally:
-        helper._end()
+        helper.end()
         app.stop()
 
 

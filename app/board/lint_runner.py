@@ -13,6 +13,14 @@ helper costs them a few per cent (``python -m rolecall.app.bench.lint``). The he
 rules' text and file name and answers with the findings as JSON; if it cannot be started, or
 dies, the lint runs on the thread instead (same findings, slower frames meanwhile).
 
+Why not :class:`concurrent.futures.ProcessPoolExecutor`: it would not do the job as well. On
+Linux it forks by default, and forking the board (viser's asyncio loop, websocket and frame
+threads, their locks) is unsafe; with ``spawn`` or ``forkserver`` each worker re-imports the
+parent's ``__main__`` (``rolecall serve``'s command line). A worker that dies breaks the pool
+for good (``BrokenProcessPool`` for every later call): it would have to be replaced here just
+as the helper is restarted now, and the low priority and the findings cache would still be this
+module's. The helper below is a plain ``python -m`` child with one JSON line each way.
+
 Run as ``python -m rolecall.app.board.lint_runner`` this module is that helper.
 """
 
@@ -149,13 +157,14 @@ class ProcessLint:
             cached = self._cache.get(playbook.text)
             if cached is not None:
                 return _renamed(cached[1], cached[0], playbook.filename)
-            findings = self._lint(playbook)
+            findings = self.lint_uncached(playbook)
             self._cache[playbook.text] = (playbook.filename, findings)
             while len(self._cache) > self.CACHE_SIZE:
                 del self._cache[next(iter(self._cache))]
             return findings
 
-    def _lint(self, playbook: Playbook) -> list[Finding]:
+    def lint_uncached(self, playbook: Playbook) -> list[Finding]:
+        """Lints ``playbook`` in the helper (started if need be), past the cache."""
         self.runs += 1
         if self.broken is None:
             try:
@@ -174,7 +183,7 @@ class ProcessLint:
                 return [Finding(where, f"the lint itself failed: {answer['error']}")]
             except (OSError, EOFError, ValueError, KeyError, TypeError) as exc:
                 self.broken = f"{type(exc).__name__}: {exc}"
-                self._end()
+                self.end()
                 print(
                     f"rolecall: the lint helper process failed ({self.broken}); the board lints "
                     "on a thread from now on (drags may be slower while it runs)",
@@ -183,7 +192,8 @@ class ProcessLint:
                 )
         return lint_findings(playbook)
 
-    def _end(self) -> None:
+    def end(self) -> None:
+        """Ends the helper process (the next lint starts a new one)."""
         proc, self._proc = self._proc, None
         if proc is not None:
             try:
@@ -194,7 +204,13 @@ class ProcessLint:
 
 
 SHARED_LINT = ProcessLint()
-"""The helper process every board of this process lints with."""
+"""The helper process every board of this process lints with.
+
+Process-wide on purpose, measured: starting a helper and its first lint costs 9.4-10.4 s of
+CPU on the 2-core CI machine (three runs, ``ProcessLint()(load_playbook())``), against ~0.2 s
+for a lint in a running helper; one helper per board would pay that for every board a process
+opens (the tests open 36), and the cache of findings is shared by all of them. A board that
+wants its own passes ``lint=ProcessLint()`` to :class:`LintRunner`."""
 
 
 def serve_lint(stdin: IO[str], stdout: IO[str]) -> None:

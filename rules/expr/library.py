@@ -26,7 +26,17 @@ from numbers import Real
 from typing import Any, cast
 
 from ..geometry import Vec
-from ..shapes import Box, Capsule, Disc, HalfPlane, Outside, Shape, nearest_outside, place
+from ..shapes import (
+    Box,
+    Capsule,
+    Disc,
+    HalfPlane,
+    Outside,
+    Shape,
+    defense_area,
+    nearest_outside,
+    place,
+)
 from ..world import Ball, FieldGeometry, Robot, Team
 from .budget import sort_steps
 
@@ -839,10 +849,7 @@ def _defense_area_shape(f: FieldGeometry, side: Any, margin: Any) -> Shape:
 @lru_cache(maxsize=64)
 def _area_shape(f: FieldGeometry, sgn: int, m: float) -> Shape:
     """Cached: the shape (and its boundary curves) depends on the field and margin only."""
-    half = f.defense_width / 2
-    if sgn < 0:
-        return Box(-f.half_length, -f.half_length + f.defense_depth, -half, half, m)
-    return Box(f.half_length - f.defense_depth, f.half_length, -half, half, m)
+    return defense_area(f, sgn, m)
 
 
 @_register(

@@ -282,7 +282,7 @@ def build_index(
     ix = LogIndex(p, isinstance(source, GzipReader), size)
     builder = _Builder(ix)
     if isinstance(source, PlainSource):
-        found = read_index_record(source._fh, size)
+        found = read_index_record(source.file, size)
         if found is not None and _from_offsets(source, builder, found, progress):
             builder.finish()
             ix.used_index_record = True
@@ -425,7 +425,7 @@ def _from_offsets(
 ) -> bool:
     """Indexes through the index record's offsets; False if they do not fit the file."""
     idx_start, first_pos, count = found
-    fh: BinaryIO = source._fh
+    fh: BinaryIO = source.file
     if count == 0:
         return idx_start == FILE_HEADER_SIZE
     cols = np.arange(RECORD_HEADER_SIZE)

@@ -118,6 +118,11 @@ class PlainSource:
     def compressed_position(self) -> int:
         return self._fh.tell()
 
+    @property
+    def file(self) -> BinaryIO:
+        """The open file (for a bulk read of the index record)."""
+        return self._fh
+
     def close(self) -> None:
         self._fh.close()
 

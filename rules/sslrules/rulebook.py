@@ -54,6 +54,7 @@ from ..shapes import (
     Outline,
     Outside,
     Shape,
+    defense_area,
     nearest_outside,
     place,
     screen,
@@ -341,13 +342,6 @@ class Violation:
         }
 
 
-def _area_box(f: FieldGeometry, sign: float, grow: float) -> Box:
-    hl, half = f.half_length, f.defense_width / 2
-    if sign < 0:
-        return Box(-hl, -hl + f.defense_depth, -half, half, grow)
-    return Box(hl - f.defense_depth, hl, -half, half, grow)
-
-
 def zones(world: World, play: PlayState | None = None) -> list[Zone]:
     """The zones that bind our robots in ``world`` (seen from our side).
 
@@ -435,8 +429,8 @@ def _fixed_zones(f: FieldGeometry, rules: str | None) -> tuple[Zone, ...]:
         out.append(
             Zone(
                 "their_defense_area",
-                _area_box(f, 1, THEIR_AREA_CLEARANCE + r),
-                _area_box(f, 1, THEIR_AREA_CLEARANCE),
+                defense_area(f, 1, THEIR_AREA_CLEARANCE + r),
+                defense_area(f, 1, THEIR_AREA_CLEARANCE),
             )
         )
     if rules in ("prepare_kickoff_them", "prepare_kickoff_us"):
@@ -471,8 +465,8 @@ def _fixed_zones(f: FieldGeometry, rules: str | None) -> tuple[Zone, ...]:
     out.append(
         Zone(
             "our_defense_area",
-            _area_box(f, -1, r),
-            _area_box(f, -1, 0.0),
+            defense_area(f, -1, r),
+            defense_area(f, -1, 0.0),
             frozenset({FIELD}) if rules == "ball_placement_us" else PLAYERS,
         )
     )
