@@ -4,8 +4,6 @@ and in the board's upload, and never written as a file ``rolecall check`` would 
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -15,23 +13,20 @@ import rolecall.rules as rules
 from rolecall.app.server import App, serve
 from rolecall.rules.sources.sumatra import MAX_DEPTH, SnapshotError, is_snapshot, parse_snapshot
 
-from tests.conftest import ROOT
+from tests.conftest import record_notices, run_rolecall
+
+SNAPSHOT = (
+    '{"ball": {"pos": [100.0, -200.0, 0.0], "vel": [0.0, 0.0, 0.0]}, "bots": ['
+    '{"id": {"number": 0, "color": "YELLOW"},'
+    ' "obj": {"pos": [-4000.0, 0.0, 0.0], "vel": [0.5, 0, 0]}},'
+    '{"id": {"number": 1, "color": "BLUE"},'
+    ' "obj": {"pos": [4000.0, 10.0, 3.0], "vel": [0, 0, 0]}}]}'
+)
+"""Two robots and the ball, Sumatra's form."""
 
 
 def snapshot(**changes: Any) -> dict[str, Any]:
-    data: dict[str, Any] = {
-        "ball": {"pos": [100.0, -200.0, 0.0], "vel": [0.0, 0.0, 0.0]},
-        "bots": [
-            {
-                "id": {"number": 0, "color": "YELLOW"},
-                "obj": {"pos": [-4000.0, 0.0, 0.0], "vel": [0.5, 0.0, 0.0]},
-            },
-            {
-                "id": {"number": 1, "color": "BLUE"},
-                "obj": {"pos": [4000.0, 10.0, 3.0], "vel": [0.0, 0.0, 0.0]},
-            },
-        ],
-    }
+    data: dict[str, Any] = json.loads(SNAPSHOT)
     data.update(changes)
     return data
 
@@ -97,13 +92,7 @@ def test_import_snapshot_refuses_in_one_line_and_writes_nothing(
     src.write_text(text, encoding="utf-8")
     out = tmp_path / "out.yaml"
     args = ["import-snapshot", str(src), "-o", str(out)] + ([] if expect else ["--no-expect"])
-    r = subprocess.run(
-        [sys.executable, "-m", "rolecall", *args],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    r = run_rolecall(*args)
     assert r.returncode == 1, r.stdout + r.stderr
     assert f"{src}:" in r.stderr and message in r.stderr
     assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
@@ -127,14 +116,7 @@ def test_the_boards_upload_gives_a_notice_not_a_traceback(
     board: App, case: str, box: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     text, message = HOSTILE[case]
-    said: list[tuple[str, str]] = []
-    notify = board.notices.notify
-
-    def record(client: Any, title: str, body: str, **kw: Any) -> None:
-        said.append((title, body))
-        notify(client, title, body, **kw)
-
-    monkeypatch.setattr(board.notices, "notify", record)
+    said = record_notices(board, monkeypatch)
     world = board.session.world
     tab = board.panels.rules
     if box == "Upload scenario":

@@ -5,27 +5,19 @@ from __future__ import annotations
 
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 from rolecall.rules import files
 
-from tests.conftest import ROOT, SCENARIOS
+from tests.conftest import SCENARIOS, run_rolecall
 
 HANG = 60
 """Seconds after which a command counts as blocked (a pipe read blocks for ever)."""
 
 
 def rolecall(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "rolecall", *args],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=HANG,
-        stdin=subprocess.DEVNULL,
-    )
+    return run_rolecall(*args, timeout=HANG)  # TimeoutExpired if it blocks on the input
 
 
 @pytest.fixture

@@ -10,7 +10,6 @@ from __future__ import annotations
 import os
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
 
 import pytest
 import rolecall.rules as rules
@@ -19,6 +18,8 @@ from rolecall.app.games.match_source import MatchPlayer, cut_name
 from rolecall.app.server import App, serve
 from rolecall.rules.files import create_new_file
 from rolecall.rules.sources.synth import Synth, write_log
+
+from tests.conftest import record_notices
 
 
 @pytest.fixture
@@ -91,22 +92,10 @@ def board(tmp_path: Path) -> Iterator[App]:
     app.stop()
 
 
-def notices_of(app: App, monkeypatch: pytest.MonkeyPatch) -> list[tuple[str, str]]:
-    said: list[tuple[str, str]] = []
-    notify = app.notices.notify
-
-    def record(client: Any, title: str, body: str, **kw: Any) -> None:
-        said.append((title, body))
-        notify(client, title, body, **kw)
-
-    monkeypatch.setattr(app.notices, "notify", record)
-    return said
-
-
 def test_save_as_test_skips_a_planted_link_and_names_the_true_path(
     board: App, outside: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    said = notices_of(board, monkeypatch)
+    said = record_notices(board, monkeypatch)
     tests = board.session.places.tests
     situation = board.session.export_test(tests).situation
     planted = tests / f"test_{situation}_1.yaml"
@@ -139,7 +128,7 @@ def test_the_match_panels_cut_skips_a_planted_link(
     try:
         assert isinstance(app.source, MatchPlayer) and app.source.wait_ready()
         app.work()
-        said = notices_of(app, monkeypatch)
+        said = record_notices(app, monkeypatch)
         name = cut_name(log, app.source.time, None)
         (tests / name).symlink_to(outside / name)  # the name the cut would choose
         path = app.match_panel.save_cut(stretch=False)  # type: ignore[attr-defined]
