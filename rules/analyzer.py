@@ -41,7 +41,8 @@ class TaskInfo:
 
     def __init__(self, key: str, role: str, point: Vec, priority: int) -> None:
         # Frozen: each field is set once, here, through __dict__ (what the generated
-        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many;
+        # measured against the generated one in the note above rules.shapes.Disc).
         d = self.__dict__
         d["key"] = key
         d["role"] = role

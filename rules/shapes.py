@@ -190,6 +190,16 @@ class Shape:
         return None
 
 
+# The frozen records a frame makes by the dozen (here, rules.legal.Move, rules.analyzer.TaskInfo,
+# rules.sslrules.rulebook's Zone/Target/Violation, rules.sslrules.inplay.PlayState and
+# assign.hysteresis.HysteresisStep) write their fields in a hand-written __init__, checked
+# against their fields by tests/test_records.py. Measured against @dataclass(frozen=True)'s
+# generated __init__ (which sets each field through object.__setattr__; slots=True does the
+# same), both swapped in one process and interleaved on `python -m rolecall.app.bench.frame`'s
+# worlds (3 rounds x 7 situations x 150 frames, 2-core shared machine): the generated ones
+# made the full frame 5.9 % slower (sum of the medians 6,191 µs against 5,846 µs; slower in 6
+# of 7 situations), the records' constructors alone 2.2-4.6x slower each (timeit), and a frame
+# builds about 50 of them (22 Move, 14 TaskInfo, 10 Disc). Not within noise: they stay.
 @dataclass(frozen=True, eq=True, init=False)
 class Disc(Shape):
     """The points closer than ``radius`` to ``(cx, cy)``."""
@@ -201,7 +211,8 @@ class Disc(Shape):
 
     def __init__(self, cx: float, cy: float, radius: float) -> None:
         # Frozen: each field is set once, here, through __dict__ (what the generated
-        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many;
+        # measured against the generated one in the note above rules.shapes.Disc).
         d = self.__dict__
         d["cx"] = cx
         d["cy"] = cy
@@ -244,7 +255,8 @@ class Capsule(Shape):
 
     def __init__(self, ax: float, ay: float, bx: float, by: float, radius: float) -> None:
         # Frozen: each field is set once, here, through __dict__ (what the generated
-        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many;
+        # measured against the generated one in the note above rules.shapes.Disc).
         d = self.__dict__
         d["ax"] = ax
         d["ay"] = ay
@@ -323,7 +335,8 @@ class Box(Shape):
 
     def __init__(self, x0: float, x1: float, y0: float, y1: float, radius: float = 0.0) -> None:
         # Frozen: each field is set once, here, through __dict__ (what the generated
-        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many;
+        # measured against the generated one in the note above rules.shapes.Disc).
         d = self.__dict__
         d["x0"] = x0
         d["x1"] = x1
@@ -400,7 +413,8 @@ class HalfPlane(Shape):
 
     def __init__(self, nx: float, ny: float, offset: float) -> None:
         # Frozen: each field is set once, here, through __dict__ (what the generated
-        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many;
+        # measured against the generated one in the note above rules.shapes.Disc).
         d = self.__dict__
         d["nx"] = nx
         d["ny"] = ny
@@ -449,7 +463,8 @@ class Outside(Shape):
 
     def __init__(self, inner: Shape) -> None:
         # Frozen: each field is set once, here, through __dict__ (what the generated
-        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many;
+        # measured against the generated one in the note above rules.shapes.Disc).
         d = self.__dict__
         d["inner"] = inner
 
@@ -489,7 +504,8 @@ class Both(Shape):
 
     def __init__(self, a: Shape, b: Shape) -> None:
         # Frozen: each field is set once, here, through __dict__ (what the generated
-        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many;
+        # measured against the generated one in the note above rules.shapes.Disc).
         d = self.__dict__
         d["a"] = a
         d["b"] = b

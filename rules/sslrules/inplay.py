@@ -75,7 +75,8 @@ class PlayState:
         self, command: str, rules_for: str | None, started: bool = False, reason: str = ""
     ) -> None:
         # Frozen: each field is set once, here, through __dict__ (what the generated
-        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many;
+        # measured against the generated one in the note above rules.shapes.Disc).
         d = self.__dict__
         d["command"] = command
         d["rules_for"] = rules_for

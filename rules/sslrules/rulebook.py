@@ -203,7 +203,8 @@ class Zone:
         robot: int | None = None,
     ) -> None:
         # Frozen: each field is set once, here, through __dict__ (what the generated
-        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many;
+        # measured against the generated one in the note above rules.shapes.Disc).
         d = self.__dict__
         d["rule"] = rule
         d["shape"] = shape
@@ -277,7 +278,8 @@ class Target:
         keeper: bool = False,
     ) -> None:
         # Frozen: each field is set once, here, through __dict__ (what the generated
-        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many;
+        # measured against the generated one in the note above rules.shapes.Disc).
         d = self.__dict__
         d["point"] = point
         d["robot"] = robot
@@ -320,7 +322,8 @@ class Violation:
         other: str | None = None,
     ) -> None:
         # Frozen: each field is set once, here, through __dict__ (what the generated
-        # __init__ does with object.__setattr__, at a third of the cost: frames make many).
+        # __init__ does with object.__setattr__, at a third of the cost: frames make many;
+        # measured against the generated one in the note above rules.shapes.Disc).
         d = self.__dict__
         d["rule"] = rule
         d["robot"] = robot
