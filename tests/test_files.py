@@ -47,10 +47,11 @@ def finishes(fn: Callable[[], Any], seconds: float = 10.0) -> Any:
     return out.get("value")
 
 
-def test_atomic_write_is_still_importable_from_the_old_places() -> None:
-    from rolecall.rules.scenario import atomic_write as old
+def test_atomic_write_has_one_home() -> None:
+    import rolecall.rules.scenario as scenario
 
-    assert rules.atomic_write is files.atomic_write is old
+    assert rules.atomic_write is files.atomic_write
+    assert not hasattr(scenario, "atomic_write")  # the old re-export is gone
 
 
 def test_a_read_only_file_is_not_overwritten(tmp_path: Path) -> None:

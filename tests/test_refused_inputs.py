@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import subprocess
 from pathlib import Path
+from typing import Any
 
 import pytest
 from rolecall.rules import files
@@ -90,3 +91,25 @@ def test_the_log_reader_refuses_a_device_before_reading() -> None:
     assert r.returncode != 0
     assert "/dev/zero: cannot open: is a device; only regular files are read" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize(
+    "read",
+    [files.read_text_file, files.read_bytes_file, files.open_regular_file],
+    ids=["text", "bytes", "stream"],
+)
+def test_the_reader_refuses_without_blocking(read: Any, pipes: dict[str, Path]) -> None:
+    for path, kind in ((pipes["rules.yaml"], "a named pipe"), (Path("/dev/zero"), "a device")):
+        with pytest.raises(files.NotRegularFile, match=f"is {kind}; only regular files are read"):
+            read(path)
+
+
+def test_the_reader_reads_a_regular_file_whole(tmp_path: Path) -> None:
+    p = tmp_path / "a.yaml"
+    p.write_bytes(b"x: 1\n" * 1000)
+    assert files.read_bytes_file(p) == b"x: 1\n" * 1000
+    assert files.read_text_file(p) == "x: 1\n" * 1000
+    with files.open_regular_file(p) as fh:
+        assert fh.read(5) == b"x: 1\n"
+    with pytest.raises(files.FileTooLarge, match="is 5,000 bytes; the limit is 4,999"):
+        files.read_bytes_file(p, max_bytes=4999)
