@@ -9,6 +9,8 @@ nothing here runs the analyzer or the planner.
   turns a view and a referee state into a world seen by one team; the live listener uses the
   same code (:mod:`.vision`, :mod:`.worlds`, :mod:`.live`);
 - :class:`LogWriter` writes logs in the official format; :mod:`.synth` makes synthetic matches.
+- :mod:`.sumatra` reads TIGERs Sumatra snapshots' JSON as a world (hostile JSON refused before
+  it is parsed).
 
 The protobuf messages are generated from ``ssl_log.proto`` (see its header to regenerate).
 """
