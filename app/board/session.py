@@ -14,9 +14,7 @@ first, and the board announces an edit to the other pages (:attr:`Session.last_e
 
 from __future__ import annotations
 
-import itertools
 import math
-import os
 import threading
 import time
 from dataclasses import replace
@@ -39,7 +37,7 @@ from ...rules.world import TEAMS
 from .ball_in_play import PlayTracker
 from .export import ExportedTest, export_test, rules_reference
 from .history import HISTORY_BYTES, HISTORY_LENGTH, Frame, History, frame_record, replay
-from .places import MAX_CANDIDATES, Places, numbered, test_stem
+from .places import Places
 from .playback import Playback, driven
 from .rules_file import RulesFile
 from .undo import Edit, Editor, UndoHistory
@@ -660,17 +658,6 @@ class Session:
         return dump_scenario(self._world)
 
 
-def unique_test_path(folder: Path, situation: str | None) -> Path:
-    """The first name in ``folder`` nothing has (``test_<situation>_<n>.yaml``; a dangling
-    symlink counts as taken). Writing goes through :meth:`Places.save_test`, which skips a
-    name taken meanwhile."""
-    for name in itertools.islice(numbered(test_stem(situation)), MAX_CANDIDATES):
-        p = folder / name
-        if not os.path.lexists(p):
-            return p
-    raise FileExistsError(f"no free test file name in {folder}")
-
-
 __all__ = [
     "TEAMS",
     "VIEW_MODES",
@@ -689,6 +676,5 @@ __all__ = [
     "position_of",
     "sanitized",
     "team_of",
-    "unique_test_path",
     "with_team",
 ]
