@@ -388,24 +388,39 @@ def cmd_audit(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    if args.browser and args.json:
+        print(
+            "rolecall bench: --json prints the server's tables; --browser's are text only",
+            file=sys.stderr,
+        )
+        return 2
     if args.browser:
         from .bench import browser as browser_bench
 
         return browser_bench.main(["--seconds", "6", "--drags", "3"] if args.quick else [])
-    from .bench import frame as rules_bench
-    from .bench import solver as assign_bench
-
-    code = assign_bench.main(["--quick"] if args.quick else [])
-    print()
-    code |= rules_bench.main(["--frames", "100" if args.quick else "400"])
     from .bench import board as board_bench
-
-    print()
-    code |= board_bench.main(["--frames", "60" if args.quick else "200"])
+    from .bench import frame as rules_bench
     from .bench import logs as log_bench
+    from .bench import solver as assign_bench
+    from .bench.table import to_json
 
-    print()
-    code |= log_bench.main(["--quick"] if args.quick else [])
+    runs = (
+        (assign_bench, ["--quick"] if args.quick else []),
+        (rules_bench, ["--frames", "100" if args.quick else "400"]),
+        (board_bench, ["--frames", "60" if args.quick else "200"]),
+        (log_bench, ["--quick"] if args.quick else []),
+    )
+    if args.json:  # one object, a key per table, from the same data the text prints
+        merged = {}
+        for module, argv in runs:
+            merged.update(module.tables(argv))
+        print(to_json(merged))
+        return 0
+    code = 0
+    for k, (module, argv) in enumerate(runs):
+        if k:
+            print()
+        code |= module.main(argv)
     return code
 
 
@@ -622,6 +637,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="benchmark tables: solver and full frame")
     p.add_argument("--quick", action="store_true", help="fewer repeats, no 1000x1000")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print every table as one JSON object (a key per table: title, units, rows, notes)",
+    )
     p.add_argument(
         "--browser",
         action="store_true",

@@ -380,10 +380,10 @@ def test_velocities_are_read() -> None:
 def test_bench_times_both_cost_models_on_the_same_worlds() -> None:
     from rolecall.app.bench import frame as bench
 
-    rows = bench.measure_cost_models(load_playbook(), frames=3)
-    assert [r[0] for r in rows] == list(bench.REFEREES)
-    assert all(dist > 0 and tm > 0 and p90 >= tm for _, dist, tm, p90 in rows)
-    table = bench.format_cost_models(rows)
+    rows = bench.measure_cost_models(load_playbook(), frames=3).rows
+    assert [r["situation (referee)"] for r in rows] == list(bench.REFEREES)
+    assert all(r["distance"] > 0 and 0 < r["time"] <= r["time p90"] for r in rows)  # type: ignore[operator]
+    table = bench.format_cost_models(bench.measure_cost_models(load_playbook(), frames=3))
     assert "distance µs" in table and "time µs" in table and "normal_start" in table
 
 

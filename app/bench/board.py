@@ -27,6 +27,7 @@ from ..board.session import TEAMS, TeamName
 from ..scene.field import FieldScene
 from ..scene.rulebook_layer import RulebookLayer, clear_zone_cache, zone_geometry
 from .frame import jitter, random_world
+from .table import Table, render, to_json
 
 CASES: tuple[tuple[str, str, bool], ...] = (
     ("stop, all moving", "stop", True),
@@ -115,33 +116,65 @@ async def _no_drag(entity: object, event: object) -> None:
     return None
 
 
-def format_table(rows: list[tuple[str, float, float, float, float]]) -> str:
-    lines = [
+def table(rows: list[tuple[str, float, float, float, float]]) -> Table:
+    """The measured rows as a :class:`~.table.Table` (what both the text and the JSON print)."""
+    out = Table(
         "Board drawing per frame on the server, both analyzers, Division A, 11 a side",
-        f"{'case':<30}{'scene µs':>10}{'rulebook µs':>13}{'rulebook/scene':>16}"
-        f"{'new zones µs':>14}{'zones sent':>12}",
-    ]
-    for label, scene, rule, geom, sends in rows:
-        lines.append(
-            f"{label:<30}{scene:>10.0f}{rule:>13.0f}{rule / scene:>16.2f}{geom:>14.0f}"
-            f"{sends:>12.2f}"
-        )
-    lines.append(
-        "scene = FieldScene.update (robots, discs, role lines, labels, markers); rulebook = "
-        "RulebookLayer.update (zones, moved points, violations), same frames, one after the "
-        "other; new zones = building a frame's zone outlines and fills from nothing (every "
-        "cache missed: the first frame of a command); zones sent = times per frame the zones "
-        "went to the page (0: the frame's zones were the frame before's)."
+        {
+            "case": "",
+            "scene": "µs",
+            "rulebook": "µs",
+            "rulebook/scene": "x",
+            "new zones": "µs",
+            "zones sent": "per frame",
+        },
+        notes=[
+            "scene = FieldScene.update (robots, discs, role lines, labels, markers); rulebook = "
+            "RulebookLayer.update (zones, moved points, violations), same frames, one after the "
+            "other; new zones = building a frame's zone outlines and fills from nothing (every "
+            "cache missed: the first frame of a command); zones sent = times per frame the zones "
+            "went to the page (0: the frame's zones were the frame before's)."
+        ],
     )
-    return "\n".join(lines)
+    for label, scene, rule, geom, sends in rows:
+        out.add(
+            {
+                "case": label,
+                "scene": scene,
+                "rulebook": rule,
+                "rulebook/scene": rule / scene,
+                "new zones": geom,
+                "zones sent": sends,
+            }
+        )
+    return out
 
 
-def main(argv: list[str] | None = None) -> int:
+def format_table(rows: list[tuple[str, float, float, float, float]] | Table) -> str:
+    """The board table as text."""
+    data = rows if isinstance(rows, Table) else table(rows)
+    return render(data, {"rulebook/scene": ".2f", "zones sent": ".2f"})
+
+
+def tables(argv: list[str] | None = None) -> dict[str, Table]:
+    """The board table, keyed as ``rolecall bench --json`` prints it."""
+    args = _parser().parse_args(argv)
+    return {"board": table(measure(load_playbook(args.rules), frames=args.frames))}
+
+
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m rolecall.app.bench.board", description=__doc__)
     parser.add_argument("--frames", type=int, default=200, help="frames per case (default 200)")
     parser.add_argument("--rules", help="rules file (default: the shipped playbook)")
-    args = parser.parse_args(argv)
-    print(format_table(measure(load_playbook(args.rules), frames=args.frames)))
+    parser.add_argument("--json", action="store_true", help="print the table as JSON")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: print the table (as text, or with ``--json`` as JSON)."""
+    args = _parser().parse_args(argv)
+    result = tables(argv)
+    print(to_json(result) if args.json else format_table(result["board"]))
     return 0
 
 

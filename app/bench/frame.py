@@ -12,11 +12,16 @@ import statistics
 import time
 from dataclasses import replace
 
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import linear_sum_assignment
+
 from ...rules.analyzer import DecisionState, analyze
 from ...rules.geometry import Vec
 from ...rules.planner import Planner
 from ...rules.playbook import Playbook, load_playbook
 from ...rules.world import DIVISION_A, Ball, Robot, Team, World
+from .table import Table, render, to_json
 
 REFEREES = (
     "normal_start",
@@ -78,71 +83,139 @@ def with_velocities(world: World, rng: random.Random, *, top: float = 2.0) -> Wo
     return replace(world, us=team(world.us), them=team(world.them))
 
 
-def measure_cost_models(
-    playbook: Playbook, *, frames: int = 400, seed: int = 7
-) -> list[tuple[str, float, float, float]]:
+def lsa_matrices(rng: random.Random, count: int, *, n: int = 11) -> list[NDArray[np.float64]]:
+    """``count`` field-like ``n`` × ``n`` distances (robots, targets uniform on the field)."""
+    gen = np.random.default_rng(rng.randrange(2**32))
+    half = np.array([DIVISION_A.half_length, DIVISION_A.half_width])
+    mats = []
+    for _ in range(count):
+        robots = gen.uniform(-half, half, (n, 2))
+        targets = gen.uniform(-half, half, (n, 2))
+        mats.append(np.sqrt(((robots[:, None, :] - targets[None, :, :]) ** 2).sum(axis=2)))
+    return mats
+
+
+def _lsa_once(c: NDArray[np.float64]) -> float:
+    """Seconds for one plain ``linear_sum_assignment`` call on ``c``."""
+    t0 = time.perf_counter()
+    linear_sum_assignment(c)
+    return time.perf_counter() - t0
+
+
+LSA_NOTE = (
+    "LSA = one plain 11x11 scipy linear_sum_assignment on field distances, timed between the "
+    "frames of the same run (a new matrix each frame); x LSA = frame median / LSA median "
+    "(issue 22's goal: <= 100)."
+)
+
+
+def measure_cost_models(playbook: Playbook, *, frames: int = 400, seed: int = 7) -> Table:
     """Full frame under ``cost: distance`` and ``cost: time`` on the same moving worlds.
 
     Returns:
-        Rows ``(referee, distance frame µs median, time frame µs median, time frame µs p90)``.
+        A row per referee situation: distance frame µs (median), time frame µs (median and p90),
+        the plain 11 × 11 LSA µs timed beside them, and the ratios.
     """
     timed = replace(playbook, cost="time")
-    rows = []
+    table = Table(
+        "Full frame by cost model, default playbook, Division A, 11 a side, every robot moving"
+        " (up to 2 m/s)",
+        {
+            "situation (referee)": "",
+            "distance": "µs",
+            "time": "µs",
+            "time p90": "µs",
+            "LSA": "µs",
+            "time/dist": "x",
+            "time x LSA": "x",
+            "of 1 ms": "%",
+        },
+        notes=[
+            "time = cost: time (rules/motion.py: time to stop on each task point, 3 m/s, "
+            "3 m/s²), same worlds, interleaved in one run.",
+            LSA_NOTE.replace("frame median", "time frame median"),
+        ],
+    )
     for referee in REFEREES:
         rng = random.Random(seed)
         worlds = [with_velocities(random_world(rng, referee), rng)]
         for _ in range(frames - 1):
             worlds.append(jitter(worlds[-1], rng, 0.02))
-        samples: dict[str, list[float]] = {"distance": [], "time": []}
+        mats = lsa_matrices(rng, frames)
+        samples: dict[str, list[float]] = {"distance": [], "time": [], "lsa": []}
         planners = {"distance": Planner(playbook), "time": Planner(timed)}
-        for w in worlds:  # interleaved, so both see the same machine load
+        for w, c in zip(worlds, mats, strict=True):  # interleaved: the same machine load
             for name, planner in planners.items():
                 t0 = time.perf_counter()
                 planner.step(w)
                 samples[name].append(time.perf_counter() - t0)
+            samples["lsa"].append(_lsa_once(c))
         t_time = sorted(samples["time"])
-        rows.append(
-            (
-                referee,
-                statistics.median(samples["distance"]) * 1e6,
-                statistics.median(t_time) * 1e6,
-                t_time[int(0.9 * len(t_time))] * 1e6,
-            )
+        dist = statistics.median(samples["distance"]) * 1e6
+        tm = statistics.median(t_time) * 1e6
+        lsa = statistics.median(samples["lsa"]) * 1e6
+        table.add(
+            {
+                "situation (referee)": referee,
+                "distance": dist,
+                "time": tm,
+                "time p90": t_time[int(0.9 * len(t_time))] * 1e6,
+                "LSA": lsa,
+                "time/dist": tm / dist,
+                "time x LSA": tm / lsa,
+                "of 1 ms": tm / 1000,
+            }
         )
-    return rows
+    return table
 
 
-def format_cost_models(rows: list[tuple[str, float, float, float]]) -> str:
-    lines = [
-        "Full frame by cost model, default playbook, Division A, 11 a side, every robot moving"
-        " (up to 2 m/s)",
-        f"{'situation (referee)':<24}{'distance µs':>13}{'time µs':>10}{'time p90 µs':>13}"
-        f"{'time/dist':>11}{'of 1 ms':>9}",
-    ]
-    for referee, dist, tm, p90 in rows:
-        lines.append(
-            f"{referee:<24}{dist:>13.0f}{tm:>10.0f}{p90:>13.0f}{tm / dist:>11.2f}{tm / 1000:>9.0%}"
-        )
-    lines.append(
-        "time = cost: time (rules/motion.py: time to stop on each task point, 3 m/s, 3 m/s²), "
-        "same worlds, interleaved in one run."
-    )
-    return "\n".join(lines)
+_FORMATS: dict[str, str] = {
+    "LSA": ".1f",
+    "time/dist": ".2f",
+    "x LSA": ".0f",
+    "time x LSA": ".0f",
+    "of 1 ms": ".0%",
+}
 
 
-def measure(
-    playbook: Playbook, *, frames: int = 400, seed: int = 7
-) -> list[tuple[str, float, float, float, float, float]]:
+def format_cost_models(table: Table) -> str:
+    """The cost-model table as text."""
+    return render(table, _FORMATS)
+
+
+def measure(playbook: Playbook, *, frames: int = 400, seed: int = 7) -> Table:
     """Median and 90th-percentile µs per frame for each referee situation.
 
     The frames with and without the rulebook (:mod:`rules.sslrules.rulebook`: zones, judging the
-    coach's points, moving illegal ones, holding spots) alternate on the same worlds.
+    coach's points, moving illegal ones, holding spots) and a plain 11 × 11 LSA call alternate on
+    the same worlds.
 
     Returns:
-        Rows ``(referee, analyze µs, frame µs without the rulebook, frame µs with it (median),
-        frame µs with it (p90), the rulebook's µs (median of the per-frame differences))``.
+        A row per referee situation: analyze µs, frame µs without the rulebook, frame µs with it
+        (median and p90), the rulebook's µs (median of the per-frame differences), the LSA µs and
+        the frame as a multiple of it.
     """
-    rows = []
+    table = Table(
+        "Full frame, default playbook, Division A, 11 robots a side (keeper outside assignment)",
+        {
+            "situation (referee)": "",
+            "analyze": "µs",
+            "no rulebook": "µs",
+            "frame": "µs",
+            "frame p90": "µs",
+            "rulebook": "µs",
+            "LSA": "µs",
+            "x LSA": "x",
+            "of 1 ms": "%",
+        },
+        notes=[
+            "frame = analyze + legal points (rulebook) + cost matrix + minimax assignment + "
+            "hysteresis + judging (Planner.step); no rulebook = the same frame without the "
+            "rulebook; rulebook = median per-frame difference. The three alternate on the same "
+            "worlds.",
+            LSA_NOTE,
+        ],
+    )
     for referee in REFEREES:
         rng = random.Random(seed)
         worlds = [random_world(rng, referee)]
@@ -150,11 +223,12 @@ def measure(
             worlds.append(jitter(worlds[-1], rng, 0.02))
         if referee.startswith("ball_placement"):  # a placement point across the field
             worlds = [replace(w, placement=Vec(-w.ball.pos.x, w.ball.pos.y)) for w in worlds]
+        mats = lsa_matrices(rng, frames)
         state = DecisionState()
         planner = Planner(playbook)
         bare = Planner(playbook, rulebook=False)
-        t_an, t_full, t_bare, t_rule = [], [], [], []
-        for w in worlds:  # the three alternate, so that the machine's load hits them alike
+        t_an, t_full, t_bare, t_rule, t_lsa = [], [], [], [], []
+        for w, c in zip(worlds, mats, strict=True):  # alternating: the machine's load hits alike
             t0 = time.perf_counter()
             analyze(playbook, w, state=state)
             t1 = time.perf_counter()
@@ -166,50 +240,61 @@ def measure(
             t_bare.append(t2 - t1)
             t_full.append(t3 - t2)
             t_rule.append((t3 - t2) - (t2 - t1))
+            t_lsa.append(_lsa_once(c))
         t_full.sort()
-        rows.append(
-            (
-                referee,
-                statistics.median(t_an) * 1e6,
-                statistics.median(t_bare) * 1e6,
-                statistics.median(t_full) * 1e6,
-                t_full[int(0.9 * len(t_full))] * 1e6,
-                statistics.median(t_rule) * 1e6,
-            )
+        full = statistics.median(t_full) * 1e6
+        lsa = statistics.median(t_lsa) * 1e6
+        table.add(
+            {
+                "situation (referee)": referee,
+                "analyze": statistics.median(t_an) * 1e6,
+                "no rulebook": statistics.median(t_bare) * 1e6,
+                "frame": full,
+                "frame p90": t_full[int(0.9 * len(t_full))] * 1e6,
+                "rulebook": statistics.median(t_rule) * 1e6,
+                "LSA": lsa,
+                "x LSA": full / lsa,
+                "of 1 ms": full / 1000,
+            }
         )
-    return rows
+    return table
 
 
-def format_table(rows: list[tuple[str, float, float, float, float, float]]) -> str:
-    lines = [
-        "Full frame, default playbook, Division A, 11 robots a side (keeper outside assignment)",
-        f"{'situation (referee)':<24}{'analyze µs':>12}{'no rulebook':>13}{'frame µs':>10}"
-        f"{'frame p90 µs':>14}{'rulebook µs':>13}{'of 1 ms':>9}",
-    ]
-    for referee, an, bare, full, p90, rule in rows:
-        lines.append(
-            f"{referee:<24}{an:>12.0f}{bare:>13.0f}{full:>10.0f}{p90:>14.0f}"
-            f"{rule:>13.0f}{full / 1000:>9.0%}"
-        )
-    lines.append(
-        "frame = analyze + legal points (rulebook) + cost matrix + minimax assignment + "
-        "hysteresis + judging (Planner.step); no rulebook = the same frame without the rulebook; "
-        "rulebook = median per-frame difference. The three alternate on the same worlds."
-    )
-    return "\n".join(lines)
+def format_table(table: Table) -> str:
+    """The full-frame table as text."""
+    return render(table, _FORMATS)
 
 
-def main(argv: list[str] | None = None) -> int:
+def tables(argv: list[str] | None = None) -> dict[str, Table]:
+    """Both tables (the full frame, by cost model), keyed as ``rolecall bench --json`` has them."""
+    args = _parser().parse_args(argv)
+    playbook = load_playbook(args.rules)
+    return {
+        "frame": measure(playbook, frames=args.frames),
+        "frame_cost_models": measure_cost_models(playbook, frames=args.frames),
+    }
+
+
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m rolecall.app.bench.frame", description=__doc__)
     parser.add_argument(
         "--frames", type=int, default=400, help="frames per situation (default 400)"
     )
     parser.add_argument("--rules", help="rules file (default: the shipped playbook)")
-    args = parser.parse_args(argv)
-    playbook = load_playbook(args.rules)
-    print(format_table(measure(playbook, frames=args.frames)))
+    parser.add_argument("--json", action="store_true", help="print the tables as JSON")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: print both tables (as text, or with ``--json`` as JSON)."""
+    args = _parser().parse_args(argv)
+    result = tables(argv)
+    if args.json:
+        print(to_json(result))
+        return 0
+    print(format_table(result["frame"]))
     print()
-    print(format_cost_models(measure_cost_models(playbook, frames=args.frames)))
+    print(format_cost_models(result["frame_cost_models"]))
     return 0
 
 

@@ -11,13 +11,14 @@ import argparse
 import os
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 from ...rules.playbook import load_playbook
 from ...rules.review.logs import analyze_log
 from ...rules.sources.match import MatchLog
 from ...rules.sources.synth import Synth, write_log
+from .table import Cell, Format, Table, render, to_json
 
 HALF_FRAMES = 40_000
 """About a half at 60 Hz, stoppages included (11 min)."""
@@ -40,7 +41,15 @@ def measure(frames: int = HALF_FRAMES, *, rules: str | None = None) -> list[tupl
         records, wall, cpu = _timed(lambda: write_log(path, synth))
         size = os.path.getsize(path)
         rows.append(
-            ("write synthetic log", f"{records} records", f"{wall:.1f}", f"{cpu:.1f}", "", "", "")
+            (
+                f"write synthetic log ({records} records)",
+                "",
+                f"{wall:.1f}",
+                f"{cpu:.1f}",
+                "",
+                "",
+                "",
+            )
         )
         holder: list[MatchLog] = []
 
@@ -85,44 +94,83 @@ def measure(frames: int = HALF_FRAMES, *, rules: str | None = None) -> list[tupl
     return rows
 
 
-def format_table(rows: list[tuple[str, ...]], frames: int) -> str:
-    head = ("step", "frames", "wall s", "cpu s", "µs/frame", "vs real time", "(by cpu)")
-    widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
-    lines = [
-        f"Log analysis, synthetic match of {frames} frames at 60 Hz ({frames / 60:.0f} s of play), "
-        "11 a side, 4 cameras merged (target: 20x real time)",
-        "  ".join(
-            h.ljust(w) if i == 0 else h.rjust(w)
-            for i, (h, w) in enumerate(zip(head, widths, strict=True))
-        ),
-    ]
-    for r in rows:
-        lines.append(
-            "  ".join(
-                c.ljust(w) if i == 0 else c.rjust(w)
-                for i, (c, w) in enumerate(zip(r, widths, strict=True))
-            )
-        )
-    lines.append(
-        "analysis = read + merge cameras + build the world + Planner.step (analyze, cost, "
-        "minimax, hysteresis), one frame after the other; vs real time = frames / 60 Hz / wall "
-        "(by cpu: / this process's cpu time, which other programs on the machine do not inflate)."
+NAMES = ("step", "frames", "wall", "cpu", "per frame", "vs real time", "vs real time by cpu")
+UNITS = ("", "", "s", "s", "µs", "x", "x")
+"""The table's columns (:func:`measure`'s tuples, in order) and their units."""
+
+
+def _number(text: str) -> float | int | str | None:
+    """A measured cell as a number (``"25.1x"`` → 25.1, ``""`` → None)."""
+    core = text.removesuffix("x")
+    if not core:
+        return None
+    for kind in (int, float):
+        try:
+            return kind(core)
+        except ValueError:
+            pass
+    return text
+
+
+def table(rows: list[tuple[str, ...]], frames: int) -> Table:
+    """The measured rows as a :class:`~.table.Table` (what both the text and the JSON print)."""
+    out = Table(
+        f"Log analysis, synthetic match of {frames} frames at 60 Hz ({frames / 60:.0f} s of "
+        "play), 11 a side, 4 cameras merged (target: 20x real time)",
+        dict(zip(NAMES, UNITS, strict=True)),
+        notes=[
+            "analysis = read + merge cameras + build the world + Planner.step (analyze, cost, "
+            "minimax, hysteresis), one frame after the other; vs real time = frames / 60 Hz / "
+            "wall (by cpu: / this process's cpu time, which other programs on the machine do "
+            "not inflate)."
+        ],
     )
-    return "\n".join(lines)
+    for r in rows:
+        out.add({n: c if n == "step" else _number(c) for n, c in zip(NAMES, r, strict=True)})
+    return out
 
 
-def main(argv: list[str] | None = None) -> int:
+def _plain(name: str, suffix: str = "") -> Format:
+    def fmt(row: Mapping[str, Cell]) -> str:
+        v = row.get(name)
+        return "" if v is None else f"{v}{suffix}"
+
+    return fmt
+
+
+def format_table(rows: list[tuple[str, ...]] | Table, frames: int = HALF_FRAMES) -> str:
+    """The table as text (from :func:`table`'s data)."""
+    data = rows if isinstance(rows, Table) else table(rows, frames)
+    formats = {n: _plain(n, "x" if u == "x" else "") for n, u in zip(NAMES, UNITS, strict=True)}
+    return render(data, formats)
+
+
+def tables(argv: list[str] | None = None) -> dict[str, Table]:
+    """The log-analysis table, keyed as ``rolecall bench --json`` prints it."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    frames = args.frames or (1800 if args.quick else HALF_FRAMES)
+    if frames < 60:
+        parser.error("--frames must be at least 60")
+    return {"logs": table(measure(frames, rules=args.rules), frames)}
+
+
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m rolecall.app.bench.logs", description=__doc__)
     parser.add_argument(
         "--frames", type=int, default=None, help=f"frames at 60 Hz (default {HALF_FRAMES})"
     )
     parser.add_argument("--quick", action="store_true", help="1800 frames (30 s of play)")
     parser.add_argument("--rules", help="rules file (default: the shipped playbook)")
-    args = parser.parse_args(argv)
-    frames = args.frames or (1800 if args.quick else HALF_FRAMES)
-    if frames < 60:
-        parser.error("--frames must be at least 60")
-    print(format_table(measure(frames, rules=args.rules), frames))
+    parser.add_argument("--json", action="store_true", help="print the table as JSON")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: print the table (as text, or with ``--json`` as JSON)."""
+    args = _parser().parse_args(argv)
+    result = tables(argv)
+    print(to_json(result) if args.json else format_table(result["logs"]))
     return 0
 
 

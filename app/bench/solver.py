@@ -14,7 +14,7 @@ import math
 import statistics
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -23,8 +23,18 @@ from scipy.optimize import linear_sum_assignment
 
 from ...assign.exhaustive import count_orderings, exhaustive_assignment
 from ...assign.solver import TIEBREAKS, minimax_assignment
+from .table import Cell, Format, Table, render, to_json
 
-__all__ = ["DEFAULT_SIZES", "BenchRow", "field_costs", "format_table", "main", "run_benchmark"]
+__all__ = [
+    "DEFAULT_SIZES",
+    "BenchRow",
+    "field_costs",
+    "format_table",
+    "main",
+    "run_benchmark",
+    "table",
+    "tables",
+]
 
 DEFAULT_SIZES: tuple[tuple[int, int], ...] = (
     *((k, k) for k in range(3, 12)),
@@ -211,88 +221,125 @@ def _fmt_log(log10: float) -> str:
     return f"{10 ** (log10 - exp):.1f}e+{exp}"
 
 
-def _fmt_time(us: float | None, approx: bool = False, log10: float | None = None) -> str:
-    if us is None:
-        return "n/a"
-    if not math.isfinite(us) and log10 is not None:
+def _fmt_time(us: Cell, approx: bool = False, log10: Cell = None) -> str:
+    if us is None and isinstance(log10, float):
         return ("~" if approx else "") + _fmt_log(log10)
+    if not isinstance(us, float | int):
+        return "n/a"
     text = f"{us:.3g}" if us < 1e6 else f"{us:.2e}"
     return ("~" if approx else "") + text
 
 
-def _fmt_ratio(r: float | None, approx: bool = False) -> str:
-    if r is None:
+def _fmt_ratio(r: Cell, approx: bool = False) -> str:
+    if not isinstance(r, float | int):
         return "n/a"
     text = f"{r:.2f}" if r < 100 else f"{r:.3g}" if r < 1e6 else f"{r:.2e}"
     return ("~" if approx else "") + text
 
 
-def _fmt_big_ratio(r: BenchRow) -> str:
-    log = r.exhaustive_log10
-    ours = r.ours.get("sum")
-    if log is None or ours is None:
+def _fmt_big_ratio(row: Mapping[str, Cell]) -> str:
+    rel, approx = row["exh/ours log10"], bool(row["extrapolated"])
+    if not isinstance(rel, float):
         return "n/a"
-    rel = log - math.log10(ours)
     if rel > 300:
         return "~" + _fmt_log(rel)
-    return _fmt_ratio(10**rel, r.exhaustive_extrapolated)
+    return _fmt_ratio(10**rel, approx)
 
 
-def format_table(rows: Sequence[BenchRow]) -> str:
-    """Plain-text table of benchmark rows, with the footnotes it needs."""
-    head = [
-        "size",
-        *(f"ours:{tb}" for tb in TIEBREAKS),
-        "scipy LSA",
-        "exhaustive",
-        "ours/LSA",
-        "exh/ours",
-    ]
-    body = []
+_HIDDEN = ("extrapolated", "exhaustive log10", "exh/ours log10")
+
+
+def table(rows: Sequence[BenchRow]) -> Table:
+    """The benchmark rows as a :class:`~.table.Table` (what both the text and the JSON print)."""
+    units = {
+        "size": "",
+        **{f"ours:{tb}": "µs" for tb in TIEBREAKS},
+        "scipy LSA": "µs",
+        "exhaustive": "µs",
+        "ours/LSA": "x",
+        "exh/ours": "x",
+        "extrapolated": "",
+        "exhaustive log10": "log10 µs",
+        "exh/ours log10": "log10 x",
+    }
+    out = Table(
+        "Solver: minimax assignment vs scipy's plain LSA vs the exhaustive method",
+        units,
+        notes=[
+            "Median microseconds per call on field-like distances (12 x 9 m, fixed seed). "
+            "scipy LSA = plain linear_sum_assignment (minimum sum: an easier problem, a floor).",
+            "Exhaustive = the ETDP's method (every ordering, vectorised numpy), tie-break sum; "
+            "'~' = extrapolated: time per ordering measured at 9x9 (8x8 with --quick) times the "
+            "number of orderings m!/(m-n)!.",
+            *sorted({note for r in rows for note in r.notes}),
+        ],
+    )
     for r in rows:
-        body.append(
-            [
-                f"{r.shape[0]}x{r.shape[1]}",
-                *(_fmt_time(r.ours[tb]) for tb in TIEBREAKS),
-                _fmt_time(r.lsa),
-                _fmt_time(r.exhaustive, r.exhaustive_extrapolated, r.exhaustive_log10),
-                _fmt_ratio(r.ours_over_lsa),
-                _fmt_big_ratio(r),
-            ]
+        ours, log = r.ours.get("sum"), r.exhaustive_log10
+        out.add(
+            {
+                "size": f"{r.shape[0]}x{r.shape[1]}",
+                **{f"ours:{tb}": r.ours[tb] for tb in TIEBREAKS},
+                "scipy LSA": r.lsa,
+                "exhaustive": r.exhaustive,
+                "ours/LSA": r.ours_over_lsa,
+                "exh/ours": r.exhaustive_over_ours,
+                "extrapolated": r.exhaustive_extrapolated,
+                "exhaustive log10": log,
+                "exh/ours log10": None if log is None or ours is None else log - math.log10(ours),
+            }
         )
-    widths = [max(len(row[i]) for row in [head, *body]) for i in range(len(head))]
-    lines = ["  ".join(h.rjust(w) for h, w in zip(head, widths, strict=True))]
-    lines.append("  ".join("-" * w for w in widths))
-    lines += ["  ".join(c.rjust(w) for c, w in zip(row, widths, strict=True)) for row in body]
-    lines.append("")
-    lines.append(
-        "Median microseconds per call on field-like distances (12 x 9 m, fixed seed). "
-        "scipy LSA = plain linear_sum_assignment (minimum sum: an easier problem, a floor)."
-    )
-    lines.append(
-        "Exhaustive = the ETDP's method (every ordering, vectorised numpy), tie-break sum; "
-        "'~' = extrapolated: time per ordering measured at 9x9 (8x8 with --quick) times the "
-        "number of orderings m!/(m-n)!."
-    )
-    notes = sorted({note for r in rows for note in r.notes})
-    lines += notes
-    return "\n".join(lines)
+    return out
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Command line: print the benchmark table; returns the exit status."""
+def format_table(rows: Sequence[BenchRow] | Table) -> str:
+    """Plain-text table of benchmark rows, with the footnotes it needs."""
+    data = rows if isinstance(rows, Table) else table(rows)
+
+    def time_of(name: str) -> Format:
+        return lambda row: _fmt_time(row[name])
+
+    formats: dict[str, Format] = {
+        **{f"ours:{tb}": time_of(f"ours:{tb}") for tb in TIEBREAKS},
+        "scipy LSA": time_of("scipy LSA"),
+        "exhaustive": lambda row: _fmt_time(
+            row["exhaustive"], bool(row["extrapolated"]), row["exhaustive log10"]
+        ),
+        "ours/LSA": lambda row: _fmt_ratio(row["ours/LSA"]),
+        "exh/ours": _fmt_big_ratio,
+    }
+    return render(data, formats, hide=_HIDDEN)
+
+
+def tables(argv: list[str] | None = None) -> dict[str, Table]:
+    """The solver table, keyed as ``rolecall bench --json`` prints it."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    repeats = args.repeats if args.repeats is not None else (2 if args.quick else 5)
+    if repeats < 1:
+        parser.error("--repeats must be >= 1")
+    return {"solver": table(run_benchmark(repeats=repeats, quick=args.quick))}
+
+
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="rolecall bench", description="Benchmark the minimax role assignment."
     )
     parser.add_argument("--quick", action="store_true", help="fewer repeats, no 1000x1000")
     parser.add_argument("--repeats", type=int, default=None, help="timing repetitions (>= 1)")
-    args = parser.parse_args(argv)
-    repeats = args.repeats if args.repeats is not None else (2 if args.quick else 5)
-    if repeats < 1:
-        parser.error("--repeats must be >= 1")
+    parser.add_argument("--json", action="store_true", help="print the table as JSON")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: print the benchmark table; returns the exit status."""
+    args = _parser().parse_args(argv)
     start = time.perf_counter()
-    rows = run_benchmark(repeats=repeats, quick=args.quick)
-    print(format_table(rows))
+    result = tables(argv)
+    if args.json:
+        print(to_json(result))
+        return 0
+    print(format_table(result["solver"]))
     print(f"({math.ceil(time.perf_counter() - start)} s)")
     sys.stdout.flush()
     return 0

@@ -1,0 +1,118 @@
+"""``rolecall bench --json``: every table as data, the same data the text tables print from."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from types import ModuleType
+
+import pytest
+from rolecall.app import cli
+from rolecall.app.bench import board, frame, logs, solver
+from rolecall.app.bench.table import Table, to_json
+
+SMALL: dict[str, list[str]] = {  # the quick modes, cut further so the test stays short
+    "solver": ["--quick", "--repeats", "1"],
+    "frame": ["--frames", "3"],
+    "board": ["--frames", "4"],
+    "logs": ["--frames", "120"],
+}
+
+
+def _small(monkeypatch: pytest.MonkeyPatch) -> dict[str, list[list[str]]]:
+    """Each bench's ``tables`` run on :data:`SMALL`'s input; returns what the command asked for."""
+    asked: dict[str, list[list[str]]] = {}
+    for module in (solver, frame, board, logs):
+        name = module.__name__.rpartition(".")[2]
+        real: Callable[[list[str] | None], dict[str, Table]] = module.tables
+
+        def small(
+            argv: list[str] | None = None,
+            name: str = name,
+            real: Callable[[list[str] | None], dict[str, Table]] = real,
+        ) -> dict[str, Table]:
+            asked.setdefault(name, []).append(list(argv or []))
+            return real(SMALL[name])
+
+        monkeypatch.setattr(module, "tables", small)
+    return asked
+
+
+def _table(data: dict[str, object]) -> Table:
+    return Table(data["title"], data["units"], data["rows"], data["notes"])  # type: ignore[arg-type]
+
+
+def test_bench_json_prints_one_object_with_a_key_per_table(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    asked = _small(monkeypatch)
+    assert cli.main(["bench", "--quick", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)  # the whole output is one JSON object
+    assert list(out) == ["solver", "frame", "frame_cost_models", "board", "logs"]
+    assert asked == {  # the quick modes, as the text tables run them
+        "solver": [["--quick"]],
+        "frame": [["--frames", "100"]],
+        "board": [["--frames", "60"]],
+        "logs": [["--quick"]],
+    }
+    for key, data in out.items():
+        assert data["title"] and data["rows"], key
+        for row in data["rows"]:
+            assert set(row) <= set(data["units"]), (key, row)  # every cell has a unit
+            assert any(isinstance(v, int | float) for v in row.values()), (key, row)
+    sizes = [r["size"] for r in out["solver"]["rows"]]
+    assert "11x11" in sizes and "1000x1000" not in sizes  # quick: no 1000x1000
+    assert [r["situation (referee)"] for r in out["frame"]["rows"]] == list(frame.REFEREES)
+    for r in out["frame"]["rows"]:  # the goal's ratio is the frame over the LSA beside it
+        assert r["x LSA"] == pytest.approx(r["frame"] / r["LSA"])
+    for r in out["frame_cost_models"]["rows"]:
+        assert r["time x LSA"] == pytest.approx(r["time"] / r["LSA"])
+    assert [r["case"] for r in out["board"]["rows"]] == [c[0] for c in board.CASES]
+    analysis = [r for r in out["logs"]["rows"] if r["step"] == "analysis, our team"]
+    assert analysis and analysis[0]["frames"] == 120 and analysis[0]["vs real time"] > 0
+
+
+@pytest.mark.parametrize(
+    ("module", "fmt"),
+    [
+        (frame, frame.format_table),
+        (board, board.format_table),
+        (logs, logs.format_table),
+        (solver, solver.format_table),
+    ],
+)
+def test_the_text_table_prints_the_jsons_numbers(
+    module: ModuleType, fmt: Callable[[Table], str]
+) -> None:
+    name = module.__name__.rpartition(".")[2]
+    data = json.loads(to_json(module.tables(SMALL[name])))
+    key = next(iter(data))
+    text = fmt(_table(data[key]))  # the text, printed from the JSON's own data
+    first = next(iter(data[key]["units"]))
+    for row in data[key]["rows"]:
+        line = next(ln for ln in text.splitlines() if ln.startswith(str(row[first])))
+        shown = line[len(str(row[first])) :].split()
+        numbers = [v for k, v in row.items() if isinstance(v, float) and k in text.splitlines()[1]]
+        assert numbers, row
+        for v in numbers:  # each measured number is on the row's line, as printed
+            assert any(_close(s, v) for s in shown), (v, line)
+
+
+def _close(shown: str, value: float) -> bool:
+    """Whether ``shown`` is ``value`` printed to its own precision (µs, ratios, percentages)."""
+    core = shown.removeprefix("~").removesuffix("x")
+    try:
+        if core.endswith("%"):
+            return abs(float(core[:-1]) / 100 - value) <= 0.005 + 1e-9
+        number = float(core)
+    except ValueError:
+        return False
+    digits = core.split("e")[0]
+    places = len(digits.partition(".")[2])
+    scale = 10 ** int(core.split("e")[1]) if "e" in core else 1
+    return abs(number - value) <= 0.5 * 10**-places * scale + 1e-9
+
+
+def test_bench_json_and_browser_refuse_together(capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(["bench", "--json", "--browser"]) == 2
+    assert "--json" in capsys.readouterr().err
