@@ -95,17 +95,23 @@ def lsa_matrices(rng: random.Random, count: int, *, n: int = 11) -> list[NDArray
     return mats
 
 
-def _lsa_once(c: NDArray[np.float64]) -> float:
-    """Seconds for one plain ``linear_sum_assignment`` call on ``c``."""
+LSA_BATCH = 8
+"""Plain LSA calls timed after each frame (each on a new matrix); their mean is one sample."""
+
+
+def _lsa_sample(mats: list[NDArray[np.float64]]) -> float:
+    """Mean seconds per plain ``linear_sum_assignment`` call over ``mats``, called in turn."""
     t0 = time.perf_counter()
-    linear_sum_assignment(c)
-    return time.perf_counter() - t0
+    for c in mats:
+        linear_sum_assignment(c)
+    return (time.perf_counter() - t0) / len(mats)
 
 
 LSA_NOTE = (
-    "LSA = one plain 11x11 scipy linear_sum_assignment on field distances, timed between the "
-    "frames of the same run (a new matrix each frame); x LSA = frame median / LSA median "
-    "(issue 22's goal: <= 100)."
+    f"LSA = one plain 11x11 scipy linear_sum_assignment on field distances, timed between the "
+    f"frames of the same run ({LSA_BATCH} calls on new matrices after each frame, their mean one "
+    "sample; the first call finds the caches as the frame left them); x LSA = frame median / "
+    "LSA median (issue 22's goal: <= 100)."
 )
 
 
@@ -141,15 +147,15 @@ def measure_cost_models(playbook: Playbook, *, frames: int = 400, seed: int = 7)
         worlds = [with_velocities(random_world(rng, referee), rng)]
         for _ in range(frames - 1):
             worlds.append(jitter(worlds[-1], rng, 0.02))
-        mats = lsa_matrices(rng, frames)
+        mats = lsa_matrices(rng, frames * LSA_BATCH)
         samples: dict[str, list[float]] = {"distance": [], "time": [], "lsa": []}
         planners = {"distance": Planner(playbook), "time": Planner(timed)}
-        for w, c in zip(worlds, mats, strict=True):  # interleaved: the same machine load
+        for k, w in enumerate(worlds):  # interleaved: the same machine load
             for name, planner in planners.items():
                 t0 = time.perf_counter()
                 planner.step(w)
                 samples[name].append(time.perf_counter() - t0)
-            samples["lsa"].append(_lsa_once(c))
+            samples["lsa"].append(_lsa_sample(mats[k * LSA_BATCH : (k + 1) * LSA_BATCH]))
         t_time = sorted(samples["time"])
         dist = statistics.median(samples["distance"]) * 1e6
         tm = statistics.median(t_time) * 1e6
@@ -223,12 +229,12 @@ def measure(playbook: Playbook, *, frames: int = 400, seed: int = 7) -> Table:
             worlds.append(jitter(worlds[-1], rng, 0.02))
         if referee.startswith("ball_placement"):  # a placement point across the field
             worlds = [replace(w, placement=Vec(-w.ball.pos.x, w.ball.pos.y)) for w in worlds]
-        mats = lsa_matrices(rng, frames)
+        mats = lsa_matrices(rng, frames * LSA_BATCH)
         state = DecisionState()
         planner = Planner(playbook)
         bare = Planner(playbook, rulebook=False)
         t_an, t_full, t_bare, t_rule, t_lsa = [], [], [], [], []
-        for w, c in zip(worlds, mats, strict=True):  # alternating: the machine's load hits alike
+        for k, w in enumerate(worlds):  # alternating: the machine's load hits them alike
             t0 = time.perf_counter()
             analyze(playbook, w, state=state)
             t1 = time.perf_counter()
@@ -240,7 +246,7 @@ def measure(playbook: Playbook, *, frames: int = 400, seed: int = 7) -> Table:
             t_bare.append(t2 - t1)
             t_full.append(t3 - t2)
             t_rule.append((t3 - t2) - (t2 - t1))
-            t_lsa.append(_lsa_once(c))
+            t_lsa.append(_lsa_sample(mats[k * LSA_BATCH : (k + 1) * LSA_BATCH]))
         t_full.sort()
         full = statistics.median(t_full) * 1e6
         lsa = statistics.median(t_lsa) * 1e6
