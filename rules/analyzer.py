@@ -13,7 +13,7 @@ from typing import Any
 
 from .errors import EvalError, Location, RuleError
 from .expr.budget import Budget, WorkLimitError, sort_steps
-from .expr.library import show
+from .expr.library import new_vec, show
 from .expr.scopes import bind_it
 from .geometry import Vec
 from .playbook import Definition, Playbook, Situation, TaskSpec
@@ -269,7 +269,7 @@ def _point(value: Any, spec: TaskSpec) -> Vec:
         x, y = value
         big = MAX_COORD
         if type(x) is float and type(y) is float and -big <= x <= big and -big <= y <= big:
-            return Vec(x, y)
+            return new_vec(x, y)
     if isinstance(value, Vec):
         p = value
     elif isinstance(getattr(value, "pos", None), Vec):
