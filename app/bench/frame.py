@@ -21,6 +21,7 @@ from ...rules.geometry import Vec
 from ...rules.planner import Planner
 from ...rules.playbook import Playbook, load_playbook
 from ...rules.world import DIVISION_A, Ball, Robot, Team, World
+from .solver import field_costs
 from .table import Table, render, to_json
 
 REFEREES = (
@@ -84,15 +85,9 @@ def with_velocities(world: World, rng: random.Random, *, top: float = 2.0) -> Wo
 
 
 def lsa_matrices(rng: random.Random, count: int, *, n: int = 11) -> list[NDArray[np.float64]]:
-    """``count`` field-like ``n`` × ``n`` distances (robots, targets uniform on the field)."""
+    """``count`` field-like ``n`` × ``n`` distances (the solver table's :func:`.field_costs`)."""
     gen = np.random.default_rng(rng.randrange(2**32))
-    half = np.array([DIVISION_A.half_length, DIVISION_A.half_width])
-    mats = []
-    for _ in range(count):
-        robots = gen.uniform(-half, half, (n, 2))
-        targets = gen.uniform(-half, half, (n, 2))
-        mats.append(np.sqrt(((robots[:, None, :] - targets[None, :, :]) ** 2).sum(axis=2)))
-    return mats
+    return [field_costs(n, n, gen) for _ in range(count)]
 
 
 LSA_BATCH = 8
