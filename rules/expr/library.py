@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from dataclasses import field as dataclass_field
 from functools import lru_cache
 from numbers import Real
-from typing import Any, cast
+from typing import Any
 
 from ..geometry import Vec
 from ..shapes import (
@@ -53,7 +53,7 @@ _tuple_new = tuple.__new__
 def new_vec(x: float, y: float) -> Vec:
     """``Vec(x, y)``, made as the named tuple's own ``__new__`` makes it (``tuple.__new__``) without
     that Python-level ``__new__``'s call: the commonest constructor of a frame, some 40 % faster."""
-    return cast(Vec, _tuple_new(Vec, (x, y)))
+    return _tuple_new(Vec, (x, y))
 
 
 Key = Callable[[Any], Any]
