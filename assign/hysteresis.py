@@ -20,6 +20,10 @@ Every frame :meth:`Hysteresis.update` receives the agent ids, the task keys and 
    equally good answers, as ties let it) never switch, even with ``margin = 0``.
 6. With ``enabled = False`` the optimum is always executed (this shows the flicker).
 
+With ``method`` set (one of :data:`assign.methods.METHODS`), that method replaces
+``minimax_assignment`` in steps 1 and 3 (the optimum and the fill), under the same rule: how
+another team's assigner would behave under the same hysteresis, for comparisons.
+
 Both candidates have ``min(m, n)`` pairs, so their totals are comparable. ``margin`` is in cost
 units (metres for distance costs, seconds for time-to-reach costs). If the whole frame is
 infeasible, ``minimax_assignment``'s ``ValueError`` propagates and the held state is left
@@ -36,6 +40,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .methods import solve, validate_method
 from .solver import (
     _convert,
     _finite_range,
@@ -131,6 +136,8 @@ class Hysteresis:
         margin: Required improvement, in cost units, finite and ``>= 0``.
         tiebreak: Tie-break of :func:`assign.minimax_assignment`.
         enabled: ``False`` executes the optimum every frame.
+        method: An assignment method of :mod:`assign.methods` instead of
+            ``minimax_assignment`` (``tiebreak`` is then unused); None = minimax.
 
     Example:
         >>> h = Hysteresis(margin=0.5)
@@ -140,10 +147,18 @@ class Hysteresis:
         True
     """
 
-    def __init__(self, *, margin: float = 0.0, tiebreak: str = "sum", enabled: bool = True) -> None:
+    def __init__(
+        self,
+        *,
+        margin: float = 0.0,
+        tiebreak: str = "sum",
+        enabled: bool = True,
+        method: str | None = None,
+    ) -> None:
         self.margin = margin
         self.tiebreak = tiebreak
         self.enabled = enabled
+        self._method = None if method is None else validate_method(method)
         self._current: dict[Hashable, Hashable] = {}
 
     @property
@@ -180,6 +195,11 @@ class Hysteresis:
         self._enabled = bool(value)
 
     @property
+    def method(self) -> str | None:
+        """The :mod:`assign.methods` method used instead of minimax, or None."""
+        return self._method
+
+    @property
     def current(self) -> dict[Hashable, Hashable]:
         """Agent → task held now (a copy)."""
         return dict(self._current)
@@ -189,7 +209,12 @@ class Hysteresis:
         self._current = {}
 
     def update(
-        self, agents: Sequence[Hashable], tasks: Sequence[Hashable], cost: ArrayLike
+        self,
+        agents: Sequence[Hashable],
+        tasks: Sequence[Hashable],
+        cost: ArrayLike,
+        *,
+        optimum: tuple[Sequence[int], Sequence[int]] | None = None,
     ) -> HysteresisStep:
         """Decide this frame's assignment and remember it.
 
@@ -197,6 +222,9 @@ class Hysteresis:
             agents: Unique agent ids, in the order of ``cost``'s rows.
             tasks: Unique task keys, in the order of ``cost``'s columns.
             cost: ``len(agents) × len(tasks)`` matrix; ``+inf`` forbids a pair.
+            optimum: This frame's optimum ``(rows, cols)`` when the caller has already
+                solved ``cost`` with this object's method (or tie-break): it is not solved
+                again. The caller vouches for it; nothing checks it.
 
         Returns:
             The frame's :class:`HysteresisStep`.
@@ -211,9 +239,15 @@ class Hysteresis:
         m, n = len(agent_list), len(task_list)
         c, f, lo, hi = self._prepared(cost, m, n)
 
-        rows, cols = _minimax(c, f, lo, hi, self._tiebreak)  # minimax_assignment, validated
+        if optimum is not None:
+            row_list, col_list = [int(i) for i in optimum[0]], [int(j) for j in optimum[1]]
+        else:
+            if self._method is None:
+                rows, cols = _minimax(c, f, lo, hi, self._tiebreak)  # minimax_assignment
+            else:
+                rows, cols = solve(self._method, c)
+            row_list, col_list = rows.tolist(), cols.tolist()
         cl = c.tolist()  # the costs as Python numbers: what assignment_cost reads, at once
-        row_list, col_list = rows.tolist(), cols.tolist()
         opt_b, opt_t = _score([cl[i][j] for i, j in zip(row_list, col_list, strict=True)])
         optimal = {agent_list[i]: task_list[j] for i, j in zip(row_list, col_list, strict=True)}
 
@@ -304,7 +338,11 @@ class Hysteresis:
         free_cols = [j for j in range(n) if j not in used]
         if free_rows and free_cols:
             try:
-                r, k = minimax_assignment(c[np.ix_(free_rows, free_cols)], tiebreak=self._tiebreak)
+                sub = c[np.ix_(free_rows, free_cols)]
+                if self._method is None:
+                    r, k = minimax_assignment(sub, tiebreak=self._tiebreak)
+                else:
+                    r, k = solve(self._method, sub)
             except ValueError:
                 return None
             for i, j in zip(r.tolist(), k.tolist(), strict=True):

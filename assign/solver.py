@@ -71,6 +71,7 @@ from scipy.optimize import linear_sum_assignment
 __all__ = [
     "TIEBREAKS",
     "assignment_cost",
+    "least_sum_assignment",
     "minimax_assignment",
     "validate_cost",
     "validate_tiebreak",
@@ -395,6 +396,50 @@ def _minimax(
     if tb == "lexicographic":
         return _lexicographic(c, b)
     return _least_sum(c, f, b, lo, (rows, cols), squares=tb == "sum_squares")
+
+
+def least_sum_assignment(
+    cost: ArrayLike, *, squares: bool = False
+) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """Least total cost (or least sum of squared costs), exactly: no bottleneck first.
+
+    What :func:`scipy.optimize.linear_sum_assignment` solves (``squares=False``), with the
+    same return format and conventions as :func:`minimax_assignment`, but decided exactly for
+    every finite float64 and every integer within float64's range, as the ``"sum"`` and
+    ``"sum_squares"`` tie-breaks are (the same integer proof and exact fallback, on all the
+    finite pairs instead of those up to the bottleneck). Ties may go either way.
+
+    Args:
+        cost: ``m × n`` real matrix; ``+inf`` forbids a pair.
+        squares: Minimise the sum of squared costs instead of the sum.
+
+    Returns:
+        ``(rows, cols)``; two empty integer arrays if ``m == 0`` or ``n == 0``.
+
+    Raises:
+        ValueError: As :func:`minimax_assignment` (bad entries, no feasible assignment).
+
+    Example:
+        >>> rows, cols = least_sum_assignment([[1.0, 9.0], [2.0, 3.0]])
+        >>> cols.tolist()
+        [0, 1]
+    """
+    c, f, lo, hi = _prepare(cost)
+    if c.size == 0:
+        return _empty()
+    finite = f < _INF
+    if finite.all():
+        m, n = c.shape
+        k = min(m, n)
+        fallback = np.arange(k, dtype=np.intp), np.arange(k, dtype=np.intp)
+    else:
+        sol = _solve(np.where(finite, 0.0, _INF))  # any assignment of finite pairs
+        if sol is None:
+            raise _infeasible(c.shape)
+        fallback = sol
+    # the largest finite entry, exactly (``hi`` is its float rounding for integer input)
+    top: Any = hi if c.dtype == np.float64 else max(c[finite].tolist())
+    return _least_sum(c, f, top, lo, fallback, squares=squares)
 
 
 # ---------------------------------------------------------------------------------------------
