@@ -387,6 +387,33 @@ def cmd_audit(args: argparse.Namespace) -> int:
     return 0 if report.violations == 0 and not report.errors else 1
 
 
+def cmd_compare(args: argparse.Namespace) -> int:
+    from ..rules.review.compare import run_compare
+
+    rules = args.rules
+    if rules is None and args.scenarios and args.log is None and args.worlds is None:
+        from ..rules.scenario import load_scenario
+
+        named = load_scenario(args.scenarios[0]).rules_path  # as analyze: the scenario's rules
+        rules = None if named is None else str(named)
+    return run_compare(
+        _load_rules(rules),
+        scenarios=args.scenarios,
+        log=args.log,
+        worlds=args.worlds,
+        seed=args.seed,
+        team=args.team,
+        us=args.us,
+        start=args.start,
+        end=args.end,
+        rate=args.rate,
+        tracker=args.tracker,
+        source=args.source,
+        as_json=args.json,
+        quiet=args.quiet,
+    )
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     if args.browser:
         from .bench import browser as browser_bench
@@ -619,6 +646,30 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=cmd_audit)
+
+    p = sub.add_parser(
+        "compare", help="assignment methods side by side: minimax, sum, greedy, ... per frame"
+    )
+    p.add_argument("scenarios", metavar="SCENARIO", nargs="*", help="scenario or sequence files")
+    p.add_argument("--log", metavar="FILE", help="an SSL game log (.log or .log.gz) instead")
+    p.add_argument(
+        "--from", dest="start", type=_log_time, default=None, metavar="T", help="with --log: start"
+    )
+    p.add_argument("--to", dest="end", type=_log_time, default=None, metavar="T", help="end")
+    p.add_argument(
+        "--rate", type=float, default=10.0, metavar="HZ", help="with --log: frames per second"
+    )
+    p.add_argument("--tracker", metavar="NAME", help="with --log: which tracker (name or uuid)")
+    _add_log_options(p)
+    p.add_argument("--worlds", type=int, default=None, metavar="N", help="N random legal worlds")
+    p.add_argument("--seed", type=int, default=0, help="with --worlds: sampling seed (default 0)")
+    p.add_argument("--rules", help="rules file (default: the scenario's rules:, else shipped)")
+    p.add_argument(
+        "--team", choices=("us", "them"), default="us", help="whose analyzer (default us)"
+    )
+    p.add_argument("--json", action="store_true", help="every method on every frame, as JSON")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser("bench", help="benchmark tables: solver and full frame")
     p.add_argument("--quick", action="store_true", help="fewer repeats, no 1000x1000")

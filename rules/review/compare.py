@@ -39,11 +39,15 @@ Metrics:
 
 from __future__ import annotations
 
+import json
 import math
 import os
+import sys
+import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
-from typing import Any
+from pathlib import Path
+from typing import Any, TextIO
 
 import numpy as np
 
@@ -532,3 +536,125 @@ def format_table(data: dict[str, Any]) -> str:
         "hysteresis, and without); differs = frames whose pairs differ from minimax's."
     )
     return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------------------------
+# ``rolecall compare`` (the CLI parses, this runs)
+
+
+class FrameProgress:
+    """``compare`` progress on a terminal (``\\r``-updated); silent when not a terminal."""
+
+    def __init__(self, label: str, stream: TextIO | None = None) -> None:
+        self.label = label
+        self.stream = stream if stream is not None else sys.stderr
+        self.tty = self.stream.isatty()
+        self._last = -1.0
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self.tty:
+            return
+        now = time.perf_counter()
+        if now - self._last < 0.1 and done < total:
+            return
+        self._last = now
+        of = f"/{total}" if total else ""
+        self.stream.write(f"\r{self.label}: {done}{of} frames")
+        self.stream.flush()
+
+    def done(self) -> None:
+        if self.tty:
+            self.stream.write("\r\x1b[K")
+            self.stream.flush()
+
+
+def run_compare(
+    playbook: Playbook,
+    *,
+    scenarios: Sequence[str] = (),
+    log: str | None = None,
+    worlds: int | None = None,
+    seed: int = 0,
+    team: str = "us",
+    us: str = "yellow",
+    start: float | None = None,
+    end: float | None = None,
+    rate: float = 10.0,
+    tracker: str | None = None,
+    source: str = "auto",
+    as_json: bool = False,
+    quiet: bool = False,
+    out: TextIO | None = None,
+) -> int:
+    """``rolecall compare``: the table (or ``--json``) on scenarios, a log or random worlds.
+
+    Exactly one of ``scenarios``, ``log`` and ``worlds``. Returns the exit status: 0, 1 for a
+    file that cannot be read (one ``error:`` line on stderr), 2 for a bad combination.
+    """
+    from ..scenario import load_scenario
+    from ..sources.records import LogFormatError
+    from .commands import ProgressBar, report_problems
+
+    stdout = out if out is not None else sys.stdout
+    given = [bool(scenarios), log is not None, worlds is not None]
+    if sum(given) != 1:
+        print("error: compare needs SCENARIO files, --log FILE or --worlds N", file=sys.stderr)
+        return 2
+    if log is None and (start is not None or end is not None or tracker is not None):
+        print("error: --from, --to and --tracker need --log", file=sys.stderr)
+        return 2
+    if not (rate > 0 and math.isfinite(rate)):
+        print(
+            f"error: --rate must be a positive number of frames per second, not {rate}",
+            file=sys.stderr,
+        )
+        return 2
+    progress = FrameProgress("compare", sys.stderr) if not quiet else None
+    t0 = time.perf_counter()
+    if worlds is not None:
+        if worlds < 1:
+            print("error: --worlds must be at least 1", file=sys.stderr)
+            return 2
+        data = compare_worlds(playbook, worlds, seed=seed, team=team, progress=progress)
+    elif log is not None:
+        bar = ProgressBar(f"indexing {Path(log).name}")
+        try:
+            match = MatchLog.open(
+                log, progress=None if quiet else bar, source=source, tracker=tracker
+            )
+        except (LogFormatError, ValueError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 1
+        with match:
+            if not quiet:
+                bar.done(match)
+            try:
+                data = compare_log(
+                    playbook,
+                    match,
+                    us=us,
+                    team=team,
+                    start=start,
+                    end=end,
+                    rate=rate,
+                    progress=progress,
+                )
+            except ValueError as exc:
+                print(f"error: {exc}", file=sys.stderr)
+                return 1
+            report_problems(match)
+    else:
+        loaded = [load_scenario(path) for path in scenarios]  # RuleError: main() reports it
+        data = compare_scenarios(loaded, playbook, team=team, progress=progress)
+    if progress is not None:
+        progress.done()
+    elapsed = time.perf_counter() - t0
+    if as_json:
+        json.dump(data, stdout, separators=(",", ":"))
+        stdout.write("\n")
+    else:
+        print(format_table(data), file=stdout)
+    if not quiet:
+        n = len(data["frames"])
+        print(f"{n} frames compared in {elapsed:.1f} s", file=sys.stderr)
+    return 0
