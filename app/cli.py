@@ -419,8 +419,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         from .bench import browser as browser_bench
 
         return browser_bench.main(["--seconds", "6", "--drags", "3"] if args.quick else [])
-    from ..assign import bench as assign_bench
-    from ..rules import bench as rules_bench
+    from .bench import frame as rules_bench
+    from .bench import solver as assign_bench
 
     code = assign_bench.main(["--quick"] if args.quick else [])
     print()
@@ -429,10 +429,14 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     print()
     code |= board_bench.main(["--frames", "60" if args.quick else "200"])
-    from ..rules.sources import bench as log_bench
+    from .bench import logs as log_bench
 
     print()
     code |= log_bench.main(["--quick"] if args.quick else [])
+    from .bench import compare as compare_bench
+
+    print()
+    code |= compare_bench.main(["--quick"] if args.quick else [])
     return code
 
 

@@ -42,13 +42,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from .methods import solve, validate_method
 from .solver import (
-    _convert,
-    _finite_range,
-    _minimax,
-    _prepare,
-    _raise_bad_value,
+    PreparedCost,
     minimax_assignment,
-    validate_cost,
+    minimax_prepared,
+    prepare_cost,
     validate_tiebreak,
 )
 
@@ -237,13 +234,14 @@ class Hysteresis:
         agent_index = _check_unique(agent_list, "agent")
         task_index = _check_unique(task_list, "task")
         m, n = len(agent_list), len(task_list)
-        c, f, lo, hi = self._prepared(cost, m, n)
+        prepared = self._prepared(cost, m, n)
+        c = prepared.exact
 
         if optimum is not None:
             row_list, col_list = [int(i) for i in optimum[0]], [int(j) for j in optimum[1]]
         else:
             if self._method is None:
-                rows, cols = _minimax(c, f, lo, hi, self._tiebreak)  # minimax_assignment
+                rows, cols = minimax_prepared(prepared, tiebreak=self._tiebreak)
             else:
                 rows, cols = solve(self._method, c)
             row_list, col_list = rows.tolist(), cols.tolist()
@@ -294,36 +292,12 @@ class Hysteresis:
         )
 
     @staticmethod
-    def _cost(cost: ArrayLike, m: int, n: int) -> NDArray[np.float64]:
+    def _prepared(cost: ArrayLike, m: int, n: int) -> PreparedCost:
+        """:func:`assign.solver.prepare_cost` with the shape ``(m, n)``: entries checked first,
+        then the shape, then feasibility (an empty ``m × 0`` or ``0 × n`` frame is valid)."""
         if (m == 0 or n == 0) and np.size(np.asarray(cost)) == 0:
-            return np.zeros((m, n))
-        c = validate_cost(cost)
-        if c.shape != (m, n):
-            raise ValueError(
-                f"cost has shape {c.shape}, expected ({m}, {n}) = (len(agents), len(tasks))"
-            )
-        return c
-
-    @staticmethod
-    def _prepared(
-        cost: ArrayLike, m: int, n: int
-    ) -> tuple[NDArray[Any], NDArray[np.float64], float, float]:
-        """:meth:`_cost`, then what :func:`minimax_assignment` prepares from it (its float64
-        view and finite range), with the same checks and errors in the same order."""
-        if (m == 0 or n == 0) and np.size(np.asarray(cost)) == 0:
-            return _prepare(np.zeros((m, n)))
-        c = _convert(cost)  # validate_cost, whose minimum is also _prepare's
-        f = c if c.dtype == np.float64 else np.asarray(c, dtype=np.float64)
-        lo = float(f.min()) if c.size else 0.0
-        if c.size and not lo > -math.inf:  # NaN propagates through min
-            _raise_bad_value(f)
-        if c.shape != (m, n):
-            raise ValueError(
-                f"cost has shape {c.shape}, expected ({m}, {n}) = (len(agents), len(tasks))"
-            )
-        if not c.size:
-            return c, f, 0.0, 0.0
-        return c, f, *_finite_range(f, lo)
+            return prepare_cost(np.zeros((m, n)))
+        return prepare_cost(cost, shape=(m, n), what=" = (len(agents), len(tasks))")
 
     def _held_candidate(
         self, c: NDArray[np.float64], kept: dict[int, int]

@@ -62,7 +62,7 @@ from __future__ import annotations
 
 import math
 import sys
-from typing import Any, Final
+from typing import Any, Final, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -70,9 +70,12 @@ from scipy.optimize import linear_sum_assignment
 
 __all__ = [
     "TIEBREAKS",
+    "PreparedCost",
     "assignment_cost",
     "least_sum_assignment",
     "minimax_assignment",
+    "minimax_prepared",
+    "prepare_cost",
     "validate_cost",
     "validate_tiebreak",
 ]
@@ -87,6 +90,9 @@ _FLOAT_EXACT_INT: Final = 2**53  # every integer of at most this magnitude is a 
 _MAX_INT: Final = int(sys.float_info.max)  # integers beyond float64's range are refused
 _TINY: Final = 2.0**-1074  # smallest subnormal: bound on the error of an underflow
 _Q_BITS: Final = 47  # integer tie-break weights stay below 2**(_Q_BITS - ceil(log2 N))
+
+_MIN: Final = np.minimum.reduce
+_MAX: Final = np.maximum.reduce
 
 Matrix = NDArray[Any]
 """A validated cost matrix: float64, or int64/uint64/object (Python ints and floats) when
@@ -237,25 +243,54 @@ def assignment_cost(
     return float(max(vals)), math.fsum(vals)
 
 
-def _prepare(cost: ArrayLike) -> tuple[Matrix, NDArray[np.float64], float, float]:
-    """:func:`validate_cost`, a float64 approximation, and its smallest and largest finite entries.
+class PreparedCost(NamedTuple):
+    """A validated cost matrix and what the solver derives from it, computed once.
 
-    For float64 input the approximation is the matrix itself. For an empty matrix the range is
-    ``(0.0, 0.0)``.
+    Made by :func:`prepare_cost`, solved by :func:`minimax_prepared`: for callers that
+    validate a matrix themselves before solving it (as :class:`assign.Hysteresis` does).
+
+    Attributes:
+        exact: The matrix as :func:`validate_cost` returns it.
+        floats: Its float64 view (``exact`` itself for float64 input).
+        lo: Smallest finite entry (0.0 for an empty matrix).
+        hi: Largest finite entry (0.0 for an empty matrix).
+    """
+
+    exact: Matrix
+    floats: NDArray[np.float64]
+    lo: float
+    hi: float
+
+
+def prepare_cost(
+    cost: ArrayLike, *, shape: tuple[int, int] | None = None, what: str = ""
+) -> PreparedCost:
+    """:func:`validate_cost`, then its float64 view and finite range.
+
+    Args:
+        cost: The matrix.
+        shape: The shape it must have, checked after its entries and before feasibility.
+        what: Appended to the wrong-shape message (e.g. what ``shape`` stands for).
+
+    Raises:
+        ValueError: As :func:`validate_cost`; a shape other than ``shape``; every entry
+            ``+inf`` (no feasible assignment).
     """
     c = _convert(cost)
     f = c if c.dtype == np.float64 else np.asarray(c, dtype=np.float64)
-    if not c.size:
-        return c, f, 0.0, 0.0
-    lo = float(f.min())
-    if not lo > -_INF:  # NaN propagates through min; -inf would be the min
+    lo = float(_MIN(f, axis=None)) if c.size else 0.0  # f.min() without its Python wrapper
+    if c.size and not lo > -_INF:  # NaN propagates through min; -inf would be the min
         _raise_bad_value(f)
-    return c, f, *_finite_range(f, lo)
+    if shape is not None and c.shape != shape:
+        raise ValueError(f"cost has shape {c.shape}, expected {shape}{what}")
+    if not c.size:
+        return PreparedCost(c, f, 0.0, 0.0)
+    return PreparedCost(c, f, *_finite_range(f, lo))
 
 
 def _finite_range(c: NDArray[np.float64], lo: float) -> tuple[float, float]:
     """Smallest and largest finite entries, given ``lo = c.min()`` (no NaN, no -inf)."""
-    hi = float(c.max())
+    hi = float(_MAX(c, axis=None))
     if hi == _INF:
         finite = c[c < _INF]
         if finite.size == 0:
@@ -291,16 +326,16 @@ def _solve(w: NDArray[np.float64]) -> tuple[NDArray[np.intp], NDArray[np.intp]] 
 
 
 def _bottleneck(
-    c: Matrix, h: NDArray[np.float64]
+    c: Matrix,
+    h: NDArray[np.float64],
+    first: tuple[NDArray[np.intp], NDArray[np.intp]],
 ) -> tuple[Any, NDArray[np.intp], NDArray[np.intp]]:
     """Optimal bottleneck of ``c`` and an assignment attaining it (found via weights ``h``).
 
-    ``h`` only guides the search; every decision compares entries of the exact ``c``.
+    ``first`` is the least-``h`` assignment (the heuristic solve). ``h`` only guides the
+    search; every decision compares entries of the exact ``c``.
     """
-    sol = _solve(h)
-    if sol is None:
-        raise _infeasible(c.shape)
-    rows, cols = sol
+    rows, cols = first
     b = max(c[rows, cols].tolist())
     for _ in range(_MAX_DESCENT):
         sol = _solve(_forbid(h, c >= b))
@@ -381,16 +416,35 @@ def minimax_assignment(
         ([0, 1], [0, 1])
     """
     tb = validate_tiebreak(tiebreak)
-    return _minimax(*_prepare(cost), tb)
+    return _minimax(*prepare_cost(cost), tb)
+
+
+def minimax_prepared(
+    prepared: PreparedCost, *, tiebreak: str = "sum"
+) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """:func:`minimax_assignment` of a matrix :func:`prepare_cost` validated (not again).
+
+    Raises:
+        ValueError: An unknown tie-break, or no feasible assignment.
+    """
+    return _minimax(*prepared, validate_tiebreak(tiebreak))
 
 
 def _minimax(
     c: Matrix, f: NDArray[np.float64], lo: float, hi: float, tb: str
 ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
-    """:func:`minimax_assignment` of a matrix :func:`_prepare` gave (and a valid tie-break)."""
+    """:func:`minimax_assignment` of a matrix :func:`prepare_cost` gave (and a valid tie-break)."""
     if c.size == 0:
         return _empty()
-    b, rows, cols = _bottleneck(c, _heuristic(f, lo, hi))
+    h = _heuristic(f, lo, hi)
+    first = _solve(h)
+    if first is None:
+        raise _infeasible(c.shape)
+    if (tb == "sum" or tb == "sum_squares") and c.dtype == np.float64:
+        fast = _certified_least_sum(f, lo, first, squares=tb == "sum_squares")
+        if fast is not None:
+            return fast
+    b, rows, cols = _bottleneck(c, h, first)
     if tb == "none":
         return rows, cols
     if tb == "lexicographic":
@@ -424,7 +478,7 @@ def least_sum_assignment(
         >>> cols.tolist()
         [0, 1]
     """
-    c, f, lo, hi = _prepare(cost)
+    c, f, lo, hi = prepare_cost(cost)
     if c.size == 0:
         return _empty()
     finite = f < _INF
@@ -444,6 +498,84 @@ def least_sum_assignment(
 
 # ---------------------------------------------------------------------------------------------
 # The exact "sum" / "sum_squares" tie-break
+
+
+def _certified_least_sum(
+    f: NDArray[np.float64],
+    lo: float,
+    first: tuple[NDArray[np.intp], NDArray[np.intp]],
+    *,
+    squares: bool,
+) -> tuple[NDArray[np.intp], NDArray[np.intp]] | None:
+    """The ``"sum"`` / ``"sum_squares"`` answer in two more solves, or None to take the long way.
+
+    The common case on field distances (float64 input): the heuristic solve ``first`` already
+    has the optimal bottleneck ``b``, and its pair ``(i, j)`` at ``b`` is in every assignment
+    of cost ``<= b`` (as when no other pair costs exactly ``b``). Then one integer solve
+    decides the bottleneck *and* the tie-break, and one more proves it, instead of a
+    bottleneck proof, a tie-break solve and its proof (:func:`_bottleneck`, :func:`_least_sum`).
+
+    The weights: ``Q = rint(w * 2**p)`` on the pairs with cost ``<= b`` (``w`` the costs or
+    their squares, ``+inf`` above ``b``), ``|Q| <= 2**(K - 2L - 2)`` (``K`` = ``_Q_BITS``,
+    ``L = ceil(log2 N)``), and ``BIG = 2**(K - L - 1)`` added on ``(i, j)``. Every entry stays
+    below ``2**(K - L)``, where scipy's solver computes exactly (see :func:`_least_sum`). Any
+    two assignments' ``Q`` sums differ by at most ``2 N 2**(K - 2L - 2) < BIG``, so a least
+    assignment ``A`` avoids ``(i, j)`` whenever some assignment of cost ``<= b`` does (then
+    the bottleneck is below ``b``, or another pair also costs ``b``: None). If ``A`` uses it,
+    no assignment within ``<= b`` avoids it, so ``b`` is optimal (a proof, as the descent's
+    infeasible solve is) and every assignment of bottleneck ``b`` holds ``(i, j)`` and its
+    ``BIG``: ``A`` is the least ``Q`` among them. The second solve adds 2 on
+    ``A``'s pairs: if ``A`` stays optimal it is the unique exact optimum (:func:`_least_sum`'s
+    argument, the rounding error of ``Q`` being at most ``1/2`` plus ``eps < 1/4``). Any
+    doubt (ties at ``b``, a better bottleneck, a failed proof, magnitudes that leave too few
+    bits): None.
+    """
+    rows, cols = first
+    vals = f[rows, cols].tolist()
+    b = max(vals)
+    k = vals.index(b)
+    bound = max(abs(lo), abs(b))
+    if bound == 0.0:
+        return None
+    m, n = f.shape
+    bits = (max(m, n) - 1).bit_length()
+    q_exp = _Q_BITS - 2 * bits - 2
+    if q_exp < 24:  # too few bits left to separate anything but a clear winner
+        return None
+    allowed = f <= b
+    if squares:
+        with np.errstate(over="ignore"):  # only pairs above b (dropped) can overflow
+            w = np.square(np.ldexp(f, -math.frexp(bound)[1]))
+        wmax = 1.0
+        err = 4.0 * 2.0**-53 + 4.0 * _TINY
+    else:
+        w = f
+        wmax = bound
+        err = 0.0  # float64 input: scaling by a power of two is exact but for underflow
+    p = q_exp - math.frexp(wmax)[1]
+    q = np.where(allowed, w, _INF)
+    if -1022 <= p <= 1023:
+        q *= math.ldexp(1.0, p)
+    else:
+        np.ldexp(q, p, out=q)
+    eps = math.ldexp(err, p) + (_TINY if p < 0 else 0.0)
+    if not eps < 0.25:
+        return None
+    qr = np.rint(q, out=q)
+    i, j = int(rows[k]), int(cols[k])
+    qr[i, j] += math.ldexp(1.0, _Q_BITS - bits - 1)
+    sol = _solve(qr)
+    assert sol is not None  # ``first`` is feasible under this mask
+    r2, c2 = sol
+    r_list, c_list = r2.tolist(), c2.tolist()
+    if (i, j) not in zip(r_list, c_list, strict=True):
+        return None  # some assignment avoids the pair: the bottleneck is below b
+    qr[r2, c2] += 2.0
+    check = _solve(qr)
+    assert check is not None
+    if check[1].tolist() == c_list and (m <= n or check[0].tolist() == r_list):
+        return r2, c2
+    return None
 
 
 def _least_sum(

@@ -1,0 +1,115 @@
+"""Method-comparison benchmark: ``rolecall compare --log`` on a 10-minute match at 10 Hz.
+
+Run with ``rolecall bench`` or ``python -m rolecall.app.bench.compare [--quick]``. The match is
+synthesised in a temporary folder (:mod:`rules.sources.synth`: 11 a side, four cameras at
+60 Hz) and deleted after. Beside the full compare (the planner's frame, then all six methods,
+their formation times and the hysteresis run once per method), the same process times the
+planner alone over the same frames (what ``rolecall analyze --log --rate 10`` does), so the
+ratio says what the comparison adds. Goal: the full compare of 10 minutes under a minute.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from ...assign.methods import METHODS
+from ...rules.playbook import load_playbook
+from ...rules.review.compare import compare_log
+from ...rules.review.logs import analyze_log
+from ...rules.sources.match import MatchLog
+from ...rules.sources.synth import Synth, write_log
+
+MATCH_SECONDS = 600.0
+RATE = 10.0
+GOAL_SECONDS = 60.0
+
+
+def _timed(fn: Callable[[], int]) -> tuple[int, float, float]:
+    w0, c0 = time.perf_counter(), time.process_time()
+    n = fn()
+    return n, time.perf_counter() - w0, time.process_time() - c0
+
+
+def measure(seconds: float = MATCH_SECONDS, *, rules: str | None = None) -> list[tuple[str, ...]]:
+    """Rows ``(step, frames, wall s, cpu s, ms per frame, × real time by wall, by cpu)``."""
+    playbook = load_playbook(rules)
+    rows: list[tuple[str, ...]] = []
+    with tempfile.TemporaryDirectory(prefix="rolecall-bench-") as tmp:
+        path = Path(tmp) / "match.log"
+        write_log(path, Synth(duration=seconds))
+        with MatchLog.open(path) as log:
+
+            def planner() -> int:
+                return sum(1 for _ in analyze_log(log, playbook, rate=RATE))
+
+            def full() -> int:
+                return len(compare_log(playbook, log, us="yellow", rate=RATE)["frames"])
+
+            for label, fn in (
+                ("planner alone (analyze --log)", planner),
+                (f"compare, {len(METHODS)} methods", full),
+            ):
+                n, wall, cpu = _timed(fn)
+                rows.append(
+                    (
+                        label,
+                        str(n),
+                        f"{wall:.2f}",
+                        f"{cpu:.2f}",
+                        f"{wall / max(n, 1) * 1e3:.2f}",
+                        f"{seconds / wall:.1f}x",
+                        f"{seconds / max(cpu, 1e-9):.1f}x",
+                    )
+                )
+    return rows
+
+
+def format_table(rows: list[tuple[str, ...]], seconds: float) -> str:
+    """The rows as text, with the ratio of the compare to the planner and the goal."""
+    head = ("step", "frames", "wall s", "cpu s", "ms/frame", "vs real time", "(by cpu)")
+    widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
+
+    def line(cells: tuple[str, ...]) -> str:
+        return "  ".join(
+            c.ljust(w) if i == 0 else c.rjust(w)
+            for i, (c, w) in enumerate(zip(cells, widths, strict=True))
+        )
+
+    goal = GOAL_SECONDS * seconds / MATCH_SECONDS
+    lines = [
+        f"Method comparison, synthetic match of {seconds:.0f} s at {RATE:.0f} Hz "
+        f"(goal: under {goal:.3g} s for {seconds / 60:.3g} min)",
+        line(head),
+        *(line(r) for r in rows),
+    ]
+    planner, full = float(rows[0][3]), float(rows[1][3])  # cpu seconds
+    verdict = "within" if full < goal else "OVER"
+    lines.append(
+        f"compare / planner alone (cpu): {full / max(planner, 1e-9):.1f}x; the full compare "
+        f"took {full:.2f} s of cpu ({rows[1][2]} s wall): {verdict} the goal of {goal:.3g} s. "
+        "compare = the planner's frame, then every method on its cost matrix, formation times, "
+        "and each method's hysteresis; cpu = this process's time, which other programs on the "
+        "machine do not inflate (wall does, on a shared machine)."
+    )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: print the table; returns the exit status."""
+    parser = argparse.ArgumentParser(
+        prog="python -m rolecall.app.bench.compare", description=__doc__
+    )
+    parser.add_argument("--quick", action="store_true", help="a 1-minute match instead of 10")
+    parser.add_argument("--rules", help="rules file (default: the shipped playbook)")
+    args = parser.parse_args(argv)
+    seconds = 60.0 if args.quick else MATCH_SECONDS
+    print(format_table(measure(seconds, rules=args.rules), seconds))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
