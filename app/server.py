@@ -371,6 +371,7 @@ class App:
         frame = s.step()
         colors = self.role_colors()
         with self.server.atomic():
+            self.scene.ghosts.method = self.panels.compare_method  # Compare with
             self.scene.update(frame, view=s.view_teams, role_colors=colors)
             self.rulebook.update(
                 frame,

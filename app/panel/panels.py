@@ -9,17 +9,28 @@ server. The text shown is built by the pure functions of :mod:`.readout`.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import viser
 
+from ...assign.methods import METHODS
 from ..board.history import Frame
 from ..board.session import Session
 from ..scene.field import PANEL_WIDTH
+from ..scene.ghosts import ghosts_for
 from .board_tab import BoardTab
 from .readout import analysis_markdown, role_legend
 from .rules_tab import RulesTab
 from .timeline_tab import TimelineTab
 from .widgets import TabActions
+
+NO_COMPARISON = "none"
+"""The *Compare with* choice that draws no ghost lines."""
+
+
+def compare_answers(frame: Frame, method: str | None, view: Any) -> Mapping[str, Any] | None:
+    """The compared method's answer per viewed team (None when nothing is compared)."""
+    return None if method is None else ghosts_for(frame, method, view).answers
 
 
 class Panels:
@@ -49,7 +60,19 @@ class Panels:
         # viser orders elements by a global counter from 1: 0 is above everything.
         self.top = 0.0
         with gui.add_folder("Analysis", order=1e6 + 1):
+            self.compare_with = gui.add_dropdown(
+                "Compare with",
+                (NO_COMPARISON, *METHODS[1:]),
+                initial_value=NO_COMPARISON,
+                hint="Draw another assignment method's answer as faint lines beside minimax's, "
+                "with its bottleneck and total (rolecall compare measures them over a match)",
+            )
             self.status = gui.add_markdown("Starting…")
+
+        @self.compare_with.on_update
+        def _(_: viser.GuiEvent[Any]) -> None:
+            actions.request_frame()
+
         with gui.add_folder("Roles", order=1e6):
             self.legend = gui.add_markdown(role_legend(session.playbook.roles))
         tabs = gui.add_tab_group()
@@ -60,6 +83,12 @@ class Panels:
         timeline = tabs.add_tab("Timeline")
         with timeline:
             self.timeline = TimelineTab(gui, timeline, session, actions)
+
+    @property
+    def compare_method(self) -> str | None:
+        """The method *Compare with* names, or None."""
+        value = str(self.compare_with.value)
+        return None if value == NO_COMPARISON else value
 
     def rules_changed(self) -> None:
         """New rules run: the legend and the margin slider follow them."""
@@ -87,6 +116,7 @@ class Panels:
             frame_ms=frame_ms,
             latency_ms=latency_ms,
             play=self.session.play_tracker.info,
+            compare=compare_answers(frame, self.compare_method, self.session.view_teams),
         )
 
 

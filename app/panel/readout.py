@@ -12,6 +12,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from ...rules import FrameResult, Role, RuleError, World
+from ...rules.review.compare import MethodAnswer
 from ...rules.testing.lint import Finding
 from ..board.ball_in_play import PlayInfo, play_markdown
 from ..board.history import Frame
@@ -80,10 +81,13 @@ def analysis_markdown(
     frame_ms: float | None = None,
     latency_ms: float | None = None,
     play: PlayInfo | None = None,
+    compare: Mapping[str, MethodAnswer] | None = None,
 ) -> str:
     """The analysis read-out for ``frame`` (what the panel shows; also asserted by tests).
 
     ``play``: whether the ball is in play (the session's ``play_tracker.info``), shown first.
+    ``compare``: another method's answer per team (*Compare with*): its bottleneck and total
+    beside minimax's, under the team's scores.
     """
     if frame is None:
         return "Waiting for the first frame…"
@@ -97,6 +101,9 @@ def analysis_markdown(
         result = frame.results.get(team)
         if result is not None:
             parts.append(team_markdown(team, result, role_colors))
+            answer = None if compare is None else compare.get(team)
+            if answer is not None:
+                parts.append(compare_markdown(result, answer))
             parts.append(rulebook_markdown(result))
     timing = f"analysis {frame.analysis_ms:.1f} ms"
     if frame_ms is not None:
@@ -106,6 +113,21 @@ def analysis_markdown(
         timing += f" · drag-to-redraw {latency_ms:.1f} ms on the server (the page draws after)"
     parts.append(f"<small>Frame {frame.index}: {timing}</small>")
     return "\n\n".join(parts)
+
+
+def compare_markdown(result: FrameResult, answer: MethodAnswer) -> str:
+    """Minimax's optimum beside another method's answer: bottlenecks, totals, who differs."""
+    u = result.cost_unit
+    moved = sum(
+        1 for rid, key in answer.assignment.items() if result.optimal_assignment.get(rid) != key
+    )
+    same = "the same pairs" if moved == 0 else f"{moved} robot{'' if moved == 1 else 's'} elsewhere"
+    b, best_b = score_text(answer.bottleneck, u), score_text(result.optimal_bottleneck, u)
+    t, best_t = score_text(answer.total, u), score_text(result.optimal_total, u)
+    return (
+        f"**Compare with** `{answer.method}` (faint lines): bottleneck {b} vs minimax {best_b}, "
+        f"total {t} vs minimax {best_t}; {same}"
+    )
 
 
 def rules_status(rules: RulesFile, error: RuleError | None) -> str:
@@ -186,6 +208,7 @@ def robot_options(world: World) -> tuple[str, ...]:
 __all__ = [
     "TEAM_TITLES",
     "analysis_markdown",
+    "compare_markdown",
     "finding_line",
     "lint_counts",
     "lint_markdown",

@@ -34,6 +34,7 @@ from ...rules.world import BALL_RADIUS, ROBOT_RADIUS
 from ..board.session import TEAMS, Entity, Frame, TeamName, team_of
 from ..board.velocity import velocity_arrows
 from .camera import CAMERA_FOV, TopDownCamera, top_down_camera
+from .ghosts import GhostLayer
 from .labels import Box, LabelRequest, place_labels
 from .strokefont import text_segments, text_width
 
@@ -576,6 +577,7 @@ class FieldScene:
         self.arrows = sc.add_line_segments(
             "/robots/velocities", empty, segment_colors([]), thickness=0.028
         )
+        self.ghosts = GhostLayer(sc)  # another method's answer, faint (Compare with)
         self._bind()
         self.set_field(world.field)
 
@@ -672,6 +674,7 @@ class FieldScene:
                 markers,
             ):
                 node.visible = shown
+        self.ghosts.update(frame, view)
         self.last = d
         self.drawn.append(d)
         return d

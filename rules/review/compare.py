@@ -65,11 +65,14 @@ from .logs import analyze_log
 __all__ = [
     "METHODS",
     "ComparedFrame",
+    "MethodAnswer",
     "compare_frames",
     "compare_log",
     "compare_scenarios",
     "compare_worlds",
     "format_table",
+    "method_answer",
+    "run_compare",
     "summarize",
 ]
 
@@ -148,6 +151,41 @@ class _Switches:
     def reset(self) -> None:
         """A new sequence: the next frame is compared with nothing."""
         self._last = {}
+
+
+@dataclass(frozen=True)
+class MethodAnswer:
+    """One method's assignment of one planned frame.
+
+    Attributes:
+        method: The method's name.
+        assignment: Robot id -> task key.
+        bottleneck: Largest pair cost, in the frame's cost unit.
+        total: Sum of the pair costs (:func:`math.fsum`).
+    """
+
+    method: str
+    assignment: dict[int, str]
+    bottleneck: float
+    total: float
+
+
+def method_answer(result: FrameResult, method: str) -> MethodAnswer:
+    """What ``method`` assigns on ``result``'s tasks and cost matrix (the board's ghosts).
+
+    Raises:
+        ValueError: An unknown method.
+    """
+    keys = [tk.key for tk in result.tasks]
+    cost = result.cost
+    if cost is None or not np.size(cost):
+        solve(method, np.zeros((0, 0)))  # validates the name
+        return MethodAnswer(method, {}, 0.0, 0.0)
+    rows, cols = solve(method, cost)
+    cl = np.asarray(cost).tolist()
+    pairs = list(zip(rows.tolist(), cols.tolist(), strict=True))
+    b, tot = _score([cl[i][j] for i, j in pairs])
+    return MethodAnswer(method, {result.agents[i]: keys[j] for i, j in pairs}, b, tot)
 
 
 def compare_frames(
