@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...assign import Hysteresis
 from .history import FrameRecord, records_of
 from .world_edits import TeamName
 
@@ -161,3 +162,57 @@ def role_lanes(frames: Iterable[FrameRecord], team: TeamName) -> RoleLanes:
         shown = [role for role in held if role is not None]
         changes[rid] = sum(a != b for a, b in itertools.pairwise(shown))
     return RoleLanes(x, robots, series, changes, x_label)
+
+
+SWITCH_MARK = 0.75
+"""Where another method's switch markers sit on the score chart's 0-1 event scale."""
+
+
+class MethodSwitches:
+    """Another assignment method's switches over the recorded frames (the Timeline's
+    *Compare with* markers), under the same margin, computed once per frame.
+
+    Each frame's recorded agents, tasks and cost matrix run through an
+    :class:`rolecall.assign.Hysteresis` with that method, in frame order, so the markers say
+    where a team running that method would have switched. Frames already seen keep their
+    answer; a new method, margin, team or switch starts again from the oldest frame shown.
+    """
+
+    def __init__(self) -> None:
+        self._key: tuple[object, ...] | None = None
+        self._flags: dict[int, bool] = {}
+        self._last = -1
+        self._hysteresis: Hysteresis | None = None
+
+    def series(
+        self,
+        frames: Sequence[FrameRecord],
+        team: TeamName,
+        method: str,
+        margin: float,
+        *,
+        enabled: bool = True,
+    ) -> np.ndarray:
+        """:data:`SWITCH_MARK` where ``method`` switched, NaN elsewhere (one per frame with a
+        result for ``team``, as :func:`score_series`)."""
+        rows = records_of(frames, team)
+        key = (team, method, margin, enabled)
+        seen = all(i in self._flags for i, _ in rows if i <= self._last)
+        if key != self._key or not seen or self._hysteresis is None:
+            self._key = key
+            self._flags = {}
+            self._last = -1
+            self._hysteresis = Hysteresis(margin=margin, method=method, enabled=enabled)
+        h = self._hysteresis
+        for i, r in rows:
+            if i > self._last:
+                step = h.update(r.agents, r.tasks, r.cost)
+                self._flags[i] = step.switched
+                self._last = i
+        keep = {i for i, _ in rows}
+        self._flags = {i: v for i, v in self._flags.items() if i in keep}
+        out = np.full(len(rows), np.nan)
+        for k, (i, _) in enumerate(rows):
+            if self._flags.get(i):
+                out[k] = SWITCH_MARK
+        return out

@@ -98,6 +98,10 @@ class Panels:
     def update(self, frame: Frame) -> None:
         """Refreshes the tabs for ``frame`` (call inside ``atomic()``)."""
         self.board.update(frame)
+        if self.timeline.compare_method != self.compare_method:
+            self.timeline.compare_method = self.compare_method
+            self.timeline.stale = True
+            self.timeline.redraw()  # a new chart shape at once, not after the period
         self.timeline.update(frame)
 
     def show_status(

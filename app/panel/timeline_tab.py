@@ -18,7 +18,7 @@ import viser.uplot
 
 from ..board.history import Frame
 from ..board.session import Session
-from ..board.timeline import FRAME_LABEL, RoleLanes, role_lanes, score_series
+from ..board.timeline import FRAME_LABEL, MethodSwitches, RoleLanes, role_lanes, score_series
 from ..board.world_edits import TeamName
 from .charts import Shape, SwapPlot
 from .readout import TEAM_TITLES, score_text
@@ -33,12 +33,28 @@ second the board drew 2.7-3.3 new frames a second, at 1 a second 4.1, with no ch
 
 IDLE_COLOR = "#999999"
 """Colour of a role the playbook does not list."""
+COMPARE_COLOR = "#9467bd"
+"""The compared method's switch markers (Compare with): purple, below minimax's green."""
 LANE_WIDTH = 9.0
 """Thickness of a robot's lane in the role chart, CSS pixels."""
 
 
-def scores_shape(x_label: str, unit: str) -> Shape:
-    """The score chart's options: x read as ``x_label``, scores in ``unit`` (m or s)."""
+def scores_shape(x_label: str, unit: str, compare: str | None = None) -> Shape:
+    """The score chart's options: x read as ``x_label``, scores in ``unit`` (m or s);
+    ``compare``: one more marker series, where that method would have switched."""
+    extra = (
+        ()
+        if compare is None
+        else (
+            viser.uplot.Series(
+                label=f"switched ({compare})",
+                scale="ev",
+                stroke=COMPARE_COLOR,
+                width=0,
+                points=viser.uplot.Series_Points(show=True, size=7, fill=COMPARE_COLOR),
+            ),
+        )
+    )
     return {
         "series": (
             viser.uplot.Series(label=x_label),
@@ -59,6 +75,7 @@ def scores_shape(x_label: str, unit: str) -> Shape:
                 width=0,
                 points=viser.uplot.Series_Points(show=True, size=6, fill="#ff7f0e"),
             ),
+            *extra,
         ),
         "title": f"Bottleneck ({unit})",
         "bands": (viser.uplot.Band(series=(2, 1), fill="rgba(31,119,180,0.12)"),),
@@ -131,6 +148,9 @@ class TimelineTab:
             scores_shape(FRAME_LABEL, unit),
         )
         self._roles: SwapPlot | None = None
+        self.compare_method: str | None = None
+        """The method *Compare with* names (the panel sets it): its switches are marked too."""
+        self._compare = MethodSwitches()
         self._drawn_at = -math.inf
         self.stale = False
         self.text = gui.add_markdown("")
@@ -267,9 +287,24 @@ class TimelineTab:
         scored = [f for f in frames if team in f.teams and f.teams[team].cost_unit == unit]
         other = len(rows) - len(scored)
         sc = score_series(scored, team, s.margin)
-        shape = scores_shape(sc.x_label, unit)
+        method = self.compare_method
+        shape = scores_shape(sc.x_label, unit, method)
+        theirs = (
+            None
+            if method is None
+            else self._compare.series(scored, team, method, s.margin, enabled=s.hysteresis)
+        )
         if len(sc.x) >= 2:
-            data = (sc.x, sc.optimal, sc.band, sc.held, sc.switched, sc.held_back)
+            data: tuple[np.ndarray, ...] = (
+                sc.x,
+                sc.optimal,
+                sc.band,
+                sc.held,
+                sc.switched,
+                sc.held_back,
+            )
+            if theirs is not None:
+                data = (*data, theirs)
             self._scores.show(data, shape)
         elif shape != self._scores.shape:
             self._scores.reshape(**shape)
@@ -295,9 +330,12 @@ class TimelineTab:
             if other
             else ""
         )
+        compared = (
+            "" if theirs is None else f" ({method}: {int(np.count_nonzero(~np.isnan(theirs)))})"
+        )
         self.text.content = (
             f"Team shown: **{TEAM_TITLES[team]}** · last {len(frames)} frames · {now}"
-            f"{sc.switch_count} switches · {sc.held_count} held back · "
+            f"{sc.switch_count} switches{compared} · {sc.held_count} held back · "
             f"{sum(lanes.changes.values())} role changes{skipped}  \n{legend}"
         )
 
