@@ -542,18 +542,20 @@ def _certified_least_sum(
     q_exp = _Q_BITS - 2 * bits - 2
     if q_exp < 24:  # too few bits left to separate anything but a clear winner
         return None
-    allowed = f <= b
-    if squares:
-        with np.errstate(over="ignore"):  # only pairs above b (dropped) can overflow
-            w = np.square(np.ldexp(f, -math.frexp(bound)[1]))
+    q = np.where(f <= b, f, _INF)
+    if squares:  # scaled to |x| <= 1 first (no overflow: pairs above b are +inf already)
+        e = -math.frexp(bound)[1]
+        if -1022 <= e <= 1023:
+            q *= math.ldexp(1.0, e)
+        else:
+            np.ldexp(q, e, out=q)
+        np.square(q, out=q)
         wmax = 1.0
         err = 4.0 * 2.0**-53 + 4.0 * _TINY
     else:
-        w = f
         wmax = bound
         err = 0.0  # float64 input: scaling by a power of two is exact but for underflow
     p = q_exp - math.frexp(wmax)[1]
-    q = np.where(allowed, w, _INF)
     if -1022 <= p <= 1023:
         q *= math.ldexp(1.0, p)
     else:
