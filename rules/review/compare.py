@@ -60,6 +60,7 @@ from ..playbook import Playbook
 from ..scenario import Scenario
 from ..sources.match import MatchLog
 from ..world import World
+from .commands import ProgressBar
 from .logs import analyze_log
 
 __all__ = [
@@ -580,14 +581,8 @@ def format_table(data: dict[str, Any]) -> str:
 # ``rolecall compare`` (the CLI parses, this runs)
 
 
-class FrameProgress:
-    """``compare`` progress on a terminal (``\\r``-updated); silent when not a terminal."""
-
-    def __init__(self, label: str, stream: TextIO | None = None) -> None:
-        self.label = label
-        self.stream = stream if stream is not None else sys.stderr
-        self.tty = self.stream.isatty()
-        self._last = -1.0
+class FrameProgress(ProgressBar):
+    """``compare`` progress in frames on a terminal (``\r``-updated); silent elsewhere."""
 
     def __call__(self, done: int, total: int) -> None:
         if not self.tty:
@@ -600,7 +595,8 @@ class FrameProgress:
         self.stream.write(f"\r{self.label}: {done}{of} frames")
         self.stream.flush()
 
-    def done(self) -> None:
+    def finish(self) -> None:
+        """Clears the line."""
         if self.tty:
             self.stream.write("\r\x1b[K")
             self.stream.flush()
@@ -631,7 +627,7 @@ def run_compare(
     """
     from ..scenario import load_scenario
     from ..sources.records import LogFormatError
-    from .commands import ProgressBar, report_problems
+    from .commands import report_problems
 
     stdout = out if out is not None else sys.stdout
     given = [bool(scenarios), log is not None, worlds is not None]
@@ -685,7 +681,7 @@ def run_compare(
         loaded = [load_scenario(path) for path in scenarios]  # RuleError: main() reports it
         data = compare_scenarios(loaded, playbook, team=team, progress=progress)
     if progress is not None:
-        progress.done()
+        progress.finish()
     elapsed = time.perf_counter() - t0
     if as_json:
         json.dump(data, stdout, separators=(",", ":"))
