@@ -42,6 +42,15 @@ How this module searches (all steps are calls into scipy's C code):
    could still tie or win, and an exact Hungarian algorithm on Python integers decides among
    them.
 
+The common case skips steps 2 and 3's first solve (:func:`_certified_least_sum`; float64
+input, tie-break ``"sum"`` or ``"sum_squares"``): one integer solve on the pairs up to the
+heuristic's ``b``, with the heuristic's pair at ``b`` made dearer than any difference of
+sums, *decides* both questions. If its answer keeps that pair, no assignment avoids it, so
+``b`` is optimal, and the answer is the least sum among all assignments of bottleneck ``b``;
+the usual proof solve then makes it exact. Three solves instead of four, on about 98.5 % of
+field-distance matrices (11 × 11); anything else (ties at ``b``, a better bottleneck, a failed
+proof, magnitudes that leave too few bits) takes the steps above.
+
 Exactness. Nothing is decided by an epsilon: thresholds are matrix values, feasibility is
 decided on boolean masks of the exact input, and the tie-break objective is compared as an
 exact rational. This holds for **every finite float64** (5e-324 to 1.8e308, both signs, mixed)
