@@ -8,7 +8,7 @@ from types import ModuleType
 
 import pytest
 from rolecall.app import cli
-from rolecall.app.bench import board, frame, logs, solver
+from rolecall.app.bench import board, compare, frame, logs, solver
 from rolecall.app.bench.table import Table, to_json
 
 SMALL: dict[str, list[str]] = {  # the quick modes, cut further so the test stays short
@@ -16,13 +16,14 @@ SMALL: dict[str, list[str]] = {  # the quick modes, cut further so the test stay
     "frame": ["--frames", "3"],
     "board": ["--frames", "4"],
     "logs": ["--frames", "120"],
+    "compare": ["--seconds", "3"],
 }
 
 
 def _small(monkeypatch: pytest.MonkeyPatch) -> dict[str, list[list[str]]]:
     """Each bench's ``tables`` run on :data:`SMALL`'s input; returns what the command asked for."""
     asked: dict[str, list[list[str]]] = {}
-    for module in (solver, frame, board, logs):
+    for module in (solver, frame, board, logs, compare):
         name = module.__name__.rpartition(".")[2]
         real: Callable[[list[str] | None], dict[str, Table]] = module.tables
 
@@ -48,12 +49,13 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
     asked = _small(monkeypatch)
     assert cli.main(["bench", "--quick", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)  # the whole output is one JSON object
-    assert list(out) == ["solver", "frame", "frame_cost_models", "board", "logs"]
+    assert list(out) == ["solver", "frame", "frame_cost_models", "board", "logs", "compare"]
     assert asked == {  # the quick modes, as the text tables run them
         "solver": [["--quick"]],
         "frame": [["--frames", "100"]],
         "board": [["--frames", "60"]],
         "logs": [["--quick"]],
+        "compare": [["--quick"]],
     }
     for key, data in out.items():
         assert data["title"] and data["rows"], key
@@ -79,6 +81,7 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
         (board, board.format_table),
         (logs, logs.format_table),
         (solver, solver.format_table),
+        (compare, compare.format_table),
     ],
 )
 def test_the_text_table_prints_the_jsons_numbers(

@@ -11,14 +11,14 @@ import argparse
 import os
 import tempfile
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from pathlib import Path
 
 from ...rules.playbook import load_playbook
 from ...rules.review.logs import analyze_log
 from ...rules.sources.match import MatchLog
 from ...rules.sources.synth import Synth, write_log
-from .table import Cell, Format, Table, render, to_json
+from .table import Table, as_measured_all, parse_cell, render, to_json
 
 HALF_FRAMES = 40_000
 """About a half at 60 Hz, stoppages included (11 min)."""
@@ -99,19 +99,6 @@ UNITS = ("", "", "s", "s", "µs", "x", "x")
 """The table's columns (:func:`measure`'s tuples, in order) and their units."""
 
 
-def _number(text: str) -> float | int | str | None:
-    """A measured cell as a number (``"25.1x"`` → 25.1, ``""`` → None)."""
-    core = text.removesuffix("x")
-    if not core:
-        return None
-    for kind in (int, float):
-        try:
-            return kind(core)
-        except ValueError:
-            pass
-    return text
-
-
 def table(rows: list[tuple[str, ...]], frames: int) -> Table:
     """The measured rows as a :class:`~.table.Table` (what both the text and the JSON print)."""
     out = Table(
@@ -126,23 +113,14 @@ def table(rows: list[tuple[str, ...]], frames: int) -> Table:
         ],
     )
     for r in rows:
-        out.add({n: c if n == "step" else _number(c) for n, c in zip(NAMES, r, strict=True)})
+        out.add({n: c if n == "step" else parse_cell(c) for n, c in zip(NAMES, r, strict=True)})
     return out
-
-
-def _plain(name: str, suffix: str = "") -> Format:
-    def fmt(row: Mapping[str, Cell]) -> str:
-        v = row.get(name)
-        return "" if v is None else f"{v}{suffix}"
-
-    return fmt
 
 
 def format_table(rows: list[tuple[str, ...]] | Table, frames: int = HALF_FRAMES) -> str:
     """The table as text (from :func:`table`'s data)."""
     data = rows if isinstance(rows, Table) else table(rows, frames)
-    formats = {n: _plain(n, "x" if u == "x" else "") for n, u in zip(NAMES, UNITS, strict=True)}
-    return render(data, formats)
+    return render(data, as_measured_all(data.units))
 
 
 def tables(argv: list[str] | None = None) -> dict[str, Table]:

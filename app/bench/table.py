@@ -82,6 +82,34 @@ def cell_text(value: Cell, spec: str = ".0f") -> str:
     return format(value, spec)
 
 
+def parse_cell(text: str) -> Cell:
+    """A cell measured as text, as a number (``"25.1x"`` → 25.1, ``"120"`` → 120, ``""`` → None)."""
+    core = text.removesuffix("x")
+    if not core:
+        return None
+    for kind in (int, float):
+        try:
+            return kind(core)
+        except ValueError:
+            pass
+    return text
+
+
+def as_measured(name: str, suffix: str = "") -> Format:
+    """A column that prints its number as :func:`parse_cell` read it (and ``suffix``)."""
+
+    def fmt(row: Mapping[str, Cell]) -> str:
+        v = row.get(name)
+        return "" if v is None else f"{v}{suffix}"
+
+    return fmt
+
+
+def as_measured_all(units: Mapping[str, str]) -> dict[str, Format]:
+    """:func:`as_measured` for every column, ratios (unit ``x``) with their ``x``."""
+    return {n: as_measured(n, "x" if u == "x" else "") for n, u in units.items()}
+
+
 def render(
     table: Table, formats: Mapping[str, Format] | None = None, *, hide: Collection[str] = ()
 ) -> str:
