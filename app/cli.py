@@ -387,6 +387,21 @@ def cmd_audit(args: argparse.Namespace) -> int:
     return 0 if report.violations == 0 and not report.errors else 1
 
 
+def cmd_demo_log(args: argparse.Namespace) -> int:
+    from ..rules.sources.demo import write_demo
+
+    try:
+        count = write_demo(args.output, seed=args.seed)
+    except OSError as exc:
+        print(f"error: cannot write {args.output}: {exc.strerror or exc}", file=sys.stderr)
+        return 1
+    print(
+        f"{args.output}: a demonstration match, {count:,} records (try: rolecall serve --log "
+        f"{args.output})"
+    )
+    return 0
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     if args.browser:
         from .bench import browser as browser_bench
@@ -619,6 +634,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=cmd_audit)
+
+    p = sub.add_parser(
+        "demo-log", help="write a synthetic match (an SSL game log) to try the log commands on"
+    )
+    p.add_argument(
+        "-o", "--output", default="demo.log.gz", help="the log to write (default demo.log.gz)"
+    )
+    p.add_argument("--seed", type=int, default=0, help="another seed, another match (default 0)")
+    p.set_defaults(func=cmd_demo_log)
 
     p = sub.add_parser("bench", help="benchmark tables: solver and full frame")
     p.add_argument("--quick", action="store_true", help="fewer repeats, no 1000x1000")
