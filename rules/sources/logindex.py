@@ -5,7 +5,8 @@ What the index keeps (memory grows with the match's length in seconds, not with 
 - a sparse table of restart points, every :data:`CHECKPOINT_EVERY`-th record's offset and time,
   from which frames are read on demand;
 - the referee's states, one entry per change (commands, stage, cards, keepers, sides);
-- the field geometry (the first geometry packet), the tracker sources, counts per message type;
+- the field geometry (the first geometry packet), the tracker sources (packets per ``uuid`` over
+  the whole log), counts per message type;
 - every problem met, with its byte offset.
 
 A plain file that ends with an index record (type 6, ``INDEXED``) is read through its offsets:
@@ -36,10 +37,11 @@ from .messages import (
     parse_wrapper,
 )
 from .records import (
+    BACK_NS,
     FILE_HEADER_SIZE,
     INDEX_TRAILER,
+    JUMP_NS,
     MAX_PAYLOAD,
-    MAX_TIME_JUMP_NS,
     MESSAGE_BLANK,
     MESSAGE_INDEX_2021,
     MESSAGE_NAMES,
@@ -49,6 +51,8 @@ from .records import (
     MESSAGE_VISION_TRACKER_2020,
     RECORD,
     RECORD_HEADER_SIZE,
+    ByteReader,
+    Clock,
     LogProblem,
     PlainSource,
     read_index_record,
@@ -64,8 +68,8 @@ CHECKPOINT_EVERY = 128
 MAX_PROBLEMS = 200
 """Problems kept in full; past this they are only counted."""
 
-TRACKER_SAMPLE = 200
-"""Tracker packets read while indexing to learn the sources."""
+WALK_CAREFULLY = 64
+"""Records the careful walk reads past an irregular one before the fast walk takes over again."""
 
 _BATCH = 1 << 14
 _MAX_SPAN = 16 << 20
@@ -98,6 +102,8 @@ class LogIndex:
         cp_offsets: Offsets of the restart points.
         cp_times: Receive times of the restart points (times never go back: a record older
             than one before it counts as the same time).
+        cp_shifts: The receive clock's shift in force at each restart point (after a clock
+            step, see :class:`~.records.Clock`).
         referee: ``(receive time, state)`` for every change of referee state.
         geometry: The field, from the first geometry packet, or None.
         trackers: Tracker sources by uuid.
@@ -115,6 +121,7 @@ class LogIndex:
     counts: Counter[int] = field(default_factory=Counter)
     cp_offsets: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     cp_times: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    cp_shifts: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     referee: list[tuple[int, RefereeState]] = field(default_factory=list)
     geometry: FieldGeometry | None = None
     trackers: dict[str, TrackerSource] = field(default_factory=dict)
@@ -136,12 +143,14 @@ class _Builder:
         self.ix = index
         self.cp_off = array("q")
         self.cp_ts = array("q")
+        self.cp_sh = array("q")
+        self.clock = Clock()
         self.n_read = 0
         self.last_ts: int | None = None
         self.first_ts: int | None = None
         self.unknown_types: dict[int, list[int]] = {}
         self.unclassified: list[int] = []
-        self.tracker_sampled = 0
+        self._uuids: dict[bytes, TrackerSource] = {}
         self._last_referee: tuple[bytes, tuple[int, int]] | None = None
 
     def wants(self, mtype: int) -> bool:
@@ -149,9 +158,7 @@ class _Builder:
             return True
         if mtype == MESSAGE_VISION_2014:
             return self.ix.geometry is None
-        if mtype == MESSAGE_VISION_TRACKER_2020:
-            return self.tracker_sampled < TRACKER_SAMPLE
-        return False
+        return mtype == MESSAGE_VISION_TRACKER_2020
 
     def record(self, offset: int, ts: int, mtype: int, payload: bytes | None) -> None:
         """One record met by a scan."""
@@ -168,6 +175,7 @@ class _Builder:
         if self.n_read % CHECKPOINT_EVERY == 0:
             self.cp_off.append(offset)
             self.cp_ts.append(self.last_ts)
+            self.cp_sh.append(self.clock.shift)
         self.n_read += 1
         if payload is not None:
             self.payload(offset, self.last_ts, mtype, payload)
@@ -196,6 +204,7 @@ class _Builder:
             k = (self.n_read + np.arange(len(r_offs))) % CHECKPOINT_EVERY == 0
             self.cp_off.extend(r_offs[k].tolist())
             self.cp_ts.extend(r_ts[k].tolist())
+            self.cp_sh.extend([0] * int(k.sum()))
             self.n_read += len(r_offs)
         return eff
 
@@ -215,15 +224,28 @@ class _Builder:
                 msg = parse_wrapper(payload)
                 if msg.HasField("geometry") and msg.geometry.field.HasField("field_length"):
                     ix.geometry = field_from_geometry(msg.geometry.field)
-            elif mtype == MESSAGE_VISION_TRACKER_2020 and self.tracker_sampled < TRACKER_SAMPLE:
-                trk = parse_tracker(payload)
-                self.tracker_sampled += 1
-                src = ix.trackers.get(trk.uuid)
-                if src is None:
-                    src = ix.trackers[trk.uuid] = TrackerSource(trk.uuid, trk.source_name)
-                src.seen += 1
+            elif mtype == MESSAGE_VISION_TRACKER_2020:
+                self._tracker(payload)
         except PayloadError as exc:
             ix.report(LogProblem(offset, f"{MESSAGE_NAMES[mtype]} record skipped: {exc}"))
+
+    def _tracker(self, payload: bytes) -> None:
+        # Every tracker packet counts for its source: the uuid (field 1, first as protobuf
+        # writes it) is read off the bytes; a new one is parsed in full (for its name).
+        if len(payload) > 2 and payload[0] == 0x0A and payload[1] < 0x80:
+            key = payload[2 : 2 + payload[1]]
+            src = self._uuids.get(key)
+            if src is not None:
+                src.seen += 1
+                return
+        trk = parse_tracker(payload)
+        src = self.ix.trackers.get(trk.uuid)
+        if src is None:
+            src = self.ix.trackers[trk.uuid] = TrackerSource(trk.uuid, trk.source_name)
+        src.seen += 1
+        head = payload[2 : 2 + payload[1]] if len(payload) > 2 else b""
+        if payload[:1] == b"\x0a" and payload[1] < 0x80 and head == trk.uuid.encode():
+            self._uuids[head] = src
 
     def _referee(self, ts: int, msg: Referee) -> None:
         # The game controller sends ~10 packets a second, most saying nothing new: compare
@@ -266,6 +288,7 @@ class _Builder:
             )
         ix.cp_offsets = np.frombuffer(self.cp_off, dtype=np.int64).copy()
         ix.cp_times = np.frombuffer(self.cp_ts, dtype=np.int64).copy()
+        ix.cp_shifts = np.frombuffer(self.cp_sh, dtype=np.int64).copy()
         ix.start_ns = self.first_ts or 0
         ix.end_ns = self.last_ts or ix.start_ns
 
@@ -283,33 +306,45 @@ def build_index(
     builder = _Builder(ix)
     if isinstance(source, PlainSource):
         found = read_index_record(source._fh, size)
-        if found is not None and _from_offsets(source, builder, found, progress):
+        why = _from_offsets(source, builder, found, progress) if found is not None else None
+        if found is not None and why is None:
             builder.finish()
             ix.used_index_record = True
             ix.data_end = found[0]
             return ix
         if found is not None:
-            ix.report(
-                LogProblem(
-                    found[0],
-                    "the index record does not match the records: the file was scanned instead",
-                )
-            )
+            ix.report(LogProblem(found[0], f"the index record {why}: the file was scanned instead"))
             ix.counts.clear()
             ix.referee.clear()
             ix.geometry = None
             ix.trackers.clear()
             builder = _Builder(ix)
-    last_end, stopped = _scan_fast(source, builder, progress, size)
-    if stopped is not None:
-        # Something irregular at ``stopped``: the careful walk reports it and re-synchronises.
-        for count, ev in enumerate(
-            scan(source, want=builder.wants, problems=ix.report, start=stopped), 1
+    reader = ByteReader(source, FILE_HEADER_SIZE)
+    while True:
+        last_end, stopped = _scan_fast(reader, builder, progress, size)
+        if stopped is None:
+            break
+        # Something irregular at ``stopped``: the careful walk reports it and re-synchronises,
+        # then the fast walk goes on from where it is.
+        for walked, ev in enumerate(
+            scan(
+                source,
+                want=builder.wants,
+                problems=ix.report,
+                start=stopped,
+                clock=builder.clock,
+                reader=reader,
+            ),
+            1,
         ):
             builder.record(ev.offset, ev.timestamp, ev.type, ev.payload)
             last_end = ev.offset + RECORD_HEADER_SIZE + ev.size
-            if progress is not None and count % 4096 == 0:
-                progress(source.compressed_position, size)
+            if walked >= WALK_CAREFULLY:
+                break
+        else:
+            break
+        if progress is not None:
+            progress(source.compressed_position, size)
     if isinstance(source, GzipReader) and source.error is not None:
         ix.report(LogProblem(source.error.offset, str(source.error)))
     builder.finish()
@@ -323,9 +358,9 @@ _CHUNK = 4 << 20
 
 
 def _scan_fast(
-    source: PlainSource | GzipReader, b: _Builder, progress: Progress | None, total: int
+    reader: ByteReader, b: _Builder, progress: Progress | None, total: int
 ) -> tuple[int, int | None]:
-    """Walks well-formed records from the first one, a chunk of the file at a time.
+    """Walks well-formed records from the reader's position, a chunk of the file at a time.
 
     The hot loop of indexing (millions of records): state lives in locals and is written
     back to the builder at the end.
@@ -333,7 +368,8 @@ def _scan_fast(
     Returns:
         ``(end of the last record read, None)`` at the end of the file or the index record,
         or ``(end, offset)`` of the first record that is not well formed (cut short, an
-        implausible header): :func:`~.records.scan` takes over there.
+        implausible header, a receive time out of line): :func:`~.records.scan` takes over
+        there, with the reader positioned at it.
     """
     unpack = RECORD.unpack_from
     ix = b.ix
@@ -346,22 +382,23 @@ def _scan_fast(
     )
     read_types = READ_TYPES
     need_vision = ix.geometry is None
-    need_tracker = b.tracker_sampled < TRACKER_SAMPLE
-    last = b.last_ts if b.last_ts is not None else None
+    clock = b.clock
+    last = clock.last
+    shift = clock.shift
     n_read = b.n_read
-    cp_off, cp_ts = b.cp_off.append, b.cp_ts.append
+    cp_off, cp_ts, cp_sh = b.cp_off.append, b.cp_ts.append, b.cp_sh.append
     every = CHECKPOINT_EVERY
-    jump = MAX_TIME_JUMP_NS
-    source.seek(FILE_HEADER_SIZE)
-    buf = source.read(_CHUNK)
-    base, i = FILE_HEADER_SIZE, 0  # buf[0] is at file offset base
+    jump, back = JUMP_NS, BACK_NS
+    base, i = reader.pos, 0  # buf[0] is at file offset base
+    buf = reader.read(_CHUNK)
     next_report = 0
     try:
         while True:
             n = len(buf)
             if n - i < RECORD_HEADER_SIZE:
-                more = source.read(_CHUNK)
+                more = reader.read(_CHUNK)
                 if not more:
+                    reader.unread(buf[i:])
                     return base + i, (base + i if n > i else None)
                 buf = buf[i:] + more
                 base, i = base + i, 0
@@ -369,50 +406,64 @@ def _scan_fast(
             ts, mtype, size = unpack(buf, i)
             offset = base + i
             if mtype == MESSAGE_INDEX_2021 and 0 <= size <= MAX_PAYLOAD:
+                reader.unread(buf[i:])
                 return offset, None
             if size < 0 or size > MAX_PAYLOAD or mtype < 0 or mtype > 1000:
+                reader.unread(buf[i:])
                 return offset, offset
-            if last is not None and (ts - last >= jump or last - ts >= jump):
-                return offset, offset
+            timed = mtype in read_types
+            if timed:
+                eff = ts + shift
+                if last is None:
+                    if ts <= 0:
+                        reader.unread(buf[i:])
+                        return offset, offset
+                elif eff - last >= jump or last - eff >= back:
+                    reader.unread(buf[i:])
+                    return offset, offset
             end = i + RECORD_HEADER_SIZE + size
-            wanted = mtype in (referee, unknown) or (
-                (mtype == vision and need_vision) or (mtype == tracked and need_tracker)
-            )
+            wanted = mtype in (referee, unknown, tracked) or (mtype == vision and need_vision)
             if end > n:
                 if wanted:  # the payload runs past the buffer: read the rest of it
-                    more = source.read(end - n + _CHUNK)
+                    more = reader.read(end - n + _CHUNK)
                     if len(more) < end - n:
+                        reader.unread(buf[i:] + more)
                         return offset, offset
                     buf = buf[i:] + more
                     base, i, end = offset, 0, RECORD_HEADER_SIZE + size
                 else:  # not needed: skip it, and start a new buffer after it
                     rest = end - n
-                    if source.skip(rest) < rest:
+                    got = reader.skip(rest)
+                    if got < rest:
+                        # Cut short: the careful walk reports it (from the header, read again).
+                        reader.unread(buf[i:] + b"\0" * got)
                         return offset, offset
                     buf, base, end = b"", offset + RECORD_HEADER_SIZE + size, 0
             counts[mtype] = counts.get(mtype, 0) + 1
-            if mtype in read_types:
+            if timed:
                 if last is None:
-                    b.first_ts = last = ts
-                elif ts > last:
-                    last = ts
+                    b.first_ts = last = eff
+                elif eff > last:
+                    last = eff
                 if n_read % every == 0:
                     cp_off(offset)
                     cp_ts(last)
+                    cp_sh(shift)
                 n_read += 1
                 if wanted:
-                    b.last_ts, b.n_read = last, n_read
+                    clock.last = b.last_ts = last
+                    b.n_read = n_read
                     b.payload(offset, last, mtype, buf[i + RECORD_HEADER_SIZE : end])
                     need_vision = ix.geometry is None
-                    need_tracker = b.tracker_sampled < TRACKER_SAMPLE
             elif mtype != MESSAGE_BLANK:
                 b.unknown_types.setdefault(mtype, [offset, 0])[1] += 1
             i = end
             if base >= next_report and progress is not None:
-                progress(source.compressed_position, total)
+                progress(reader.source.compressed_position, total)
                 next_report = base + _CHUNK
     finally:
-        b.last_ts, b.n_read = last, n_read
+        clock.last = b.last_ts = last
+        b.n_read = n_read
         for k, v in counts.items():
             ix.counts[k] += v
 
@@ -422,13 +473,19 @@ def _from_offsets(
     builder: _Builder,
     found: tuple[int, int, int],
     progress: Progress | None,
-) -> bool:
-    """Indexes through the index record's offsets; False if they do not fit the file."""
+) -> str | None:
+    """Indexes through the index record's offsets; None, or why they do not fit the file.
+
+    The offsets are checked as strictly as a scan checks records: in order, each header whole
+    and of a plausible type and size, each record ending where the next begins, the receive
+    times of the log's clock (none before 1970, no jump, none back by more than a tolerance).
+    """
     idx_start, first_pos, count = found
     fh: BinaryIO = source._fh
     if count == 0:
-        return idx_start == FILE_HEADER_SIZE
+        return None if idx_start == FILE_HEADER_SIZE else "lists no records"
     cols = np.arange(RECORD_HEADER_SIZE)
+    read_types = np.array(sorted(READ_TYPES))
     for b0 in range(0, count, _BATCH):
         n = min(_BATCH, count - b0)
         fh.seek(first_pos + 8 * b0)
@@ -437,15 +494,19 @@ def _from_offsets(
         nxt = int(offs[n]) if len(offs) > n else idx_start
         offs = offs[:n]
         if b0 == 0 and offs[0] != FILE_HEADER_SIZE:
-            return False
-        if np.any(np.diff(offs) < RECORD_HEADER_SIZE) or nxt > idx_start or offs[-1] >= nxt:
-            return False
+            return "does not start at the first record"
+        if (
+            np.any(np.diff(offs) < RECORD_HEADER_SIZE)
+            or nxt > idx_start
+            or offs[-1] + RECORD_HEADER_SIZE > nxt
+        ):
+            return "lists offsets out of order or overlapping"
         lo, hi = int(offs[0]), nxt
         if hi - lo <= _MAX_SPAN:
             fh.seek(lo)
             buf = np.frombuffer(fh.read(hi - lo), dtype=np.uint8)
             if len(buf) < hi - lo:
-                return False
+                return "points past the end of the file"
             heads = buf[(offs - lo)[:, None] + cols]
         else:
             buf = None
@@ -453,36 +514,51 @@ def _from_offsets(
             for o in offs:
                 fh.seek(int(o))
                 parts.append(fh.read(RECORD_HEADER_SIZE))
-            heads = np.frombuffer(b"".join(parts), dtype=np.uint8).reshape(n, RECORD_HEADER_SIZE)
+            joined = b"".join(parts)
+            if len(joined) < n * RECORD_HEADER_SIZE:
+                return "points past the end of the file"
+            heads = np.frombuffer(joined, dtype=np.uint8).reshape(n, RECORD_HEADER_SIZE)
         ts = heads[:, :8].copy().view(">i8").ravel().astype(np.int64)
         mtypes = heads[:, 8:12].copy().view(">i4").ravel().astype(np.int64)
         sizes = heads[:, 12:16].copy().view(">i4").ravel().astype(np.int64)
         ends = np.append(offs[1:], nxt)
         if np.any(offs + RECORD_HEADER_SIZE + sizes != ends):
-            return False
+            return "does not match the records' sizes"
+        if np.any((mtypes < 0) | (mtypes > 1000) | (mtypes == MESSAGE_INDEX_2021)):
+            return "lists records of impossible types"
+        timed = np.isin(mtypes, read_types)
+        t = ts[timed]
+        if len(t):
+            prev = builder.last_ts
+            if np.any(t <= 0):
+                return "lists records with receive times before 1970"
+            run = np.maximum.accumulate(t if prev is None else np.maximum(t, prev))
+            before = np.concatenate(([run[0] if prev is None else prev], run[:-1]))
+            if np.any(t - before >= JUMP_NS) or np.any(before - t >= BACK_NS):
+                return "lists records whose receive times jump (a gap or damage)"
         eff = builder.bulk(offs, ts, mtypes)
-        wanted = (mtypes == MESSAGE_REFEREE_2013) | (mtypes == MESSAGE_UNKNOWN)
+        wanted = (
+            (mtypes == MESSAGE_REFEREE_2013)
+            | (mtypes == MESSAGE_UNKNOWN)
+            | (mtypes == MESSAGE_VISION_TRACKER_2020)
+        )
         if builder.ix.geometry is None:
             wanted |= mtypes == MESSAGE_VISION_2014  # until the first geometry packet
-        left = TRACKER_SAMPLE - builder.tracker_sampled
-        if left > 0:
-            trk = np.flatnonzero(mtypes == MESSAGE_VISION_TRACKER_2020)[:left]
-            wanted[trk] = True
         for i in np.flatnonzero(wanted).tolist():
             mtype = int(mtypes[i])
             if not builder.wants(mtype):
                 continue
-            o, s = int(offs[i]), int(sizes[i])
+            o, sz = int(offs[i]), int(sizes[i])
             if buf is not None:
                 start = o - lo + RECORD_HEADER_SIZE
-                payload = buf[start : start + s].tobytes()
+                payload = buf[start : start + sz].tobytes()
             else:
                 fh.seek(o + RECORD_HEADER_SIZE)
-                payload = fh.read(s)
+                payload = fh.read(sz)
             builder.payload(o, int(eff[i]), mtype, payload)
         if progress is not None:
             progress(hi, source.size)
-    return True
+    return None
 
 
 __all__ = ["INDEX_TRAILER", "LogIndex", "Progress", "TrackerSource", "build_index"]

@@ -31,6 +31,7 @@ from .records import (
     MESSAGE_VISION_2010,
     MESSAGE_VISION_2014,
     MESSAGE_VISION_TRACKER_2020,
+    Clock,
     LogProblem,
     PlainSource,
     open_source,
@@ -282,12 +283,14 @@ class MatchLog:
         if len(ix.cp_offsets) == 0:
             records: Iterator = iter(())
         else:
+            c = max(ci, 0)
             records = scan(
                 self._src,
                 want=wanted.__contains__,
                 problems=self._report,
-                start=int(ix.cp_offsets[max(ci, 0)]),
+                start=int(ix.cp_offsets[c]),
                 end=ix.data_end,
+                clock=Clock(int(ix.cp_times[c]), int(ix.cp_shifts[c])) if ci > 0 else None,
             )
         ref = ix.referee
         ref_times = self._ref_times

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO, Protocol
 
+import numpy as np
+
 from .gzseek import GzipReader
 
 MAGIC = b"SSL_LOG_FILE"
@@ -48,9 +50,19 @@ MESSAGE_NAMES = {
 MAX_PAYLOAD = 64 << 20
 """A record announcing more than this is taken as a corrupt header (real ones are < 64 kB)."""
 
-_RESYNC_WINDOW = 1 << 20
-MAX_TIME_JUMP_NS = 24 * 3600 * 10**9
-"""A receive time this far from the one before marks a corrupt header."""
+JUMP_NS = 60 * 10**9
+"""A receive time this far after the newest one is out of line: a recording gap, or damage."""
+BACK_NS = 10**9
+"""A receive time this far before the newest one is out of line (smaller steps back are the
+recorder's interleaving and count as the newest time)."""
+MAX_GAP_NS = 30 * 60 * 10**9
+"""The longest recording gap kept as it is; a longer jump (or one back) is a clock step: the
+times after it are shifted to continue the log."""
+MAX_TIME_JUMP_NS = JUMP_NS
+"""The fast indexing walk hands over to the careful one at a jump this large."""
+_CONFIRM_WINDOW = 1 << 16
+"""Bytes examined at once when re-synchronising (the search grows by this much at a time)."""
+_READ_TYPES = frozenset({1, 2, 3, 4, 5})
 
 
 class LogFormatError(Exception):
@@ -83,6 +95,9 @@ class ByteSource(Protocol):
     def seek(self, pos: int) -> None: ...
 
     def tell(self) -> int: ...
+
+    @property
+    def compressed_position(self) -> int: ...
 
     def close(self) -> None: ...
 
@@ -191,13 +206,85 @@ def read_index_record(fh: BinaryIO, size: int) -> tuple[int, int, int] | None:
 
 @dataclass
 class ScanEvent:
-    """One record met by :func:`scan`: its offset, receive time, type and (maybe) payload."""
+    """One record met by :func:`scan`: its offset, receive time, type and (maybe) payload.
+
+    ``timestamp`` is the receive time on the log's clock (ns): the recorded one, shifted after a
+    clock step (see :class:`Clock`); it may be up to :data:`BACK_NS` older than one before it.
+    """
 
     offset: int
     timestamp: int
     type: int
     size: int
     payload: bytes | None
+
+
+@dataclass
+class Clock:
+    """The log's receive clock as a walk has met it.
+
+    Attributes:
+        last: The newest receive time so far (ns, shifted), or None before the first record.
+        shift: Added to recorded receive times (after a clock step: the log continues).
+    """
+
+    last: int | None = None
+    shift: int = 0
+
+    def in_line(self, ts: int) -> bool:
+        """Whether a recorded time fits the clock (no jump, at most :data:`BACK_NS` back)."""
+        last = self.last
+        if last is None:
+            return ts > 0
+        eff = ts + self.shift
+        return last - eff < BACK_NS and eff - last < JUMP_NS
+
+
+class ByteReader:
+    """Sequential reading of a :class:`ByteSource` with bytes pushed back (never seeking back).
+
+    Args:
+        source: The file.
+        start: Offset to read from (the source is moved there once).
+    """
+
+    def __init__(self, source: ByteSource, start: int) -> None:
+        self.source = source
+        source.seek(start)
+        self._back = b""
+        self.pos = start
+
+    def read(self, n: int) -> bytes:
+        back = self._back
+        if back:
+            if len(back) >= n:
+                self._back = back[n:]
+                out = back[:n]
+            else:
+                self._back = b""
+                out = back + self.source.read(n - len(back))
+        else:
+            out = self.source.read(n)
+        self.pos += len(out)
+        return out
+
+    def skip(self, n: int) -> int:
+        back = self._back
+        done = 0
+        if back:
+            done = min(n, len(back))
+            self._back = back[done:]
+            n -= done
+        if n:
+            done += self.source.skip(n)
+        self.pos += done
+        return done
+
+    def unread(self, data: bytes) -> None:
+        """Puts ``data`` back: the next read returns it first."""
+        if data:
+            self._back = data + self._back
+            self.pos -= len(data)
 
 
 def scan(
@@ -207,12 +294,20 @@ def scan(
     problems: Callable[[LogProblem], None],
     start: int = FILE_HEADER_SIZE,
     end: int | None = None,
+    clock: Clock | None = None,
+    reader: ByteReader | None = None,
 ) -> Iterator[ScanEvent]:
     """Walks the records from ``start``, yielding each one; payloads only where ``want(type)``.
 
-    Never raises for bad data: a corrupt record header is reported and the walk re-synchronises
-    on the next plausible header (within 1 MB); a record cut short by the end of the file is
-    reported and dropped; the index record (type 6) ends the walk.
+    Never raises for bad data; every problem is reported with its byte offset:
+
+    - a corrupt record header: the walk re-synchronises on the next place where two plausible
+      records follow each other (searched in bulk, at a cost that grows with the bytes skipped);
+    - a record cut short by the end of the file: dropped;
+    - a receive time out of line with the log's (:class:`Clock`): if the next record agrees
+      with it, a recording gap (kept up to :data:`MAX_GAP_NS`, a clock step beyond, after which
+      times are shifted to continue the log); if not, a damaged record, dropped;
+    - the index record (type 6) ends the walk.
 
     Args:
         source: Positioned anywhere; the walk seeks to ``start``.
@@ -220,12 +315,15 @@ def scan(
         problems: Receives every problem found.
         start: Offset of the first record header.
         end: Stop at this offset (exclusive), e.g. where the index record starts.
+        clock: The clock as of ``start`` (updated as the walk goes).
+        reader: Read through this (positioned at ``start``) instead of seeking ``source``.
     """
-    source.seek(start)
-    pos = start
-    last_ts: int | None = None
+    rd = reader if reader is not None else ByteReader(source, start)
+    ck = clock if clock is not None else Clock()
+    pos = rd.pos
+    read_types = _READ_TYPES
     while end is None or pos < end:
-        head = source.read(RECORD_HEADER_SIZE)
+        head = rd.read(RECORD_HEADER_SIZE)
         if not head:
             return
         if len(head) < RECORD_HEADER_SIZE:
@@ -235,15 +333,17 @@ def scan(
             return
         ts, mtype, size = RECORD.unpack(head)
         if mtype == MESSAGE_INDEX_2021 and 0 <= size <= MAX_PAYLOAD:
+            rd.unread(head)
             return  # the index record is the last one (its time is 0: not a receive time)
-        if not _plausible(ts, mtype, size, last_ts):
-            found = _resync(source, pos, last_ts, end)
+        timed = mtype in read_types
+        if size < 0 or size > MAX_PAYLOAD or mtype < 0 or mtype > 1000 or (timed and ts <= 0):
+            found = _resync(rd, head, pos, ck, end)
             if found is None:
                 problems(
                     LogProblem(
                         pos,
                         f"corrupt record header (type {mtype}, size {size}); no valid record "
-                        "follows within 1 MB: the rest of the file is not read",
+                        "follows: the rest of the file is not read",
                     )
                 )
                 return
@@ -255,22 +355,82 @@ def scan(
                 )
             )
             pos = found
-            source.seek(pos)
             continue
-        last_ts = ts
-        if want(mtype):
-            payload = source.read(size)
+        eff = ts + ck.shift
+        if timed and not ck.in_line(ts):
+            payload = rd.read(size)
             if len(payload) < size:
                 problems(_truncated(pos, mtype, size, len(payload)))
                 return
-            yield ScanEvent(pos, ts, mtype, size, payload)
+            nxt = rd.read(RECORD_HEADER_SIZE)
+            rd.unread(nxt)
+            if not _confirmed(nxt, ts, ck):
+                problems(
+                    LogProblem(
+                        pos,
+                        f"{MESSAGE_NAMES.get(mtype, 'record')} record {_offset_text(eff, ck)}: "
+                        "dropped as damaged",
+                    )
+                )
+                pos += RECORD_HEADER_SIZE + size
+                continue
+            eff = _step(pos, eff, ck, problems)
+            yield ScanEvent(pos, eff, mtype, size, payload if want(mtype) else None)
+            pos += RECORD_HEADER_SIZE + size
+            continue
+        if timed and (ck.last is None or eff > ck.last):
+            ck.last = eff
+        if want(mtype):
+            payload = rd.read(size)
+            if len(payload) < size:
+                problems(_truncated(pos, mtype, size, len(payload)))
+                return
+            yield ScanEvent(pos, eff, mtype, size, payload)
         else:
-            got = source.skip(size)
+            got = rd.skip(size)
             if got < size:
                 problems(_truncated(pos, mtype, size, got))
                 return
-            yield ScanEvent(pos, ts, mtype, size, None)
+            yield ScanEvent(pos, eff, mtype, size, None)
         pos += RECORD_HEADER_SIZE + size
+
+
+def _offset_text(eff: int, ck: Clock) -> str:
+    assert ck.last is not None
+    if eff <= 0 and ck.last > 0:
+        return "with a receive time before 1970"
+    d = (eff - ck.last) / 1e9
+    return f"{abs(d):.6g} s {'after' if d > 0 else 'before'} the one before it"
+
+
+def _confirmed(nxt: bytes, ts: int, ck: Clock) -> bool:
+    """Whether the record header ``nxt`` agrees with an out-of-line time ``ts``."""
+    if len(nxt) < RECORD_HEADER_SIZE or ts <= 0:
+        return False
+    ts2, mtype2, size2 = RECORD.unpack(nxt)
+    if mtype2 not in _READ_TYPES or not 0 <= size2 <= MAX_PAYLOAD:
+        return False
+    return ts - ts2 < BACK_NS and ts2 - ts < JUMP_NS
+
+
+def _step(pos: int, eff: int, ck: Clock, problems: Callable[[LogProblem], None]) -> int:
+    """A confirmed jump of the clock at ``pos``: a gap kept, or a step the walk shifts out."""
+    assert ck.last is not None
+    d = eff - ck.last
+    if 0 < d <= MAX_GAP_NS:
+        problems(LogProblem(pos, f"recording gap: no record for {d / 1e9:.1f} s"))
+        ck.last = eff
+        return eff
+    ck.shift -= d
+    where = "back" if d < 0 else "forward"
+    problems(
+        LogProblem(
+            pos,
+            f"the receive clock jumps {where} by {abs(d) / 1e9:.6g} s: the times after it are "
+            "shifted to continue the log",
+        )
+    )
+    return ck.last
 
 
 def _truncated(pos: int, mtype: int, size: int, got: int) -> LogProblem:
@@ -280,34 +440,86 @@ def _truncated(pos: int, mtype: int, size: int, got: int) -> LogProblem:
     )
 
 
-def _plausible(ts: int, mtype: int, size: int, last_ts: int | None) -> bool:
-    if size < 0 or size > MAX_PAYLOAD or mtype < 0 or mtype > 1000:
-        return False
-    return last_ts is None or abs(ts - last_ts) < MAX_TIME_JUMP_NS
+def _be(a: np.ndarray, k: int, n: int) -> np.ndarray:
+    """Big-endian int32 at every offset ``k .. k + n - 1`` of the byte array ``a``."""
+    return (
+        (a[k : k + n].astype(np.int64) << 24)
+        | (a[k + 1 : k + 1 + n].astype(np.int64) << 16)
+        | (a[k + 2 : k + 2 + n].astype(np.int64) << 8)
+        | a[k + 3 : k + 3 + n].astype(np.int64)
+    )
 
 
-def _resync(source: ByteSource, pos: int, last_ts: int | None, end: int | None) -> int | None:
-    """The offset of the next position after ``pos`` where two plausible records follow."""
-    source.seek(pos + 1)
-    window = source.read(_RESYNC_WINDOW + 2 * RECORD_HEADER_SIZE)
-    known = set(MESSAGE_NAMES) - {MESSAGE_INDEX_2021}
-    for i in range(len(window) - RECORD_HEADER_SIZE + 1):
-        ts, mtype, size = RECORD.unpack_from(window, i)
-        if mtype not in known or not _plausible(ts, mtype, size, last_ts):
-            continue
-        if last_ts is None and ts <= 0:
-            continue
-        nxt = i + RECORD_HEADER_SIZE + size
-        candidate = pos + 1 + i
-        if end is not None and candidate >= end:
+def _headers(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(time, type, size) of a record header at every offset of ``a`` that has 16 bytes."""
+    n = len(a) - RECORD_HEADER_SIZE + 1
+    hi = _be(a, 0, n)
+    hi = np.where(hi >= 1 << 31, hi - (1 << 32), hi)
+    ts = (hi << 32) | _be(a, 4, n)
+    mt = _be(a, 8, n)
+    size = _be(a, 12, n)
+    size = np.where(size >= 1 << 31, size - (1 << 32), size)
+    return ts, mt, size
+
+
+def _resync(rd: ByteReader, head: bytes, pos: int, ck: Clock, end: int | None) -> int | None:
+    """Finds the next offset after ``pos`` where two plausible records follow each other.
+
+    The search reads forward a window at a time and examines every offset of it at once
+    (numpy), so it costs about the bytes it skips. On success the reader is positioned at the
+    offset found (nothing is read twice from the source).
+    """
+    data = head[1:]
+    base = pos + 1
+    eof = False
+    while True:
+        if not eof:
+            more = rd.read(_CONFIRM_WINDOW)
+            eof = len(more) < _CONFIRM_WINDOW
+            data += more
+        found = _find_header(data, base, ck, end, eof)
+        if found is not None:
+            rd.unread(data[found - base :])
+            return found
+        if eof or (end is not None and base + len(data) >= end):
             return None
-        if nxt + RECORD_HEADER_SIZE <= len(window):
-            ts2, mtype2, size2 = RECORD.unpack_from(window, nxt)
-            if mtype2 in MESSAGE_NAMES and _plausible(ts2, mtype2, size2, ts):
-                return candidate
-        elif nxt == len(window) or (end is not None and pos + 1 + nxt == end):
-            return candidate
-    return None
+        # Keep what a header found later could still need: a header and a small payload.
+        keep = min(len(data), 2 * RECORD_HEADER_SIZE + 4096)
+        base += len(data) - keep
+        data = data[-keep:]
+
+
+def _find_header(data: bytes, base: int, ck: Clock, end: int | None, eof: bool) -> int | None:
+    if len(data) < RECORD_HEADER_SIZE:
+        return base + len(data) if eof and not data else None
+    a = np.frombuffer(data, dtype=np.uint8)
+    ts, mt, size = _headers(a)
+    n = len(ts)
+    eff = ts + ck.shift
+    last = ck.last
+    in_line = ts > 0 if last is None else (last - eff < JUMP_NS) & (eff - last < JUMP_NS)
+    timed = (mt >= 1) & (mt <= 5)
+    ok = (mt >= 0) & (mt <= 5) & (size >= 0) & (size <= MAX_PAYLOAD) & (in_line | ~timed)
+    idx = np.flatnonzero(ok)
+    if end is not None:
+        idx = idx[base + idx < end]
+    if not len(idx):
+        return None
+    nxt = idx + RECORD_HEADER_SIZE + size[idx]
+    inside = nxt < n
+    j = np.where(inside, nxt, 0)
+    agree = (
+        inside
+        & (((mt[j] >= 0) & (mt[j] <= 6)) & (size[j] >= 0) & (size[j] <= MAX_PAYLOAD))
+        & (~timed[j] | ~timed[idx] | ((ts[idx] - ts[j] < BACK_NS) & (ts[j] - ts[idx] < JUMP_NS)))
+    )
+    at_end = nxt == len(data) if eof else np.zeros(len(idx), bool)
+    if end is not None:
+        at_end |= base + nxt == end
+    good = np.flatnonzero(agree | at_end)
+    if not len(good):
+        return None
+    return base + int(idx[good[0]])
 
 
 def open_plain_or_gzip_for_writing(path: str | os.PathLike[str]) -> BinaryIO:
