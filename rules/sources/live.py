@@ -39,6 +39,12 @@ from .worlds import build_world, field_from_geometry
 
 MAX_DATAGRAM = 65535
 MAX_PROBLEMS = 100
+CHOOSE_SECONDS = 1.0
+"""With several trackers publishing, the one that sent most in this first while is taken."""
+SILENT_SECONDS = 2.0
+"""A chosen tracker silent this long gives way to another that publishes."""
+MAX_SOURCES = 16
+"""Tracker sources counted at most (forged uuids beyond cost nothing)."""
 
 
 @dataclass(frozen=True)
@@ -83,13 +89,29 @@ class LiveFrame:
 
 @dataclass
 class FeedStats:
-    """Packets taken and refused, per kind, and the last problems (with the sender)."""
+    """Packets taken and refused, per kind, and the last problems (with the sender).
+
+    Attributes:
+        vision: Vision packets taken.
+        tracker: Tracker packets of the chosen source taken.
+        referee: Referee packets taken.
+        refused: Packets refused (or detections skipped in them), all reasons.
+        reasons: Refusals per reason (short, e.g. ``off its camera's clock``).
+        other_trackers: Packets of the tracker sources not chosen (ignored, not refused).
+        restarts: Times tracking restarted because the vision or tracker clock changed.
+        problems: The last refusals in full, with the sender and the packet's number.
+        notices: The last events worth saying (a tracker chosen, tracking restarted).
+    """
 
     vision: int = 0
     tracker: int = 0
     referee: int = 0
     refused: int = 0
+    reasons: dict[str, int] = field(default_factory=dict)
+    other_trackers: int = 0
+    restarts: int = 0
     problems: list[str] = field(default_factory=list)
+    notices: list[str] = field(default_factory=list)
 
 
 def membership_request(group: str, interface: str = "") -> bytes:
@@ -145,6 +167,9 @@ class LiveFeed:
         field: The field until vision sends its geometry (default Division A); a field given
             here is kept even then.
         on_frame: A first callback (more with :meth:`on_frame`).
+        tracker_name: With a tracker: which source (its ``source_name`` or ``uuid``) when several
+            publish on the port (default: the one that sent most packets in the first second,
+            see :attr:`tracker_source`). Packets of the others are ignored: sources are never mixed.
 
     Callbacks run on the feed's thread, one per vision, tracker or referee packet; keep them
     short (store the frame, wake your own worker). An exception in a callback is reported in
@@ -160,6 +185,7 @@ class LiveFeed:
         us: str = "yellow",
         field: FieldGeometry | None = None,
         on_frame: Callable[[LiveFrame], None] | None = None,
+        tracker_name: str | None = None,
     ) -> None:
         if us not in COLORS:
             raise ValueError(f"us must be yellow or blue, not {us!r}")
@@ -182,6 +208,12 @@ class LiveFeed:
         self._wake_w: socket.socket | None = None
         self._t0 = time.monotonic()
         self.stats = FeedStats()
+        self.tracker_name = tracker_name
+        """The tracker asked for (source name or uuid), or None: the one that sends most."""
+        self._sources: dict[str, list] = {}  # uuid -> [name, packets, last seen]
+        self._chosen: str | None = None
+        self._choose_until: float | None = None
+        self._packets = 0
 
     # -- configuration -------------------------------------------------------------------------
 
@@ -298,10 +330,78 @@ class LiveFeed:
         finally:
             sel.close()
 
-    def _problem(self, text: str) -> None:
-        self.stats.refused += 1
-        self.stats.problems.append(text)
-        del self.stats.problems[:-MAX_PROBLEMS]
+    def _problem(self, text: str, reason: str = "does not parse") -> None:
+        st = self.stats
+        st.refused += 1
+        st.reasons[reason] = st.reasons.get(reason, 0) + 1
+        st.problems.append(text)
+        del st.problems[:-MAX_PROBLEMS]
+
+    def _notice(self, text: str) -> None:
+        self.stats.notices.append(text)
+        del self.stats.notices[:-MAX_PROBLEMS]
+
+    def _merged(self, note: str | None, where: str) -> bool:
+        """Files what the merger said about a packet; False if the packet was refused."""
+        if note is None:
+            return True
+        if "restarted" in note:
+            self.stats.restarts += 1
+            self._notice(f"{where}: {note}")
+        if " refused" in note:
+            reason = "off its clock" if "clock" in note else "camera id out of range"
+            self._problem(f"{where}: {note}", reason)
+            return False
+        if "skipped" in note:
+            reason = "robot without robot_id" if "robot_id" in note else "off the field"
+            self._problem(f"{where}: {note}", reason)
+        return True
+
+    @property
+    def tracker_source(self) -> tuple[str, str] | None:
+        """``(uuid, source name)`` of the tracker shown, or None before one is chosen."""
+        if self._chosen is None:
+            return None
+        return self._chosen, self._sources[self._chosen][0]
+
+    def _take_tracker(self, uuid: str, name: str, now: float) -> bool:
+        """Whether a packet of this source is the one to show (choosing one if need be)."""
+        src = self._sources.get(uuid)
+        if src is None:
+            if len(self._sources) >= MAX_SOURCES:
+                return False
+            src = self._sources[uuid] = [name, 0, now]
+        src[1] += 1
+        src[2] = now
+        wanted = self.tracker_name
+        if wanted is not None:
+            if wanted not in (uuid, name):
+                return False
+            if self._chosen != uuid:
+                self._chosen = uuid
+                self._notice(f"tracker {name or uuid} ({uuid}) shown, as asked")
+            return True
+        if self._chosen is None:
+            self._chosen, self._choose_until = uuid, now + CHOOSE_SECONDS
+        elif self._choose_until is not None and now >= self._choose_until:
+            self._choose_until = None
+            best = max(self._sources, key=lambda k: self._sources[k][1])
+            self._switch(best, f"most packets in the first {CHOOSE_SECONDS:g} s")
+        elif (
+            self._choose_until is None
+            and uuid != self._chosen
+            and now - self._sources[self._chosen][2] > SILENT_SECONDS
+        ):
+            self._switch(uuid, f"{self._sources[self._chosen][0]} went silent")
+        return uuid == self._chosen
+
+    def _switch(self, uuid: str, why: str) -> None:
+        if uuid != self._chosen or len(self._sources) > 1:
+            name = self._sources[uuid][0] or uuid
+            self._notice(f"tracker {name} ({uuid}) shown: {why}")
+        if uuid != self._chosen and isinstance(self._merger, TrackerView):
+            self._merger.reset()
+        self._chosen = uuid
 
     def feed(self, kind: str, data: bytes, *, sender: str = "") -> LiveFrame | None:
         """Takes one packet of ``kind`` (``vision``, ``tracker``, ``referee``) as received.
@@ -312,6 +412,9 @@ class LiveFeed:
             The new frame, or None if the packet changed no world (or was refused).
         """
         src = f" from {sender}" if sender else ""
+        self._packets += 1
+        where = f"{kind} packet{src} (no. {self._packets})"
+        now = time.monotonic() - self._t0
         try:
             if kind == "referee":
                 self._referee = referee_state(parse_referee(data))
@@ -325,17 +428,22 @@ class LiveFeed:
                         self.field = field_from_geometry(size)
                 if not msg.HasField("detection") or not isinstance(self._merger, CameraMerger):
                     return None
-                self._merger.add(msg.detection)
+                if not self._merged(self._merger.add(msg.detection, now), where):
+                    return None
             elif kind == "tracker":
                 trk = parse_tracker(data)
-                self.stats.tracker += 1
                 if not isinstance(self._merger, TrackerView):
                     return None
-                self._merger.add(trk.tracked_frame)
+                if not self._take_tracker(trk.uuid, trk.source_name, now):
+                    self.stats.other_trackers += 1
+                    return None
+                self.stats.tracker += 1
+                if not self._merged(self._merger.add(trk.tracked_frame, now), where):
+                    return None
             else:
                 raise ValueError(f"unknown packet kind {kind!r}")
         except PayloadError as exc:
-            self._problem(f"{kind} packet{src} refused: {exc}")
+            self._problem(f"{where} refused: {exc}")
             return None
         snap = self._merger.snapshot()
         if snap.t == float("-inf"):

@@ -322,7 +322,7 @@ class MatchLog:
                 if k >= n_frames:
                     return
                 grid = t0 + round(k * step_ns)
-            self._apply(merger, ev.type, ev.offset, ev.payload, uuid)
+            self._apply(merger, ev.type, ev.offset, ev.payload, uuid, (ts - ix.start_ns) * 1e-9)
         while k < n_frames:
             grid = t0 + round(k * step_ns)
             while ri + 1 < len(ref_times) and ref_times[ri + 1] <= grid:
@@ -341,6 +341,7 @@ class MatchLog:
         offset: int,
         payload: bytes,
         uuid: str | None,
+        received: float,
     ) -> None:
         if mtype == MESSAGE_UNKNOWN:
             kind = classify_unknown(payload)
@@ -353,11 +354,15 @@ class MatchLog:
                     return
                 trk = parse_tracker(payload)
                 if uuid is None or trk.uuid == uuid:
-                    merger.add(trk.tracked_frame)
+                    note = merger.add(trk.tracked_frame, received)
+                    if note is not None:
+                        self._report(LogProblem(offset, note))
             elif mtype in (MESSAGE_VISION_2014, MESSAGE_VISION_2010):
                 msg = parse_wrapper(payload)
                 if msg.HasField("detection"):
-                    merger.add(msg.detection)
+                    note = merger.add(msg.detection, received)
+                    if note is not None:
+                        self._report(LogProblem(offset, note))
         except PayloadError as exc:
             self._report(LogProblem(offset, f"{MESSAGE_NAMES[mtype]} record skipped: {exc}"))
 

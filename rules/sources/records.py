@@ -499,7 +499,8 @@ def _find_header(data: bytes, base: int, ck: Clock, end: int | None, eof: bool) 
     last = ck.last
     in_line = ts > 0 if last is None else (last - eff < JUMP_NS) & (eff - last < JUMP_NS)
     timed = (mt >= 1) & (mt <= 5)
-    ok = (mt >= 0) & (mt <= 5) & (size >= 0) & (size <= MAX_PAYLOAD) & (in_line | ~timed)
+    # Only a record with a time can start the pair: a blank header (all zeros, say) proves little.
+    ok = timed & (size >= 0) & (size <= MAX_PAYLOAD) & in_line
     idx = np.flatnonzero(ok)
     if end is not None:
         idx = idx[base + idx < end]
@@ -511,7 +512,7 @@ def _find_header(data: bytes, base: int, ck: Clock, end: int | None, eof: bool) 
     agree = (
         inside
         & (((mt[j] >= 0) & (mt[j] <= 6)) & (size[j] >= 0) & (size[j] <= MAX_PAYLOAD))
-        & (~timed[j] | ~timed[idx] | ((ts[idx] - ts[j] < BACK_NS) & (ts[j] - ts[idx] < JUMP_NS)))
+        & (~timed[j] | ((ts[idx] - ts[j] < BACK_NS) & (ts[j] - ts[idx] < JUMP_NS)))
     )
     at_end = nxt == len(data) if eof else np.zeros(len(idx), bool)
     if end is not None:

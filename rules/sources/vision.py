@@ -10,7 +10,17 @@ cameras that are current (within :attr:`~CameraMerger.fresh` seconds of the newe
   :attr:`~CameraMerger.hold` seconds, then is gone (a robot taken off the field disappears);
 - the ball is the candidate nearest the last ball (within 1 m), else the most confident one;
   candidates within 15 cm of it are averaged. A ball nobody sees stays where it was last seen;
-- velocities are estimated from the merged positions about 0.1 s apart.
+- velocities are estimated from the merged positions about 0.1 s apart (at most
+  :data:`MAX_SPEED`).
+
+What the league's data can be is checked frame by frame: a robot without ``robot_id`` or an
+object outside the field and its margin (:data:`MAX_X`, :data:`MAX_Y`) is skipped, a camera id
+beyond :data:`MAX_CAMERA` refused, a missing orientation is unknown (None). Cameras on separate
+computers have separate clocks: given receive times, each camera's capture clock is tracked
+against them (:class:`CameraMerger`), so cameras whose clocks differ merge, and a frame whose
+capture time is off its camera's clock (damage, ``t_capture = 1e300``) is refused; a camera
+whose clock really changed (a restart, a replay) is followed after :data:`REBASE_FRAMES` frames,
+and when the reference camera's does, tracking restarts.
 
 :class:`TrackerView` takes a tracker's frames as they are (already merged, with velocities).
 Both give a :class:`VisionSnapshot` in the vision frame of reference, in metres.
@@ -26,6 +36,23 @@ from typing import NamedTuple
 from .ssl_log_pb2 import BLUE, YELLOW, SSL_DetectionFrame, TrackedFrame
 
 MAX_ROBOT_ID = 15
+MAX_CAMERA = 15
+"""Camera ids above this are refused (the league's largest fields use 8 cameras)."""
+MAX_X = 8.0
+MAX_Y = 6.0
+"""Metres from the centre beyond which nothing is on a field (Division A with its margin is
+6.6 x 4.8): a detection further out is damage."""
+MAX_SPEED = 15.0
+"""m/s: a faster estimate (a jump in vision) is cut to this (robots drive < 5, balls < 6.5)."""
+CLOCK_JUMP = 0.5
+"""Seconds a capture time may stray from its camera's clock before the frame is refused."""
+REBASE_FRAMES = 30
+"""Frames in a row on a new clock after which a camera is taken to have changed clocks."""
+SAME_CLOCK = 0.02
+"""Cameras whose clocks differ by less than this are taken to share one (no correction)."""
+FORGET = 1.0
+"""Seconds after which a silent camera is forgotten."""
+_MAX_MM_X, _MAX_MM_Y = MAX_X * 1000, MAX_Y * 1000
 
 
 class Seen(NamedTuple):
@@ -86,10 +113,16 @@ class _Velocity:
             t0, old = h[0]
             dt = t - t0
             if 0.02 <= dt <= 3 * self.window:
+                top = MAX_SPEED * dt
                 for key, (x, y) in pos.items():
                     p0 = old.get(key)
                     if p0 is not None:
-                        vel[key] = ((x - p0[0]) / dt, (y - p0[1]) / dt)
+                        dx, dy = x - p0[0], y - p0[1]
+                        d2 = dx * dx + dy * dy
+                        if d2 > top * top:  # a jump, not a drive: cut to the top speed
+                            k = top / math.sqrt(d2)
+                            dx, dy = dx * k, dy * k
+                        vel[key] = (dx / dt, dy / dt)
         h.append((t, pos))
         return vel
 
@@ -116,7 +149,14 @@ class CameraMerger:
         self.reset()
 
     def reset(self) -> None:
-        """Forgets everything (after a jump in time)."""
+        """Forgets everything (after a jump in time), the cameras' clocks too."""
+        self._clocks: dict[int, list[float]] = {}
+        self._ref: int | None = None
+        self.restarts = 0
+        """How often tracking restarted because the vision clock changed."""
+        self._forget_objects()
+
+    def _forget_objects(self) -> None:
         # camera id -> (capture time, {team * 16 + id: (confidence, x, y, orientation)}, balls)
         self._cams: dict[int, tuple[float, dict[int, tuple[float, float, float, float]], list]] = {}
         self._t = -math.inf
@@ -131,29 +171,115 @@ class CameraMerger:
         """Capture time of the newest frame added (seconds, vision clock)."""
         return self._t
 
-    def add(self, frame: SSL_DetectionFrame) -> None:
-        """Takes one camera's detection frame (positions in mm, as SSL-Vision sends them)."""
+    def add(self, frame: SSL_DetectionFrame, received: float | None = None) -> str | None:
+        """Takes one camera's detection frame (positions in mm, as SSL-Vision sends them).
+
+        Args:
+            frame: The frame.
+            received: When it was received (seconds, any clock common to all cameras: the log's
+                receive times, the live feed's monotonic clock), so that each camera's capture
+                clock can be checked and aligned; None takes capture times as they are.
+
+        Returns:
+            None, or what was refused or skipped (the frame, or some of its detections).
+        """
+        cam = frame.camera_id
+        if cam > MAX_CAMERA:
+            return f"vision frame from camera {cam} refused (ids go up to {MAX_CAMERA})"
         t = frame.t_capture
+        note: str | None = None
+        if received is not None:
+            checked = self._clock(cam, t, received)
+            if isinstance(checked, str):
+                return checked
+            t, note = checked
         robots: dict[int, tuple[float, float, float, float]] = {}
+        no_id = outside = 0
+        lx, ly = _MAX_MM_X, _MAX_MM_Y
         for base, detections in ((0, frame.robots_yellow), (16, frame.robots_blue)):
             for r in detections:
                 rid, x, y, c = r.robot_id, r.x, r.y, r.confidence
-                # x - x is 0.0 for a finite x and NaN (true) for NaN or an infinity.
-                if rid > MAX_ROBOT_ID or (x - x) or (y - y) or (c - c):
+                # Range checks are false for NaN too.
+                if not (-lx <= x <= lx and -ly <= y <= ly and 0.0 <= c <= 1.0):
+                    outside += 1
+                    continue
+                if rid > MAX_ROBOT_ID:
+                    continue
+                if not rid and not r.HasField("robot_id"):
+                    no_id += 1
                     continue
                 key = base + rid
                 prev = robots.get(key)
                 if prev is None or c > prev[0]:
                     o = r.orientation
-                    robots[key] = (c, x * 0.001, y * 0.001, o if o - o == 0 else math.nan)
-        balls = [
-            (b.confidence, b.x * 0.001, b.y * 0.001)
-            for b in frame.balls
-            if not ((b.x - b.x) or (b.y - b.y) or (b.confidence - b.confidence))
-        ]
-        self._cams[frame.camera_id] = (t, robots, balls)
+                    if o - o != 0 or (not o and not r.HasField("orientation")):
+                        o = math.nan  # unknown
+                    robots[key] = (c, x * 0.001, y * 0.001, o)
+        balls = []
+        for b in frame.balls:
+            x, y, c = b.x, b.y, b.confidence
+            if -lx <= x <= lx and -ly <= y <= ly and 0.0 <= c <= 1.0:
+                balls.append((c, x * 0.001, y * 0.001))
+            else:
+                outside += 1
+        self._cams[cam] = (t, robots, balls)
         if t > self._t:
             self._t = t
+        if no_id or outside:
+            skipped = []
+            if no_id:
+                skipped.append(f"{no_id} robot{'s' if no_id > 1 else ''} without robot_id")
+            if outside:
+                skipped.append(f"{outside} detection{'s' if outside > 1 else ''} off the field")
+            text = f"camera {cam}: " + " and ".join(skipped) + " skipped"
+            note = text if note is None else f"{note}; {text}"
+        return note
+
+    def _clock(self, cam: int, t: float, received: float) -> tuple[float, str | None] | str:
+        """The capture time ``t`` on the reference camera's clock, or why the frame is refused.
+
+        Per camera: ``[last capture, its receive time, capture - receive (smoothed), a new
+        clock's capture, its receive time, frames on it]``. A frame is out of line when its
+        capture time moved more than :data:`CLOCK_JUMP` away from what the receive times moved
+        since the camera's last frame (fast replays stay in line: each step is small).
+        """
+        if not -1e11 < t < 1e11:
+            return f"vision frame from camera {cam} refused: capture time {t:.6g} s is impossible"
+        clocks = self._clocks
+        c = clocks.get(cam)
+        note = None
+        if c is None:
+            c = clocks[cam] = [t, received, t - received, 0.0, 0.0, 0.0]
+        elif abs((t - c[0]) - (received - c[1])) > CLOCK_JUMP:
+            if c[5] and abs((t - c[3]) - (received - c[4])) <= CLOCK_JUMP:
+                c[5] += 1
+            else:
+                c[5] = 1
+            c[3], c[4] = t, received
+            if c[5] < REBASE_FRAMES:
+                return (
+                    f"vision frame from camera {cam} refused: its capture time is "
+                    f"{(t - c[0]) - (received - c[1]):+.6g} s off the camera's clock"
+                )
+            jump = (t - c[0]) - (received - c[1])
+            c[:] = [t, received, t - received, 0.0, 0.0, 0.0]
+            note = f"camera {cam}'s clock jumped {jump:+.3g} s: following it"
+            if cam == self._ref:
+                self._forget_objects()
+                self.restarts += 1
+                note += "; tracking restarted"
+        else:
+            c[0], c[1], c[5] = t, received, 0.0
+            c[2] += 0.05 * ((t - received) - c[2])  # follows drift, averages network jitter
+        ref = clocks.get(self._ref) if self._ref is not None else None
+        if ref is None:  # the first camera, or the reference was forgotten: this one leads
+            self._ref, ref = cam, c
+        if ref is c:
+            return t, note
+        delta = c[2] - ref[2]
+        if -SAME_CLOCK < delta < SAME_CLOCK:
+            return t, note
+        return t - delta, note
 
     def snapshot(self) -> VisionSnapshot:
         """The merged view as of the newest frame added."""
@@ -163,8 +289,12 @@ class CameraMerger:
         cut = now - self.fresh
         acc: dict[int, list[float]] = {}
         balls: list[tuple[float, float, float]] = []
-        for t, robots, cam_balls in self._cams.values():
+        silent = now - FORGET
+        for cam, (t, robots, cam_balls) in list(self._cams.items()):
             if t < cut:
+                if t < silent:
+                    del self._cams[cam]
+                    self._clocks.pop(cam, None)
                 continue
             if cam_balls:
                 balls += cam_balls
@@ -234,9 +364,16 @@ class CameraMerger:
 
 
 class TrackerView:
-    """The newest frame of one tracker source (positions already merged, in metres)."""
+    """The newest frame of one tracker source (positions already merged, in metres).
+
+    The same checks as :class:`CameraMerger`'s: robots without an id or a team and objects off
+    the field are skipped, speeds beyond :data:`MAX_SPEED` taken as unknown (0), and given
+    receive times, a frame whose timestamp is off the tracker's clock is refused (a clock that
+    really changed is followed after :data:`REBASE_FRAMES` frames, restarting the view).
+    """
 
     def __init__(self) -> None:
+        self.restarts = 0
         self.reset()
 
     @property
@@ -247,32 +384,66 @@ class TrackerView:
         """Forgets everything (after a jump in time)."""
         self._snapshot = VisionSnapshot(-math.inf)
         self._ball: Seen | None = None
+        self._clock: list[float] | None = None
 
-    def add(self, frame: TrackedFrame) -> None:
-        """Takes one tracked frame."""
+    def add(self, frame: TrackedFrame, received: float | None = None) -> str | None:
+        """Takes one tracked frame; returns None or what was refused or skipped."""
+        note = None
+        t = frame.timestamp
+        if received is not None:
+            if not -1e11 < t < 1e11:
+                return f"tracker frame refused: timestamp {t:.6g} s is impossible"
+            c = self._clock
+            if c is None:
+                self._clock = [t, received, 0.0, 0.0, 0.0]
+            elif abs((t - c[0]) - (received - c[1])) > CLOCK_JUMP:
+                if c[4] and abs((t - c[2]) - (received - c[3])) <= CLOCK_JUMP:
+                    c[4] += 1
+                else:
+                    c[4] = 1
+                c[2], c[3] = t, received
+                jump = (t - c[0]) - (received - c[1])
+                if c[4] < REBASE_FRAMES:
+                    return f"tracker frame refused: its timestamp is {jump:+.6g} s off its clock"
+                self.reset()
+                self.restarts += 1
+                self._clock = [t, received, 0.0, 0.0, 0.0]
+                note = f"the tracker's clock jumped {jump:+.3g} s: tracking restarted"
+            else:
+                c[0], c[1], c[4] = t, received, 0.0
         yellow: dict[int, Seen] = {}
         blue: dict[int, Seen] = {}
+        skipped = 0
         for r in frame.robots:
             rid = r.robot_id.id
             team = r.robot_id.team
             x, y = r.pos.x, r.pos.y
-            if rid > MAX_ROBOT_ID or team not in (YELLOW, BLUE) or not _finite(x, y):
+            if not (-MAX_X <= x <= MAX_X and -MAX_Y <= y <= MAX_Y) or team not in (YELLOW, BLUE):
+                skipped += 1
+                continue
+            if rid > MAX_ROBOT_ID:
                 continue
             vx, vy = (r.vel.x, r.vel.y) if r.HasField("vel") else (0.0, 0.0)
-            if not _finite(vx, vy):
+            if not (vx * vx + vy * vy <= MAX_SPEED * MAX_SPEED):  # NaN too
                 vx = vy = 0.0
             o = r.orientation if r.HasField("orientation") and _finite(r.orientation) else None
             (yellow if team == YELLOW else blue)[rid] = Seen(x, y, vx, vy, o)
         for b in frame.balls:
-            if _finite(b.pos.x, b.pos.y):
+            x, y = b.pos.x, b.pos.y
+            if -MAX_X <= x <= MAX_X and -MAX_Y <= y <= MAX_Y:
                 vx, vy = (b.vel.x, b.vel.y) if b.HasField("vel") else (0.0, 0.0)
-                self._ball = (
-                    Seen(b.pos.x, b.pos.y, vx, vy) if _finite(vx, vy) else Seen(b.pos.x, b.pos.y)
-                )
+                ok = vx * vx + vy * vy <= MAX_SPEED * MAX_SPEED
+                self._ball = Seen(x, y, vx, vy) if ok else Seen(x, y)
                 break
+            skipped += 1
         self._snapshot = VisionSnapshot(
             frame.timestamp, dict(sorted(yellow.items())), dict(sorted(blue.items())), self._ball
         )
+        if skipped:
+            many = "s" if skipped > 1 else ""
+            text = f"{skipped} tracked object{many} without a team or off the field skipped"
+            note = text if note is None else f"{note}; {text}"
+        return note
 
     def snapshot(self) -> VisionSnapshot:
         return self._snapshot
