@@ -6,6 +6,7 @@ import argparse
 import errno
 import math
 import os
+import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -83,9 +84,43 @@ def _endpoint(text: str, default: tuple[str, int], interface: str) -> Any:
     return endpoint
 
 
+_ENDPOINT = re.compile(r"^(\d{1,3}(\.\d{1,3}){3})?(:\d+)?$|^none$", re.IGNORECASE)
+
+
+def _split_tracker(values: list[str] | None) -> tuple[str | None, str | None]:
+    """``serve --tracker`` values as ``(endpoint, source name)``: ``ADDR:PORT``, ``:PORT`` or an
+    IPv4 address is where to listen, anything else the tracker source to show."""
+    endpoint = name = None
+    for v in values or []:
+        if _ENDPOINT.match(v) and v:
+            if endpoint is not None:
+                raise ValueError(f"--tracker {v}: one tracker address at most ({endpoint} given)")
+            endpoint = v
+        else:
+            if name is not None:
+                raise ValueError(f"--tracker {v!r}: one tracker source at most ({name!r} given)")
+            name = v
+    return endpoint, name
+
+
+def _add_tracker_option(p: argparse.ArgumentParser) -> None:
+    """``--tracker NAME`` (analyze, cut, report): applied by ``MatchLog.open(tracker=)``,
+    i.e. :func:`rolecall.rules.sources.trackers.choose_tracker`."""
+    p.add_argument(
+        "--tracker",
+        metavar="NAME",
+        default=None,
+        help="which tracker, by source name or uuid, when several published "
+        "(default: the one that sent most packets)",
+    )
+
+
 def _serve_games(args: argparse.Namespace) -> dict[str, Any]:
     """``serve``'s match-log or live-feed options, checked (``ValueError`` says what is wrong)."""
-    live_flags = [f for f in ("vision", "tracker", "referee", "interface") if getattr(args, f)]
+    tracker_at, tracker_name = _split_tracker(args.tracker)
+    live_flags = [f for f in ("vision", "referee", "interface") if getattr(args, f)]
+    if tracker_at is not None:
+        live_flags.insert(0, "tracker ADDR:PORT")
     if args.log and args.live:
         raise ValueError("--log and --live: show a match log or the live game, not both")
     if (args.log or args.live) and args.scenario:
@@ -96,8 +131,12 @@ def _serve_games(args: argparse.Namespace) -> dict[str, Any]:
         raise ValueError("--source, --rate and --at need --log")
     if args.us is not None and not (args.log or args.live):
         raise ValueError("--us needs --log or --live")
+    if tracker_name is not None and not (args.log or args.live):
+        raise ValueError("--tracker NAME needs --log or --live")
     if args.log:
         match: dict[str, object] = {"us": args.us or "yellow", "source": args.source}
+        if tracker_name is not None:
+            match["tracker"] = tracker_name
         if args.rate is not None:
             match["rate"] = args.rate
         if args.at is not None:
@@ -114,17 +153,21 @@ def _serve_games(args: argparse.Namespace) -> dict[str, Any]:
         vision = _endpoint(
             args.vision or f"{VISION.address}:{VISION.port}", (VISION.address, VISION.port), iface
         )
+        if tracker_name is not None and tracker_at is None:
+            tracker_at = f"{TRACKER.address}:{TRACKER.port}"  # a source asked for: listen to it
         tracker = (
-            _endpoint(args.tracker, (TRACKER.address, TRACKER.port), iface)
-            if args.tracker
-            else None
+            _endpoint(tracker_at, (TRACKER.address, TRACKER.port), iface) if tracker_at else None
         )
         referee = _endpoint(
             args.referee or f"{REFEREE.address}:{REFEREE.port}", (REFEREE.address, 10003), iface
         )
         if vision is None and tracker is None:
             raise ValueError("--vision none needs --tracker: the board needs positions")
-        return {"live": LiveOptions(vision=vision, tracker=tracker, referee=referee, us=us)}
+        return {
+            "live": LiveOptions(
+                vision=vision, tracker=tracker, referee=referee, us=us, tracker_name=tracker_name
+            )
+        }
     return {}
 
 
@@ -293,6 +336,7 @@ def _add_log_options(p: argparse.ArgumentParser) -> None:
         default="auto",
         help="positions from SSL-Vision's cameras or a tracker (default: tracker if logged)",
     )
+    _add_tracker_option(p)
 
 
 def cmd_analyze_log(args: argparse.Namespace) -> int:
@@ -309,6 +353,7 @@ def cmd_analyze_log(args: argparse.Namespace) -> int:
         rate=args.rate,
         source=args.source,
         as_json=args.json,
+        tracker=args.tracker,
     )
 
 
@@ -326,6 +371,7 @@ def cmd_cut(args: argparse.Namespace) -> int:
         to=args.to,
         every=args.every,
         source=args.source,
+        tracker=args.tracker,
     )
 
 
@@ -494,9 +540,12 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument(
         "--tracker",
         nargs="?",
+        action="append",
         const="224.5.23.2:10010",
-        metavar="ADDR:PORT",
-        help="with --live: positions from a tracker instead of vision (default 224.5.23.2:10010)",
+        metavar="ADDR:PORT|NAME",
+        help="with --live: positions from a tracker instead of vision (default 224.5.23.2:10010); "
+        "a NAME (source name or uuid, --log or --live): which tracker when several publish "
+        "(default: the one that sent most); give both as two --tracker",
     )
     g.add_argument(
         "--referee",

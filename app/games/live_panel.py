@@ -29,8 +29,17 @@ def live_status(player: LivePlayer, options: LiveOptions | None = None) -> str:
     age = player.age()
     counts = f"vision {st.vision} · tracker {st.tracker} · referee {st.referee} packets"
     if st.refused:
-        counts += f" · **{st.refused} refused**"
+        why = ", ".join(f"{n} {r}" for r, n in sorted(st.reasons.items(), key=lambda x: -x[1]))
+        counts += f" · **{st.refused} refused**" + (f" ({why})" if why else "")
     lines.append(counts)
+    source = feed.tracker_source
+    if source is not None:
+        uuid, name = source
+        n = st.other_trackers
+        other = f" · {n} packets of other trackers ignored" if n else ""
+        lines.append(f"Tracker **{name or uuid}** (`{uuid}`){other}")
+    if st.restarts:
+        lines.append(f"Tracking restarted {st.restarts}× (the vision clock changed)")
     if age is None:
         where = ", ".join(f"{k} {e}" for k, e in (options.endpoints() if options else []))
         lines.append("Waiting for the first frame" + (f" on {where}" if where else ""))
@@ -48,6 +57,8 @@ def live_status(player: LivePlayer, options: LiveOptions | None = None) -> str:
     lines.append(f"Us: **{player.us}**, defending vision's {side} goal: drawn on the left")
     if st.problems:
         lines.append(f"last refused: {st.problems[-1]}")
+    if st.notices:
+        lines.append(f"last notice: {st.notices[-1]}")
     return "  \n".join(lines)
 
 

@@ -30,16 +30,24 @@ class LiveOptions:
         tracker: A tracker's endpoint (positions from it instead of vision), or None.
         referee: The game controller's endpoint, or None.
         us: Our colour.
+        tracker_name: Which tracker source (name or uuid) when several publish, or None.
     """
 
     vision: Endpoint | None = VISION
     tracker: Endpoint | None = None
     referee: Endpoint | None = REFEREE
     us: str = "yellow"
+    tracker_name: str | None = None
 
     def feed(self) -> LiveFeed:
         """A feed (not started) listening where these options say."""
-        return LiveFeed(vision=self.vision, tracker=self.tracker, referee=self.referee, us=self.us)
+        return LiveFeed(
+            vision=self.vision,
+            tracker=self.tracker,
+            referee=self.referee,
+            us=self.us,
+            tracker_name=self.tracker_name,
+        )
 
     def endpoints(self) -> list[tuple[str, Endpoint]]:
         named = (("vision", self.vision), ("tracker", self.tracker), ("referee", self.referee))

@@ -17,6 +17,7 @@ import viser
 from ...rules import atomic_write
 from ...rules.review.logs import format_time
 from ...rules.sources.referee import command_for
+from ...rules.sources.trackers import tracker_line
 from ..board.places import NameRefused, Places
 from ..board.rules_file import check_hint
 from ..board.session import Session
@@ -105,6 +106,9 @@ def match_status(player: MatchPlayer) -> str:
     lines.append(
         f"Us: **{us_name}** ({player.color}), defending vision's {side} goal: drawn on the left"
     )
+    log = player.log
+    if log is not None and log.tracker is not None:
+        lines.append(f"Positions from tracker **{tracker_line(log.tracker, log.index.trackers)}**")
     if player.what_if:
         lines.append("**What-if**: the board shows your edit; *play* or a jump returns to the log")
     elif player.playing:
@@ -344,7 +348,8 @@ class MatchPanel:
 def attach_match(app: Any, path: str | Path, **options: Any) -> MatchPlayer:
     """Shows the log at ``path`` on ``app``'s board: the player, its panel, indexing started.
 
-    ``options`` go to :class:`MatchPlayer` (``us``, ``source``, ``rate``, ``lead_in``, ``at``).
+    ``options`` go to :class:`MatchPlayer` (``us``, ``source``, ``tracker``, ``rate``,
+    ``lead_in``, ``at``).
     """
     player = MatchPlayer(
         app.session, path, request_frame=app.request_frame, wake=app.wake, **options

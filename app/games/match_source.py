@@ -133,6 +133,7 @@ class MatchPlayer:
         path: The ``.log`` or ``.log.gz``.
         us: Our team: ``yellow``, ``blue`` or a team name in the log.
         source: Positions from ``vision``, ``tracker`` or ``auto`` (see :meth:`MatchLog.open`).
+        tracker: Which tracker (source name or uuid; default: the one that sent most).
         rate: Frames per second of match time analysed.
         lead_in: Seconds analysed before a moment jumped to.
         at: Where the board opens, seconds from the log's start (default: the first moment
@@ -149,6 +150,7 @@ class MatchPlayer:
         *,
         us: str = "yellow",
         source: str = "auto",
+        tracker: str | None = None,
         rate: float = DEFAULT_RATE,
         lead_in: float = LEAD_IN,
         at: float | None = None,
@@ -168,6 +170,7 @@ class MatchPlayer:
         self.lead_in = float(lead_in)
         self._us_asked = us
         self._source = source
+        self._tracker = tracker
         self._request_frame = request_frame or (lambda **_: None)
         self._wake = wake or (lambda: None)
         self._stream = stream if stream is not None else sys.stderr
@@ -222,11 +225,19 @@ class MatchPlayer:
             bar(done, total)
 
         try:
-            log = MatchLog.open(self.path, progress=progress, source=self._source)
+            log = MatchLog.open(
+                self.path, progress=progress, source=self._source, tracker=self._tracker
+            )
         except (LogFormatError, ValueError, OSError) as exc:
             self.error = str(exc)
             self.status = "failed"
             print(f"error: {exc}", file=self._stream, flush=True)
+            self._wake()
+            return
+        except Exception as exc:  # a reader's bug must not leave the panel at "Indexing… 0%"
+            self.error = f"indexing failed at {self.progress:.0%}: {type(exc).__name__}: {exc}"
+            self.status = "failed"
+            print(f"error: {self.path}: {self.error}", file=self._stream, flush=True)
             self._wake()
             return
         bar.done(log)

@@ -16,6 +16,7 @@ from ..playbook import Playbook
 from ..scenario import atomic_write
 from ..sources.match import MatchLog
 from ..sources.records import LogFormatError
+from ..sources.trackers import tracker_line
 from .cut import cut_scenario
 from .logs import analyze_log, format_time, summarize, write_json
 
@@ -52,15 +53,17 @@ class ProgressBar:
         self.stream.write(
             f"{log.path.name}: {n} records{how} in {time.perf_counter() - self.t0:.1f} s, "
             f"{format_time(log.duration)} long, positions from {log.source}"
-            + (f" ({log.tracker.name or log.tracker.uuid})" if log.tracker else "")
+            + (f" ({tracker_line(log.tracker, log.index.trackers)})" if log.tracker else "")
             + "\n"
         )
 
 
-def open_with_progress(path: str, *, source: str = "auto", quiet: bool = False) -> MatchLog:
+def open_with_progress(
+    path: str, *, source: str = "auto", quiet: bool = False, tracker: str | None = None
+) -> MatchLog:
     """Opens a log with a progress bar and a one-line summary on stderr."""
     bar = ProgressBar(f"indexing {Path(path).name}")
-    log = MatchLog.open(path, progress=None if quiet else bar, source=source)
+    log = MatchLog.open(path, progress=None if quiet else bar, source=source, tracker=tracker)
     if not quiet:
         bar.done(log)
     return log
@@ -87,11 +90,12 @@ def run_analyze(
     source: str,
     as_json: bool,
     out: TextIO | None = None,
+    tracker: str | None = None,
 ) -> int:
     """``rolecall analyze --log``: JSON per frame, or a summary per referee command."""
     stdout = out if out is not None else sys.stdout
     try:
-        log = open_with_progress(path, source=source)
+        log = open_with_progress(path, source=source, tracker=tracker)
     except (LogFormatError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
@@ -110,6 +114,9 @@ def run_analyze(
                 "team": team,
                 "teams": log.team_names(),
                 "source": log.source,
+                "tracker": (
+                    {"uuid": log.tracker.uuid, "name": log.tracker.name} if log.tracker else None
+                ),
                 "field": log.field.name,
                 "rate": rate,
                 "from": start,
@@ -143,10 +150,11 @@ def run_cut(
     to: float | None,
     every: float,
     source: str,
+    tracker: str | None = None,
 ) -> int:
     """``rolecall cut``: write a moment or a stretch as a scenario file (a test with rules)."""
     try:
-        log = open_with_progress(path, source=source)
+        log = open_with_progress(path, source=source, tracker=tracker)
     except (LogFormatError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

@@ -38,8 +38,8 @@ def parse_time(text: str) -> float:
 
 
 def format_time(t: float) -> str:
-    """``m:ss.ss`` for a time in seconds."""
-    minutes, seconds = divmod(t, 60.0)
+    """``m:ss.ss`` for a time in seconds (rounded first: 59.9956 s is ``1:00.00``)."""
+    minutes, seconds = divmod(round(t, 2), 60.0)
     return f"{int(minutes)}:{seconds:05.2f}"
 
 

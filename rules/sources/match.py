@@ -38,6 +38,7 @@ from .records import (
     scan,
 )
 from .referee import COLORS, RefereeState
+from .trackers import choose_tracker
 from .vision import CameraMerger, TrackerView, VisionSnapshot
 from .worlds import build_world
 
@@ -128,18 +129,7 @@ class MatchLog:
         src = open_source(path)
         try:
             index = build_index(path, src, progress=progress)
-            chosen: TrackerSource | None = None
-            if tracker is not None:
-                matches = [s for s in index.trackers.values() if tracker in (s.uuid, s.name)]
-                if not matches:
-                    known = ", ".join(s.name or s.uuid for s in index.trackers.values())
-                    raise ValueError(
-                        f"no tracker {tracker!r} in {path}"
-                        + (f" (it has: {known})" if known else "")
-                    )
-                chosen = matches[0]
-            elif index.trackers:
-                chosen = max(index.trackers.values(), key=lambda s: s.seen)
+            chosen = choose_tracker(index.trackers, tracker, where=str(path))
             if source == "auto":
                 source = "tracker" if index.counts[MESSAGE_VISION_TRACKER_2020] else "vision"
             if source == "tracker" and not index.counts[MESSAGE_VISION_TRACKER_2020]:
