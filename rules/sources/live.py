@@ -349,7 +349,7 @@ class LiveFeed:
             self.stats.restarts += 1
             self._notice(f"{where}: {note}")
         if " refused" in note:
-            reason = "off its clock" if "clock" in note else "camera id out of range"
+            reason = "camera id out of range" if "ids go up to" in note else "time off its clock"
             self._problem(f"{where}: {note}", reason)
             return False
         if "skipped" in note:
