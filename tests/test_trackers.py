@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 from rolecall.app.cli import _serve_games, build_parser, main
+from rolecall.rules import parse_scenario
 from rolecall.rules.sources import LogWriter, MatchLog
 from rolecall.rules.sources import live as live_module
 from rolecall.rules.sources.live import LiveFeed
@@ -87,7 +88,9 @@ def test_analyze_and_cut_take_tracker_and_name_it(
     cut = tmp_path / "c.yaml"
     argv = ["cut", "--log", str(two_trackers), "--at", "2", "--no-expect", "-o", str(cut)]
     assert main([*argv, "--tracker", "uuid-tig"]) == 0
-    assert "-2.0" in cut.read_text(encoding="utf-8") or "2.0" in cut.read_text(encoding="utf-8")
+    world = parse_scenario(cut.read_text(encoding="utf-8"), filename=str(cut)).world
+    robot = world.us.robot(1)
+    assert robot is not None and robot.pos.x == pytest.approx(-2.0)  # TIGERs', not ER-Force's
 
 
 def serve_args(*argv: str) -> argparse.Namespace:
