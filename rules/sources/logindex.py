@@ -40,7 +40,6 @@ from .records import (
     BACK_NS,
     FILE_HEADER_SIZE,
     INDEX_TRAILER,
-    JUMP_NS,
     MAX_PAYLOAD,
     MESSAGE_BLANK,
     MESSAGE_INDEX_2021,
@@ -388,7 +387,7 @@ def _scan_fast(
     n_read = b.n_read
     cp_off, cp_ts, cp_sh = b.cp_off.append, b.cp_ts.append, b.cp_sh.append
     every = CHECKPOINT_EVERY
-    jump, back = JUMP_NS, BACK_NS
+    back = BACK_NS
     base, i = reader.pos, 0  # buf[0] is at file offset base
     buf = reader.read(_CHUNK)
     next_report = 0
@@ -418,7 +417,7 @@ def _scan_fast(
                     if ts <= 0:
                         reader.unread(buf[i:])
                         return offset, offset
-                elif eff - last >= jump or last - eff >= back:
+                elif eff - last >= back or last - eff >= back:
                     reader.unread(buf[i:])
                     return offset, offset
             end = i + RECORD_HEADER_SIZE + size
@@ -534,7 +533,7 @@ def _from_offsets(
                 return "lists records with receive times before 1970"
             run = np.maximum.accumulate(t if prev is None else np.maximum(t, prev))
             before = np.concatenate(([run[0] if prev is None else prev], run[:-1]))
-            if np.any(t - before >= JUMP_NS) or np.any(before - t >= BACK_NS):
+            if np.any(np.abs(t - before) >= BACK_NS):
                 return "lists records whose receive times jump (a gap or damage)"
         eff = builder.bulk(offs, ts, mtypes)
         wanted = (

@@ -43,7 +43,27 @@ def parse_wrapper(payload: bytes) -> SSL_WrapperPacket:
             raise PayloadError("vision detection frame with a non-finite t_capture")
     elif not (msg.HasField("geometry") and msg.geometry.field.HasField("field_length")):
         raise PayloadError("vision packet holds neither a detection frame nor field geometry")
+    if msg.HasField("geometry"):
+        size = msg.geometry.field
+        length, width = size.field_length, size.field_width
+        if not (4000 <= length <= 20000 and 3000 <= width <= 15000):
+            raise PayloadError(
+                f"field geometry of {length} x {width} mm refused (no SSL field is that size)"
+            )
+        for name in _FIELD_PARTS:
+            if size.HasField(name) and not 0 <= getattr(size, name) <= length:
+                raise PayloadError(f"field geometry with {name} {getattr(size, name)} mm refused")
     return msg
+
+
+_FIELD_PARTS = (
+    "goal_width",
+    "goal_depth",
+    "boundary_width",
+    "penalty_area_depth",
+    "penalty_area_width",
+    "center_circle_radius",
+)
 
 
 def parse_referee(payload: bytes) -> Referee:

@@ -50,16 +50,15 @@ MESSAGE_NAMES = {
 MAX_PAYLOAD = 64 << 20
 """A record announcing more than this is taken as a corrupt header (real ones are < 64 kB)."""
 
-JUMP_NS = 60 * 10**9
-"""A receive time this far after the newest one is out of line: a recording gap, or damage."""
 BACK_NS = 10**9
-"""A receive time this far before the newest one is out of line (smaller steps back are the
-recorder's interleaving and count as the newest time)."""
+"""A receive time this far before or after the newest one is out of line (smaller steps back
+are the recorder's interleaving and count as the newest time): it is kept only if the next
+record agrees with it (a recording gap), else dropped as damage."""
+JUMP_NS = 60 * 10**9
+"""A recording gap this long or longer is reported."""
 MAX_GAP_NS = 30 * 60 * 10**9
 """The longest recording gap kept as it is; a longer jump (or one back) is a clock step: the
 times after it are shifted to continue the log."""
-MAX_TIME_JUMP_NS = JUMP_NS
-"""The fast indexing walk hands over to the careful one at a jump this large."""
 _CONFIRM_WINDOW = 1 << 16
 """Bytes examined at once when re-synchronising (the search grows by this much at a time)."""
 _READ_TYPES = frozenset({1, 2, 3, 4, 5})
@@ -237,7 +236,7 @@ class Clock:
         if last is None:
             return ts > 0
         eff = ts + self.shift
-        return last - eff < BACK_NS and eff - last < JUMP_NS
+        return last - eff < BACK_NS and eff - last < BACK_NS
 
 
 class ByteReader:
@@ -305,8 +304,9 @@ def scan(
       records follow each other (searched in bulk, at a cost that grows with the bytes skipped);
     - a record cut short by the end of the file: dropped;
     - a receive time out of line with the log's (:class:`Clock`): if the next record agrees
-      with it, a recording gap (kept up to :data:`MAX_GAP_NS`, a clock step beyond, after which
-      times are shifted to continue the log); if not, a damaged record, dropped;
+      with it, a recording gap (kept up to :data:`MAX_GAP_NS`, reported from :data:`JUMP_NS`;
+      a clock step beyond, after which times are shifted to continue the log); if not, a
+      damaged record, dropped;
     - the index record (type 6) ends the walk.
 
     Args:
@@ -410,7 +410,7 @@ def _confirmed(nxt: bytes, ts: int, ck: Clock) -> bool:
     ts2, mtype2, size2 = RECORD.unpack(nxt)
     if mtype2 not in _READ_TYPES or not 0 <= size2 <= MAX_PAYLOAD:
         return False
-    return ts - ts2 < BACK_NS and ts2 - ts < JUMP_NS
+    return ts - ts2 < BACK_NS and ts2 - ts < BACK_NS
 
 
 def _step(pos: int, eff: int, ck: Clock, problems: Callable[[LogProblem], None]) -> int:
@@ -418,7 +418,8 @@ def _step(pos: int, eff: int, ck: Clock, problems: Callable[[LogProblem], None])
     assert ck.last is not None
     d = eff - ck.last
     if 0 < d <= MAX_GAP_NS:
-        problems(LogProblem(pos, f"recording gap: no record for {d / 1e9:.1f} s"))
+        if d >= JUMP_NS:
+            problems(LogProblem(pos, f"recording gap: no record for {d / 1e9:.1f} s"))
         ck.last = eff
         return eff
     ck.shift -= d
@@ -512,7 +513,7 @@ def _find_header(data: bytes, base: int, ck: Clock, end: int | None, eof: bool) 
     agree = (
         inside
         & (((mt[j] >= 0) & (mt[j] <= 6)) & (size[j] >= 0) & (size[j] <= MAX_PAYLOAD))
-        & (~timed[j] | ((ts[idx] - ts[j] < BACK_NS) & (ts[j] - ts[idx] < JUMP_NS)))
+        & (~timed[j] | ((ts[idx] - ts[j] < BACK_NS) & (ts[j] - ts[idx] < BACK_NS)))
     )
     at_end = nxt == len(data) if eof else np.zeros(len(idx), bool)
     if end is not None:

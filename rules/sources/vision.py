@@ -238,7 +238,7 @@ class CameraMerger:
     def _clock(self, cam: int, t: float, received: float) -> tuple[float, str | None] | str:
         """The capture time ``t`` on the reference camera's clock, or why the frame is refused.
 
-        Per camera: ``[last capture, its receive time, capture - receive (smoothed), a new
+        Per camera: ``[last capture, its receive time, capture - receive, a new
         clock's capture, its receive time, frames on it]``. A frame is out of line when its
         capture time moved more than :data:`CLOCK_JUMP` away from what the receive times moved
         since the camera's last frame (fast replays stay in line: each step is small).
@@ -269,8 +269,9 @@ class CameraMerger:
                 self.restarts += 1
                 note += "; tracking restarted"
         else:
-            c[0], c[1], c[5] = t, received, 0.0
-            c[2] += 0.05 * ((t - received) - c[2])  # follows drift, averages network jitter
+            # The newest frame's offset (not an average: a replay faster than real time keeps
+            # every camera's offset current, and the network's jitter is under SAME_CLOCK).
+            c[0], c[1], c[2], c[5] = t, received, t - received, 0.0
         ref = clocks.get(self._ref) if self._ref is not None else None
         if ref is None:  # the first camera, or the reference was forgotten: this one leads
             self._ref, ref = cam, c
