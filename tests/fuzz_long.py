@@ -6,6 +6,7 @@ Run from the repository root (not collected by pytest)::
     python tests/fuzz_long.py --examples 2000      # a shorter campaign
     python tests/fuzz_long.py --hostile            # each hostile file: load, frames, steps
     python tests/fuzz_long.py --calibrate          # time per step of the slowest kinds of work
+    python tests/fuzz_long.py --sources            # mutated game logs and live packets
 
 The campaign runs the checks of ``tests/test_fuzz.py`` (nothing but RuleError comes out of
 the loaders, the compiler and the evaluator) on many more inputs, with a fresh random seed
@@ -197,17 +198,58 @@ def calibrate() -> None:
 from rolecall.rules import RuleError  # noqa: E402
 
 
+def sources(n: int) -> None:
+    """The checks of ``tests/test_fuzz_sources.py`` on ``n`` logs and ``20 n`` live packets."""
+    import random
+    import tempfile
+
+    from test_fuzz_sources import live_campaign, log_campaign
+
+    seed = random.SystemRandom().randrange(2**32)
+    print(f"Game logs and live packets, seed {seed}")
+    times: list[float] = []
+    last = [time.perf_counter()]
+
+    def tick(_outcome: str) -> None:
+        now = time.perf_counter()
+        times.append(now - last[0])
+        last[0] = now
+
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="rolecall-fuzz-") as tmp:
+        outcomes = log_campaign(n, seed, Path(tmp), report=tick)
+    wall = time.perf_counter() - t0
+    print(
+        f"{'mutated logs (3 s, 2 cameras, tracker)':<40}{n:>7,} logs  "
+        + "  ".join(f"{v:,} {k}" for k, v in sorted(outcomes.items()))
+        + f"  median {statistics.median(times) * 1000:.0f} ms, slowest {max(times) * 1000:.0f} ms"
+        f"  ({wall:.0f} s)"
+    )
+    t0 = time.perf_counter()
+    refused, restarts = live_campaign(20 * n, seed)
+    wall = time.perf_counter() - t0
+    print(
+        f"{'mutated live packets (vision, tracker)':<40}{40 * n:>7,} packets  {refused:,} refused"
+        f"  {restarts} restarts  {wall / (40 * n) * 1e6:.0f} µs per packet  ({wall:.0f} s)"
+    )
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--examples", type=int, default=20_000, help="inputs per target")
     parser.add_argument("--hostile", action="store_true", help="time the hostile files")
     parser.add_argument("--calibrate", action="store_true", help="time per step of work")
+    parser.add_argument(
+        "--sources", action="store_true", help="mutated game logs and live packets (--examples)"
+    )
     args = parser.parse_args()
     if args.hostile:
         hostile()
     if args.calibrate:
         calibrate()
-    if not (args.hostile or args.calibrate):
+    if args.sources:
+        sources(args.examples)
+    if not (args.hostile or args.calibrate or args.sources):
         fuzz(args.examples)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1000
     print(f"peak memory of this process: {peak:.0f} MB")

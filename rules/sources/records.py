@@ -56,6 +56,9 @@ are the recorder's interleaving and count as the newest time): it is kept only i
 record agrees with it (a recording gap), else dropped as damage."""
 JUMP_NS = 60 * 10**9
 """A recording gap this long or longer is reported."""
+STEP_BACK_NS = 10 * 10**9
+"""Records that go back less than this (and agree with each other) count as the newest time;
+a longer step back is the recorder's clock being set: the times after it are shifted."""
 MAX_GAP_NS = 30 * 60 * 10**9
 """The longest recording gap kept as it is; a longer jump (or one back) is a clock step: the
 times after it are shifted to continue the log."""
@@ -422,6 +425,11 @@ def _step(pos: int, eff: int, ck: Clock, problems: Callable[[LogProblem], None])
             problems(LogProblem(pos, f"recording gap: no record for {d / 1e9:.1f} s"))
         ck.last = eff
         return eff
+    if -STEP_BACK_NS < d <= 0:
+        problems(
+            LogProblem(pos, f"receive times go back {-d / 1e9:.3g} s: counted as the newest time")
+        )
+        return ck.last
     ck.shift -= d
     where = "back" if d < 0 else "forward"
     problems(
