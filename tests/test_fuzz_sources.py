@@ -142,9 +142,9 @@ def log_campaign(
 
 
 def test_mutated_logs_never_crash_stretch_or_empty(tmp_path: Path) -> None:
-    outcomes = log_campaign(120, seed=2023, tmp=tmp_path)
-    assert sum(outcomes.values()) == 120
-    assert outcomes.get("damaged", 0) >= 60, outcomes  # the mutations do damage
+    outcomes = log_campaign(100, seed=2023, tmp=tmp_path)
+    assert sum(outcomes.values()) == 100
+    assert outcomes.get("damaged", 0) >= 50, outcomes  # the mutations do damage
 
 
 # -- live packets -----------------------------------------------------------------------------

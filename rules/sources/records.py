@@ -63,7 +63,7 @@ MAX_GAP_NS = 30 * 60 * 10**9
 """The longest recording gap kept as it is; a longer jump (or one back) is a clock step: the
 times after it are shifted to continue the log."""
 _CONFIRM_WINDOW = 1 << 16
-"""Bytes examined at once when re-synchronising (the search grows by this much at a time)."""
+"""Most bytes examined at once when re-synchronising (the first look is 2 kB, then it doubles)."""
 _READ_TYPES = frozenset({1, 2, 3, 4, 5})
 
 
@@ -481,11 +481,13 @@ def _resync(rd: ByteReader, head: bytes, pos: int, ck: Clock, end: int | None) -
     data = head[1:]
     base = pos + 1
     eof = False
+    window = 2048
     while True:
         if not eof:
-            more = rd.read(_CONFIRM_WINDOW)
-            eof = len(more) < _CONFIRM_WINDOW
+            more = rd.read(window)
+            eof = len(more) < window
             data += more
+            window = min(2 * window, _CONFIRM_WINDOW)
         found = _find_header(data, base, ck, end, eof)
         if found is not None:
             rd.unread(data[found - base :])
