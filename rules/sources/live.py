@@ -32,7 +32,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from ..world import DIVISION_A, FieldGeometry, World
-from .messages import PayloadError, parse_referee, parse_tracker, parse_wrapper
+from .messages import PayloadError, parse_referee, parse_tracker, parse_wrapper, tracker_names
 from .referee import COLORS, RefereeState, referee_state
 from .vision import CameraMerger, TrackerView, VisionSnapshot
 from .worlds import build_world, field_from_geometry
@@ -434,7 +434,7 @@ class LiveFeed:
                 trk = parse_tracker(data)
                 if not isinstance(self._merger, TrackerView):
                     return None
-                if not self._take_tracker(trk.uuid, trk.source_name, now):
+                if not self._take_tracker(*tracker_names(trk), now):
                     self.stats.other_trackers += 1
                     return None
                 self.stats.tracker += 1

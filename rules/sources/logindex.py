@@ -35,6 +35,7 @@ from .messages import (
     parse_referee,
     parse_tracker,
     parse_wrapper,
+    tracker_names,
 )
 from .records import (
     BACK_NS,
@@ -66,6 +67,9 @@ CHECKPOINT_EVERY = 128
 
 MAX_PROBLEMS = 200
 """Problems kept in full; past this they are only counted."""
+
+MAX_TRACKERS = 64
+"""Tracker sources kept at most (a log of forged uuids costs no more)."""
 
 WALK_CAREFULLY = 64
 """Records the careful walk reads past an irregular one before the fast walk takes over again."""
@@ -237,13 +241,15 @@ class _Builder:
             if src is not None:
                 src.seen += 1
                 return
-        trk = parse_tracker(payload)
-        src = self.ix.trackers.get(trk.uuid)
+        uuid, name = tracker_names(parse_tracker(payload))
+        src = self.ix.trackers.get(uuid)
         if src is None:
-            src = self.ix.trackers[trk.uuid] = TrackerSource(trk.uuid, trk.source_name)
+            if len(self.ix.trackers) >= MAX_TRACKERS:
+                return  # forged uuids: counted no further
+            src = self.ix.trackers[uuid] = TrackerSource(uuid, name)
         src.seen += 1
         head = payload[2 : 2 + payload[1]] if len(payload) > 2 else b""
-        if payload[:1] == b"\x0a" and payload[1] < 0x80 and head == trk.uuid.encode():
+        if payload[:1] == b"\x0a" and payload[1] < 0x80 and head == uuid.encode():
             self._uuids[head] = src
 
     def _referee(self, ts: int, msg: Referee) -> None:

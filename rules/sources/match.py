@@ -24,7 +24,13 @@ import numpy as np
 from ..world import DIVISION_A, FieldGeometry, World
 from .gzseek import GzipReader
 from .logindex import LogIndex, Progress, TrackerSource, build_index
-from .messages import PayloadError, classify_unknown, parse_tracker, parse_wrapper
+from .messages import (
+    PayloadError,
+    classify_unknown,
+    parse_tracker,
+    parse_wrapper,
+    tracker_names,
+)
 from .records import (
     MESSAGE_NAMES,
     MESSAGE_UNKNOWN,
@@ -343,7 +349,7 @@ class MatchLog:
                 if mtype != MESSAGE_VISION_TRACKER_2020:
                     return
                 trk = parse_tracker(payload)
-                if uuid is None or trk.uuid == uuid:
+                if uuid is None or tracker_names(trk)[0] == uuid:
                     note = merger.add(trk.tracked_frame, received)
                     if note is not None:
                         self._report(LogProblem(offset, note))

@@ -104,6 +104,16 @@ def parse_tracker(payload: bytes) -> TrackerWrapperPacket:
     return msg
 
 
+def tracker_names(msg: TrackerWrapperPacket) -> tuple[str, str]:
+    """``(uuid, source_name)`` as text (a proto2 string that is not UTF-8 comes back as bytes)."""
+    uuid, name = msg.uuid, msg.source_name
+    if isinstance(uuid, bytes):
+        uuid = uuid.decode("utf-8", "replace")
+    if isinstance(name, bytes):
+        name = name.decode("utf-8", "replace")
+    return uuid, name
+
+
 def classify_unknown(payload: bytes) -> int | None:
     """The record type an "unknown" (type 1) payload really is, or None.
 
