@@ -50,6 +50,9 @@ from .worlds import build_world
 
 SOURCES = ("auto", "vision", "tracker")
 WARMUP = 0.5
+MAX_SEEN_PROBLEMS = 10_000
+"""Problems remembered (so a stretch read again does not report them twice); past this, a
+damaged log read again may count a problem twice, but memory does not grow."""
 """Seconds of data read before a requested time, so every camera has reported."""
 
 
@@ -232,7 +235,8 @@ class MatchLog:
     def _report(self, problem: LogProblem) -> None:
         key = (problem.offset, problem.message)
         if key not in self._seen_problems:
-            self._seen_problems.add(key)
+            if len(self._seen_problems) < MAX_SEEN_PROBLEMS:  # memory stays bounded
+                self._seen_problems.add(key)
             self._ix.report(problem)
 
     def frames(
