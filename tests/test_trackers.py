@@ -163,3 +163,22 @@ def test_a_live_tracker_asked_by_name_is_the_only_one_shown() -> None:
             if frame is not None:
                 xs.add(frame.snapshot.yellow[1].x)
     assert xs == {-2.0} and feed.tracker_source == ("uuid-tig", "TIGERs")
+
+
+def test_a_hostile_tracker_name_is_shown_as_plain_text() -> None:
+    from rolecall.app.games.live_panel import live_status
+    from rolecall.app.games.live_source import LivePlayer
+    from rolecall.rules import DIVISION_A, World
+
+    class Board:
+        world = World(field=DIVISION_A)
+
+    feed = live_feed(tracker_name="x")
+    evil = "<img src=x onerror=alert(1)>**[link](http://evil)**"
+    feed.tracker_name = evil
+    for k in range(3):
+        feed.feed("tracker", tracked(10 + k / 60, "u-1", evil, 1.0))
+    status = live_status(LivePlayer(Board(), feed))  # type: ignore[arg-type]
+    assert feed.tracker_source == ("u-1", evil)
+    assert "<img" not in status and "](http" not in status and "**[" not in status
+    assert "img src?x onerror?alert?1??" in status

@@ -10,6 +10,7 @@ from typing import Any
 
 import viser
 
+from ...rules.sources.trackers import safe_text
 from ..panel.widgets import Follower, TabActions
 from .live_source import LiveOptions, LivePlayer
 from .match_panel import PANEL_ORDER
@@ -37,7 +38,7 @@ def live_status(player: LivePlayer, options: LiveOptions | None = None) -> str:
         uuid, name = source
         n = st.other_trackers
         other = f" · {n} packets of other trackers ignored" if n else ""
-        lines.append(f"Tracker **{name or uuid}** (`{uuid}`){other}")
+        lines.append(f"Tracker **{safe_text(name or uuid)}** ({safe_text(uuid)}){other}")
     if st.restarts:
         lines.append(f"Tracking restarted {st.restarts}× (the vision clock changed)")
     if age is None:

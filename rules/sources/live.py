@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 from ..world import DIVISION_A, FieldGeometry, World
 from .messages import PayloadError, parse_referee, parse_tracker, parse_wrapper, tracker_names
 from .referee import COLORS, RefereeState, referee_state
+from .trackers import safe_text
 from .vision import CameraMerger, TrackerView, VisionSnapshot
 from .worlds import build_world, field_from_geometry
 
@@ -379,7 +380,9 @@ class LiveFeed:
                 return False
             if self._chosen != uuid:
                 self._chosen = uuid
-                self._notice(f"tracker {name or uuid} ({uuid}) shown, as asked")
+                self._notice(
+                    f"tracker {safe_text(name or uuid)} ({safe_text(uuid)}) shown, as asked"
+                )
             return True
         if self._chosen is None:
             self._chosen, self._choose_until = uuid, now + CHOOSE_SECONDS
@@ -392,13 +395,13 @@ class LiveFeed:
             and uuid != self._chosen
             and now - self._sources[self._chosen][2] > SILENT_SECONDS
         ):
-            self._switch(uuid, f"{self._sources[self._chosen][0]} went silent")
+            self._switch(uuid, f"{safe_text(self._sources[self._chosen][0])} went silent")
         return uuid == self._chosen
 
     def _switch(self, uuid: str, why: str) -> None:
         if uuid != self._chosen or len(self._sources) > 1:
-            name = self._sources[uuid][0] or uuid
-            self._notice(f"tracker {name} ({uuid}) shown: {why}")
+            name = safe_text(self._sources[uuid][0] or uuid)
+            self._notice(f"tracker {name} ({safe_text(uuid)}) shown: {why}")
         if uuid != self._chosen and isinstance(self._merger, TrackerView):
             self._merger.reset()
         self._chosen = uuid

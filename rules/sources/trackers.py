@@ -8,6 +8,7 @@ one that sent most packets (over the whole log; over the first second of a live 
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 
 from .logindex import TrackerSource
@@ -40,17 +41,24 @@ def choose_tracker(
     return max(sources.values(), key=lambda s: (s.seen, s.uuid))
 
 
+def safe_text(text: str, limit: int = 64) -> str:
+    """A name from the network or a file, fit to show (panels render markdown): letters, digits,
+    spaces and ``.:-_`` kept, anything else ``?``, at most ``limit`` characters."""
+    clean = re.sub(r"[^\w .:-]", "?", text)
+    return clean if len(clean) <= limit else clean[: limit - 1] + "…"
+
+
 def describe(source: TrackerSource) -> str:
     """``name (uuid, N packets)``, for messages and panels."""
-    name = source.name or "unnamed"
-    return f"{name} ({source.uuid}, {source.seen} packets)"
+    name = safe_text(source.name) or "unnamed"
+    return f"{name} ({safe_text(source.uuid)}, {source.seen} packets)"
 
 
 def tracker_line(chosen: TrackerSource | None, sources: Mapping[str, TrackerSource]) -> str:
     """What a reader tells the user about the tracker it reads (empty without one)."""
     if chosen is None:
         return ""
-    text = chosen.name or chosen.uuid
+    text = safe_text(chosen.name or chosen.uuid)
     others = [s for s in sources.values() if s.uuid != chosen.uuid]
     if others:
         names = ", ".join(describe(s) for s in others)
@@ -58,4 +66,4 @@ def tracker_line(chosen: TrackerSource | None, sources: Mapping[str, TrackerSour
     return text
 
 
-__all__ = ["TRACKER_OPTION_HELP", "choose_tracker", "describe", "tracker_line"]
+__all__ = ["TRACKER_OPTION_HELP", "choose_tracker", "describe", "safe_text", "tracker_line"]
