@@ -727,7 +727,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--rate", type=float, default=10.0, metavar="HZ", help="with --log: frames per second"
     )
-    _add_tracker_option(p)
     _add_log_options(p)
     p.add_argument("--worlds", type=int, default=None, metavar="N", help="N random legal worlds")
     p.add_argument("--seed", type=int, default=0, help="with --worlds: sampling seed (default 0)")
