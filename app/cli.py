@@ -237,7 +237,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
             for e in frame.errors:
                 print(f"  error: {e}")
             for v in frame.violations:
-                print(f"  illegal (before legalisation): {v.message}")
+                print(f"  illegal (before legalisation): {v.text}")
     if failing:
         print(
             f"error: rule errors in {failing} of {len(records)} frame"
@@ -357,8 +357,10 @@ def cmd_audit(args: argparse.Namespace) -> int:
     from ..rules.testing.audit import (
         DEFAULT_OUTPUT,
         audit,
+        clean_audit_note,
         format_report,
         print_progress,
+        rules_reference,
         worst_scenario,
     )
 
@@ -374,16 +376,18 @@ def cmd_audit(args: argparse.Namespace) -> int:
         progress=None if args.quiet else print_progress,
     )
     print(format_report(report, name=args.rules or "the shipped playbook"))
-    text = worst_scenario(report, rules=args.rules)
-    if text is not None and args.out != "-":
-        out = Path(args.out or DEFAULT_OUTPUT)
+    out = Path(args.out or DEFAULT_OUTPUT)
+    key = rules_reference(args.rules, out) if args.rules else None
+    text = worst_scenario(report, rules=args.rules, rules_key=key)
+    if text is None:
+        print(clean_audit_note(None if args.out == "-" else out))
+    elif args.out != "-":
         try:
             atomic_write(out, text)
         except OSError as exc:
             print(f"error: cannot write {out}: {exc.strerror}", file=sys.stderr)
             return 1
-        rules = f" --rules {args.rules}" if args.rules else ""
-        print(f"worst example written to {out} (rolecall check{rules} {out})")
+        print(f"worst example written to {out} (rolecall check {out} fails until it is legal)")
     return 0 if report.violations == 0 and not report.errors else 1
 
 

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from .errors import EvalError, Location, RuleError
+from .errors import EvalError, Location, PointSource, RuleError
 from .expr.budget import Budget, WorkLimitError, sort_steps
 from .expr.library import show
 from .expr.scopes import bind_it
@@ -21,6 +21,9 @@ from .ranking import hysteresis_order
 from .sslrules.inplay import PlayState
 from .statics import StaticValue, need, static_values
 from .world import World
+
+_Raw = tuple[str, str, Vec, PointSource | None]
+"""One task found in a frame: key, role, point, where its point comes from."""
 
 
 @dataclass(frozen=True, init=False)
@@ -32,14 +35,19 @@ class TaskInfo:
         role: Role name.
         point: Target point (in the analysed team's frame inside the analyzer).
         priority: 0 is the most important; tasks drop from the end.
+        source: Where in the playbook its point comes from (shared by every task of its line;
+            None for a task made outside a playbook).
     """
 
     key: str
     role: str
     point: Vec
     priority: int
+    source: PointSource | None = field(default=None, compare=False)
 
-    def __init__(self, key: str, role: str, point: Vec, priority: int) -> None:
+    def __init__(
+        self, key: str, role: str, point: Vec, priority: int, source: PointSource | None = None
+    ) -> None:
         # Frozen: each field is set once, here, through __dict__ (what the generated
         # __init__ does with object.__setattr__, at a third of the cost: frames make many).
         d = self.__dict__
@@ -47,6 +55,7 @@ class TaskInfo:
         d["role"] = role
         d["point"] = point
         d["priority"] = priority
+        d["source"] = source
 
 
 @dataclass
@@ -316,14 +325,14 @@ def _key_text(value: Any, spec: TaskSpec) -> str:
 
 def _expand(
     spec: TaskSpec, scope: Scope, where: str, errors: list[RuleError], room: int = MAX_TASKS
-) -> list[tuple[str, str, Vec]]:
-    """The (key, role, point) tasks one task line gives; errors are collected, not raised.
+) -> list[_Raw]:
+    """The (key, role, point, source) tasks one task line gives; errors are collected, not raised.
 
     Raises:
         WorkLimitError: The frame's budget ran out (the frame stops).
         EvalError: The line would make more than ``room`` tasks (the frame stops).
     """
-    out: list[tuple[str, str, Vec]] = []
+    out: list[_Raw] = []
     budget = scope.budget
     budget.owner, budget.where = (where, spec.loc), spec.loc
     try:
@@ -337,7 +346,7 @@ def _expand(
                 raise
             except Exception as e:
                 raise at.located(e) from None
-            out.append((spec.name, spec.role, _point(point, spec)))
+            out.append((spec.name, spec.role, _point(point, spec), spec.source))
             return out
         items = spec.for_each(scope)
         if not isinstance(items, list):
@@ -368,7 +377,7 @@ def _expand(
                 raise
             except Exception as e:
                 raise at.located(e) from None
-            out.append((f"{spec.name}:{ident}", spec.role, _point(point, spec)))
+            out.append((f"{spec.name}:{ident}", spec.role, _point(point, spec), spec.source))
             if len(out) > room:
                 raise _TooManyTasks(
                     f"{where} made more than {MAX_TASKS:,} tasks this frame; a team has at most "
@@ -398,8 +407,8 @@ class _Frame:
         self.scope = Scope(world, playbook.definition_index, state, play=play, statics=statics)
         self.errors: list[RuleError] = []
         self.situation: Situation | None = None
-        self.raw: list[tuple[str, str, Vec]] = []
-        self.keeper: tuple[str, str, Vec] | None = None
+        self.raw: list[_Raw] = []
+        self.keeper: _Raw | None = None
 
     def run(self) -> None:
         """Decisions, then the situation, then its tasks and the keeper's.
@@ -507,14 +516,14 @@ def analyze(
 
     seen: dict[str, int] = {}
     tasks: list[TaskInfo] = []
-    for key, role, point in frame.raw:
+    for key, role, point, source in frame.raw:
         n = seen.get(key, 0) + 1
         seen[key] = n
-        tasks.append(TaskInfo(key if n == 1 else f"{key}#{n}", role, point, len(tasks)))
+        tasks.append(TaskInfo(key if n == 1 else f"{key}#{n}", role, point, len(tasks), source))
     keeper_task = None
     if frame.keeper is not None:
-        key, role, point = frame.keeper
-        keeper_task = TaskInfo(key, role, point, -1)
+        key, role, point, source = frame.keeper
+        keeper_task = TaskInfo(key, role, point, -1, source)
     n_players = len(world.us.field_players)
     return Analysis(
         situation=None if frame.situation is None else frame.situation.name,

@@ -92,3 +92,41 @@ def hint(name: str, known: Collection[str], label: str = "known") -> str:
     if candidates and len(candidates) <= 12:
         return f" ({label}: {', '.join(candidates)})"
     return ""
+
+
+@dataclass(frozen=True)
+class PointSource:
+    """Where in the playbook a task's point comes from: its ``at:`` and the definitions it uses.
+
+    Built once per task line when the playbook loads; every task and violation of a frame
+    carries a reference to it (no text is built per frame).
+
+    Attributes:
+        at: Where the task's ``at:`` expression is.
+        definitions: The definitions ``at:`` reads, in file order: (name, where it is defined).
+    """
+
+    at: Location
+    definitions: tuple[tuple[str, Location], ...] = ()
+
+    def __str__(self) -> str:
+        """``playbook.yaml:275:9`` and, when the point comes from definitions, where they are:
+        ``playbook.yaml:275:9, from definition 'spot' (line 120)``."""
+        if not self.definitions:
+            return str(self.at)
+        defs = ", ".join(f"{n!r} (line {loc.line})" for n, loc in self.definitions)
+        word = "definition" if len(self.definitions) == 1 else "definitions"
+        return f"{self.at}, from {word} {defs}"
+
+    def describe(self) -> dict[str, object]:
+        """JSON-ready data: ``{"file", "line", "column", "definitions": [{"name", "file",
+        "line", "column"}]}``."""
+        return {
+            "file": self.at.file,
+            "line": self.at.line,
+            "column": self.at.column,
+            "definitions": [
+                {"name": n, "file": loc.file, "line": loc.line, "column": loc.column}
+                for n, loc in self.definitions
+            ],
+        }

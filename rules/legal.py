@@ -125,10 +125,12 @@ class Legalizer:
         self.moves: dict[str, Move] = {}
         self.keeper_key: str | None = None
         self.clean = False
+        self.analysis: Analysis | None = None  # the tasks, for where their points come from
 
     def tasks(self, a: Analysis) -> Analysis:
         """``a`` with every kept task's point (and the keeper's) moved to a legal point."""
         keeper_task = a.keeper_task
+        self.analysis = a
         keys: list[str] = []
         points: list[Vec] = []
         cats: list[str] = []
@@ -246,6 +248,8 @@ class Legalizer:
             Target(m.coach, rid, idle_role, us.keeper_id == rid) for rid, m in holding.items()
         ]
         violations = check(world, before, self.play, zone_list=self.zones)
+        if violations:
+            violations = self._located(violations)
         moved = any(m.moved for m in self.moves.values()) or any(m.moved for m in holding.values())
         unresolved: list[Violation] = []
         if violations or moved:
@@ -256,14 +260,26 @@ class Legalizer:
                 Target(m.point, rid, idle_role, us.keeper_id == rid) for rid, m in holding.items()
             ]
             unresolved = check(world, after, self.play, zone_list=self.zones)
+            if unresolved:
+                unresolved = self._located(unresolved)
         out = LegalFrame(
             dict(self.moves), holding, violations, unresolved, tuple(self.zones), targets
         )
         return _mirrored(out) if mirror else out
 
+    def _located(self, violations: list[Violation]) -> list[Violation]:
+        """``violations``, each with where in the playbook its task's point comes from."""
+        a = self.analysis
+        if a is None:
+            return violations
+        sources = {t.key: t.source for t in a.tasks}
+        if a.keeper_task is not None:
+            sources[a.keeper_task.key] = a.keeper_task.source
+        return [replace(v, at=sources[v.key]) if v.key in sources else v for v in violations]
+
 
 def _at(t: TaskInfo, point: Vec) -> TaskInfo:
-    return t if t.point == point else TaskInfo(t.key, t.role, point, t.priority)
+    return t if t.point == point else TaskInfo(t.key, t.role, point, t.priority, t.source)
 
 
 def _mirror_violation(v: Violation) -> Violation:

@@ -358,8 +358,8 @@ def _xy(points: list[Vec]) -> np.ndarray:
 
 def _at(t: TaskInfo, point: Vec) -> TaskInfo:
     """``t`` sent to ``point`` (``t`` itself when it is already there)."""
-    return t if t.point == point else TaskInfo(t.key, t.role, point, t.priority)
+    return t if t.point == point else TaskInfo(t.key, t.role, point, t.priority, t.source)
 
 
 def _restore(t: TaskInfo, mirror: bool) -> TaskInfo:
-    return TaskInfo(t.key, t.role, t.point.mirrored(), t.priority) if mirror else t
+    return TaskInfo(t.key, t.role, t.point.mirrored(), t.priority, t.source) if mirror else t

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from ..assign import TIEBREAKS
-from .errors import Location, RuleError
+from .errors import Location, PointSource, RuleError
 from .expr import Expr, compile_expr
 from .expr.budget import ITEM_STEPS, Budget
 from .expr.vocabulary import REFEREE, Vocabulary
@@ -74,6 +74,8 @@ class TaskSpec:
         for_each: Optional list expression; one task per item, ``it`` bound to the item.
         key: Per-item key expression (default: the item's ``id``, else its index).
         loc: Where the task starts in the file.
+        source: Where its point comes from (``at:`` and the definitions it reads), which every
+            task of a frame and every violation of its point refers to.
     """
 
     name: str
@@ -83,6 +85,7 @@ class TaskSpec:
     for_each: Expr | None = None
     key: Expr | None = None
     loc: Location | None = None
+    source: PointSource | None = field(default=None, compare=False)
 
     @cached_property
     def item_steps(self) -> int:
@@ -282,6 +285,7 @@ class _Reader:
         self.fold_budget = Budget()  # constant folding, file-wide: loading is bounded too
         # Names whose strings are known: comparing them with an unknown word is an error.
         self.vocabularies: dict[str, Vocabulary] = {"referee": REFEREE, "rules_for": REFEREE}
+        self.definition_locs: dict[str, Location] = {}  # name -> where it is defined
 
     def expr(
         self, node: YNode | None, what: str, where: Location, *, it: bool = False, kind: str = ""
@@ -397,7 +401,16 @@ class _Reader:
             else None,
             key=self.expr(tm.get("key"), f"{where}: key", tm.loc, it=True) if "key" in tm else None,
             loc=tm.loc,
+            source=self.point_source(at),
         )
+
+    def point_source(self, at: Expr) -> PointSource:
+        """Where a task's point comes from: its ``at:`` and the definitions it reads."""
+        defs = sorted(
+            ((n, self.definition_locs[n]) for n in at.names if n in self.definition_locs),
+            key=lambda d: (d[1].line, d[1].column),
+        )
+        return PointSource(at.location, tuple(defs))
 
     def keeper(self, top: YMap) -> TaskSpec | None:
         """The keeper's own task, if the file has one."""
@@ -580,6 +593,7 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
             if d.kind == "value" and d.expr is not None and d.expr.vocab is not None:
                 reader.vocabularies[dname] = d.expr.vocab  # an alias: phase: referee
             definitions.append(d)
+            reader.definition_locs[dname] = d.loc
     _check_cycles(definitions)
 
     keeper_task = reader.keeper(top)

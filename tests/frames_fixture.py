@@ -47,6 +47,11 @@ FIXTURE = ROOT / "tests" / "data" / "pinned_frames.json.gz"
 OLD_PLAYBOOK = ROOT / "tests" / "data" / "old_playbook.yaml"
 
 
+NOT_RECORDED = frozenset({"source", "at"})
+"""Fields added after the recording (where a point comes from in the playbook): the pinned
+comparison leaves them out and ``test_frames_pinned`` checks them against the playbooks."""
+
+
 def canon(obj: Any) -> Any:
     """Plain JSON data for anything a frame holds (floats kept exact: ``repr`` round-trips)."""
     if obj is None or isinstance(obj, (bool, int, str)):
@@ -64,7 +69,11 @@ def canon(obj: Any) -> Any:
     if isinstance(obj, RuleError):
         return {"error": type(obj).__name__, "text": str(obj)}
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return {f.name: canon(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+        return {
+            f.name: canon(getattr(obj, f.name))
+            for f in dataclasses.fields(obj)
+            if f.name not in NOT_RECORDED
+        }
     if isinstance(obj, dict):
         return [[canon(k), canon(v)] for k, v in obj.items()]  # order kept, keys any type
     if isinstance(obj, (list, tuple)):

@@ -130,9 +130,7 @@ def test_audit_writes_to_the_current_folder_by_default(tmp_path: Path) -> None:
     assert r.returncode == 1
     assert (tmp_path / "audit-worst.yaml").exists()
     assert "audit:" in r.stderr  # progress on stderr
-    assert (
-        "worst example written to audit-worst.yaml (rolecall check --rules rules.yaml" in r.stdout
-    )
+    assert "worst example written to audit-worst.yaml (rolecall check audit-worst.yaml" in r.stdout
 
 
 def test_the_worst_normal_start_after_a_kick_off_is_written_as_a_sequence() -> None:

@@ -7,8 +7,10 @@ in the *Analysis* read-out under each team's tasks.
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 from ...rules import FrameResult
+from ...rules.errors import PointSource
 from ...rules.sslrules.rulebook import RULES, spoken
 from ..scene.rulebook_style import VIOLATION_HEX, drawn_zones
 
@@ -60,13 +62,14 @@ def rulebook_markdown(result: FrameResult) -> str:
     out = [head]
     if result.violations:
         rows = [
-            f'| <span style="color:{VIOLATION_HEX}">●</span> rule | robot | task | short by |',
-            "|---|---|---|---|",
+            f'| <span style="color:{VIOLATION_HEX}">●</span> rule | robot | task | short by '
+            "| fix at |",
+            "|---|---|---|---|---|",
         ]
         for v in result.violations[:MAX_ROWS]:
             rows.append(
                 f"| **{rule_title(v.rule, result.team)}** | {_robot(v.robot)} | `{v.key or '–'}` | "
-                f"{v.distance:.2f} m |"
+                f"{v.distance:.2f} m | {at_text(v.at)} |"
             )
         n = len(result.violations)
         out.append(
@@ -99,4 +102,15 @@ def rulebook_markdown(result: FrameResult) -> str:
     return "\n\n".join(out)
 
 
-__all__ = ["rule_title", "rulebook_markdown"]
+def at_text(at: PointSource | None) -> str:
+    """Where a task's point comes from, file name only: ``rules.yaml:14:13`` and its
+    definitions' lines (``near_ball`` line 8); ``–`` for a robot without a task."""
+    if at is None:
+        return "–"
+    text = f"`{Path(at.at.file).name}:{at.at.line}:{at.at.column}`"
+    if at.definitions:
+        text += " from " + ", ".join(f"`{n}` line {loc.line}" for n, loc in at.definitions)
+    return text
+
+
+__all__ = ["at_text", "rule_title", "rulebook_markdown"]

@@ -86,7 +86,7 @@ def _as_them(r: FrameResult) -> FrameResult:
     """A result computed on their side's world, in our frame of reference."""
 
     def task(t: TaskInfo) -> TaskInfo:
-        return TaskInfo(t.key, t.role, t.point.mirrored(), t.priority)
+        return TaskInfo(t.key, t.role, t.point.mirrored(), t.priority, t.source)
 
     return replace(
         r,

@@ -40,10 +40,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
 
+from ..errors import PointSource
 from ..geometry import Vec
 from ..shapes import (
     Both,
@@ -298,6 +299,8 @@ class Violation:
         message: One line for a coach, e.g. ``marker:3 (robot 4) is 0.07 m from the ball;
             stop needs 0.5 m``.
         other: For ``robot_overlap``, the key of the target it overlaps.
+        at: Where in the playbook the task's point comes from (None for a robot without a
+            task, or a target made outside a playbook).
     """
 
     rule: str
@@ -307,6 +310,7 @@ class Violation:
     distance: float
     message: str
     other: str | None = None
+    at: PointSource | None = field(default=None, compare=False)
 
     def __init__(
         self,
@@ -317,10 +321,12 @@ class Violation:
         distance: float,
         message: str,
         other: str | None = None,
+        at: PointSource | None = None,
     ) -> None:
         # Frozen: each field is set once, here, through __dict__ (what the generated
         # __init__ does with object.__setattr__, at a third of the cost: frames make many).
         d = self.__dict__
+        d["at"] = at
         d["rule"] = rule
         d["robot"] = robot
         d["key"] = key
@@ -328,6 +334,12 @@ class Violation:
         d["distance"] = distance
         d["message"] = message
         d["other"] = other
+
+    @property
+    def text(self) -> str:
+        """The message and, for a task's point, where to fix it in the playbook:
+        ``marker:3 (robot 4) is 0.07 m from the ball; stop needs 0.5 m (at: rules.yaml:31:13)``."""
+        return self.message if self.at is None else f"{self.message} (at: {self.at})"
 
     def describe(self) -> dict[str, Any]:
         """JSON-ready data."""
@@ -338,6 +350,7 @@ class Violation:
             "point": [round(self.point.x, 4), round(self.point.y, 4)],
             "distance": round(self.distance, 4),
             "message": self.message,
+            "at": None if self.at is None else self.at.describe(),
         }
 
 
@@ -580,7 +593,8 @@ def _message(zone: Zone, t: Target, depth: float, play: PlayState) -> str:
         edge = max(PLACEMENT_CLEARANCE - depth, 0.0)
     cmd = spoken(play.rules_for or play.command)
     what = _WHAT[zone.rule].format(edge=edge, cmd=cmd)
-    return f"{_who(t)} {what} ({depth:.2f} m too far in) [{zone.rule}]"
+    way = "out" if zone.rule == "field_margin" else "in"  # its forbidden region is outside
+    return f"{_who(t)} {what} ({depth:.2f} m too far {way}) [{zone.rule}]"
 
 
 def check(

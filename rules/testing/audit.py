@@ -11,9 +11,11 @@ playbook is fixed.
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 from ..planner import FrameResult, Planner
 from ..playbook import Playbook
@@ -24,6 +26,9 @@ from .sampling import DIVISIONS, Sample, cases, sample_frames
 
 DEFAULT_OUTPUT = "audit-worst.yaml"
 """Where ``rolecall audit`` writes the worst example, in the current folder, by default."""
+
+PLACES_SHOWN = 4
+"""Playbook places listed per rule in the report (the rest are counted)."""
 
 
 @dataclass
@@ -49,6 +54,8 @@ class AuditReport:
         seed: The seed used.
         per_command: Worlds per case and division.
         divisions: The divisions sampled.
+        places: Rule -> where in the playbook the broken points come from (a task's ``at:``,
+            see :class:`rules.errors.PointSource`) -> violations.
     """
 
     worlds: int = 0
@@ -60,6 +67,7 @@ class AuditReport:
     seed: int = 0
     per_command: int = 0
     divisions: tuple[str, ...] = ()
+    places: dict[str, dict[str, int]] = field(default_factory=dict)
 
     @property
     def violations(self) -> int:
@@ -128,6 +136,9 @@ def audit(
             cell = report.cells.setdefault((v.rule, s.case), Cell())
             cell.violations += 1
             cell.deepest = max(cell.deepest, v.distance)
+            if v.at is not None:
+                where = report.places.setdefault(v.rule, {})
+                where[str(v.at)] = where.get(str(v.at), 0) + 1
             if v.rule not in seen:
                 cell.worlds += 1
                 seen.add(v.rule)
@@ -166,6 +177,11 @@ def format_report(report: AuditReport, *, name: str = "the playbook") -> str:
         lines += ["", "per rule:"]
         for rule, (v, w) in report.per_rule().items():
             lines.append(f"  {rule:<20}{v:>6} violations in {w:>5} worlds")
+            places = sorted(report.places.get(rule, {}).items(), key=lambda kv: -kv[1])
+            for at, n in places[:PLACES_SHOWN]:
+                lines.append(f"    at: {at}: {n:,} violation{'' if n == 1 else 's'}")
+            if len(places) > PLACES_SHOWN:
+                lines.append(f"    ... and {len(places) - PLACES_SHOWN} more places")
     share = report.illegal_worlds / report.worlds if report.worlds else 0.0
     lines.append(
         f"total: {report.violations:,} violations in {report.illegal_worlds:,} of "
@@ -178,23 +194,34 @@ def format_report(report: AuditReport, *, name: str = "the playbook") -> str:
     return "\n".join(lines)
 
 
-def worst_scenario(report: AuditReport, *, rules: str | None = None) -> str | None:
+def rules_reference(rules: str | os.PathLike[str], out: str | os.PathLike[str]) -> str:
+    """How a scenario written to ``out`` names the rules file ``rules`` (its ``rules:``):
+    relative to the scenario's folder, as ``rules:`` is read."""
+    return os.path.relpath(Path(rules).resolve(), Path(out).resolve().parent)
+
+
+def worst_scenario(
+    report: AuditReport, *, rules: str | None = None, rules_key: str | None = None
+) -> str | None:
     """The worst world as scenario text (``expect: {legal: true}``), or None if all legal.
 
     Args:
         report: The audit's report.
         rules: The rules file the audit ran, named in the file's comment.
+        rules_key: The file's ``rules:`` (see :func:`rules_reference`), so that a plain
+            ``rolecall check`` runs the audited rules; None: none (the shipped playbook).
     """
     if report.worst is None:
         return None
     sample, frame = report.worst
+    n = len(frame.violations)
     head = [
         f"# rolecall audit: the worst of {report.worlds:,} random legal worlds (seed "
         f"{report.seed}), {sample.case} in {sample.division}.",
-        f"# Rules: {rules or 'the shipped playbook'}. Its points broke {len(frame.violations)} "
-        "rules here (before legalisation):",
+        f"# Rules: {rules or 'the shipped playbook'}. Its points broke {n} "
+        f"rule{'' if n == 1 else 's'} here (before legalisation):",
     ]
-    head += [f"#   {v.message}" for v in frame.violations[:20]]
+    head += [f"#   {v.text}" for v in frame.violations[:20]]
     if len(frame.violations) > 20:
         head.append(f"#   ... and {len(frame.violations) - 20} more")
     head.append("# rolecall check passes this file once every point is legal.")
@@ -206,18 +233,30 @@ def worst_scenario(report: AuditReport, *, rules: str | None = None) -> str | No
     if play.rules_for is not None and play.rules_for != play.command:
         # The normal start after a kick-off or penalty: a sequence, that command first.
         first = replace(sample.world, referee=play.rules_for)
-        lines = dump_scenario(first, name=name).splitlines()
-        body = [ln for ln in lines if ln.startswith(("name:", "field:"))]
+        lines = dump_scenario(first, name=name, rules=rules_key).splitlines()
+        top = ("name:", "rules:", "field:")
+        body = [ln for ln in lines if ln.startswith(top)]
         body += ["frames:", "  - t: 0"]
-        body += ["    " + ln for ln in lines if not ln.startswith(("name:", "field:"))]
+        body += ["    " + ln for ln in lines if not ln.startswith(top)]
         body += ["  - t: 0.1", f"    referee: {play.command}", "    expect:"]
         body += [
             f"      {k}: {str(v).lower() if isinstance(v, bool) else v}" for k, v in expect.items()
         ]
         return "\n".join(head + body) + "\n"
     in_play = True if play.in_play and play.command in FREE_KICKS else None
-    text = dump_scenario(sample.world, expect=expect, name=name, ball_in_play=in_play)
+    text = dump_scenario(
+        sample.world, expect=expect, name=name, rules=rules_key, ball_in_play=in_play
+    )
     return "\n".join(head) + "\n" + text
+
+
+def clean_audit_note(out: Path | None) -> str:
+    """What a clean audit says about the worst-example file: it wrote nothing, and an earlier
+    file at ``out`` (None: ``-o -``, no file) is left as it was, which it names."""
+    text = "no point broke a rule: no worst example written"
+    if out is not None and out.exists():
+        text += f"; {out} from an earlier audit is left as it was (delete it if it is stale)"
+    return text
 
 
 def print_progress(done: int, total: int) -> None:

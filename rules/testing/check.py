@@ -266,8 +266,7 @@ def _legality(frame: FrameResult, exp: Expectation) -> list[Failure]:
             )
         ]
     out = [
-        Failure(loc, f"illegal target (before legalisation): {v.message}")
-        for v in vs[:MAX_VIOLATIONS]
+        Failure(loc, f"illegal target (before legalisation): {v.text}") for v in vs[:MAX_VIOLATIONS]
     ]
     if len(vs) > MAX_VIOLATIONS:
         rules = sorted({v.rule for v in vs[MAX_VIOLATIONS:]})
