@@ -30,3 +30,23 @@ def test_the_pinned_frames_cover_what_the_speed_work_touches() -> None:
     assert any(f["cost_unit"] == "s" for f in frames) and any(f["held"] for f in frames)
     assert any(f["team"] == "them" for f in frames)
     assert any(m[1]["rules"] for f in frames for m in f["moves"])  # points were moved
+
+
+def test_the_pinned_frames_violations_point_at_their_tasks_at_in_the_playbook() -> None:
+    # The fields the recording predates (frames_fixture.NOT_RECORDED), checked on the same runs.
+    checked = 0
+    for _, planner, pairs in frames_fixture._runs():
+        book = planner.playbook
+        specs = [t for s in book.situations for t in s.tasks] + [book.keeper_task]
+        places = {t.at.location for t in specs if t is not None}
+        for world, play in pairs:
+            frame = planner.step(world, play=play)
+            tasks = {t.key: t for t in [*frame.tasks, frame.keeper_task] if t is not None}
+            for v in frame.violations:
+                if v.key in tasks:
+                    assert v.at is tasks[v.key].source and v.at is not None
+                    assert v.at.at in places and v.at.at.file == book.filename
+                    checked += 1
+                else:
+                    assert v.at is None  # a robot without a task: no at: to fix
+    assert checked > 100
