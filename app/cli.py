@@ -142,9 +142,12 @@ def cmd_check(args: argparse.Namespace) -> int:
     missing = [p for p in args.paths if not Path(p).exists()]
     for p in missing:
         print(f"{p}: no such file or folder")
+    playbooks: list[RuleError] = []
     results, skipped = check_paths(
-        [p for p in args.paths if Path(p).exists()], playbook, step=args.step
+        [p for p in args.paths if Path(p).exists()], playbook, step=args.step, playbooks=playbooks
     )
+    for err in playbooks:  # rules files a glob named: skipped as in a folder, said once each
+        print(f"{err.location}: skipped: {err.message}")
     printed: set[str] = set()
     for r in results:
         for f in r.failures:
@@ -153,8 +156,10 @@ def cmd_check(args: argparse.Namespace) -> int:
                 printed.add(line)
                 print(line)
     if args.verbose:
+        named = {str(Path(e.location.file)) for e in playbooks if e.location is not None}
         for s in skipped:
-            print(f"{s}: no expect: block, skipped")
+            if s not in named:
+                print(f"{s}: no expect: block (or a rules file in a folder), skipped")
     groups: dict[str, list[bool]] = {}
     for r in results:
         if r.rules:
@@ -178,9 +183,11 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         print("error: analyze needs a SCENARIO file or --log FILE", file=sys.stderr)
         return 2
     from ..rules.scenario import load_scenario
-    from ..rules.testing.check import analyze_records
+    from ..rules.testing.check import analyze_records, missing_rules
 
     scenario = load_scenario(args.scenario)
+    if not args.rules and (missing := missing_rules(scenario)) is not None:
+        raise missing
     rules = args.rules or scenario.rules_path
     playbook = _load_rules(None if rules is None else str(rules))
     records = analyze_records(scenario, playbook, team=args.team)

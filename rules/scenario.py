@@ -387,17 +387,24 @@ def _parse_team(node: YNode, name: str, geometry: FieldGeometry, prev: Team | No
     rnode = m.get("robots")
     if rnode is not None:
         rm = expect_map(rnode, f"{name}.robots (id: [x, y])", rnode.loc)
+        extra: tuple[int, Location] | None = None  # the robot one too many, at its own line
         for kn, value in rm.entries.values():
             rid = _robot_id(kn, f"{name} robot id")
             if isinstance(value, YScalar) and value.value is None:
                 robots.pop(rid, None)  # "3: ~" removes a robot in a later keyframe
                 continue
+            new = rid not in robots
             robots[rid] = _parse_robot(rid, value, geometry, robots.get(rid))
+            if new and len(robots) == geometry.max_robots + 1:
+                extra = (rid, kn.loc)
         if len(robots) > geometry.max_robots:
+            which, loc = "", rnode.loc
+            if extra is not None:
+                which, loc = f" (robot {extra[0]} is one too many)", extra[1]
             raise RuleError(
                 f"{name} has {len(robots)} robots; "
-                f"{geometry.name} allows at most {geometry.max_robots}",
-                rnode.loc,
+                f"{geometry.name} allows at most {geometry.max_robots}{which}",
+                loc,
             )
     return Team(color, keeper, tuple(sorted(robots.values(), key=lambda r: r.id)))
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..errors import EvalError, Location, RuleError
+from ..errors import EvalError, Location, RuleError, hint
 from ..planner import FrameResult, Planner
 from ..playbook import Playbook, load_playbook
 from ..scenario import Expectation, NotAScenario, Scenario, load_scenario
@@ -480,10 +480,34 @@ class RulesCache:
         if isinstance(got, RuleError) and not path.is_file():
             # Cannot read it at all: point at the scenario's rules: key.
             return label, RuleError(
-                f"rules: {scenario.rules!r} ({label}): {got.message}",
+                f"rules: {scenario.rules!r} ({label}): {got.message}{rules_hint(path)}",
                 scenario.rules_loc or got.location,
             )
         return label, got
+
+
+def rules_hint(path: Path) -> str:
+    """`` (did you mean 'base_rules.yaml'?)`` for a rules file that is not there: the closest
+    YAML file in its folder, or the list of them when there are few; empty when none."""
+    folder = path.parent
+    try:
+        names = sorted(p.name for p in folder.iterdir() if p.suffix in (".yaml", ".yml"))
+    except OSError:
+        return ""
+    return hint(path.name, tuple(names), "YAML files there")
+
+
+def missing_rules(scenario: Scenario) -> RuleError | None:
+    """The error for a scenario whose ``rules:`` names no file, located at that key (with a
+    did-you-mean among the folder's YAML files); None when it names one, or none at all."""
+    path = scenario.rules_path
+    if path is None or path.exists():
+        return None
+    return RuleError(
+        f"rules: {scenario.rules!r} ({os.path.normpath(str(path))}): no such file"
+        f"{rules_hint(path)}",
+        scenario.rules_loc or Location(str(scenario.path), 1, 1),
+    )
 
 
 def check_scenario(
@@ -505,6 +529,7 @@ def check_paths(
     *,
     step: float | None = None,
     rules_label: str = "",
+    playbooks: list[RuleError] | None = None,
 ) -> tuple[list[CaseResult], list[str]]:
     """Runs every expectation found under ``paths``.
 
@@ -514,19 +539,36 @@ def check_paths(
             own (``rules:``), else the shipped playbook. Each rules file is loaded once.
         step: See :func:`run_timeline`.
         rules_label: How results name ``playbook`` (default: its file name).
+        playbooks: Filled with why each rules file given by name was skipped (when given; a
+            list, or None: such a file is a failing result saying to give it with ``--rules``).
 
     Returns:
         The results (each knows its rules file, :attr:`CaseResult.rules`), and the files that
-        were skipped: they hold no ``expect:``, or they are rules files found in a folder
-        (a rules file named on its own is an error saying to give it with ``--rules``).
+        were skipped: they hold no ``expect:``, or they are rules files found in a folder, or
+        given by name (a shell glob) when ``playbooks`` is a list.
     """
     cache = RulesCache(playbook, rules_label)
     results: list[CaseResult] = []
     skipped: list[str] = []
     for given in map(Path, paths):
         for path in scenario_files([given]):
-            _check_file(path, given.is_dir(), cache, step, results, skipped)
+            if str(path) in skipped:
+                continue  # named twice (a glob and its folder): skipped once
+            try:
+                _check_file(path, given.is_dir() or playbooks is not None, cache, step, results)
+            except _Skipped as exc:
+                skipped.append(str(path))
+                if playbooks is not None and not given.is_dir() and exc.error is not None:
+                    playbooks.append(exc.error)
     return results, skipped
+
+
+class _Skipped(Exception):
+    """A file that is no test: no ``expect:``, or a rules file (``error`` says so)."""
+
+    def __init__(self, error: RuleError | None = None) -> None:
+        super().__init__()
+        self.error = error
 
 
 def _check_file(
@@ -535,22 +577,24 @@ def _check_file(
     cache: RulesCache,
     step: float | None,
     results: list[CaseResult],
-    skipped: list[str],
 ) -> None:
+    """Checks one file into ``results``.
+
+    Raises:
+        _Skipped: The file is no test.
+    """
     try:
         scenario = load_scenario(path)
     except NotAScenario as exc:
         if found_in_folder:  # a rules file beside the scenarios that name it: not a test
-            skipped.append(str(path))
-            return
+            raise _Skipped(exc) from None
         error: RuleError = exc
     except RuleError as exc:
         error = exc
     else:
-        if has_expectations(scenario):
-            results.extend(check_scenario(scenario, cache, step=step))
-        else:
-            skipped.append(str(path))
+        if not has_expectations(scenario):
+            raise _Skipped()
+        results.extend(check_scenario(scenario, cache, step=step))
         return
     loc = error.location or Location(str(path), 1, 1)
     results.append(
