@@ -198,8 +198,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         data = [rec for _, rec in records]
         print(json.dumps(data if scenario.keyframes else data[0], indent=2))
     else:
-        for i, (frame, rec) in enumerate(records):
-            head = f"frame {i + 1}: " if scenario.keyframes else ""
+        for frame, rec in records:
+            head = f"t={rec['t']:g} s: " if scenario.keyframes else ""
             unit = frame.cost_unit  # m, or s under cost: time
             print(
                 f"{head}situation {rec['situation']}  bottleneck {rec['bottleneck']:.3f} {unit}"

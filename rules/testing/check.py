@@ -58,7 +58,7 @@ class CaseResult:
     """The outcome of one expectation.
 
     Attributes:
-        name: The test's name, e.g. ``fig6_sequence.yaml[frame 2]``.
+        name: The test's name, e.g. ``fig6_sequence.yaml[t=1.5 s]`` (a keyframe by its time).
         location: Where its ``expect:`` block starts.
         failures: What differed; empty when it passed.
         rules: Which rules file it ran against (a path, or :data:`DEFAULT_RULES`).
@@ -387,7 +387,8 @@ def run_scenario(
     def label(index: int | None, exp: Expectation) -> str:
         if index is None:
             return name if len(scenario.expectations) == 1 else f"{name}[{exp.team}]"
-        return f"{name}[frame {index + 1}{'' if exp.team == 'us' else ', them'}]"
+        t = scenario.keyframes[index].t
+        return f"{name}[t={t:g} s{'' if exp.team == 'us' else ', them'}]"
 
     unknown = validate_expectations(scenario, playbook)
     if unknown:
@@ -405,21 +406,47 @@ def run_scenario(
     teams = sorted({e.team for _, e in exps})
     frames: dict[str, dict[int, FrameResult]] = {}
     between: dict[str, dict[int, list[Failure]]] = {}
+    events: dict[str, dict[int, list[tuple[float, str]]]] = {}
     for team in teams:
-        frames[team], between[team] = {}, {}
+        frames[team], between[team], events[team] = {}, {}, {}
         pending: list[tuple[float, RuleError]] = []
+        seen: list[tuple[float, str]] = []  # switches and holds between two keyframes
         for t, index, frame in run_timeline(scenario, playbook, team, step=step):
             if index is None:
                 pending += [(t, e) for e in frame.errors]
+                if frame.switched or frame.held:
+                    seen.append((t, "switched" if frame.switched else "held"))
                 continue
             frames[team][index] = frame
             between[team][index] = _between_errors(pending)
-            pending = []
+            events[team][index] = seen
+            pending, seen = [], []
     for index, exp in exps:
         assert index is not None
-        failures = between[exp.team][index] + compare(frames[exp.team][index], exp, playbook)
+        found = compare(frames[exp.team][index], exp, playbook)
+        failures = between[exp.team][index] + _with_events(found, events[exp.team][index])
         results.append(CaseResult(label(index, exp), exp.loc, failures, rules))
     return results
+
+
+def _with_events(failures: list[Failure], seen: list[tuple[float, str]]) -> list[Failure]:
+    """``failures``, a ``switched:`` or ``held:`` one saying when the roles switched or were
+    held in the frames between the keyframes (``check --step``), if they were."""
+    if not seen:
+        return failures
+    parts = []
+    for what in ("switched", "held"):
+        ts = [round(t, 6) for t, e in seen if e == what]
+        if ts:
+            when = ", ".join(f"{t:g}" for t in ts) if len(ts) <= 3 else f"{ts[0]:g} to {ts[-1]:g}"
+            parts.append(f"{'switched' if what == 'switched' else 'were held'} at t={when} s")
+    note = f" (between the keyframes the roles {' and '.join(parts)})"
+    return [
+        Failure(f.location, f.message + note, f.kind)
+        if f.message.startswith(("switched:", "held:"))
+        else f
+        for f in failures
+    ]
 
 
 def has_expectations(scenario: Scenario) -> bool:
