@@ -182,6 +182,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if args.scenario is None:
         print("error: analyze needs a SCENARIO file or --log FILE", file=sys.stderr)
         return 2
+    from ..rules.costs import cost_text
     from ..rules.scenario import load_scenario
     from ..rules.testing.check import analyze_records, missing_rules
 
@@ -205,6 +206,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
                 f"{head}situation {rec['situation']}  bottleneck {rec['bottleneck']:.3f} {unit}"
                 f"  total {rec['total']:.3f} {unit}  ({rec['hysteresis']})"
             )
+            costs = {c["robot"]: cost_text(c) for c in rec["costs"]}
             moved = {m.robot: m for m in frame.moves.values() if m.moved}
             moved.update({r: m for r, m in frame.holding.items() if m.moved})
             for rid, role in frame.roles.items():
@@ -220,6 +222,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
                 key = frame.assignment.get(rid)
                 task = f" [{key}]" if key is not None and key != role else ""
                 note = "  (standing in as keeper)" if rid == frame.stand_in_keeper else ""
+                if rid in costs:
+                    note += f"  {costs[rid]}"
                 print(f"  robot {rid:>2}: {role}{task}{where}{note}")
             if frame.held:
                 optimum = ", ".join(

@@ -292,3 +292,58 @@ def _points(x: ArrayLike, what: str) -> NDArray[np.float64]:
     if arr.ndim != 2 or arr.shape[1] != 2:
         raise ValueError(f"{what} must have shape (k, 2), got {arr.shape}")
     return arr
+
+
+def speed_profile(
+    position: tuple[float, float],
+    velocity: tuple[float, float],
+    target: tuple[float, float],
+    limits: MotionLimits,
+) -> str:
+    """The module's 1-D profile along the line to ``target``, in a coach's words.
+
+    What the robot does on the way (the along-the-line part of :func:`time_to_reach`; a
+    sideways speed it must cancel is named too), e.g. ``from rest: up to 3.0 m/s, cruise
+    2.00 m, brake`` or ``brakes first (moving away at 1.0 m/s), then up to 2.1 m/s, brake``.
+
+    Example:
+        >>> speed_profile((0, 0), (0, 0), (5, 0), MotionLimits(3.0, 3.0))
+        'from rest: up to 3.0 m/s, cruise 2.00 m, brake'
+        >>> speed_profile((0, 0), (0, 0), (1, 0), MotionLimits(3.0, 3.0))
+        'from rest: up to 1.7 m/s, brake'
+    """
+    dx, dy = target[0] - position[0], target[1] - position[1]
+    s = math.hypot(dx, dy)
+    vx, vy = velocity
+    if s < 1e-9:
+        u, w = math.hypot(vx, vy), 0.0
+        if u < 1e-9:
+            return "already there, at rest"
+        s = 0.0
+    else:
+        u = (vx * dx + vy * dy) / s
+        w = abs(vx * dy - vy * dx) / s
+    vmax, a = limits.max_speed, limits.max_acceleration
+    parts: list[str] = []
+    if abs(u) < 1e-9:
+        head = "from rest" if w < 1e-9 else ""  # moving only across the line
+    elif u < 0.0 or s < u * u / (2 * a):
+        why = f"moving away at {-u:.1f} m/s" if u < 0 else f"too fast to stop at {u:.1f} m/s"
+        parts.append(f"brakes first ({why}), comes back")
+        s, u = abs(s - u * abs(u) / (2 * a)), 0.0
+        head = ""
+    else:
+        head = f"moving at {u:.1f} m/s toward it"
+        if u > vmax:
+            s -= (u * u - vmax * vmax) / (2 * a)
+            u = vmax
+            parts.append(f"slows to {vmax:.1f} m/s")
+    peak = math.sqrt(a * s + u * u / 2)
+    if peak <= vmax:
+        parts.append(f"up to {peak:.1f} m/s, brake")
+    else:
+        cruise = s - (2 * vmax * vmax - u * u) / (2 * a)
+        parts.append(f"up to {vmax:.1f} m/s, cruise {max(cruise, 0.0):.2f} m, brake")
+    if w > 0.05:
+        parts.append(f"cancels {w:.1f} m/s sideways")
+    return (f"{head}: " if head else "") + ", ".join(parts)

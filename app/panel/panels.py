@@ -87,6 +87,7 @@ class Panels:
             frame_ms=frame_ms,
             latency_ms=latency_ms,
             play=self.session.play_tracker.info,
+            motion=self.session.playbook.motion,
         )
 
 

@@ -12,6 +12,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from ...rules import FrameResult, Role, RuleError, World
+from ...rules.costs import robot_costs
+from ...rules.motion import MotionLimits
 from ...rules.testing.lint import Finding
 from ..board.ball_in_play import PlayInfo, play_markdown
 from ..board.history import Frame
@@ -38,8 +40,17 @@ def role_legend(roles: Mapping[str, Role]) -> str:
     return "  \n".join(lines)
 
 
-def team_markdown(team: TeamName, result: FrameResult, role_colors: Mapping[str, str]) -> str:
-    """One team's read-out: situation, robot → role, tasks, dropped tasks and scores."""
+def team_markdown(
+    team: TeamName,
+    result: FrameResult,
+    role_colors: Mapping[str, str],
+    world: World | None = None,
+    limits: MotionLimits | None = None,
+) -> str:
+    """One team's read-out: situation, robot → role and its cost (with ``cost: time`` its
+    arrival time and speed profile; the bottleneck pair marked), tasks, dropped tasks and
+    scores. ``world`` is the world the frame was decided on; ``limits`` the team's motion
+    limits (the playbook's ``motion[team]``)."""
     u = result.cost_unit
     out = [f"**{TEAM_TITLES[team]}** situation: `{result.situation or 'none'}`"]
     best_b, best_t = score_text(result.optimal_bottleneck, u), score_text(result.optimal_total, u)
@@ -50,11 +61,18 @@ def team_markdown(team: TeamName, result: FrameResult, role_colors: Mapping[str,
         + (" · held" if result.held else "")
     )
     who = {key: rid for rid, key in result.assignment.items()}
-    rows = ["| robot | role | task |", "|---|---|---|"]
+    costs = {c.robot: c for c in robot_costs(result, world, limits)}
+    rows = [f"| robot | role | task | cost ({u}) |", "|---|---|---|---|"]
     for rid, role in sorted(result.roles.items()):
         key = result.assignment.get(rid)
         color = role_colors.get(role, "#999999")
-        rows.append(f'| {rid} | <span style="color:{color}">■</span> {role} | {key or "–"} |')
+        c = costs.get(rid)
+        cost = "–" if c is None else _md_escape(c.text)
+        if c is not None and c.bottleneck:
+            cost = "**" + cost.replace(" · bottleneck", "") + " ◀ bottleneck**"
+        rows.append(
+            f'| {rid} | <span style="color:{color}">■</span> {role} | {key or "–"} | {cost} |'
+        )
     out.append("\n".join(rows))
     task_lines = []
     for t in result.tasks:
@@ -80,10 +98,13 @@ def analysis_markdown(
     frame_ms: float | None = None,
     latency_ms: float | None = None,
     play: PlayInfo | None = None,
+    motion: Mapping[str, MotionLimits] | None = None,
 ) -> str:
     """The analysis read-out for ``frame`` (what the panel shows; also asserted by tests).
 
     ``play``: whether the ball is in play (the session's ``play_tracker.info``), shown first.
+    ``motion``: the playbook's motion limits per team, for the speed profiles under
+    ``cost: time``.
     """
     if frame is None:
         return "Waiting for the first frame…"
@@ -96,7 +117,8 @@ def analysis_markdown(
     for team in view:
         result = frame.results.get(team)
         if result is not None:
-            parts.append(team_markdown(team, result, role_colors))
+            limits = None if motion is None else motion.get(team)
+            parts.append(team_markdown(team, result, role_colors, frame.world, limits))
             parts.append(rulebook_markdown(result))
     timing = f"analysis {frame.analysis_ms:.1f} ms"
     if frame_ms is not None:

@@ -21,11 +21,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..costs import robot_costs
 from ..errors import EvalError, Location, RuleError, hint
+from ..motion import MotionLimits
 from ..planner import FrameResult, Planner
 from ..playbook import Playbook, load_playbook
 from ..scenario import Expectation, NotAScenario, Scenario, load_scenario
 from ..sslrules.inplay import BallInPlay, PlayState
+from ..world import World
 from ..yamlsrc import suggest
 
 DEFAULT_RULES = "the shipped playbook"
@@ -673,8 +676,18 @@ def failed_tasks(frame: FrameResult) -> list[dict[str, Any]]:
     return out
 
 
-def frame_record(frame: FrameResult, *, t: float | None = None) -> dict[str, Any]:
-    """One frame as JSON-ready data (``rolecall analyze --json``)."""
+def frame_record(
+    frame: FrameResult,
+    *,
+    t: float | None = None,
+    world: World | None = None,
+    limits: MotionLimits | None = None,
+) -> dict[str, Any]:
+    """One frame as JSON-ready data (``rolecall analyze --json``).
+
+    ``world`` (the one the frame was decided on) and ``limits`` (the team's motion limits)
+    give each robot's distance and, under ``cost: time``, its speed profile in ``costs``.
+    """
     record: dict[str, Any] = {}
     if t is not None:
         record["t"] = t
@@ -697,6 +710,7 @@ def frame_record(frame: FrameResult, *, t: float | None = None) -> dict[str, Any
         cost_unit=frame.cost_unit,
         hysteresis="switched" if frame.switched else ("held" if frame.held else "steady"),
         errors=[str(e) for e in frame.errors],
+        costs=[c.describe() for c in robot_costs(frame, world, limits)],
     )
     record.update(_rulebook_record(frame))
     return record
@@ -730,10 +744,12 @@ def analyze_records(
 ) -> list[tuple[FrameResult, dict[str, Any]]]:
     """Every keyframe of ``scenario`` (or its one world) with its JSON record."""
     timed = bool(scenario.keyframes)
-    return [
-        (f, frame_record(f, t=t if timed else None))
-        for t, _, f in run_timeline(scenario, playbook, team)
-    ]
+    limits = playbook.motion[team]
+    out = []
+    for t, i, f in run_timeline(scenario, playbook, team):
+        world = scenario.keyframes[i].world if timed and i is not None else scenario.world
+        out.append((f, frame_record(f, t=t if timed else None, world=world, limits=limits)))
+    return out
 
 
 def analyze_json(scenario: Scenario, playbook: Playbook, *, team: str = "us") -> str:
