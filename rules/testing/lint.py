@@ -17,11 +17,13 @@ samples do not reach.
 
 from __future__ import annotations
 
+import ast
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 
 from ..analyzer import DecisionState, Scope, analyze
 from ..errors import EvalError, Location, RuleError
+from ..expr import Expr
 from ..geometry import Vec
 from ..playbook import Playbook, Situation, TaskSpec
 from ..world import (
@@ -337,6 +339,10 @@ def lint_playbook(
     when_true: set[str] = set()
     when_failed: set[str] = set()
     reached: set[tuple[str, int]] = set()
+    task_when_true: set[tuple[str, int]] = set()
+    chosen: set[str] = set()  # situations that applied first on some sample world
+    chosen_instead: dict[str, dict[str, None]] = {}  # situation -> the earlier ones that won
+    applies_here: set[str] = set()
     for sample in samples:
         world, label = sample.world, sample.label
         scope = Scope(world, defs, DecisionState())
@@ -348,6 +354,7 @@ def lint_playbook(
         for s in playbook.situations:
             if s.when is None:
                 when_true.add(s.name)
+                applies_here.add(s.name)
             else:
                 try:
                     value = s.when(scope)
@@ -369,6 +376,7 @@ def lint_playbook(
                         )
                     elif value:
                         when_true.add(s.name)
+                        applies_here.add(s.name)
             key = (s.name, world if by_referee[s.name] else replace(world, referee="halt"))
             got = memo.get(key)
             if got is None:
@@ -381,10 +389,37 @@ def lint_playbook(
             for i, spec in enumerate(s.tasks):
                 if (s.name, i) not in reached and _produced(spec, keys):
                     reached.add((s.name, i))
+                if spec.when is not None and spec.for_each is None:
+                    try:
+                        if spec.when(scope) is True:
+                            task_when_true.add((s.name, i))
+                    except EvalError:
+                        task_when_true.add((s.name, i))  # reported as an error instead
+        first = next((s.name for s in playbook.situations if s.name in applies_here), None)
+        if first is not None:
+            chosen.add(first)
+            for name in applies_here:
+                if name != first:
+                    chosen_instead.setdefault(name, {})[first] = None
+        applies_here.clear()
     errors = sorted(found.findings(), key=_order)
     notes: list[Finding] = []
+    shadowed = _shadowed(playbook.situations)
     for s in playbook.situations:
-        if s.when is not None and s.name not in when_true | when_failed:
+        if s.name in shadowed:
+            notes.append(shadowed[s.name])
+        elif s.name in when_true and s.name not in chosen:
+            first = next(iter(chosen_instead.get(s.name, ())), "?")
+            notes.append(
+                Finding(
+                    s.when.location if s.when is not None else s.loc,
+                    f"situation {s.name!r} is never chosen on the sample worlds: whenever its "
+                    f"when: held, an earlier situation ({first!r}) applied first (move it "
+                    "up, or narrow the earlier one)",
+                    "note",
+                )
+            )
+        if s.when is not None and s.name not in shadowed.keys() | when_true | when_failed:
             notes.append(
                 Finding(
                     s.when.location,
@@ -398,6 +433,20 @@ def lint_playbook(
             where = f"situation {s.name!r}, task {i + 1} ({spec.role})"
             if (s.name, i) in reached or any(c.startswith(where) for c in failed_here):
                 continue
+            if (
+                spec.when is not None
+                and spec.for_each is None
+                and (s.name, i) not in task_when_true
+            ):
+                notes.append(
+                    Finding(
+                        spec.loc,
+                        f"{where} never gave a task on any sample world: its when: never "
+                        "holds there (a misspelt name, or a condition that cannot be true?)",
+                        "note",
+                    )
+                )
+                continue
             notes.append(
                 Finding(
                     spec.loc,
@@ -407,6 +456,55 @@ def lint_playbook(
                 )
             )
     return errors + notes
+
+
+def _normal(e: Expr) -> str:
+    """An expression's text with its spacing, brackets and quotes made uniform (two ``when:``
+    that read alike compare equal)."""
+    try:
+        return ast.dump(ast.parse(e.text.strip(), mode="eval"))
+    except SyntaxError:
+        return " ".join(e.text.split())
+
+
+def _shadowed(situations: Sequence[Situation]) -> dict[str, Finding]:
+    """Situations no world can reach, because an earlier one always matches first: after a
+    situation without ``when:`` or with one that is always true, and after an identical
+    ``when:``. Each with a note saying which earlier situation takes its worlds."""
+    out: dict[str, Finding] = {}
+    catch_all: Situation | None = None
+    seen: dict[str, Situation] = {}
+    for s in situations:
+        loc = s.when.location if s.when is not None else s.loc
+        if catch_all is not None:
+            why = (
+                "has no when:"
+                if catch_all.when is None
+                else f"has a when: that is always true ({catch_all.when.text.strip()})"
+            )
+            out[s.name] = Finding(
+                loc,
+                f"situation {s.name!r} can never apply: the earlier situation "
+                f"{catch_all.name!r} (line {catch_all.loc.line}) {why}, so it matches every "
+                "world first (situations are tried in order: move the catch-all last)",
+                "note",
+            )
+            continue
+        if s.when is None or (s.when.constant and s.when.value is True):
+            catch_all = s
+            continue
+        text = _normal(s.when)
+        if text in seen:
+            twin = seen[text]
+            out[s.name] = Finding(
+                loc,
+                f"situation {s.name!r} can never apply: the earlier situation {twin.name!r} "
+                f"(line {twin.loc.line}) has the same when:, so it matches those worlds first",
+                "note",
+            )
+            continue
+        seen[text] = s
+    return out
 
 
 def _order(f: Finding) -> tuple[str, int, int, str]:
