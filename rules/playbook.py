@@ -19,6 +19,7 @@ from ..assign import TIEBREAKS
 from .errors import Location, PointSource, RuleError
 from .expr import Expr, compile_expr
 from .expr.budget import ITEM_STEPS, Budget
+from .expr.param_types import LIST, POINT, value_mismatch
 from .expr.vocabulary import REFEREE, Vocabulary
 from .geometry import Vec
 from .motion import MAX_ACCELERATION, MAX_SPEED, MotionLimits
@@ -396,7 +397,9 @@ class _Reader:
             when=self.expr(tm.get("when"), f"{where}: when", tm.loc, it=has_each)
             if "when" in tm
             else None,
-            for_each=self.expr(tm.get("for_each"), f"{where}: for_each", tm.loc, kind="list")
+            for_each=_constant_list(
+                self.expr(tm.get("for_each"), f"{where}: for_each", tm.loc, kind="list")
+            )
             if has_each
             else None,
             key=self.expr(tm.get("key"), f"{where}: key", tm.loc, it=True) if "key" in tm else None,
@@ -467,14 +470,23 @@ class _Reader:
 
 
 def _check_constant_point(at: Expr) -> None:
-    """A task point known at load must be on or near the field (within 1 km)."""
+    """A task point known at load must be a point, on or near the field (within 1 km)."""
     v = at.value
+    if at.constant and (wrong := value_mismatch("at: (the task's point)", POINT, v)):
+        raise RuleError(wrong, at.location)
     if at.constant and isinstance(v, Vec) and (abs(v.x) > SANE or abs(v.y) > SANE):
         raise RuleError(
             f"at: ({v.x:.6g}, {v.y:.6g}) is more than {SANE:g} m from the centre spot; task "
             "points must be on or near the field (metres, origin at the centre spot)",
             at.location,
         )
+
+
+def _constant_list(e: Expr) -> Expr:
+    """``e``, a ``for_each:`` known at load, which must be a list."""
+    if e.constant and (wrong := value_mismatch("for_each:", LIST, e.value)):
+        raise RuleError(wrong, e.location)
+    return e
 
 
 def _name(node: YNode | None, what: str, where: Location) -> str:

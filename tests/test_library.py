@@ -129,7 +129,7 @@ def test_abs_sqrt_sign_clamp() -> None:
     assert err("sqrt(-1)").message == "sqrt(): square root of a negative number (-1)"
     assert err("clamp(1, 3, 0)").message == "clamp(): lo (3) is greater than hi (0)"
     assert "norm(v)" in library.FUNCTIONS["abs"].summary
-    assert err("abs((1, 2))").message == "abs(): expected a number for 'x', got Vec(1, 2)"
+    assert err("abs(ball.pos)").message == "abs(): expected a number for 'x', got Vec(1, 2)"
 
 
 def test_min_max_forms() -> None:
@@ -244,7 +244,7 @@ def test_vector_errors() -> None:
     e = err("unit((0, 0))")
     assert e.message == "unit(): the zero vector has no direction"
     assert e.location == Location("rules.yaml", 1, 6)
-    e = err("dist(ball, 3)")
+    e = err("dist(ball, len(robots))")  # a literal 3 is refused at load (test_findings_types)
     assert e.message == "dist(): expected a point (Vec, robot or ball) for 'b', got number 3"
     assert e.location == Location("rules.yaml", 1, 12)
     assert "expected a Vec for 'v', got Robot 1" in err("norm(robots[0])").message

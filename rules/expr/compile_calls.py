@@ -11,6 +11,7 @@ from ..errors import Location, hint
 from .calls import Fn, bind_arguments, call_closure, lazy_thunk, list_thunk
 from .compiler import CONSTANT_NAMES, Compiled, Compiler, Handler, constant
 from .library import FUNCTIONS
+from .param_types import mismatch
 from .vocabulary import Vocabulary, string_literals
 
 __all__ = ["HANDLERS", "compile_call"]
@@ -68,6 +69,12 @@ def compile_call(c: Compiler, node: ast.Call, depth: int, bound: bool) -> Compil
             thunks.append(lazy_thunk(sub.fn, max(c.size - before, 1), loc))
         else:
             compiled = c.compile(arg, depth, bound)
+            # A literal of the wrong kind (or a list written out) is a load error.
+            known = compiled.value if compiled.const else None
+            if isinstance(arg, ast.List) and not compiled.const:
+                known = [None] * len(arg.elts)
+            if (compiled.const or known is not None) and (wrong := mismatch(f.name, p.name, known)):
+                raise c.error(wrong, arg)
             parts.append(compiled)
             thunks.append(compiled.fn)
     if f.needs_field and "field" in c.names:
