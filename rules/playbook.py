@@ -19,7 +19,8 @@ from ..assign import TIEBREAKS
 from .errors import Location, PointSource, RuleError
 from .expr import Expr, compile_expr
 from .expr.budget import ITEM_STEPS, Budget
-from .expr.param_types import LIST, POINT, value_mismatch
+from .expr.library import show
+from .expr.param_types import LIST, POINT, quotes_hint, value_mismatch
 from .expr.vocabulary import REFEREE, Vocabulary
 from .geometry import Vec
 from .motion import MAX_ACCELERATION, MAX_SPEED, MotionLimits
@@ -394,7 +395,7 @@ class _Reader:
             name=base,
             role=role,
             at=at,
-            when=self.expr(tm.get("when"), f"{where}: when", tm.loc, it=has_each)
+            when=_constant_bool(self.expr(tm.get("when"), f"{where}: when", tm.loc, it=has_each))
             if "when" in tm
             else None,
             for_each=_constant_list(
@@ -438,7 +439,9 @@ class _Reader:
             )
         seen[sname] = sm.loc
         when = (
-            self.expr(sm.get("when"), f"situation {sname}: when", sm.loc) if "when" in sm else None
+            _constant_bool(self.expr(sm.get("when"), f"situation {sname}: when", sm.loc))
+            if "when" in sm
+            else None
         )
         tasks: list[TaskSpec] = []
         if "tasks" in sm and not (
@@ -480,6 +483,15 @@ def _check_constant_point(at: Expr) -> None:
             "points must be on or near the field (metres, origin at the centre spot)",
             at.location,
         )
+
+
+def _constant_bool(e: Expr) -> Expr:
+    """``e``, a ``when:`` known at load, which must be true or false."""
+    if e.constant and not isinstance(e.value, bool):
+        raise RuleError(
+            f"when: must be true or false, got {show(e.value)}{quotes_hint(e.value)}", e.location
+        )
+    return e
 
 
 def _constant_list(e: Expr) -> Expr:

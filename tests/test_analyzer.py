@@ -493,7 +493,7 @@ def test_task_keys_may_be_numbers_names_and_truth_values() -> None:
     [
         ("(ball.pos.x * 1e300 + 1e300, 0)", "more than 1000 m from the centre spot"),
         ("(0, 1001 + ball.pos.x * 0)", "more than 1000 m from the centre spot"),
-        ("'here'", "at: must give a point (x, y), got string 'here'"),
+        ("side(ball.pos)", "at: must give a point (x, y), got string"),  # 'here': a load error
         ("[1, 2, 3]", "at: must give a point (x, y), got list of 3 items"),
     ],
 )

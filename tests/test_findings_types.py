@@ -111,3 +111,13 @@ def test_every_declared_type_is_what_the_function_refuses_at_run_time(name: str)
         with pytest.raises(FunctionError) as info:
             f.impl(*extra, *args)
         assert param in info.value.message, (name, param, info.value.message)
+
+
+def test_a_when_known_at_load_must_be_true_or_false() -> None:
+    text = HEAD.replace("when: referee == 'halt'", "when: \"'referee == halt'\"")
+    with pytest.raises(RuleError) as info:
+        parse_playbook(text + "        at: ball.pos\n", filename="r.yaml")
+    assert str(info.value) == (
+        "r.yaml:8:12: when: must be true or false, got string 'referee == halt' (remove the "
+        "inner quotes: referee == halt)"
+    )
