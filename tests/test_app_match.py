@@ -253,7 +253,11 @@ def test_cut_a_moment_and_a_stretch_into_the_test_folder(app: App, tmp_path: Pat
     # a second cut of the same moment gets a new name; a name that exists is refused
     again = panel.save_cut(stretch=False)
     assert again is not None and again.name == "cut_final_0m53s5_2.yaml"
+    # the last cut stays in the panel, with its check command, until the next
+    assert panel.cut_result.content.startswith("**Last: Cut the moment**")
+    assert str(again) in panel.cut_result.content and "rolecall check" in panel.cut_result.content
     assert panel.save_cut(stretch=True, name="their_free_kick") is None
+    assert panel.cut_result.content.startswith("**Last: Cut not saved**")
     assert sorted(x.name for x in app.session.places.tests.iterdir()) == [
         "cut_final_0m53s5.yaml",
         "cut_final_0m53s5_2.yaml",

@@ -20,6 +20,7 @@ from ...rules.sources.referee import command_for
 from ..board.places import NameRefused, Places
 from ..board.rules_file import check_hint
 from ..board.session import Session
+from ..panel.excerpt import last_result
 from ..panel.widgets import Follower, TabActions, set_value
 from .match_source import (
     COMMAND_KINDS,
@@ -172,6 +173,7 @@ class MatchPanel:
                 self.cut_expect = gui.add_checkbox("With expect: (a test)", initial_value=True)
                 self.cut = gui.add_button_group("Cut", ("moment", "stretch"))
                 gui.add_markdown(f"Cuts are saved in `{session.places.tests}`.")
+                self.cut_result = gui.add_markdown("")  # the last cut, until the next
         self._follow = Follower(self.time)
         self._follow_command = Follower(self.command)
         self._follow_us = Follower(self.us)
@@ -268,6 +270,7 @@ class MatchPanel:
             self.actions.notices.notify(
                 client, "Cut not saved", str(exc), error=True, topic="files"
             )
+            self.cut_result.content = last_result("Cut not saved", [str(exc)])
             return None
         self.actions.notices.clear_errors("files")
         if client is not None:
@@ -279,6 +282,7 @@ class MatchPanel:
             else "a scenario without expect: (load it with --scenario)"
         )
         self.actions.notices.notify(client, f"Cut the {what}", f"{path} ({hint})")
+        self.cut_result.content = last_result(f"Cut the {what}", [f"{path} ({hint})"])
         return path
 
     # -- per round ---------------------------------------------------------------------------

@@ -27,6 +27,7 @@ from ..board.places import NameRefused
 from ..board.rules_file import check_hint
 from ..board.session import Session, unique_test_path
 from ..guard import MAX_UPLOAD
+from .excerpt import error_excerpt, last_result
 from .readout import finding_line, lint_counts, lint_markdown, rules_status
 from .widgets import TabActions, set_value
 
@@ -92,6 +93,7 @@ class RulesTab:
         gui.add_html(EDITOR_CSS)
         self.editor = gui.add_text("Playbook", s.rules_text, multiline=True)
         self.status = gui.add_markdown(rules_status(s.rules, None))
+        self.error_view = gui.add_markdown("")  # the failing line, numbered, with context
         self.lint_view = gui.add_markdown(lint_markdown(None))
         self.linter = LintRunner(self._lint_done)
         self.buttons = gui.add_button_group("Rules", ("apply", "save", "reload", "download"))
@@ -105,6 +107,7 @@ class RulesTab:
             "Test name", "", hint="a file name in the test folder; empty: a new name"
         )
         self.save_test_button = gui.add_button("Save as test")
+        self.test_result = gui.add_markdown("")  # the last Save as test, until the next
         self._bind()
         self.linter.submit(s.playbook)
 
@@ -154,9 +157,13 @@ class RulesTab:
     def _show_status(self, err: RuleError | None = None) -> None:
         self.status.content = rules_status(self.session.rules, err)
 
-    def _error(self, client: viser.ClientHandle | None, title: str, err: RuleError) -> None:
-        """Notification (short file name, line, column, message) plus the full text below."""
+    def _error(
+        self, client: viser.ClientHandle | None, title: str, err: RuleError, text: str | None = None
+    ) -> None:
+        """Notification (short file name, line, column, message) plus the full text below, and
+        the failing line of ``text`` (default: the editor's) with its neighbours, numbered."""
         self._show_status(err)
+        self.error_view.content = error_excerpt(self.editor.value if text is None else text, err)
         # The rules as they are now have this error: earlier rules errors are stale.
         self.actions.notices.clear_errors("rules")
         self.actions.notices.notify(client, title, short_error(err), error=True, topic="rules")
@@ -166,6 +173,7 @@ class RulesTab:
         lint runs on them in the background (:meth:`_lint_done` shows what it finds)."""
         self.actions.notices.clear_errors("rules")
         self._show_status()
+        self.error_view.content = ""
         self._on_rules_changed()
         self.actions.request_frame()
         self.lint_view.content = lint_markdown(None)
@@ -208,7 +216,7 @@ class RulesTab:
         s = self.session
         err = s.apply_rules(text, source=source, filename=filename)
         if err is not None:
-            self._error(client, "Rules not applied", err)
+            self._error(client, "Rules not applied", err, text)
             return err
         s.note_edit(f"applied rules from {source}", by=None if client is None else client.client_id)
         body = f"{len(s.playbook.roles)} roles"
@@ -245,7 +253,7 @@ class RulesTab:
             self.linter.submit(s.playbook, context=client)
             return RuleError(str(exc))
         if err is not None:
-            self._error(client, "Not saved: rules have an error", err)
+            self._error(client, "Not saved: rules have an error", err, text)
             return err
         s.note_edit(f"saved the rules to {path}", by=None if client is None else client.client_id)
         self.actions.notices.notify(client, "Rules saved", str(path))
@@ -335,7 +343,7 @@ class RulesTab:
         s = self.session
         err = s.reload_rules(text)
         if err is not None:
-            self._error(client, "Rules file has an error", err)
+            self._error(client, "Rules file has an error", err, text)
             return
         set_value(self.editor, text)
         self.actions.notices.notify(client, "Rules reloaded", str(s.rules_path))
@@ -408,6 +416,7 @@ class RulesTab:
             self.actions.notices.notify(
                 client, "Test not saved", str(exc), error=True, topic="files"
             )
+            self.test_result.content = last_result("Test not saved", [str(exc)])
             return None
         self.actions.notices.clear_errors("files")
         if client is not None:
@@ -416,13 +425,9 @@ class RulesTab:
         lines += [f"{h}." for h in exported.held]
         lines += [f"Note: {n}." for n in exported.notes]
         ok = exported.reproduces and exported.passes
-        self.actions.notices.notify(
-            client,
-            "Test saved" if ok else "Test saved, but it does not hold what the board shows",
-            "  \n".join(lines),
-            error=not ok,
-            topic="files",
-        )
+        title = "Test saved" if ok else "Test saved, but it does not hold what the board shows"
+        self.actions.notices.notify(client, title, "  \n".join(lines), error=not ok, topic="files")
+        self.test_result.content = last_result(title, lines)
         return path
 
     def check_hint(self, test: Path, *, names_rules: bool = False) -> str:
