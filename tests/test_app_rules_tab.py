@@ -34,7 +34,11 @@ from tests.pages import open_page, wait_until
 
 STATIC = Path(__file__).resolve().parents[1] / "static" / "scenarios"
 SHIPPED = rules.default_playbook_text()
-BAD = "      - role: defender\n        at: toward(ball.pos, our_goal, '0.15')\n"
+# A string where a number belongs that only shows when it runs (a literal '0.15' is refused at
+# load: tests/test_findings_types.py).
+BAD = (
+    "      - role: defender\n        at: toward(ball.pos, our_goal, side(field.center + (0, 1)))\n"
+)
 
 
 def with_string_argument() -> tuple[str, int, int]:
@@ -42,7 +46,7 @@ def with_string_argument() -> tuple[str, int, int]:
     start = SHIPPED.index("  - name: attack\n")
     end = SHIPPED.index("\n", SHIPPED.index("    tasks:", start)) + 1
     text = SHIPPED[:end] + BAD + SHIPPED[end:]
-    i = text.index("'0.15'")
+    i = text.index("side(field.center")
     return text, text.count("\n", 0, i) + 1, i - text.rfind("\n", 0, i)
 
 

@@ -86,7 +86,8 @@ def test_apply_shows_the_lint_findings_in_the_rules_tab(page: Any, held_board: A
     end = good.index("\n", good.index("    tasks:", start)) + 1
     bad = (
         good[:end]
-        + "      - role: defender\n        at: toward(ball.pos, our_goal, '0.15')\n"
+        + "      - role: defender\n"
+        + "        at: toward(ball.pos, our_goal, side(field.center + (0, 1)))\n"
         + good[end:]
     )
     page.get_by_role("tab", name="Rules").click()
