@@ -4,32 +4,20 @@ item 7)."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 from rolecall.app.panel.readout import team_markdown
 from rolecall.rules import Planner, load_playbook, load_scenario
 from rolecall.rules.motion import MotionLimits, speed_profile
 
 from tests.conftest import ROOT
+from tests.test_check_legal import rolecall as run
 
 MOVING = ROOT / "static" / "scenarios" / "counter_press_moving.yaml"
 FIG3 = ROOT / "static" / "scenarios" / "fig3_free_kick.yaml"
 
 
-def rolecall(*args: str) -> str:
-    r = subprocess.run(
-        [sys.executable, "-m", "rolecall", *args],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    return r.stdout
-
-
 def test_analyze_lists_each_robots_arrival_and_profile_under_cost_time() -> None:
-    lines = rolecall("analyze", str(MOVING)).splitlines()
+    lines = run("analyze", str(MOVING)).stdout.splitlines()
     assert lines[3] == (
         "  robot  2: ball_handler -> (0.85, 0.88)  arrives in 1.17 s (1.95 m; moving at "
         "2.5 m/s toward it: up to 3.0 m/s, brake)"
@@ -42,7 +30,7 @@ def test_analyze_lists_each_robots_arrival_and_profile_under_cost_time() -> None
 
 
 def test_analyze_json_costs_match_the_bottleneck_and_total() -> None:
-    data = json.loads(rolecall("analyze", "--json", str(MOVING)))
+    data = json.loads(run("analyze", "--json", str(MOVING)).stdout)
     costs = data["costs"]
     assert [c["robot"] for c in costs] == [1, 2, 3, 4, 5]
     assert round(sum(c["cost"] for c in costs), 5) == round(data["total"], 5)
@@ -53,9 +41,9 @@ def test_analyze_json_costs_match_the_bottleneck_and_total() -> None:
 
 
 def test_analyze_under_cost_distance_gives_metres_and_no_profile() -> None:
-    lines = rolecall("analyze", str(FIG3)).splitlines()
+    lines = run("analyze", str(FIG3)).stdout.splitlines()
     assert "  robot  2: attacker -> (2.90, 0.60)  cost 1.12 m · bottleneck" in lines
-    data = json.loads(rolecall("analyze", "--json", str(FIG3)))
+    data = json.loads(run("analyze", "--json", str(FIG3)).stdout)
     assert all(c["arrival"] is None and c["profile"] is None for c in data["costs"])
 
 

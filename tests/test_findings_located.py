@@ -4,13 +4,13 @@ plain check (issue 19, items 1, 2 and the field-margin message)."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 from rolecall.app.panel.rulebook_readout import rulebook_markdown
 from rolecall.rules import Planner, load_scenario, parse_playbook, parse_scenario
 from rolecall.rules.testing.check import run_scenario
+
+from tests.test_check_legal import rolecall
 
 RULES = """roles:
   keeper: {color: "#111111"}
@@ -38,16 +38,6 @@ us: {{color: yellow, keeper: 0, robots: {{0: [-4.3, 0], 1: [-1, 1]}}}}
 them: {{color: blue, keeper: 0, robots: {{0: [4.3, 0], 1: [0.6, 0.2]}}}}
 ball: [0.3, 0]
 """
-
-
-def rolecall(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "rolecall", *args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
 
 
 def _files(tmp_path: Path, referee: str = "direct_free_them") -> Path:

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 from rolecall.rules import RuleError, parse_scenario
+
+from tests.test_check_legal import rolecall
 
 RULES = """roles:
   keeper: {color: "#111111"}
@@ -17,16 +17,6 @@ situations:
   - name: play
     tasks: []
 """
-
-
-def rolecall(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "rolecall", *args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
 
 
 def test_a_missing_rules_file_is_located_in_the_scenario_with_did_you_mean(

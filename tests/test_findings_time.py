@@ -3,11 +3,10 @@ keyframes (issue 19, item 5)."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 from tests.conftest import ROOT
+from tests.test_check_legal import rolecall
 
 SEQ = ROOT / "static" / "scenarios" / "fig6_sequence.yaml"
 SECOND = "roles: {0: keeper, 1: ball_handler, 2: marker, 3: defender, 4: clearer, 5: defender}}"
@@ -15,16 +14,6 @@ THIRD = (
     "expect: {situation: attack, tasks: {ball_handler: 1, defender: 2, marker: 1, supporter: 1}, "
     "roles: {0: keeper, 1: ball_handler, 2: supporter, 3: defender, 4: marker, 5: defender}}"
 )
-
-
-def rolecall(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "rolecall", *args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
 
 
 def _sequence(tmp_path: Path) -> None:
