@@ -123,9 +123,10 @@ def test_rule_errors_come_first_in_the_read_out() -> None:
         Path(__file__).resolve().parents[1] / "static" / "scenarios" / "fig6_sequence.yaml"
     )
     text = rules.default_playbook_text().replace(
-        "toward(ball.pos, our_goal, 0.65)", "toward(ball.pos, our_goal, '0.15')", 1
+        # a string where a number belongs, found when it runs (a literal is refused at load)
+        "toward(ball.pos, our_goal, 0.65)", "toward(ball.pos, our_goal, side(field.center))", 1
     )
-    assert "'0.15'" in text
+    assert "side(field.center)" in text
     pb = rules.parse_playbook(text, filename="playbook.yaml")
     s = Session(scenario.world, playbook=pb, scenario=scenario)
     s.set_view("both")

@@ -162,12 +162,13 @@ idle: idle
 keeper: {role: keeper, at: field.our_goal}
 define:
   our_goal: field.our_goal
+  gap: "'0.15'"
 situations:
   - name: corner
     when: referee == 'direct_free_them'
     tasks:
       - role: defender
-        at: toward(ball.pos, our_goal, '0.15')
+        at: toward(ball.pos, our_goal, gap)
       - role: marker
         for_each: them.field_players
         at: toward(it.pos, our_goal, 0.4)
@@ -197,7 +198,7 @@ def test_check_prints_run_time_rule_errors_with_line_and_column(tmp_path: Path) 
     (tmp_path / "s.yaml").write_text(CORNER_WORLD + "expect: {situation: corner}\n")
     r = rolecall("check", "--rules", str(rules), str(tmp_path / "s.yaml"))
     assert r.returncode == 1
-    at = where(CORNER_RULES, "'0.15'")
+    at = where(CORNER_RULES, "gap)")
     assert f"{rules}:{at}: rule error: toward(): expected a number for 'd'" in r.stdout, r.stdout
     assert "situation 'corner', task 1 (defender)" in r.stdout
 
@@ -206,7 +207,7 @@ def test_analyze_fails_on_rule_errors_and_lists_the_failing_task(tmp_path: Path)
     rules = tmp_path / "corner.yaml"
     rules.write_text(CORNER_RULES)
     (tmp_path / "s.yaml").write_text(CORNER_WORLD)
-    at = where(CORNER_RULES, "'0.15'")
+    at = where(CORNER_RULES, "gap)")
     r = rolecall("analyze", "--rules", str(rules), str(tmp_path / "s.yaml"))
     assert r.returncode == 1
     assert (
@@ -365,7 +366,7 @@ def test_lint_reports_a_string_argument_with_line_and_column(tmp_path: Path) -> 
     r = rolecall("lint", "--rules", str(rules))
     assert r.returncode == 1
     lines = r.stdout.splitlines()
-    at = where(CORNER_RULES, "'0.15'")
+    at = where(CORNER_RULES, "gap)")
     assert lines[0].startswith(
         f"{rules}:{at}: toward(): expected a number for 'd', got string '0.15' "
         "(in situation 'corner', task 1 (defender); on "
