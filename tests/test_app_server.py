@@ -124,7 +124,9 @@ def test_rule_errors_come_first_in_the_read_out() -> None:
     )
     text = rules.default_playbook_text().replace(
         # a string where a number belongs, found when it runs (a literal is refused at load)
-        "toward(ball.pos, our_goal, 0.65)", "toward(ball.pos, our_goal, side(field.center))", 1
+        "toward(ball.pos, our_goal, 0.65)",
+        "toward(ball.pos, our_goal, side(field.center))",
+        1,
     )
     assert "side(field.center)" in text
     pb = rules.parse_playbook(text, filename="playbook.yaml")

@@ -15,7 +15,8 @@ from rolecall.rules.testing.lint import Finding, lint_playbook, sample_worlds
 
 SHIPPED = default_playbook_text()
 SITUATIONS = [s.name for s in load_playbook().situations]
-BAD_TASK = "      - role: defender\n        at: toward(ball.pos, our_goal, '0.15')\n"
+# A string where a number belongs, found when it runs (a literal '0.15' is refused at load).
+BAD_TASK = "      - role: defender\n        at: toward(ball.pos, our_goal, side(field.center))\n"
 
 
 def line_col(text: str, needle: str, start: int = 0) -> tuple[int, int]:
@@ -32,7 +33,7 @@ def with_bad_task(situation: str) -> tuple[str, tuple[int, int]]:
         text = SHIPPED[:tasks] + "    tasks:\n" + BAD_TASK + SHIPPED[end:]
     else:
         text = SHIPPED[:end] + BAD_TASK + SHIPPED[end:]
-    return text, line_col(text, "'0.15'", tasks)
+    return text, line_col(text, "side(field.center)", tasks)
 
 
 def test_the_shipped_playbook_is_clean() -> None:
@@ -65,7 +66,7 @@ def test_a_string_argument_in_any_situation_is_reported_at_its_place(situation: 
     (err,) = errors
     assert err.location is not None
     assert (err.location.file, err.location.line, err.location.column) == ("coach.yaml", line, col)
-    assert err.message == "toward(): expected a number for 'd', got string '0.15'"
+    assert err.message == "toward(): expected a number for 'd', got string 'right'"
     assert err.context == f"situation '{situation}', task 1 (defender)"
     assert str(err).startswith(f"coach.yaml:{line}:{col}: toward(): expected a number for 'd'")
     assert err.worlds > 1, "reported once, however many worlds it failed on"
@@ -74,11 +75,11 @@ def test_a_string_argument_in_any_situation_is_reported_at_its_place(situation: 
 def test_every_definition_is_run_used_or_not() -> None:
     text = SHIPPED.replace(
         "  our_goal: field.our_goal\n",
-        "  our_goal: field.our_goal\n  unused: clamp(ball.pos.x, 0, 'one')\n",
+        "  our_goal: field.our_goal\n  unused: clamp(ball.pos.x, 0, side(field.center))\n",
     )
     (err,) = lint_playbook(parse_playbook(text, filename="coach.yaml"))
     assert err.location is not None
-    assert (err.location.line, err.location.column) == line_col(text, "'one'")
+    assert (err.location.line, err.location.column) == line_col(text, "side(field.center))")
     assert err.context == "definition 'unused'"
 
 
