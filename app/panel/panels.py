@@ -121,6 +121,7 @@ class Panels:
             latency_ms=latency_ms,
             play=self.session.play_tracker.info,
             compare=compare_answers(frame, self.compare_method, self.session.view_teams),
+            motion=self.session.playbook.motion,
         )
 
 

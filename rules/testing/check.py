@@ -21,11 +21,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..errors import EvalError, Location, RuleError
+from ..costs import robot_costs
+from ..errors import EvalError, Location, RuleError, hint
+from ..motion import MotionLimits
 from ..planner import FrameResult, Planner
 from ..playbook import Playbook, load_playbook
 from ..scenario import Expectation, NotAScenario, Scenario, load_scenario
 from ..sslrules.inplay import BallInPlay, PlayState
+from ..world import World
 from ..yamlsrc import suggest
 
 DEFAULT_RULES = "the shipped playbook"
@@ -58,7 +61,7 @@ class CaseResult:
     """The outcome of one expectation.
 
     Attributes:
-        name: The test's name, e.g. ``fig6_sequence.yaml[frame 2]``.
+        name: The test's name, e.g. ``fig6_sequence.yaml[t=1.5 s]`` (a keyframe by its time).
         location: Where its ``expect:`` block starts.
         failures: What differed; empty when it passed.
         rules: Which rules file it ran against (a path, or :data:`DEFAULT_RULES`).
@@ -266,8 +269,7 @@ def _legality(frame: FrameResult, exp: Expectation) -> list[Failure]:
             )
         ]
     out = [
-        Failure(loc, f"illegal target (before legalisation): {v.message}")
-        for v in vs[:MAX_VIOLATIONS]
+        Failure(loc, f"illegal target (before legalisation): {v.text}") for v in vs[:MAX_VIOLATIONS]
     ]
     if len(vs) > MAX_VIOLATIONS:
         rules = sorted({v.rule for v in vs[MAX_VIOLATIONS:]})
@@ -388,7 +390,8 @@ def run_scenario(
     def label(index: int | None, exp: Expectation) -> str:
         if index is None:
             return name if len(scenario.expectations) == 1 else f"{name}[{exp.team}]"
-        return f"{name}[frame {index + 1}{'' if exp.team == 'us' else ', them'}]"
+        t = scenario.keyframes[index].t
+        return f"{name}[t={t:g} s{'' if exp.team == 'us' else ', them'}]"
 
     unknown = validate_expectations(scenario, playbook)
     if unknown:
@@ -406,21 +409,47 @@ def run_scenario(
     teams = sorted({e.team for _, e in exps})
     frames: dict[str, dict[int, FrameResult]] = {}
     between: dict[str, dict[int, list[Failure]]] = {}
+    events: dict[str, dict[int, list[tuple[float, str]]]] = {}
     for team in teams:
-        frames[team], between[team] = {}, {}
+        frames[team], between[team], events[team] = {}, {}, {}
         pending: list[tuple[float, RuleError]] = []
+        seen: list[tuple[float, str]] = []  # switches and holds between two keyframes
         for t, index, frame in run_timeline(scenario, playbook, team, step=step):
             if index is None:
                 pending += [(t, e) for e in frame.errors]
+                if frame.switched or frame.held:
+                    seen.append((t, "switched" if frame.switched else "held"))
                 continue
             frames[team][index] = frame
             between[team][index] = _between_errors(pending)
-            pending = []
+            events[team][index] = seen
+            pending, seen = [], []
     for index, exp in exps:
         assert index is not None
-        failures = between[exp.team][index] + compare(frames[exp.team][index], exp, playbook)
+        found = compare(frames[exp.team][index], exp, playbook)
+        failures = between[exp.team][index] + _with_events(found, events[exp.team][index])
         results.append(CaseResult(label(index, exp), exp.loc, failures, rules))
     return results
+
+
+def _with_events(failures: list[Failure], seen: list[tuple[float, str]]) -> list[Failure]:
+    """``failures``, a ``switched:`` or ``held:`` one saying when the roles switched or were
+    held in the frames between the keyframes (``check --step``), if they were."""
+    if not seen:
+        return failures
+    parts = []
+    for what in ("switched", "held"):
+        ts = [round(t, 6) for t, e in seen if e == what]
+        if ts:
+            when = ", ".join(f"{t:g}" for t in ts) if len(ts) <= 3 else f"{ts[0]:g} to {ts[-1]:g}"
+            parts.append(f"{'switched' if what == 'switched' else 'were held'} at t={when} s")
+    note = f" (between the keyframes the roles {' and '.join(parts)})"
+    return [
+        Failure(f.location, f.message + note, f.kind)
+        if f.message.startswith(("switched:", "held:"))
+        else f
+        for f in failures
+    ]
 
 
 def has_expectations(scenario: Scenario) -> bool:
@@ -481,10 +510,34 @@ class RulesCache:
         if isinstance(got, RuleError) and not path.is_file():
             # Cannot read it at all: point at the scenario's rules: key.
             return label, RuleError(
-                f"rules: {scenario.rules!r} ({label}): {got.message}",
+                f"rules: {scenario.rules!r} ({label}): {got.message}{rules_hint(path)}",
                 scenario.rules_loc or got.location,
             )
         return label, got
+
+
+def rules_hint(path: Path) -> str:
+    """`` (did you mean 'base_rules.yaml'?)`` for a rules file that is not there: the closest
+    YAML file in its folder, or the list of them when there are few; empty when none."""
+    folder = path.parent
+    try:
+        names = sorted(p.name for p in folder.iterdir() if p.suffix in (".yaml", ".yml"))
+    except OSError:
+        return ""
+    return hint(path.name, tuple(names), "YAML files there")
+
+
+def missing_rules(scenario: Scenario) -> RuleError | None:
+    """The error for a scenario whose ``rules:`` names no file, located at that key (with a
+    did-you-mean among the folder's YAML files); None when it names one, or none at all."""
+    path = scenario.rules_path
+    if path is None or path.exists():
+        return None
+    return RuleError(
+        f"rules: {scenario.rules!r} ({os.path.normpath(str(path))}): no such file"
+        f"{rules_hint(path)}",
+        scenario.rules_loc or Location(str(scenario.path), 1, 1),
+    )
 
 
 def check_scenario(
@@ -506,6 +559,7 @@ def check_paths(
     *,
     step: float | None = None,
     rules_label: str = "",
+    playbooks: list[RuleError] | None = None,
 ) -> tuple[list[CaseResult], list[str]]:
     """Runs every expectation found under ``paths``.
 
@@ -515,19 +569,36 @@ def check_paths(
             own (``rules:``), else the shipped playbook. Each rules file is loaded once.
         step: See :func:`run_timeline`.
         rules_label: How results name ``playbook`` (default: its file name).
+        playbooks: Filled with why each rules file given by name was skipped (when given; a
+            list, or None: such a file is a failing result saying to give it with ``--rules``).
 
     Returns:
         The results (each knows its rules file, :attr:`CaseResult.rules`), and the files that
-        were skipped: they hold no ``expect:``, or they are rules files found in a folder
-        (a rules file named on its own is an error saying to give it with ``--rules``).
+        were skipped: they hold no ``expect:``, or they are rules files found in a folder, or
+        given by name (a shell glob) when ``playbooks`` is a list.
     """
     cache = RulesCache(playbook, rules_label)
     results: list[CaseResult] = []
     skipped: list[str] = []
     for given in map(Path, paths):
         for path in scenario_files([given]):
-            _check_file(path, given.is_dir(), cache, step, results, skipped)
+            if str(path) in skipped:
+                continue  # named twice (a glob and its folder): skipped once
+            try:
+                _check_file(path, given.is_dir() or playbooks is not None, cache, step, results)
+            except _Skipped as exc:
+                skipped.append(str(path))
+                if playbooks is not None and not given.is_dir() and exc.error is not None:
+                    playbooks.append(exc.error)
     return results, skipped
+
+
+class _Skipped(Exception):
+    """A file that is no test: no ``expect:``, or a rules file (``error`` says so)."""
+
+    def __init__(self, error: RuleError | None = None) -> None:
+        super().__init__()
+        self.error = error
 
 
 def _check_file(
@@ -536,22 +607,24 @@ def _check_file(
     cache: RulesCache,
     step: float | None,
     results: list[CaseResult],
-    skipped: list[str],
 ) -> None:
+    """Checks one file into ``results``.
+
+    Raises:
+        _Skipped: The file is no test.
+    """
     try:
         scenario = load_scenario(path)
     except NotAScenario as exc:
         if found_in_folder:  # a rules file beside the scenarios that name it: not a test
-            skipped.append(str(path))
-            return
+            raise _Skipped(exc) from None
         error: RuleError = exc
     except RuleError as exc:
         error = exc
     else:
-        if has_expectations(scenario):
-            results.extend(check_scenario(scenario, cache, step=step))
-        else:
-            skipped.append(str(path))
+        if not has_expectations(scenario):
+            raise _Skipped()
+        results.extend(check_scenario(scenario, cache, step=step))
         return
     loc = error.location or Location(str(path), 1, 1)
     results.append(
@@ -603,8 +676,18 @@ def failed_tasks(frame: FrameResult) -> list[dict[str, Any]]:
     return out
 
 
-def frame_record(frame: FrameResult, *, t: float | None = None) -> dict[str, Any]:
-    """One frame as JSON-ready data (``rolecall analyze --json``)."""
+def frame_record(
+    frame: FrameResult,
+    *,
+    t: float | None = None,
+    world: World | None = None,
+    limits: MotionLimits | None = None,
+) -> dict[str, Any]:
+    """One frame as JSON-ready data (``rolecall analyze --json``).
+
+    ``world`` (the one the frame was decided on) and ``limits`` (the team's motion limits)
+    give each robot's distance and, under ``cost: time``, its speed profile in ``costs``.
+    """
     record: dict[str, Any] = {}
     if t is not None:
         record["t"] = t
@@ -627,6 +710,7 @@ def frame_record(frame: FrameResult, *, t: float | None = None) -> dict[str, Any
         cost_unit=frame.cost_unit,
         hysteresis="switched" if frame.switched else ("held" if frame.held else "steady"),
         errors=[str(e) for e in frame.errors],
+        costs=[c.describe() for c in robot_costs(frame, world, limits)],
     )
     record.update(_rulebook_record(frame))
     return record
@@ -660,10 +744,12 @@ def analyze_records(
 ) -> list[tuple[FrameResult, dict[str, Any]]]:
     """Every keyframe of ``scenario`` (or its one world) with its JSON record."""
     timed = bool(scenario.keyframes)
-    return [
-        (f, frame_record(f, t=t if timed else None))
-        for t, _, f in run_timeline(scenario, playbook, team)
-    ]
+    limits = playbook.motion[team]
+    out = []
+    for t, i, f in run_timeline(scenario, playbook, team):
+        world = scenario.keyframes[i].world if timed and i is not None else scenario.world
+        out.append((f, frame_record(f, t=t if timed else None, world=world, limits=limits)))
+    return out
 
 
 def analyze_json(scenario: Scenario, playbook: Playbook, *, team: str = "us") -> str:
