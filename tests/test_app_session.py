@@ -9,7 +9,7 @@ from typing import Any
 
 import pytest
 import rolecall.rules as rules
-from rolecall.app.board.places import Places, numbered, test_stem
+from rolecall.app.board.places import Places, numbered, scenario_stem
 from rolecall.app.board.session import (
     Entity,
     Session,
@@ -244,12 +244,14 @@ def test_exported_test_passes_rolecall_check(tmp_path: Path, fig6: Session) -> N
     exported = fig6.export_test()
     assert exported.reproduces and exported.passes and exported.keyframes == 1
     places = Places.of(None, tmp_path)
-    names = numbered(test_stem(exported.situation))
+    names = numbered(scenario_stem(exported.situation))
     path = places.save_test(exported.text, names=names)
     scenario = rules.load_scenario(path)
     results = run_scenario(scenario, fig6.playbook)
     assert results and all(r.passed for r in results), [str(f) for r in results for f in r.failures]
-    assert places.save_test(exported.text, names=numbered(test_stem(exported.situation))) != path
+    assert (
+        places.save_test(exported.text, names=numbered(scenario_stem(exported.situation))) != path
+    )
 
 
 @pytest.mark.parametrize("x", [0.0004, -0.0004])

@@ -150,7 +150,7 @@ def numbered(stem: str, *, first: int = 1, bare: bool = False) -> Iterator[str]:
         yield f"{stem}_{n}.yaml"
 
 
-def test_stem(situation: str | None) -> str:
+def scenario_stem(situation: str | None) -> str:
     """``test_<situation>``, the stem of an exported test's name (``test_world`` without one)."""
     return "test_" + "".join(c if c.isalnum() or c == "_" else "_" for c in (situation or "world"))
 
@@ -163,5 +163,5 @@ __all__ = [
     "Places",
     "numbered",
     "safe_file_name",
-    "test_stem",
+    "scenario_stem",
 ]

@@ -23,7 +23,7 @@ from ...rules import RuleError, Scenario, parse_scenario
 from ...rules.scenario import NotAScenario
 from ...rules.testing.snapshots import is_snapshot, scenario_from_snapshot
 from ..board.lint_runner import LintResult, LintRunner
-from ..board.places import NameRefused, numbered, test_stem
+from ..board.places import NameRefused, numbered, scenario_stem
 from ..board.rules_file import check_hint
 from ..board.session import Session
 from ..guard import MAX_UPLOAD
@@ -405,7 +405,7 @@ class RulesTab:
         try:
             exported = self.session.export_test(places.tests)
             path = places.save_test(
-                exported.text, name, names=numbered(test_stem(exported.situation))
+                exported.text, name, names=numbered(scenario_stem(exported.situation))
             )
         except (OSError, RuleError, NameRefused, ValueError) as exc:
             self.actions.notices.notify(
