@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import colorsys
 import itertools
 import math
 from pathlib import Path
@@ -136,8 +137,11 @@ def test_a_frame_draws_lines_from_robots_in_role_colours_and_labels_clear_of_eac
     for rid, role in result.roles.items():
         assert d.labels[Entity.robot("us", rid)] == role.replace("_", " ")
     role_rgbs = {hex_to_rgb(c) for c in colors.values()}
-    shades = {tuple(int(v * 0.85) for v in rgb) for rgb in role_rgbs}
-    assert set(d.text_colors) <= shades
+    inks = {ink for ink, _ in d.label_colors.values()}
+    assert {tuple(int(v) for v in c) for c in d.text_colors} == inks
+    for ink in inks:  # a darker or lighter shade of a role colour: its hue kept
+        assert any(colorsys.rgb_to_hsv(*ink)[0] == pytest.approx(
+            colorsys.rgb_to_hsv(*rgb)[0], abs=0.03) for rgb in role_rgbs), ink  # fmt: skip
     boxes = [b for b, _ in d.plates]
     assert len(boxes) == len(d.labels) == 12
     overlaps = sum(a.overlap(b) > 1e-9 for a, b in itertools.combinations(boxes, 2))

@@ -20,7 +20,7 @@ from dataclasses import replace
 
 import viser
 
-from ...rules import Planner, Playbook, World, load_playbook
+from ...rules import Planner, Playbook, Vec, World, load_playbook
 from ...rules.sslrules.inplay import PlayState
 from ..board.history import Frame
 from ..board.session import TEAMS, TeamName
@@ -60,6 +60,99 @@ def frames_for(
         )
         for k, w in enumerate(worlds)
     ]
+
+
+MOTION: tuple[tuple[str, str], ...] = (
+    ("still board", "still"),
+    ("one dragged robot", "drag"),
+    ("all robots moving", "all"),
+)
+"""(label, what moves from frame to frame) of the table of what a frame costs by what changed."""
+
+
+def motion_frames(playbook: Playbook, motion: str, *, n: int, seed: int = 11) -> list[Frame]:
+    """``n`` analysed frames under ``normal_start`` in which nothing, one robot or every robot
+    (and the ball) moves; every frame is analysed anew, as the board does."""
+    rng = random.Random(seed)
+    first = random_world(rng, "normal_start")
+    worlds: list[World] = [first]
+    for _ in range(n - 1):
+        w = worlds[-1]
+        if motion == "all":
+            w = jitter(w, rng, 0.02)
+        elif motion == "drag":
+            r = w.us.all_robots[3]
+            moved = w.field.clamp(Vec(r.pos.x + 0.015, r.pos.y + rng.uniform(-0.01, 0.01)))
+            robots = tuple(replace(x, pos=moved) if x is r else x for x in w.us.all_robots)
+            w = replace(w, us=replace(w.us, all_robots=robots))
+        else:
+            w = replace(w)  # a new, equal world: what a still board re-analyses
+        worlds.append(w)
+    planners: dict[TeamName, Planner] = {t: Planner(playbook, team=t) for t in TEAMS}
+    play = PlayState.of("normal_start")
+    return [
+        Frame(
+            index=k,
+            time=k / 60.0,
+            world=w,
+            results={team: p.step(w, play=play) for team, p in planners.items()},
+            errors=(),
+            analysis_ms=0.0,
+        )
+        for k, w in enumerate(worlds)
+    ]
+
+
+def measure_motion(playbook: Playbook, *, frames: int = 200) -> list[tuple[str, float, float]]:
+    """Rows ``(case, scene µs per frame, full redraw µs per frame)`` (medians): the scene as the
+    board runs it, and the same frames with the scene made to send every layer anew each frame
+    (:meth:`FieldScene.forget_sent`), in the same process, alternating frame by frame."""
+    with contextlib.redirect_stdout(io.StringIO()):  # one server each: their node names clash
+        server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+        other = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    colors = {name: role.color for name, role in playbook.roles.items()}
+    rows = []
+    try:
+        for label, motion in MOTION:
+            fs = motion_frames(playbook, motion, n=frames)
+            inc = FieldScene(server, fs[0].world, on_drag=_no_drag)
+            full = FieldScene(other, fs[0].world, on_drag=_no_drag)
+            t_inc, t_full = [], []
+            for f in fs:
+                t0 = time.perf_counter()
+                with server.atomic():
+                    inc.update(f, view=TEAMS, role_colors=colors)
+                t1 = time.perf_counter()
+                full.forget_sent()
+                with other.atomic():
+                    full.update(f, view=TEAMS, role_colors=colors)
+                t2 = time.perf_counter()
+                t_inc.append(t1 - t0)
+                t_full.append(t2 - t1)
+            rows.append(
+                (label, statistics.median(t_inc[1:]) * 1e6, statistics.median(t_full[1:]) * 1e6)
+            )
+    finally:
+        with contextlib.redirect_stdout(io.StringIO()):
+            server.stop()
+            other.stop()
+    return rows
+
+
+def format_motion(rows: list[tuple[str, float, float]]) -> str:
+    lines = [
+        "Scene per frame by what changed, both analyzers, Division A, 11 a side (goal: all "
+        "moving ≤ 2 ms, still ≤ 0.3 ms)",
+        f"{'case':<22}{'scene ms':>10}{'full redraw ms':>16}{'scene/full':>12}",
+    ]
+    for label, inc, full in rows:
+        lines.append(f"{label:<22}{inc / 1e3:>10.3f}{full / 1e3:>16.3f}{inc / full:>12.2f}")
+    lines.append(
+        "scene = FieldScene.update as the board runs it (a frame that draws as the last one "
+        "sends nothing; a layer is sent only when it changed); full redraw = the same frames "
+        "with every layer sent anew, in the same process, alternating frame by frame."
+    )
+    return "\n".join(lines)
 
 
 def measure(
@@ -141,7 +234,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--frames", type=int, default=200, help="frames per case (default 200)")
     parser.add_argument("--rules", help="rules file (default: the shipped playbook)")
     args = parser.parse_args(argv)
-    print(format_table(measure(load_playbook(args.rules), frames=args.frames)))
+    playbook = load_playbook(args.rules)
+    print(format_motion(measure_motion(playbook, frames=args.frames)))
+    print()
+    print(format_table(measure(playbook, frames=args.frames)))
     return 0
 
 

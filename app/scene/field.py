@@ -24,6 +24,7 @@ import math
 from collections import deque
 from collections.abc import Awaitable, Callable, Coroutine, Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -51,8 +52,16 @@ HALO_RGB: RGB = (150, 118, 40)
 CASING_RGB: RGB = (18, 28, 22)
 """Dark edge under role lines: keeps every role colour readable on the grass."""
 OUT_RGB: RGB = (120, 128, 124)
-PLATE_RGB = {"us": (255, 255, 255), "them": (222, 226, 230)}
-"""Label plates: white for ours, light grey for theirs."""
+PLATE_RGB: dict[str, RGB] = {"us": (255, 255, 255), "them": (34, 38, 44)}
+"""Label plates: white for ours, dark (with a light edge) for theirs, told apart at a glance."""
+PLATE_EDGE_RGB: RGB = (205, 210, 214)
+"""The edge round the opponents' dark plates."""
+LABEL_CONTRAST = 5.0
+"""Text-to-plate contrast the labels are drawn at (WCAG AA asks 4.5:1; the margin covers
+anti-aliasing of the thin strokes)."""
+ID_RGB: RGB = (255, 255, 255)
+"""Robot numbers: white over a dark casing, readable on either team colour and on grass."""
+ID_CASING_RGB: RGB = (10, 12, 14)
 AMBIENT_INTENSITY = math.pi
 """With no other light, a standard material then shows exactly its own colour."""
 
@@ -70,6 +79,8 @@ Z_TOP = ROBOT_HEIGHT + 0.005
 Z_LEADERS = ROBOT_HEIGHT + 0.012
 Z_PLATES = ROBOT_HEIGHT + 0.02
 Z_TEXT = ROBOT_HEIGHT + 0.03
+Z_IDS = ROBOT_HEIGHT + 0.018
+"""Robot numbers: over the robots' rings, leaders and arrows (under the label plates)."""
 PANEL_WIDTH = 430.0
 """Width of the side panel in CSS pixels, docked right: 1280 px windows keep 2/3 for the field."""
 HIDDEN_Z = -10.0
@@ -79,8 +90,11 @@ OURS_WIDTH, OURS_CASING = 0.035, 0.065
 THEIRS_WIDTH, THEIRS_CASING = 0.03, 0.055
 DASH, DASH_GAP = 0.14, 0.09
 """The opponents' role lines are dashed (metres)."""
-ID_HEIGHT = 0.085
-ID_STROKE = 0.017
+ID_HEIGHT = 0.2
+"""Robot numbers, metres: 13 px at 1280×800 in Division A at the default zoom."""
+ID_SQUEEZE = 0.8
+ID_STROKE = 0.03
+ID_CASING = 0.062
 
 Pose = tuple[tuple[float, float, float], tuple[float, float, float]]
 """A camera's position and look-at."""
@@ -93,6 +107,7 @@ Stroke = tuple[tuple[float, float], tuple[float, float]]
 # -- colours ----------------------------------------------------------------------------------
 
 
+@lru_cache(maxsize=1024)
 def hex_to_rgb(color: str) -> RGB:
     """``"#rrggbb"`` (or ``"#rgb"``) to an RGB tuple; grey for anything else."""
     c = color.lstrip("#")
@@ -130,6 +145,53 @@ def text_rgb_on(rgb: RGB) -> RGB:
     """Dark or white text, whichever reads on a ``rgb`` background."""
     luma = 0.299 * rgb[0] + 0.587 * rgb[1] + 0.114 * rgb[2]
     return (20, 20, 20) if luma > 140 else (255, 255, 255)
+
+
+def luminance(rgb: RGB) -> float:
+    """WCAG 2 relative luminance of an sRGB colour (0 black … 1 white)."""
+    c = np.asarray(rgb, dtype=np.float64) / 255.0
+    lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    return float(0.2126 * lin[0] + 0.7152 * lin[1] + 0.0722 * lin[2])
+
+
+def contrast(a: RGB, b: RGB) -> float:
+    """WCAG 2 contrast ratio of two sRGB colours (1 … 21)."""
+    la, lb = luminance(a), luminance(b)
+    return (max(la, lb) + 0.05) / (min(la, lb) + 0.05)
+
+
+@lru_cache(maxsize=512)
+def readable_on(rgb: RGB, background: RGB, target: float = LABEL_CONTRAST) -> RGB:
+    """``rgb``'s hue at the lightness that reads on ``background`` at ``target`` contrast.
+
+    On a light background the colour is darkened (its channels scaled down together), on a
+    dark one mixed towards white; both keep the hue (and the order of the channels), and go
+    only as far as ``target`` needs, so a colour that already reads stays as it is.
+    """
+    if contrast(rgb, background) >= target:
+        return rgb
+    light = luminance(background) > 0.18
+
+    def at(k: float) -> RGB:
+        if light:
+            return (int(rgb[0] * k), int(rgb[1] * k), int(rgb[2] * k))
+        return tuple(round(v + (255 - v) * k) for v in rgb)  # type: ignore[return-value]
+
+    lo, hi = (0.0, 1.0)  # light: k=1 is the colour, k=0 black; dark: k=0 colour, k=1 white
+    for _ in range(24):
+        mid = (lo + hi) / 2
+        ok = contrast(at(mid), background) >= target
+        if light:
+            lo, hi = (mid, hi) if ok else (lo, mid)
+        else:
+            lo, hi = (lo, mid) if ok else (mid, hi)
+    return at(lo if light else hi)
+
+
+def label_colors(rgb: RGB, team: TeamName) -> tuple[RGB, RGB]:
+    """(text, plate) colours of a label in role colour ``rgb``: ours on white, theirs on dark."""
+    plate = PLATE_RGB[team]
+    return readable_on(rgb, plate), plate
 
 
 # -- pure geometry ----------------------------------------------------------------------------
@@ -192,13 +254,13 @@ def dashed(segments: Iterable[Segment], dash: float = DASH, gap: float = DASH_GA
     return out
 
 
-def to_points(segments: Sequence[Segment] | Sequence[Stroke], z: float) -> np.ndarray:
+def to_points(segments: np.ndarray | Sequence[Segment] | Sequence[Stroke], z: float) -> np.ndarray:
     """2-D segments to viser's ``(N, 2, 3)`` float32 array at height ``z``.
 
     No segments gives one hidden segment under the grass (viser needs at least one).
     """
     arr = np.zeros((max(len(segments), 1), 2, 3), dtype=np.float32)
-    if segments:
+    if len(segments):
         xy = np.asarray(segments, dtype=np.float32)
         arr[:, :, :2] = xy
         arr[:, :, 2] = z
@@ -207,10 +269,10 @@ def to_points(segments: Sequence[Segment] | Sequence[Stroke], z: float) -> np.nd
     return arr
 
 
-def segment_colors(colors: Sequence[RGB]) -> np.ndarray:
+def segment_colors(colors: np.ndarray | Sequence[RGB]) -> np.ndarray:
     """One colour per segment to viser's ``(N, 2, 3)`` uint8 array, linearised."""
     arr = np.zeros((max(len(colors), 1), 2, 3), dtype=np.uint8)
-    if colors:
+    if len(colors):
         arr[:] = linear_rgb(colors)[:, None, :]
     return arr
 
@@ -280,24 +342,39 @@ class TextStyle:
         )
 
 
+_NO_SEGS: np.ndarray = np.zeros((0, 2, 2))
+_NO_SEGS.setflags(write=False)
+_NO_RGB: np.ndarray = np.zeros((0, 3), np.uint8)
+_NO_RGB.setflags(write=False)
+
+
 @dataclass
 class Drawing:
-    """One frame's geometry, layer by layer (pure data; :class:`FieldScene` sends it)."""
+    """One frame's geometry, layer by layer (pure data; :class:`FieldScene` sends it).
+
+    Segment layers are numpy arrays of shape ``(N, 2, 2)`` (segments of 2-D points) with their
+    colours as ``(N, 3)`` sRGB bytes, so a frame is built and sent without a Python object per
+    segment; :attr:`lines` gives the role lines as :class:`Vec` pairs for readers.
+    """
 
     instances: list[tuple[Entity, Vec, float, float, RGB]] = field(default_factory=list)
     """(entity, centre, radius, height, colour) of every disc: role discs, bodies, halo, ball."""
     plates: list[tuple[Box, RGB]] = field(default_factory=list)
-    text: list[Stroke] = field(default_factory=list)
-    text_colors: list[RGB] = field(default_factory=list)
-    ids: list[Stroke] = field(default_factory=list)
-    id_colors: list[RGB] = field(default_factory=list)
-    leaders: list[Segment] = field(default_factory=list)
-    leader_colors: list[RGB] = field(default_factory=list)
-    headings: list[Segment] = field(default_factory=list)
-    keepers: list[Segment] = field(default_factory=list)
-    lines: dict[TeamName, list[Segment]] = field(default_factory=dict)
-    line_colors: dict[TeamName, list[RGB]] = field(default_factory=dict)
-    idle_rings: dict[TeamName, list[Segment]] = field(default_factory=dict)
+    plate_edges: np.ndarray = field(default_factory=lambda: _NO_SEGS)
+    """Outlines of the opponents' plates (theirs read apart from ours at a glance)."""
+    text: np.ndarray = field(default_factory=lambda: _NO_SEGS)
+    text_colors: np.ndarray = field(default_factory=lambda: _NO_RGB)
+    label_colors: dict[Entity, tuple[RGB, RGB]] = field(default_factory=dict)
+    """(text, plate) colour of each label, as drawn."""
+    ids: np.ndarray = field(default_factory=lambda: _NO_SEGS)
+    id_colors: np.ndarray = field(default_factory=lambda: _NO_RGB)
+    leaders: np.ndarray = field(default_factory=lambda: _NO_SEGS)
+    leader_colors: np.ndarray = field(default_factory=lambda: _NO_RGB)
+    headings: np.ndarray = field(default_factory=lambda: _NO_SEGS)
+    keepers: np.ndarray = field(default_factory=lambda: _NO_SEGS)
+    line_points: dict[TeamName, np.ndarray] = field(default_factory=dict)
+    line_colors: dict[TeamName, np.ndarray] = field(default_factory=dict)
+    idle_rings: dict[TeamName, np.ndarray] = field(default_factory=dict)
     markers: dict[TeamName, tuple[list[Vec], list[RGB]]] = field(default_factory=dict)
     labels: dict[Entity, str] = field(default_factory=dict)
     """The role text shown by each robot."""
@@ -305,6 +382,72 @@ class Drawing:
     arrows: list[Segment] = field(default_factory=list)
     """Velocity arrows (:mod:`.velocity`), coloured by team (the ball's orange)."""
     arrow_colors: list[RGB] = field(default_factory=list)
+
+    @property
+    def lines(self) -> dict[TeamName, list[Segment]]:
+        """Each drawn team's role lines (dashes for theirs) as :class:`Vec` pairs."""
+        return {
+            team: [(Vec(float(a[0]), float(a[1])), Vec(float(b[0]), float(b[1]))) for a, b in pts]
+            for team, pts in self.line_points.items()
+        }
+
+
+@lru_cache(maxsize=2048)
+def text_array(text: str, height: float, squeeze: float = 1.0) -> np.ndarray:
+    """``text``'s strokes centred on the origin as an ``(N, 2, 2)`` array (cached, read-only)."""
+    segs = text_segments(text, (0.0, 0.0), height, anchor="center", squeeze=squeeze)
+    arr = np.asarray(segs, dtype=np.float64).reshape(-1, 2, 2)
+    arr.setflags(write=False)
+    return arr
+
+
+@lru_cache(maxsize=2048)
+def _text_width(text: str, height: float, squeeze: float) -> float:
+    return text_width(text, height, squeeze=squeeze)
+
+
+def _unit_circle(n: int) -> np.ndarray:
+    a = np.linspace(0.0, 2 * np.pi, n + 1)
+    pts = np.column_stack([np.cos(a), np.sin(a)])
+    return np.stack([pts[:-1], pts[1:]], axis=1)
+
+
+CIRCLE20 = _unit_circle(20)
+
+
+def circles(centers: np.ndarray, radius: float) -> np.ndarray:
+    """20-segment circles of ``radius`` round each of ``centers`` (``(M, 2)``) as segments."""
+    if len(centers) == 0:
+        return _NO_SEGS
+    return (centers[:, None, None, :] + radius * CIRCLE20[None]).reshape(-1, 2, 2)
+
+
+def dashed_array(
+    starts: np.ndarray, ends: np.ndarray, dash: float = DASH, gap: float = DASH_GAP
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`dashed` for many segments at once: the dashes and, per dash, its segment's index.
+
+    A trip too short for a dash and a gap (under ``dash + gap``) is drawn as one dash from
+    its start to its end, so a short opponent's line never vanishes between two gaps.
+    """
+    d = ends - starts
+    length = np.hypot(d[:, 0], d[:, 1])
+    keep = length > 1e-9
+    period = dash + gap
+    counts = np.where(keep, np.ceil(length / period).astype(int), 0)
+    seg = np.repeat(np.arange(len(starts)), counts)
+    if len(seg) == 0:
+        return _NO_SEGS, seg
+    first = np.cumsum(counts) - counts
+    k = np.arange(len(seg)) - np.repeat(first, counts)
+    s = k * period
+    e = np.minimum(s + dash, length[seg])
+    short = length[seg] < period
+    e = np.where(short, length[seg], e)
+    u = d[seg] / length[seg, None]
+    a = starts[seg] + u * s[:, None]
+    b = starts[seg] + u * e[:, None]
+    return np.stack([a, b], axis=1), seg
 
 
 def draw(
@@ -325,32 +468,38 @@ def draw(
     world = frame.world
     style = TextStyle.for_field(world.field)
     d = Drawing()
-    role_of: dict[Entity, tuple[str, RGB, TeamName]] = {}
+    role_of: dict[Entity, tuple[str, RGB]] = {}
     for team in TEAMS:
         result = frame.results.get(team)
         if team not in view or result is None:
             continue
         ov = overlay_for(world, team, result, role_colors)
-        lines, colors = ov.lines, ov.line_colors
+        if ov.lines:
+            ends = np.array(ov.lines, dtype=np.float64)
+            colors = np.array(ov.line_colors, dtype=np.uint8)
+        else:
+            ends, colors = np.zeros((0, 2, 2)), _NO_RGB
         if team == "them":
-            cut = [dashed([seg]) for seg in lines]
-            colors = [darker(c, 0.8) for c, parts in zip(colors, cut, strict=True) for _ in parts]
-            lines = [p for parts in cut for p in parts]
-        d.lines[team], d.line_colors[team] = lines, colors
-        robots = {r.id: r for r in team_of(world, team).all_robots}
-        d.idle_rings[team] = [
-            s for rid in ov.idle if rid in robots for s in _circle(robots[rid].pos, DISC_RADIUS, 20)
-        ]
+            ends, which = dashed_array(ends[:, 0], ends[:, 1])
+            colors = (colors[which].astype(np.float64) * 0.8).astype(np.uint8)
+        d.line_points[team], d.line_colors[team] = ends, colors
+        robots = {r.id: r.pos for r in team_of(world, team).all_robots}
+        idle = np.array([robots[rid] for rid in ov.idle if rid in robots], dtype=np.float64)
+        d.idle_rings[team] = circles(idle.reshape(-1, 2), DISC_RADIUS)
         d.markers[team] = (ov.task_points, ov.task_colors)
         for rid, role in ov.roles.items():
-            rgb = hex_to_rgb(role_colors.get(role, "#999999"))
-            role_of[Entity.robot(team, rid)] = (role, rgb, team)
+            role_of[Entity.robot(team, rid)] = (role, hex_to_rgb(role_colors.get(role, "#999999")))
 
     # Discs: role discs first (under), then bodies, the ball's halo and the ball.
     bodies: list[tuple[Entity, Vec, float, float, RGB]] = []
     requests: list[LabelRequest] = []
     obstacles: list[tuple[Vec, float]] = [(world.ball.pos, HALO_RADIUS)]
-    label_color: dict[Entity, tuple[RGB, TeamName]] = {}
+    label_team: dict[Entity, tuple[RGB, TeamName]] = {}
+    id_parts: list[np.ndarray] = []
+    id_rgbs: list[RGB] = []
+    id_counts: list[int] = []
+    headings: list[tuple[float, float, float, float]] = []
+    keepers: list[Vec] = []
     for team in TEAMS:
         t = team_of(world, team)
         team_rgb = TEAM_RGB.get(t.color, IDLE_RGB)
@@ -359,26 +508,37 @@ def draw(
             body_rgb = team_rgb if r.available else OUT_RGB
             bodies.append((e, r.pos, ROBOT_RADIUS, ROBOT_HEIGHT, body_rgb))
             obstacles.append((r.pos, DISC_RADIUS))
-            d.ids += text_segments(str(r.id), (r.pos.x, r.pos.y), ID_HEIGHT)
-            d.id_colors += [text_rgb_on(body_rgb)] * (len(d.ids) - len(d.id_colors))
+            glyph = text_array(str(r.id), ID_HEIGHT, ID_SQUEEZE)
+            id_parts.append(glyph + r.pos)
+            id_rgbs.append(ID_RGB)
+            id_counts.append(len(glyph))
             if r.orientation is not None:
                 o = r.orientation
-                d.headings.append((r.pos, r.pos + Vec(math.cos(o), math.sin(o)) * ROBOT_RADIUS))
+                headings.append(
+                    (r.pos.x, r.pos.y, r.pos.x + math.cos(o) * ROBOT_RADIUS,
+                     r.pos.y + math.sin(o) * ROBOT_RADIUS)
+                )  # fmt: skip
             if r.id == t.keeper_id:
-                d.keepers += _circle(r.pos, ROBOT_RADIUS * 0.75, 20)
+                keepers.append(r.pos)
             shown = role_of.get(e)
             if shown is None and not r.available and team in view:
-                shown = ("out", OUT_RGB, team)
+                shown = ("out", OUT_RGB)
             if shown is None:
                 continue
-            role, rgb, _ = shown
+            role, rgb = shown
             d.instances.append((e, r.pos, DISC_RADIUS, 0.012, rgb))
             text = role_text(role)
             d.labels[e] = text
-            label_color[e] = (rgb, team)
-            w = text_width(text, style.height, squeeze=style.squeeze) + 2 * style.pad
+            label_team[e] = (rgb, team)
+            w = _text_width(text, style.height, style.squeeze) + 2 * style.pad
             requests.append(LabelRequest(e, r.pos, w, style.height + 2 * style.pad))
     d.instances += bodies
+    if id_parts:
+        d.ids = np.concatenate(id_parts)
+        d.id_colors = np.repeat(np.array(id_rgbs, np.uint8), id_counts, axis=0)
+    if headings:
+        d.headings = np.array(headings, dtype=np.float64).reshape(-1, 2, 2)
+    d.keepers = circles(np.array(keepers, dtype=np.float64).reshape(-1, 2), ROBOT_RADIUS * 0.75)
     d.arrows, d.arrow_colors = velocity_arrows(world, TEAM_RGB, BALL_RGB)
     ball = world.ball.pos
     d.instances.append((Entity.ball(), ball, HALO_RADIUS, 0.008, HALO_RGB))
@@ -394,25 +554,52 @@ def draw(
     placed = place_labels(
         requests, obstacles=obstacles, bounds=bounds, gap=style.gap, previous=previous
     )
+    text_parts: list[np.ndarray] = []
+    text_rgbs: list[RGB] = []
+    text_counts: list[int] = []
+    edges: list[Box] = []
+    leaders: list[tuple[float, float, float, float]] = []
+    leader_rgbs: list[RGB] = []
     for req in requests:
         p = placed[req.key]
         assert isinstance(req.key, Entity)
-        rgb, team = label_color[req.key]
+        rgb, team = label_team[req.key]
+        ink, plate = label_colors(rgb, team)
         d.choices[req.key] = p.choice
-        d.plates.append((p.box, PLATE_RGB[team]))
-        c = p.box.center
-        segs = text_segments(
-            d.labels[req.key], (c.x, c.y), style.height, anchor="center", squeeze=style.squeeze
-        )
-        d.text += segs
-        d.text_colors += [darker(rgb, 0.85)] * len(segs)
+        d.plates.append((p.box, plate))
+        d.label_colors[req.key] = (ink, plate)
+        if team == "them":
+            edges.append(p.box)
+        glyph = text_array(d.labels[req.key], style.height, style.squeeze)
+        text_parts.append(glyph + p.box.center)
+        text_rgbs.append(ink)
+        text_counts.append(len(glyph))
         if p.leader:
             near = p.box.nearest(req.anchor)
             u = near - req.anchor
             if u.norm > DISC_RADIUS:
-                d.leaders.append((req.anchor + u / u.norm * DISC_RADIUS, near))
-                d.leader_colors.append(rgb)
+                a = req.anchor + u / u.norm * DISC_RADIUS
+                leaders.append((a.x, a.y, near.x, near.y))
+                leader_rgbs.append(rgb)
+    if text_parts:
+        d.text = np.concatenate(text_parts)
+        d.text_colors = np.repeat(np.array(text_rgbs, np.uint8), text_counts, axis=0)
+    if leaders:
+        d.leaders = np.array(leaders, dtype=np.float64).reshape(-1, 2, 2)
+        d.leader_colors = np.array(leader_rgbs, np.uint8)
+    if edges:
+        xy = np.array([(b.x0, b.y0, b.x1, b.y1) for b in edges], dtype=np.float64)
+        corners = xy[:, [[0, 1], [2, 1], [2, 3], [0, 3], [0, 1]]]  # (M, 5, 2)
+        d.plate_edges = np.stack([corners[:, :-1], corners[:, 1:]], axis=2).reshape(-1, 2, 2)
     return d
+
+
+def box_outline(box: Box) -> np.ndarray:
+    """A box's four edges as segments."""
+    c = np.array(
+        [(box.x0, box.y0), (box.x1, box.y0), (box.x1, box.y1), (box.x0, box.y1), (box.x0, box.y0)]
+    )
+    return np.stack([c[:-1], c[1:]], axis=1)
 
 
 # -- the scene --------------------------------------------------------------------------------
@@ -446,6 +633,18 @@ def _box_mesh() -> tuple[np.ndarray, np.ndarray]:
         np.uint32,
     )  # fmt: skip
     return v, f
+
+
+def _frame_key(
+    frame: Frame, view: tuple[TeamName, ...], role_colors: Mapping[str, str]
+) -> tuple[Any, ...]:
+    """What a frame's drawing depends on: equal keys draw equal pictures."""
+    decided = tuple(
+        (team, r.roles, r.targets, r.tasks, r.keeper_task)
+        for team in view
+        if (r := frame.results.get(team)) is not None
+    )
+    return (frame.world, view, tuple(role_colors.items()), decided)
 
 
 def _identity(n: int) -> np.ndarray:
@@ -566,16 +765,28 @@ class FieldScene:
         self.keeper_rings = sc.add_line_segments(
             "/robots/keepers", empty, (255, 255, 255), thickness=0.018
         )
-        self.ids = sc.add_line_segments(
-            "/robots/ids", empty, segment_colors([]), thickness=ID_STROKE
+        self.arrows = sc.add_line_segments(
+            "/robots/velocities", empty, segment_colors([]), thickness=0.028
         )
         self.leaders = sc.add_line_segments(
             "/labels/leaders", empty, segment_colors([]), thickness=0.015
         )
-        self.text = sc.add_line_segments("/labels/text", empty, segment_colors([]), thickness=0.02)
-        self.arrows = sc.add_line_segments(
-            "/robots/velocities", empty, segment_colors([]), thickness=0.028
+        # Numbers over everything on the robots (arrows, leaders, rings): a dark casing under
+        # white strokes reads on yellow, blue and the grass alike.
+        self.id_casing = sc.add_line_segments(
+            "/robots/ids_casing", empty, ID_CASING_RGB, thickness=ID_CASING
         )
+        self.ids = sc.add_line_segments(
+            "/robots/ids", empty, segment_colors([]), thickness=ID_STROKE
+        )
+        self.plate_edges = sc.add_line_segments(
+            "/labels/plate_edges", empty, PLATE_EDGE_RGB, thickness=0.012
+        )
+        self.text = sc.add_line_segments("/labels/text", empty, segment_colors([]), thickness=0.02)
+        self._sent: dict[tuple[str, str], np.ndarray] = {}
+        self._key: tuple[Any, ...] | None = None
+        self.skipped = 0
+        """Frames whose drawing was the last one's (nothing sent)."""
         self._bind()
         self.set_field(world.field)
 
@@ -638,47 +849,78 @@ class FieldScene:
         view: Iterable[TeamName],
         role_colors: Mapping[str, str],
     ) -> Drawing:
-        """Draws ``frame`` (call inside ``server.atomic()``: the page then draws it at once)."""
+        """Draws ``frame`` (call inside ``server.atomic()``: the page then draws it at once).
+
+        Costs what changed: a frame that draws as the last one did (same world, same decisions,
+        same view and colours) sends nothing, and each layer is sent only when its geometry or
+        colours differ from what the page already has.
+        """
         view = tuple(view)
+        key = _frame_key(frame, view, role_colors)
+        if self.last is not None and key == self._key:
+            self.skipped += 1
+            self.drawn.append(self.last)
+            return self.last
+        self._key = key
         self.set_field(frame.world.field)
         d = draw(frame, view=view, role_colors=role_colors, previous=self._choices)
         self._choices = d.choices
         self._set_instances(d.instances)
         self._set_plates(d.plates)
         self._segments(self.text, d.text, Z_TEXT, d.text_colors)
-        self._segments(self.ids, d.ids, Z_TOP + 0.004, d.id_colors)
+        self._segments(self.plate_edges, d.plate_edges, Z_PLATES + 0.004)
+        self._segments(self.id_casing, d.ids, Z_IDS - 0.002)
+        self._segments(self.ids, d.ids, Z_IDS, d.id_colors)
         self._segments(self.leaders, d.leaders, Z_LEADERS, d.leader_colors)
         self._segments(self.headings, d.headings, Z_TOP)
         self._segments(self.keeper_rings, d.keepers, Z_TOP)
         self._segments(self.arrows, d.arrows, Z_ARROWS, d.arrow_colors)
         for team in TEAMS:
-            shown = team in d.lines
-            lines = d.lines.get(team, [])
+            shown = team in d.line_points
+            lines = d.line_points.get(team, _NO_SEGS)
             self._segments(self.casings[team], lines, Z_CASING)
             self._segments(self.analysis_lines[team], lines, Z_ANALYSIS, d.line_colors.get(team))
-            self._segments(self.analysis_rings[team], d.idle_rings.get(team, []), Z_RINGS)
+            self._segments(self.analysis_rings[team], d.idle_rings.get(team, _NO_SEGS), Z_RINGS)
             pts, cols = d.markers.get(team, ([], []))
             markers = self.task_markers[team]
             if pts:
-                markers.points = np.array([(p.x, p.y, Z_MARKERS) for p in pts], np.float32)
-                markers.colors = np.array(cols, np.uint8)  # point clouds take sRGB
+                self._send(
+                    markers, "points", np.array([(p.x, p.y, Z_MARKERS) for p in pts], np.float32)
+                )
+                self._send(markers, "colors", np.array(cols, np.uint8))  # point clouds: sRGB
             else:
-                markers.points = np.array([[0.0, 0.0, HIDDEN_Z]], np.float32)
-                markers.colors = np.array([IDLE_RGB], np.uint8)
+                self._send(markers, "points", np.array([[0.0, 0.0, HIDDEN_Z]], np.float32))
+                self._send(markers, "colors", np.array([IDLE_RGB], np.uint8))
             for node in (
                 self.casings[team],
                 self.analysis_lines[team],
                 self.analysis_rings[team],
                 markers,
             ):
-                node.visible = shown
+                if node.visible != shown:
+                    node.visible = shown
         self.last = d
         self.drawn.append(d)
         return d
 
+    def forget_sent(self) -> None:
+        """Forgets what the page has: the next frame is sent whole (a benchmark's baseline)."""
+        self._sent.clear()
+        self._key = None
+
+    def _send(self, node: Any, prop: str, value: np.ndarray) -> None:
+        """Sets ``node.prop`` to ``value`` unless the page already has exactly that."""
+        k = (node.name, prop)
+        sent = self._sent.get(k)
+        if sent is not None and sent.shape == value.shape and np.array_equal(sent, value):
+            return
+        self._sent[k] = value
+        setattr(node, prop, value)
+
     def _set_instances(self, items: Sequence[tuple[Entity, Vec, float, float, RGB]]) -> None:
         n = len(items)
-        pos = np.array([(c.x, c.y, 0.0) for _, c, _, _, _ in items], np.float32)
+        pos = np.zeros((n, 3), np.float32)
+        pos[:, :2] = [c for _, c, _, _, _ in items]
         scales = np.array([(r, r, h) for _, _, r, h, _ in items], np.float32)
         colors = linear_rgb([rgb for *_, rgb in items])
         self._entities = [e for e, *_ in items]
@@ -688,9 +930,9 @@ class FieldScene:
         node = self.pieces
         if len(node.batched_positions) != n:
             node.batched_wxyzs = _identity(n)
-        node.batched_positions = pos
-        node.batched_scales = scales
-        node.batched_colors = colors
+        self._send(node, "batched_positions", pos)
+        self._send(node, "batched_scales", scales)
+        self._send(node, "batched_colors", colors)
 
     def _set_plates(self, plates: Sequence[tuple[Box, RGB]]) -> None:
         if not plates:
@@ -704,21 +946,22 @@ class FieldScene:
         node = self.plates
         if len(node.batched_positions) != len(pos):
             node.batched_wxyzs = _identity(len(pos))
-        node.batched_positions = pos
-        node.batched_scales = scales
-        node.batched_colors = colors
+        self._send(node, "batched_positions", pos)
+        self._send(node, "batched_scales", scales)
+        self._send(node, "batched_colors", colors)
 
-    @staticmethod
     def _segments(
+        self,
         node: viser.LineSegmentsHandle,
-        segs: Sequence[Segment] | Sequence[Stroke],
+        segs: np.ndarray | Sequence[Segment] | Sequence[Stroke],
         z: float,
-        colors: Sequence[RGB] | None = None,
+        colors: np.ndarray | Sequence[RGB] | None = None,
     ) -> None:
-        """Sets a line layer's segments (and per-segment colours); empty stays hidden."""
-        node.points = to_points(segs, z)
+        """Sets a line layer's segments (and per-segment colours) where they changed; empty
+        stays hidden."""
+        self._send(node, "points", to_points(segs, z))
         if colors is not None:
-            node.colors = segment_colors(list(colors) if segs else [])
+            self._send(node, "colors", segment_colors(colors if len(segs) else []))
 
     # -- camera -----------------------------------------------------------------------------
 

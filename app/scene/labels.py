@@ -151,9 +151,10 @@ def place_labels(
     if not requests:
         return {}
     previous = previous or {}
-    n = len(DIRECTIONS) * len(RINGS)
+    nd = len(DIRECTIONS)
+    n = nd * len(RINGS)
     dx, dy, radius = _candidate_offsets(gap)
-    preference = 0.02 * (np.arange(n) % len(DIRECTIONS)) + 0.3 * (np.arange(n) // len(DIRECTIONS))
+    preference = 0.02 * (np.arange(n) % nd) + 0.3 * (np.arange(n) // nd)
     if obstacles:
         centres = np.array([(c.x, c.y) for c, _ in obstacles], dtype=float)
         radii = np.array([r for _, r in obstacles], dtype=float)
@@ -161,31 +162,69 @@ def place_labels(
     else:
         centres = np.zeros((0, 2))
         solid = np.zeros((0, 4))
-    bound = np.array([[bounds.x0, bounds.y0, bounds.x1, bounds.y1]])
 
-    def crowding(req: LabelRequest) -> int:
-        d = np.hypot(centres[:, 0] - req.anchor.x, centres[:, 1] - req.anchor.y)
-        return int(np.count_nonzero(d < 4 * gap + req.width))
+    # Every label's candidates at once (labels × candidates × x0 y0 x1 y1), and the part of
+    # their cost that does not depend on the order: obstacles, bounds, preference, last spot.
+    anchors = np.array([(r.anchor.x, r.anchor.y) for r in requests], dtype=float)
+    w = np.array([r.width for r in requests], dtype=float)[:, None]
+    h = np.array([r.height for r in requests], dtype=float)[:, None]
+    cx = anchors[:, :1] + dx[None] * (radius[None] + w / 2)
+    cy = anchors[:, 1:] + dy[None] * (radius[None] + h / 2)
+    boxes = np.stack([cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2], axis=2)
+    area = w * h
+    flat = boxes.reshape(-1, 4)
+    base = 4.0 * _overlap(flat, solid).sum(axis=1).reshape(len(requests), n) / area
+    inside_w = np.clip(
+        np.minimum(boxes[..., 2], bounds.x1) - np.maximum(boxes[..., 0], bounds.x0), 0, None
+    )
+    inside_h = np.clip(
+        np.minimum(boxes[..., 3], bounds.y1) - np.maximum(boxes[..., 1], bounds.y0), 0, None
+    )
+    base += 10.0 * (area - inside_w * inside_h) / area
+    base += preference[None]
+    kept_of = np.full(len(requests), -1)
+    for i, req in enumerate(requests):
+        kept = previous.get(req.key)
+        if kept is not None and 0 <= kept < n:
+            base[i, kept] -= 0.05  # stay put unless another spot is clearly better
+            kept_of[i] = kept
+    # A kept spot whose cost, overlaps with the labels placed before it included, is still no
+    # more than every other candidate's cost without them is the cheapest: no need to score
+    # the others against those labels.
+    masked = base.copy()
+    rows = np.flatnonzero(kept_of >= 0)
+    masked[rows, kept_of[rows]] = np.inf
+    before = np.where(np.arange(n)[None] < kept_of[:, None], masked, np.inf).min(axis=1)
+    after = np.where(np.arange(n)[None] > kept_of[:, None], masked, np.inf).min(axis=1)
 
-    order = sorted(range(len(requests)), key=lambda i: (-crowding(requests[i]), i))
-    placed = np.zeros((0, 4))
+    d = np.hypot(
+        anchors[:, None, 0] - centres[None, :, 0], anchors[:, None, 1] - centres[None, :, 1]
+    )
+    crowding = np.count_nonzero(d < 4 * gap + w, axis=1)
+    order = sorted(range(len(requests)), key=lambda i: (-int(crowding[i]), i))
+    placed: list[tuple[float, float, float, float]] = []
     out: dict[Hashable, Placement] = {}
     for i in order:
         req = requests[i]
-        w, h = req.width, req.height
-        cx = req.anchor.x + dx * (radius + w / 2)
-        cy = req.anchor.y + dy * (radius + h / 2)
-        boxes = np.column_stack([cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2])
-        area = w * h
-        cost = 10.0 * _overlap(boxes, placed).sum(axis=1) / area
-        cost += 4.0 * _overlap(boxes, solid).sum(axis=1) / area
-        cost += 10.0 * (area - _overlap(boxes, bound)[:, 0]) / area
-        cost += preference
-        kept = previous.get(req.key)
-        if kept is not None and 0 <= kept < n:
-            cost[kept] -= 0.05  # stay put unless another spot is clearly better
-        choice = int(np.argmin(cost))
-        box = Box(*(float(v) for v in boxes[choice]))
-        placed = np.vstack([placed, boxes[choice : choice + 1]])
-        out[req.key] = Placement(box, choice, choice >= len(DIRECTIONS))
+        kept = int(kept_of[i])
+        choice = -1
+        if kept >= 0:
+            x0, y0, x1, y1 = (float(v) for v in boxes[i, kept])
+            hit = 0.0
+            for a0, b0, a1, b1 in placed:
+                ow = min(x1, a1) - max(x0, a0)
+                oh = min(y1, b1) - max(y0, b0)
+                if ow > 0 and oh > 0:
+                    hit += ow * oh
+            cost = float(base[i, kept]) + 10.0 * hit / float(area[i, 0])
+            if cost < before[i] and cost <= after[i]:
+                choice = kept
+        if choice < 0:
+            cost_all = base[i].copy()
+            if placed:
+                cost_all += 10.0 * _overlap(boxes[i], np.array(placed)).sum(axis=1) / area[i, 0]
+            choice = int(np.argmin(cost_all))
+        box = Box(*(float(v) for v in boxes[i, choice]))
+        placed.append((box.x0, box.y0, box.x1, box.y1))
+        out[req.key] = Placement(box, choice, choice >= nd)
     return out
