@@ -17,7 +17,7 @@ import viser
 
 from .board.session import Session
 
-ANNOUNCE_S = 3.0
+ANNOUNCE_S = 8.0
 """How long a notice about another page's edit stays; edits within it update the notice."""
 
 

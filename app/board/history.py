@@ -177,6 +177,12 @@ class History:
         ):
             self._nbytes -= self._records.popleft().nbytes
 
+    def replace_last(self, record: FrameRecord) -> None:
+        """Puts ``record`` in the newest record's place (appends to an empty history)."""
+        if self._records:
+            self._nbytes -= self._records.pop().nbytes
+        self.append(record)
+
     def clear(self) -> None:
         self._records.clear()
         self._nbytes = 0

@@ -34,7 +34,7 @@ class Playback:
         speed: Playback speed factor.
         simulate: Our robots drive to their task points while the opponents follow the sequence.
         robot_speed: Simulated robot speed in m/s.
-        loop: Start again at the end.
+        loop: Start again at the end (off: playback stops on the last frame).
     """
 
     def __init__(self, scenario: Scenario | None = None) -> None:
@@ -44,7 +44,7 @@ class Playback:
         self.speed = 1.0
         self.simulate = False
         self.robot_speed = 1.5
-        self.loop = True
+        self.loop = False
 
     @property
     def duration(self) -> float:

@@ -100,6 +100,8 @@ class Session:
         self.view: str = "ours"
         self._history = History(max_frames=history_length, max_bytes=history_bytes)
         self._replay_due = False
+        self._redecided = False
+        """A replay ran since the last frame: a frame of the same moment replaces it."""
         self._undo = UndoHistory()
         self.playback = Playback(scenario)
         self.bench: dict[str, tuple[Robot, ...]] = {}
@@ -432,6 +434,7 @@ class Session:
         if not self._replay_due:
             return
         self._replay_due = False
+        self._redecided = True
         last = self.last_frame.results if self.last_frame is not None else {}
         for team, planner in self._planners.items():
             if any(team in rec.teams for rec in self._history):
@@ -497,9 +500,17 @@ class Session:
                 errors=tuple(errors),
                 analysis_ms=analysis_ms,
             )
-            self._frame_index += 1
             idle = {team: p.playbook.idle_role for team, p in self._planners.items()}
-            self._history.append(frame_record(frame, idle))
+            prev = self.last_frame
+            if self._redecided and prev is not None and prev.world == world and prev.time == now:
+                # The same moment decided again under a new margin or switch: it takes the
+                # last frame's place on the timeline (a paused board gains no frames).
+                frame = replace(frame, index=prev.index)
+                self._history.replace_last(frame_record(frame, idle))
+            else:
+                self._frame_index += 1
+                self._history.append(frame_record(frame, idle))
+            self._redecided = False
             self.last_frame = frame
             return frame
 

@@ -48,9 +48,10 @@ class ScoreSeries:
 def frame_axis(frames: Sequence[FrameRecord]) -> tuple[np.ndarray, str]:
     """The x values of ``frames`` and their axis label.
 
-    Seconds (the sequence's, the match's or the live feed's clock) when the frames' times run
-    forward over a span, so a match reads in match time; frame numbers otherwise (edits on
-    a still board all share one time, and a sequence that looped runs back).
+    Seconds (the sequence's, the match's or the live feed's clock: the Time slider's numbers)
+    when the frames' times run forward over a span; frame numbers otherwise (edits on a still
+    board all share one time). The charts pass :func:`current_run`, so a sequence that looped
+    shows its latest loop in seconds.
     """
     times = np.array([f.time for f in frames], dtype=np.float64)
     if len(times) >= 2 and np.all(np.isfinite(times)):
@@ -60,13 +61,25 @@ def frame_axis(frames: Sequence[FrameRecord]) -> tuple[np.ndarray, str]:
     return np.array([f.index for f in frames], dtype=np.float64), FRAME_LABEL
 
 
+def current_run(frames: Sequence[FrameRecord]) -> list[FrameRecord]:
+    """The frames since the clock last ran back (a sequence that looped, a seek back, a log
+    cut): one run of time, so no chart line joins the end of one loop to the start of the next.
+    """
+    times = [f.time for f in frames]
+    start = 0
+    for k in range(1, len(times)):
+        if times[k] < times[k - 1]:
+            start = k
+    return list(frames[start:])
+
+
 def _f(v: float) -> float:
     return v if np.isfinite(v) else float("nan")
 
 
 def score_series(frames: Iterable[FrameRecord], team: TeamName, margin: float) -> ScoreSeries:
     """Scores of ``team`` over ``frames`` (frames without a result for ``team`` are skipped)."""
-    frames = [f for f in frames if team in f.teams]
+    frames = current_run([f for f in frames if team in f.teams])
     rows = records_of(frames, team)
     n = len(rows)
     x, x_label = frame_axis(frames)
@@ -139,7 +152,7 @@ class RoleLanes:
 
 def role_lanes(frames: Iterable[FrameRecord], team: TeamName) -> RoleLanes:
     """The role lanes of ``team``'s robots over ``frames``."""
-    frames = [f for f in frames if team in f.teams]
+    frames = current_run([f for f in frames if team in f.teams])
     rows = records_of(frames, team)
     n = len(rows)
     x, x_label = frame_axis(frames)

@@ -146,6 +146,9 @@ class TimelineTab:
         self.speed = gui.add_slider(
             "Speed", min=0.1, max=4.0, step=0.1, initial_value=s.playback.speed
         )
+        self.loop = gui.add_checkbox(
+            "Loop", initial_value=s.playback.loop, hint="Start again at the end (off: stop there)"
+        )
         self.simulate = gui.add_checkbox("Simulate our robots", initial_value=s.playback.simulate)
         self.robot_speed = gui.add_slider(
             "Robot speed (m/s)", min=0.2, max=4.0, step=0.1, initial_value=s.playback.robot_speed
@@ -189,6 +192,10 @@ class TimelineTab:
         @self.speed.on_update
         def _(_: viser.GuiEvent[Any]) -> None:
             s.set_playback(speed=float(self.speed.value))
+
+        @self.loop.on_update
+        def _(_: viser.GuiEvent[Any]) -> None:
+            s.set_playback(loop=bool(self.loop.value))
 
         @self.simulate.on_update
         def _(_: viser.GuiEvent[Any]) -> None:
