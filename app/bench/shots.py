@@ -1,8 +1,10 @@
 """The README's screenshots, taken in headless Chromium: ``python -m rolecall.app.bench.shots DIR``.
 
-Writes ``screenshot.png`` (the default board: Fig. 6 opening, our analyzer) and
-``screenshot-both.png`` (the paper's Fig. 3 free kick with both teams' analyzers) at 1280×800,
-palette-compressed so the README stays light; ``--size 1920x1080`` for other windows.
+Writes ``screenshot.png`` (the default board: Fig. 6 opening, our analyzer),
+``screenshot-both.png`` (the paper's Fig. 3 free kick with both teams' analyzers) and
+``screenshot-log.png`` (a synthetic Division A match log in playback, both analyzers, the
+Timeline tab open) at 1280×800, palette-compressed so the README stays light; ``--size
+1920x1080`` for other windows.
 """
 
 from __future__ import annotations
@@ -64,9 +66,45 @@ def take(folder: Path, *, width: int = 1280, height: int = 800, suffix: str = ""
             path = folder / f"screenshot-both{suffix}.png"
             _save(page.screenshot(), path, palette=True)
             out.append(path)
+            page.close()
+        out.append(_log_shot(folder, width=width, height=height, suffix=suffix))
     finally:
         app.stop()
     return out
+
+
+def _log_shot(folder: Path, *, width: int, height: int, suffix: str) -> Path:
+    """A match log in playback: both analyzers, the Timeline tab, 20 s into the match."""
+    import tempfile
+
+    from ...rules.sources.synth import Synth, write_log
+    from ..games.match_source import MatchPlayer
+    from ..server import serve
+
+    with tempfile.TemporaryDirectory() as tmp:
+        log = Path(tmp) / "match.log"
+        write_log(log, Synth(duration=40.0, cameras=2), index=True)
+        app = serve(log=log, tests=Path(tmp) / "tests", port=0, block=False)
+        try:
+            with chromium() as browser:
+                page = browser.new_page(viewport={"width": width, "height": height})
+                page.goto(app.url)
+                wait_for_viewer(page)
+                player = app.source
+                assert isinstance(player, MatchPlayer)
+                player.wait_ready()
+                app.set_view("both")
+                page.get_by_role("tab", name="Timeline").click()
+                player.seek(14.0)
+                player.play()
+                app.request_frame()
+                _settle(page, app)
+                time.sleep(4.0)
+                path = folder / f"screenshot-log{suffix}.png"
+                _save(page.screenshot(), path, palette=True)
+        finally:
+            app.stop()
+    return path
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -59,10 +59,12 @@ def velocity_from_pointer(entity: Entity, center: Vec, pointer: Vec) -> Vec | No
 
 
 def velocity_of(world: World, entity: Entity) -> Vec | None:
-    """``entity``'s velocity in ``world`` (None if that robot does not exist)."""
+    """``entity``'s velocity in ``world`` (None if that robot does not exist, and for the
+    placement target, which has none)."""
     if entity.kind == "ball":
         return world.ball.vel
-    assert entity.team is not None
+    if entity.team is None:
+        return None
     robot = team_of(world, entity.team).robot(entity.id if entity.id is not None else -1)
     return None if robot is None else robot.vel
 

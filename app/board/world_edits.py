@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 from typing import Literal
 
 from ...rules import FIELD_PRESETS, REFEREE_COMMANDS, Ball, Robot, Team, Vec, World
+from ...rules.testing.sampling import penalty_mark
 from ...rules.world import TEAMS, TeamName
 from .formations import Bench, change_field
 
@@ -29,15 +30,16 @@ MAX_ROBOT_ID = 15
 
 @dataclass(frozen=True)
 class Entity:
-    """Something the coach can drag: the ball or one robot.
+    """Something the coach can drag: the ball, one robot, or the ball-placement target.
 
     Attributes:
-        kind: ``"ball"`` or ``"robot"``.
-        team: ``"us"`` or ``"them"`` for robots; None for the ball.
-        id: Robot id; None for the ball.
+        kind: ``"ball"``, ``"robot"`` or ``"placement"`` (the point a ball placement takes
+            the ball to, shown while a ball placement is the referee command).
+        team: ``"us"`` or ``"them"`` for robots; None otherwise.
+        id: Robot id; None otherwise.
     """
 
-    kind: Literal["ball", "robot"]
+    kind: Literal["ball", "robot", "placement"]
     team: TeamName | None = None
     id: int | None = None
 
@@ -49,22 +51,30 @@ class Entity:
     def robot(team: TeamName, robot_id: int) -> Entity:
         return Entity("robot", team, robot_id)
 
+    @staticmethod
+    def placement() -> Entity:
+        return Entity("placement")
+
     @property
     def title(self) -> str:
-        """How a notice names it: ``the ball``, ``us 3``."""
+        """How a notice names it: ``the ball``, ``us 3``, ``the placement target``."""
+        if self.kind == "placement":
+            return "the placement target"
         return "the ball" if self.kind == "ball" else self.label
 
     @property
     def label(self) -> str:
-        if self.kind == "ball":
-            return "ball"
+        if self.kind in ("ball", "placement"):
+            return self.kind
         return f"{self.team} {self.id}"
 
     @staticmethod
     def parse(label: str) -> Entity:
-        """Inverse of :attr:`label` (``"ball"``, ``"us 3"``, ``"them 0"``)."""
+        """Inverse of :attr:`label` (``"ball"``, ``"placement"``, ``"us 3"``, ``"them 0"``)."""
         if label == "ball":
             return Entity.ball()
+        if label == "placement":
+            return Entity.placement()
         team, _, rid = label.partition(" ")
         if team not in TEAMS or not rid.isdigit():
             raise ValueError(f"not a robot or the ball: {label!r}")
@@ -80,9 +90,11 @@ def with_team(world: World, team: TeamName, new: Team) -> World:
 
 
 def position_of(world: World, entity: Entity) -> Vec | None:
-    """Where ``entity`` is in ``world`` (None if that robot does not exist)."""
+    """Where ``entity`` is in ``world`` (None if that robot or placement target does not exist)."""
     if entity.kind == "ball":
         return world.ball.pos
+    if entity.kind == "placement":
+        return world.placement
     assert entity.team is not None and entity.id is not None
     robot = team_of(world, entity.team).robot(entity.id)
     return None if robot is None else robot.pos
@@ -104,6 +116,8 @@ def moved(world: World, entity: Entity, pos: Vec) -> World:
     pos = clamp_to_field(world, pos)
     if entity.kind == "ball":
         return replace(world, ball=replace(world.ball, pos=pos))
+    if entity.kind == "placement":
+        return replace(world, placement=world.field.clamp(pos))
     assert entity.team is not None
     team = team_of(world, entity.team)
     robots = tuple(replace(r, pos=pos) if r.id == entity.id else r for r in team.all_robots)
@@ -176,11 +190,45 @@ def free_spot(world: World, team: TeamName) -> Vec:
     return Vec(sign * 0.6, 0.0)
 
 
+PLACEMENT_STEP = 1.0
+"""A new ball placement's target: this far from the ball towards the centre mark (metres)."""
+
+
+def is_placement(command: str) -> bool:
+    return command.startswith("ball_placement")
+
+
+def default_placement(world: World) -> Vec:
+    """Where a ball placement chosen on the board first aims: ``PLACEMENT_STEP`` from the ball
+    towards the centre mark (the centre mark itself when the ball is nearer), on the field."""
+    b = world.ball.pos
+    d = b.norm
+    p = Vec(0.0, 0.0) if d <= PLACEMENT_STEP else b * ((d - PLACEMENT_STEP) / d)
+    return world.field.clamp(p)
+
+
+def set_piece_spot(world: World, command: str) -> tuple[str, Vec] | None:
+    """The mark a kick-off or penalty under ``command`` puts the ball on, with its name."""
+    if command.startswith("prepare_kickoff"):
+        return "centre mark", Vec(0.0, 0.0)
+    if command.startswith("prepare_penalty"):
+        return "penalty mark", penalty_mark(world.field, ours=command.endswith("_us"))
+    return None
+
+
 def with_referee(world: World, command: str) -> World:
-    """``world`` under referee ``command`` (``ValueError`` for an unknown one)."""
+    """``world`` under referee ``command`` (``ValueError`` for an unknown one).
+
+    A ball placement gets a target to drag (:func:`default_placement`) unless the world has
+    one; any other command has none.
+    """
     if command not in REFEREE_COMMANDS:
         raise ValueError(f"unknown referee command {command!r}")
-    return replace(world, referee=command)
+    if is_placement(command):
+        placement = world.placement if world.placement is not None else default_placement(world)
+    else:
+        placement = None
+    return replace(world, referee=command, placement=placement)
 
 
 def with_field(world: World, name: str, bench: Bench) -> tuple[World, dict[str, tuple[Robot, ...]]]:

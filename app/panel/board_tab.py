@@ -10,12 +10,15 @@ from typing import Any
 
 import viser
 
-from ...rules import FIELD_PRESETS, REFEREE_COMMANDS
+from ...rules import FIELD_PRESETS, REFEREE_COMMANDS, World
 from ..board.history import Frame
 from ..board.session import Session
-from ..board.world_edits import VIEW_MODES, Entity, TeamName
+from ..board.world_edits import VIEW_MODES, Entity, TeamName, is_placement, set_piece_spot
 from .readout import robot_options
 from .widgets import Follower, TabActions, page, set_value
+
+MARK_TOLERANCE = 0.01
+"""A ball this near its set piece's mark (metres) is on it."""
 
 
 class BoardTab:
@@ -39,6 +42,11 @@ class BoardTab:
             hint="ours, theirs, or both (Fig. 3)",
         )
         self.referee = gui.add_dropdown("Referee", REFEREE_COMMANDS, initial_value=s.world.referee)
+        self.to_mark = gui.add_button(
+            "Ball to the centre mark",
+            visible=False,
+            hint="Kick-offs and penalties start with the ball on their mark.",
+        )
         self.ball_in_play = gui.add_checkbox(
             "Ball in play",
             initial_value=False,
@@ -88,6 +96,14 @@ class BoardTab:
         def _(event: viser.GuiEvent[Any]) -> None:
             if event.client is not None:
                 s.set_referee(self.referee.value, by=page(event))
+                self.explain_set_piece(event.client, s.world)
+                act.request_frame()
+
+        @self.to_mark.on_click
+        def _(event: viser.GuiEvent[Any]) -> None:
+            spot = set_piece_spot(s.world, s.world.referee)
+            if spot is not None:
+                s.move(Entity.ball(), spot[1], by=page(event))
                 act.request_frame()
 
         @self.ball_in_play.on_update
@@ -193,10 +209,34 @@ class BoardTab:
             if current in options:
                 set_value(self.robot, current)
         self._follow.show(self.referee, frame.world.referee)
+        self.show_mark(frame.world)
         if frame.world.field.name in FIELD_PRESETS:
             self._follow.show(self.division, frame.world.field.name)
         self._follow.show(self.view, self.session.view)
         self.show_play()
+
+    def explain_set_piece(self, client: viser.ClientHandle | None, world: World) -> None:
+        """Tells the coach how to set up the set piece just chosen on the board."""
+        spot = set_piece_spot(world, world.referee)
+        if is_placement(world.referee):
+            self.actions.notices.notify(
+                client, "Ball placement", "Drag the orange ring: the ball is placed there."
+            )
+        elif spot is not None and world.ball.pos.dist(spot[1]) > MARK_TOLERANCE:
+            self.actions.notices.notify(
+                client,
+                world.referee.replace("_", " "),
+                f"The ball is off the {spot[0]}: *Ball to the {spot[0]}* puts it there.",
+            )
+
+    def show_mark(self, world: World) -> None:
+        """Offers to put the ball on the kick-off's or penalty's mark while it is elsewhere."""
+        spot = set_piece_spot(world, world.referee)
+        away = spot is not None and world.ball.pos.dist(spot[1]) > MARK_TOLERANCE
+        if spot is not None and self.to_mark.label != f"Ball to the {spot[0]}":
+            self.to_mark.label = f"Ball to the {spot[0]}"
+        if self.to_mark.visible != away:
+            self.to_mark.visible = away
 
     def show_play(self) -> None:
         """The *Ball in play* box shows the frame's state; it is live only where the coach may

@@ -10,8 +10,9 @@ the view. The board locks it in two independent ways:
 * on the server, :class:`TopDownCamera` puts any camera that still reports a tilt or a roll
   (another client build, the orbit-origin tool) back above the point it looks at.
 
-Zoom is bounded so the field cannot be lost: from a few metres above the grass to a little more
-than the whole field with its run-off.
+Zoom is bounded so the field cannot be lost: from ``MIN_HEIGHT`` above the grass to a little
+more than the whole field with its run-off, for the wheel and the keys alike (W/Q zoom in, S/E
+out, as a dolly the same limits bound).
 """
 
 from __future__ import annotations
@@ -58,6 +59,40 @@ TOP_DOWN_JS = r"""
     "ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight"]);
   // The camera listens on document; controls (sliders, buttons) get the key first, on the way
   // up. Stopping it at <body> keeps it from the camera, never from the control.
+  // W/S (forward) and Q/E (elevate) move the camera and its target together, past the zoom
+  // limits the wheel keeps (Q went on to 0.38 m above the grass). Here they zoom like the
+  // wheel: a dolly towards the target, which the controls bound by the same min/max distance.
+  const zoomKeys = { KeyW: 1, KeyQ: 1, KeyS: -1, KeyE: -1 };
+  const held = new Set();
+  let last = null;
+  const onCanvas = (t) =>
+    t === document.body || t === document.documentElement || t instanceof HTMLCanvasElement;
+  const tick = (now) => {
+    const m = window.__viserMutable;
+    const cc = m && m.cameraControl;
+    if (held.size === 0 || !cc) { last = null; return; }
+    const dt = last === null ? 1 / 60 : Math.min(0.1, (now - last) / 1000);
+    last = now;
+    let dir = 0;
+    held.forEach((code) => { dir += zoomKeys[code]; });
+    if (dir !== 0 && cc.enabled) cc.dolly(dir * 0.9 * cc.distance * dt, false);
+    requestAnimationFrame(tick);
+  };
+  window.addEventListener("keydown", (event) => {
+    if (!(event.code in zoomKeys) || !onCanvas(event.target)) return;
+    event.stopPropagation();
+    state.zoomKeys = (state.zoomKeys || 0) + 1;
+    if (!held.has(event.code)) {
+      held.add(event.code);
+      if (held.size === 1) requestAnimationFrame(tick);
+    }
+  }, true);
+  window.addEventListener("keyup", (event) => {
+    if (!(event.code in zoomKeys)) return;
+    held.delete(event.code);
+    event.stopPropagation();
+  }, true);
+  window.addEventListener("blur", () => held.clear());
   document.body.addEventListener("keydown", (event) => {
     if (!cameraKeys.has(event.code)) return;
     const t = event.target;

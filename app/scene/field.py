@@ -34,6 +34,7 @@ from ...rules import FieldGeometry, FrameResult, Vec, World
 from ...rules.world import BALL_RADIUS, ROBOT_RADIUS
 from ..board.session import TEAMS, Entity, Frame, TeamName, team_of
 from ..board.velocity import velocity_arrows
+from ..board.world_edits import is_placement
 from .camera import CAMERA_FOV, TopDownCamera, top_down_camera
 from .labels import Box, LabelRequest, place_labels
 from .strokefont import text_segments, text_width
@@ -69,6 +70,9 @@ ROBOT_HEIGHT = 0.15
 DISC_RADIUS = ROBOT_RADIUS + 0.055
 """The role disc under a robot: a ring of the role's colour around it."""
 HALO_RADIUS = 0.13
+PLACEMENT_RADIUS = 0.15
+"""The ball-placement target's disc (drag it to move the target)."""
+PLACEMENT_RGB: RGB = (255, 240, 215)
 Z_LINES = 0.002
 Z_RINGS = 0.008
 Z_CASING = 0.014
@@ -532,6 +536,12 @@ def draw(
             label_team[e] = (rgb, team)
             w = _text_width(text, style.height, style.squeeze) + 2 * style.pad
             requests.append(LabelRequest(e, r.pos, w, style.height + 2 * style.pad))
+    if world.placement is not None and is_placement(world.referee):
+        # The ball-placement target, a piece to drag: a flat ring round a light disc.
+        d.instances.append((Entity.placement(), world.placement, PLACEMENT_RADIUS, 0.006, BALL_RGB))
+        d.instances.append(
+            (Entity.placement(), world.placement, PLACEMENT_RADIUS * 0.7, 0.008, PLACEMENT_RGB)
+        )
     d.instances += bodies
     if id_parts:
         d.ids = np.concatenate(id_parts)
