@@ -41,6 +41,21 @@ def _save(png: bytes, path: Path, *, palette: bool) -> None:
     img.save(path, optimize=True)
 
 
+def _shoot(page: Any, app: Any, path: Path) -> str:
+    """Saves the page's screenshot at ``path``; returns what it measures (:mod:`.legibility`)."""
+    from .legibility import measure
+
+    png = page.screenshot()
+    _save(png, path, palette=True)
+    box = page.locator("canvas").first.bounding_box()
+    reading = measure(png, app, canvas_origin=(box["x"], box["y"]))
+    return f"{path.name}: {reading.summary()}"
+
+
+MEASURED: list[str] = []
+"""What the last :func:`take` measured on each screenshot."""
+
+
 def take(folder: Path, *, width: int = 1280, height: int = 800, suffix: str = "") -> list[Path]:
     """Takes both screenshots into ``folder``; returns their paths."""
     from ..server import serve
@@ -54,8 +69,9 @@ def take(folder: Path, *, width: int = 1280, height: int = 800, suffix: str = ""
             page.goto(app.url)
             wait_for_viewer(page)
             _settle(page, app)
+            MEASURED.clear()
             path = folder / f"screenshot{suffix}.png"
-            _save(page.screenshot(), path, palette=True)
+            MEASURED.append(_shoot(page, app, path))
             out.append(path)
             fig3 = resources.files("rolecall.static") / "scenarios" / "fig3_free_kick.yaml"
             app.panels.rules.load_scenario_text(
@@ -64,7 +80,7 @@ def take(folder: Path, *, width: int = 1280, height: int = 800, suffix: str = ""
             app.set_view("both")
             _settle(page, app)
             path = folder / f"screenshot-both{suffix}.png"
-            _save(page.screenshot(), path, palette=True)
+            MEASURED.append(_shoot(page, app, path))
             out.append(path)
             page.close()
         out.append(_log_shot(folder, width=width, height=height, suffix=suffix))
@@ -100,8 +116,10 @@ def _log_shot(folder: Path, *, width: int, height: int, suffix: str) -> Path:
                 app.request_frame()
                 _settle(page, app)
                 time.sleep(4.0)
+                player.pause()
+                time.sleep(1.0)
                 path = folder / f"screenshot-log{suffix}.png"
-                _save(page.screenshot(), path, palette=True)
+                MEASURED.append(_shoot(page, app, path))
         finally:
             app.stop()
     return path
@@ -116,6 +134,8 @@ def main(argv: list[str] | None = None) -> int:
     w, _, h = args.size.partition("x")
     for path in take(args.folder, width=int(w), height=int(h), suffix=args.suffix):
         print(path, path.stat().st_size // 1024, "KiB")
+    for line in MEASURED:
+        print(line)
     return 0
 
 

@@ -53,8 +53,25 @@ TOP_DOWN_JS = r"""
     cc.touches.one = cc.touches.three;  // three fingers pan: so does one
     state.controls = cc;
   };
+  // Exact colours: the canvas tone-maps (ACES filmic) every material that lets it, which
+  // drew white plates as #e2e2e2 and the grass darker than asked. The board's colours are
+  // chosen for their contrast: they are drawn as they are.
+  const exact = () => {
+    const m = window.__viserMutable;
+    if (!m || !m.scene) return;
+    let changed = 0;
+    m.scene.traverse((o) => {
+      const mats = o.material ? (Array.isArray(o.material) ? o.material : [o.material]) : [];
+      for (const mat of mats) {
+        if (mat && mat.toneMapped) { mat.toneMapped = false; mat.needsUpdate = true; changed++; }
+      }
+    });
+    state.untoned = (state.untoned || 0) + changed;
+    if (changed && m.requestRender) m.requestRender();
+  };
   lock();
-  setInterval(lock, 250);  // the controls are re-created on remounts: lock the new ones too
+  exact();
+  setInterval(() => { lock(); exact(); }, 250);  // remounts make new controls and materials
   const cameraKeys = new Set(["KeyW", "KeyA", "KeyS", "KeyD", "KeyQ", "KeyE",
     "ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight"]);
   // The camera listens on document; controls (sliders, buttons) get the key first, on the way

@@ -57,7 +57,9 @@ PLATE_RGB: dict[str, RGB] = {"us": (255, 255, 255), "them": (34, 38, 44)}
 """Label plates: white for ours, dark (with a light edge) for theirs, told apart at a glance."""
 PLATE_EDGE_RGB: RGB = (205, 210, 214)
 """The edge round the opponents' dark plates."""
-LABEL_CONTRAST = 5.0
+PLATE_EDGE = 0.024
+"""How much wider and taller than the plate its edge is drawn (metres)."""
+LABEL_CONTRAST = 5.5
 """Text-to-plate contrast the labels are drawn at (WCAG AA asks 4.5:1; the margin covers
 anti-aliasing of the thin strokes)."""
 ID_RGB: RGB = (255, 255, 255)
@@ -338,11 +340,15 @@ class TextStyle:
     gap: float
     squeeze: float = 0.86
 
+    @property
+    def plate_height(self) -> float:
+        return self.height + 2 * self.pad
+
     @staticmethod
     def for_field(field: FieldGeometry) -> TextStyle:
         k = max(1.0, (field.length + 2 * field.boundary) / 9.6)
         return TextStyle(
-            height=0.13 * k, stroke=0.021 * k, pad=0.035 * k, gap=DISC_RADIUS + 0.03 * k
+            height=0.13 * k, stroke=0.028 * k, pad=0.035 * k, gap=DISC_RADIUS + 0.03 * k
         )
 
 
@@ -364,8 +370,13 @@ class Drawing:
     instances: list[tuple[Entity, Vec, float, float, RGB]] = field(default_factory=list)
     """(entity, centre, radius, height, colour) of every disc: role discs, bodies, halo, ball."""
     plates: list[tuple[Box, RGB]] = field(default_factory=list)
+    plate_fills: np.ndarray = field(default_factory=lambda: _NO_SEGS)
+    """Each plate as one segment along its middle, drawn as wide as the plate is tall (a line
+    is drawn in its exact colour, unlit, where a lit mesh came out 11 % darker)."""
+    plate_colors: np.ndarray = field(default_factory=lambda: _NO_RGB)
     plate_edges: np.ndarray = field(default_factory=lambda: _NO_SEGS)
-    """Outlines of the opponents' plates (theirs read apart from ours at a glance)."""
+    """The opponents' plates again, under theirs and a little wider: their light edge (theirs
+    read apart from ours at a glance)."""
     text: np.ndarray = field(default_factory=lambda: _NO_SEGS)
     text_colors: np.ndarray = field(default_factory=lambda: _NO_RGB)
     label_colors: dict[Entity, tuple[RGB, RGB]] = field(default_factory=dict)
@@ -597,19 +608,23 @@ def draw(
     if leaders:
         d.leaders = np.array(leaders, dtype=np.float64).reshape(-1, 2, 2)
         d.leader_colors = np.array(leader_rgbs, np.uint8)
+    if d.plates:
+        d.plate_fills = plate_segments([b for b, _ in d.plates])
+        d.plate_colors = np.array([rgb for _, rgb in d.plates], np.uint8)
     if edges:
-        xy = np.array([(b.x0, b.y0, b.x1, b.y1) for b in edges], dtype=np.float64)
-        corners = xy[:, [[0, 1], [2, 1], [2, 3], [0, 3], [0, 1]]]  # (M, 5, 2)
-        d.plate_edges = np.stack([corners[:, :-1], corners[:, 1:]], axis=2).reshape(-1, 2, 2)
+        d.plate_edges = plate_segments(edges)
     return d
 
 
-def box_outline(box: Box) -> np.ndarray:
-    """A box's four edges as segments."""
-    c = np.array(
-        [(box.x0, box.y0), (box.x1, box.y0), (box.x1, box.y1), (box.x0, box.y1), (box.x0, box.y0)]
-    )
-    return np.stack([c[:-1], c[1:]], axis=1)
+def plate_segments(boxes: Sequence[Box]) -> np.ndarray:
+    """Each box as the segment that, drawn as thick as the box is tall with round ends,
+    covers it: along its middle, half a height in from either end."""
+    b = np.array([(x.x0, x.y0, x.x1, x.y1) for x in boxes], dtype=np.float64)
+    inset = (b[:, 3] - b[:, 1]) / 2
+    yc = (b[:, 1] + b[:, 3]) / 2
+    x0 = np.minimum(b[:, 0] + inset, (b[:, 0] + b[:, 2]) / 2)
+    x1 = np.maximum(b[:, 2] - inset, (b[:, 0] + b[:, 2]) / 2)
+    return np.stack([np.column_stack([x0, yc]), np.column_stack([x1, yc])], axis=1)
 
 
 # -- the scene --------------------------------------------------------------------------------
@@ -628,21 +643,6 @@ def _cylinder_mesh(n: int = 40) -> tuple[np.ndarray, np.ndarray]:
         j = (i + 1) % n
         faces += [[i, j, n + j], [i, n + j, n + i], [ct, n + i, n + j], [cb, j, i]]
     return verts, np.asarray(faces, dtype=np.uint32)
-
-
-def _box_mesh() -> tuple[np.ndarray, np.ndarray]:
-    """A unit box centred on the origin."""
-    v = np.array(
-        [[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)], np.float32
-    )
-    f = np.array(
-        [
-            [0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
-            [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3],
-        ],
-        np.uint32,
-    )  # fmt: skip
-    return v, f
 
 
 def _frame_key(
@@ -726,19 +726,6 @@ class FieldScene:
             cast_shadow=False,
             receive_shadow=False,
         )
-        box_v, box_f = _box_mesh()
-        self.plates = sc.add_batched_meshes_simple(
-            "/labels/plates",
-            box_v,
-            box_f,
-            batched_wxyzs=_identity(1),
-            batched_positions=np.array([[0.0, 0.0, HIDDEN_Z]], np.float32),
-            batched_scales=np.ones((1, 3), np.float32),
-            batched_colors=linear_rgb([PLATE_RGB["us"]]),
-            lod="off",
-            cast_shadow=False,
-            receive_shadow=False,
-        )
         self.analysis_lines: dict[TeamName, viser.LineSegmentsHandle] = {}
         self.casings: dict[TeamName, viser.LineSegmentsHandle] = {}
         self.analysis_rings: dict[TeamName, viser.LineSegmentsHandle] = {}
@@ -789,8 +776,12 @@ class FieldScene:
         self.ids = sc.add_line_segments(
             "/robots/ids", empty, segment_colors([]), thickness=ID_STROKE
         )
+        plate = TextStyle.for_field(world.field).plate_height
         self.plate_edges = sc.add_line_segments(
-            "/labels/plate_edges", empty, PLATE_EDGE_RGB, thickness=0.012
+            "/labels/plate_edges", empty, PLATE_EDGE_RGB, thickness=plate + PLATE_EDGE
+        )
+        self.plates = sc.add_line_segments(
+            "/labels/plates", empty, segment_colors([]), thickness=plate
         )
         self.text = sc.add_line_segments("/labels/text", empty, segment_colors([]), thickness=0.02)
         self._sent: dict[tuple[str, str], np.ndarray] = {}
@@ -848,7 +839,10 @@ class FieldScene:
         self.ground.dimensions = (field.length + 2 * b + 0.4, field.width + 2 * b, 0.02)
         self.lines.points = to_points(field_segments(field), Z_LINES)
         self.goals.points = to_points(goal_segments(field), Z_LINES)
-        self.text.thickness = TextStyle.for_field(field).stroke
+        style = TextStyle.for_field(field)
+        self.text.thickness = style.stroke
+        self.plates.thickness = style.plate_height
+        self.plate_edges.thickness = style.plate_height + PLATE_EDGE
 
     # -- per frame --------------------------------------------------------------------------
 
@@ -876,9 +870,9 @@ class FieldScene:
         d = draw(frame, view=view, role_colors=role_colors, previous=self._choices)
         self._choices = d.choices
         self._set_instances(d.instances)
-        self._set_plates(d.plates)
+        self._segments(self.plates, d.plate_fills, Z_PLATES, d.plate_colors)
         self._segments(self.text, d.text, Z_TEXT, d.text_colors)
-        self._segments(self.plate_edges, d.plate_edges, Z_PLATES + 0.004)
+        self._segments(self.plate_edges, d.plate_edges, Z_PLATES - 0.004)
         self._segments(self.id_casing, d.ids, Z_IDS - 0.002)
         self._segments(self.ids, d.ids, Z_IDS, d.id_colors)
         self._segments(self.leaders, d.leaders, Z_LEADERS, d.leader_colors)
@@ -940,22 +934,6 @@ class FieldScene:
         node = self.pieces
         if len(node.batched_positions) != n:
             node.batched_wxyzs = _identity(n)
-        self._send(node, "batched_positions", pos)
-        self._send(node, "batched_scales", scales)
-        self._send(node, "batched_colors", colors)
-
-    def _set_plates(self, plates: Sequence[tuple[Box, RGB]]) -> None:
-        if not plates:
-            pos = np.array([[0.0, 0.0, HIDDEN_Z]], np.float32)
-            scales = np.ones((1, 3), np.float32)
-            colors = linear_rgb([PLATE_RGB["us"]])
-        else:
-            pos = np.array([(b.center.x, b.center.y, Z_PLATES) for b, _ in plates], np.float32)
-            scales = np.array([(b.x1 - b.x0, b.y1 - b.y0, 0.004) for b, _ in plates], np.float32)
-            colors = linear_rgb([rgb for _, rgb in plates])
-        node = self.plates
-        if len(node.batched_positions) != len(pos):
-            node.batched_wxyzs = _identity(len(pos))
         self._send(node, "batched_positions", pos)
         self._send(node, "batched_scales", scales)
         self._send(node, "batched_colors", colors)

@@ -1,0 +1,137 @@
+"""Legibility measured on a screenshot: label text against its plate, robot digit heights.
+
+What the coach sees, not what the server meant to draw: the plates and robots of the scene's
+last drawing are projected through the page's camera onto the screenshot, and the pixels
+there are read. A label's contrast is that of the plate's own colour (the commonest pixel
+inside it) against its most distinct text pixels (the 99th percentile, so a stray pixel does
+not count); a robot's digit height is the height of the white strokes drawn on it (the digits
+are white over a dark casing, so they form their own blobs of white).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from io import BytesIO
+from typing import Any
+
+import numpy as np
+from scipy import ndimage
+
+from ...rules import Vec
+from ..scene.field import ID_HEIGHT, RGB, Z_IDS, Z_PLATES, contrast
+
+
+@dataclass(frozen=True)
+class LabelReading:
+    """One label as the screenshot shows it."""
+
+    text: str
+    plate: RGB
+    ink: RGB
+    contrast: float
+
+
+@dataclass(frozen=True)
+class Legibility:
+    """Every label's reading and every robot's digit height (CSS pixels) on one screenshot."""
+
+    labels: list[LabelReading]
+    digits: dict[str, float]
+
+    @property
+    def worst_contrast(self) -> float:
+        return min((r.contrast for r in self.labels), default=math.inf)
+
+    @property
+    def smallest_digit(self) -> float:
+        return min(self.digits.values(), default=math.inf)
+
+    def summary(self) -> str:
+        worst = min(self.labels, key=lambda r: r.contrast, default=None)
+        low = f"{self.worst_contrast:.1f}:1" + (
+            f" ({worst.text}: text {worst.ink} on {worst.plate})" if worst else ""
+        )
+        return (
+            f"{len(self.labels)} labels, lowest text/plate contrast {low}; "
+            f"{len(self.digits)} robot numbers, smallest {self.smallest_digit:.0f} px tall"
+        )
+
+
+def project(camera: Any, point: Vec, z: float) -> tuple[float, float]:
+    """Screen position (CSS pixels in the canvas) of a world point, from a client's camera."""
+    w, x, y, zq = camera.wxyz
+    r = np.array(
+        [
+            [1 - 2 * (y * y + zq * zq), 2 * (x * y - w * zq), 2 * (x * zq + w * y)],
+            [2 * (x * y + w * zq), 1 - 2 * (x * x + zq * zq), 2 * (y * zq - w * x)],
+            [2 * (x * zq - w * y), 2 * (y * zq + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+    pc = r.T @ (np.array([point.x, point.y, z]) - np.asarray(camera.position))
+    fy = (camera.image_height / 2) / math.tan(camera.fov / 2)
+    return (
+        float(fy * pc[0] / pc[2] + camera.image_width / 2),
+        float(fy * pc[1] / pc[2] + camera.image_height / 2),
+    )
+
+
+def pixels_per_metre(camera: Any) -> float:
+    """Screen pixels per field metre at the grass, for a camera looking straight down."""
+    a = project(camera, Vec(0.0, 0.0), 0.0)
+    b = project(camera, Vec(1.0, 0.0), 0.0)
+    return math.hypot(b[0] - a[0], b[1] - a[1])
+
+
+def measure(png: bytes, app: Any, *, canvas_origin: tuple[float, float] = (0.0, 0.0)) -> Legibility:
+    """Reads ``app``'s last drawn frame off ``png`` (a screenshot of its only page)."""
+    from PIL import Image
+
+    img = np.asarray(Image.open(BytesIO(png)).convert("RGB")).astype(np.int16)
+    client = next(iter(app.server.get_clients().values()))
+    cam = client.camera
+    d = app.scene.last
+    ox, oy = canvas_origin
+    labels: list[LabelReading] = []
+    for (box, _), text in zip(d.plates, d.labels.values(), strict=True):
+        u0, v0 = project(cam, Vec(box.x0, box.y1), Z_PLATES)
+        u1, v1 = project(cam, Vec(box.x1, box.y0), Z_PLATES)
+        x0, x1 = sorted((u0 + ox, u1 + ox))
+        y0, y1 = sorted((v0 + oy, v1 + oy))
+        # Inside the plate, clear of its edge (theirs have a light one).
+        inner = img[int(y0) + 3 : int(y1) - 2, int(x0) + 3 : int(x1) - 2]
+        if inner.shape[0] < 6 or inner.shape[1] < 6:
+            continue
+        patch = inner.reshape(-1, 3)
+        # The plate's colour: the commonest along its padding, above and below the text.
+        pad = np.concatenate([inner[:2], inner[-2:]]).reshape(-1, 3)
+        colors, counts = np.unique(pad, axis=0, return_counts=True)
+        plate = tuple(int(c) for c in colors[np.argmax(counts)])
+        colors, counts = np.unique(patch, axis=0, return_counts=True)
+        ratios = np.array([contrast(plate, tuple(p)) for p in colors])  # type: ignore[arg-type]
+        weights = np.repeat(ratios, counts)
+        level = float(np.percentile(weights, 99))
+        ink_i = int(np.argmin(np.abs(ratios - level)))
+        ink = tuple(int(c) for c in colors[ink_i])
+        labels.append(LabelReading(text, plate, ink, level))  # type: ignore[arg-type]
+    digits: dict[str, float] = {}
+    half = max(8, int(ID_HEIGHT * pixels_per_metre(cam)))
+    white = (img.min(axis=2) > 200) & (img.max(axis=2) - img.min(axis=2) < 40)
+    for e, c, r, *_ in d.instances:
+        if e.kind != "robot" or r >= 0.1:
+            continue
+        u, v = project(cam, c, Z_IDS)
+        u, v = round(u + ox), round(v + oy)
+        win = white[max(v - half, 0) : v + half, max(u - half, 0) : u + half]
+        blobs, n = ndimage.label(win)
+        if n == 0:
+            continue
+        near = [
+            s for s in ndimage.find_objects(blobs) if s is not None and s[0].stop - s[0].start > 2
+        ]
+        if near:
+            digits[e.label] = float(max(s[0].stop - s[0].start for s in near))
+    return Legibility(labels, digits)
+
+
+__all__ = ["LabelReading", "Legibility", "measure", "pixels_per_metre", "project"]
