@@ -191,7 +191,7 @@ def free_spot(world: World, team: TeamName) -> Vec:
 
 
 PLACEMENT_STEP = 1.0
-"""A new ball placement's target: this far from the ball towards the centre mark (metres)."""
+"""A new ball placement's target: this far from the ball (metres)."""
 
 
 def is_placement(command: str) -> bool:
@@ -200,11 +200,13 @@ def is_placement(command: str) -> bool:
 
 def default_placement(world: World) -> Vec:
     """Where a ball placement chosen on the board first aims: ``PLACEMENT_STEP`` from the ball
-    towards the centre mark (the centre mark itself when the ball is nearer), on the field."""
+    towards the centre mark (across the halfway line's middle when the ball is that near it),
+    on the field: a target apart from the ball, so the corridor between them shows."""
     b = world.ball.pos
     d = b.norm
-    p = Vec(0.0, 0.0) if d <= PLACEMENT_STEP else b * ((d - PLACEMENT_STEP) / d)
-    return world.field.clamp(p)
+    if d > PLACEMENT_STEP:
+        return world.field.clamp(b * ((d - PLACEMENT_STEP) / d))
+    return world.field.clamp(b + Vec(0.0, -PLACEMENT_STEP if b.y >= 0 else PLACEMENT_STEP))
 
 
 def set_piece_spot(world: World, command: str) -> tuple[str, Vec] | None:
