@@ -261,6 +261,8 @@ def test_a_second_page_is_shown_and_its_edits_announced(
         other.get_by_role("button", name="Take out / put back").click()
         page.get_by_text("Edited on another page").first.wait_for(timeout=20_000)
         assert f"page 2: took out {selected.label}" in status_text(page)
+        time.sleep(6.0)  # readable: still there after 6 s (it stays 8)
+        assert page.get_by_text("Edited on another page").first.is_visible()
         other.get_by_role("button", name="undo").click()  # page 2 takes back its own edit
         wait_until(
             lambda: board.session.world.us.robot(selected.id).available,
