@@ -19,6 +19,7 @@ from rolecall.app.board.history import FrameRecord
 from rolecall.app.board.session import Entity, Session, default_world
 from rolecall.app.board.timeline import TIME_LABEL, score_series
 from rolecall.app.board.world_edits import moved, position_of, set_piece_spot, with_referee
+from rolecall.app.panel.readout import role_legend
 from rolecall.app.scene.camera import CAMERA_FOV, top_down_camera
 from rolecall.app.scene.field import (
     DASH,
@@ -94,6 +95,8 @@ def test_their_plates_differ_from_ours_at_a_glance(fig3: Session, playbook: rule
     theirs = [b for (b, rgb) in d.plates if rgb == PLATE_RGB["them"]]
     assert len(theirs) == 6 and len(d.plate_edges) == 6  # and each of theirs has its edge
     assert len(d.plate_fills) == len(d.plates) == 12
+    legend = role_legend(playbook.roles)
+    assert "white plates" in legend and "dark plates" in legend and "dashed" in legend
 
 
 def test_robot_digits_are_12_px_at_1280x800_in_division_a() -> None:

@@ -29,13 +29,22 @@ def score_text(v: float, unit: str) -> str:
 
 
 def role_legend(roles: Mapping[str, Role]) -> str:
-    """Markdown legend: a coloured swatch, name and description per role."""
+    """Markdown legend: a coloured swatch, name and description per role, and whose labels
+    and lines are whose."""
     lines = []
     for name, role in roles.items():
         lines.append(
             f'<span style="color:{role.color}">■</span> **{name}** {role.description}'.rstrip()
         )
+    lines.append(WHOSE)
     return "  \n".join(lines)
+
+
+WHOSE = (
+    "**Ours**: labels on white plates, solid lines, diamond markers. **Theirs**: labels on "
+    "dark plates with a light edge, dashed lines, round markers."
+)
+"""The legend's line that tells the two analyzers' drawings apart (the both-analyzers view)."""
 
 
 def team_markdown(team: TeamName, result: FrameResult, role_colors: Mapping[str, str]) -> str:
