@@ -20,6 +20,7 @@ from scipy import ndimage
 
 from ...rules import Vec
 from ..scene.field import ID_HEIGHT, RGB, Z_IDS, Z_PLATES, contrast
+from .browser import project
 
 
 @dataclass(frozen=True)
@@ -58,28 +59,10 @@ class Legibility:
         )
 
 
-def project(camera: Any, point: Vec, z: float) -> tuple[float, float]:
-    """Screen position (CSS pixels in the canvas) of a world point, from a client's camera."""
-    w, x, y, zq = camera.wxyz
-    r = np.array(
-        [
-            [1 - 2 * (y * y + zq * zq), 2 * (x * y - w * zq), 2 * (x * zq + w * y)],
-            [2 * (x * y + w * zq), 1 - 2 * (x * x + zq * zq), 2 * (y * zq - w * x)],
-            [2 * (x * zq - w * y), 2 * (y * zq + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-    pc = r.T @ (np.array([point.x, point.y, z]) - np.asarray(camera.position))
-    fy = (camera.image_height / 2) / math.tan(camera.fov / 2)
-    return (
-        float(fy * pc[0] / pc[2] + camera.image_width / 2),
-        float(fy * pc[1] / pc[2] + camera.image_height / 2),
-    )
-
-
-def pixels_per_metre(camera: Any) -> float:
+def pixels_per_metre(client: Any) -> float:
     """Screen pixels per field metre at the grass, for a camera looking straight down."""
-    a = project(camera, Vec(0.0, 0.0), 0.0)
-    b = project(camera, Vec(1.0, 0.0), 0.0)
+    a = project(client, Vec(0.0, 0.0), 0.0)
+    b = project(client, Vec(1.0, 0.0), 0.0)
     return math.hypot(b[0] - a[0], b[1] - a[1])
 
 
@@ -89,13 +72,12 @@ def measure(png: bytes, app: Any, *, canvas_origin: tuple[float, float] = (0.0, 
 
     img = np.asarray(Image.open(BytesIO(png)).convert("RGB")).astype(np.int16)
     client = next(iter(app.server.get_clients().values()))
-    cam = client.camera
     d = app.scene.last
     ox, oy = canvas_origin
     labels: list[LabelReading] = []
     for (box, _), text in zip(d.plates, d.labels.values(), strict=True):
-        u0, v0 = project(cam, Vec(box.x0, box.y1), Z_PLATES)
-        u1, v1 = project(cam, Vec(box.x1, box.y0), Z_PLATES)
+        u0, v0 = project(client, Vec(box.x0, box.y1), Z_PLATES)
+        u1, v1 = project(client, Vec(box.x1, box.y0), Z_PLATES)
         x0, x1 = sorted((u0 + ox, u1 + ox))
         y0, y1 = sorted((v0 + oy, v1 + oy))
         # Inside the plate, clear of its edge (theirs have a light one).
@@ -115,12 +97,12 @@ def measure(png: bytes, app: Any, *, canvas_origin: tuple[float, float] = (0.0, 
         ink = tuple(int(c) for c in colors[ink_i])
         labels.append(LabelReading(text, plate, ink, level))  # type: ignore[arg-type]
     digits: dict[str, float] = {}
-    half = max(8, int(ID_HEIGHT * pixels_per_metre(cam)))
+    half = max(8, int(ID_HEIGHT * pixels_per_metre(client)))
     white = (img.min(axis=2) > 200) & (img.max(axis=2) - img.min(axis=2) < 40)
     for e, c, r, *_ in d.instances:
         if e.kind != "robot" or r >= 0.1:
             continue
-        u, v = project(cam, c, Z_IDS)
+        u, v = project(client, c, Z_IDS)
         u, v = round(u + ox), round(v + oy)
         win = white[max(v - half, 0) : v + half, max(u - half, 0) : u + half]
         blobs, n = ndimage.label(win)
@@ -134,4 +116,4 @@ def measure(png: bytes, app: Any, *, canvas_origin: tuple[float, float] = (0.0, 
     return Legibility(labels, digits)
 
 
-__all__ = ["LabelReading", "Legibility", "measure", "pixels_per_metre", "project"]
+__all__ = ["LabelReading", "Legibility", "measure", "pixels_per_metre"]
