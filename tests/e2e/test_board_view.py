@@ -191,10 +191,12 @@ def test_playback_frames_show_one_instant(coach_page: Any, coach_board: Any) -> 
     }
     page.evaluate(SAMPLER_JS, spec)
     app.scene.drawn = deque(maxlen=300)  # remember every frame drawn while the page samples
+    app.session.set_playback(loop=True)  # the board opens 2 s before the end: keep playing
     app.session.play()
     app.request_frame()
     time.sleep(8.0)
     app.session.playback.playing = False
+    app.session.set_playback(loop=False)
     samples = page.evaluate("() => window.__rolecallSampler.samples")
     drawn = list(app.scene.drawn)
     assert len(samples) >= 5, f"only {len(samples)} frames changed lines in 8 s"
