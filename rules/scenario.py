@@ -50,7 +50,15 @@ MAX_ROBOT_SPEED = 10.0
 MAX_BALL_SPEED = 20.0
 """Largest ball speed a scenario may give, m/s (the rules cap kicks at 6.5 m/s)."""
 WORLD_KEYS = frozenset(WORLD_NAMES)  # a scenario's world keys are the names rules read
-SCENARIO_KEYS = WORLD_KEYS | {"name", "description", "expect", "frames", "rules", "ball_in_play"}
+SCENARIO_KEYS = WORLD_KEYS | {
+    "name",
+    "description",
+    "expect",
+    "frames",
+    "rules",
+    "ball_in_play",
+    "rate",
+}
 FRAME_KEYS = (WORLD_KEYS - {"field"}) | {"t", "expect", "note", "ball_in_play"}
 TEAM_KEYS = frozenset({"color", "keeper", "robots"})
 ROBOT_KEYS = frozenset({"pos", "vel", "available", "orientation"})
@@ -172,6 +180,9 @@ class Scenario:
         rules_loc: Where that ``rules:`` value is.
         ball_in_play: What a single-world file states (``ball_in_play:``), or None: a set
             piece's rules hold, normal and force start are in play.
+        rate: For a sequence, the frames per second its expectations were decided at
+            (``rate:``, as ``rolecall cut`` writes it): ``rolecall check`` replays the worlds
+            between keyframes at that rate unless ``--step`` says otherwise. None: keyframes.
     """
 
     world: World
@@ -183,6 +194,7 @@ class Scenario:
     rules: str | None = None
     rules_loc: Location | None = None
     ball_in_play: bool | None = None
+    rate: float | None = None
 
     @property
     def rules_path(self) -> Path | None:
@@ -643,6 +655,20 @@ def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
         )
     expectations = _parse_expect(m.at("expect")) if "expect" in m else ()
     ball_in_play = _ball_in_play(m)
+    rate = None
+    if "rate" in m:
+        rate = expect_number(m.get("rate"), "rate (frames per second)", m.loc)
+        if not (math.isfinite(rate) and 0 < rate <= 1000):
+            raise RuleError(
+                f"rate must be a number of frames per second above 0 (at most 1000), got {rate:g}",
+                m.at("rate").loc,
+            )
+        if "frames" not in m:
+            raise RuleError(
+                "rate: is for a sequence (the frames per second between its keyframes); "
+                "a single world has none",
+                m.key_loc("rate"),
+            )
     keyframes: list[Keyframe] = []
     key_locs: dict[int, Location] = {}
     if "frames" in m:
@@ -694,6 +720,7 @@ def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
         rules=rules,
         rules_loc=rules_loc,
         ball_in_play=ball_in_play,
+        rate=rate,
     )
 
 

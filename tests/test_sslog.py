@@ -661,9 +661,15 @@ def test_their_analysis_of_a_log_equals_the_planners_for_them(synth_log: Path) -
     from rolecall.rules.review.logs import analyze_log
 
     playbook = load_playbook()
+    from rolecall.rules.review.ball_in_play import LogPlay
+
     with MatchLog.open(synth_log) as log:
         planner = Planner(playbook, team="them")
-        direct = [planner.step(f.world) for f in log.frames(start=3, end=9)]
+        play = LogPlay.track(log)  # the match's ball in play, as the analysis takes it
+        direct = [
+            planner.step(f.world, play=play.state_at(f.t, f.world.referee))
+            for f in log.frames(start=3, end=9)
+        ]
         fast = [r for _f, r in analyze_log(log, playbook, team="them", start=3, end=9)]
     assert len(direct) == len(fast) == 361
     for a, b in zip(direct, fast, strict=True):

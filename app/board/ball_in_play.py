@@ -26,6 +26,7 @@ What is the board's own:
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from ...rules import Vec, World
@@ -108,6 +109,11 @@ class PlayTracker:
     def __init__(self) -> None:
         self._tracker = BallInPlay()
         self._pending: bool | None = None
+        self.source: Callable[[float, str], tuple[PlayState, float | None] | None] | None = None
+        """The match's own answer (a log's :class:`~rolecall.rules.review.ball_in_play.LogPlay`):
+        ``(t, command)`` → ``(state, when its command came)``, or None where it has none. While
+        set, a frame the coach has not edited or declared takes it, so the board says what
+        ``rolecall analyze --log``, ``cut`` and ``report`` say at that instant."""
         self.reset()
 
     def reset(self) -> None:
@@ -117,6 +123,7 @@ class PlayTracker:
         self._next = 0  # the first keyframe not yet fed
         self._last: tuple[float, str, Vec] | None = None  # time, command, ball fed last
         self._edited = False
+        self._declared_in: str | None = None  # the command the coach declared in
         self.info: PlayInfo | None = None
         """The last frame's :class:`PlayInfo`, or None before the first frame."""
 
@@ -175,8 +182,17 @@ class PlayTracker:
             state = tr.update(world, t, ball_in_play=stated, stated_by=COACH)
         except ValueError:  # the rules cannot have it now (the command changed): dropped
             state = tr.update(world, t)
+        since = tr.since
+        if stated is not None:
+            self._declared_in = world.referee
+        elif self._declared_in != world.referee:
+            self._declared_in = None
+        if self.source is not None and not self._edited and self._declared_in is None:
+            given = self.source(t, world.referee)
+            if given is not None:
+                state, since = given
         self._last = (t, world.referee, ball)
-        self.info = PlayInfo(state, t, tr.since, timeout_for(state, world))
+        self.info = PlayInfo(state, t, since, timeout_for(state, world))
         return state
 
 

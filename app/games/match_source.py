@@ -28,12 +28,14 @@ from pathlib import Path
 from typing import Literal, TextIO
 
 from ...rules import Playbook
+from ...rules.review.ball_in_play import LogPlay
 from ...rules.review.commands import ProgressBar
 from ...rules.review.cut import cut_scenario
 from ...rules.review.logs import format_time
 from ...rules.sources import CommandEvent, LogFrame, MatchLog
 from ...rules.sources.records import LogFormatError
 from ...rules.sources.referee import COLORS, RefereeState, command_for, defends_positive
+from ...rules.sslrules.inplay import PlayState
 from ..board.session import Session
 
 DEFAULT_RATE = 30.0
@@ -189,6 +191,8 @@ class MatchPlayer:
         self._commands: list[CommandEvent] = []
         self._command_times: list[float] = []
         self._opened: MatchLog | None = None
+        self._log_play: LogPlay | None = None
+        """The match's ball in play (for yellow), tracked once after indexing."""
         self._thread: threading.Thread | None = None
         self._closed = False
         self._log_lock = threading.Lock()
@@ -238,11 +242,17 @@ class MatchPlayer:
             color = "yellow"
             self.error = f"{exc}; showing yellow as us: pick our team in the Match panel"
             print(f"warning: {self.error}", file=self._stream, flush=True)
+        try:
+            play: LogPlay | None = LogPlay.track(log, us="yellow")
+        except (LogFormatError, ValueError, OSError) as exc:  # the board tracks it then
+            play = None
+            print(f"warning: ball in play not tracked over the match: {exc}", file=self._stream)
         with self._req_lock:
             if self._closed:
                 log.close()
                 return
             self.color = color
+            self._log_play = play
             self._opened = log
         self._wake()
 
@@ -370,6 +380,8 @@ class MatchPlayer:
             self._open_at_first_robots, first_needed = False, self._open_at_first_robots
             self._commands = opened.commands()
             self._command_times = [c.t for c in self._commands]
+            if self._log_play is not None:
+                self.session.play_tracker.source = self._play_at
             self.status = "ready"
             if first_needed:
                 with self._log_lock:
@@ -406,6 +418,20 @@ class MatchPlayer:
             if self.playing and dt > 0:
                 changed = self._play(dt) or changed
             return changed
+
+    def _play_at(self, t: float, command: str) -> tuple[PlayState, float | None] | None:
+        """The match's ball in play at ``t`` from our side (the board's tracker asks)."""
+        ours = self._ours()
+        if ours is None:
+            return None
+        return ours.state_at(t, command), ours.since(t, command)
+
+    def _ours(self) -> LogPlay | None:
+        """The match's ball-in-play tracking from our colour's side."""
+        play = self._log_play
+        if play is not None and play.color != self.color:
+            play = self._log_play = play.for_color(self.color)
+        return play
 
     def _show(self, frame: LogFrame, *, fresh: bool = False) -> None:
         keep = self.what_if
@@ -514,6 +540,7 @@ class MatchPlayer:
                 us=self.color,
                 playbook=playbook,
                 team=team,
+                play=self._ours(),
             )
         return Cut(text, at, to, cut_name(self.path, at, to))
 
@@ -524,6 +551,8 @@ class MatchPlayer:
             self._closed = True
             opened = self._opened
         self.playing = False
+        if self.session.play_tracker.source == self._play_at:
+            self.session.play_tracker.source = None
         with self._log_lock:
             self._iter = None
             for log in {id(x): x for x in (self.log, opened) if x is not None}.values():

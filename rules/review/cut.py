@@ -10,17 +10,21 @@ the rules change.
 
 from __future__ import annotations
 
+import copy
+import math
 from collections import Counter
-from dataclasses import fields
+from dataclasses import fields, replace
 from typing import Any
 
 from ..geometry import ZERO, Vec
 from ..planner import FrameResult, Planner
 from ..playbook import Playbook
-from ..scenario import dump_scenario, parse_scenario
+from ..scenario import Scenario, dump_scenario, parse_scenario
 from ..sources.match import MatchLog
-from ..testing.check import run_frames
+from ..sslrules.inplay import FREE_KICKS, PREPARES, BallInPlay, PlayState
+from ..testing.check import play_states, run_frames
 from ..world import FIELD_PRESETS, FieldGeometry, Team, World
+from .ball_in_play import LogPlay
 from .logs import format_time
 
 
@@ -39,6 +43,11 @@ def expectation(result: FrameResult, team: str = "us") -> dict[str, Any]:
     return block
 
 
+CUT_RATE = 20.0
+"""Frames per second a cut stretch's expectations are decided at, and ``rolecall check``
+replays it at (the file's ``rate:``): the rate the board plays a sequence back at."""
+
+
 def cut_scenario(
     log: MatchLog,
     *,
@@ -48,8 +57,15 @@ def cut_scenario(
     us: str = "yellow",
     playbook: Playbook | None = None,
     team: str = "us",
+    play: LogPlay | None = None,
+    rate: float = CUT_RATE,
 ) -> str:
     """The scenario file text for the moment ``at`` (or the stretch ``at``..``to``).
+
+    Whether the ball is in play comes from the match (:class:`~.ball_in_play.LogPlay`): the file
+    states ``ball_in_play:`` where ``rolecall check``'s own tracking of the file would say
+    otherwise, and a moment or stretch that opens in the normal start after a kick-off or
+    penalty gets a first keyframe with that command, so the file keeps its positions.
 
     Args:
         log: The match.
@@ -59,6 +75,9 @@ def cut_scenario(
         us: Our colour or team name.
         playbook: The rules to pin as expectations; None writes no ``expect:``.
         team: Whose analyzer the expectations are about.
+        play: The match's ball-in-play tracking for our colour (tracked here when None).
+        rate: Frames per second a stretch's expectations are decided at (written as
+            ``rate:``; ``rolecall check`` replays the file at it).
 
     Raises:
         ValueError: ``to`` before ``at``, a negative ``every``, or a time outside the log.
@@ -68,35 +87,106 @@ def cut_scenario(
         raise ValueError(
             f"--at {format_time(at)} is outside the log (0:00.00-{format_time(log.duration)})"
         )
-    title = f"{log.path.name} at {format_time(at)}, {color} is us"
-    if to is None:
-        world = log.world_at(at, us=color)
-        text = dump_scenario(world, name=title)
-        if playbook is None:
-            return text
-        parsed = parse_scenario(text, filename=title)
-        result = Planner(playbook, team=team).step(parsed.world)
-        return dump_scenario(parsed.world, name=title, expect=expectation(result, team))
-    if to < at:
+    if to is not None and to < at:
         raise ValueError(f"--to {format_time(to)} is before --at {format_time(at)}")
     if every < 0:
         raise ValueError(f"--every must not be negative, got {every:g}")
-    title = f"{log.path.name} {format_time(at)}-{format_time(to)}, {color} is us"
-    keyframes: list[tuple[float, World, str]] = []
-    next_t = at
-    for frame in log.frames(start=at, end=to, us=color):
-        if frame.t + 1e-9 >= next_t:
-            note = f"log {format_time(frame.t)}"
-            if frame.referee is not None:
-                note += f", {frame.referee.command}"
-            keyframes.append((round(frame.t - at, 4), frame.world, note))
-            next_t = frame.t + every
-    text = dump_sequence(keyframes, name=title)
+    if not (math.isfinite(rate) and rate > 0):
+        raise ValueError(f"rate must be a positive number of frames per second, not {rate}")
+    if play is None or play.color != color:
+        play = LogPlay.track(log, us=color, until=at if to is None else to)
+    if to is None:
+        title = f"{log.path.name} at {format_time(at)}, {color} is us"
+        world = log.world_at(at, us=color)
+        state = play.state_at(at, world.referee)
+        if not _opens_after_kickoff(state):
+            stated = True if state.in_play and state.command in FREE_KICKS else None
+            text = dump_scenario(world, name=title, ball_in_play=stated)
+            if playbook is None:
+                return text
+            parsed = parse_scenario(text, filename=title)
+            result = Planner(playbook, team=team).step(parsed.world, play=play_states(parsed)[0])
+            return dump_scenario(
+                parsed.world, name=title, expect=expectation(result, team), ball_in_play=stated
+            )
+        keyframes = [(0.0, world, f"log {format_time(at)}")]
+        states = [state]
+        step = None  # a moment is its two keyframes: nothing between them to replay
+    else:
+        title = f"{log.path.name} {format_time(at)}-{format_time(to)}, {color} is us"
+        keyframes, states = [], []
+        next_t = at
+        for frame in log.frames(start=at, end=to, us=color):
+            if frame.t + 1e-9 >= next_t:
+                note = f"log {format_time(frame.t)}"
+                if frame.referee is not None:
+                    note += f", {frame.referee.command}"
+                keyframes.append((round(frame.t - at, 4), frame.world, note))
+                states.append(play.state_at(frame.t, frame.world.referee))
+                next_t = frame.t + every
+        step = 1.0 / rate
+    if states and _opens_after_kickoff(states[0]):
+        # check's tracking starts at the first keyframe: a normal start alone is in play, so
+        # the kick-off (or penalty) command comes first, with the same positions.
+        first = keyframes[0][1]
+        rules_for = states[0].rules_for
+        assert rules_for is not None
+        lead = (0.0, replace(first, referee=rules_for), f"{rules_for} before the normal start")
+        shift = 1.0 / rate
+        keyframes = [lead] + [(round(t + shift, 4), w, n) for t, w, n in keyframes]
+        states = [PlayState.of(rules_for), *states]
+    text = dump_sequence(keyframes, name=title, rate=None if step is None else rate)
+    statements = _statements(parse_scenario(text, filename=title), states, step)
+    text = dump_sequence(
+        keyframes, name=title, rate=None if step is None else rate, statements=statements
+    )
     if playbook is None:
         return text
     parsed = parse_scenario(text, filename=title)
-    expects = [expectation(result, team) for _i, result in run_frames(parsed, playbook, team)]
-    return dump_sequence(keyframes, name=title, expects=expects)
+    expects = [
+        expectation(result, team) for _i, result in run_frames(parsed, playbook, team, step=step)
+    ]
+    return dump_sequence(
+        keyframes,
+        name=title,
+        expects=expects,
+        rate=None if step is None else rate,
+        statements=statements,
+    )
+
+
+def _opens_after_kickoff(state: PlayState) -> bool:
+    """A normal start whose kick-off or penalty positions still hold: a file cannot start so."""
+    return state.command == "normal_start" and state.rules_for in PREPARES
+
+
+def _statements(
+    scenario: Scenario, states: list[PlayState], step: float | None
+) -> list[bool | None]:
+    """``ball_in_play:`` per keyframe where check's tracking of the file (keyframes and the
+    worlds between them every ``step``) would differ from the match's ``states``."""
+    out: list[bool | None] = []
+    tracker = BallInPlay()
+    frames = scenario.keyframes
+    for i, kf in enumerate(frames):
+        if step is not None and i > 0:
+            prev = frames[i - 1].t
+            n = math.ceil((kf.t - prev) / step - 1e-9)
+            for k in range(1, n):
+                t = prev + k * step
+                tracker.update(scenario.world_at(t), t)
+        trial = copy.copy(tracker)
+        if trial.update(kf.world, kf.t).in_play == states[i].in_play:
+            tracker = trial
+            out.append(None)
+            continue
+        try:
+            tracker.update(kf.world, kf.t, ball_in_play=states[i].in_play)
+            out.append(states[i].in_play)
+        except ValueError:  # the file cannot say it (the rules cannot have it there)
+            tracker = trial
+            out.append(None)
+    return out
 
 
 def _num(v: float) -> str:
@@ -162,6 +252,8 @@ def dump_sequence(
     *,
     name: str | None = None,
     expects: list[dict[str, Any]] | None = None,
+    rate: float | None = None,
+    statements: list[bool | None] | None = None,
 ) -> str:
     """A sequence file: one keyframe per ``(t, world, note)``, each stating every robot.
 
@@ -169,12 +261,16 @@ def dump_sequence(
         keyframes: Times (seconds, increasing), worlds (one field) and notes.
         name: Optional title.
         expects: Optional ``expect:`` block per keyframe.
+        rate: The frame rate the expectations were decided at (``rate:``), if any.
+        statements: Optional ``ball_in_play:`` per keyframe (None: not stated).
     """
     if not keyframes:
         raise ValueError("a sequence needs at least one keyframe")
     lines = []
     if name:
         lines.append('name: "' + name.replace("\\", "\\\\").replace('"', '\\"') + '"')
+    if rate is not None:
+        lines.append(f"rate: {rate:g}")
     lines += [f"field: {_field_text(keyframes[0][1].field)}", "frames:"]
     prev: World | None = None
     for i, (t, world, note) in enumerate(keyframes):
@@ -191,6 +287,8 @@ def dump_sequence(
             lines.append(f"    ball: {{pos: {_vec(world.ball.pos)}, vel: {_vec(world.ball.vel)}}}")
         else:
             lines.append(f"    ball: {_vec(world.ball.pos)}")
+        if statements is not None and statements[i] is not None:
+            lines.append(f"    ball_in_play: {'true' if statements[i] else 'false'}")
         if expects is not None:
             lines.append(f"    expect: {_expect_flow(expects[i])}")
         prev = world

@@ -14,6 +14,7 @@ from ..sources.match import LogFrame, MatchLog
 from ..sources.referee import other
 from ..testing.check import frame_record
 from ..world import mirror_referee
+from .ball_in_play import LogPlay
 
 
 def parse_time(text: str) -> float:
@@ -52,8 +53,13 @@ def analyze_log(
     start: float = 0.0,
     end: float | None = None,
     rate: float = 60.0,
+    play: LogPlay | None = None,
 ) -> Iterator[tuple[LogFrame, FrameResult]]:
     """Every frame of the stretch through one planner (hysteresis carries from frame to frame).
+
+    Whether the ball is in play in each frame comes from the match as a whole
+    (:class:`~.ball_in_play.LogPlay`): a free kick kicked before ``start`` is in play at
+    ``start``, whatever the ``rate``.
 
     For ``team="them"`` the frames are built from their side (their colour as "us"), which is
     what their analyzer sees, and each result is turned back into our frame of reference, as
@@ -67,6 +73,7 @@ def analyze_log(
         start: First frame, seconds from the start of the log.
         end: Last frame at most.
         rate: Frames per second.
+        play: The match's ball-in-play tracking for our colour (tracked here when None).
 
     Yields:
         ``(frame, result)``; ``frame.world`` is the world the analyzer saw (for ``them``,
@@ -76,10 +83,17 @@ def analyze_log(
         raise ValueError(f"team must be 'us' or 'them', not {team!r}")
     color = log.resolve_us(us)
     seen_by = color if team == "us" else other(color)
+    if play is None or play.color != color:
+        play = LogPlay.track(log, us=color, until=end)
     planner = Planner(playbook, team="us")
     for frame in log.frames(start=start, end=end, rate=rate, us=seen_by):
-        result = planner.step(frame.world)
-        yield frame, (result if team == "us" else _as_them(result))
+        world = frame.world
+        if team == "us":
+            result = planner.step(world, play=play.state_at(frame.t, world.referee))
+            yield frame, result
+        else:
+            ours = play.state_at(frame.t, mirror_referee(world.referee)).mirrored()
+            yield frame, _as_them(planner.step(world, play=ours))
 
 
 def _as_them(r: FrameResult) -> FrameResult:

@@ -373,7 +373,8 @@ def run_scenario(
         scenario: The scenario.
         playbook: The rules to check it with.
         step: For a sequence, also run the interpolated worlds every ``step`` seconds (see
-            :func:`run_timeline`); their rule errors fail the next keyframe's test.
+            :func:`run_timeline`); their rule errors fail the next keyframe's test. None: at
+            the file's ``rate:`` when it names one, else the keyframes only.
         rules: A label for the rules, kept in each result.
 
     Returns:
@@ -390,6 +391,8 @@ def run_scenario(
             return name if len(scenario.expectations) == 1 else f"{name}[{exp.team}]"
         return f"{name}[frame {index + 1}{'' if exp.team == 'us' else ', them'}]"
 
+    if step is None and scenario.rate is not None:
+        step = 1.0 / scenario.rate
     unknown = validate_expectations(scenario, playbook)
     if unknown:
         fails = [Failure(e.location, e.message, "error") for e in unknown]
