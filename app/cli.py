@@ -329,6 +329,25 @@ def cmd_cut(args: argparse.Namespace) -> int:
     )
 
 
+def cmd_report(args: argparse.Namespace) -> int:
+    from ..rules.review.report_run import run_report
+
+    if args.jobs < 1:
+        print("error: --jobs must be at least 1", file=sys.stderr)
+        return 1
+    return run_report(
+        args.log,
+        _load_rules(args.rules),
+        us=args.us,
+        rules=args.rules,
+        tracker=args.tracker,
+        source=args.source,
+        output=args.output,
+        as_json=args.json,
+        jobs=args.jobs,
+    )
+
+
 def cmd_import_snapshot(args: argparse.Namespace) -> int:
     from ..rules.testing.snapshots import import_snapshot
 
@@ -574,6 +593,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, help="scenario file to write")
     _add_log_options(p)
     p.set_defaults(func=cmd_cut)
+
+    p = sub.add_parser("report", help="a match (or a folder of matches) as an HTML report")
+    p.add_argument("--log", required=True, metavar="FILE|DIR", help="a game log, or a folder")
+    p.add_argument("--rules", help="rules file (default: the shipped playbook)")
+    p.add_argument("--tracker", metavar="NAME", help="which tracker source, by name or uuid")
+    p.add_argument(
+        "-o",
+        "--output",
+        help="the page to write (default <log>.html); for a folder, the folder (default report)",
+    )
+    p.add_argument("--json", action="store_true", help="print the report's numbers as JSON")
+    p.add_argument("--jobs", type=int, default=1, metavar="N", help="worker processes (folder)")
+    _add_log_options(p)
+    p.set_defaults(func=cmd_report)
 
     p = sub.add_parser("import-snapshot", help="a TIGERs Sumatra snapshot as a scenario file")
     p.add_argument("snapshot", metavar="FILE.json")

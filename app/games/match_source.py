@@ -18,7 +18,6 @@ timeline's bounded history and the frame on the board; the log is read from the 
 from __future__ import annotations
 
 import math
-import re
 import sys
 import threading
 from bisect import bisect_right
@@ -30,7 +29,7 @@ from typing import Literal, TextIO
 from ...rules import Playbook
 from ...rules.review.ball_in_play import LogPlay
 from ...rules.review.commands import ProgressBar
-from ...rules.review.cut import cut_scenario
+from ...rules.review.cut import cut_name, cut_scenario
 from ...rules.review.logs import format_time
 from ...rules.sources import CommandEvent, LogFrame, MatchLog
 from ...rules.sources.records import LogFormatError
@@ -100,22 +99,6 @@ class Cut:
     at: float
     to: float | None
     name: str
-
-
-def cut_name(log_path: Path, at: float, to: float | None) -> str:
-    """A plain file name for a cut: ``cut_<log>_12m31s5.yaml`` (letters, digits, ``_``)."""
-    stem = log_path.name
-    for suffix in (".gz", ".log"):
-        stem = stem.removesuffix(suffix)
-    stem = re.sub(r"[^A-Za-z0-9]+", "_", stem).strip("_")[:40] or "match"
-
-    def clock(t: float) -> str:
-        tenths = round(t * 10)
-        minutes, rest = divmod(tenths, 600)
-        return f"{minutes}m{rest // 10:02d}s{rest % 10}"
-
-    span = clock(at) + ("" if to is None else f"_to_{clock(to)}")
-    return f"cut_{stem}_{span}.yaml"
 
 
 def first_robots(log: MatchLog, color: str) -> float:

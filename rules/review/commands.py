@@ -21,10 +21,18 @@ from .logs import analyze_log, format_time, summarize, write_json
 
 
 class ProgressBar:
-    """Indexing progress on a terminal (``\\r``-updated); silent when not a terminal."""
+    """Indexing progress on a terminal (``\\r``-updated); silent when not a terminal.
 
-    def __init__(self, label: str, stream: TextIO | None = None) -> None:
+    ``unit`` and ``scale`` say what is counted: bytes shown as MB by default, or, for
+    example, seconds of match (``unit="s", scale=1``).
+    """
+
+    def __init__(
+        self, label: str, stream: TextIO | None = None, *, unit: str = "MB", scale: float = 1e6
+    ) -> None:
         self.label = label
+        self.unit = unit
+        self.scale = scale
         self.stream = stream if stream is not None else sys.stderr
         self.tty = self.stream.isatty()
         self._last = -1.0
@@ -40,9 +48,16 @@ class ProgressBar:
         frac = done / total if total else 1.0
         bar = "#" * int(frac * 30)
         self.stream.write(
-            f"\r{self.label} [{bar:<30}] {frac:4.0%}  {done / 1e6:.0f}/{total / 1e6:.0f} MB"
+            f"\r{self.label} [{bar:<30}] {frac:4.0%}  "
+            f"{done / self.scale:.0f}/{total / self.scale:.0f} {self.unit}"
         )
         self.stream.flush()
+
+    def clear(self) -> None:
+        """Takes the bar off the terminal's line."""
+        if self.tty:
+            self.stream.write("\r\x1b[K")
+            self.stream.flush()
 
     def done(self, log: MatchLog) -> None:
         if self.tty:
@@ -57,10 +72,12 @@ class ProgressBar:
         )
 
 
-def open_with_progress(path: str, *, source: str = "auto", quiet: bool = False) -> MatchLog:
+def open_with_progress(
+    path: str, *, source: str = "auto", quiet: bool = False, tracker: str | None = None
+) -> MatchLog:
     """Opens a log with a progress bar and a one-line summary on stderr."""
     bar = ProgressBar(f"indexing {Path(path).name}")
-    log = MatchLog.open(path, progress=None if quiet else bar, source=source)
+    log = MatchLog.open(path, progress=None if quiet else bar, source=source, tracker=tracker)
     if not quiet:
         bar.done(log)
     return log

@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 from collections import Counter
 from dataclasses import fields, replace
+from pathlib import Path
 from typing import Any
 
 from ..geometry import ZERO, Vec
@@ -187,6 +189,22 @@ def _statements(
             tracker = trial
             out.append(None)
     return out
+
+
+def cut_name(log_path: Path, at: float, to: float | None) -> str:
+    """A plain file name for a cut: ``cut_<log>_12m31s5.yaml`` (letters, digits, ``_``)."""
+    stem = log_path.name
+    for suffix in (".gz", ".log"):
+        stem = stem.removesuffix(suffix)
+    stem = re.sub(r"[^A-Za-z0-9]+", "_", stem).strip("_")[:40] or "match"
+
+    def clock(t: float) -> str:
+        tenths = round(t * 10)
+        minutes, rest = divmod(tenths, 600)
+        return f"{minutes}m{rest // 10:02d}s{rest % 10}"
+
+    span = clock(at) + ("" if to is None else f"_to_{clock(to)}")
+    return f"cut_{stem}_{span}.yaml"
 
 
 def _num(v: float) -> str:

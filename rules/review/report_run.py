@@ -1,0 +1,171 @@
+"""What ``rolecall report`` does (the CLI parses, this runs): one match or a folder of them.
+
+``--log FILE`` writes one page (or, with ``--json``, prints the numbers); ``--log DIR`` reports
+every ``.log`` / ``.log.gz`` in the folder into an output folder, one page per match and an
+``index.html``, with ``--jobs N`` worker processes. A progress bar shows on a terminal.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any, TextIO
+
+from ..errors import RuleError
+from ..playbook import Playbook, load_playbook
+from ..scenario import atomic_write
+from ..sources.match import MatchLog
+from ..sources.records import LogFormatError
+from .commands import ProgressBar
+from .report import match_report
+from .report_html import render, render_index
+
+LOG_SUFFIXES = (".log", ".log.gz")
+
+
+def logs_in(folder: Path) -> list[Path]:
+    """The logs of a folder, by name."""
+    return sorted(p for p in folder.iterdir() if p.is_file() and p.name.endswith(LOG_SUFFIXES))
+
+
+def page_name(log: Path) -> str:
+    """``final.log.gz`` → ``final.html``."""
+    stem = log.name
+    for suffix in (".gz", ".log"):
+        stem = stem.removesuffix(suffix)
+    return f"{stem or 'match'}.html"
+
+
+def report_one(
+    path: str | Path,
+    playbook: Playbook,
+    *,
+    us: str = "yellow",
+    rules: str | None = None,
+    tracker: str | None = None,
+    source: str = "auto",
+    progress: ProgressBar | None = None,
+) -> dict[str, Any]:
+    """Opens one log and returns its report (see :func:`.report.match_report`).
+
+    Raises:
+        LogFormatError: Not a log.
+        ValueError: An unknown team or tracker.
+    """
+    with MatchLog.open(path, source=source, tracker=tracker) as log:
+        report = match_report(log, playbook, us=us, rules=rules, tracker=tracker, progress=progress)
+        report["problems"] = [{"offset": p.offset, "message": p.message} for p in log.problems]
+    return report
+
+
+def _worker(
+    path: str, out: str, rules: str | None, us: str, tracker: str | None, source: str
+) -> dict[str, Any]:
+    """One match of a folder, in a worker process: writes its page, returns its summary."""
+    try:
+        playbook = load_playbook(rules)
+        report = report_one(path, playbook, us=us, rules=rules, tracker=tracker, source=source)
+    except (LogFormatError, ValueError, RuleError, OSError) as exc:
+        return {"log": Path(path).name, "error": str(exc)}
+    atomic_write(out, render(report))
+    summary = {k: v for k, v in report.items() if k not in ("series", "roles", "bands")}
+    return {"log": Path(path).name, "page": Path(out).name, "summary": summary}
+
+
+def run_report(
+    path: str,
+    playbook: Playbook,
+    *,
+    us: str = "yellow",
+    rules: str | None = None,
+    tracker: str | None = None,
+    source: str = "auto",
+    output: str | None = None,
+    as_json: bool = False,
+    jobs: int = 1,
+    out: TextIO | None = None,
+) -> int:
+    """``rolecall report``: 0 when every page was written, 1 with a message otherwise."""
+    stdout = out if out is not None else sys.stdout
+    given = Path(path)
+    if given.is_dir():
+        return _run_folder(given, us, rules, tracker, source, output, as_json, jobs, stdout)
+    bar = ProgressBar(f"reporting {given.name}", unit="s", scale=1.0)
+    try:
+        report = report_one(
+            given, playbook, us=us, rules=rules, tracker=tracker, source=source, progress=bar
+        )
+    except (LogFormatError, ValueError, OSError) as exc:
+        bar.clear()
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    bar.clear()
+    for p in report["problems"][:20]:
+        print(f"{given.name}: {p['offset']}: {p['message']}", file=sys.stderr)
+    if as_json:
+        json.dump(report, stdout, separators=(",", ":"))
+        stdout.write("\n")
+        return 0
+    target = output or page_name(given)
+    try:
+        atomic_write(target, render(report))
+    except OSError as exc:
+        print(f"error: cannot write {target}: {exc.strerror}", file=sys.stderr)
+        return 1
+    print(f"wrote the report of {given.name} to {target}", file=sys.stderr)
+    return 0
+
+
+def _run_folder(
+    folder: Path,
+    us: str,
+    rules: str | None,
+    tracker: str | None,
+    source: str,
+    output: str | None,
+    as_json: bool,
+    jobs: int,
+    stdout: TextIO,
+) -> int:
+    logs = logs_in(folder)
+    if not logs:
+        print(f"error: {folder} holds no .log or .log.gz files", file=sys.stderr)
+        return 1
+    target = Path(output or "report")
+    try:
+        target.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        print(f"error: cannot make the folder {target}: {exc.strerror}", file=sys.stderr)
+        return 1
+    bar = ProgressBar(f"reporting {len(logs)} logs", unit="logs", scale=1.0)
+    entries: list[dict[str, Any] | None] = [None] * len(logs)
+    args = [(str(p), str(target / page_name(p)), rules, us, tracker, source) for p in logs]
+    if jobs <= 1:
+        for i, a in enumerate(args):
+            entries[i] = _worker(*a)
+            bar(i + 1, len(logs))
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = {pool.submit(_worker, *a): i for i, a in enumerate(args)}
+            for done, fut in enumerate(as_completed(futures), 1):
+                entries[futures[fut]] = fut.result()
+                bar(done, len(logs))
+    bar.clear()
+    got = [e for e in entries if e is not None]
+    failed = [e for e in got if "error" in e]
+    for e in failed:
+        print(f"error: {e['log']}: {e['error']}", file=sys.stderr)
+    atomic_write(str(target / "index.html"), render_index(got))
+    if as_json:
+        json.dump(got, stdout, separators=(",", ":"))
+        stdout.write("\n")
+    print(
+        f"wrote {len(got) - len(failed)} reports and {target / 'index.html'}",
+        file=sys.stderr,
+    )
+    return 1 if failed else 0
+
+
+__all__ = ["logs_in", "page_name", "report_one", "run_report"]
