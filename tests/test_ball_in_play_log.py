@@ -147,3 +147,18 @@ def test_the_board_shows_what_the_analysis_says(log_path: Path, tmp_path: Path) 
         assert any(s for _t, s in seen)
     finally:
         app.stop()
+
+
+def test_the_report_says_what_the_analysis_says(log_path: Path, playbook: rules.Playbook) -> None:
+    from rolecall.rules.review.report import match_report
+
+    with MatchLog.open(log_path) as log:
+        report = match_report(log, playbook, compare=False)
+        analysed = [r.play.in_play for _f, r in analyze_log(log, playbook, rate=10.0) if r.play]
+    series = report["series"]
+    assert series["ball_in_play"] == analysed
+    for t, s in zip(series["t"], series["ball_in_play"], strict=True):
+        if not close_to_a_change(t):
+            assert s == in_play(t), t
+    lifted = [c for c in report["ball_in_play_changes"] if c["in_play"]]
+    assert [round(c["t"]) for c in lifted] == [5, 11, 19]
