@@ -114,6 +114,44 @@ def match_status(player: MatchPlayer) -> str:
     return "  \n".join(lines)
 
 
+def summary_markdown(player: MatchPlayer) -> str:
+    """The summary's read-out (markdown): the report's key numbers, or how far it is."""
+    if player.summary_status == "waiting":
+        return "Summary: after indexing."
+    if player.summary_status == "running":
+        return f"Summarising the match: {player.summary_progress:.0%}"
+    if player.summary_status == "failed":
+        return f"Summary failed: {player.summary_error}"
+    r = player.summary
+    assert r is not None
+    sw, b, unit = r["switches"], r["bottleneck"], r["cost_unit"]
+    top = ", ".join(f"{k} {v:.0f} s" for k, v in list(r["situations"].items())[:3])
+    lines = [
+        f"Role switches **{sw['per_minute']:.1f}**/min (without hysteresis "
+        f"{sw['per_minute_no_hysteresis']:.1f})",
+        f"Bottleneck mean **{b['mean']:.2f} {unit}**, largest {b['max']:.2f} {unit}",
+        f"Most time in: {top}",
+        f"{len(r['moments'])} moments worth a look (below; `rolecall report` writes the page)",
+    ]
+    comp = r.get("comparison")
+    if comp:
+        best = min(comp["methods"], key=lambda m: comp["summary"][m]["bottleneck_mean"])
+        lines.append(f"Least mean bottleneck of the methods compared: {best}")
+    return "  \n".join(lines)
+
+
+def moment_options(player: MatchPlayer) -> tuple[str, ...]:
+    """One option per moment of the summary: ``0:56.00 largest bottleneck: longest trip 7 m``."""
+    r = player.summary
+    if r is None:
+        return (NO_COMMAND,)
+    return (NO_COMMAND, *(moment_text(m) for m in r["moments"] if m["cut"]))
+
+
+def moment_text(m: dict[str, Any]) -> str:
+    return f"{format_time(m['t'])} {m['kind']}: {m['what']}"[:90]
+
+
 class MatchPanel:
     """The *Match* folder (see the module's text).
 
@@ -157,6 +195,15 @@ class MatchPanel:
                 disabled=True,
                 hint="our team: the board is seen from its side",
             )
+            with gui.add_folder("Summary", expand_by_default=True):
+                self.summary = gui.add_markdown(summary_markdown(player))
+                self.summary_progress = gui.add_progress_bar(0.0, animated=True)
+                self.moment = gui.add_dropdown(
+                    "Moment",
+                    (NO_COMMAND,),
+                    disabled=True,
+                    hint="the moments worth a look: picking one jumps the match there",
+                )
             with gui.add_folder("Cut a test", expand_by_default=False):
                 self.cut_name = gui.add_text(
                     "Cut name", "", hint="a file name in the test folder; empty: a new name"
@@ -175,6 +222,7 @@ class MatchPanel:
         self._follow = Follower(self.time)
         self._follow_command = Follower(self.command)
         self._follow_us = Follower(self.us)
+        self._summary_shown: object = None
         self._options: tuple[str, ...] = ()
         self._options_key: tuple[str, str, int] | None = None
         self._failed_shown = False
@@ -202,6 +250,11 @@ class MatchPanel:
         def _(event: viser.GuiEvent[Any]) -> None:
             if event.client is not None:
                 self.jump_to(self.command.value)
+
+        @self.moment.on_update
+        def _(event: viser.GuiEvent[Any]) -> None:
+            if event.client is not None:
+                self.jump_to_moment(self.moment.value)
 
         @self.speed.on_update
         def _(event: viser.GuiEvent[Any]) -> None:
@@ -247,6 +300,17 @@ class MatchPanel:
             if self.player.command_text(c) == option:
                 self.player.seek(c.t)
                 return
+
+    def jump_to_moment(self, option: str) -> float | None:
+        """Seeks to the summary's moment an option names; its time, or None."""
+        r = self.player.summary
+        if option == NO_COMMAND or r is None:
+            return None
+        for m in r["moments"]:
+            if moment_text(m) == option:
+                self.player.seek(m["t"])
+                return float(m["t"])
+        return None
 
     def save_cut(
         self, *, stretch: bool, name: str = "", client: viser.ClientHandle | None = None
@@ -298,10 +362,29 @@ class MatchPanel:
         self._options = (NO_COMMAND, *shown)
         return self._options
 
+    def refresh_summary(self) -> None:
+        """The summary's read-out, progress and moments, as far as the player has them."""
+        p = self.player
+        key = (p.summary_status, round(p.summary_progress, 2), id(p.summary))
+        if key == self._summary_shown:
+            return
+        self._summary_shown = key
+        self.summary.content = summary_markdown(p)
+        running = p.summary_status == "running"
+        if self.summary_progress.visible != running:
+            self.summary_progress.visible = running
+        if running:
+            set_value(self.summary_progress, round(100 * p.summary_progress, 1))
+        options = moment_options(p)
+        if tuple(self.moment.options) != options:
+            self.moment.options = options
+            self.moment.disabled = len(options) <= 1
+
     def refresh(self) -> None:
         """Follows the player: progress, read-out, slider, lists (the worker, every round)."""
         p = self.player
         self.status.content = match_status(p)
+        self.refresh_summary()
         if p.status == "indexing":
             set_value(self.progress, round(100 * p.progress, 1))
             return
@@ -358,4 +441,12 @@ def attach_match(app: Any, path: str | Path, **options: Any) -> MatchPlayer:
     return player
 
 
-__all__ = ["MatchPanel", "attach_match", "match_status", "save_in_test_folder", "us_options"]
+__all__ = [
+    "MatchPanel",
+    "attach_match",
+    "match_status",
+    "moment_options",
+    "save_in_test_folder",
+    "summary_markdown",
+    "us_options",
+]

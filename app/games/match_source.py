@@ -24,13 +24,14 @@ from bisect import bisect_right
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal, TextIO
+from typing import Any, Literal, TextIO
 
 from ...rules import Playbook
 from ...rules.review.ball_in_play import LogPlay
 from ...rules.review.commands import ProgressBar
 from ...rules.review.cut import cut_name, cut_scenario
 from ...rules.review.logs import format_time
+from ...rules.review.report import match_report
 from ...rules.sources import CommandEvent, LogFrame, MatchLog
 from ...rules.sources.records import LogFormatError
 from ...rules.sources.referee import COLORS, RefereeState, command_for, defends_positive
@@ -62,6 +63,7 @@ COMMAND_KINDS: dict[str, tuple[str, ...] | None] = {
 """Filters for jumping between referee commands, by the command's name without ``_us``/``_them``."""
 
 Status = Literal["indexing", "ready", "failed"]
+SummaryStatus = Literal["waiting", "running", "ready", "failed"]
 
 
 def command_kind(command: str) -> str:
@@ -189,6 +191,14 @@ class MatchPlayer:
         self._last: LogFrame | None = None
         self._shown: object = None
         self._field = session.world.field
+        self.summary: dict[str, Any] | None = None
+        """The match's report (:func:`~rolecall.rules.review.report.match_report`) for our
+        colour, with the rules running when it started; None until computed."""
+        self.summary_status: SummaryStatus = "waiting"
+        self.summary_progress = 0.0
+        """Fraction of the match summarised (0 to 1)."""
+        self.summary_error: str | None = None
+        self._summary_for: str | None = None  # the colour the summary under way is for
         self.observers: list[Callable[[], None]] = []
         """Called at the end of every :meth:`advance` (the panel refreshes)."""
 
@@ -344,7 +354,9 @@ class MatchPlayer:
     @property
     def running(self) -> bool:
         """Indexing (progress to show) or playing: the worker comes round every period."""
-        return self.playing or (self.status == "indexing" and not self._closed)
+        if self._closed:
+            return False
+        return self.playing or self.status == "indexing" or self.summary_status == "running"
 
     def advance(self, dt: float) -> bool:
         """One round of the worker: requests, then ``dt`` wall seconds of play."""
@@ -366,6 +378,7 @@ class MatchPlayer:
             if self._log_play is not None:
                 self.session.play_tracker.source = self._play_at
             self.status = "ready"
+            self.summarise()
             if first_needed:
                 with self._log_lock:
                     first = first_robots(opened, self.color)
@@ -386,6 +399,7 @@ class MatchPlayer:
             if new_us is not None and new_us != self.color:
                 self.color = new_us
                 seek = self.time if seek is None else seek
+                self.summarise()
             if seek is not None:
                 self._jump(seek)
                 return True
@@ -485,6 +499,42 @@ class MatchPlayer:
             self._analyse(f)
         self._show(frames[-1])
         return True
+
+    # -- the summary -------------------------------------------------------------------------
+
+    def summarise(self) -> None:
+        """Computes the match's report for our colour on a thread of its own (a second reader
+        of the file), with the rules running now; ``summary_progress`` says how far."""
+        if self._closed or self._summary_for == self.color:
+            return
+        color = self._summary_for = self.color
+        playbook = self.session.playbook
+        self.summary_status = "running"
+        self.summary_progress = 0.0
+        self.summary_error = None
+        self.summary = None
+
+        def run() -> None:
+            def progress(done: int, total: int) -> None:
+                if self._summary_for == color:
+                    self.summary_progress = done / total if total else 1.0
+
+            try:
+                with MatchLog.open(self.path, source=self._source) as log:
+                    report = match_report(log, playbook, us=color, progress=progress)
+            except Exception as exc:  # a rule that breaks, a file gone: say it, never crash
+                if self._summary_for == color:
+                    self.summary_error = str(exc) or type(exc).__name__
+                    self.summary_status = "failed"
+                self._wake()
+                return
+            if self._summary_for == color:
+                self.summary = report
+                self.summary_progress = 1.0
+                self.summary_status = "ready"
+            self._wake()
+
+        threading.Thread(target=run, name="rolecall-summary", daemon=True).start()
 
     # -- cutting -----------------------------------------------------------------------------
 
