@@ -354,9 +354,7 @@ class MatchPlayer:
     @property
     def running(self) -> bool:
         """Indexing (progress to show) or playing: the worker comes round every period."""
-        if self._closed:
-            return False
-        return self.playing or self.status == "indexing" or self.summary_status == "running"
+        return self.playing or (self.status == "indexing" and not self._closed)
 
     def advance(self, dt: float) -> bool:
         """One round of the worker: requests, then ``dt`` wall seconds of play."""
@@ -515,9 +513,15 @@ class MatchPlayer:
         self.summary = None
 
         def run() -> None:
+            woken = [0.0]
+
             def progress(done: int, total: int) -> None:
                 if self._summary_for == color:
-                    self.summary_progress = done / total if total else 1.0
+                    frac = done / total if total else 1.0
+                    self.summary_progress = frac
+                    if frac - woken[0] >= 0.05:
+                        woken[0] = frac
+                        self._wake()  # a round of the worker: the panel shows how far
 
             try:
                 with MatchLog.open(self.path, source=self._source) as log:
