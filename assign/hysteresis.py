@@ -20,6 +20,10 @@ Every frame :meth:`Hysteresis.update` receives the agent ids, the task keys and 
    equally good answers, as ties let it) never switch, even with ``margin = 0``.
 6. With ``enabled = False`` the optimum is always executed (this shows the flicker).
 
+With ``method`` set (one of :data:`assign.methods.METHODS`), that method replaces
+``minimax_assignment`` in steps 1 and 3 (the optimum and the fill), under the same rule: how
+another team's assigner would behave under the same hysteresis, for comparisons.
+
 Both candidates have ``min(m, n)`` pairs, so their totals are comparable. ``margin`` is in cost
 units (metres for distance costs, seconds for time-to-reach costs). If the whole frame is
 infeasible, ``minimax_assignment``'s ``ValueError`` propagates and the held state is left
@@ -36,14 +40,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .methods import solve, validate_method
 from .solver import (
-    _convert,
-    _finite_range,
-    _minimax,
-    _prepare,
-    _raise_bad_value,
+    PreparedCost,
     minimax_assignment,
-    validate_cost,
+    minimax_prepared,
+    prepare_cost,
     validate_tiebreak,
 )
 
@@ -131,6 +133,8 @@ class Hysteresis:
         margin: Required improvement, in cost units, finite and ``>= 0``.
         tiebreak: Tie-break of :func:`assign.minimax_assignment`.
         enabled: ``False`` executes the optimum every frame.
+        method: An assignment method of :mod:`assign.methods` instead of
+            ``minimax_assignment`` (``tiebreak`` is then unused); None = minimax.
 
     Example:
         >>> h = Hysteresis(margin=0.5)
@@ -140,10 +144,18 @@ class Hysteresis:
         True
     """
 
-    def __init__(self, *, margin: float = 0.0, tiebreak: str = "sum", enabled: bool = True) -> None:
+    def __init__(
+        self,
+        *,
+        margin: float = 0.0,
+        tiebreak: str = "sum",
+        enabled: bool = True,
+        method: str | None = None,
+    ) -> None:
         self.margin = margin
         self.tiebreak = tiebreak
         self.enabled = enabled
+        self._method = None if method is None else validate_method(method)
         self._current: dict[Hashable, Hashable] = {}
 
     @property
@@ -180,6 +192,11 @@ class Hysteresis:
         self._enabled = bool(value)
 
     @property
+    def method(self) -> str | None:
+        """The :mod:`assign.methods` method used instead of minimax, or None."""
+        return self._method
+
+    @property
     def current(self) -> dict[Hashable, Hashable]:
         """Agent → task held now (a copy)."""
         return dict(self._current)
@@ -189,7 +206,12 @@ class Hysteresis:
         self._current = {}
 
     def update(
-        self, agents: Sequence[Hashable], tasks: Sequence[Hashable], cost: ArrayLike
+        self,
+        agents: Sequence[Hashable],
+        tasks: Sequence[Hashable],
+        cost: ArrayLike,
+        *,
+        optimum: tuple[Sequence[int], Sequence[int]] | None = None,
     ) -> HysteresisStep:
         """Decide this frame's assignment and remember it.
 
@@ -197,6 +219,9 @@ class Hysteresis:
             agents: Unique agent ids, in the order of ``cost``'s rows.
             tasks: Unique task keys, in the order of ``cost``'s columns.
             cost: ``len(agents) × len(tasks)`` matrix; ``+inf`` forbids a pair.
+            optimum: This frame's optimum ``(rows, cols)`` when the caller has already
+                solved ``cost`` with this object's method (or tie-break): it is not solved
+                again. The caller vouches for it; nothing checks it.
 
         Returns:
             The frame's :class:`HysteresisStep`.
@@ -209,11 +234,18 @@ class Hysteresis:
         agent_index = _check_unique(agent_list, "agent")
         task_index = _check_unique(task_list, "task")
         m, n = len(agent_list), len(task_list)
-        c, f, lo, hi = self._prepared(cost, m, n)
+        prepared = self._prepared(cost, m, n)
+        c = prepared.exact
 
-        rows, cols = _minimax(c, f, lo, hi, self._tiebreak)  # minimax_assignment, validated
+        if optimum is not None:
+            row_list, col_list = [int(i) for i in optimum[0]], [int(j) for j in optimum[1]]
+        else:
+            if self._method is None:
+                rows, cols = minimax_prepared(prepared, tiebreak=self._tiebreak)
+            else:
+                rows, cols = solve(self._method, c)
+            row_list, col_list = rows.tolist(), cols.tolist()
         cl = c.tolist()  # the costs as Python numbers: what assignment_cost reads, at once
-        row_list, col_list = rows.tolist(), cols.tolist()
         opt_b, opt_t = _score([cl[i][j] for i, j in zip(row_list, col_list, strict=True)])
         optimal = {agent_list[i]: task_list[j] for i, j in zip(row_list, col_list, strict=True)}
 
@@ -260,36 +292,12 @@ class Hysteresis:
         )
 
     @staticmethod
-    def _cost(cost: ArrayLike, m: int, n: int) -> NDArray[np.float64]:
+    def _prepared(cost: ArrayLike, m: int, n: int) -> PreparedCost:
+        """:func:`assign.solver.prepare_cost` with the shape ``(m, n)``: entries checked first,
+        then the shape, then feasibility (an empty ``m × 0`` or ``0 × n`` frame is valid)."""
         if (m == 0 or n == 0) and np.size(np.asarray(cost)) == 0:
-            return np.zeros((m, n))
-        c = validate_cost(cost)
-        if c.shape != (m, n):
-            raise ValueError(
-                f"cost has shape {c.shape}, expected ({m}, {n}) = (len(agents), len(tasks))"
-            )
-        return c
-
-    @staticmethod
-    def _prepared(
-        cost: ArrayLike, m: int, n: int
-    ) -> tuple[NDArray[Any], NDArray[np.float64], float, float]:
-        """:meth:`_cost`, then what :func:`minimax_assignment` prepares from it (its float64
-        view and finite range), with the same checks and errors in the same order."""
-        if (m == 0 or n == 0) and np.size(np.asarray(cost)) == 0:
-            return _prepare(np.zeros((m, n)))
-        c = _convert(cost)  # validate_cost, whose minimum is also _prepare's
-        f = c if c.dtype == np.float64 else np.asarray(c, dtype=np.float64)
-        lo = float(f.min()) if c.size else 0.0
-        if c.size and not lo > -math.inf:  # NaN propagates through min
-            _raise_bad_value(f)
-        if c.shape != (m, n):
-            raise ValueError(
-                f"cost has shape {c.shape}, expected ({m}, {n}) = (len(agents), len(tasks))"
-            )
-        if not c.size:
-            return c, f, 0.0, 0.0
-        return c, f, *_finite_range(f, lo)
+            return prepare_cost(np.zeros((m, n)))
+        return prepare_cost(cost, shape=(m, n), what=" = (len(agents), len(tasks))")
 
     def _held_candidate(
         self, c: NDArray[np.float64], kept: dict[int, int]
@@ -304,7 +312,11 @@ class Hysteresis:
         free_cols = [j for j in range(n) if j not in used]
         if free_rows and free_cols:
             try:
-                r, k = minimax_assignment(c[np.ix_(free_rows, free_cols)], tiebreak=self._tiebreak)
+                sub = c[np.ix_(free_rows, free_cols)]
+                if self._method is None:
+                    r, k = minimax_assignment(sub, tiebreak=self._tiebreak)
+                else:
+                    r, k = solve(self._method, sub)
             except ValueError:
                 return None
             for i, j in zip(r.tolist(), k.tolist(), strict=True):
