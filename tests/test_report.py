@@ -59,6 +59,25 @@ def test_the_numbers_add_up_to_the_match(
     assert [b["command"] for b in bands[:3]] == ["stop", "prepare_kickoff_them", "normal_start"]
 
 
+def test_the_methods_are_compared_on_the_same_frames(report: dict) -> None:
+    comp = report["comparison"]
+    assert comp is not None
+    methods = comp["methods"]
+    assert methods[0] == "minimax" and {"sum", "greedy"} <= set(methods)
+    minimax = comp["summary"]["minimax"]
+    # the roles the report counts are the ones rolecall compare counts for minimax
+    sw = report["switches"]
+    assert minimax["switches_per_minute"] == pytest.approx(sw["per_minute"], rel=1e-3)
+    assert minimax["switches_per_minute_no_hysteresis"] == pytest.approx(
+        sw["per_minute_no_hysteresis"], rel=1e-3
+    )
+    assert minimax["differs_from_minimax"] == 0.0
+    # least bottleneck is what minimax buys: no method beats its mean
+    assert all(
+        comp["summary"][m]["bottleneck_mean"] >= minimax["bottleneck_mean"] - 1e-9 for m in methods
+    )
+
+
 def test_every_moment_has_a_cut_command_that_makes_a_passing_test(
     report: dict, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -78,8 +97,8 @@ def test_every_moment_has_a_cut_command_that_makes_a_passing_test(
 
 def test_the_page_is_self_contained_with_its_pictures(report: dict) -> None:
     page = render(report)
-    assert page.count("<svg") >= 4  # bottleneck, switches, situations, field map
-    for fig in ("fig-bottleneck", "fig-switches", "fig-field", "fig-situations"):
+    assert page.count("<svg") >= 5  # bottleneck, switches, situations, field map, methods
+    for fig in ("fig-bottleneck", "fig-switches", "fig-field", "fig-situations", "fig-compare"):
         assert f'id="{fig}"' in page
     # nothing to fetch: no script, stylesheet, image or font from anywhere
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", page)

@@ -4,21 +4,26 @@
 match's own ball-in-play tracking) and returns a JSON-ready dict: time per situation and per
 referee command, role switches per minute with the playbook's hysteresis and without it, the
 bottleneck over time, the moments worth a look (each with the ``rolecall cut`` command that
-makes it a test), where each role stood, and, when :mod:`.compare` is there, the assignment
-methods side by side. :mod:`.report_html` draws it; ``--json`` prints it.
+makes it a test), where each role stood, and the assignment methods side by side
+(:func:`.compare.compare_frames` on the same frames, as the analysis goes).
+
+A role switch is counted as :mod:`.compare` counts it: a robot leaving a task that is still
+there for another; with the playbook's hysteresis (the roles played) and without it (each
+frame's optimum). :mod:`.report_html` draws it; ``--json`` prints it.
 """
 
 from __future__ import annotations
 
 import math
 import shlex
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
 from ..playbook import Playbook
 from ..sources.match import MatchLog
 from .ball_in_play import LogPlay
+from .compare import ComparedFrame, compare_frames
 from .cut import cut_name
 from .logs import analyze_log, format_time, our_referee
 
@@ -55,7 +60,7 @@ def match_report(
         rules: The rules file as the user named it (for the ``rolecall cut`` commands).
         tracker: The tracker source chosen (for the commands), or None.
         progress: Called with (seconds of match done, seconds in all).
-        compare: Also compare the assignment methods (when :mod:`.compare` is installed).
+        compare: Also solve every frame by every assignment method (:mod:`.compare`).
     """
     color = log.resolve_us(us)
     duration = log.duration
@@ -79,50 +84,54 @@ def match_report(
     unit = playbook.cost_unit
     open_episode: dict[str, dict[str, Any] | None] = {"violations": None, "blocked": None}
     last_report = -math.inf
-    for frame, result in analyze_log(log, playbook, us=color, rate=rate, play=play):
-        t = frame.t
-        referee = our_referee(frame, result)
-        name = result.situation or "(none)"
-        situations[name] = situations.get(name, 0.0) + dt
-        commands[referee] = commands.get(referee, 0.0) + dt
-        if not bands or bands[-1]["command"] != referee:
-            bands.append({"start": round(t, 3), "end": round(t + dt, 3), "command": referee})
-        else:
-            bands[-1]["end"] = round(t + dt, 3)
-        t_series.append(round(t, 3))
-        bottleneck.append(round(result.bottleneck, 4))
-        assign = dict(result.assignment)
-        optimal = dict(result.optimal_assignment or result.assignment)
-        switched.append(int(prev_assign is not None and assign != prev_assign))
-        switched_raw.append(int(prev_optimal is not None and optimal != prev_optimal))
-        prev_assign, prev_optimal = assign, optimal
-        in_play.append(result.play is not None and result.play.in_play)
-        for kind, found in (("violations", result.violations), ("blocked", result.unresolved)):
-            episode = open_episode[kind]
-            if found:
-                counts[kind] += 1
-                what = sorted({v.message for v in found})
-                if episode is None or episode["end"] < t - dt * 1.5:
-                    episode = {"t": round(t, 3), "end": round(t, 3), "what": what}
-                    (violations if kind == "violations" else blocked).append(episode)
-                    open_episode[kind] = episode
-                else:
-                    episode["end"] = round(t, 3)
-                    episode["what"] = sorted(set(episode["what"]) | set(what))[:6]
-            elif episode is not None and episode["end"] < t - dt * 1.5:
-                open_episode[kind] = None
-        if t + 1e-9 >= next_map:
-            next_map = t + MAP_EVERY
-            for robot in frame.world.us.robots:
-                role = result.roles.get(robot.id)
-                if role is None:
-                    continue
-                xy = positions.setdefault(role, {"x": [], "y": []})
-                xy["x"].append(round(robot.pos.x, 3))
-                xy["y"].append(round(robot.pos.y, 3))
-        if progress is not None and t - last_report >= 1.0:
-            last_report = t
-            progress(int(t), int(duration))
+
+    def frames() -> Iterator[ComparedFrame]:
+        nonlocal prev_assign, prev_optimal, next_map, last_report
+        for frame, result in analyze_log(log, playbook, us=color, rate=rate, play=play):
+            t = frame.t
+            referee = our_referee(frame, result)
+            name = result.situation or "(none)"
+            situations[name] = situations.get(name, 0.0) + dt
+            commands[referee] = commands.get(referee, 0.0) + dt
+            if not bands or bands[-1]["command"] != referee:
+                bands.append({"start": round(t, 3), "end": round(t + dt, 3), "command": referee})
+            else:
+                bands[-1]["end"] = round(t + dt, 3)
+            t_series.append(round(t, 3))
+            bottleneck.append(round(result.bottleneck, 4))
+            keys = {tk.key for tk in result.tasks}
+            assign = dict(result.assignment)
+            optimal = dict(result.optimal_assignment or result.assignment)
+            switched.append(_left(prev_assign, assign, keys))
+            switched_raw.append(_left(prev_optimal, optimal, keys))
+            prev_assign, prev_optimal = assign, optimal
+            in_play.append(result.play is not None and result.play.in_play)
+            for kind, found in (("violations", result.violations), ("blocked", result.unresolved)):
+                _episode(kind, found, t, dt, counts, open_episode, violations, blocked)
+            if t + 1e-9 >= next_map:
+                next_map = t + MAP_EVERY
+                for robot in frame.world.us.robots:
+                    role = result.roles.get(robot.id)
+                    if role is None:
+                        continue
+                    xy = positions.setdefault(role, {"x": [], "y": []})
+                    xy["x"].append(round(robot.pos.x, 3))
+                    xy["y"].append(round(robot.pos.y, 3))
+            if progress is not None and t - last_report >= 1.0:
+                last_report = t
+                progress(int(t), int(duration))
+            yield ComparedFrame(
+                t, source, result, frame.world, tuple(k.point for k in result.tasks)
+            )
+
+    source = str(log.path)
+    comparison: dict[str, Any] | None = None
+    if compare:  # every method solves each frame as the report goes (one analysis)
+        data = compare_frames(frames(), playbook, total=int(duration * rate) + 1)
+        comparison = {"methods": data["methods"], "summary": data["summary"]}
+    else:
+        for _ in frames():
+            pass
     minutes = max(len(t_series) * dt / 60.0, 1e-9)
     cmd = _cut_command(log.path, color, rules, tracker)
     moments = _moments(t_series, bottleneck, switched, violations, blocked, unit, cmd, log.path)
@@ -172,13 +181,47 @@ def match_report(
             {"t": round(t, 3), "in_play": s.in_play, "command": s.command, "reason": s.reason}
             for t, s in play.changes()
         ],
-        "comparison": None,
+        "comparison": comparison,
     }
-    if compare:
-        report["comparison"] = _comparison(log, playbook, color, rate)
     if progress is not None:
         progress(int(duration), int(duration))
     return report
+
+
+def _left(before: dict[int, str] | None, now: dict[int, str], keys: set[str]) -> int:
+    """Robots that left a task still there for another (a role switch), as
+    :mod:`.compare` counts them: a task that vanished moves every robot alike."""
+    if before is None:
+        return 0
+    return sum(
+        1 for r, k in now.items() if (b := before.get(r)) is not None and b != k and b in keys
+    )
+
+
+def _episode(
+    kind: str,
+    found: list[Any],
+    t: float,
+    dt: float,
+    counts: dict[str, int],
+    open_episode: dict[str, dict[str, Any] | None],
+    violations: list[dict[str, Any]],
+    blocked: list[dict[str, Any]],
+) -> None:
+    """Frames with violations (or blocked targets) joined into episodes: one moment each."""
+    episode = open_episode[kind]
+    if found:
+        counts[kind] += 1
+        what = sorted({v.message for v in found})
+        if episode is None or episode["end"] < t - dt * 1.5:
+            episode = {"t": round(t, 3), "end": round(t, 3), "what": what}
+            (violations if kind == "violations" else blocked).append(episode)
+            open_episode[kind] = episode
+        else:
+            episode["end"] = round(t, 3)
+            episode["what"] = sorted(set(episode["what"]) | set(what))[:6]
+    elif episode is not None and episode["end"] < t - dt * 1.5:
+        open_episode[kind] = None
 
 
 def _rounded(d: dict[str, float]) -> dict[str, float]:
@@ -270,19 +313,6 @@ def _moments(
             )
     out.sort(key=lambda m: (m["t"], m["kind"]))
     return out
-
-
-def _comparison(
-    log: MatchLog, playbook: Playbook, color: str, rate: float
-) -> dict[str, Any] | None:
-    """The assignment methods side by side (:func:`.compare.compare_log`'s summary), or None
-    when that module is not part of this install."""
-    try:
-        from . import compare  # type: ignore[attr-defined]
-    except ImportError:
-        return None
-    result = compare.compare_log(playbook, log, us=color, rate=rate)
-    return {"methods": result["methods"], "summary": result["summary"]}
 
 
 __all__ = ["MAP_EVERY", "REPORT_RATE", "SWITCH_WINDOW", "match_report"]

@@ -273,7 +273,7 @@ def render(report: dict[str, Any]) -> str:
         (format_time(r["duration"]), "match length"),
         (f"{sw['per_minute']:.1f}", "role switches / min"),
         (f"{sw['per_minute_no_hysteresis']:.1f}", "… without hysteresis"),
-        (f"{r['bottleneck']['mean']:.2f} {unit}", "mean bottleneck"),
+        (f"{r['bottleneck']['mean']:.2f} {unit}", "mean bottleneck (roles played)"),
         (f"{r['bottleneck']['max']:.2f} {unit}", "largest bottleneck"),
         (str(len(r["moments"])), "moments worth a look"),
     ]
@@ -341,9 +341,7 @@ def render(report: dict[str, Any]) -> str:
         parts.append(_table(["metric", *methods], rows, set(range(1, len(methods) + 1))))
         parts.append(f'<figure id="fig-compare">{comparison_figure(comp, unit)}</figure>')
     else:
-        parts.append(
-            "<p>Not part of this install (<code>rolecall.rules.review.compare</code>).</p>"
-        )
+        parts.append("<p>Not computed for this report.</p>")
     changes = r["ball_in_play_changes"]
     lifted = [
         c for c in changes if c["in_play"] and c["reason"] not in ("normal start", "force start")
