@@ -8,10 +8,13 @@ Run with ``rolecall bench`` (after the solver and full-frame tables) or
 from __future__ import annotations
 
 import argparse
+import io
 import os
+import resource
 import tempfile
 import time
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from ...rules.playbook import load_playbook
@@ -21,6 +24,12 @@ from ...rules.sources.synth import Synth, write_log
 
 HALF_FRAMES = 40_000
 """About a half at 60 Hz, stoppages included (11 min)."""
+REPORT_SECONDS = 600.0
+"""The match ``rolecall report`` is timed on: 10 minutes."""
+FOLDER_LOGS = 4
+"""Logs in the folder reported with one job and with two."""
+FOLDER_SECONDS = 60.0
+"""Length of each of those logs."""
 
 
 def _timed(fn: Callable[[], int]) -> tuple[int, float, float]:
@@ -85,6 +94,98 @@ def measure(frames: int = HALF_FRAMES, *, rules: str | None = None) -> list[tupl
     return rows
 
 
+def _report_in_child(path: str) -> tuple[float, float, float]:
+    """``rolecall report`` of one log in this (fresh) process: wall s, cpu s, peak MB added."""
+    from ...rules.review.report_run import run_report
+
+    playbook = load_playbook()
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    w0, c0 = time.perf_counter(), time.process_time()
+    run_report(path, playbook, output=os.devnull, out=io.StringIO())
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
+    return wall, cpu, max(peak - before, 0) / 1024.0
+
+
+def measure_report(
+    seconds: float = REPORT_SECONDS, logs: int = FOLDER_LOGS
+) -> list[tuple[str, ...]]:
+    """Rows ``(step, match, wall s, cpu s, peak MB, × real time, ratio)``: the report of one
+    match of ``seconds`` (in a fresh process, so its peak memory is its own), then a folder of
+    ``logs`` matches with ``--jobs 1`` and ``--jobs 2``."""
+    from ...rules.review.report_run import run_report
+
+    rows: list[tuple[str, ...]] = []
+    with tempfile.TemporaryDirectory(prefix="rolecall-bench-") as tmp:
+        path = Path(tmp) / "match.log"
+        write_log(path, Synth(duration=seconds))
+        with ProcessPoolExecutor(max_workers=1) as pool:
+            wall, cpu, peak = pool.submit(_report_in_child, str(path)).result()
+        rows.append(
+            (
+                "report of one match (10 Hz, 6 methods)",
+                f"{seconds / 60:.1f} min",
+                f"{wall:.1f}",
+                f"{cpu:.1f}",
+                f"{peak:.0f}",
+                f"{seconds / wall:.1f}x",
+                "",
+            )
+        )
+        folder = Path(tmp) / "tournament"
+        folder.mkdir()
+        each = min(FOLDER_SECONDS, seconds)
+        for i in range(logs):
+            write_log(folder / f"m{i}.log", Synth(duration=each, seed=i))
+        playbook = load_playbook()
+        times = {}
+        for jobs in (1, 2):
+            out = Path(tmp) / f"pages{jobs}"
+            w0, c0 = time.perf_counter(), time.process_time()
+            run_report(str(folder), playbook, output=str(out), jobs=jobs, out=io.StringIO())
+            times[jobs] = (time.perf_counter() - w0, time.process_time() - c0)
+        for jobs in (1, 2):
+            wall, cpu = times[jobs]
+            rows.append(
+                (
+                    f"report of a folder, --jobs {jobs}",
+                    f"{logs} x {each / 60:.1f} min",
+                    f"{wall:.1f}",
+                    f"{cpu:.1f}" if jobs == 1 else "",
+                    "",
+                    f"{logs * each / wall:.1f}x",
+                    "1.0x" if jobs == 1 else f"{times[1][0] / wall:.2f}x faster",
+                )
+            )
+    return rows
+
+
+def format_report_table(rows: list[tuple[str, ...]]) -> str:
+    head = ("step", "match", "wall s", "cpu s", "peak MB", "vs real time", "vs --jobs 1")
+    widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
+    lines = [
+        "Match report (rolecall report): analysis at 10 Hz, every method compared, the page "
+        "drawn (synthetic matches, 11 a side, 4 cameras)",
+        "  ".join(
+            h.ljust(w) if i == 0 else h.rjust(w)
+            for i, (h, w) in enumerate(zip(head, widths, strict=True))
+        ),
+    ]
+    for r in rows:
+        lines.append(
+            "  ".join(
+                c.ljust(w) if i == 0 else c.rjust(w)
+                for i, (c, w) in enumerate(zip(r, widths, strict=True))
+            )
+        )
+    lines.append(
+        "peak MB: the resident memory the report added to a fresh process (ru_maxrss); the "
+        "folder rows: wall time of the whole folder (cpu: this process's own, the workers' "
+        f"not counted); this machine has {os.cpu_count()} cores."
+    )
+    return "\n".join(lines)
+
+
 def format_table(rows: list[tuple[str, ...]], frames: int) -> str:
     head = ("step", "frames", "wall s", "cpu s", "µs/frame", "vs real time", "(by cpu)")
     widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
@@ -116,13 +217,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--frames", type=int, default=None, help=f"frames at 60 Hz (default {HALF_FRAMES})"
     )
-    parser.add_argument("--quick", action="store_true", help="1800 frames (30 s of play)")
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="1800 frames (30 s of play); the report of a 1-minute match, a folder of 2",
+    )
     parser.add_argument("--rules", help="rules file (default: the shipped playbook)")
     args = parser.parse_args(argv)
     frames = args.frames or (1800 if args.quick else HALF_FRAMES)
     if frames < 60:
         parser.error("--frames must be at least 60")
     print(format_table(measure(frames, rules=args.rules), frames))
+    print()
+    if args.quick:
+        print(format_report_table(measure_report(60.0, logs=2)))
+    else:
+        print(format_report_table(measure_report()))
     return 0
 
 

@@ -226,7 +226,7 @@ color:#1b1b1b;padding:0 16px}
 h1{font-size:22px;margin:0 0 4px}h2{font-size:17px;margin:28px 0 8px;border-bottom:1px solid #ddd}
 .sub{color:#555;margin:0 0 16px}
 .cards{display:flex;flex-wrap:wrap;gap:10px;margin:12px 0}
-.card{border:1px solid #ddd;border-radius:6px;padding:8px 14px;min-width:140px}
+.card{border:1px solid #ddd;border-radius:6px;padding:8px 12px;flex:1 1 110px}
 .card b{display:block;font-size:20px}.card span{color:#555;font-size:12px}
 table{border-collapse:collapse;font-size:13px;margin:6px 0}
 td,th{border-bottom:1px solid #eee;padding:3px 10px;text-align:left;vertical-align:top}

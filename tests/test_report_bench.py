@@ -1,0 +1,14 @@
+"""The report benchmark (``rolecall bench``) runs and prints its table."""
+
+from __future__ import annotations
+
+from rolecall.app.bench import logs as bench
+
+
+def test_the_report_benchmark_table_runs_small() -> None:
+    rows = bench.measure_report(5.0, logs=2)
+    text = bench.format_report_table(rows)
+    assert "report of one match" in text and "--jobs 2" in text and "peak MB" in text
+    one, folder1, folder2 = rows
+    assert float(one[2]) > 0 and one[5].endswith("x")
+    assert folder1[6] == "1.0x" and folder2[6].endswith("x faster")
