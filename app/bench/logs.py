@@ -101,7 +101,9 @@ def _report_in_child(path: str) -> tuple[float, float, float]:
     playbook = load_playbook()
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     w0, c0 = time.perf_counter(), time.process_time()
-    run_report(path, playbook, output=os.devnull, out=io.StringIO())
+    code = run_report(path, playbook, output=path + ".html", out=io.StringIO())
+    if code:
+        raise RuntimeError(f"rolecall report failed on {path}")
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
     return wall, cpu, max(peak - before, 0) / 1024.0
@@ -142,7 +144,8 @@ def measure_report(
         for jobs in (1, 2):
             out = Path(tmp) / f"pages{jobs}"
             w0, c0 = time.perf_counter(), time.process_time()
-            run_report(str(folder), playbook, output=str(out), jobs=jobs, out=io.StringIO())
+            if run_report(str(folder), playbook, output=str(out), jobs=jobs, out=io.StringIO()):
+                raise RuntimeError(f"rolecall report failed on {folder}")
             times[jobs] = (time.perf_counter() - w0, time.process_time() - c0)
         for jobs in (1, 2):
             wall, cpu = times[jobs]

@@ -22,6 +22,7 @@ from .logs import format_time
 
 rcParams["svg.fonttype"] = "path"  # text drawn as outlines: no font needed to view it
 rcParams["svg.hashsalt"] = "rolecall"  # the same report gives the same page
+rcParams["font.size"] = 12
 
 SVG_METADATA: dict[str, str | None] = {"Creator": None, "Date": None, "Format": None, "Type": None}
 """No metadata block in the pictures (a date would make each run's page differ)."""
@@ -47,11 +48,22 @@ def _kind(command: str) -> str:
     return command
 
 
-def _svg(fig: Figure) -> str:
+def _svg(fig: Figure, *, tight: bool = True) -> str:
     buf = io.StringIO()
-    fig.savefig(buf, format="svg", bbox_inches="tight", metadata=SVG_METADATA)
+    fig.savefig(buf, format="svg", bbox_inches="tight" if tight else None, metadata=SVG_METADATA)
     text = buf.getvalue()
     return text[text.index("<svg") :]
+
+
+TIMELINE_SIZE = (12.5, 2.7)
+"""Inches of the pictures over time (drawn at the page's width, about 1:1)."""
+
+
+def _timeline_axes(fig: Figure) -> Any:
+    """The axes of a picture over time, at the same place in each (their time axes align)."""
+    ax = fig.add_subplot()
+    fig.subplots_adjust(left=0.065, right=0.99, top=0.88, bottom=0.33)
+    return ax
 
 
 def _bands(ax: Any, bands: list[dict[str, Any]]) -> None:
@@ -69,9 +81,9 @@ def _band_legend(ax: Any, bands: list[dict[str, Any]]) -> None:
             handles,
             [k.replace("_", " ") for k in present],
             loc="upper center",
-            bbox_to_anchor=(0.5, -0.28),
+            bbox_to_anchor=(0.5, -0.3),
             ncol=min(len(handles), 6),
-            fontsize=8,
+            fontsize=10,
             frameon=False,
         )
 
@@ -79,17 +91,17 @@ def _band_legend(ax: Any, bands: list[dict[str, Any]]) -> None:
 def bottleneck_figure(report: dict[str, Any]) -> str:
     """The bottleneck (longest trip) over time, the referee commands as coloured bands."""
     s = report["series"]
-    fig = Figure(figsize=(10, 2.8))
-    ax = fig.add_subplot()
+    fig = Figure(figsize=TIMELINE_SIZE)
+    ax = _timeline_axes(fig)
     _bands(ax, report["bands"])
     ax.plot(s["t"], s["bottleneck"], color="#1f3b73", lw=0.9)
     ax.set_xlabel("match time (s)")
     ax.set_ylabel(f"longest trip ({report['cost_unit']})")
-    ax.set_title("Bottleneck over time", loc="left", fontsize=11)
+    ax.set_title("Bottleneck (longest trip) over time", loc="left", fontsize=13)
     ax.set_xlim(0, max(report["duration"], 1e-3))
     ax.set_ylim(bottom=0)
     _band_legend(ax, report["bands"])
-    return _svg(fig)
+    return _svg(fig, tight=False)
 
 
 def switches_figure(report: dict[str, Any]) -> str:
@@ -105,22 +117,24 @@ def switches_figure(report: dict[str, Any]) -> str:
         without[i] += b
     edges = [i * width for i in range(n + 1)]
     scale = 60.0 / width
-    fig = Figure(figsize=(10, 2.8))
-    ax = fig.add_subplot()
+    fig = Figure(figsize=TIMELINE_SIZE)
+    ax = _timeline_axes(fig)
     _bands(ax, report["bands"])
-    ax.stairs([v * scale for v in without], edges, color="#c62828", lw=1.0)
-    ax.stairs([v * scale for v in with_h], edges, color="#1f3b73", lw=1.6)
+    ax.stairs([v * scale for v in without], edges, color="#c62828", lw=1.0, label="without")
+    ax.stairs([v * scale for v in with_h], edges, color="#1f3b73", lw=1.6, label="with")
     ax.set_xlabel("match time (s)")
     ax.set_ylabel("switches / min")
     ax.set_title(
-        "Role switches per minute: with the playbook's hysteresis (blue) and without (red)",
+        "Role switches per minute, with the playbook's hysteresis and without",
         loc="left",
-        fontsize=11,
+        fontsize=13,
     )
+    lines = ax.legend(loc="upper right", fontsize=10, frameon=True, ncol=2)
     ax.set_xlim(0, max(report["duration"], 1e-3))
-    ax.set_ylim(bottom=0)
+    ax.set_ylim(0, max([v * scale for v in without], default=1.0) * 1.25 or 1.0)
     _band_legend(ax, report["bands"])
-    return _svg(fig)
+    ax.add_artist(lines)
+    return _svg(fig, tight=False)
 
 
 def field_figure(report: dict[str, Any]) -> str:
@@ -273,7 +287,7 @@ def render(report: dict[str, Any]) -> str:
         (format_time(r["duration"]), "match length"),
         (f"{sw['per_minute']:.1f}", "role switches / min"),
         (f"{sw['per_minute_no_hysteresis']:.1f}", "… without hysteresis"),
-        (f"{r['bottleneck']['mean']:.2f} {unit}", "mean bottleneck (roles played)"),
+        (f"{r['bottleneck']['mean']:.2f} {unit}", "mean bottleneck"),
         (f"{r['bottleneck']['max']:.2f} {unit}", "largest bottleneck"),
         (str(len(r["moments"])), "moments worth a look"),
     ]
