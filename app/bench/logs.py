@@ -8,6 +8,7 @@ Run with ``rolecall bench`` (after the solver and full-frame tables) or
 from __future__ import annotations
 
 import argparse
+import contextlib
 import io
 import os
 import resource
@@ -101,7 +102,8 @@ def _report_in_child(path: str) -> tuple[float, float, float]:
     playbook = load_playbook()
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     w0, c0 = time.perf_counter(), time.process_time()
-    code = run_report(path, playbook, output=path + ".html", out=io.StringIO())
+    with contextlib.redirect_stderr(io.StringIO()):
+        code = run_report(path, playbook, output=path + ".html", out=io.StringIO())
     if code:
         raise RuntimeError(f"rolecall report failed on {path}")
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
@@ -112,7 +114,8 @@ def _report_in_child(path: str) -> tuple[float, float, float]:
 def measure_report(
     seconds: float = REPORT_SECONDS, logs: int = FOLDER_LOGS
 ) -> list[tuple[str, ...]]:
-    """Rows ``(step, match, wall s, cpu s, peak MB, × real time, ratio)``: the report of one
+    """Rows ``(step, match, wall s, cpu s, peak MB, × real time by wall and by cpu, ratio)``: the
+    report of one
     match of ``seconds`` (in a fresh process, so its peak memory is its own), then a folder of
     ``logs`` matches with ``--jobs 1`` and ``--jobs 2``."""
     from ...rules.review.report_run import run_report
@@ -131,6 +134,7 @@ def measure_report(
                 f"{cpu:.1f}",
                 f"{peak:.0f}",
                 f"{seconds / wall:.1f}x",
+                f"{seconds / cpu:.1f}x",
                 "",
             )
         )
@@ -144,7 +148,9 @@ def measure_report(
         for jobs in (1, 2):
             out = Path(tmp) / f"pages{jobs}"
             w0, c0 = time.perf_counter(), time.process_time()
-            if run_report(str(folder), playbook, output=str(out), jobs=jobs, out=io.StringIO()):
+            with contextlib.redirect_stderr(io.StringIO()):
+                code = run_report(str(folder), playbook, output=str(out), jobs=jobs)
+            if code:
                 raise RuntimeError(f"rolecall report failed on {folder}")
             times[jobs] = (time.perf_counter() - w0, time.process_time() - c0)
         for jobs in (1, 2):
@@ -157,6 +163,7 @@ def measure_report(
                     f"{cpu:.1f}" if jobs == 1 else "",
                     "",
                     f"{logs * each / wall:.1f}x",
+                    f"{logs * each / cpu:.1f}x" if jobs == 1 else "",
                     "1.0x" if jobs == 1 else f"{times[1][0] / wall:.2f}x faster",
                 )
             )
@@ -164,7 +171,16 @@ def measure_report(
 
 
 def format_report_table(rows: list[tuple[str, ...]]) -> str:
-    head = ("step", "match", "wall s", "cpu s", "peak MB", "vs real time", "vs --jobs 1")
+    head = (
+        "step",
+        "match",
+        "wall s",
+        "cpu s",
+        "peak MB",
+        "vs real time",
+        "(by cpu)",
+        "vs --jobs 1",
+    )
     widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
     lines = [
         "Match report (rolecall report): analysis at 10 Hz, every method compared, the page "
