@@ -6,6 +6,7 @@ import argparse
 import errno
 import math
 import os
+import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -83,9 +84,43 @@ def _endpoint(text: str, default: tuple[str, int], interface: str) -> Any:
     return endpoint
 
 
+_ENDPOINT = re.compile(r"^(\d{1,3}(\.\d{1,3}){3})?(:\d+)?$|^none$", re.IGNORECASE)
+
+
+def _split_tracker(values: list[str] | None) -> tuple[str | None, str | None]:
+    """``serve --tracker`` values as ``(endpoint, source name)``: ``ADDR:PORT``, ``:PORT`` or an
+    IPv4 address is where to listen, anything else the tracker source to show."""
+    endpoint = name = None
+    for v in values or []:
+        if _ENDPOINT.match(v) and v:
+            if endpoint is not None:
+                raise ValueError(f"--tracker {v}: one tracker address at most ({endpoint} given)")
+            endpoint = v
+        else:
+            if name is not None:
+                raise ValueError(f"--tracker {v!r}: one tracker source at most ({name!r} given)")
+            name = v
+    return endpoint, name
+
+
+def _add_tracker_option(p: argparse.ArgumentParser) -> None:
+    """``--tracker NAME`` (analyze, cut, report): applied by ``MatchLog.open(tracker=)``,
+    i.e. :func:`rolecall.rules.sources.trackers.choose_tracker`."""
+    p.add_argument(
+        "--tracker",
+        metavar="NAME",
+        default=None,
+        help="which tracker, by source name or uuid, when several published "
+        "(default: the one that sent most packets)",
+    )
+
+
 def _serve_games(args: argparse.Namespace) -> dict[str, Any]:
     """``serve``'s match-log or live-feed options, checked (``ValueError`` says what is wrong)."""
-    live_flags = [f for f in ("vision", "tracker", "referee", "interface") if getattr(args, f)]
+    tracker_at, tracker_name = _split_tracker(args.tracker)
+    live_flags = [f for f in ("vision", "referee", "interface") if getattr(args, f)]
+    if tracker_at is not None:
+        live_flags.insert(0, "tracker ADDR:PORT")
     if args.log and args.live:
         raise ValueError("--log and --live: show a match log or the live game, not both")
     if (args.log or args.live) and args.scenario:
@@ -96,8 +131,12 @@ def _serve_games(args: argparse.Namespace) -> dict[str, Any]:
         raise ValueError("--source, --rate and --at need --log")
     if args.us is not None and not (args.log or args.live):
         raise ValueError("--us needs --log or --live")
+    if tracker_name is not None and not (args.log or args.live):
+        raise ValueError("--tracker NAME needs --log or --live")
     if args.log:
         match: dict[str, object] = {"us": args.us or "yellow", "source": args.source}
+        if tracker_name is not None:
+            match["tracker"] = tracker_name
         if args.rate is not None:
             match["rate"] = args.rate
         if args.at is not None:
@@ -114,17 +153,21 @@ def _serve_games(args: argparse.Namespace) -> dict[str, Any]:
         vision = _endpoint(
             args.vision or f"{VISION.address}:{VISION.port}", (VISION.address, VISION.port), iface
         )
+        if tracker_name is not None and tracker_at is None:
+            tracker_at = f"{TRACKER.address}:{TRACKER.port}"  # a source asked for: listen to it
         tracker = (
-            _endpoint(args.tracker, (TRACKER.address, TRACKER.port), iface)
-            if args.tracker
-            else None
+            _endpoint(tracker_at, (TRACKER.address, TRACKER.port), iface) if tracker_at else None
         )
         referee = _endpoint(
             args.referee or f"{REFEREE.address}:{REFEREE.port}", (REFEREE.address, 10003), iface
         )
         if vision is None and tracker is None:
             raise ValueError("--vision none needs --tracker: the board needs positions")
-        return {"live": LiveOptions(vision=vision, tracker=tracker, referee=referee, us=us)}
+        return {
+            "live": LiveOptions(
+                vision=vision, tracker=tracker, referee=referee, us=us, tracker_name=tracker_name
+            )
+        }
     return {}
 
 
@@ -293,6 +336,7 @@ def _add_log_options(p: argparse.ArgumentParser) -> None:
         default="auto",
         help="positions from SSL-Vision's cameras or a tracker (default: tracker if logged)",
     )
+    _add_tracker_option(p)
 
 
 def cmd_analyze_log(args: argparse.Namespace) -> int:
@@ -309,6 +353,7 @@ def cmd_analyze_log(args: argparse.Namespace) -> int:
         rate=args.rate,
         source=args.source,
         as_json=args.json,
+        tracker=args.tracker,
     )
 
 
@@ -326,6 +371,7 @@ def cmd_cut(args: argparse.Namespace) -> int:
         to=args.to,
         every=args.every,
         source=args.source,
+        tracker=args.tracker,
     )
 
 
@@ -433,6 +479,21 @@ def cmd_compare(args: argparse.Namespace) -> int:
     )
 
 
+def cmd_demo_log(args: argparse.Namespace) -> int:
+    from ..rules.sources.demo import write_demo
+
+    try:
+        count = write_demo(args.output, seed=args.seed)
+    except OSError as exc:
+        print(f"error: cannot write {args.output}: {exc.strerror or exc}", file=sys.stderr)
+        return 1
+    print(
+        f"{args.output}: a demonstration match, {count:,} records (try: rolecall serve --log "
+        f"{args.output})"
+    )
+    return 0
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     if args.browser:
         from .bench import browser as browser_bench
@@ -529,9 +590,12 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument(
         "--tracker",
         nargs="?",
+        action="append",
         const="224.5.23.2:10010",
-        metavar="ADDR:PORT",
-        help="with --live: positions from a tracker instead of vision (default 224.5.23.2:10010)",
+        metavar="ADDR:PORT|NAME",
+        help="with --live: positions from a tracker instead of vision (default 224.5.23.2:10010); "
+        "a NAME (source name or uuid, --log or --live): which tracker when several publish "
+        "(default: the one that sent most); give both as two --tracker",
     )
     g.add_argument(
         "--referee",
@@ -628,7 +692,6 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("report", help="a match (or a folder of matches) as an HTML report")
     p.add_argument("--log", required=True, metavar="FILE|DIR", help="a game log, or a folder")
     p.add_argument("--rules", help="rules file (default: the shipped playbook)")
-    p.add_argument("--tracker", metavar="NAME", help="which tracker source, by name or uuid")
     p.add_argument(
         "-o",
         "--output",
@@ -696,7 +759,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--rate", type=float, default=10.0, metavar="HZ", help="with --log: frames per second"
     )
-    p.add_argument("--tracker", metavar="NAME", help="with --log: which tracker (name or uuid)")
     _add_log_options(p)
     p.add_argument("--worlds", type=int, default=None, metavar="N", help="N random legal worlds")
     p.add_argument("--seed", type=int, default=0, help="with --worlds: sampling seed (default 0)")
@@ -707,6 +769,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="every method on every frame, as JSON")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser(
+        "demo-log", help="write a synthetic match (an SSL game log) to try the log commands on"
+    )
+    p.add_argument(
+        "-o", "--output", default="demo.log.gz", help="the log to write (default demo.log.gz)"
+    )
+    p.add_argument("--seed", type=int, default=0, help="another seed, another match (default 0)")
+    p.set_defaults(func=cmd_demo_log)
 
     p = sub.add_parser("bench", help="benchmark tables: solver and full frame")
     p.add_argument("--quick", action="store_true", help="fewer repeats, no 1000x1000")

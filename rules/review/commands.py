@@ -16,6 +16,7 @@ from ..playbook import Playbook
 from ..scenario import atomic_write
 from ..sources.match import MatchLog
 from ..sources.records import LogFormatError
+from ..sources.trackers import tracker_line
 from .cut import cut_scenario
 from .logs import analyze_log, format_time, summarize, write_json
 
@@ -67,7 +68,7 @@ class ProgressBar:
         self.stream.write(
             f"{log.path.name}: {n} records{how} in {time.perf_counter() - self.t0:.1f} s, "
             f"{format_time(log.duration)} long, positions from {log.source}"
-            + (f" ({log.tracker.name or log.tracker.uuid})" if log.tracker else "")
+            + (f" ({tracker_line(log.tracker, log.index.trackers)})" if log.tracker else "")
             + "\n"
         )
 
@@ -104,11 +105,12 @@ def run_analyze(
     source: str,
     as_json: bool,
     out: TextIO | None = None,
+    tracker: str | None = None,
 ) -> int:
     """``rolecall analyze --log``: JSON per frame, or a summary per referee command."""
     stdout = out if out is not None else sys.stdout
     try:
-        log = open_with_progress(path, source=source)
+        log = open_with_progress(path, source=source, tracker=tracker)
     except (LogFormatError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
@@ -127,6 +129,9 @@ def run_analyze(
                 "team": team,
                 "teams": log.team_names(),
                 "source": log.source,
+                "tracker": (
+                    {"uuid": log.tracker.uuid, "name": log.tracker.name} if log.tracker else None
+                ),
                 "field": log.field.name,
                 "rate": rate,
                 "from": start,
@@ -160,10 +165,11 @@ def run_cut(
     to: float | None,
     every: float,
     source: str,
+    tracker: str | None = None,
 ) -> int:
     """``rolecall cut``: write a moment or a stretch as a scenario file (a test with rules)."""
     try:
-        log = open_with_progress(path, source=source)
+        log = open_with_progress(path, source=source, tracker=tracker)
     except (LogFormatError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

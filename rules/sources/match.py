@@ -31,12 +31,14 @@ from .records import (
     MESSAGE_VISION_2010,
     MESSAGE_VISION_2014,
     MESSAGE_VISION_TRACKER_2020,
+    Clock,
     LogProblem,
     PlainSource,
     open_source,
     scan,
 )
 from .referee import COLORS, RefereeState
+from .trackers import choose_tracker
 from .vision import CameraMerger, TrackerView, VisionSnapshot
 from .worlds import build_world
 
@@ -127,18 +129,7 @@ class MatchLog:
         src = open_source(path)
         try:
             index = build_index(path, src, progress=progress)
-            chosen: TrackerSource | None = None
-            if tracker is not None:
-                matches = [s for s in index.trackers.values() if tracker in (s.uuid, s.name)]
-                if not matches:
-                    known = ", ".join(s.name or s.uuid for s in index.trackers.values())
-                    raise ValueError(
-                        f"no tracker {tracker!r} in {path}"
-                        + (f" (it has: {known})" if known else "")
-                    )
-                chosen = matches[0]
-            elif index.trackers:
-                chosen = max(index.trackers.values(), key=lambda s: s.seen)
+            chosen = choose_tracker(index.trackers, tracker, where=str(path))
             if source == "auto":
                 source = "tracker" if index.counts[MESSAGE_VISION_TRACKER_2020] else "vision"
             if source == "tracker" and not index.counts[MESSAGE_VISION_TRACKER_2020]:
@@ -282,12 +273,14 @@ class MatchLog:
         if len(ix.cp_offsets) == 0:
             records: Iterator = iter(())
         else:
+            c = max(ci, 0)
             records = scan(
                 self._src,
                 want=wanted.__contains__,
                 problems=self._report,
-                start=int(ix.cp_offsets[max(ci, 0)]),
+                start=int(ix.cp_offsets[c]),
                 end=ix.data_end,
+                clock=Clock(int(ix.cp_times[c]), int(ix.cp_shifts[c])) if ci > 0 else None,
             )
         ref = ix.referee
         ref_times = self._ref_times
@@ -319,7 +312,7 @@ class MatchLog:
                 if k >= n_frames:
                     return
                 grid = t0 + round(k * step_ns)
-            self._apply(merger, ev.type, ev.offset, ev.payload, uuid)
+            self._apply(merger, ev.type, ev.offset, ev.payload, uuid, (ts - ix.start_ns) * 1e-9)
         while k < n_frames:
             grid = t0 + round(k * step_ns)
             while ri + 1 < len(ref_times) and ref_times[ri + 1] <= grid:
@@ -338,6 +331,7 @@ class MatchLog:
         offset: int,
         payload: bytes,
         uuid: str | None,
+        received: float,
     ) -> None:
         if mtype == MESSAGE_UNKNOWN:
             kind = classify_unknown(payload)
@@ -350,11 +344,15 @@ class MatchLog:
                     return
                 trk = parse_tracker(payload)
                 if uuid is None or trk.uuid == uuid:
-                    merger.add(trk.tracked_frame)
+                    note = merger.add(trk.tracked_frame, received)
+                    if note is not None:
+                        self._report(LogProblem(offset, note))
             elif mtype in (MESSAGE_VISION_2014, MESSAGE_VISION_2010):
                 msg = parse_wrapper(payload)
                 if msg.HasField("detection"):
-                    merger.add(msg.detection)
+                    note = merger.add(msg.detection, received)
+                    if note is not None:
+                        self._report(LogProblem(offset, note))
         except PayloadError as exc:
             self._report(LogProblem(offset, f"{MESSAGE_NAMES[mtype]} record skipped: {exc}"))
 
