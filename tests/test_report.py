@@ -56,7 +56,12 @@ def test_the_numbers_add_up_to_the_match(
     bands = report["bands"]
     assert bands[0]["start"] == 0 and bands[-1]["end"] == pytest.approx(40.0, abs=0.11)
     assert all(a["end"] == pytest.approx(b["start"]) for a, b in itertools.pairwise(bands))
-    assert [b["command"] for b in bands[:3]] == ["stop", "prepare_kickoff_them", "normal_start"]
+    assert [(b["command"], b["in_play"]) for b in bands[:4]] == [
+        ("stop", False),
+        ("prepare_kickoff_them", False),
+        ("normal_start", False),  # the kick-off's positions hold until the ball moves
+        ("normal_start", True),
+    ]
 
 
 def test_the_methods_are_compared_on_the_same_frames(report: dict) -> None:

@@ -93,8 +93,16 @@ def match_report(
             name = result.situation or "(none)"
             situations[name] = situations.get(name, 0.0) + dt
             commands[referee] = commands.get(referee, 0.0) + dt
-            if not bands or bands[-1]["command"] != referee:
-                bands.append({"start": round(t, 3), "end": round(t + dt, 3), "command": referee})
+            live = result.play is not None and result.play.in_play
+            if not bands or (bands[-1]["command"], bands[-1]["in_play"]) != (referee, live):
+                bands.append(
+                    {
+                        "start": round(t, 3),
+                        "end": round(t + dt, 3),
+                        "command": referee,
+                        "in_play": live,
+                    }
+                )
             else:
                 bands[-1]["end"] = round(t + dt, 3)
             t_series.append(round(t, 3))
@@ -105,7 +113,7 @@ def match_report(
             switched.append(_left(prev_assign, assign, keys))
             switched_raw.append(_left(prev_optimal, optimal, keys))
             prev_assign, prev_optimal = assign, optimal
-            in_play.append(result.play is not None and result.play.in_play)
+            in_play.append(live)
             for kind, found in (("violations", result.violations), ("blocked", result.unresolved)):
                 _episode(kind, found, t, dt, counts, open_episode, violations, blocked)
             if t + 1e-9 >= next_map:

@@ -67,14 +67,20 @@ def _timeline_axes(fig: Figure) -> Any:
 
 
 def _bands(ax: Any, bands: list[dict[str, Any]]) -> None:
+    """The referee commands behind a picture over time, while their restrictions hold (a free
+    kick whose ball is in play is play, and has no band)."""
     for b in bands:
+        if b.get("in_play"):
+            continue
         color = BAND_COLORS.get(_kind(b["command"]))
         if color is not None:
             ax.axvspan(b["start"], b["end"], color=color, alpha=0.45, lw=0)
 
 
 def _band_legend(ax: Any, bands: list[dict[str, Any]]) -> None:
-    present = sorted({_kind(b["command"]) for b in bands} & BAND_COLORS.keys())
+    present = sorted(
+        {_kind(b["command"]) for b in bands if not b.get("in_play")} & BAND_COLORS.keys()
+    )
     handles = [Rectangle((0, 0), 1, 1, color=BAND_COLORS[k], alpha=0.6) for k in present]
     if handles:
         ax.legend(
