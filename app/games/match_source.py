@@ -18,6 +18,7 @@ timeline's bounded history and the frame on the board; the log is read from the 
 from __future__ import annotations
 
 import math
+import multiprocessing
 import sys
 import threading
 from bisect import bisect_right
@@ -202,6 +203,7 @@ class MatchPlayer:
         """Fraction of the match summarised (0 to 1)."""
         self.summary_error: str | None = None
         self._summary_for: str | None = None  # the colour the summary under way is for
+        self._summary_proc: Any = None
         self.observers: list[Callable[[], None]] = []
         """Called at the end of every :meth:`advance` (the panel refreshes)."""
 
@@ -512,44 +514,79 @@ class MatchPlayer:
     # -- the summary -------------------------------------------------------------------------
 
     def summarise(self) -> None:
-        """Computes the match's report for our colour on a thread of its own (a second reader
-        of the file), with the rules running now; ``summary_progress`` says how far."""
+        """Computes the match's report for our colour in a child process (its own reader of
+        the file, its own interpreter: the board's frames neither wait for it nor share numpy
+        with it), with the rules running now; ``summary_progress`` says how far. A new call
+        (another colour) or :meth:`close` ends the one under way."""
         if self._closed or self._summary_for == self.color:
             return
+        self._stop_summary()
         color = self._summary_for = self.color
-        playbook = self.session.playbook
         self.summary_status = "running"
         self.summary_progress = 0.0
         self.summary_error = None
         self.summary = None
+        ctx = multiprocessing.get_context("spawn")
+        done = ctx.Value("d", 0.0)
+        parent, child = ctx.Pipe(duplex=False)
+        proc = ctx.Process(
+            target=_summary_child,
+            args=(
+                str(self.path),
+                self.session.rules_text,
+                color,
+                self._source,
+                self._tracker,
+                done,
+                child,
+            ),
+            name="rolecall-summary",
+            daemon=True,
+        )
+        proc.start()
+        child.close()
+        self._summary_proc = proc
 
-        def run() -> None:
-            woken = [0.0]
-
-            def progress(done: int, total: int) -> None:
-                if self._summary_for == color:
-                    frac = done / total if total else 1.0
-                    self.summary_progress = frac
-                    if frac - woken[0] >= 0.05:
-                        woken[0] = frac
-                        self._wake()  # a round of the worker: the panel shows how far
-
-            try:
-                with MatchLog.open(self.path, source=self._source, tracker=self._tracker) as log:
-                    report = match_report(log, playbook, us=color, progress=progress)
-            except Exception as exc:  # a rule that breaks, a file gone: say it, never crash
-                if self._summary_for == color:
-                    self.summary_error = str(exc) or type(exc).__name__
-                    self.summary_status = "failed"
-                self._wake()
+        def wait() -> None:
+            woken = 0.0
+            while self._summary_for == color and not self._closed:
+                if parent.poll(0.25):
+                    try:
+                        ok, value = parent.recv()
+                    except (EOFError, OSError):
+                        ok, value = False, "the summary process ended without a report"
+                    break
+                frac = float(done.value)
+                self.summary_progress = frac
+                if frac - woken >= 0.05:
+                    woken = frac
+                    self._wake()  # a round of the worker: the panel shows how far
+                if not proc.is_alive() and not parent.poll(0.1):
+                    ok, value = False, f"the summary process ended (exit code {proc.exitcode})"
+                    break
+            else:
+                parent.close()
                 return
-            if self._summary_for == color:
-                self.summary = report
+            parent.close()
+            proc.join(1.0)
+            if self._summary_for != color:
+                return
+            if ok:
+                self.summary = value
                 self.summary_progress = 1.0
                 self.summary_status = "ready"
+            else:
+                self.summary_error = str(value)
+                self.summary_status = "failed"
             self._wake()
 
-        threading.Thread(target=run, name="rolecall-summary", daemon=True).start()
+        threading.Thread(target=wait, name="rolecall-summary-wait", daemon=True).start()
+
+    def _stop_summary(self) -> None:
+        proc, self._summary_proc = self._summary_proc, None
+        if proc is not None and proc.is_alive():
+            proc.terminate()
+            proc.join(2.0)
 
     # -- cutting -----------------------------------------------------------------------------
 
@@ -599,12 +636,40 @@ class MatchPlayer:
             self._closed = True
             opened = self._opened
         self.playing = False
+        self._summary_for = None
+        self._stop_summary()
         if self.session.play_tracker.source == self._play_at:
             self.session.play_tracker.source = None
         with self._log_lock:
             self._iter = None
             for log in {id(x): x for x in (self.log, opened) if x is not None}.values():
                 log.close()
+
+
+def _summary_child(
+    path: str,
+    rules_text: str,
+    color: str,
+    source: str,
+    tracker: str | None,
+    done: Any,
+    out: Any,
+) -> None:
+    """The board's summary in a child process: the report, sent back through ``out``."""
+    from ...rules.playbook import parse_playbook
+
+    def progress(at: int, total: int) -> None:
+        done.value = at / total if total else 1.0
+
+    try:
+        playbook = parse_playbook(rules_text)
+        with MatchLog.open(path, source=source, tracker=tracker) as log:
+            report = match_report(log, playbook, us=color, progress=progress)
+        out.send((True, report))
+    except Exception as exc:  # a rule that breaks, a file gone: say it, never crash
+        out.send((False, str(exc) or type(exc).__name__))
+    finally:
+        out.close()
 
 
 __all__ = [
