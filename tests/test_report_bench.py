@@ -11,5 +11,5 @@ def test_the_report_benchmark_table_runs_small() -> None:
     assert "report of one match" in text and "--jobs 2" in text and "peak MB" in text
     one, folder1, folder2 = rows
     assert float(one[2]) > 0 and one[5].endswith("x")
-    assert folder1[7] == "1.0x" and folder2[7].endswith("x faster")
+    assert folder1[7] == "1.0x" and folder2[7].endswith("x")
     assert float(one[4]) > 0  # the report's own peak memory, measured

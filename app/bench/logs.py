@@ -164,7 +164,7 @@ def measure_report(
                     "",
                     f"{logs * each / wall:.1f}x",
                     f"{logs * each / cpu:.1f}x" if jobs == 1 else "",
-                    "1.0x" if jobs == 1 else f"{times[1][0] / wall:.2f}x faster",
+                    "1.0x" if jobs == 1 else f"{times[1][0] / wall:.2f}x",
                 )
             )
     return rows
