@@ -47,7 +47,15 @@ from .yamlsrc import (
 )
 
 WORLD_KEYS = frozenset(WORLD_NAMES)  # a scenario's world keys are the names rules read
-SCENARIO_KEYS = WORLD_KEYS | {"name", "description", "expect", "frames", "rules", "ball_in_play"}
+SCENARIO_KEYS = WORLD_KEYS | {
+    "name",
+    "description",
+    "expect",
+    "frames",
+    "rules",
+    "ball_in_play",
+    "rate",
+}
 FRAME_KEYS = (WORLD_KEYS - {"field"}) | {"t", "expect", "note", "ball_in_play"}
 TEAM_KEYS = frozenset({"color", "keeper", "robots"})
 ROBOT_KEYS = frozenset({"pos", "vel", "available", "orientation"})
@@ -169,6 +177,9 @@ class Scenario:
         rules_loc: Where that ``rules:`` value is.
         ball_in_play: What a single-world file states (``ball_in_play:``), or None: a set
             piece's rules hold, normal and force start are in play.
+        rate: For a sequence, the frames per second its expectations were decided at
+            (``rate:``, as ``rolecall cut`` writes it): ``rolecall check`` replays the worlds
+            between keyframes at that rate unless ``--step`` says otherwise. None: keyframes.
     """
 
     world: World
@@ -180,6 +191,7 @@ class Scenario:
     rules: str | None = None
     rules_loc: Location | None = None
     ball_in_play: bool | None = None
+    rate: float | None = None
 
     @property
     def rules_path(self) -> Path | None:
@@ -647,6 +659,20 @@ def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
         )
     expectations = _parse_expect(m.at("expect")) if "expect" in m else ()
     ball_in_play = _ball_in_play(m)
+    rate = None
+    if "rate" in m:
+        rate = expect_number(m.get("rate"), "rate (frames per second)", m.loc)
+        if not (math.isfinite(rate) and 0 < rate <= 1000):
+            raise RuleError(
+                f"rate must be a number of frames per second above 0 (at most 1000), got {rate:g}",
+                m.at("rate").loc,
+            )
+        if "frames" not in m:
+            raise RuleError(
+                "rate: is for a sequence (the frames per second between its keyframes); "
+                "a single world has none",
+                m.key_loc("rate"),
+            )
     keyframes: list[Keyframe] = []
     key_locs: dict[int, Location] = {}
     if "frames" in m:
@@ -698,6 +724,7 @@ def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
         rules=rules,
         rules_loc=rules_loc,
         ball_in_play=ball_in_play,
+        rate=rate,
     )
 
 
@@ -848,6 +875,7 @@ def dump_sequence(
     ball_in_play: Mapping[int, bool] | None = None,
     name: str | None = None,
     rules: str | None = None,
+    rate: float | None = None,
 ) -> str:
     """A sequence file (``frames:``): one keyframe per ``(t, world, note)``.
 
@@ -866,6 +894,8 @@ def dump_sequence(
         name: Optional title.
         rules: The rules file the sequence is checked with (``rules:``), as in
             :func:`dump_scenario`.
+        rate: The frame rate its expectations were decided at (``rate:``; ``rolecall check``
+            replays the file at it), if any.
 
     Raises:
         ValueError: No keyframes, times that do not increase, worlds on different fields, or a
@@ -886,6 +916,8 @@ def dump_sequence(
         lines.append(f"name: {_quote(name)}")
     if rules:
         lines.append(f"rules: {_quote(rules)}")
+    if rate is not None:
+        lines.append(f"rate: {rate:g}")
     lines += [f"field: {_field_text(geometry)}", "frames:"]
     prev: World | None = None
     for i, (t, world, note) in enumerate(keyframes):

@@ -18,22 +18,25 @@ timeline's bounded history and the frame on the board; the log is read from the 
 from __future__ import annotations
 
 import math
-import re
+import multiprocessing
 import sys
 import threading
 from bisect import bisect_right
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal, TextIO
+from typing import Any, Literal, TextIO
 
 from ...rules import Playbook
+from ...rules.review.ball_in_play import LogPlay
 from ...rules.review.commands import ProgressBar
-from ...rules.review.cut import cut_scenario
+from ...rules.review.cut import cut_name, cut_scenario
 from ...rules.review.logs import format_time
+from ...rules.review.report import match_report
 from ...rules.sources import CommandEvent, LogFrame, MatchLog
 from ...rules.sources.records import LogFormatError
 from ...rules.sources.referee import COLORS, RefereeState, command_for, defends_positive
+from ...rules.sslrules.inplay import PlayState
 from ..board.session import Session
 
 DEFAULT_RATE = 30.0
@@ -61,6 +64,7 @@ COMMAND_KINDS: dict[str, tuple[str, ...] | None] = {
 """Filters for jumping between referee commands, by the command's name without ``_us``/``_them``."""
 
 Status = Literal["indexing", "ready", "failed"]
+SummaryStatus = Literal["waiting", "running", "ready", "failed"]
 
 
 def command_kind(command: str) -> str:
@@ -98,22 +102,6 @@ class Cut:
     at: float
     to: float | None
     name: str
-
-
-def cut_name(log_path: Path, at: float, to: float | None) -> str:
-    """A plain file name for a cut: ``cut_<log>_12m31s5.yaml`` (letters, digits, ``_``)."""
-    stem = log_path.name
-    for suffix in (".gz", ".log"):
-        stem = stem.removesuffix(suffix)
-    stem = re.sub(r"[^A-Za-z0-9]+", "_", stem).strip("_")[:40] or "match"
-
-    def clock(t: float) -> str:
-        tenths = round(t * 10)
-        minutes, rest = divmod(tenths, 600)
-        return f"{minutes}m{rest // 10:02d}s{rest % 10}"
-
-    span = clock(at) + ("" if to is None else f"_to_{clock(to)}")
-    return f"cut_{stem}_{span}.yaml"
 
 
 def first_robots(log: MatchLog, color: str) -> float:
@@ -192,6 +180,8 @@ class MatchPlayer:
         self._commands: list[CommandEvent] = []
         self._command_times: list[float] = []
         self._opened: MatchLog | None = None
+        self._log_play: LogPlay | None = None
+        """The match's ball in play (for yellow), tracked once after indexing."""
         self._thread: threading.Thread | None = None
         self._closed = False
         self._log_lock = threading.Lock()
@@ -205,6 +195,15 @@ class MatchPlayer:
         self._last: LogFrame | None = None
         self._shown: object = None
         self._field = session.world.field
+        self.summary: dict[str, Any] | None = None
+        """The match's report (:func:`~rolecall.rules.review.report.match_report`) for our
+        colour, with the rules running when it started; None until computed."""
+        self.summary_status: SummaryStatus = "waiting"
+        self.summary_progress = 0.0
+        """Fraction of the match summarised (0 to 1)."""
+        self.summary_error: str | None = None
+        self._summary_for: str | None = None  # the colour the summary under way is for
+        self._summary_proc: Any = None
         self.observers: list[Callable[[], None]] = []
         """Called at the end of every :meth:`advance` (the panel refreshes)."""
 
@@ -249,11 +248,17 @@ class MatchPlayer:
             color = "yellow"
             self.error = f"{exc}; showing yellow as us: pick our team in the Match panel"
             print(f"warning: {self.error}", file=self._stream, flush=True)
+        try:
+            play: LogPlay | None = LogPlay.track(log, us="yellow")
+        except (LogFormatError, ValueError, OSError) as exc:  # the board tracks it then
+            play = None
+            print(f"warning: ball in play not tracked over the match: {exc}", file=self._stream)
         with self._req_lock:
             if self._closed:
                 log.close()
                 return
             self.color = color
+            self._log_play = play
             self._opened = log
         self._wake()
 
@@ -381,7 +386,10 @@ class MatchPlayer:
             self._open_at_first_robots, first_needed = False, self._open_at_first_robots
             self._commands = opened.commands()
             self._command_times = [c.t for c in self._commands]
+            if self._log_play is not None:
+                self.session.play_tracker.source = self._play_at
             self.status = "ready"
+            self.summarise()
             if first_needed:
                 with self._log_lock:
                     first = first_robots(opened, self.color)
@@ -402,6 +410,7 @@ class MatchPlayer:
             if new_us is not None and new_us != self.color:
                 self.color = new_us
                 seek = self.time if seek is None else seek
+                self.summarise()
             if seek is not None:
                 self._jump(seek)
                 return True
@@ -417,6 +426,20 @@ class MatchPlayer:
             if self.playing and dt > 0:
                 changed = self._play(dt) or changed
             return changed
+
+    def _play_at(self, t: float, command: str) -> tuple[PlayState, float | None] | None:
+        """The match's ball in play at ``t`` from our side (the board's tracker asks)."""
+        ours = self._ours()
+        if ours is None:
+            return None
+        return ours.state_at(t, command), ours.since(t, command)
+
+    def _ours(self) -> LogPlay | None:
+        """The match's ball-in-play tracking from our colour's side."""
+        play = self._log_play
+        if play is not None and play.color != self.color:
+            play = self._log_play = play.for_color(self.color)
+        return play
 
     def _show(self, frame: LogFrame, *, fresh: bool = False) -> None:
         keep = self.what_if
@@ -488,6 +511,83 @@ class MatchPlayer:
         self._show(frames[-1])
         return True
 
+    # -- the summary -------------------------------------------------------------------------
+
+    def summarise(self) -> None:
+        """Computes the match's report for our colour in a child process (its own reader of
+        the file, its own interpreter: the board's frames neither wait for it nor share numpy
+        with it), with the rules running now; ``summary_progress`` says how far. A new call
+        (another colour) or :meth:`close` ends the one under way."""
+        if self._closed or self._summary_for == self.color:
+            return
+        self._stop_summary()
+        color = self._summary_for = self.color
+        self.summary_status = "running"
+        self.summary_progress = 0.0
+        self.summary_error = None
+        self.summary = None
+        ctx = multiprocessing.get_context("spawn")
+        done = ctx.Value("d", 0.0)
+        parent, child = ctx.Pipe(duplex=False)
+        proc = ctx.Process(
+            target=_summary_child,
+            args=(
+                str(self.path),
+                self.session.rules_text,
+                color,
+                self._source,
+                self._tracker,
+                done,
+                child,
+            ),
+            name="rolecall-summary",
+            daemon=True,
+        )
+        proc.start()
+        child.close()
+        self._summary_proc = proc
+
+        def wait() -> None:
+            woken = 0.0
+            while self._summary_for == color and not self._closed:
+                if parent.poll(0.25):
+                    try:
+                        ok, value = parent.recv()
+                    except (EOFError, OSError):
+                        ok, value = False, "the summary process ended without a report"
+                    break
+                frac = float(done.value)
+                self.summary_progress = frac
+                if frac - woken >= 0.05:
+                    woken = frac
+                    self._wake()  # a round of the worker: the panel shows how far
+                if not proc.is_alive() and not parent.poll(0.1):
+                    ok, value = False, f"the summary process ended (exit code {proc.exitcode})"
+                    break
+            else:
+                parent.close()
+                return
+            parent.close()
+            proc.join(1.0)
+            if self._summary_for != color:
+                return
+            if ok:
+                self.summary = value
+                self.summary_progress = 1.0
+                self.summary_status = "ready"
+            else:
+                self.summary_error = str(value)
+                self.summary_status = "failed"
+            self._wake()
+
+        threading.Thread(target=wait, name="rolecall-summary-wait", daemon=True).start()
+
+    def _stop_summary(self) -> None:
+        proc, self._summary_proc = self._summary_proc, None
+        if proc is not None and proc.is_alive():
+            proc.terminate()
+            proc.join(2.0)
+
     # -- cutting -----------------------------------------------------------------------------
 
     def cut(
@@ -525,6 +625,7 @@ class MatchPlayer:
                 us=self.color,
                 playbook=playbook,
                 team=team,
+                play=self._ours(),
             )
         return Cut(text, at, to, cut_name(self.path, at, to))
 
@@ -535,10 +636,40 @@ class MatchPlayer:
             self._closed = True
             opened = self._opened
         self.playing = False
+        self._summary_for = None
+        self._stop_summary()
+        if self.session.play_tracker.source == self._play_at:
+            self.session.play_tracker.source = None
         with self._log_lock:
             self._iter = None
             for log in {id(x): x for x in (self.log, opened) if x is not None}.values():
                 log.close()
+
+
+def _summary_child(
+    path: str,
+    rules_text: str,
+    color: str,
+    source: str,
+    tracker: str | None,
+    done: Any,
+    out: Any,
+) -> None:
+    """The board's summary in a child process: the report, sent back through ``out``."""
+    from ...rules.playbook import parse_playbook
+
+    def progress(at: int, total: int) -> None:
+        done.value = at / total if total else 1.0
+
+    try:
+        playbook = parse_playbook(rules_text)
+        with MatchLog.open(path, source=source, tracker=tracker) as log:
+            report = match_report(log, playbook, us=color, progress=progress)
+        out.send((True, report))
+    except Exception as exc:  # a rule that breaks, a file gone: say it, never crash
+        out.send((False, str(exc) or type(exc).__name__))
+    finally:
+        out.close()
 
 
 __all__ = [
