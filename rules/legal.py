@@ -1,8 +1,12 @@
 """Legal targets by construction: the planner's use of the rulebook, one frame at a time.
 
 After the analyzer computes the task points, :class:`Legalizer` moves each one (in priority
-order, the keeper's first) to the nearest point that breaks no rule and keeps two robot radii
-from the points before it; the assignment is then computed on those legal points. After the
+order, the keeper's first) to the nearest point that breaks no rule, keeps two robot radii
+from the points before it and :data:`~rules.sslrules.rulebook.OPPONENT_DISTANCE` (two robot
+radii and 0.02 m) from every opponent robot; a moved field player's point stays in the field of
+play where it can (the robot wholly inside the lines, unless the ball or the coach's point is
+outside them; never behind our goal line unless the coach's point is), and the move says when
+it could not (``Move.left_field``). The assignment is then computed on those legal points. After the
 assignment it applies the robot-specific rules (at halt a robot's target is its place), gives
 every robot without a task a legal holding spot (its place when legal), and judges the coach's
 own points (before legalisation) so that the coach learns when the rules relied on the net.
@@ -14,6 +18,7 @@ returns the results in the world's frame.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 from .analyzer import Analysis, TaskInfo
 from .geometry import Vec
@@ -25,14 +30,19 @@ from .sslrules.rulebook import (
     Target,
     Violation,
     Zone,
+    blocked,
     check,
     has_kicker,
     legal_point,
     no_rules,
     place_targets,
+    standing,
     zones,
 )
 from .world import World
+
+if TYPE_CHECKING:
+    from .planner import FrameResult
 
 
 @dataclass(frozen=True, init=False)
@@ -47,6 +57,8 @@ class Move:
         rules: The rules the coach's point broke (the reasons it moved; empty: it did not).
         robot: The robot sent there, once assigned (None for a task no robot took).
         found: False when no legal point was found nearby (``point`` is then ``coach``).
+        left_field: The point moved and no legal point was found in the field of play: it
+            stands partly outside the lines, or behind our goal line.
     """
 
     key: str
@@ -55,6 +67,7 @@ class Move:
     rules: tuple[str, ...] = ()
     robot: int | None = None
     found: bool = True
+    left_field: bool = False
 
     def __init__(
         self,
@@ -64,6 +77,7 @@ class Move:
         rules: tuple[str, ...] = (),
         robot: int | None = None,
         found: bool = True,
+        left_field: bool = False,
     ) -> None:
         # Frozen: each field is set once, here, through __dict__ (what the generated
         # __init__ does with object.__setattr__, at a third of the cost: frames make many).
@@ -74,6 +88,7 @@ class Move:
         d["rules"] = rules
         d["robot"] = robot
         d["found"] = found
+        d["left_field"] = left_field
 
     @property
     def moved(self) -> bool:
@@ -92,6 +107,7 @@ class Move:
             "point": [round(self.point.x, 4), round(self.point.y, 4)],
             "rules": list(self.rules),
             "found": self.found,
+            "left_field": self.left_field,
         }
 
 
@@ -105,6 +121,7 @@ class LegalFrame:
     unresolved: list[Violation] = field(default_factory=list)
     zones: tuple[Zone, ...] = ()
     targets: dict[int, Vec] = field(default_factory=dict)
+    blocked: list[Violation] = field(default_factory=list)
 
 
 class Legalizer:
@@ -125,6 +142,8 @@ class Legalizer:
         self.moves: dict[str, Move] = {}
         self.keeper_key: str | None = None
         self.clean = False
+        self.opponents = [r.pos for r in world.them.robots]
+        self.blocked_keys: list[str] = []
 
     def tasks(self, a: Analysis) -> Analysis:
         """``a`` with every kept task's point (and the keeper's) moved to a legal point."""
@@ -145,21 +164,32 @@ class Legalizer:
             keys.append(t.key)
             points.append(t.point)
             cats.append(KICKER if t.key == kicker else FIELD)
-        placed = place_targets(points, cats, self.zones, spacing=not no_rules(self.play))
+        world = self.world
+        placed = place_targets(
+            points,
+            cats,
+            self.zones,
+            spacing=not no_rules(self.play),
+            opponents=self.opponents,
+            field=world.field,
+            ball=world.ball.pos,
+        )
         # With nothing to move, the coach's task points break no rule (judged again, with
         # the idle robots, in finish() only when there are any).
         self.clean = True
-        for _, rules, _ in placed:
-            if rules:
+        for pl in placed:
+            if pl[1]:
                 self.clean = False
                 break
         legal: dict[str, Vec] = {}
         moves = self.moves
         move = self.move
-        for key, p, (q, rules, found) in zip(keys, points, placed, strict=True):
+        for key, p, (q, rules, found, left) in zip(keys, points, placed, strict=True):
+            if "opponent_clear" in rules:
+                self.blocked_keys.append(key)
             if not move:
-                q, rules, found = p, (), True
-            moves[key] = Move(key, p, q, rules, None, found)
+                q, rules, found, left = p, (), True, False
+            moves[key] = Move(key, p, q, rules, None, found, left)
             legal[key] = q
         if not move:
             return a
@@ -204,7 +234,7 @@ class Legalizer:
                 order.append((by_key[key], key, KICKER if key == kicker else FIELD))
         for rid, key, cat in order:
             m = self.moves[key]
-            m = Move(m.key, m.coach, m.point, m.rules, rid, m.found)
+            m = Move(m.key, m.coach, m.point, m.rules, rid, m.found, m.left_field)
             if robot_zones and self.move:
                 q, rules, found = legal_point(m.point, self.zones, cat, robot=rid)
                 if "halt" in rules:  # nobody moves: the target is the robot's own place
@@ -228,16 +258,33 @@ class Legalizer:
                     for r, c in zip(idle, cats, strict=True)
                 ]
             else:
-                spots = place_targets(
-                    [r.pos for r in idle],
-                    cats,
-                    self.zones,
-                    fixed=list(targets.values()),
-                    spacing=not no_rules(self.play),
-                )
+                spots = [
+                    pl[:3]
+                    for pl in place_targets(
+                        [r.pos for r in idle],
+                        cats,
+                        self.zones,
+                        fixed=list(targets.values()),
+                        spacing=not no_rules(self.play),
+                        opponents=self.opponents,
+                        field=world.field,
+                        ball=world.ball.pos,
+                        soft_opponents=True,
+                    )
+                ]
             for r, (q, rules, found) in zip(idle, spots, strict=True):
                 holding[r.id] = Move(idle_role, r.pos, q, rules, r.id, found)
         # The judgement: the coach's points, before legalisation.
+        blocked_points: list[Violation] = []
+        if self.blocked_keys:
+            by_robot = {key: rid for rid, key, _ in order}
+            blocked_points = blocked(
+                [
+                    Target(self.moves[k].coach, by_robot.get(k), k, k == self.keeper_key)
+                    for k in self.blocked_keys
+                ],
+                [(r.id, r.pos) for r in world.them.robots],
+            )
         if self.clean and not holding and not robot_zones:
             out = LegalFrame(dict(self.moves), holding, [], [], tuple(self.zones), targets)
             return _mirrored(out) if mirror else out
@@ -257,7 +304,13 @@ class Legalizer:
             ]
             unresolved = check(world, after, self.play, zone_list=self.zones)
         out = LegalFrame(
-            dict(self.moves), holding, violations, unresolved, tuple(self.zones), targets
+            dict(self.moves),
+            holding,
+            violations,
+            unresolved,
+            tuple(self.zones),
+            targets,
+            blocked_points,
         )
         return _mirrored(out) if mirror else out
 
@@ -278,4 +331,26 @@ def _mirrored(f: LegalFrame) -> LegalFrame:
         [_mirror_violation(v) for v in f.unresolved],
         tuple(z.mirrored() for z in f.zones),
         {r: p.mirrored() for r, p in f.targets.items()},
+        [_mirror_violation(v) for v in f.blocked],
     )
+
+
+def standing_robots(world: World, frame: FrameResult) -> list[Violation]:
+    """The analysed team's robots that stand in a zone of ``frame``'s command now (they must
+    leave), in the world's frame: see :func:`rules.sslrules.rulebook.standing`.
+
+    Args:
+        world: The world the frame was decided on (as given to :meth:`Planner.step`).
+        frame: The frame (its zones and play state; none without the rulebook).
+    """
+    if not frame.zones or frame.play is None:
+        return []
+    mirror = frame.team == "them"
+    seen = world.for_team(frame.team)
+    team = seen.us
+    keeper = team.keeper_id if frame.stand_in_keeper is None else frame.stand_in_keeper
+    robots = [(r.id, r.pos, r.id == keeper) for r in team.robots]
+    zs = [z.mirrored() for z in frame.zones] if mirror else list(frame.zones)
+    play = frame.play.mirrored() if mirror else frame.play
+    out = standing(seen, robots, play, zs)
+    return [_mirror_violation(v) for v in out] if mirror else out

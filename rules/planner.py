@@ -69,6 +69,10 @@ class FrameResult:
         unresolved: Rules the points still break after legalisation (empty unless no legal
             point was found, or legalisation is off: then the same as ``violations``).
         zones: The rulebook's zones this frame (from :func:`rules.sslrules.rulebook.zones`).
+        blocked: The coach's task points (before legalisation) closer than two robot radii
+            and 0.02 m to an opponent robot (``opponent_clear``; the rulebook moved them clear,
+            see :func:`rules.sslrules.rulebook.blocked`): not rule violations, so not in
+            ``violations`` and not what ``legal`` judges.
     """
 
     team: str
@@ -99,6 +103,7 @@ class FrameResult:
     violations: list[Violation] = field(default_factory=list)
     unresolved: list[Violation] = field(default_factory=list)
     zones: tuple[Zone, ...] = ()
+    blocked: list[Violation] = field(default_factory=list)
 
     @property
     def legal(self) -> bool:
@@ -346,6 +351,7 @@ class Planner:
             violations=lf.violations,
             unresolved=lf.unresolved,
             zones=lf.zones,
+            blocked=lf.blocked,
         )
 
 

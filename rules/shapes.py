@@ -25,6 +25,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
+import numpy as np
+
 from .geometry import Vec
 
 TOL = 1e-9
@@ -617,16 +619,21 @@ class Placed(NamedTuple):
         broken: Indices (into ``shapes``) of the shapes the given point was inside.
         overlap: The given point was closer than ``gap`` to a point before it (or a fixed one).
         found: False when no point outside every shape was found nearby.
+        blocked: The given point was closer than ``clear`` to an obstacle.
+        left: The point moved, and no legal point was found inside its preferred region (see
+            ``prefer`` of :func:`place`): it went outside that region.
     """
 
     point: Vec
     broken: tuple[int, ...] = ()
     overlap: bool = False
     found: bool = True
+    blocked: bool = False
+    left: bool = False
 
     @property
     def moved(self) -> bool:
-        return bool(self.broken) or self.overlap
+        return bool(self.broken) or self.overlap or self.blocked
 
 
 def screen(shape: Shape) -> Callable[[float, float], bool]:
@@ -697,6 +704,28 @@ def _any_close(xy: list[tuple[float, float]], fixed: list[tuple[float, float]], 
     return False
 
 
+def _near_obstacles(
+    xy: list[tuple[float, float]], obstacles: Sequence[tuple[float, float]], clear: float
+) -> set[int]:
+    """Indices of the points closer than ``clear`` to an obstacle (one numpy pass: a frame
+    has up to 11 points and 11 opponents, a Python loop over the pairs would cost more)."""
+    if not xy or not obstacles:
+        return set()
+    p = np.array(xy)
+    o = np.array(obstacles)
+    dx = p[:, 0, None] - o[None, :, 0]
+    dy = p[:, 1, None] - o[None, :, 1]
+    lim = clear - TOL
+    close = (dx * dx + dy * dy < lim * lim).any(axis=1)
+    return set(np.flatnonzero(close).tolist()) if close.any() else set()
+
+
+Preference = tuple[tuple["Shape", ...], tuple["Shape", ...]]
+"""A point's preferred region for :func:`place`: ``(preferred, required)`` extra keep-out
+shapes. A moved point goes to the nearest point outside the shapes and both lists; when there is
+none, outside the shapes and ``required``; when there is none either, outside the shapes."""
+
+
 def place(
     points: Sequence[Vec],
     shapes: Sequence[Shape],
@@ -705,13 +734,18 @@ def place(
     applies: Sequence[Sequence[bool]] | None = None,
     fixed: Sequence[Vec] = (),
     margin: float = 0.0,
+    obstacles: Sequence[tuple[float, float]] = (),
+    clear: float = 0.0,
+    prefer: Callable[[int], Preference | None] | None = None,
 ) -> list[Placed]:
     """Places points in order: each outside the shapes and ``gap`` from the points before it.
 
-    A point that is already outside every shape (that applies to it) and at least ``gap`` from
-    every point placed before it and from every ``fixed`` point stays where it is; any other
-    moves to the nearest point that is (:func:`nearest_outside`, with ``margin`` to spare).
-    Earlier points come first: they keep their places and later ones make way.
+    A point that is already outside every shape (that applies to it), at least ``gap`` from
+    every point placed before it and from every ``fixed`` point, and at least ``clear`` from
+    every obstacle stays where it is; any other moves to the nearest point that is
+    (:func:`nearest_outside`, with ``margin`` to spare), inside its preferred region when it
+    has one (``prefer``). Earlier points come first: they keep their places and later ones make
+    way.
 
     Args:
         points: The points, in priority order.
@@ -721,41 +755,79 @@ def place(
             point (default: all bind all).
         fixed: Points already taken.
         margin: Room beyond a boundary a moved point keeps.
+        obstacles: Centres every point keeps ``clear`` from (the opponents' robots).
+        clear: Least distance from an obstacle.
+        prefer: Called with a moved point's index: None or a :data:`Preference`, where that
+            point should go (only the search for a moved point uses it; it never moves a point
+            by itself).
 
     Returns:
         One :class:`Placed` per point, in order.
     """
     xy = [(float(p[0]), float(p[1])) for p in points]
     bad = _inside_pairs(xy, shapes, applies)
+    near = _near_obstacles(xy, obstacles, clear) if clear > 0 else set()
     g2 = (gap - TOL) ** 2 if gap > 0 else 0.0
     fx = [(float(q[0]), float(q[1])) for q in fixed] if gap > 0 else []
     new = tuple.__new__  # Placed(p): the named tuple made without its Python __new__
-    if not bad and (gap <= 0 or not _any_close(xy, fx, g2)):
-        return [new(Placed, (p, (), False, True)) for p in points]  # the usual case
+    if not bad and not near and (gap <= 0 or not _any_close(xy, fx, g2)):
+        return [new(Placed, (p, (), False, True, False, False)) for p in points]  # usual case
     grown: list[Shape] | None = None
+    walls: list[Shape] = []  # Disc(obstacle, clear + margin), made once when needed
     out: list[Placed] = []
     taken = list(fx)
     discs: list[Shape] = []  # Disc(qx, qy, gap + margin) of taken[k], made once when needed
     for i, p in enumerate(points):
         x, y = xy[i]
         broken = tuple(bad.get(i, ()))
+        blocked = i in near
         overlap = False
         if gap > 0:
             for qx, qy in taken:
                 if (qx - x) ** 2 + (qy - y) ** 2 < g2:
                     overlap = True
                     break
-        if not broken and not overlap:
-            out.append(new(Placed, (p, (), False, True)))
+        if not broken and not overlap and not blocked:
+            out.append(new(Placed, (p, (), False, True, False, False)))
             taken.append((x, y))
             continue
         if grown is None:
             grown = [sh.grown(margin) for sh in shapes] if margin else list(shapes)
+            if clear > 0:
+                walls = [Disc(ox, oy, clear + margin) for ox, oy in obstacles]
         mine = [sh for k, sh in enumerate(grown) if applies is None or applies[k][i]]
+        mine += walls
         if gap > 0:
             discs += [Disc(qx, qy, gap + margin) for qx, qy in taken[len(discs) :]]
             mine += discs
-        q, found = nearest_outside(p, mine)
-        out.append(Placed(q, broken, overlap, found))
+        pref = None if prefer is None else prefer(i)
+        left = False
+        if pref is None:
+            q, found = nearest_outside(p, mine)
+        else:
+            q, (found, inside) = _preferred(p, mine, pref, margin)
+            left = not inside
+        out.append(Placed(q, broken, overlap, found, blocked, left))
         taken.append((float(q[0]), float(q[1])))
     return out
+
+
+def _preferred(
+    p: Vec, mine: list[Shape], pref: Preference, margin: float
+) -> tuple[Vec, tuple[bool, bool]]:
+    """:func:`place`'s search for a point with a preferred region: ``(point, (found, inside
+    the preferred region))``."""
+    preferred, required = pref
+    extra = [*preferred, *required]
+    if margin:
+        extra = [sh.grown(margin) for sh in extra]
+    q, found = nearest_outside(p, mine + extra)
+    if found:
+        return q, (True, True)
+    if required:
+        hard = [sh.grown(margin) for sh in required] if margin else list(required)
+        q, found = nearest_outside(p, mine + hard)
+        if found:
+            return q, (True, False)
+    q, found = nearest_outside(p, mine)
+    return q, (found, False)

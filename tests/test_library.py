@@ -76,6 +76,7 @@ EXPECTED = [
     "rotate",
     "lerp",
     "toward",
+    "mark",
     "midpoint",
     "nearest",
     "pos",

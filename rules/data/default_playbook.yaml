@@ -5,8 +5,9 @@
 # defend the goal at negative x. Format: rules/README.md.
 #
 # Legal by its own logic: every point keeps the SSL rules (../shared/SSL-RULES.md; measured
-# from the robot's edge) with 4 cm to spare, and our robots 0.22 m apart, without relying on the
-# planner's safety net. Each situation lists its points in priority order and spreads them with
+# from the robot's edge) with 4 cm to spare, our robots 0.22 m apart and 0.22 m from every
+# opponent robot (a target closer would be inside it), inside the field lines unless the ball is
+# near, never behind our goal line, without relying on the planner's safety net. Each situation lists its points in priority order and spreads them with
 # spread(..., gap, avoid=keep_out): a point already legal stays, one that is not moves to the
 # nearest legal place. `rolecall audit` and tests/test_legal_property.py check it on thousands of
 # random legal worlds.
@@ -87,6 +88,12 @@ define:
   their_band: defense_area(side='theirs', margin=0.2 + r + room)   # stop and free kicks
   walls: off_field(margin=field.boundary - r - room)       # the field margin ...
   goals: "[goal(margin=r + room), goal(side='theirs', margin=r + room), walls]"   # ... and the goals
+  # Every field player keeps out of the opponents' robots, stays wholly inside the lines
+  # (unless the ball is within 1 m: where the ball is a robot may step out) and never behind
+  # our goal line.
+  opponents: map(them.robots, to=circle(it.pos, gap))
+  lines: off_field(-r - room, except_near=ball.pos, radius=1)
+  behind_our_line: half_plane((r + room - field.half_length, 0), (-1, 0))
   placement_spot: "placement if placement != none else ball.pos"
   placement_lane: corridor(ball.pos, placement_spot, 0.5 + r + room)
   their_half: half_plane((-r - room, 0), (1, 0))          # kick-off: stay in our half ...
@@ -118,13 +125,13 @@ define:
     (us.keeper.pos if us.keeper != none else our_goal) if rules_for == 'halt'
     else (our_goal.x, keeper_y) if rules_for == 'prepare_penalty_them'
     else outside((our_goal.x + 0.15, keeper_y),
-                 [ball_circle, walls]
+                 opponents + ([ball_circle, walls]
                  if rules_for in ['stop', 'direct_free_them', 'indirect_free_them', 'prepare_kickoff_them']
                  else [placement_lane, walls] if rules_for == 'ball_placement_them'
                  else [circle(placer_spot, gap), walls] if rules_for == 'ball_placement_us'
-                 else [walls])
+                 else [walls]))
   # Every field player also keeps its distance from the keeper.
-  clear_of_keeper: keep_out + [circle(keeper_spot, gap)]
+  clear_of_keeper: keep_out + opponents + [lines, behind_our_line, circle(keeper_spot, gap)]
 
   # Defenders on the line 0.2 m from our defence area, between ball and goal: one on the shot
   # line (and one beside it), or two side by side; along the line, so they never overlap.
@@ -147,9 +154,11 @@ define:
   distract_spot: (field.half_length - field.defense_depth - 0.5, -far_y * field.half_width * 0.65)
   outlet_spot: (clamp(ball.pos.x + 2.5, -1.0, field.half_length - field.defense_depth - 0.5), far_y * field.half_width * 0.6)
 
-  # Markers stand between their opponent and our goal (or the ball).
-  goal_side: map(threats, to=toward(it.pos, our_goal, 0.4))
-  ball_side_marks: map(threats, to=toward(it.pos, ball.pos, 0.4))
+  # Markers stand between their opponent and our goal (or the ball), mark_distance from it (where
+  # that spot breaks a rule, the nearest legal spot still that far from it).
+  mark_distance: 0.4
+  goal_side: map(threats, to=mark(it, our_goal, mark_distance, avoid=clear_of_keeper))
+  ball_side_marks: map(threats, to=mark(it, ball.pos, mark_distance, avoid=clear_of_keeper))
 
   # Each situation's points in priority order, spread 0.22 m apart outside the shapes.
   # Markers come last; a marker task finds its point by its opponent's place among the threats.

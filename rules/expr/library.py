@@ -26,7 +26,18 @@ from numbers import Real
 from typing import Any, cast
 
 from ..geometry import Vec
-from ..shapes import Box, Capsule, Disc, HalfPlane, Outside, Shape, nearest_outside, place
+from ..shapes import (
+    TOL,
+    Both,
+    Box,
+    Capsule,
+    Disc,
+    HalfPlane,
+    Outside,
+    Shape,
+    nearest_outside,
+    place,
+)
 from ..world import Ball, FieldGeometry, Robot, Team
 from .budget import sort_steps
 
@@ -634,6 +645,43 @@ def _toward(a: Any, b: Any, d: Any) -> Vec:
     return new_vec(pa.x + dx / n * d, pa.y + dy / n * d)
 
 
+def _mark_work(args: Sequence[Any]) -> int:
+    avoid = args[3] if len(args) > 3 else None
+    m = 1 + (len(avoid) if isinstance(avoid, list | tuple) else 0 if avoid is None else 1)
+    return 1 + 8 * m * m  # a search as outside() does, when the spot is not free
+
+
+@_register(
+    "mark(robot, p, d, avoid=none)",
+    "A marker's spot: the point at distance d from robot (an opponent, or any point) in the "
+    "direction of p, on the line it blocks (toward our goal if p is on the robot); with avoid "
+    "(a shape or a list of shapes), the nearest point to that spot outside them that is still "
+    "at least d from the robot.",
+    field=True,
+    work=_mark_work,
+)
+def _mark(f: FieldGeometry, robot: Any, p: Any, d: Any, avoid: Any) -> Vec:
+    o, q = _point(robot, "robot"), _point(p, "p")
+    dist = _length(d, "d")
+    dx, dy = q.x - o.x, q.y - o.y
+    n = math.hypot(dx, dy)
+    if n == 0:  # the direction of our goal (any, from the goal centre itself)
+        dx, dy = -f.half_length - o.x, 0.0 - o.y
+        n = math.hypot(dx, dy)
+        if n == 0:
+            dx, dy, n = 1.0, 0.0, 1.0
+    spot = new_vec(o.x + dx / n * dist, o.y + dy / n * dist)
+    shapes = _shapes(avoid, "avoid")
+    if not shapes:
+        return spot
+    if all(s.distance(spot.x, spot.y) >= -TOL for s in shapes):
+        return spot  # free: the usual case
+    found = nearest_outside(spot, [*shapes, Disc(float(o.x), float(o.y), dist)])
+    if not found[1]:
+        raise FunctionError("no point outside every shape was found near the spot", "avoid")
+    return new_vec(float(found[0][0]), float(found[0][1]))
+
+
 @_register("midpoint(a, b)", "The point halfway between a and b.")
 def _midpoint(a: Any, b: Any) -> Vec:
     pa, pb = _point(a, "a"), _point(b, "b")
@@ -879,13 +927,19 @@ def _half_plane(point: Any, normal: Any) -> Shape:
 
 
 @_register(
-    "off_field(margin=0)",
+    "off_field(margin=0, except_near=none, radius=1)",
     "Everything beyond the playing area grown by margin, as a shape: off_field(field.boundary "
-    "- field.robot_radius) is where a robot's centre cannot go.",
+    "- field.robot_radius) is where a robot's centre cannot go; off_field(-field.robot_radius) "
+    "keeps robots wholly inside the lines. With except_near (a point: the ball), not within "
+    "radius of it (a robot may step out where the ball is).",
     field=True,
 )
-def _off_field(f: FieldGeometry, margin: Any) -> Shape:
-    return _off_field_shape(f, float(_num(margin, "margin")))
+def _off_field(f: FieldGeometry, margin: Any, except_near: Any, radius: Any) -> Shape:
+    shape = _off_field_shape(f, float(_num(margin, "margin")))
+    if except_near is None:
+        return shape
+    c = _point(except_near, "except_near")
+    return Both(shape, Outside(Disc(float(c.x), float(c.y), _length(radius, "radius"))))
 
 
 @lru_cache(maxsize=64)

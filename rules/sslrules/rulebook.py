@@ -31,7 +31,10 @@ always (not at timeout)   ``our_defense_area`` for field players, ``field_margin
                           keeper may stand in our goal mouth)
 ========================  ============================================================
 
-Targets closer than two robot radii (``robot_overlap``) are also reported. Not checked here:
+Targets closer than two robot radii (``robot_overlap``) are also reported, and targets closer
+than :data:`OPPONENT_DISTANCE` to an opponent robot are reported apart (``opponent_clear``: not a
+rule, but the robot would have to push the opponent; :func:`blocked`). :func:`standing` lists
+the robots that stand in a zone now (they must leave). Not checked here:
 speeds (1.5 m/s at stop), touching the ball partly inside their defence area, the
 opponents' obligations.
 """
@@ -53,6 +56,7 @@ from ..shapes import (
     HalfPlane,
     Outline,
     Outside,
+    Preference,
     Shape,
     nearest_outside,
     place,
@@ -75,6 +79,15 @@ SPACING = 2 * ROBOT_RADIUS
 """Least distance between two of our targets (centre to centre): two robot radii."""
 LEGAL_MARGIN = 0.001
 """Room (metres) a moved point keeps beyond the boundary it was moved to."""
+OPPONENT_CLEARANCE = 0.02
+"""Room (metres) a target keeps beyond two robot radii from an opponent robot's centre: about
+what vision noise and a robot's braking add, so a robot sent there does not touch the opponent
+(pushing is sanctioned; a path planner would stop short somewhere the coach never chose)."""
+OPPONENT_DISTANCE = SPACING + OPPONENT_CLEARANCE
+"""Least distance from a target to an opponent robot's centre (0.20 m)."""
+BALL_NEAR = 1.0
+"""A moved point may leave the field of play (stand partly outside the lines) only within this
+distance (metres) of the ball, or where the coach's point already did."""
 
 KEEPER, KICKER, FIELD = "keeper", "kicker", "field"
 ALL = frozenset({KEEPER, KICKER, FIELD})
@@ -161,6 +174,13 @@ RULES: dict[str, Rule] = {
             "0.5 m from the placement corridor",
             "At the opponents' ball placement every robot keeps 0.5 m from the segment between "
             "the ball and the placement point.",
+        ),
+        Rule(
+            "opponent_clear",
+            "clear of opponents",
+            "A target keeps two robot radii and 0.02 m from every opponent robot's centre (not a "
+            "rule of the rulebook: a robot sent closer would have to push the opponent, which the "
+            "rules sanction).",
         ),
         Rule(
             "robot_overlap",
@@ -583,6 +603,65 @@ def _message(zone: Zone, t: Target, depth: float, play: PlayState) -> str:
     return f"{_who(t)} {what} ({depth:.2f} m too far in) [{zone.rule}]"
 
 
+_STANDS = {
+    "ball_distance": ("inside the 0.5 m circle around the ball", "it must leave"),
+    "their_defense_area": ("inside the 0.2 m band around their defence area", "it must leave"),
+    "our_defense_area": ("inside our defence area", "it must leave"),
+    "field_margin": ("beyond the field margin", "it must come back"),
+    "goal": ("inside a goal", "it must leave"),
+    "kickoff_half": ("in the other half", "it must go back"),
+    "centre_circle": ("inside the centre circle", "it must leave"),
+    "ball_contact": ("against the ball", "it must back off"),
+    "penalty_line": ("in front of the line 1 m behind the ball", "it must go back"),
+    "keeper_on_line": ("off the goal line", "it must go to its line"),
+    "placement_corridor": ("inside the 0.5 m ball-placement corridor", "it must leave"),
+}
+
+
+def standing(
+    world: World,
+    robots: Sequence[tuple[int, Vec, bool]],
+    play: PlayState,
+    zone_list: Sequence[Zone],
+) -> list[Violation]:
+    """The robots that stand in a zone now: the command forbids where they are, so they must
+    leave (their targets are judged apart, by :func:`check`).
+
+    Args:
+        world: The world, in the zones' frame (the ball decides who is the kicker).
+        robots: ``(id, centre, keeper)`` of every robot of the team the zones bind.
+        play: Whose rules hold, seen by that team.
+        zone_list: The zones (from :func:`zones`, in the same frame).
+
+    Returns:
+        One :class:`Violation` per robot and rule (``key`` None), e.g. ``robot 5 stands 0.21 m
+        inside the 0.5 m circle around the ball; it must leave [ball_distance]``.
+    """
+    zs = [z for z in zone_list if z.robot is None and z.rule in _STANDS]
+    if not zs or not robots:
+        return []
+    targets = [Target(p, rid, None, keeper) for rid, p, keeper in robots]
+    cats = categories(world, targets, play)
+    out: list[Violation] = []
+    for t, cat in zip(targets, cats, strict=True):
+        x, y = float(t.point[0]), float(t.point[1])
+        for z in zs:
+            if cat in z.who and z.shape.distance(x, y) < -1e-9:
+                depth = -z.shape.distance(x, y)
+                where, must = _STANDS[z.rule]
+                out.append(
+                    Violation(
+                        z.rule,
+                        t.robot,
+                        None,
+                        t.point,
+                        depth,
+                        f"robot {t.robot} stands {depth:.2f} m {where}; {must} [{z.rule}]",
+                    )
+                )
+    return out
+
+
 def check(
     world: World,
     targets: Iterable[Target],
@@ -652,7 +731,11 @@ def place_targets(
     fixed: Sequence[Vec] = (),
     margin: float = LEGAL_MARGIN,
     spacing: bool = True,
-) -> list[tuple[Vec, tuple[str, ...], bool]]:
+    opponents: Sequence[Vec] = (),
+    field: FieldGeometry | None = None,
+    ball: Vec | None = None,
+    soft_opponents: bool = False,
+) -> list[tuple[Vec, tuple[str, ...], bool, bool]]:
     """Legal points for many targets at once, in priority order, kept :data:`SPACING` apart.
 
     Robot-specific zones (halt) are left out: use :func:`legal_point` with the robot's id.
@@ -664,9 +747,19 @@ def place_targets(
         fixed: Points already taken, which every point keeps :data:`SPACING` from.
         margin: Room kept beyond a boundary a point is moved to.
         spacing: Keep the points :data:`SPACING` apart (False: only the zones).
+        opponents: The opponent robots' centres: every point keeps :data:`OPPONENT_DISTANCE`
+            from each (a point closer moves, for ``opponent_clear``).
+        field: The field: with it a moved field player prefers the field of play
+            (:func:`field_preference`, around ``ball``).
+        ball: The ball's position (with ``field``).
+        soft_opponents: Keep a point clear of the opponents only when it moves for another
+            reason (holding spots: a robot's own place stays where it is).
 
     Returns:
-        Per point ``(point, rules, found)`` as :func:`legal_point` gives them.
+        Per point ``(point, rules, found, left)``: ``point``, ``rules`` and ``found`` as
+        :func:`legal_point` gives them; ``left`` is True when the point moved and no legal
+        point was found in the field of play (it stands partly outside the lines, or behind
+        our goal line).
     """
     zs = [z for z in zone_list if z.robot is None]
     rows: dict[frozenset[str], list[bool]] = {}  # zones binding the same robots share a row
@@ -676,6 +769,21 @@ def place_targets(
         if row is None:
             row = rows[z.who] = [c in z.who for c in categories]
         applies.append(row)
+    prefer = None
+    walls: tuple[Shape, ...] = ()
+    if soft_opponents:
+        walls = tuple(Disc(float(q[0]), float(q[1]), OPPONENT_DISTANCE) for q in opponents)
+        opponents = ()
+    if (field is not None and ball is not None) or walls:
+
+        def prefer(i: int) -> Preference | None:
+            pref = None
+            if field is not None and ball is not None:
+                pref = field_preference(field, ball, points[i], categories[i])
+            if not walls:
+                return pref
+            return ((), walls) if pref is None else (pref[0], pref[1] + walls)
+
     placed = place(
         points,
         [z.shape for z in zs],
@@ -683,6 +791,9 @@ def place_targets(
         applies=applies,
         fixed=fixed,
         margin=margin,
+        obstacles=[(float(q[0]), float(q[1])) for q in opponents],
+        clear=OPPONENT_DISTANCE if opponents else 0.0,
+        prefer=prefer,
     )
     out = []
     for pl in placed:
@@ -692,7 +803,66 @@ def place_targets(
                 rules.append(zs[k].rule)
         if pl.overlap:
             rules.append("robot_overlap")
-        out.append((pl.point, tuple(rules), pl.found))
+        if pl.blocked:
+            rules.append("opponent_clear")
+        out.append((pl.point, tuple(rules), pl.found, pl.left))
+    return out
+
+
+def field_preference(f: FieldGeometry, ball: Vec, p: Vec, category: str) -> Preference | None:
+    """Where a moved point of a robot of ``category`` should go (for :func:`place`).
+
+    Preferred: the field of play, the robot wholly inside the lines, except within
+    :data:`BALL_NEAR` of the ball (where the ball is a robot may step out) and on a side where
+    the coach's point ``p`` already stands partly outside. Required of a field player: not
+    behind our goal line (the robot wholly in front of it) unless ``p`` is. None for the
+    keeper (its goal line and goal mouth are its place).
+    """
+    if category == KEEPER:
+        return None
+    r = ROBOT_RADIUS
+    hl, hw, b = f.half_length, f.half_width, f.boundary
+    far = hl + hw + b + 1.0  # a side not preferred: beyond the field margin
+    x0 = -hl + r if p[0] >= -hl + r else -far
+    x1 = hl - r if p[0] <= hl - r else far
+    y0 = -hw + r if p[1] >= -hw + r else -far
+    y1 = hw - r if p[1] <= hw - r else far
+    lines = Both(Outside(Box(x0, x1, y0, y1)), Outside(Disc(ball[0], ball[1], BALL_NEAR)))
+    required: tuple[Shape, ...] = ()
+    if p[0] >= -hl + r:
+        required = (HalfPlane(-1.0, 0.0, hl - r),)
+    return ((lines,), required)
+
+
+def blocked(targets: Sequence[Target], opponents: Sequence[tuple[int, Vec]]) -> list[Violation]:
+    """The targets closer than :data:`OPPONENT_DISTANCE` to an opponent robot's centre
+    (``opponent_clear``: not a rule of the rulebook, so apart from :func:`check`'s list).
+
+    Args:
+        targets: The points our robots are sent to.
+        opponents: ``(id, centre)`` of every opponent robot on the field.
+    """
+    if not targets or not opponents:
+        return []
+    out: list[Violation] = []
+    limit = OPPONENT_DISTANCE - 1e-9
+    for t in targets:
+        x, y = float(t.point[0]), float(t.point[1])
+        for oid, q in opponents:
+            gap = math.hypot(q[0] - x, q[1] - y)
+            if gap < limit:
+                out.append(
+                    Violation(
+                        "opponent_clear",
+                        t.robot,
+                        t.key,
+                        t.point,
+                        OPPONENT_DISTANCE - gap,
+                        f"{_who(t)} is {gap:.2f} m from opponent {oid}; a target keeps "
+                        f"{OPPONENT_DISTANCE:.2f} m [opponent_clear]",
+                        str(oid),
+                    )
+                )
     return out
 
 
