@@ -238,6 +238,10 @@ def cmd_analyze(args: argparse.Namespace) -> int:
                 print(f"  error: {e}")
             for v in frame.violations:
                 print(f"  illegal (before legalisation): {v.message}")
+            for v in frame.blocked:
+                print(f"  blocked (before legalisation): {v.message}")
+            for stand in rec.get("standing", []):
+                print(f"  in a zone now: {stand['message']}")
     if failing:
         print(
             f"error: rule errors in {failing} of {len(records)} frame"

@@ -67,6 +67,7 @@ EXPECT_KEYS = frozenset(
         "held",
         "switched",
         "legal",
+        "standing_clear",
     }
 )
 SEQUENCE_ONLY_KEYS = ("held", "switched")
@@ -100,6 +101,9 @@ class Expectation:
             up held pairs (None: not checked).
         legal: ``True``/None: the coach's points must break no SSL rule (judged before
             legalisation); ``False``: the scenario means to show an illegal frame.
+        standing_clear: ``True``: no robot of the analysed team stands in a zone of the
+            command now (:func:`rules.legal.standing_robots`); ``False``: one does (it must
+            leave); None: not checked.
     """
 
     team: str
@@ -115,6 +119,7 @@ class Expectation:
     held: bool | None = None
     switched: bool | None = None
     legal: bool | None = None
+    standing_clear: bool | None = None
 
     @property
     def point_tolerance(self) -> float:
@@ -140,6 +145,8 @@ class Expectation:
                 out[name] = value
         if self.legal is not None:
             out["legal"] = self.legal
+        if self.standing_clear is not None:
+            out["standing_clear"] = self.standing_clear
         return out
 
 
@@ -580,6 +587,11 @@ def _parse_expect(node: YNode, *, in_sequence: bool = False) -> tuple[Expectatio
             held=flags.get("held"),
             switched=flags.get("switched"),
             legal=_bool(m.get("legal"), "expect.legal") if "legal" in m else None,
+            standing_clear=(
+                _bool(m.get("standing_clear"), "expect.standing_clear")
+                if "standing_clear" in m
+                else None
+            ),
         ),
     )
 
@@ -940,6 +952,8 @@ def _expect_lines(block: dict[str, Any]) -> list[str]:
             out.append(f"{key}: {'true' if block[key] else 'false'}")
     if block.get("legal") is not None:
         out.append(f"legal: {'true' if block['legal'] else 'false'}")
+    if block.get("standing_clear") is not None:
+        out.append(f"standing_clear: {'true' if block['standing_clear'] else 'false'}")
     return out or ["{}"]
 
 

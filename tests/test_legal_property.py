@@ -1,4 +1,6 @@
-"""The shipped playbook breaks no SSL rule on random legal worlds (judged before legalisation).
+"""The shipped playbook breaks no SSL rule on random legal worlds (judged before legalisation),
+sends no robot into an opponent (no target within 0.20 m of one, before legalisation or after)
+and picks no odd point (behind our goal line, outside the lines away from the ball).
 
 Thousands of worlds per division from :mod:`rules.testing.sampling` (every referee command, the
 normal
@@ -20,6 +22,7 @@ from hypothesis import strategies as st
 from rolecall.rules import Planner, Robot, Vec, World, load_playbook
 from rolecall.rules.sslrules.inplay import PlayState
 from rolecall.rules.sslrules.rulebook import FIELD, SPACING, zones
+from rolecall.rules.testing.oddities import oddities
 from rolecall.rules.testing.sampling import DIVISIONS, Sample, cases, sample_frame, sample_frames
 from rolecall.rules.world import BALL_RADIUS, FIELD_PRESETS, ROBOT_RADIUS
 
@@ -34,6 +37,9 @@ def _judge(s: Sample, team: str) -> list[str]:
     frame = Planner(PLAYBOOK, team=team).step(s.world, play=s.play)
     problems = [f"{s.division} {s.case} ({team}): {v.message}" for v in frame.violations]
     problems += [f"{s.division} {s.case} ({team}): rule error {e}" for e in frame.errors]
+    # Clear of opponents by construction (not by the safety net), and no odd points.
+    problems += [f"{s.division} {s.case} ({team}): blocked {v.message}" for v in frame.blocked]
+    problems += [f"{s.division} {s.case} ({team}): {o}" for o in oddities(s.world, frame)]
     return problems
 
 
@@ -99,6 +105,8 @@ def test_hypothesis_finds_no_world_where_the_shipped_playbook_breaks_a_rule(
     assert frame.errors == [], (label, [str(e) for e in frame.errors])
     assert frame.violations == [], (label, [v.message for v in frame.violations])
     assert frame.unresolved == []
+    assert frame.blocked == [], (label, [v.message for v in frame.blocked])
+    assert oddities(world, frame) == [], label
 
 
 def test_the_old_playbook_fails_the_same_test() -> None:

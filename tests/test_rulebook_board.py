@@ -17,6 +17,7 @@ from rolecall.app.panel.readout import analysis_markdown
 from rolecall.app.panel.rulebook_readout import rulebook_markdown
 from rolecall.app.scene.rulebook_layer import (
     COACH_RADIUS,
+    CROSS_ARM,
     NO_ZONES,
     VIOLATION_RADIUS,
     ZoneGeometry,
@@ -198,8 +199,9 @@ def test_a_coach_point_in_the_ball_circle_is_ringed_red_and_its_move_drawn(
     assert move.moved and move.rules == ("ball_distance",)
     d = rulebook_drawing(frame, view=("us",), role_colors=COLORS)
     assert d.violations == [move.coach]
+    # A cross on the point in a dashed ring: a mark, not a robot's outline.
     radii = {round(p.dist(move.coach), 6) for s in d.violation_rings for p in s}
-    assert radii == {VIOLATION_RADIUS}
+    assert radii == {VIOLATION_RADIUS, CROSS_ARM}
     # The coach's point: a faint ring, joined to the legal point (drawn solid with the tasks).
     assert (move.coach, move.point) in d.moves
     ring_radii = {round(p.dist(move.coach), 6) for s in d.moves[:-1] for p in s}

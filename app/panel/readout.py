@@ -97,7 +97,7 @@ def analysis_markdown(
         result = frame.results.get(team)
         if result is not None:
             parts.append(team_markdown(team, result, role_colors))
-            parts.append(rulebook_markdown(result))
+            parts.append(rulebook_markdown(result, frame.world))
     timing = f"analysis {frame.analysis_ms:.1f} ms"
     if frame_ms is not None:
         timing = f"frame {frame_ms:.1f} ms · " + timing

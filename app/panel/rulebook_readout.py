@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import re
 
-from ...rules import FrameResult
+from ...rules import FrameResult, World
+from ...rules.legal import standing_robots
 from ...rules.sslrules.rulebook import RULES, spoken
 from ..scene.rulebook_style import VIOLATION_HEX, drawn_zones
 
@@ -43,13 +44,14 @@ def _more(rows: list[str], total: int) -> list[str]:
     return rows
 
 
-def rulebook_markdown(result: FrameResult) -> str:
+def rulebook_markdown(result: FrameResult, world: World | None = None) -> str:
     """The rulebook part of one team's read-out.
 
-    The zones in force (the command's, faint on the board), then the coach's points that break
-    a rule (red on the board: rule, robot, task key, how far in), those the legal point could
-    not fix, and the points the rulebook moved (the coach's faint, the legal one solid) with
-    the reason.
+    The zones in force (the command's, faint on the board), the robots that stand in a zone now
+    (with ``world``, the world the frame was decided on: a solid red ring around the robot on
+    the board), then the coach's points that break a rule (a red cross in a dashed ring: rule,
+    robot, task key, how far in), those the legal point could not fix, and the points the
+    rulebook moved (the coach's faint, the legal one solid) with the reason.
     """
     play = result.play
     command = (play.rules_for or play.command) if play is not None else None
@@ -58,9 +60,18 @@ def rulebook_markdown(result: FrameResult) -> str:
     where = f" ({spoken(command)})" if command and play is not None and not play.in_play else ""
     head = f"Zones{where}: " + (", ".join(titles) if titles else "none")
     out = [head]
+    stand = [] if world is None else standing_robots(world, result)
+    if stand:
+        lines = [re.sub(r" \[\w+\]$", "", v.message) for v in stand[:MAX_ROWS]]
+        if len(stand) > MAX_ROWS:
+            lines.append(f"… {len(stand) - MAX_ROWS} more")
+        out.append(
+            f'**<span style="color:{VIOLATION_HEX}">◯</span> In a zone now** (a robot, ringed '
+            "red on the board):  \n" + "  \n".join(lines)
+        )
     if result.violations:
         rows = [
-            f'| <span style="color:{VIOLATION_HEX}">●</span> rule | robot | task | short by |',
+            f'| <span style="color:{VIOLATION_HEX}">✕</span> rule | robot | task | short by |',
             "|---|---|---|---|",
         ]
         for v in result.violations[:MAX_ROWS]:
@@ -71,7 +82,8 @@ def rulebook_markdown(result: FrameResult) -> str:
         n = len(result.violations)
         out.append(
             f"**{n} point{'s' if n != 1 else ''} break{'' if n != 1 else 's'} an SSL rule** "
-            "(your rules' points, before the rulebook moved them):\n\n" + "\n".join(_more(rows, n))
+            "(your rules' points, before the rulebook moved them; on the board a point, a red "
+            "cross in a dashed ring, not a robot):\n\n" + "\n".join(_more(rows, n))
         )
     else:
         out.append("Every point keeps the SSL rules.")
@@ -89,6 +101,8 @@ def rulebook_markdown(result: FrameResult) -> str:
         rows = ["| moved | robot | by | because |", "|---|---|---|---|"]
         for m in moved[:MAX_ROWS]:
             why = ", ".join(rule_title(r, result.team) for r in m.rules) or "–"
+            if m.left_field:
+                why += " (no legal point in the field of play)"
             rows.append(
                 f"| `{m.key}` | {_robot(m.robot)} | {m.coach.dist(m.point):.2f} m | {why} |"
             )

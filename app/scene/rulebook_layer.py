@@ -15,8 +15,11 @@ What is drawn, per analysed team in view (everything comes from the frame's
   joined by a faint line to the legal one (whose solid marker the scene draws with the tasks);
   a robot without a task that must leave its place gets a faint line to its holding spot and
   a solid marker there.
-* **violations**: a red ring around every point that broke a rule (before legalisation), and
-  around every point that still does after it.
+* **violations**: a red cross in a dashed red ring on every point that broke a rule (before
+  legalisation), and on every point that still does after it: a mark on the field, never
+  mistaken for a robot (a robot standing there shows through the cross and the gaps);
+* **robots in a zone now**: a solid red ring around each robot that stands where the command
+  forbids (it must leave; :func:`rolecall.rules.legal.standing_robots`).
 
 The zones' geometry is computed once per set of zones (:func:`zone_geometry`, cached: the zones
 hold the command's shapes and the ball's position), and :class:`RulebookLayer` sends a layer to
@@ -35,6 +38,7 @@ import numpy as np
 import viser
 
 from ...rules import FieldGeometry, FrameResult, Vec
+from ...rules.legal import standing_robots
 from ...rules.shapes import Shape
 from ...rules.sslrules.rulebook import Zone
 from ..board.history import Frame
@@ -63,6 +67,11 @@ ZONE_WIDTH = 0.035
 VIOLATION_RADIUS = 0.19
 """A violation's ring: outside the robot's role disc."""
 VIOLATION_WIDTH = 0.035
+CROSS_ARM = 0.12
+"""Half the length of each stroke of a violating point's cross (metres)."""
+STANDING_RADIUS = 0.15
+"""The solid red ring around a robot that stands in a zone: hugging the robot, inside a
+violation's dashed ring."""
 COACH_RADIUS = 0.07
 """The faint ring at a coach's point that the rulebook moved."""
 MOVE_WIDTH = 0.014
@@ -234,6 +243,10 @@ class RulebookDrawing:
     violations: list[Vec] = field(default_factory=list)
     """Points that break a rule: the coach's (before legalisation) and any still illegal."""
     violation_rings: list[Segment] = field(default_factory=list)
+    """Every red mark: a cross in a dashed ring per violating point, then a solid ring per
+    robot standing in a zone."""
+    standing: list[tuple[TeamName, int, Vec]] = field(default_factory=list)
+    """Robots that stand in a zone now: team, id, where."""
 
 
 def _role_of_task(result: FrameResult) -> dict[str, str]:
@@ -282,13 +295,37 @@ def rulebook_drawing(
             d.moves.append((robots[rid].pos, m.point))
             d.move_colors.append(faint(IDLE_RGB, 0.7))
             d.holding.append(m.point)
+    stands: set[tuple[TeamName, int]] = set()
+    for team, result in shown:
+        for v in standing_robots(frame.world, result):
+            if v.robot is not None and (team, v.robot) not in stands:
+                stands.add((team, v.robot))
+                d.standing.append((team, v.robot, v.point))
+                d.violation_rings += ring(v.point, STANDING_RADIUS)
+    # A robot without a task judged where it stands is that robot: its solid ring says it.
+    seen.update((round(p.x, 3), round(p.y, 3)) for _, _, p in d.standing)
+    for _, result in shown:
         for v in (*result.violations, *result.unresolved):
             spot = (round(v.point.x, 3), round(v.point.y, 3))
-            if spot not in seen:
-                seen.add(spot)
-                d.violations.append(v.point)
-                d.violation_rings += ring(v.point, VIOLATION_RADIUS)
+            if spot in seen:
+                if v.point not in d.violations:
+                    d.violations.append(v.point)
+                continue
+            seen.add(spot)
+            d.violations.append(v.point)
+            d.violation_rings += point_mark(v.point)
     return d
+
+
+def point_mark(p: Vec) -> list[Segment]:
+    """A violating point's mark: a cross on the point in a dashed ring (never a robot's
+    outline: a solid ring is a robot in a zone)."""
+    a = CROSS_ARM * math.sqrt(0.5)
+    cross: list[Segment] = [
+        (Vec(p.x - a, p.y - a), Vec(p.x + a, p.y + a)),
+        (Vec(p.x - a, p.y + a), Vec(p.x + a, p.y - a)),
+    ]
+    return cross + ring(p, VIOLATION_RADIUS, 32)[::2]
 
 
 # -- the layer ----------------------------------------------------------------------------------
@@ -412,6 +449,7 @@ __all__ = [
     "ZoneGeometry",
     "clear_zone_cache",
     "faint",
+    "point_mark",
     "rulebook_drawing",
     "zone_geometry",
 ]

@@ -146,7 +146,8 @@ define:
   press_spot: toward(ball.pos, our_goal, 0.15)
 
   # Our own attack.
-  kick_spot: toward(ball.pos, their_goal, -0.15)
+  # Behind the ball, around an opponent standing there (not touching the ball).
+  kick_spot: outside(toward(ball.pos, their_goal, -0.15), opponents + [circle(ball.pos, r + 0.03 + room)])
   receive_x: clamp(ball.pos.x + 1.8, 1.5 - field.half_length, field.half_length - field.defense_depth - 0.5)
   support_spot: (receive_x, far_y * field.half_width * 0.45)
   support_spot_2: (clamp(ball.pos.x + 0.9, 1.0 - field.half_length, field.half_length - field.defense_depth - 0.4), -far_y * field.half_width * 0.7)
@@ -165,7 +166,7 @@ define:
   placement_us_spots: >
     spread([placement_spot, defense_spot] + goal_side, gap,
            avoid=clear_of_keeper + [circle(placer_spot, gap)])
-  placer_spot: outside(ball.pos, goals)                   # the placer may enter our area
+  placer_spot: outside(ball.pos, goals + opponents)       # the placer may enter our area
   placement_them_spots: spread([defense_left, defense_right] + goal_side, gap, avoid=clear_of_keeper)
   kickoff_us_spots: >
     spread([(-0.25, field.half_width * 0.5), (-0.25, -field.half_width * 0.5), defense_left, defense_right,

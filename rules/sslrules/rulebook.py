@@ -813,24 +813,23 @@ def field_preference(f: FieldGeometry, ball: Vec, p: Vec, category: str) -> Pref
     """Where a moved point of a robot of ``category`` should go (for :func:`place`).
 
     Preferred: the field of play, the robot wholly inside the lines, except within
-    :data:`BALL_NEAR` of the ball (where the ball is a robot may step out) and on a side where
-    the coach's point ``p`` already stands partly outside. Required of a field player: not
-    behind our goal line (the robot wholly in front of it) unless ``p`` is. None for the
-    keeper (its goal line and goal mouth are its place).
+    :data:`BALL_NEAR` of the ball (where the ball is a robot may step out) and, on a side where
+    the coach's point ``p`` already stands partly outside, no farther out than ``p``. Required
+    of a field player whose point is not behind our goal line: no farther toward it than that
+    (the robot wholly in front of the line, or as far as ``p``). None for the keeper (its goal
+    line and goal mouth are its place).
     """
     if category == KEEPER:
         return None
     r = ROBOT_RADIUS
-    hl, hw, b = f.half_length, f.half_width, f.boundary
-    far = hl + hw + b + 1.0  # a side not preferred: beyond the field margin
-    x0 = -hl + r if p[0] >= -hl + r else -far
-    x1 = hl - r if p[0] <= hl - r else far
-    y0 = -hw + r if p[1] >= -hw + r else -far
-    y1 = hw - r if p[1] <= hw - r else far
-    lines = Both(Outside(Box(x0, x1, y0, y1)), Outside(Disc(ball[0], ball[1], BALL_NEAR)))
+    hl, hw = f.half_length, f.half_width
+    x, y = float(p[0]), float(p[1])
+    # The lines moved in by a robot radius, and out to the coach's point where it is beyond.
+    box = Box(min(-hl + r, x), max(hl - r, x), min(-hw + r, y), max(hw - r, y))
+    lines = Both(Outside(box), Outside(Disc(ball[0], ball[1], BALL_NEAR)))
     required: tuple[Shape, ...] = ()
-    if p[0] >= -hl + r:
-        required = (HalfPlane(-1.0, 0.0, hl - r),)
+    if category != KEEPER and x >= -hl:  # forbidden: x < min(-hl + r, x)
+        required = (HalfPlane(-1.0, 0.0, -box.x0),)
     return ((lines,), required)
 
 

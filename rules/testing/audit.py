@@ -4,9 +4,10 @@ Runs the playbook on the worlds of :func:`rules.testing.sampling.sample_frames` 
 command,
 the normal start after kick-offs and penalties, free kicks already taken; both divisions; a
 fixed seed), judges every frame's points before legalisation (:mod:`rules.sslrules.rulebook`), and
-tables the violations per rule and command. The worst world (most violations, then the
-deepest) can be written as a scenario file whose ``expect: {legal: true}`` fails until the
-playbook is fixed.
+tables the violations per rule and command, and beside them the targets that break no rule
+but a robot cannot follow or a coach would not pick (:mod:`.oddities`). The worst world (most
+violations, then the deepest) can be written as a scenario file whose ``expect: {legal:
+true}`` fails until the playbook is fixed.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from ..playbook import Playbook
 from ..scenario import dump_scenario
 from ..sslrules.inplay import FREE_KICKS
 from ..sslrules.rulebook import Violation
+from .oddities import KINDS, oddities
 from .sampling import DIVISIONS, Sample, cases, sample_frames
 
 DEFAULT_OUTPUT = "audit-worst.yaml"
@@ -49,6 +51,11 @@ class AuditReport:
         seed: The seed used.
         per_command: Worlds per case and division.
         divisions: The divisions sampled.
+        odd: (kind, case label) -> targets: ``blocked`` (the rules' points closer than 0.20 m
+            to an opponent robot, before legalisation, as the violations are judged) and the
+            :mod:`.oddities` of the targets the robots are sent to (``inside_opponent``,
+            ``behind_goal_line``, ``outside_lines``). Not rule violations: they do not fail
+            the audit.
     """
 
     worlds: int = 0
@@ -60,6 +67,7 @@ class AuditReport:
     seed: int = 0
     per_command: int = 0
     divisions: tuple[str, ...] = ()
+    odd: dict[tuple[str, str], int] = field(default_factory=dict)
 
     @property
     def violations(self) -> int:
@@ -120,6 +128,9 @@ def audit(
         report.per_case[s.case] = report.per_case.get(s.case, 0) + 1
         for e in frame.errors:
             report.errors[str(e)] = report.errors.get(str(e), 0) + 1
+        kinds = ["blocked"] * len(frame.blocked) + [o.kind for o in oddities(s.world, frame)]
+        for kind in kinds:
+            report.odd[(kind, s.case)] = report.odd.get((kind, s.case), 0) + 1
         if not frame.violations:
             continue
         report.illegal[s.case] = report.illegal.get(s.case, 0) + 1
@@ -166,6 +177,7 @@ def format_report(report: AuditReport, *, name: str = "the playbook") -> str:
         lines += ["", "per rule:"]
         for rule, (v, w) in report.per_rule().items():
             lines.append(f"  {rule:<20}{v:>6} violations in {w:>5} worlds")
+    lines += _odd_lines(report)
     share = report.illegal_worlds / report.worlds if report.worlds else 0.0
     lines.append(
         f"total: {report.violations:,} violations in {report.illegal_worlds:,} of "
@@ -176,6 +188,25 @@ def format_report(report: AuditReport, *, name: str = "the playbook") -> str:
         for text, n in sorted(report.errors.items(), key=lambda kv: -kv[1])[:10]:
             lines.append(f"  {n}x {text}")
     return "\n".join(lines)
+
+
+ODD_COLUMNS = ("blocked", *KINDS)
+
+
+def _odd_lines(report: AuditReport) -> list[str]:
+    """Blocked targets and odd points per command (none: one line saying so)."""
+    total = {k: sum(n for (kind, _), n in report.odd.items() if kind == k) for k in ODD_COLUMNS}
+    summary = ", ".join(f"{total[k]} {k.replace('_', ' ')}" for k in ODD_COLUMNS)
+    lines = ["", f"blocked targets and odd points (not rule violations): {summary}"]
+    if not any(total.values()):
+        return lines
+    head = f"{'command':<44}" + "".join(f"{k:>18}" for k in ODD_COLUMNS)
+    lines += [head, "-" * len(head)]
+    for c in cases():
+        row = [report.odd.get((k, c.label), 0) for k in ODD_COLUMNS]
+        if any(row):
+            lines.append(f"{c.label:<44}" + "".join(f"{n:>18}" for n in row))
+    return lines
 
 
 def worst_scenario(report: AuditReport, *, rules: str | None = None) -> str | None:

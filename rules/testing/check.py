@@ -22,10 +22,12 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import EvalError, Location, RuleError
+from ..legal import standing_robots
 from ..planner import FrameResult, Planner
 from ..playbook import Playbook, load_playbook
 from ..scenario import Expectation, NotAScenario, Scenario, load_scenario
 from ..sslrules.inplay import BallInPlay, PlayState
+from ..world import World
 from ..yamlsrc import suggest
 
 DEFAULT_RULES = "the shipped playbook"
@@ -163,7 +165,11 @@ def _task_key(frame: FrameResult, rid: int) -> str | None:
 
 
 def compare(
-    frame: FrameResult, exp: Expectation, playbook: Playbook | None = None
+    frame: FrameResult,
+    exp: Expectation,
+    playbook: Playbook | None = None,
+    *,
+    world: World | None = None,
 ) -> list[Failure]:
     """The differences between ``frame`` and the expectation ``exp`` (empty if it holds).
 
@@ -172,6 +178,8 @@ def compare(
         exp: What the coach expected.
         playbook: The rules the frame came from; it tells a role in ``roles:`` from a task key.
             Without it a ``roles:`` entry holds if it names the robot's role or its task key.
+        world: The world the frame was decided on (``standing_clear:`` needs it: where the
+            robots stand now).
     """
     out: list[Failure] = []
     locs = exp.key_locs
@@ -246,6 +254,28 @@ def compare(
     for err in frame.errors:
         out.append(Failure(err.location, _error_text(err), "error"))
     out += _legality(frame, exp)
+    if exp.standing_clear is not None and world is not None:
+        out += _standing(world, frame, exp)
+    return out
+
+
+def _standing(world: World, frame: FrameResult, exp: Expectation) -> list[Failure]:
+    """``standing_clear:``: whether a robot stands in a zone of the command now."""
+    loc = exp.key_locs.get("standing_clear", exp.loc)
+    stand = standing_robots(world, frame)
+    if exp.standing_clear is False:
+        if stand:
+            return []
+        return [
+            Failure(
+                loc,
+                "standing_clear: expected a robot standing in a zone (standing_clear: false), "
+                "but every robot stands clear",
+            )
+        ]
+    out = [Failure(loc, f"standing_clear: {v.message}") for v in stand[:MAX_VIOLATIONS]]
+    if len(stand) > MAX_VIOLATIONS:
+        out.append(Failure(loc, f"... and {len(stand) - MAX_VIOLATIONS} more robots in a zone"))
     return out
 
 
@@ -399,9 +429,8 @@ def run_scenario(
         play = play_states(scenario)[0]
         for _, exp in exps:
             frame = Planner(playbook, team=exp.team).step(scenario.world, play=play)
-            results.append(
-                CaseResult(label(None, exp), exp.loc, compare(frame, exp, playbook), rules)
-            )
+            failures = compare(frame, exp, playbook, world=scenario.world)
+            results.append(CaseResult(label(None, exp), exp.loc, failures, rules))
         return results
     teams = sorted({e.team for _, e in exps})
     frames: dict[str, dict[int, FrameResult]] = {}
@@ -418,7 +447,10 @@ def run_scenario(
             pending = []
     for index, exp in exps:
         assert index is not None
-        failures = between[exp.team][index] + compare(frames[exp.team][index], exp, playbook)
+        world = scenario.keyframes[index].world
+        failures = between[exp.team][index] + compare(
+            frames[exp.team][index], exp, playbook, world=world
+        )
         results.append(CaseResult(label(index, exp), exp.loc, failures, rules))
     return results
 
@@ -603,8 +635,11 @@ def failed_tasks(frame: FrameResult) -> list[dict[str, Any]]:
     return out
 
 
-def frame_record(frame: FrameResult, *, t: float | None = None) -> dict[str, Any]:
-    """One frame as JSON-ready data (``rolecall analyze --json``)."""
+def frame_record(
+    frame: FrameResult, *, t: float | None = None, world: World | None = None
+) -> dict[str, Any]:
+    """One frame as JSON-ready data (``rolecall analyze --json``); with the ``world`` it was
+    decided on, also the robots standing in a zone now (``standing``)."""
     record: dict[str, Any] = {}
     if t is not None:
         record["t"] = t
@@ -629,6 +664,8 @@ def frame_record(frame: FrameResult, *, t: float | None = None) -> dict[str, Any
         errors=[str(e) for e in frame.errors],
     )
     record.update(_rulebook_record(frame))
+    if world is not None:
+        record["standing"] = [v.describe() for v in standing_robots(world, frame)]
     return record
 
 
@@ -643,6 +680,7 @@ def _rulebook_record(frame: FrameResult) -> dict[str, Any]:
         "moved": [m.describe() for m in frame.moves.values() if m.moved],
         "holding": {str(r): m.describe() for r, m in sorted(frame.holding.items())},
         "unresolved": [v.describe() for v in frame.unresolved],
+        "blocked": [v.describe() for v in frame.blocked],
     }
 
 
@@ -660,9 +698,10 @@ def analyze_records(
 ) -> list[tuple[FrameResult, dict[str, Any]]]:
     """Every keyframe of ``scenario`` (or its one world) with its JSON record."""
     timed = bool(scenario.keyframes)
+    worlds = [kf.world for kf in scenario.keyframes] or [scenario.world]
     return [
-        (f, frame_record(f, t=t if timed else None))
-        for t, _, f in run_timeline(scenario, playbook, team)
+        (f, frame_record(f, t=t if timed else None, world=worlds[i or 0]))
+        for t, i, f in run_timeline(scenario, playbook, team)
     ]
 
 

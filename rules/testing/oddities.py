@@ -4,8 +4,8 @@ The rulebook judges whether a frame's points break an SSL rule; this module coun
 legal but wrong (``rolecall audit`` tables it beside the violations, the property tests
 require none of it from the shipped playbook):
 
-* **blocked**: a target closer than two robot radii (0.18 m, centre to centre) to an
-  opponent robot: the robot would have to push the opponent to get there;
+* **inside an opponent**: a target closer than two robot radii (0.18 m, centre to centre) to
+  an opponent robot: the robot would have to push the opponent to get there;
 * **behind our goal line**: a field player's target whose centre is behind our goal line
   although the ball is not there (the keeper may stand in its goal mouth; our placer fetches
   a ball behind the line);
@@ -30,7 +30,7 @@ BALL_NEAR = 1.0
 """A target this close to the ball (metres) may stand partly outside the lines: it is where the
 ball is (a ball handler behind a ball on the line, a wall at a free kick in a corner)."""
 BLOCK_DISTANCE = 2 * ROBOT_RADIUS
-"""A target closer than this to an opponent's centre is blocked (the two robots overlap)."""
+"""A target closer than this to an opponent's centre is inside it (the two robots overlap)."""
 
 
 @dataclass(frozen=True)
@@ -38,14 +38,14 @@ class Oddity:
     """One odd target.
 
     Attributes:
-        kind: ``blocked``, ``behind_goal_line`` or ``outside_lines``.
+        kind: ``inside_opponent``, ``behind_goal_line`` or ``outside_lines``.
         robot: The robot sent there.
         key: Its task key (the idle role for a holding spot).
         point: The target.
-        distance: For ``blocked``, the distance to the opponent's centre; for the others how
+        distance: For ``inside_opponent``, the distance to the opponent's centre; for the others how
             far beyond the line the robot's centre (``behind_goal_line``) or edge
             (``outside_lines``) is.
-        other: For ``blocked``, the opponent's id.
+        other: For ``inside_opponent``, the opponent's id.
     """
 
     kind: str
@@ -56,7 +56,7 @@ class Oddity:
     other: int | None = None
 
 
-KINDS = ("blocked", "behind_goal_line", "outside_lines")
+KINDS = ("inside_opponent", "behind_goal_line", "outside_lines")
 
 
 def oddities(world: World, frame: FrameResult) -> list[Oddity]:
@@ -79,7 +79,7 @@ def oddities(world: World, frame: FrameResult) -> list[Oddity]:
         for oid, q in opponents:
             d = p.dist(q)
             if d < BLOCK_DISTANCE - 1e-9:
-                out.append(Oddity("blocked", rid, key, p, d, oid))
+                out.append(Oddity("inside_opponent", rid, key, p, d, oid))
         if rid == keeper:
             continue
         if p.x < -hl - 1e-9 and p.dist(ball) > BALL_NEAR:
