@@ -169,3 +169,22 @@ def test_ticking_ball_in_play_at_their_free_kick_lifts_the_restriction(
     assert red_pixels(canvas_image(page), board, point) < 10
     box.click()  # taken back: the restriction holds again
     wait_until(lambda: board.session.last_frame.results["us"].violations, what="the violation")
+
+
+def test_a_robot_standing_in_the_ball_circle_is_ringed_and_named(
+    rule_page: Any, rule_board: Any
+) -> None:
+    pytest.importorskip("PIL")
+    from rolecall.app.board.session import Entity
+
+    page, board = rule_page, rule_board
+    show(board, "stop")
+    spot = Vec(0.35, 0.35)
+    assert red_pixels(canvas_image(page), board, spot, 0.2) < 10
+    board.session.move(Entity.parse("us 3"), spot)
+    show(board, "stop")
+    assert red_pixels(canvas_image(page), board, spot, 0.2) > 40, "no red ring at the robot"
+    text = status_text(page)
+    assert "robot 3 stands" in text and "it must leave" in text
+    board.session.move(Entity.parse("us 3"), Vec(-2.475, 0.6))
+    show(board, "stop")
