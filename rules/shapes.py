@@ -25,8 +25,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
-import numpy as np
-
 from .geometry import Vec
 
 TOL = 1e-9
@@ -91,7 +89,7 @@ class Circle:
 Curve = Line | Circle
 
 
-def _crossings(a: Curve, b: Curve) -> list[tuple[float, float]]:
+def crossings(a: Curve, b: Curve) -> list[tuple[float, float]]:
     """Where two curves cross (empty when parallel, apart or the same)."""
     if isinstance(a, Line) and isinstance(b, Line):
         den = a.dx * b.dy - a.dy * b.dx
@@ -502,6 +500,9 @@ class Both(Shape):
     def bounds(self) -> tuple[float, float, float, float] | None:
         return self.a.bounds() or self.b.bounds()
 
+    def core(self) -> tuple[float, float, float, float] | None:
+        return self.a.core() or self.b.core()  # outside either one: outside both
+
     def grown(self, d: float) -> Both:
         return Both(self.a.grown(d), self.b.grown(d))
 
@@ -564,8 +565,11 @@ def nearest_outside(p: Vec, shapes: Sequence[Shape], *, margin: float = 0.0) -> 
                 return Vec(qx, qy), True
 
     radius = max(2.0 * lower, lower + 0.1)
+    order = sorted(range(len(gs)), key=ds.__getitem__)
     while radius <= MAX_SEARCH:
-        relevant = [s for s, d in zip(gs, ds, strict=True) if d < radius]
+        # Deepest first: a candidate near p is most likely inside the shapes p is deepest in,
+        # so legal() rejects it after a call or two.
+        relevant = [gs[k] for k in order if ds[k] < radius]
         curves = [c for s in relevant for c in s.curves() if c.gap(x, y) <= radius]
         # 1. the nearest points of single curves
         singles = sorted(
@@ -583,15 +587,15 @@ def nearest_outside(p: Vec, shapes: Sequence[Shape], *, margin: float = 0.0) -> 
         # 2. crossings of two curves, only those nearer than the best so far
         reach = math.sqrt(best[0]) if best is not None else radius
         near = [c for c in curves if c.gap(x, y) <= reach + 1e-12]
-        crossings: list[tuple[float, float, float]] = []
+        crossed: list[tuple[float, float, float]] = []
         for i, a in enumerate(near):
             for b in near[i + 1 :]:
-                for qx, qy in _crossings(a, b):
+                for qx, qy in crossings(a, b):
                     d2 = (qx - x) ** 2 + (qy - y) ** 2
                     if d2 <= reach * reach + 1e-12:
-                        crossings.append((d2, qx, qy))
-        crossings.sort()
-        for d2, qx, qy in crossings:
+                        crossed.append((d2, qx, qy))
+        crossed.sort()
+        for d2, qx, qy in crossed:
             if best is not None and d2 >= best[0]:
                 break
             if legal(qx, qy, relevant):
@@ -707,17 +711,24 @@ def _any_close(xy: list[tuple[float, float]], fixed: list[tuple[float, float]], 
 def _near_obstacles(
     xy: list[tuple[float, float]], obstacles: Sequence[tuple[float, float]], clear: float
 ) -> set[int]:
-    """Indices of the points closer than ``clear`` to an obstacle (one numpy pass: a frame
-    has up to 11 points and 11 opponents, a Python loop over the pairs would cost more)."""
-    if not xy or not obstacles:
-        return set()
-    p = np.array(xy)
-    o = np.array(obstacles)
-    dx = p[:, 0, None] - o[None, :, 0]
-    dy = p[:, 1, None] - o[None, :, 1]
+    """Indices of the points closer than ``clear`` to an obstacle.
+
+    A plain loop with a cheap test on x first: for a frame's 11 points and 11 opponents it
+    measured 2.5 times faster than one numpy pass (building the arrays costs more than the
+    121 pairs).
+    """
     lim = clear - TOL
-    close = (dx * dx + dy * dy < lim * lim).any(axis=1)
-    return set(np.flatnonzero(close).tolist()) if close.any() else set()
+    lim2 = lim * lim
+    out: set[int] = set()
+    for i, (x, y) in enumerate(xy):
+        for ox, oy in obstacles:
+            dx = x - ox
+            if -lim < dx < lim:
+                dy = y - oy
+                if dx * dx + dy * dy < lim2:
+                    out.add(i)
+                    break
+    return out
 
 
 Preference = tuple[tuple["Shape", ...], tuple["Shape", ...]]

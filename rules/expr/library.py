@@ -31,10 +31,12 @@ from ..shapes import (
     Both,
     Box,
     Capsule,
+    Circle,
     Disc,
     HalfPlane,
     Outside,
     Shape,
+    crossings,
     nearest_outside,
     place,
 )
@@ -647,16 +649,16 @@ def _toward(a: Any, b: Any, d: Any) -> Vec:
 
 def _mark_work(args: Sequence[Any]) -> int:
     avoid = args[3] if len(args) > 3 else None
-    m = 1 + (len(avoid) if isinstance(avoid, list | tuple) else 0 if avoid is None else 1)
-    return 1 + 8 * m * m  # a search as outside() does, when the spot is not free
+    m = len(avoid) if isinstance(avoid, list | tuple) else 0 if avoid is None else 1
+    return 1 + m + 8 * m * m  # a check per shape; the circle crossed with every boundary
 
 
 @_register(
     "mark(robot, p, d, avoid=none)",
     "A marker's spot: the point at distance d from robot (an opponent, or any point) in the "
     "direction of p, on the line it blocks (toward our goal if p is on the robot); with avoid "
-    "(a shape or a list of shapes), the nearest point to that spot outside them that is still "
-    "at least d from the robot.",
+    "(a shape or a list of shapes) and that spot inside one, the nearest point to it that is "
+    "outside them and still d from the robot (the spot itself if every such point is inside).",
     field=True,
     work=_mark_work,
 )
@@ -672,14 +674,46 @@ def _mark(f: FieldGeometry, robot: Any, p: Any, d: Any, avoid: Any) -> Vec:
             dx, dy, n = 1.0, 0.0, 1.0
     spot = new_vec(o.x + dx / n * dist, o.y + dy / n * dist)
     shapes = _shapes(avoid, "avoid")
-    if not shapes:
-        return spot
-    if all(s.distance(spot.x, spot.y) >= -TOL for s in shapes):
+    if not shapes or _free(spot.x, spot.y, shapes):
         return spot  # free: the usual case
-    found = nearest_outside(spot, [*shapes, Disc(float(o.x), float(o.y), dist)])
-    if not found[1]:
-        raise FunctionError("no point outside every shape was found near the spot", "avoid")
-    return new_vec(float(found[0][0]), float(found[0][1]))
+    on = on_circle(float(o.x), float(o.y), dist, spot, shapes)
+    return spot if on is None else on
+
+
+def on_circle(cx: float, cy: float, r: float, spot: Vec, shapes: list[Shape]) -> Vec | None:
+    """The point of the circle (cx, cy, r) nearest ``spot`` (a point of it) that is outside
+    every shape, or None when the whole circle is inside them: exactly, from the crossings of
+    the circle with the boundaries of the shapes that reach it."""
+    ring = Circle(cx, cy, r)
+    reach = [sh for sh in shapes if sh.distance(cx, cy) < r + TOL]
+    best: tuple[float, float, float] | None = None
+    for sh in reach:
+        for c in sh.curves():
+            for qx, qy in crossings(ring, c):
+                d2 = (qx - spot.x) ** 2 + (qy - spot.y) ** 2
+                if (best is None or d2 < best[0]) and all(
+                    o.distance(qx, qy) >= -TOL for o in reach
+                ):
+                    best = (d2, qx, qy)
+    return None if best is None else new_vec(best[1], best[2])
+
+
+def _free(x: float, y: float, shapes: list[Shape]) -> bool:
+    """Whether (x, y) is outside every shape: a box test first where a shape has one."""
+    for s in shapes:
+        if type(s) is Disc:
+            if math.hypot(x - s.cx, y - s.cy) < s.radius - TOL:
+                return False
+            continue
+        box = s.bounds()
+        if box is not None and not (box[0] <= x <= box[1] and box[2] <= y <= box[3]):
+            continue
+        core = s.core()
+        if core is not None and core[0] <= x <= core[1] and core[2] <= y <= core[3]:
+            continue
+        if s.distance(x, y) < -TOL:
+            return False
+    return True
 
 
 @_register("midpoint(a, b)", "The point halfway between a and b.")
