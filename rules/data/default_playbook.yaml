@@ -156,9 +156,14 @@ define:
   outlet_spot: (clamp(ball.pos.x + 2.5, -1.0, field.half_length - field.defense_depth - 0.5), far_y * field.half_width * 0.6)
 
   # Markers stand between their opponent and our goal (or the ball), mark_distance from it (where
-  # that spot breaks a rule, the nearest legal spot still that far from it).
+  # that spot breaks a rule, the nearest legal spot still that far from it). An opponent in or
+  # by our defence area is covered from the defenders' line, outside the area, on its ray from
+  # our goal.
   mark_distance: 0.4
-  goal_side: map(threats, to=mark(it, our_goal, mark_distance, avoid=clear_of_keeper))
+  goal_side: >
+    map(threats, to=defense_line(it.pos, 0, margin=0.2)
+        if in_defense_area(it.pos, margin=mark_distance + r + room)
+        else mark(it, our_goal, mark_distance, avoid=clear_of_keeper))
   ball_side_marks: map(threats, to=mark(it, ball.pos, mark_distance, avoid=clear_of_keeper))
 
   # Each situation's points in priority order, spread 0.22 m apart outside the shapes.
