@@ -164,7 +164,10 @@ define:
     map(threats, to=defense_line(it.pos, 0, margin=0.2)
         if in_defense_area(it.pos, margin=mark_distance + r + room)
         else mark(it, our_goal, mark_distance, avoid=clear_of_keeper))
-  ball_side_marks: map(threats, to=mark(it, ball.pos, mark_distance, avoid=clear_of_keeper))
+  # Toward the ball without avoid: a spot in the ball's circle lies on the line between two
+  # equally near points of the marking circle, and the choice would flip with vision noise;
+  # spread() below moves it out of the circle, clear of the opponents.
+  ball_side_marks: map(threats, to=mark(it, ball.pos, mark_distance))
 
   # Each situation's points in priority order, spread 0.22 m apart outside the shapes.
   # Markers come last; a marker task finds its point by its opponent's place among the threats.
