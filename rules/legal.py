@@ -142,7 +142,9 @@ class Legalizer:
         self.moves: dict[str, Move] = {}
         self.keeper_key: str | None = None
         self.clean = False
-        self.opponents = [r.pos for r in world.them.robots]
+        # At halt nobody moves: a target is the robot's own place, wherever the opponents are.
+        halt = play.rules_for == "halt"
+        self.opponents = [] if halt else [r.pos for r in world.them.robots]
         self.blocked_keys: list[str] = []
 
     def tasks(self, a: Analysis) -> Analysis:

@@ -253,3 +253,13 @@ def test_oddities_finds_a_target_inside_an_opponent_without_the_rulebook() -> No
     (o,) = oddities(w, frame)
     assert (o.kind, o.robot, o.other) == ("inside_opponent", 1, 4)
     assert o.distance == pytest.approx(0.1) and o.distance < SPACING
+
+
+def test_at_halt_a_robot_beside_an_opponent_holds_its_place() -> None:
+    w = world(
+        "field: division_b\nreferee: halt\n"
+        "us: {color: yellow, keeper: 0, robots: {0: [-4.3, 0], 1: [1.0, 1.0]}}\n"
+        "them: {color: blue, robots: {4: [1.19, 1.0]}}\nball: [2, -1]"
+    )
+    frame = Planner(playbook("them.robots[0].pos")).step(w)
+    assert frame.blocked == [] and frame.holding[1].point == Vec(1.0, 1.0)
