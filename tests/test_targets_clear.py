@@ -262,4 +262,5 @@ def test_at_halt_a_robot_beside_an_opponent_holds_its_place() -> None:
         "them: {color: blue, robots: {4: [1.19, 1.0]}}\nball: [2, -1]"
     )
     frame = Planner(playbook("them.robots[0].pos")).step(w)
-    assert frame.blocked == [] and frame.holding[1].point == Vec(1.0, 1.0)
+    assert frame.blocked == [] and frame.targets[1] == Vec(1.0, 1.0)
+    assert "opponent_clear" not in frame.moves["marker"].rules
