@@ -92,7 +92,7 @@ class Circle:
 Curve = Line | Circle
 
 
-def _crossings(a: Curve, b: Curve) -> list[tuple[float, float]]:
+def crossings(a: Curve, b: Curve) -> list[tuple[float, float]]:
     """Where two curves cross (empty when parallel, apart or the same)."""
     if isinstance(a, Line) and isinstance(b, Line):
         den = a.dx * b.dy - a.dy * b.dx
@@ -519,6 +519,9 @@ class Both(Shape):
     def bounds(self) -> tuple[float, float, float, float] | None:
         return self.a.bounds() or self.b.bounds()
 
+    def core(self) -> tuple[float, float, float, float] | None:
+        return self.a.core() or self.b.core()  # outside either one: outside both
+
     def grown(self, d: float) -> Both:
         return Both(self.a.grown(d), self.b.grown(d))
 
@@ -591,8 +594,11 @@ def nearest_outside(p: Vec, shapes: Sequence[Shape], *, margin: float = 0.0) -> 
                 return Vec(qx, qy), True
 
     radius = max(2.0 * lower, lower + 0.1)
+    order = sorted(range(len(gs)), key=ds.__getitem__)
     while radius <= MAX_SEARCH:
-        relevant = [s for s, d in zip(gs, ds, strict=True) if d < radius]
+        # Deepest first: a candidate near p is most likely inside the shapes p is deepest in,
+        # so legal() rejects it after a call or two.
+        relevant = [gs[k] for k in order if ds[k] < radius]
         curves = [c for s in relevant for c in s.curves() if c.gap(x, y) <= radius]
         # 1. the nearest points of single curves
         singles = sorted(
@@ -610,15 +616,15 @@ def nearest_outside(p: Vec, shapes: Sequence[Shape], *, margin: float = 0.0) -> 
         # 2. crossings of two curves, only those nearer than the best so far
         reach = math.sqrt(best[0]) if best is not None else radius
         near = [c for c in curves if c.gap(x, y) <= reach + 1e-12]
-        crossings: list[tuple[float, float, float]] = []
+        crossed: list[tuple[float, float, float]] = []
         for i, a in enumerate(near):
             for b in near[i + 1 :]:
-                for qx, qy in _crossings(a, b):
+                for qx, qy in crossings(a, b):
                     d2 = (qx - x) ** 2 + (qy - y) ** 2
                     if d2 <= reach * reach + 1e-12:
-                        crossings.append((d2, qx, qy))
-        crossings.sort()
-        for d2, qx, qy in crossings:
+                        crossed.append((d2, qx, qy))
+        crossed.sort()
+        for d2, qx, qy in crossed:
             if best is not None and d2 >= best[0]:
                 break
             if legal(qx, qy, relevant):
@@ -646,16 +652,21 @@ class Placed(NamedTuple):
         broken: Indices (into ``shapes``) of the shapes the given point was inside.
         overlap: The given point was closer than ``gap`` to a point before it (or a fixed one).
         found: False when no point outside every shape was found nearby.
+        blocked: The given point was closer than ``clear`` to an obstacle.
+        left: The point moved, and no legal point was found inside its preferred region (see
+            ``prefer`` of :func:`place`): it went outside that region.
     """
 
     point: Vec
     broken: tuple[int, ...] = ()
     overlap: bool = False
     found: bool = True
+    blocked: bool = False
+    left: bool = False
 
     @property
     def moved(self) -> bool:
-        return bool(self.broken) or self.overlap
+        return bool(self.broken) or self.overlap or self.blocked
 
 
 def screen(shape: Shape) -> Callable[[float, float], bool]:
@@ -726,6 +737,35 @@ def _any_close(xy: list[tuple[float, float]], fixed: list[tuple[float, float]], 
     return False
 
 
+def _near_obstacles(
+    xy: list[tuple[float, float]], obstacles: Sequence[tuple[float, float]], clear: float
+) -> set[int]:
+    """Indices of the points closer than ``clear`` to an obstacle.
+
+    A plain loop with a cheap test on x first: for a frame's 11 points and 11 opponents it
+    measured 2.5 times faster than one numpy pass (building the arrays costs more than the
+    121 pairs).
+    """
+    lim = clear - TOL
+    lim2 = lim * lim
+    out: set[int] = set()
+    for i, (x, y) in enumerate(xy):
+        for ox, oy in obstacles:
+            dx = x - ox
+            if -lim < dx < lim:
+                dy = y - oy
+                if dx * dx + dy * dy < lim2:
+                    out.add(i)
+                    break
+    return out
+
+
+Preference = tuple[tuple["Shape", ...], tuple["Shape", ...]]
+"""A point's preferred region for :func:`place`: ``(preferred, required)`` extra keep-out
+shapes. A moved point goes to the nearest point outside the shapes and both lists; when there is
+none, outside the shapes and ``required``; when there is none either, outside the shapes."""
+
+
 def place(
     points: Sequence[Vec],
     shapes: Sequence[Shape],
@@ -734,13 +774,18 @@ def place(
     applies: Sequence[Sequence[bool]] | None = None,
     fixed: Sequence[Vec] = (),
     margin: float = 0.0,
+    obstacles: Sequence[tuple[float, float]] = (),
+    clear: float = 0.0,
+    prefer: Callable[[int], Preference | None] | None = None,
 ) -> list[Placed]:
     """Places points in order: each outside the shapes and ``gap`` from the points before it.
 
-    A point that is already outside every shape (that applies to it) and at least ``gap`` from
-    every point placed before it and from every ``fixed`` point stays where it is; any other
-    moves to the nearest point that is (:func:`nearest_outside`, with ``margin`` to spare).
-    Earlier points come first: they keep their places and later ones make way.
+    A point that is already outside every shape (that applies to it), at least ``gap`` from
+    every point placed before it and from every ``fixed`` point, and at least ``clear`` from
+    every obstacle stays where it is; any other moves to the nearest point that is
+    (:func:`nearest_outside`, with ``margin`` to spare), inside its preferred region when it
+    has one (``prefer``). Earlier points come first: they keep their places and later ones make
+    way.
 
     Args:
         points: The points, in priority order.
@@ -750,41 +795,79 @@ def place(
             point (default: all bind all).
         fixed: Points already taken.
         margin: Room beyond a boundary a moved point keeps.
+        obstacles: Centres every point keeps ``clear`` from (the opponents' robots).
+        clear: Least distance from an obstacle.
+        prefer: Called with a moved point's index: None or a :data:`Preference`, where that
+            point should go (only the search for a moved point uses it; it never moves a point
+            by itself).
 
     Returns:
         One :class:`Placed` per point, in order.
     """
     xy = [(float(p[0]), float(p[1])) for p in points]
     bad = _inside_pairs(xy, shapes, applies)
+    near = _near_obstacles(xy, obstacles, clear) if clear > 0 else set()
     g2 = (gap - TOL) ** 2 if gap > 0 else 0.0
     fx = [(float(q[0]), float(q[1])) for q in fixed] if gap > 0 else []
     new = tuple.__new__  # Placed(p): the named tuple made without its Python __new__
-    if not bad and (gap <= 0 or not _any_close(xy, fx, g2)):
-        return [new(Placed, (p, (), False, True)) for p in points]  # the usual case
+    if not bad and not near and (gap <= 0 or not _any_close(xy, fx, g2)):
+        return [new(Placed, (p, (), False, True, False, False)) for p in points]  # usual case
     grown: list[Shape] | None = None
+    walls: list[Shape] = []  # Disc(obstacle, clear + margin), made once when needed
     out: list[Placed] = []
     taken = list(fx)
     discs: list[Shape] = []  # Disc(qx, qy, gap + margin) of taken[k], made once when needed
     for i, p in enumerate(points):
         x, y = xy[i]
         broken = tuple(bad.get(i, ()))
+        blocked = i in near
         overlap = False
         if gap > 0:
             for qx, qy in taken:
                 if (qx - x) ** 2 + (qy - y) ** 2 < g2:
                     overlap = True
                     break
-        if not broken and not overlap:
-            out.append(new(Placed, (p, (), False, True)))
+        if not broken and not overlap and not blocked:
+            out.append(new(Placed, (p, (), False, True, False, False)))
             taken.append((x, y))
             continue
         if grown is None:
             grown = [sh.grown(margin) for sh in shapes] if margin else list(shapes)
+            if clear > 0:
+                walls = [Disc(ox, oy, clear + margin) for ox, oy in obstacles]
         mine = [sh for k, sh in enumerate(grown) if applies is None or applies[k][i]]
+        mine += walls
         if gap > 0:
             discs += [Disc(qx, qy, gap + margin) for qx, qy in taken[len(discs) :]]
             mine += discs
-        q, found = nearest_outside(p, mine)
-        out.append(Placed(q, broken, overlap, found))
+        pref = None if prefer is None else prefer(i)
+        left = False
+        if pref is None:
+            q, found = nearest_outside(p, mine)
+        else:
+            q, (found, inside) = _preferred(p, mine, pref, margin)
+            left = not inside
+        out.append(Placed(q, broken, overlap, found, blocked, left))
         taken.append((float(q[0]), float(q[1])))
     return out
+
+
+def _preferred(
+    p: Vec, mine: list[Shape], pref: Preference, margin: float
+) -> tuple[Vec, tuple[bool, bool]]:
+    """:func:`place`'s search for a point with a preferred region: ``(point, (found, inside
+    the preferred region))``."""
+    preferred, required = pref
+    extra = [*preferred, *required]
+    if margin:
+        extra = [sh.grown(margin) for sh in extra]
+    q, found = nearest_outside(p, mine + extra)
+    if found:
+        return q, (True, True)
+    if required:
+        hard = [sh.grown(margin) for sh in required] if margin else list(required)
+        q, found = nearest_outside(p, mine + hard)
+        if found:
+            return q, (True, False)
+    q, found = nearest_outside(p, mine)
+    return q, (found, False)

@@ -135,7 +135,7 @@ def analysis_markdown(
             answer = None if compare is None else compare.get(team)
             if answer is not None:
                 parts.append(compare_markdown(result, answer))
-            parts.append(rulebook_markdown(result))
+            parts.append(rulebook_markdown(result, frame.world))
     timing = f"analysis {frame.analysis_ms:.1f} ms"
     if frame_ms is not None:
         timing = f"frame {frame_ms:.1f} ms · " + timing

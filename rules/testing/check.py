@@ -23,6 +23,7 @@ from typing import Any
 
 from ..costs import robot_costs
 from ..errors import EvalError, Location, RuleError, hint
+from ..legal import standing_robots
 from ..motion import MotionLimits
 from ..planner import FrameResult, Planner
 from ..playbook import Playbook, load_playbook
@@ -166,7 +167,11 @@ def _task_key(frame: FrameResult, rid: int) -> str | None:
 
 
 def compare(
-    frame: FrameResult, exp: Expectation, playbook: Playbook | None = None
+    frame: FrameResult,
+    exp: Expectation,
+    playbook: Playbook | None = None,
+    *,
+    world: World | None = None,
 ) -> list[Failure]:
     """The differences between ``frame`` and the expectation ``exp`` (empty if it holds).
 
@@ -175,6 +180,8 @@ def compare(
         exp: What the coach expected.
         playbook: The rules the frame came from; it tells a role in ``roles:`` from a task key.
             Without it a ``roles:`` entry holds if it names the robot's role or its task key.
+        world: The world the frame was decided on (``standing_clear:`` needs it: where the
+            robots stand now).
     """
     out: list[Failure] = []
     locs = exp.key_locs
@@ -249,6 +256,28 @@ def compare(
     for err in frame.errors:
         out.append(Failure(err.location, _error_text(err), "error"))
     out += _legality(frame, exp)
+    if exp.standing_clear is not None and world is not None:
+        out += _standing(world, frame, exp)
+    return out
+
+
+def _standing(world: World, frame: FrameResult, exp: Expectation) -> list[Failure]:
+    """``standing_clear:``: whether a robot stands in a zone of the command now."""
+    loc = exp.key_locs.get("standing_clear", exp.loc)
+    stand = standing_robots(world, frame)
+    if exp.standing_clear is False:
+        if stand:
+            return []
+        return [
+            Failure(
+                loc,
+                "standing_clear: expected a robot standing in a zone (standing_clear: false), "
+                "but every robot stands clear",
+            )
+        ]
+    out = [Failure(loc, f"standing_clear: {v.message}") for v in stand[:MAX_VIOLATIONS]]
+    if len(stand) > MAX_VIOLATIONS:
+        out.append(Failure(loc, f"... and {len(stand) - MAX_VIOLATIONS} more robots in a zone"))
     return out
 
 
@@ -405,9 +434,8 @@ def run_scenario(
         play = play_states(scenario)[0]
         for _, exp in exps:
             frame = Planner(playbook, team=exp.team).step(scenario.world, play=play)
-            results.append(
-                CaseResult(label(None, exp), exp.loc, compare(frame, exp, playbook), rules)
-            )
+            failures = compare(frame, exp, playbook, world=scenario.world)
+            results.append(CaseResult(label(None, exp), exp.loc, failures, rules))
         return results
     teams = sorted({e.team for _, e in exps})
     frames: dict[str, dict[int, FrameResult]] = {}
@@ -429,7 +457,8 @@ def run_scenario(
             pending, seen = [], []
     for index, exp in exps:
         assert index is not None
-        found = compare(frames[exp.team][index], exp, playbook)
+        world = scenario.keyframes[index].world
+        found = compare(frames[exp.team][index], exp, playbook, world=world)
         failures = between[exp.team][index] + _with_events(found, events[exp.team][index])
         results.append(CaseResult(label(index, exp), exp.loc, failures, rules))
     return results
@@ -689,7 +718,8 @@ def frame_record(
     """One frame as JSON-ready data (``rolecall analyze --json``).
 
     ``world`` (the one the frame was decided on) and ``limits`` (the team's motion limits)
-    give each robot's distance and, under ``cost: time``, its speed profile in ``costs``.
+    give each robot's distance and, under ``cost: time``, its speed profile in ``costs``;
+    ``world`` also gives the robots standing in a zone now (``standing``).
     """
     record: dict[str, Any] = {}
     if t is not None:
@@ -716,6 +746,8 @@ def frame_record(
         costs=[c.describe() for c in robot_costs(frame, world, limits)],
     )
     record.update(_rulebook_record(frame))
+    if world is not None:
+        record["standing"] = [v.describe() for v in standing_robots(world, frame)]
     return record
 
 
@@ -730,6 +762,7 @@ def _rulebook_record(frame: FrameResult) -> dict[str, Any]:
         "moved": [m.describe() for m in frame.moves.values() if m.moved],
         "holding": {str(r): m.describe() for r, m in sorted(frame.holding.items())},
         "unresolved": [v.describe() for v in frame.unresolved],
+        "blocked": [v.describe() for v in frame.blocked],
     }
 
 
