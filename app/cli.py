@@ -185,9 +185,12 @@ def cmd_check(args: argparse.Namespace) -> int:
     missing = [p for p in args.paths if not Path(p).exists()]
     for p in missing:
         print(f"{p}: no such file or folder")
+    playbooks: list[RuleError] = []
     results, skipped = check_paths(
-        [p for p in args.paths if Path(p).exists()], playbook, step=args.step
+        [p for p in args.paths if Path(p).exists()], playbook, step=args.step, playbooks=playbooks
     )
+    for err in playbooks:  # rules files a glob named: skipped as in a folder, said once each
+        print(f"{err.location}: skipped: {err.message}")
     printed: set[str] = set()
     for r in results:
         for f in r.failures:
@@ -196,8 +199,10 @@ def cmd_check(args: argparse.Namespace) -> int:
                 printed.add(line)
                 print(line)
     if args.verbose:
+        named = {str(Path(e.location.file)) for e in playbooks if e.location is not None}
         for s in skipped:
-            print(f"{s}: no expect: block, skipped")
+            if s not in named:
+                print(f"{s}: no expect: block (or a rules file in a folder), skipped")
     groups: dict[str, list[bool]] = {}
     for r in results:
         if r.rules:
@@ -220,10 +225,13 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if args.scenario is None:
         print("error: analyze needs a SCENARIO file or --log FILE", file=sys.stderr)
         return 2
+    from ..rules.costs import cost_text
     from ..rules.scenario import load_scenario
-    from ..rules.testing.check import analyze_records
+    from ..rules.testing.check import analyze_records, missing_rules
 
     scenario = load_scenario(args.scenario)
+    if not args.rules and (missing := missing_rules(scenario)) is not None:
+        raise missing
     rules = args.rules or scenario.rules_path
     playbook = _load_rules(None if rules is None else str(rules))
     records = analyze_records(scenario, playbook, team=args.team)
@@ -234,13 +242,14 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         data = [rec for _, rec in records]
         print(json.dumps(data if scenario.keyframes else data[0], indent=2))
     else:
-        for i, (frame, rec) in enumerate(records):
-            head = f"frame {i + 1}: " if scenario.keyframes else ""
+        for frame, rec in records:
+            head = f"t={rec['t']:g} s: " if scenario.keyframes else ""
             unit = frame.cost_unit  # m, or s under cost: time
             print(
                 f"{head}situation {rec['situation']}  bottleneck {rec['bottleneck']:.3f} {unit}"
                 f"  total {rec['total']:.3f} {unit}  ({rec['hysteresis']})"
             )
+            costs = {c["robot"]: cost_text(c) for c in rec["costs"]}
             moved = {m.robot: m for m in frame.moves.values() if m.moved}
             moved.update({r: m for r, m in frame.holding.items() if m.moved})
             for rid, role in frame.roles.items():
@@ -256,6 +265,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
                 key = frame.assignment.get(rid)
                 task = f" [{key}]" if key is not None and key != role else ""
                 note = "  (standing in as keeper)" if rid == frame.stand_in_keeper else ""
+                if rid in costs:
+                    note += f"  {costs[rid]}"
                 print(f"  robot {rid:>2}: {role}{task}{where}{note}")
             if frame.held:
                 optimum = ", ".join(
@@ -280,7 +291,11 @@ def cmd_analyze(args: argparse.Namespace) -> int:
             for e in frame.errors:
                 print(f"  error: {e}")
             for v in frame.violations:
-                print(f"  illegal (before legalisation): {v.message}")
+                print(f"  illegal (before legalisation): {v.text}")
+            for v in frame.blocked:
+                print(f"  blocked (before legalisation): {v.text}")
+            for stand in rec.get("standing", []):
+                print(f"  in a zone now: {stand['message']}")
     if failing:
         print(
             f"error: rule errors in {failing} of {len(records)} frame"
@@ -375,6 +390,25 @@ def cmd_cut(args: argparse.Namespace) -> int:
     )
 
 
+def cmd_report(args: argparse.Namespace) -> int:
+    from ..rules.review.report_run import run_report
+
+    if args.jobs < 1:
+        print("error: --jobs must be at least 1", file=sys.stderr)
+        return 1
+    return run_report(
+        args.log,
+        _load_rules(args.rules),
+        us=args.us,
+        rules=args.rules,
+        tracker=args.tracker,
+        source=args.source,
+        output=args.output,
+        as_json=args.json,
+        jobs=args.jobs,
+    )
+
+
 def cmd_import_snapshot(args: argparse.Namespace) -> int:
     from ..rules.testing.snapshots import import_snapshot
 
@@ -403,8 +437,10 @@ def cmd_audit(args: argparse.Namespace) -> int:
     from ..rules.testing.audit import (
         DEFAULT_OUTPUT,
         audit,
+        clean_audit_note,
         format_report,
         print_progress,
+        rules_reference,
         worst_scenario,
     )
 
@@ -420,16 +456,18 @@ def cmd_audit(args: argparse.Namespace) -> int:
         progress=None if args.quiet else print_progress,
     )
     print(format_report(report, name=args.rules or "the shipped playbook"))
-    text = worst_scenario(report, rules=args.rules)
-    if text is not None and args.out != "-":
-        out = Path(args.out or DEFAULT_OUTPUT)
+    out = Path(args.out or DEFAULT_OUTPUT)
+    key = rules_reference(args.rules, out) if args.rules else None
+    text = worst_scenario(report, rules=args.rules, rules_key=key)
+    if text is None:
+        print(clean_audit_note(None if args.out == "-" else out))
+    elif args.out != "-":
         try:
             atomic_write(out, text)
         except OSError as exc:
             print(f"error: cannot write {out}: {exc.strerror}", file=sys.stderr)
             return 1
-        rules = f" --rules {args.rules}" if args.rules else ""
-        print(f"worst example written to {out} (rolecall check{rules} {out})")
+        print(f"worst example written to {out} (rolecall check {out} fails until it is legal)")
     return 0 if report.violations == 0 and not report.errors else 1
 
 
@@ -682,6 +720,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, help="scenario file to write")
     _add_log_options(p)
     p.set_defaults(func=cmd_cut)
+
+    p = sub.add_parser("report", help="a match (or a folder of matches) as an HTML report")
+    p.add_argument("--log", required=True, metavar="FILE|DIR", help="a game log, or a folder")
+    p.add_argument("--rules", help="rules file (default: the shipped playbook)")
+    p.add_argument(
+        "-o",
+        "--output",
+        help="the page to write (default <log>.html); for a folder, the folder (default report)",
+    )
+    p.add_argument("--json", action="store_true", help="print the report's numbers as JSON")
+    p.add_argument("--jobs", type=int, default=1, metavar="N", help="worker processes (folder)")
+    _add_log_options(p)
+    p.set_defaults(func=cmd_report)
 
     p = sub.add_parser("import-snapshot", help="a TIGERs Sumatra snapshot as a scenario file")
     p.add_argument("snapshot", metavar="FILE.json")

@@ -69,6 +69,10 @@ class FrameResult:
         unresolved: Rules the points still break after legalisation (empty unless no legal
             point was found, or legalisation is off: then the same as ``violations``).
         zones: The rulebook's zones this frame (from :func:`rules.sslrules.rulebook.zones`).
+        blocked: The coach's task points (before legalisation) closer than two robot radii
+            and 0.02 m to an opponent robot (``opponent_clear``; the rulebook moved them clear,
+            see :func:`rules.sslrules.rulebook.blocked`): not rule violations, so not in
+            ``violations`` and not what ``legal`` judges.
     """
 
     team: str
@@ -99,6 +103,7 @@ class FrameResult:
     violations: list[Violation] = field(default_factory=list)
     unresolved: list[Violation] = field(default_factory=list)
     zones: tuple[Zone, ...] = ()
+    blocked: list[Violation] = field(default_factory=list)
 
     @property
     def legal(self) -> bool:
@@ -346,6 +351,7 @@ class Planner:
             violations=lf.violations,
             unresolved=lf.unresolved,
             zones=lf.zones,
+            blocked=lf.blocked,
         )
 
 
@@ -358,8 +364,8 @@ def _xy(points: list[Vec]) -> np.ndarray:
 
 def _at(t: TaskInfo, point: Vec) -> TaskInfo:
     """``t`` sent to ``point`` (``t`` itself when it is already there)."""
-    return t if t.point == point else TaskInfo(t.key, t.role, point, t.priority)
+    return t if t.point == point else TaskInfo(t.key, t.role, point, t.priority, t.source)
 
 
 def _restore(t: TaskInfo, mirror: bool) -> TaskInfo:
-    return TaskInfo(t.key, t.role, t.point.mirrored(), t.priority) if mirror else t
+    return TaskInfo(t.key, t.role, t.point.mirrored(), t.priority, t.source) if mirror else t

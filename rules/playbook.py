@@ -16,9 +16,11 @@ from pathlib import Path
 from typing import Any
 
 from ..assign import TIEBREAKS
-from .errors import Location, RuleError, read_source
+from .errors import Location, PointSource, RuleError, read_source
 from .expr import Expr, compile_expr
 from .expr.budget import ITEM_STEPS, Budget
+from .expr.library import show
+from .expr.param_types import LIST, POINT, quotes_hint, value_mismatch
 from .expr.vocabulary import REFEREE, Vocabulary
 from .geometry import Vec
 from .motion import MAX_ACCELERATION, MAX_SPEED, MotionLimits
@@ -74,6 +76,8 @@ class TaskSpec:
         for_each: Optional list expression; one task per item, ``it`` bound to the item.
         key: Per-item key expression (default: the item's ``id``, else its index).
         loc: Where the task starts in the file.
+        source: Where its point comes from (``at:`` and the definitions it reads), which every
+            task of a frame and every violation of its point refers to.
     """
 
     name: str
@@ -83,6 +87,7 @@ class TaskSpec:
     for_each: Expr | None = None
     key: Expr | None = None
     loc: Location | None = None
+    source: PointSource | None = field(default=None, compare=False)
 
     @cached_property
     def item_steps(self) -> int:
@@ -275,6 +280,7 @@ class _Reader:
         self.fold_budget = Budget()  # constant folding, file-wide: loading is bounded too
         # Names whose strings are known: comparing them with an unknown word is an error.
         self.vocabularies: dict[str, Vocabulary] = {"referee": REFEREE, "rules_for": REFEREE}
+        self.definition_locs: dict[str, Location] = {}  # name -> where it is defined
 
     def expr(
         self, node: YNode | None, what: str, where: Location, *, it: bool = False, kind: str = ""
@@ -382,15 +388,26 @@ class _Reader:
             name=base,
             role=role,
             at=at,
-            when=self.expr(tm.get("when"), f"{where}: when", tm.loc, it=has_each)
+            when=_constant_bool(self.expr(tm.get("when"), f"{where}: when", tm.loc, it=has_each))
             if "when" in tm
             else None,
-            for_each=self.expr(tm.get("for_each"), f"{where}: for_each", tm.loc, kind="list")
+            for_each=_constant_list(
+                self.expr(tm.get("for_each"), f"{where}: for_each", tm.loc, kind="list")
+            )
             if has_each
             else None,
             key=self.expr(tm.get("key"), f"{where}: key", tm.loc, it=True) if "key" in tm else None,
             loc=tm.loc,
+            source=self.point_source(at),
         )
+
+    def point_source(self, at: Expr) -> PointSource:
+        """Where a task's point comes from: its ``at:`` and the definitions it reads."""
+        defs = sorted(
+            ((n, self.definition_locs[n]) for n in at.names if n in self.definition_locs),
+            key=lambda d: (d[1].line, d[1].column),
+        )
+        return PointSource(at.location, tuple(defs))
 
     def keeper(self, top: YMap) -> TaskSpec | None:
         """The keeper's own task, if the file has one."""
@@ -415,7 +432,9 @@ class _Reader:
             )
         seen[sname] = sm.loc
         when = (
-            self.expr(sm.get("when"), f"situation {sname}: when", sm.loc) if "when" in sm else None
+            _constant_bool(self.expr(sm.get("when"), f"situation {sname}: when", sm.loc))
+            if "when" in sm
+            else None
         )
         tasks: list[TaskSpec] = []
         if "tasks" in sm and not (
@@ -447,14 +466,32 @@ class _Reader:
 
 
 def _check_constant_point(at: Expr) -> None:
-    """A task point known at load must be on or near the field (within 1 km)."""
+    """A task point known at load must be a point, on or near the field (within 1 km)."""
     v = at.value
+    if at.constant and (wrong := value_mismatch("at: (the task's point)", POINT, v)):
+        raise RuleError(wrong, at.location)
     if at.constant and isinstance(v, Vec) and (abs(v.x) > SANE or abs(v.y) > SANE):
         raise RuleError(
             f"at: ({v.x:.6g}, {v.y:.6g}) is more than {SANE:g} m from the centre spot; task "
             "points must be on or near the field (metres, origin at the centre spot)",
             at.location,
         )
+
+
+def _constant_bool(e: Expr) -> Expr:
+    """``e``, a ``when:`` known at load, which must be true or false."""
+    if e.constant and not isinstance(e.value, bool):
+        raise RuleError(
+            f"when: must be true or false, got {show(e.value)}{quotes_hint(e.value)}", e.location
+        )
+    return e
+
+
+def _constant_list(e: Expr) -> Expr:
+    """``e``, a ``for_each:`` known at load, which must be a list."""
+    if e.constant and (wrong := value_mismatch("for_each:", LIST, e.value)):
+        raise RuleError(wrong, e.location)
+    return e
 
 
 def _name(node: YNode | None, what: str, where: Location) -> str:
@@ -573,6 +610,7 @@ def parse_playbook(text: str, *, filename: str = "<editor>") -> Playbook:
             if d.kind == "value" and d.expr is not None and d.expr.vocab is not None:
                 reader.vocabularies[dname] = d.expr.vocab  # an alias: phase: referee
             definitions.append(d)
+            reader.definition_locs[dname] = d.loc
     _check_cycles(definitions)
 
     keeper_task = reader.keeper(top)

@@ -47,7 +47,15 @@ from .yamlsrc import (
 )
 
 WORLD_KEYS = frozenset(WORLD_NAMES)  # a scenario's world keys are the names rules read
-SCENARIO_KEYS = WORLD_KEYS | {"name", "description", "expect", "frames", "rules", "ball_in_play"}
+SCENARIO_KEYS = WORLD_KEYS | {
+    "name",
+    "description",
+    "expect",
+    "frames",
+    "rules",
+    "ball_in_play",
+    "rate",
+}
 FRAME_KEYS = (WORLD_KEYS - {"field"}) | {"t", "expect", "note", "ball_in_play"}
 TEAM_KEYS = frozenset({"color", "keeper", "robots"})
 ROBOT_KEYS = frozenset({"pos", "vel", "available", "orientation"})
@@ -64,6 +72,7 @@ EXPECT_KEYS = frozenset(
         "held",
         "switched",
         "legal",
+        "standing_clear",
     }
 )
 SEQUENCE_ONLY_KEYS = ("held", "switched")
@@ -97,6 +106,9 @@ class Expectation:
             up held pairs (None: not checked).
         legal: ``True``/None: the coach's points must break no SSL rule (judged before
             legalisation); ``False``: the scenario means to show an illegal frame.
+        standing_clear: ``True``: no robot of the analysed team stands in a zone of the
+            command now (:func:`rules.legal.standing_robots`); ``False``: one does (it must
+            leave); None: not checked.
     """
 
     team: str
@@ -112,6 +124,7 @@ class Expectation:
     held: bool | None = None
     switched: bool | None = None
     legal: bool | None = None
+    standing_clear: bool | None = None
 
     @property
     def point_tolerance(self) -> float:
@@ -137,6 +150,8 @@ class Expectation:
                 out[name] = value
         if self.legal is not None:
             out["legal"] = self.legal
+        if self.standing_clear is not None:
+            out["standing_clear"] = self.standing_clear
         return out
 
 
@@ -169,6 +184,9 @@ class Scenario:
         rules_loc: Where that ``rules:`` value is.
         ball_in_play: What a single-world file states (``ball_in_play:``), or None: a set
             piece's rules hold, normal and force start are in play.
+        rate: For a sequence, the frames per second its expectations were decided at
+            (``rate:``, as ``rolecall cut`` writes it): ``rolecall check`` replays the worlds
+            between keyframes at that rate unless ``--step`` says otherwise. None: keyframes.
     """
 
     world: World
@@ -180,6 +198,7 @@ class Scenario:
     rules: str | None = None
     rules_loc: Location | None = None
     ball_in_play: bool | None = None
+    rate: float | None = None
 
     @property
     def rules_path(self) -> Path | None:
@@ -384,17 +403,24 @@ def _parse_team(node: YNode, name: str, geometry: FieldGeometry, prev: Team | No
     rnode = m.get("robots")
     if rnode is not None:
         rm = expect_map(rnode, f"{name}.robots (id: [x, y])", rnode.loc)
+        extra: tuple[int, Location] | None = None  # the robot one too many, at its own line
         for kn, value in rm.entries.values():
             rid = _robot_id(kn, f"{name} robot id")
             if isinstance(value, YScalar) and value.value is None:
                 robots.pop(rid, None)  # "3: ~" removes a robot in a later keyframe
                 continue
+            new = rid not in robots
             robots[rid] = _parse_robot(rid, value, geometry, robots.get(rid))
+            if new and len(robots) == geometry.max_robots + 1:
+                extra = (rid, kn.loc)
         if len(robots) > geometry.max_robots:
+            which, loc = "", rnode.loc
+            if extra is not None:
+                which, loc = f" (robot {extra[0]} is one too many)", extra[1]
             raise RuleError(
                 f"{name} has {len(robots)} robots; "
-                f"{geometry.name} allows at most {geometry.max_robots}",
-                rnode.loc,
+                f"{geometry.name} allows at most {geometry.max_robots}{which}",
+                loc,
             )
     return Team(color, keeper, tuple(sorted(robots.values(), key=lambda r: r.id)))
 
@@ -577,6 +603,11 @@ def _parse_expect(node: YNode, *, in_sequence: bool = False) -> tuple[Expectatio
             held=flags.get("held"),
             switched=flags.get("switched"),
             legal=_bool(m.get("legal"), "expect.legal") if "legal" in m else None,
+            standing_clear=(
+                _bool(m.get("standing_clear"), "expect.standing_clear")
+                if "standing_clear" in m
+                else None
+            ),
         ),
     )
 
@@ -640,6 +671,20 @@ def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
         )
     expectations = _parse_expect(m.at("expect")) if "expect" in m else ()
     ball_in_play = _ball_in_play(m)
+    rate = None
+    if "rate" in m:
+        rate = expect_number(m.get("rate"), "rate (frames per second)", m.loc)
+        if not (math.isfinite(rate) and 0 < rate <= 1000):
+            raise RuleError(
+                f"rate must be a number of frames per second above 0 (at most 1000), got {rate:g}",
+                m.at("rate").loc,
+            )
+        if "frames" not in m:
+            raise RuleError(
+                "rate: is for a sequence (the frames per second between its keyframes); "
+                "a single world has none",
+                m.key_loc("rate"),
+            )
     keyframes: list[Keyframe] = []
     key_locs: dict[int, Location] = {}
     if "frames" in m:
@@ -691,6 +736,7 @@ def parse_scenario(text: str, *, filename: str = "<scenario>") -> Scenario:
         rules=rules,
         rules_loc=rules_loc,
         ball_in_play=ball_in_play,
+        rate=rate,
     )
 
 
@@ -841,6 +887,7 @@ def dump_sequence(
     ball_in_play: Mapping[int, bool] | None = None,
     name: str | None = None,
     rules: str | None = None,
+    rate: float | None = None,
 ) -> str:
     """A sequence file (``frames:``): one keyframe per ``(t, world, note)``.
 
@@ -859,6 +906,8 @@ def dump_sequence(
         name: Optional title.
         rules: The rules file the sequence is checked with (``rules:``), as in
             :func:`dump_scenario`.
+        rate: The frame rate its expectations were decided at (``rate:``; ``rolecall check``
+            replays the file at it), if any.
 
     Raises:
         ValueError: No keyframes, times that do not increase, worlds on different fields, or a
@@ -879,6 +928,8 @@ def dump_sequence(
         lines.append(f"name: {_quote(name)}")
     if rules:
         lines.append(f"rules: {_quote(rules)}")
+    if rate is not None:
+        lines.append(f"rate: {rate:g}")
     lines += [f"field: {_field_text(geometry)}", "frames:"]
     prev: World | None = None
     for i, (t, world, note) in enumerate(keyframes):
@@ -928,6 +979,8 @@ def _expect_lines(block: dict[str, Any]) -> list[str]:
             out.append(f"{key}: {'true' if block[key] else 'false'}")
     if block.get("legal") is not None:
         out.append(f"legal: {'true' if block['legal'] else 'false'}")
+    if block.get("standing_clear") is not None:
+        out.append(f"standing_clear: {'true' if block['standing_clear'] else 'false'}")
     return out or ["{}"]
 
 

@@ -15,7 +15,7 @@ SMALL: dict[str, list[str]] = {  # the quick modes, cut further so the test stay
     "solver": ["--quick", "--repeats", "1"],
     "frame": ["--frames", "3"],
     "board": ["--frames", "4"],
-    "logs": ["--frames", "120"],
+    "logs": ["--quick", "--frames", "120", "--report-seconds", "6"],
     "compare": ["--seconds", "3"],
 }
 
@@ -49,7 +49,16 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
     asked = _small(monkeypatch)
     assert cli.main(["bench", "--quick", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)  # the whole output is one JSON object
-    assert list(out) == ["solver", "frame", "frame_cost_models", "board", "logs", "compare"]
+    assert list(out) == [
+        "solver",
+        "frame",
+        "frame_cost_models",
+        "board_motion",
+        "board",
+        "logs",
+        "logs_report",
+        "compare",
+    ]
     assert asked == {  # the quick modes, as the text tables run them
         "solver": [["--quick"]],
         "frame": [["--frames", "100"]],
@@ -74,25 +83,38 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
     assert analysis and analysis[0]["frames"] == 120 and analysis[0]["vs real time"] > 0
 
 
+_RUNS: dict[str, dict[str, object]] = {}
+
+
+def _json_of(module: ModuleType) -> dict[str, object]:
+    """The module's tables (on :data:`SMALL`) through JSON, run once for all its tables."""
+    name = module.__name__.rpartition(".")[2]
+    if name not in _RUNS:
+        _RUNS[name] = json.loads(to_json(module.tables(SMALL[name])))
+    return _RUNS[name]
+
+
 @pytest.mark.parametrize(
-    ("module", "fmt"),
+    ("module", "key", "fmt"),
     [
-        (frame, frame.format_table),
-        (board, board.format_table),
-        (logs, logs.format_table),
-        (solver, solver.format_table),
-        (compare, compare.format_table),
+        (frame, "frame", frame.format_table),
+        (frame, "frame_cost_models", frame.format_cost_models),
+        (board, "board_motion", board.format_motion),
+        (board, "board", board.format_table),
+        (logs, "logs", logs.format_table),
+        (logs, "logs_report", logs.format_report_table),
+        (solver, "solver", solver.format_table),
+        (compare, "compare", compare.format_table),
     ],
 )
 def test_the_text_table_prints_the_jsons_numbers(
-    module: ModuleType, fmt: Callable[[Table], str]
+    module: ModuleType, key: str, fmt: Callable[[Table], str]
 ) -> None:
-    name = module.__name__.rpartition(".")[2]
-    data = json.loads(to_json(module.tables(SMALL[name])))
-    key = next(iter(data))
-    text = fmt(_table(data[key]))  # the text, printed from the JSON's own data
-    first = next(iter(data[key]["units"]))
-    for row in data[key]["rows"]:
+    data = _json_of(module)[key]
+    assert isinstance(data, dict)
+    text = fmt(_table(data))  # the text, printed from the JSON's own data
+    first = next(iter(data["units"]))
+    for row in data["rows"]:
         line = next(ln for ln in text.splitlines() if ln.startswith(str(row[first])))
         shown = line[len(str(row[first])) :].split()
         numbers = [v for k, v in row.items() if isinstance(v, float) and k in text.splitlines()[1]]

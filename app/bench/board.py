@@ -20,7 +20,7 @@ from dataclasses import replace
 
 import viser
 
-from ...rules import Planner, Playbook, World, load_playbook
+from ...rules import Planner, Playbook, Vec, World, load_playbook
 from ...rules.sslrules.inplay import PlayState
 from ..board.history import Frame
 from ..board.session import TEAMS, TeamName
@@ -61,6 +61,108 @@ def frames_for(
         )
         for k, w in enumerate(worlds)
     ]
+
+
+MOTION: tuple[tuple[str, str], ...] = (
+    ("still board", "still"),
+    ("one dragged robot", "drag"),
+    ("all robots moving", "all"),
+)
+"""(label, what moves from frame to frame) of the table of what a frame costs by what changed."""
+
+
+def motion_frames(playbook: Playbook, motion: str, *, n: int, seed: int = 11) -> list[Frame]:
+    """``n`` analysed frames under ``normal_start`` in which nothing, one robot or every robot
+    (and the ball) moves; every frame is analysed anew, as the board does."""
+    rng = random.Random(seed)
+    first = random_world(rng, "normal_start")
+    worlds: list[World] = [first]
+    for _ in range(n - 1):
+        w = worlds[-1]
+        if motion == "all":
+            w = jitter(w, rng, 0.02)
+        elif motion == "drag":
+            r = w.us.all_robots[3]
+            moved = w.field.clamp(Vec(r.pos.x + 0.015, r.pos.y + rng.uniform(-0.01, 0.01)))
+            robots = tuple(replace(x, pos=moved) if x is r else x for x in w.us.all_robots)
+            w = replace(w, us=replace(w.us, all_robots=robots))
+        else:
+            w = replace(w)  # a new, equal world: what a still board re-analyses
+        worlds.append(w)
+    planners: dict[TeamName, Planner] = {t: Planner(playbook, team=t) for t in TEAMS}
+    play = PlayState.of("normal_start")
+    return [
+        Frame(
+            index=k,
+            time=k / 60.0,
+            world=w,
+            results={team: p.step(w, play=play) for team, p in planners.items()},
+            errors=(),
+            analysis_ms=0.0,
+        )
+        for k, w in enumerate(worlds)
+    ]
+
+
+def measure_motion(playbook: Playbook, *, frames: int = 200) -> list[tuple[str, float, float]]:
+    """Rows ``(case, scene µs per frame, full redraw µs per frame)`` (medians): the scene as the
+    board runs it, and the same frames with the scene made to send every layer anew each frame
+    (:meth:`FieldScene.forget_sent`), in the same process, alternating frame by frame."""
+    with contextlib.redirect_stdout(io.StringIO()):  # one server each: their node names clash
+        server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+        other = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    colors = {name: role.color for name, role in playbook.roles.items()}
+    rows = []
+    try:
+        for label, motion in MOTION:
+            fs = motion_frames(playbook, motion, n=frames)
+            inc = FieldScene(server, fs[0].world, on_drag=_no_drag)
+            full = FieldScene(other, fs[0].world, on_drag=_no_drag)
+            t_inc, t_full = [], []
+            for f in fs:
+                t0 = time.perf_counter()
+                with server.atomic():
+                    inc.update(f, view=TEAMS, role_colors=colors)
+                t1 = time.perf_counter()
+                full.forget_sent()
+                with other.atomic():
+                    full.update(f, view=TEAMS, role_colors=colors)
+                t2 = time.perf_counter()
+                t_inc.append(t1 - t0)
+                t_full.append(t2 - t1)
+            rows.append(
+                (label, statistics.median(t_inc[1:]) * 1e6, statistics.median(t_full[1:]) * 1e6)
+            )
+    finally:
+        with contextlib.redirect_stdout(io.StringIO()):
+            server.stop()
+            other.stop()
+    return rows
+
+
+def motion_table(rows: list[tuple[str, float, float]]) -> Table:
+    """:func:`measure_motion`'s rows as a :class:`~.table.Table` (what the text and JSON print)."""
+    out = Table(
+        "Scene per frame by what changed, both analyzers, Division A, 11 a side (goal: all "
+        "moving ≤ 2 ms, still ≤ 0.3 ms)",
+        {"case": "", "scene": "ms", "full redraw": "ms", "scene/full": "x"},
+        notes=[
+            "scene = FieldScene.update as the board runs it (a frame that draws as the last one "
+            "sends nothing; a layer is sent only when it changed); full redraw = the same frames "
+            "with every layer sent anew, in the same process, alternating frame by frame."
+        ],
+    )
+    for label, inc, full in rows:
+        out.add(
+            {"case": label, "scene": inc / 1e3, "full redraw": full / 1e3, "scene/full": inc / full}
+        )
+    return out
+
+
+def format_motion(rows: list[tuple[str, float, float]] | Table) -> str:
+    """The scene-by-motion table as text."""
+    data = rows if isinstance(rows, Table) else motion_table(rows)
+    return render(data, {"scene": ".3f", "full redraw": ".3f", "scene/full": ".2f"})
 
 
 def measure(
@@ -157,9 +259,14 @@ def format_table(rows: list[tuple[str, float, float, float, float]] | Table) -> 
 
 
 def tables(argv: list[str] | None = None) -> dict[str, Table]:
-    """The board table, keyed as ``rolecall bench --json`` prints it."""
+    """The board's tables (the scene by what moved; scene and rulebook layers), keyed as
+    ``rolecall bench --json`` prints them."""
     args = _parser().parse_args(argv)
-    return {"board": table(measure(load_playbook(args.rules), frames=args.frames))}
+    playbook = load_playbook(args.rules)
+    return {
+        "board_motion": motion_table(measure_motion(playbook, frames=args.frames)),
+        "board": table(measure(playbook, frames=args.frames)),
+    }
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -174,7 +281,12 @@ def main(argv: list[str] | None = None) -> int:
     """Command line: print the table (as text, or with ``--json`` as JSON)."""
     args = _parser().parse_args(argv)
     result = tables(argv)
-    print(to_json(result) if args.json else format_table(result["board"]))
+    if args.json:
+        print(to_json(result))
+        return 0
+    print(format_motion(result["board_motion"]))
+    print()
+    print(format_table(result["board"]))
     return 0
 
 

@@ -8,10 +8,14 @@ Run with ``rolecall bench`` (after the solver and full-frame tables) or
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import os
+import resource
 import tempfile
 import time
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from ...rules.playbook import load_playbook
@@ -22,6 +26,12 @@ from .table import Table, as_measured_all, parse_cell, render, to_json
 
 HALF_FRAMES = 40_000
 """About a half at 60 Hz, stoppages included (11 min)."""
+REPORT_SECONDS = 600.0
+"""The match ``rolecall report`` is timed on: 10 minutes."""
+FOLDER_LOGS = 4
+"""Logs in the folder reported with one job and with two."""
+FOLDER_SECONDS = 60.0
+"""Length of each of those logs."""
 
 
 def _timed(fn: Callable[[], int]) -> tuple[int, float, float]:
@@ -94,6 +104,123 @@ def measure(frames: int = HALF_FRAMES, *, rules: str | None = None) -> list[tupl
     return rows
 
 
+def _report_in_child(path: str) -> tuple[float, float, float]:
+    """``rolecall report`` of one log in this (fresh) process: wall s, cpu s, peak MB added."""
+    from ...rules.review.report_run import run_report
+
+    playbook = load_playbook()
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    w0, c0 = time.perf_counter(), time.process_time()
+    with contextlib.redirect_stderr(io.StringIO()):
+        code = run_report(path, playbook, output=path + ".html", out=io.StringIO())
+    if code:
+        raise RuntimeError(f"rolecall report failed on {path}")
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
+    return wall, cpu, max(peak - before, 0) / 1024.0
+
+
+def measure_report(
+    seconds: float = REPORT_SECONDS, logs: int = FOLDER_LOGS
+) -> list[tuple[str, ...]]:
+    """Rows ``(step, match, wall s, cpu s, peak MB, × real time by wall and by cpu, ratio)``: the
+    report of one
+    match of ``seconds`` (in a fresh process, so its peak memory is its own), then a folder of
+    ``logs`` matches with ``--jobs 1`` and ``--jobs 2``."""
+    from ...rules.review.report_run import run_report
+
+    rows: list[tuple[str, ...]] = []
+    with tempfile.TemporaryDirectory(prefix="rolecall-bench-") as tmp:
+        path = Path(tmp) / "match.log"
+        write_log(path, Synth(duration=seconds))
+        with ProcessPoolExecutor(max_workers=1) as pool:
+            wall, cpu, peak = pool.submit(_report_in_child, str(path)).result()
+        rows.append(
+            (
+                "report of one match (10 Hz, 6 methods)",
+                f"{seconds / 60:.1f} min",
+                f"{wall:.1f}",
+                f"{cpu:.1f}",
+                f"{peak:.0f}",
+                f"{seconds / wall:.1f}x",
+                f"{seconds / cpu:.1f}x",
+                "",
+            )
+        )
+        folder = Path(tmp) / "tournament"
+        folder.mkdir()
+        each = min(FOLDER_SECONDS, seconds)
+        for i in range(logs):
+            write_log(folder / f"m{i}.log", Synth(duration=each, seed=i))
+        playbook = load_playbook()
+        times = {}
+        for jobs in (1, 2):
+            out = Path(tmp) / f"pages{jobs}"
+            w0, c0 = time.perf_counter(), time.process_time()
+            with contextlib.redirect_stderr(io.StringIO()):
+                code = run_report(str(folder), playbook, output=str(out), jobs=jobs)
+            if code:
+                raise RuntimeError(f"rolecall report failed on {folder}")
+            times[jobs] = (time.perf_counter() - w0, time.process_time() - c0)
+        for jobs in (1, 2):
+            wall, cpu = times[jobs]
+            rows.append(
+                (
+                    f"report of a folder, --jobs {jobs}",
+                    f"{logs} x {each / 60:.1f} min",
+                    f"{wall:.1f}",
+                    f"{cpu:.1f}" if jobs == 1 else "",
+                    "",
+                    f"{logs * each / wall:.1f}x",
+                    f"{logs * each / cpu:.1f}x" if jobs == 1 else "",
+                    "1.0x" if jobs == 1 else f"{times[1][0] / wall:.2f}x",
+                )
+            )
+    return rows
+
+
+REPORT_NAMES = (
+    "step",
+    "match",
+    "wall",
+    "cpu",
+    "peak",
+    "vs real time",
+    "vs real time by cpu",
+    "vs --jobs 1",
+)
+REPORT_UNITS = ("", "", "s", "s", "MB", "x", "x", "x")
+"""The report table's columns (:func:`measure_report`'s tuples, in order) and their units."""
+
+
+def report_table(rows: list[tuple[str, ...]]) -> Table:
+    """:func:`measure_report`'s rows as a :class:`~.table.Table` (what text and JSON print)."""
+    out = Table(
+        "Match report (rolecall report): analysis at 10 Hz, every method compared, the page "
+        "drawn (synthetic matches, 11 a side, 4 cameras)",
+        dict(zip(REPORT_NAMES, REPORT_UNITS, strict=True)),
+        notes=[
+            "peak MB: the resident memory the report added to a fresh process (ru_maxrss); the "
+            "folder rows: wall time of the whole folder (cpu: this process's own, the workers' "
+            f"not counted); this machine has {os.cpu_count()} cores."
+        ],
+    )
+    for r in rows:
+        out.add(
+            {
+                n: c if n in ("step", "match") else parse_cell(c)
+                for n, c in zip(REPORT_NAMES, r, strict=True)
+            }
+        )
+    return out
+
+
+def format_report_table(rows: list[tuple[str, ...]] | Table) -> str:
+    """The report table as text (from :func:`report_table`'s data)."""
+    data = rows if isinstance(rows, Table) else report_table(rows)
+    return render(data, as_measured_all(data.units))
+
+
 NAMES = ("step", "frames", "wall", "cpu", "per frame", "vs real time", "vs real time by cpu")
 UNITS = ("", "", "s", "s", "µs", "x", "x")
 """The table's columns (:func:`measure`'s tuples, in order) and their units."""
@@ -124,13 +251,18 @@ def format_table(rows: list[tuple[str, ...]] | Table, frames: int = HALF_FRAMES)
 
 
 def tables(argv: list[str] | None = None) -> dict[str, Table]:
-    """The log-analysis table, keyed as ``rolecall bench --json`` prints it."""
+    """The log-analysis and the report tables, keyed as ``rolecall bench --json`` prints them."""
     parser = _parser()
     args = parser.parse_args(argv)
     frames = args.frames or (1800 if args.quick else HALF_FRAMES)
     if frames < 60:
         parser.error("--frames must be at least 60")
-    return {"logs": table(measure(frames, rules=args.rules), frames)}
+    seconds = args.report_seconds or (60.0 if args.quick else REPORT_SECONDS)
+    logs = 2 if args.quick else FOLDER_LOGS
+    return {
+        "logs": table(measure(frames, rules=args.rules), frames),
+        "logs_report": report_table(measure_report(seconds, logs=logs)),
+    }
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -138,9 +270,19 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--frames", type=int, default=None, help=f"frames at 60 Hz (default {HALF_FRAMES})"
     )
-    parser.add_argument("--quick", action="store_true", help="1800 frames (30 s of play)")
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="1800 frames (30 s of play); the report of a 1-minute match, a folder of 2",
+    )
     parser.add_argument("--rules", help="rules file (default: the shipped playbook)")
-    parser.add_argument("--json", action="store_true", help="print the table as JSON")
+    parser.add_argument(
+        "--report-seconds",
+        type=float,
+        default=None,
+        help=f"the reported match's length (default {REPORT_SECONDS:.0f}; --quick 60)",
+    )
+    parser.add_argument("--json", action="store_true", help="print the tables as JSON")
     return parser
 
 
@@ -148,7 +290,12 @@ def main(argv: list[str] | None = None) -> int:
     """Command line: print the table (as text, or with ``--json`` as JSON)."""
     args = _parser().parse_args(argv)
     result = tables(argv)
-    print(to_json(result) if args.json else format_table(result["logs"]))
+    if args.json:
+        print(to_json(result))
+        return 0
+    print(format_table(result["logs"]))
+    print()
+    print(format_report_table(result["logs_report"]))
     return 0
 
 

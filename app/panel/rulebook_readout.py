@@ -7,8 +7,11 @@ in the *Analysis* read-out under each team's tasks.
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
-from ...rules import FrameResult
+from ...rules import FrameResult, World
+from ...rules.errors import PointSource
+from ...rules.legal import standing_robots
 from ...rules.sslrules.rulebook import RULES, spoken
 from ..scene.rulebook_style import VIOLATION_HEX, drawn_zones
 
@@ -43,13 +46,14 @@ def _more(rows: list[str], total: int) -> list[str]:
     return rows
 
 
-def rulebook_markdown(result: FrameResult) -> str:
+def rulebook_markdown(result: FrameResult, world: World | None = None) -> str:
     """The rulebook part of one team's read-out.
 
-    The zones in force (the command's, faint on the board), then the coach's points that break
-    a rule (red on the board: rule, robot, task key, how far in), those the legal point could
-    not fix, and the points the rulebook moved (the coach's faint, the legal one solid) with
-    the reason.
+    The zones in force (the command's, faint on the board), the robots that stand in a zone now
+    (with ``world``, the world the frame was decided on: a solid red ring around the robot on
+    the board), then the coach's points that break a rule (a red cross in a dashed ring: rule,
+    robot, task key, how far in), those the legal point could not fix, and the points the
+    rulebook moved (the coach's faint, the legal one solid) with the reason.
     """
     play = result.play
     command = (play.rules_for or play.command) if play is not None else None
@@ -58,20 +62,31 @@ def rulebook_markdown(result: FrameResult) -> str:
     where = f" ({spoken(command)})" if command and play is not None and not play.in_play else ""
     head = f"Zones{where}: " + (", ".join(titles) if titles else "none")
     out = [head]
+    stand = [] if world is None else standing_robots(world, result)
+    if stand:
+        lines = [re.sub(r" \[\w+\]$", "", v.message) for v in stand[:MAX_ROWS]]
+        if len(stand) > MAX_ROWS:
+            lines.append(f"… {len(stand) - MAX_ROWS} more")
+        out.append(
+            f'**<span style="color:{VIOLATION_HEX}">◯</span> In a zone now** (a robot, ringed '
+            "red on the board):  \n" + "  \n".join(lines)
+        )
     if result.violations:
         rows = [
-            f'| <span style="color:{VIOLATION_HEX}">●</span> rule | robot | task | short by |',
-            "|---|---|---|---|",
+            f'| <span style="color:{VIOLATION_HEX}">✕</span> rule | robot | task | short by '
+            "| fix at |",
+            "|---|---|---|---|---|",
         ]
         for v in result.violations[:MAX_ROWS]:
             rows.append(
                 f"| **{rule_title(v.rule, result.team)}** | {_robot(v.robot)} | `{v.key or '–'}` | "
-                f"{v.distance:.2f} m |"
+                f"{v.distance:.2f} m | {at_text(v.at)} |"
             )
         n = len(result.violations)
         out.append(
             f"**{n} point{'s' if n != 1 else ''} break{'' if n != 1 else 's'} an SSL rule** "
-            "(your rules' points, before the rulebook moved them):\n\n" + "\n".join(_more(rows, n))
+            "(your rules' points, before the rulebook moved them; on the board a point, a red "
+            "cross in a dashed ring, not a robot):\n\n" + "\n".join(_more(rows, n))
         )
     else:
         out.append("Every point keeps the SSL rules.")
@@ -89,6 +104,8 @@ def rulebook_markdown(result: FrameResult) -> str:
         rows = ["| moved | robot | by | because |", "|---|---|---|---|"]
         for m in moved[:MAX_ROWS]:
             why = ", ".join(rule_title(r, result.team) for r in m.rules) or "–"
+            if m.left_field:
+                why += " (no legal point in the field of play)"
             rows.append(
                 f"| `{m.key}` | {_robot(m.robot)} | {m.coach.dist(m.point):.2f} m | {why} |"
             )
@@ -99,4 +116,15 @@ def rulebook_markdown(result: FrameResult) -> str:
     return "\n\n".join(out)
 
 
-__all__ = ["rule_title", "rulebook_markdown"]
+def at_text(at: PointSource | None) -> str:
+    """Where a task's point comes from, file name only: ``rules.yaml:14:13`` and its
+    definitions' lines (``near_ball`` line 8); ``–`` for a robot without a task."""
+    if at is None:
+        return "–"
+    text = f"`{Path(at.at.file).name}:{at.at.line}:{at.at.column}`"
+    if at.definitions:
+        text += " from " + ", ".join(f"`{n}` line {loc.line}" for n, loc in at.definitions)
+    return text
+
+
+__all__ = ["at_text", "rule_title", "rulebook_markdown"]

@@ -111,8 +111,9 @@ class GhostLayer:
     def update(self, frame: Frame, view: Iterable[TeamName]) -> Ghosts:
         """Draws the chosen method's answer for ``frame`` (hides the layer when none)."""
         ghosts = ghosts_for(frame, self.method, view)
-        self.node.points = _dashed(ghosts.segments)
-        self.node.visible = bool(ghosts.segments)
+        if ghosts.segments or self.last.segments:  # nothing to send while none is chosen
+            self.node.points = _dashed(ghosts.segments)
+            self.node.visible = bool(ghosts.segments)
         self.last = ghosts
         return ghosts
 

@@ -27,12 +27,16 @@ from typing import Any
 
 from ..geometry import Vec
 from ..shapes import (
+    TOL,
+    Both,
     Box,
     Capsule,
+    Circle,
     Disc,
     HalfPlane,
     Outside,
     Shape,
+    crossings,
     defense_area,
     nearest_outside,
     place,
@@ -650,6 +654,75 @@ def _toward(a: Any, b: Any, d: Any) -> Vec:
     return new_vec(pa.x + dx / n * d, pa.y + dy / n * d)
 
 
+def _mark_work(args: Sequence[Any]) -> int:
+    avoid = args[3] if len(args) > 3 else None
+    m = len(avoid) if isinstance(avoid, list | tuple) else 0 if avoid is None else 1
+    return 1 + m + 8 * m * m  # a check per shape; the circle crossed with every boundary
+
+
+@_register(
+    "mark(robot, p, d, avoid=none)",
+    "A marker's spot: the point at distance d from robot (an opponent, or any point) in the "
+    "direction of p, on the line it blocks (toward our goal if p is on the robot); with avoid "
+    "(a shape or a list of shapes) and that spot inside one, the nearest point to it that is "
+    "outside them and still d from the robot (the spot itself if every such point is inside).",
+    field=True,
+    work=_mark_work,
+)
+def _mark(f: FieldGeometry, robot: Any, p: Any, d: Any, avoid: Any) -> Vec:
+    o, q = _point(robot, "robot"), _point(p, "p")
+    dist = _length(d, "d")
+    dx, dy = q.x - o.x, q.y - o.y
+    n = math.hypot(dx, dy)
+    if n == 0:  # the direction of our goal (any, from the goal centre itself)
+        dx, dy = -f.half_length - o.x, 0.0 - o.y
+        n = math.hypot(dx, dy)
+        if n == 0:
+            dx, dy, n = 1.0, 0.0, 1.0
+    spot = new_vec(o.x + dx / n * dist, o.y + dy / n * dist)
+    shapes = _shapes(avoid, "avoid")
+    if not shapes or _free(spot.x, spot.y, shapes):
+        return spot  # free: the usual case
+    on = on_circle(float(o.x), float(o.y), dist, spot, shapes)
+    return spot if on is None else on
+
+
+def on_circle(cx: float, cy: float, r: float, spot: Vec, shapes: list[Shape]) -> Vec | None:
+    """The point of the circle (cx, cy, r) nearest ``spot`` (a point of it) that is outside
+    every shape, or None when the whole circle is inside them: exactly, from the crossings of
+    the circle with the boundaries of the shapes that reach it."""
+    ring = Circle(cx, cy, r)
+    reach = [sh for sh in shapes if sh.distance(cx, cy) < r + TOL]
+    best: tuple[float, float, float] | None = None
+    for sh in reach:
+        for c in sh.curves():
+            for qx, qy in crossings(ring, c):
+                d2 = (qx - spot.x) ** 2 + (qy - spot.y) ** 2
+                if (best is None or d2 < best[0]) and all(
+                    o.distance(qx, qy) >= -TOL for o in reach
+                ):
+                    best = (d2, qx, qy)
+    return None if best is None else new_vec(best[1], best[2])
+
+
+def _free(x: float, y: float, shapes: list[Shape]) -> bool:
+    """Whether (x, y) is outside every shape: a box test first where a shape has one."""
+    for s in shapes:
+        if type(s) is Disc:
+            if math.hypot(x - s.cx, y - s.cy) < s.radius - TOL:
+                return False
+            continue
+        box = s.bounds()
+        if box is not None and not (box[0] <= x <= box[1] and box[2] <= y <= box[3]):
+            continue
+        core = s.core()
+        if core is not None and core[0] <= x <= core[1] and core[2] <= y <= core[3]:
+            continue
+        if s.distance(x, y) < -TOL:
+            return False
+    return True
+
+
 @_register("midpoint(a, b)", "The point halfway between a and b.")
 def _midpoint(a: Any, b: Any) -> Vec:
     pa, pb = _point(a, "a"), _point(b, "b")
@@ -892,13 +965,19 @@ def _half_plane(point: Any, normal: Any) -> Shape:
 
 
 @_register(
-    "off_field(margin=0)",
+    "off_field(margin=0, except_near=none, radius=1)",
     "Everything beyond the playing area grown by margin, as a shape: off_field(field.boundary "
-    "- field.robot_radius) is where a robot's centre cannot go.",
+    "- field.robot_radius) is where a robot's centre cannot go; off_field(-field.robot_radius) "
+    "keeps robots wholly inside the lines. With except_near (a point: the ball), not within "
+    "radius of it (a robot may step out where the ball is).",
     field=True,
 )
-def _off_field(f: FieldGeometry, margin: Any) -> Shape:
-    return _off_field_shape(f, float(_num(margin, "margin")))
+def _off_field(f: FieldGeometry, margin: Any, except_near: Any, radius: Any) -> Shape:
+    shape = _off_field_shape(f, float(_num(margin, "margin")))
+    if except_near is None:
+        return shape
+    c = _point(except_near, "except_near")
+    return Both(shape, Outside(Disc(float(c.x), float(c.y), _length(radius, "radius"))))
 
 
 @lru_cache(maxsize=64)
