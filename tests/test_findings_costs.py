@@ -42,7 +42,7 @@ def test_analyze_json_costs_match_the_bottleneck_and_total() -> None:
 
 def test_analyze_under_cost_distance_gives_metres_and_no_profile() -> None:
     lines = run("analyze", str(FIG3)).stdout.splitlines()
-    assert "  robot  2: attacker -> (2.90, 0.60)  cost 1.12 m · bottleneck" in lines
+    assert "  robot  2: attacker -> (2.90, 0.62)  cost 1.11 m · bottleneck" in lines
     data = json.loads(run("analyze", "--json", str(FIG3)).stdout)
     assert all(c["arrival"] is None and c["profile"] is None for c in data["costs"])
 

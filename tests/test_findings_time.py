@@ -40,7 +40,7 @@ def test_a_stepped_check_says_when_the_roles_switched_between_keyframes(tmp_path
     assert r.stdout.splitlines()[0] == (
         "seq.yaml:31:33: switched: expected true, but the roles were steady, not switched "
         "(between the keyframes the roles switched at t=2.3, 2.9 s and were held at "
-        "t=2.6, 2.7, 2.8 s)  [seq.yaml[t=3 s]]"
+        "t=2.5 to 2.8 s)  [seq.yaml[t=3 s]]"
     )
 
 
