@@ -18,7 +18,7 @@ import pytest
 from rolecall.app.scene.rulebook_style import VIOLATION_RGB
 from rolecall.rules import Vec
 
-from tests.test_rulebook_board import CLOSE
+from tests.app.test_rulebook_board import CLOSE
 
 from .conftest import free_port
 from .test_board_browser import camera_still, project, status_text, wait_until

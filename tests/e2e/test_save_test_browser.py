@@ -17,7 +17,7 @@ from rolecall.app.board.session import Entity
 from rolecall.app.cli import main as rolecall
 from rolecall.rules import default_playbook_text, load_scenario
 
-from tests.test_save_test import DRAG, FIG6, HELD_STEP
+from tests.app.test_save_test import DRAG, FIG6, HELD_STEP
 
 from .conftest import free_port
 from .test_board_browser import wait_until

@@ -376,7 +376,7 @@ def test_lint_reports_a_string_argument_with_line_and_column(tmp_path: Path) -> 
 def test_a_reader_that_goes_away_ends_the_output_quietly() -> None:
     import os
 
-    scenarios = Path(__file__).resolve().parents[1] / "static" / "scenarios"
+    scenarios = Path(__file__).resolve().parents[2] / "static" / "scenarios"
     read_end, write_end = os.pipe()
     os.close(read_end)  # like `| head -1` once it has its line: nobody reads any more
     try:

@@ -31,7 +31,7 @@ from rolecall.rules.playbook import default_playbook_text
 from rolecall.rules.world import DIVISION_A, WORLD_NAMES, Ball, Robot, Team
 from rolecall.rules.yamlsrc import parse_yaml
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIO_TEXTS = [p.read_text() for p in sorted((ROOT / "static" / "scenarios").glob("*.yaml"))]
 PLAYBOOK_TEXT = default_playbook_text()
 LOC = Location("fuzz.yaml", 3, 7)

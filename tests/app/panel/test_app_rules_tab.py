@@ -30,9 +30,9 @@ from rolecall.app.server import App, build_session, serve
 from rolecall.rules import RuleError
 from rolecall.rules.testing.lint import Finding, lint_playbook
 
-from tests.pages import open_page, wait_until
+from tests.app.pages import open_page, wait_until
 
-STATIC = Path(__file__).resolve().parents[1] / "static" / "scenarios"
+STATIC = Path(__file__).resolve().parents[3] / "static" / "scenarios"
 SHIPPED = rules.default_playbook_text()
 BAD = "      - role: defender\n        at: toward(ball.pos, our_goal, '0.15')\n"
 

@@ -42,7 +42,7 @@ from rolecall.rules.sslrules.inplay import BallInPlay, PlayState
 from rolecall.rules.testing.sampling import sample_frames
 from rolecall.rules.world import World
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 FIXTURE = ROOT / "tests" / "data" / "pinned_frames.json.gz"
 OLD_PLAYBOOK = ROOT / "tests" / "data" / "old_playbook.yaml"
 

@@ -20,7 +20,7 @@ from rolecall.app.guard import MAX_UPLOAD
 from rolecall.app.server import App, serve
 from websockets.exceptions import InvalidStatus
 
-from tests.pages import open_page, own_origin, wait_until
+from tests.app.pages import open_page, own_origin, wait_until
 
 
 @pytest.fixture

@@ -22,7 +22,7 @@ from rolecall.app.board.session import (
 from rolecall.rules import Vec
 from rolecall.rules.testing.check import check_paths, run_scenario
 
-STATIC = Path(__file__).resolve().parents[1] / "static" / "scenarios"
+STATIC = Path(__file__).resolve().parents[3] / "static" / "scenarios"
 
 
 @pytest.fixture

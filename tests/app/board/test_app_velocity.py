@@ -30,7 +30,7 @@ from rolecall.rules.scenario import MAX_BALL_SPEED, MAX_ROBOT_SPEED
 from rolecall.rules.testing.check import run_scenario
 from rolecall.rules.world import ROBOT_RADIUS
 
-SCENARIOS = Path(__file__).resolve().parents[1] / "static" / "scenarios"
+SCENARIOS = Path(__file__).resolve().parents[3] / "static" / "scenarios"
 US3 = Entity.robot("us", 3)
 
 

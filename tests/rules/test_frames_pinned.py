@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import json
 
-import frames_fixture
+from tests.rules import frames_fixture
 
 
 def test_every_pinned_frame_is_decided_exactly_as_recorded() -> None:

@@ -23,7 +23,7 @@ from rolecall.rules.sources.records import LogFormatError
 from rolecall.rules.sources.synth import Synth, write_log
 from rolecall.rules.testing.check import run_scenario
 
-from tests.pages import open_page
+from tests.app.pages import open_page
 
 DURATION = 70.0
 

@@ -17,7 +17,7 @@ from rolecall.app.scene.labels import Box, LabelRequest, place_labels
 from rolecall.app.scene.strokefont import CAP_HEIGHT, glyphs, text_segments, text_width
 from rolecall.rules import FIELD_PRESETS, Vec
 
-SCENARIOS = Path(__file__).resolve().parents[1] / "static" / "scenarios"
+SCENARIOS = Path(__file__).resolve().parents[3] / "static" / "scenarios"
 
 
 def srgb_from_linear(byte: int) -> float:

@@ -23,7 +23,7 @@ from rolecall.rules import Vec, dump_scenario, dump_sequence, load_scenario, par
 from rolecall.rules.sslrules.inplay import PlayState
 from rolecall.rules.testing.check import run_scenario
 
-STATIC = Path(__file__).resolve().parents[1] / "static" / "scenarios"
+STATIC = Path(__file__).resolve().parents[2] / "static" / "scenarios"
 FIG6 = STATIC / "fig6_sequence.yaml"
 
 # Fig. 6's first moment: robot 4 is the clearer, robot 5 the defender. Dragging 4 toward the
@@ -393,7 +393,7 @@ def test_a_ball_dragged_during_the_free_kick_is_saved_as_the_board_saw_it(held: 
 
 
 def test_a_frame_whose_rules_break_an_ssl_rule_is_saved_legal_false(tmp_path: Path) -> None:
-    from tests.test_check_legal import CLOSE_MARKER, WORLD
+    from tests.rules.testing.test_check_legal import CLOSE_MARKER, WORLD
 
     playbook = rules.parse_playbook(CLOSE_MARKER, filename="close.yaml")
     s = Session(parse_scenario(WORLD).world, playbook=playbook)

@@ -40,7 +40,7 @@ from rolecall.app.server import (
 from rolecall.rules import FIELD_PRESETS, Vec
 from rolecall.rules.testing.check import run_scenario
 
-from tests.pages import open_page, wait_until
+from tests.app.pages import open_page, wait_until
 
 
 @pytest.fixture
@@ -99,7 +99,7 @@ def test_field_point_brings_the_pointer_to_the_field_plane() -> None:
 
 def test_overlay_and_markdown_from_a_real_frame() -> None:
     scenario = rules.load_scenario(
-        Path(__file__).resolve().parents[1] / "static" / "scenarios" / "fig6_sequence.yaml"
+        Path(__file__).resolve().parents[2] / "static" / "scenarios" / "fig6_sequence.yaml"
     )
     pb = rules.load_playbook()
     s = Session(scenario.world, playbook=pb, scenario=scenario)
@@ -120,7 +120,7 @@ def test_overlay_and_markdown_from_a_real_frame() -> None:
 def test_rule_errors_come_first_in_the_read_out() -> None:
     """A task that fails at run time leaves robots idle: the reason is read first, not last."""
     scenario = rules.load_scenario(
-        Path(__file__).resolve().parents[1] / "static" / "scenarios" / "fig6_sequence.yaml"
+        Path(__file__).resolve().parents[2] / "static" / "scenarios" / "fig6_sequence.yaml"
     )
     text = rules.default_playbook_text().replace(
         "toward(ball.pos, our_goal, 0.65)", "toward(ball.pos, our_goal, '0.15')", 1
@@ -139,7 +139,7 @@ def test_rule_errors_come_first_in_the_read_out() -> None:
 
 def test_timeline_series() -> None:
     scenario = rules.load_scenario(
-        Path(__file__).resolve().parents[1] / "static" / "scenarios" / "fig6_sequence.yaml"
+        Path(__file__).resolve().parents[2] / "static" / "scenarios" / "fig6_sequence.yaml"
     )
     pb = rules.load_playbook()
     s = Session(scenario.world, playbook=pb, scenario=scenario)
@@ -691,7 +691,7 @@ def test_stale_rule_errors_clear_after_a_good_apply(app: App) -> None:
 
 
 def test_rules_with_time_costs_show_seconds(app: App) -> None:
-    text = (Path(__file__).resolve().parents[1] / "static" / "scenarios").joinpath(
+    text = (Path(__file__).resolve().parents[2] / "static" / "scenarios").joinpath(
         "counter_press_rules.yaml"
     )
     assert app.panels.rules.apply(text.read_text(encoding="utf-8")) is None
@@ -707,7 +707,7 @@ def test_rules_with_time_costs_show_seconds(app: App) -> None:
 
 def test_compacted_role_lanes_draw_the_same_stretches_from_fewer_points() -> None:
     scenario = rules.load_scenario(
-        Path(__file__).resolve().parents[1] / "static" / "scenarios" / "fig6_sequence.yaml"
+        Path(__file__).resolve().parents[2] / "static" / "scenarios" / "fig6_sequence.yaml"
     )
     s = Session(scenario.world, playbook=rules.load_playbook(), scenario=scenario)
     for k in range(120):

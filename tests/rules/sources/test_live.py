@@ -22,7 +22,7 @@ from rolecall.rules.sources.live import (
     open_socket,
 )
 
-from tests.test_sslog import ROBOTS, detection, geometry, referee, tracker
+from tests.rules.sources.test_sslog import ROBOTS, detection, geometry, referee, tracker
 
 LOOPBACK = "127.0.0.1"
 

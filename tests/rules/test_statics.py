@@ -14,7 +14,7 @@ from rolecall.rules.statics import static_values
 from rolecall.rules.testing.sampling import sample_frames
 from rolecall.rules.world import DIVISION_A, DIVISION_B
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 OLD = ROOT / "tests" / "data" / "old_playbook.yaml"
 
 
