@@ -8,7 +8,6 @@ from __future__ import annotations
 import socket
 import threading
 import time
-from collections.abc import Callable
 from typing import Any
 
 import msgspec
@@ -18,17 +17,9 @@ from rolecall.app.server import App
 from viser import _messages
 from websockets.sync.client import ClientConnection, connect
 
+from tests.support import wait_until
+
 PROTOCOL = f"viser-v{viser.__version__}"
-
-
-def wait_until(cond: Callable[[], Any], what: str, timeout: float = 20.0) -> Any:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = cond()
-        if value:
-            return value
-        time.sleep(0.02)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 class Page:

@@ -40,7 +40,8 @@ from rolecall.app.server import (
 from rolecall.rules import FIELD_PRESETS, Vec
 from rolecall.rules.testing.check import run_scenario
 
-from tests.app.pages import open_page, wait_until
+from tests.app.pages import open_page
+from tests.support import wait_until
 
 
 @pytest.fixture

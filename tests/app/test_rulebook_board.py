@@ -29,23 +29,7 @@ from rolecall.rules.sslrules.inplay import PlayState
 from rolecall.rules.sslrules.rulebook import BALL_CLEARANCE, THEIR_AREA_CLEARANCE
 from rolecall.rules.testing.check import run_timeline
 
-CLOSE = """
-name: close to the ball
-roles:
-  keeper: {color: "#7f7f7f", description: Guards the goal.}
-  ball_handler: {color: "#d62728", description: Goes to the ball.}
-  idle: {color: "#bcbd22", description: No task.}
-idle: idle
-keeper:
-  role: keeper
-  at: (field.our_goal.x + 0.15, 0)
-situations:
-  - name: anything
-    tasks:
-      - role: ball_handler
-        at: ball.pos + (-0.2, 0)
-"""
-"""A coach's rules that rely on the safety net: the ball handler 0.2 m behind the ball."""
+from tests.cases import CLOSE
 
 COLORS = {"keeper": "#7f7f7f", "ball_handler": "#d62728", "idle": "#bcbd22"}
 

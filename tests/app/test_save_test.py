@@ -23,14 +23,9 @@ from rolecall.rules import Vec, dump_scenario, dump_sequence, load_scenario, par
 from rolecall.rules.sslrules.inplay import PlayState
 from rolecall.rules.testing.check import run_scenario
 
-STATIC = Path(__file__).resolve().parents[2] / "static" / "scenarios"
-FIG6 = STATIC / "fig6_sequence.yaml"
+from tests.cases import CLOSE_MARKER, DRAG, FIG6, HELD_STEP, WORLD
 
-# Fig. 6's first moment: robot 4 is the clearer, robot 5 the defender. Dragging 4 toward the
-# defender's point and 5 toward the clearer's makes the swap the optimum before it beats the
-# held pairs by the margin (0.15 m): for a while the board holds 4 clearer, 5 defender.
-DRAG = {4: (Vec(-2.9, 0.6), Vec(-3.25, 0.5)), 5: (Vec(-3.4, 0.4), Vec(-2.95, 0.62))}
-HELD_STEP = 7  # of 10: the first step where the board holds the old pairs
+STATIC = Path(__file__).resolve().parents[2] / "static" / "scenarios"
 
 
 def drag_until_held(move, step) -> None:  # type: ignore[no-untyped-def]
@@ -393,8 +388,6 @@ def test_a_ball_dragged_during_the_free_kick_is_saved_as_the_board_saw_it(held: 
 
 
 def test_a_frame_whose_rules_break_an_ssl_rule_is_saved_legal_false(tmp_path: Path) -> None:
-    from tests.rules.testing.test_check_legal import CLOSE_MARKER, WORLD
-
     playbook = rules.parse_playbook(CLOSE_MARKER, filename="close.yaml")
     s = Session(parse_scenario(WORLD).world, playbook=playbook)
     s.step()

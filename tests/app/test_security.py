@@ -20,7 +20,8 @@ from rolecall.app.guard import MAX_UPLOAD
 from rolecall.app.server import App, serve
 from websockets.exceptions import InvalidStatus
 
-from tests.app.pages import open_page, own_origin, wait_until
+from tests.app.pages import open_page, own_origin
+from tests.support import wait_until
 
 
 @pytest.fixture

@@ -8,8 +8,6 @@ camera the browser reported to the server (position, orientation, fov, canvas si
 from __future__ import annotations
 
 import contextlib
-import math
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -20,24 +18,33 @@ import pytest
 from rolecall.app.board.session import Entity, position_of
 from rolecall.rules.geometry import Vec
 
+from tests.support import wait_until
 
-def wait_until(cond: Any, timeout: float = 20.0, what: Any = "condition") -> None:
-    """Polls ``cond`` until true; ``what`` (text, or a callable giving it) explains a timeout."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if cond():
-            return
-        time.sleep(0.05)
-    raise AssertionError(f"timed out waiting for {what() if callable(what) else what}")
-
-
-def status_text(page: Any) -> str:
-    return str(page.locator("body").inner_text())
+from .viewer import (
+    board_caught_up,
+    camera_still,
+    page_frames,
+    project,
+    reset_board,
+    status_text,
+)
 
 
 def assignment_rows(text: str) -> list[str]:
     """The robot → role → task rows of the analysis table as the page shows them."""
     return [line for line in text.splitlines() if line.count("\t") >= 2]
+
+
+@pytest.fixture(scope="module")
+def start(board: Any) -> Any:
+    """The scenario the module's board opened with (taken before any test edits it)."""
+    return board.session.scenario
+
+
+@pytest.fixture(autouse=True)
+def fresh(board: Any, start: Any) -> None:
+    """Each test starts from the opening world, paused, our analyzer shown."""
+    reset_board(board, start)
 
 
 @pytest.fixture(scope="module")
@@ -56,36 +63,6 @@ def page(browser: Any, board: Any) -> Iterator[Any]:
     wait_until(lambda: camera_still(client), timeout=40.0, what="camera to settle")
     yield pg
     context.close()
-
-
-def camera_still(client: Any, seconds: float = 1.0) -> bool:
-    """Whether the camera the browser reports stays put for ``seconds``."""
-    before = np.array(client.camera.position), np.array(client.camera.wxyz)
-    time.sleep(seconds)
-    return bool(
-        np.allclose(client.camera.position, before[0], atol=1e-4)
-        and np.allclose(client.camera.wxyz, before[1], atol=1e-5)
-    )
-
-
-def project(board: Any, point: Vec, z: float) -> tuple[float, float]:
-    """Screen position (CSS pixels in the canvas) of a world point, from the client's camera."""
-    client = next(iter(board.server.get_clients().values()))
-    cam = client.camera
-    w, x, y, zq = cam.wxyz
-    # Rotation matrix of the camera (OpenCV convention: +z forward, +y down, +x right).
-    r = np.array(
-        [
-            [1 - 2 * (y * y + zq * zq), 2 * (x * y - w * zq), 2 * (x * zq + w * y)],
-            [2 * (x * y + w * zq), 1 - 2 * (x * x + zq * zq), 2 * (y * zq - w * x)],
-            [2 * (x * zq - w * y), 2 * (y * zq + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-    pc = r.T @ (np.array([point.x, point.y, z]) - np.asarray(cam.position))
-    fy = (cam.image_height / 2) / math.tan(cam.fov / 2)
-    u = fy * pc[0] / pc[2] + cam.image_width / 2
-    v = fy * pc[1] / pc[2] + cam.image_height / 2
-    return float(u), float(v)
 
 
 def test_field_renders_with_analysis(page: Any, board: Any) -> None:
@@ -115,7 +92,7 @@ def test_mouse_drag_of_ball_changes_assignment(page: Any, board: Any) -> None:
     for k in range(1, 7):
         f = k / 6
         page.mouse.move(box["x"] + u0 + (u1 - u0) * f, box["y"] + v0 + (v1 - v0) * f, steps=2)
-        time.sleep(0.05)
+        page_frames(page)
     page.mouse.up()
     wait_until(
         lambda: position_of(board.session.world, Entity.ball()).dist(target) < 0.05,
@@ -127,7 +104,8 @@ def test_mouse_drag_of_ball_changes_assignment(page: Any, board: Any) -> None:
     )
     wait_until(lambda: assignment_rows(status_text(page)) != before_rows, what="page to show it")
     # The dragged ball landed where the pointer went (the grab offset is kept, no overshoot).
-    time.sleep(0.5)
+    page_frames(page)
+    board_caught_up(board)
     assert board.session.world.ball.pos.dist(target) < 0.05
 
 
@@ -176,14 +154,20 @@ def test_screenshot_shows_task_markers_in_role_colours(
         with contextlib.suppress(Exception):
             close.click(timeout=1000)
     page.evaluate("document.querySelectorAll('*').forEach(e => { e.scrollTop = 0; })")
-    time.sleep(1.5)
     shot = tmp_path / "s.png"
     frame = board.session.last_frame
-    page.screenshot(path=str(shot))
-    image = iio.imread(shot)[..., :3].astype(int)
     box = page.locator("canvas").first.bounding_box()
-    missing = markers_not_shown(image, board, frame, (box["x"], box["y"]))
-    assert not missing, f"task markers not drawn in their role's colour: {missing}"
+    missing: list[str] = []
+
+    def markers_shown() -> bool:  # the page draws the frame, then it is on the screenshot
+        nonlocal image, missing
+        page.screenshot(path=str(shot))
+        image = iio.imread(shot)[..., :3].astype(int)
+        missing = markers_not_shown(image, board, frame, (box["x"], box["y"]))
+        return not missing
+
+    image = np.zeros((0, 0, 3), int)
+    wait_until(markers_shown, what=lambda: f"task markers in their role's colour: {missing}")
     field = image[int(box["y"] + box["height"] / 2), int(box["x"] + 40)]
     assert field[1] > field[0] + 40 and field[1] > field[2] + 20, f"no green field: {field}"
 

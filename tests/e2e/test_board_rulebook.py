@@ -7,7 +7,6 @@
 
 from __future__ import annotations
 
-import time
 from collections.abc import Iterator
 from io import BytesIO
 from pathlib import Path
@@ -18,10 +17,11 @@ import pytest
 from rolecall.app.scene.rulebook_style import VIOLATION_RGB
 from rolecall.rules import Vec
 
-from tests.app.test_rulebook_board import CLOSE
+from tests.cases import CLOSE
+from tests.support import wait_until
 
 from .conftest import free_port
-from .test_board_browser import camera_still, project, status_text, wait_until
+from .viewer import camera_still, project, status_text
 
 W, H = 1280, 800
 
@@ -90,6 +90,12 @@ def red_pixels(img: np.ndarray, board: Any, around: Vec, radius: float = 0.35) -
     return int((np.linalg.norm(patch - np.array(VIOLATION_RGB), axis=2) < 30).sum())
 
 
+def tinted(img: np.ndarray, board: Any, inside: Vec, outside: Vec) -> np.ndarray | None:
+    """``img`` if the zone's fill shows at ``inside`` against the grass at ``outside``."""
+    tint = pixel(img, board, inside) - pixel(img, board, outside)
+    return img if np.linalg.norm(tint) > 12 else None
+
+
 def show(board: Any, referee: str) -> None:
     board.session.set_referee(referee)
     board.request_frame()
@@ -100,7 +106,6 @@ def show(board: Any, referee: str) -> None:
         ),
         what=f"a frame at {referee}",
     )
-    time.sleep(1.5)  # the page draws it
 
 
 def test_zones_are_drawn_faint_under_stop_and_the_box_hides_them(
@@ -111,7 +116,9 @@ def test_zones_are_drawn_faint_under_stop_and_the_box_hides_them(
     show(board, "stop")
     ball = board.session.world.ball.pos
     inside, outside = ball + Vec(0.25, 0.3), ball + Vec(0.25, 0.75)
-    img = canvas_image(page)
+    img = wait_until(
+        lambda: tinted(canvas_image(page), board, inside, outside), what="the page to draw zones"
+    )
     grass = pixel(img, board, outside)  # the page's grass (three.js shades the box's colour)
     assert grass[1] > grass[0] + 40 and grass[1] > grass[2] + 20, f"not grass: {grass}"
     tint = pixel(img, board, inside) - grass
@@ -122,9 +129,10 @@ def test_zones_are_drawn_faint_under_stop_and_the_box_hides_them(
     page.get_by_label("Show zones").click()
     wait_until(lambda: not board.panels.board.show_zones.value, what="the box to untick")
     board.request_frame()
-    time.sleep(1.5)
-    img = canvas_image(page)
-    assert np.linalg.norm(pixel(img, board, inside) - grass) < 8, "zones still drawn"
+    wait_until(
+        lambda: np.linalg.norm(pixel(canvas_image(page), board, inside) - grass) < 8,
+        what="the zones to go",
+    )
     page.get_by_label("Show zones").click()
     wait_until(lambda: board.panels.board.show_zones.value, what="the box to tick")
 
@@ -138,15 +146,17 @@ def test_a_violating_target_is_ringed_red_and_named_in_the_panel(
     result = board.session.last_frame.results["us"]
     (v,) = result.violations
     assert v.rule == "ball_distance" and v.key == "ball_handler"
-    img = canvas_image(page)
-    assert red_pixels(img, board, v.point) > 40, "no red ring at the coach's point"
+    wait_until(
+        lambda: red_pixels(canvas_image(page), board, v.point) > 40,
+        what="a red ring at the coach's point",
+    )
     text = status_text(page)
     assert "1 point breaks an SSL rule" in text
     assert "0.5 m from the ball" in text and "ball_handler" in text and "0.39 m" in text
     # In open play the same point is legal: the ring goes.
     show(board, "force_start")
     assert not board.session.last_frame.results["us"].violations
-    assert red_pixels(canvas_image(page), board, v.point) < 10
+    wait_until(lambda: red_pixels(canvas_image(page), board, v.point) < 10, what="the ring to go")
 
 
 def test_ticking_ball_in_play_at_their_free_kick_lifts_the_restriction(
@@ -158,14 +168,13 @@ def test_ticking_ball_in_play_at_their_free_kick_lifts_the_restriction(
     point = board.session.last_frame.results["us"].violations[0].point
     box = page.get_by_label("Ball in play")
     wait_until(lambda: box.is_enabled(), what="the Ball in play box to be live")
-    assert red_pixels(canvas_image(page), board, point) > 40
+    wait_until(lambda: red_pixels(canvas_image(page), board, point) > 40, what="the red ring")
     assert "Their free kick" in status_text(page)
     box.click()
     wait_until(
         lambda: "stated by the coach" in status_text(page), what="the panel to say ball in play"
     )
-    time.sleep(1.5)
-    assert not board.session.last_frame.results["us"].violations
-    assert red_pixels(canvas_image(page), board, point) < 10
+    wait_until(lambda: not board.session.last_frame.results["us"].violations, what="no violation")
+    wait_until(lambda: red_pixels(canvas_image(page), board, point) < 10, what="the ring to go")
     box.click()  # taken back: the restriction holds again
     wait_until(lambda: board.session.last_frame.results["us"].violations, what="the violation")

@@ -10,7 +10,6 @@
 from __future__ import annotations
 
 import math
-import time
 from collections import deque
 from collections.abc import Iterator
 from pathlib import Path
@@ -23,9 +22,13 @@ from rolecall.app.scene.camera import is_top_down
 from rolecall.app.scene.field import hex_to_rgb
 from rolecall.rules import Vec
 
-from .test_board_browser import camera_still, project, wait_until
+from tests.support import wait_until
+
+from .viewer import camera_still, page_frames, project, reset_board
 
 W, H = 1280, 800
+HELD_FRAMES = 30  # drawn frames a key is held for (about half a second at 60 Hz)
+SAMPLES = 8  # drawn playback frames compared with the server's
 FIG3 = Path(__file__).resolve().parents[2] / "static" / "scenarios" / "fig3_free_kick.yaml"
 
 
@@ -54,6 +57,20 @@ def coach_page(browser: Any, coach_board: Any) -> Iterator[Any]:
     wait_until(lambda: camera_still(client), timeout=40.0, what="camera to settle")
     yield page
     context.close()
+
+
+@pytest.fixture(scope="module")
+def start(coach_board: Any) -> Any:
+    """The scenario the module's board opened with (taken before any test edits it)."""
+    return coach_board.session.scenario
+
+
+@pytest.fixture(autouse=True)
+def fresh(coach_page: Any, coach_board: Any, start: Any) -> None:
+    """Each test starts from the opening world, paused, our analyzer, the camera fitted."""
+    reset_board(coach_board, start)
+    coach_board.scene.reset_camera()
+    wait_until(lambda: camera_still(client_of(coach_board)), timeout=40.0, what="camera to settle")
 
 
 def client_of(board: Any) -> Any:
@@ -90,7 +107,7 @@ def test_dragging_the_grass_pans_and_never_tilts(coach_page: Any, coach_board: A
     page.mouse.down()
     for k in range(1, 6):
         page.mouse.move(box["x"] + u + 30 * k, box["y"] + v + 18 * k, steps=2)
-        time.sleep(0.05)
+        page_frames(page)
     page.mouse.up()
     wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
     assert np.linalg.norm(np.array(client.camera.look_at) - before) > 0.2  # it panned
@@ -120,12 +137,12 @@ def test_arrow_keys_in_a_slider_move_the_slider_not_the_view(
     for _ in range(26):
         page.keyboard.press("ArrowRight")
     page.keyboard.down("ArrowLeft")  # held, as the camera's key handler expects
-    time.sleep(0.6)
+    page_frames(page, HELD_FRAMES)
     page.keyboard.up("ArrowLeft")
     wait_until(
         lambda: coach_board.panels.timeline.margin.value != margin, what="the slider to move"
     )
-    time.sleep(0.5)
+    page_frames(page, HELD_FRAMES)  # time for a camera that moved to say so
     assert np.allclose(client.camera.wxyz, wxyz, atol=1e-6)
     assert np.allclose(client.camera.position, pos, atol=1e-6)
     assert page_camera(page) == pytest.approx(cam, abs=1e-6)
@@ -134,7 +151,7 @@ def test_arrow_keys_in_a_slider_move_the_slider_not_the_view(
     page.locator("canvas").first.focus()
     page.keyboard.down("ArrowLeft")
     page.keyboard.down("ArrowUp")
-    time.sleep(0.8)
+    page_frames(page, HELD_FRAMES)
     page.keyboard.up("ArrowLeft")
     page.keyboard.up("ArrowUp")
     wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
@@ -193,11 +210,14 @@ def test_playback_frames_show_one_instant(coach_page: Any, coach_board: Any) -> 
     app.scene.drawn = deque(maxlen=300)  # remember every frame drawn while the page samples
     app.session.play()
     app.request_frame()
-    time.sleep(8.0)
+    wait_until(
+        lambda: page.evaluate("() => window.__rolecallSampler.samples.length") >= SAMPLES,
+        timeout=60.0,
+        what=f"{SAMPLES} drawn frames whose lines changed",
+    )
     app.session.playback.playing = False
     samples = page.evaluate("() => window.__rolecallSampler.samples")
     drawn = list(app.scene.drawn)
-    assert len(samples) >= 5, f"only {len(samples)} frames changed lines in 8 s"
     keys = {name: team for team in ("us", "them") for name in [f"/analysis/{team}/lines"]}
 
     def pieces_of(d: Any) -> np.ndarray:
@@ -252,11 +272,18 @@ def test_screenshot_shows_the_role_colours_as_they_are(coach_page: Any, coach_bo
     wait_until(lambda: app.session.last_frame.results.get("them") is not None, what="both views")
     client = client_of(app)
     wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
-    time.sleep(1.5)
     canvas = page.locator("canvas").first.bounding_box()
-    png = page.screenshot(clip=canvas)
     colors = {n: r.color for n, r in app.session.playbook.roles.items()}
-    for role in ("ball_handler", "marker", "defender"):
+    roles = ("ball_handler", "marker", "defender")
+    png = b""
+
+    def all_on_screen() -> bool:  # once the page draws Fig. 3, every colour is there
+        nonlocal png
+        png = page.screenshot(clip=canvas)
+        return all(colour_pixels(png, hex_to_rgb(colors[role])) > 40 for role in roles)
+
+    wait_until(all_on_screen, what="the role colours on screen as themselves")
+    for role in roles:
         rgb = hex_to_rgb(colors[role])
         assert colour_pixels(png, rgb) > 40, f"{role} {colors[role]} not on screen as itself"
     # ... and not the washed-out pastel three.js made of it before.

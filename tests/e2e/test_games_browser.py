@@ -8,7 +8,6 @@
 
 from __future__ import annotations
 
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -24,8 +23,10 @@ from rolecall.rules.sources import MatchLog
 from rolecall.rules.sources.synth import Synth, write_log
 from rolecall.rules.world import ROBOT_RADIUS
 
+from tests.support import wait_until
+
 from .conftest import free_port
-from .test_board_browser import camera_still, project, wait_until
+from .viewer import board_caught_up, camera_still, page_frames, project
 
 PIECES_JS = r"""
 () => {
@@ -148,6 +149,8 @@ def test_the_match_panel_moves_the_match_and_the_page_draws_it(
     match_page: Any, match_board: Any
 ) -> None:
     page, app, p = match_page, match_board, player(match_board)
+    p.pause()
+    p.seek(0.0)  # the opening, whatever ran before
     text = page.locator("body").inner_text()
     assert "Yellowstone" in text and "Match time (s)" in text
     wait_until(lambda: page_shows_the_board(page, app), what="the opening frame drawn")
@@ -179,7 +182,7 @@ def test_the_match_panel_moves_the_match_and_the_page_draws_it(
     page.get_by_role("button", name="pause", exact=True).click()
     wait_until(lambda: not p.playing, what="pause")
     t = p.time
-    time.sleep(0.5)
+    board_caught_up(app, rounds=3)  # the worker ticks on: a paused match stays where it is
     assert p.time == t
     wait_drawn(page, app, t, "the paused frame")
     records = [r.time for r in app.session.history]
@@ -232,7 +235,7 @@ def test_a_shift_drag_from_a_robot_sets_its_velocity_and_the_page_draws_the_arro
     for k in range(1, 6):
         f = k / 5
         page.mouse.move(box["x"] + u0 + (u1 - u0) * f, box["y"] + v0 + (v1 - v0) * f, steps=2)
-        time.sleep(0.05)
+        page_frames(page)
     page.mouse.up()
     page.keyboard.up("Shift")
     expected = offset / ARROW_SECONDS

@@ -17,10 +17,11 @@ from rolecall.app.board.session import Entity
 from rolecall.app.cli import main as rolecall
 from rolecall.rules import default_playbook_text, load_scenario
 
-from tests.app.test_save_test import DRAG, FIG6, HELD_STEP
+from tests.cases import DRAG, FIG6, HELD_STEP
+from tests.support import wait_until
 
 from .conftest import free_port
-from .test_board_browser import wait_until
+from .viewer import reset_board
 
 
 @pytest.fixture(scope="module")
@@ -35,15 +36,27 @@ def held_board(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
         rules=rules_file, scenario=FIG6, tests=folder / "tests", port=free_port(), block=False
     )
     try:
-        app.process()
-        for k in range(1, HELD_STEP + 1):  # one drawn frame per pointer position
-            for rid, (a, b) in DRAG.items():
-                app.push_drag(Entity.robot("us", rid), a + (b - a) * (k / 10))
-            app.process()
-        assert app.session.last_frame.results["us"].held
         yield app
     finally:
         app.stop()
+
+
+@pytest.fixture(scope="module")
+def start(held_board: Any) -> Any:
+    """The scenario the module's board opened with (Fig. 6, before any test edits it)."""
+    return held_board.session.scenario
+
+
+@pytest.fixture(autouse=True)
+def held(held_board: Any, start: Any) -> None:
+    """Each test starts at Fig. 6 dragged until hysteresis holds robots 4 and 5."""
+    app = held_board
+    reset_board(app, start)
+    for k in range(1, HELD_STEP + 1):  # one drawn frame per pointer position
+        for rid, (a, b) in DRAG.items():
+            app.push_drag(Entity.robot("us", rid), a + (b - a) * (k / 10))
+        app.process()
+    assert app.session.last_frame.results["us"].held
 
 
 @pytest.fixture(scope="module")
@@ -59,8 +72,13 @@ def page(browser: Any, held_board: Any) -> Iterator[Any]:
 def test_save_as_test_in_the_browser_keeps_the_held_roles(
     page: Any, held_board: Any, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    text = page.locator("body").inner_text()
-    assert re.search(r"\b4\s+■?\s*clearer", text) and re.search(r"\b5\s+■?\s*defender", text)
+    def shows_held_pairs() -> bool:
+        text = page.locator("body").inner_text()
+        return bool(re.search(r"\b4\s+■?\s*clearer", text)) and bool(
+            re.search(r"\b5\s+■?\s*defender", text)
+        )
+
+    wait_until(shows_held_pairs, what="the page to show 4 clearer, 5 defender")
     page.get_by_role("tab", name="Rules").click()
     page.get_by_role("button", name="Save as test").click()
     note = page.get_by_text("hysteresis held robot 4 clearer").first

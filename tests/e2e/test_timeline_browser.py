@@ -15,8 +15,9 @@ import pytest
 from rolecall.app.bench.chromium import wait_for_viewer
 from rolecall.app.board.timeline import FRAME_LABEL, TIME_LABEL
 
+from tests.support import wait_until
+
 from .conftest import free_port
-from .test_board_browser import wait_until
 
 CHARTS_JS = r"""
 () => Object.values(window.__viserTestpoints?.uplots ?? {}).map(({ chart }) => {

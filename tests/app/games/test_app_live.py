@@ -8,7 +8,6 @@ runs without its frame worker: each test calls ``app.work()`` for one round.
 from __future__ import annotations
 
 import socket
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -23,6 +22,8 @@ from rolecall.rules import Vec
 from rolecall.rules.sources.live import Endpoint
 from rolecall.rules.sources.records import MESSAGE_REFEREE_2013, MESSAGE_VISION_2014
 from rolecall.rules.sources.synth import Synth, records
+
+from tests.support import wait_for
 
 LOOPBACK = "127.0.0.1"
 MAX_PACKETS = 200
@@ -50,15 +51,6 @@ def send(port: int, payloads: list[bytes]) -> None:
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
         for p in payloads:
             s.sendto(p, (LOOPBACK, port))
-
-
-def wait_for(predicate, timeout: float = 10.0) -> bool:  # type: ignore[no-untyped-def]
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.01)
-    return False
 
 
 @pytest.fixture

@@ -30,7 +30,8 @@ from rolecall.app.server import App, build_session, serve
 from rolecall.rules import RuleError
 from rolecall.rules.testing.lint import Finding, lint_playbook
 
-from tests.app.pages import open_page, wait_until
+from tests.app.pages import open_page
+from tests.support import wait_until
 
 STATIC = Path(__file__).resolve().parents[3] / "static" / "scenarios"
 SHIPPED = rules.default_playbook_text()

@@ -22,7 +22,8 @@ from rolecall.rules.sources.live import (
     open_socket,
 )
 
-from tests.rules.sources.test_sslog import ROBOTS, detection, geometry, referee, tracker
+from tests.rules.sources.packets import ROBOTS, detection, geometry, referee, tracker
+from tests.support import wait_for
 
 LOOPBACK = "127.0.0.1"
 
@@ -36,15 +37,6 @@ def send(port: int, payloads: list[bytes]) -> None:
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
         for p in payloads:
             s.sendto(p, (LOOPBACK, port))
-
-
-def wait_for(predicate, timeout: float = 5.0) -> bool:  # type: ignore[no-untyped-def]
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.01)
-    return False
 
 
 def test_the_defaults_are_the_league_addresses() -> None:

@@ -13,34 +13,8 @@ from rolecall.rules.testing.audit import AuditReport, audit, format_report, wors
 from rolecall.rules.testing.check import run_scenario
 from rolecall.rules.testing.sampling import sample_frames
 
+from tests.cases import CLOSE_MARKER, WORLD
 from tests.conftest import ROOT
-
-# Puts its marker 0.35 m from the kicker toward the ball, as the old playbook did: inside the
-# 0.5 m circle whenever the kicker stands near the ball.
-CLOSE_MARKER = """
-roles:
-  keeper: {color: "#111111"}
-  marker: {color: "#222222"}
-  idle: {color: "#333333"}
-idle: idle
-keeper: {role: keeper, at: "(field.our_goal.x + 0.1, 0)"}
-situations:
-  - name: defend
-    when: referee == 'direct_free_them'
-    tasks:
-      - role: marker
-        for_each: them.field_players
-        at: toward(it.pos, ball.pos, 0.35)
-  - name: play
-    tasks: []
-"""
-
-WORLD = """field: division_b
-referee: direct_free_them
-us: {color: yellow, keeper: 0, robots: {0: [-4.3, 0], 1: [-1, 1]}}
-them: {color: blue, keeper: 0, robots: {0: [4.3, 0], 1: [0.6, 0.2]}}
-ball: [0.3, 0]
-"""
 
 
 def rolecall(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:

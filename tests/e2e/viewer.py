@@ -1,0 +1,74 @@
+"""What the browser tests read off a page and its camera (no test module imports another)."""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+from rolecall.rules.geometry import Vec
+
+
+def status_text(page: Any) -> str:
+    """The page's text as the coach reads it."""
+    return str(page.locator("body").inner_text())
+
+
+def camera_still(client: Any, quiet: float = 0.5) -> bool:
+    """Whether the camera has not moved for ``quiet`` seconds (neither the page nor the server
+    changed it since): a condition for :func:`tests.support.wait_until`, it does not block."""
+    return time.time() - client.camera.update_timestamp >= quiet
+
+
+def project(board: Any, point: Vec, z: float) -> tuple[float, float]:
+    """Screen position (CSS pixels in the canvas) of a world point, from the client's camera."""
+    client = next(iter(board.server.get_clients().values()))
+    cam = client.camera
+    w, x, y, zq = cam.wxyz
+    # Rotation matrix of the camera (OpenCV convention: +z forward, +y down, +x right).
+    r = np.array(
+        [
+            [1 - 2 * (y * y + zq * zq), 2 * (x * y - w * zq), 2 * (x * zq + w * y)],
+            [2 * (x * y + w * zq), 1 - 2 * (x * x + zq * zq), 2 * (y * zq - w * x)],
+            [2 * (x * zq - w * y), 2 * (y * zq + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+    pc = r.T @ (np.array([point.x, point.y, z]) - np.asarray(cam.position))
+    fy = (cam.image_height / 2) / math.tan(cam.fov / 2)
+    u = fy * pc[0] / pc[2] + cam.image_width / 2
+    v = fy * pc[1] / pc[2] + cam.image_height / 2
+    return float(u), float(v)
+
+
+FRAMES_JS = """(n) => new Promise((done) => {
+  const next = (k) => (k <= 0 ? done(true) : requestAnimationFrame(() => next(k - 1)));
+  next(n);
+})"""
+
+
+def page_frames(page: Any, n: int = 2) -> None:
+    """Returns once the page has drawn ``n`` more animation frames (its input handled first)."""
+    page.evaluate(FRAMES_JS, n)
+
+
+def board_caught_up(board: Any, rounds: int = 2) -> None:
+    """Returns once the board's worker has drawn ``rounds`` frames asked for after now, so every
+    drag and edit that reached the server before this call is applied and drawn."""
+    for _ in range(rounds):
+        count = board.frames_drawn + 1
+        board.request_frame()
+        assert board.wait_frame(count, timeout=20.0), "the board drew no frame"
+
+
+def reset_board(board: Any, scenario: Any) -> None:
+    """Puts a shared board back where its module started: ``scenario``'s first frame, playback
+    paused, fresh planners (no hysteresis memory), our analyzer shown; returns once drawn.
+
+    Tests that share a module's live board call it first, so no result depends on the order.
+    """
+    board.session.pause()
+    board.session.load_scenario(scenario)
+    board.session.reset_planners()
+    board.set_view("ours")
+    board_caught_up(board)
