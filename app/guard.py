@@ -20,7 +20,8 @@ The checks (:func:`refusal`), as Jupyter does them:
 
 Pages cannot ask viser for a public share link (:func:`no_share_links`). Uploads are limited
 too (:func:`limit_uploads`): a file larger than ``MAX_UPLOAD`` is dropped
-as its transfer starts, or as soon as its parts add up to more, before anything parses it.
+as its transfer starts, or as soon as its parts add up to more, before anything parses it;
+all unfinished uploads of a page, and of the board, share one :class:`UploadBudget`.
 """
 
 from __future__ import annotations
@@ -235,36 +236,97 @@ def no_share_links(server: viser.ViserServer) -> None:
     server._websock_server.unregister_handler(_messages.ShareUrlRequest)
 
 
+@dataclass(frozen=True)
+class UploadBudget:
+    """How much unfinished upload the board keeps in memory, per page and in all.
+
+    viser keeps every part of a file until the last one arrives. One file is capped at
+    ``MAX_UPLOAD``, and these caps hold over all the transfers still under way: a page that
+    opens many uploads and never finishes them holds at most ``page_bytes`` (the board at most
+    ``server_bytes``, whatever the number of pages); what a page held is freed when it goes.
+
+    Attributes:
+        page_bytes: Bytes of unfinished uploads one page may hold.
+        page_count: Unfinished uploads one page may have open.
+        server_bytes: Bytes of unfinished uploads all pages together may hold.
+        server_count: Unfinished uploads all pages together may have open.
+    """
+
+    page_bytes: int = 2 * MAX_UPLOAD
+    page_count: int = 4
+    server_bytes: int = 16 * MAX_UPLOAD
+    server_count: int = 32
+
+
+def upload_charge(state: Any) -> int:
+    """The bytes an unfinished upload counts for: what it declared or what came, the larger."""
+    return max(int(state.get("total_bytes", 0)), int(state.get("transferred_bytes", 0)))
+
+
+def over_budget(states: dict[str, Any], client_id: int, budget: UploadBudget) -> str | None:
+    """Why the unfinished uploads ``states`` (viser's, by transfer) are over ``budget`` for
+    the page ``client_id`` or for the board, or None while they fit."""
+    page = [s for s in states.values() if s.get("client_id") == client_id]
+    if len(page) > budget.page_count:
+        return f"a page may have {budget.page_count} uploads under way at once"
+    if sum(upload_charge(s) for s in page) > budget.page_bytes:
+        return f"a page's unfinished uploads may hold {budget.page_bytes:,} bytes in all"
+    if len(states) > budget.server_count:
+        return f"the board takes {budget.server_count} uploads under way at once"
+    if sum(upload_charge(s) for s in states.values()) > budget.server_bytes:
+        return f"the board's unfinished uploads may hold {budget.server_bytes:,} bytes in all"
+    return None
+
+
 def limit_uploads(
     server: viser.ViserServer,
-    on_refused: Callable[[int, str, int], None],
+    on_refused: Callable[[int, str, str], None],
     *,
     max_bytes: int = MAX_UPLOAD,
+    budget: UploadBudget | None = None,
 ) -> None:
-    """Drops uploads over ``max_bytes`` while they arrive, and calls ``on_refused``.
+    """Drops uploads over ``max_bytes`` or over the ``budget`` while they arrive.
 
-    ``on_refused(client_id, file name, size in bytes)`` is called once per refused upload.
-    viser buffers upload parts until the whole file is in; these handlers run after viser's
-    own for each message and take an oversized transfer out of its buffers, so its remaining
-    parts are ignored and nothing of it reaches an ``on_upload`` callback.
+    ``on_refused(client_id, file name, why)`` is called once per refused upload. viser
+    buffers upload parts until the whole file is in; these handlers run after viser's own for
+    each message and take a refused transfer out of its buffers, so its remaining parts are
+    ignored and nothing of it reaches an ``on_upload`` callback. A transfer that sends more
+    than it declared is refused as soon as it does. viser drops a page's unfinished uploads
+    when the page disconnects, which frees its share of the budget.
     """
     from viser import _messages  # viser's wire messages: the upload is not in its public API
 
     states: dict[str, Any] = server.gui._current_file_upload_states
+    limits = budget if budget is not None else UploadBudget()
 
-    def drop(client_id: int, uuid: str, size: int) -> None:
+    def drop(client_id: int, uuid: str, why: str) -> None:
         state = states.pop(uuid, None)
         if state is not None:
-            on_refused(client_id, str(state.get("filename", "")), size)
+            on_refused(client_id, str(state.get("filename", "")), why)
+
+    def too_large(size: int) -> str:
+        return f"it is {size:,} bytes; the limit is {max_bytes:,}"
 
     def on_start(client_id: int, message: Any) -> None:
+        if message.transfer_uuid not in states:
+            return
         if message.size_bytes > max_bytes:
-            drop(client_id, message.transfer_uuid, int(message.size_bytes))
+            drop(client_id, message.transfer_uuid, too_large(int(message.size_bytes)))
+            return
+        why = over_budget(states, client_id, limits)
+        if why is not None:
+            drop(client_id, message.transfer_uuid, why)
 
     def on_part(client_id: int, message: Any) -> None:
         state = states.get(message.transfer_uuid)
-        if state is not None and state["transferred_bytes"] > max_bytes:
-            drop(client_id, message.transfer_uuid, int(state["transferred_bytes"]))
+        if state is None:
+            return
+        came, declared = int(state["transferred_bytes"]), int(state["total_bytes"])
+        if came > max_bytes:
+            drop(client_id, message.transfer_uuid, too_large(came))
+        elif came > declared:
+            why = f"it sent {came:,} bytes after declaring {declared:,}"
+            drop(client_id, message.transfer_uuid, why)
 
     ws = server._websock_server
     ws.register_handler(_messages.FileTransferStartUpload, on_start)
@@ -274,13 +336,16 @@ def limit_uploads(
 __all__ = [
     "MAX_UPLOAD",
     "Access",
+    "UploadBudget",
     "guarded",
     "install",
     "is_loopback",
     "limit_uploads",
     "new_token",
     "no_share_links",
+    "over_budget",
     "refusal",
+    "upload_charge",
     "valid_token",
     "websocket_server",
 ]

@@ -185,15 +185,11 @@ class App:
         query = f"/?token={self.access.token}" if self.access.token else ""
         return f"http://{host}:{self.port}{query}"
 
-    def _upload_refused(self, client_id: int, name: str, size: int) -> None:
+    def _upload_refused(self, client_id: int, name: str, why: str) -> None:
         client = self.server.get_clients().get(client_id)
         if client is not None:
             self.notices.notify(
-                client,
-                "Upload refused",
-                f"{name or 'the file'} is {size:,} bytes; the limit is {guard.MAX_UPLOAD:,}.",
-                error=True,
-                topic="files",
+                client, "Upload refused", f"{name or 'the file'}: {why}.", error=True, topic="files"
             )
 
     # -- input ------------------------------------------------------------------------------

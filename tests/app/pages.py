@@ -91,8 +91,18 @@ class Page:
     def click(self, label: str, value: Any = True) -> None:
         self.set(label, value)
 
-    def upload(self, label: str, name: str, content: bytes, *, declared: int | None = None) -> None:
-        """Uploads ``content`` in viser's 512 KB parts, declaring ``declared`` bytes."""
+    def upload(
+        self,
+        label: str,
+        name: str,
+        content: bytes,
+        *,
+        declared: int | None = None,
+        parts_sent: int | None = None,
+    ) -> None:
+        """Uploads ``content`` in viser's 512 KB parts, declaring ``declared`` bytes.
+
+        ``parts_sent``: send only that many parts (an upload left unfinished)."""
         chunk = 512 * 1024
         parts = [content[i : i + chunk] for i in range(0, len(content), chunk)]
         transfer = f"t-{time.monotonic_ns()}"
@@ -106,7 +116,7 @@ class Page:
                 size_bytes=len(content) if declared is None else declared,
             )
         )
-        for i, part in enumerate(parts):
+        for i, part in enumerate(parts[:parts_sent]):
             self.send(_messages.FileTransferPart(self.uuids[label], transfer, i, part))
 
     def text(self) -> str:
