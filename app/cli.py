@@ -32,6 +32,7 @@ def _seconds(text: str) -> float:
 
 def cmd_serve(args: argparse.Namespace) -> int:
     from ..rules.sources.records import LogFormatError
+    from .guard import chosen_token
     from .server import serve
 
     try:
@@ -42,7 +43,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
             tests=Path(args.tests) if args.tests else None,
             host=args.host,
             port=args.port,
-            token=args.token,
+            token=chosen_token(args.token, args.token_file, os.environ),
             **games,
         )
     except (RuleError, ValueError, LogFormatError) as exc:
@@ -434,8 +435,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--token",
-        help="token pages must bring as ?token= (default: none on 127.0.0.1, "
-        "a new random one per start on any other --host)",
+        help="token pages must bring as ?token= (default: $ROLECALL_TOKEN, else none on "
+        "127.0.0.1 and a new random one per start on any other --host)",
+    )
+    p.add_argument(
+        "--token-file",
+        metavar="PATH",
+        help="read the token from this file's first line (not shown in the process list)",
     )
     g = p.add_argument_group("a recorded match (--log) or the game in front of you (--live)")
     g.add_argument("--log", metavar="FILE", help="an SSL game log (.log or .log.gz) to scrub")

@@ -30,10 +30,11 @@ import gc
 import hmac
 import http
 import ipaddress
+import os
 import re
 import secrets
 import weakref
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from http.cookies import CookieError, SimpleCookie
 from typing import Any
@@ -42,6 +43,8 @@ from urllib.parse import parse_qs, urlsplit
 import viser
 import websockets.asyncio.server as ws_server
 from websockets.http11 import Request, Response
+
+from ..rules.files import FileRefused, read_text_file
 
 MAX_UPLOAD = 1024 * 1024
 """Largest file a page may upload (1 MB)."""
@@ -64,6 +67,46 @@ def valid_token(token: str) -> str:
     if not re.fullmatch(r"[A-Za-z0-9_-]{8,128}", token):
         raise ValueError("a token is 8 to 128 characters: letters, digits, '-' and '_'")
     return token
+
+
+TOKEN_ENV = "ROLECALL_TOKEN"
+"""The environment variable ``rolecall serve`` takes its token from (when no option gives one)."""
+
+
+def chosen_token(
+    token: str | None, token_file: str | os.PathLike[str] | None, environ: Mapping[str, str]
+) -> str | None:
+    """The token a start of the board was given, or None for none.
+
+    ``--token`` shows in the process list to every local user, so the token can come from a
+    file (``--token-file``: its first line) or from ``ROLECALL_TOKEN`` instead; an option wins
+    over the variable. The token is checked by :func:`valid_token`.
+
+    Raises:
+        ValueError: Both options are given, the file cannot be read, or the token is invalid
+            (the message names where it came from).
+    """
+    if token is not None and token_file is not None:
+        raise ValueError("give --token or --token-file, not both")
+    if token_file is not None:
+        try:
+            text = read_text_file(token_file, max_bytes=4096)
+        except OSError as exc:
+            why = exc.why if isinstance(exc, FileRefused) else (exc.strerror or str(exc))
+            raise ValueError(f"--token-file {token_file}: {why}") from None
+        line = text.strip().splitlines()[0].strip() if text.strip() else ""
+        return _checked(line, f"--token-file {token_file}")
+    if token is not None:
+        return _checked(token, "--token")
+    env = environ.get(TOKEN_ENV, "").strip()
+    return _checked(env, TOKEN_ENV) if env else None
+
+
+def _checked(token: str, where: str) -> str:
+    try:
+        return valid_token(token)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
 
 
 def new_token() -> str:
@@ -335,8 +378,10 @@ def limit_uploads(
 
 __all__ = [
     "MAX_UPLOAD",
+    "TOKEN_ENV",
     "Access",
     "UploadBudget",
+    "chosen_token",
     "guarded",
     "install",
     "is_loopback",

@@ -23,8 +23,8 @@ time shrinks). The model takes the least over 16 values of ``α`` (``0, π/32, .
 one more, interpolated where the two times cross. Every time is therefore that of a trajectory
 the robot can fly within its limits: an upper bound on the time-optimal 2-D trajectory, exact
 for a robot at rest or moving along the line (``α = 0``). On random field situations it is
-within 0.5 % of the best ``α`` for 99 % of the pairs (at most about 5 %; ``tests/test_motion.py``
-measures it). Obstacles, rotation and the robot's shape are
+within 0.5 % of the best ``α`` for 99 % of the pairs (at most about 5 %;
+``tests/rules/test_motion.py`` measures it). Obstacles, rotation and the robot's shape are
 ignored, as in the distance model.
 """
 

@@ -3,7 +3,7 @@
 Every file in ``tests/hostile/`` reproduces a playbook or scenario that froze, exhausted or
 crashed the board. Through ``rolecall analyze`` and ``rolecall check`` each must give a message
 with file:line:column and never a Python traceback. How long each takes is measured and shown
-(``pytest -s``), not asserted; ``python tests/fuzz_long.py --hostile`` prints the table.
+(``pytest -s``), not asserted; ``python tests/rules/fuzz_long.py --hostile`` prints the table.
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@
 # from the robot's edge) with 4 cm to spare, and our robots 0.22 m apart, without relying on the
 # planner's safety net. Each situation lists its points in priority order and spreads them with
 # spread(..., gap, avoid=keep_out): a point already legal stays, one that is not moves to the
-# nearest legal place. `rolecall audit` and tests/test_legal_property.py check it on thousands of
+# nearest legal place. `rolecall audit` and tests/rules/sslrules/test_legal_property.py check it on thousands of
 # random legal worlds.
 name: rolecall default playbook
 description: >

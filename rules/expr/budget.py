@@ -26,7 +26,7 @@ WORK_LIMIT = 200_000
 costs: each node evaluated, each item a function or an operator visits, eight comparisons of a
 sort, eight list items or 64 string characters built or copied. The slowest steps measured
 take about 0.2 µs on the project's machine, so a frame stays under about 50 ms (see
-``tests/fuzz_long.py --calibrate``)."""
+``tests/rules/fuzz_long.py --calibrate``)."""
 COPIES_PER_STEP = 8
 """List items built or copied (by Python's own C code) that cost one step."""
 CHARS_PER_STEP = 64

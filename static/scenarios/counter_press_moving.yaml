@@ -9,7 +9,7 @@
 # With cost: distance (the paper's, and the shipped playbook's) the same rules send the closest
 # robot back: robot 3 presses, robot 2 drops to mark, robot 5 runs to the outlet, and the last
 # robot arrives after 2.6 s. Change `cost: time` to `cost: distance` in the rules to see it;
-# tests/test_motion.py checks both.
+# tests/rules/test_motion.py checks both.
 rules: counter_press_rules.yaml
 name: "Counter-press: who reaches the loose ball first"
 field: division_b

@@ -1,5 +1,5 @@
 # The Fig. 6 sequence as shipped before the rulebook (keyframes only, no expectations): the
-# old playbook (old_playbook.yaml) holds its roles at frame 2, which tests/test_cli.py uses.
+# old playbook (old_playbook.yaml) holds its roles at frame 2, which tests/app/test_cli.py uses.
 name: "Fig. 6 play"
 field: division_b
 frames:

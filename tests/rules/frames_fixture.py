@@ -4,12 +4,12 @@ The speed work on the analyzer, the rulebook and the solver must not change a si
 This module builds the same frames every run (fixed seeds: the full-frame benchmark's worlds,
 random legal worlds of both divisions for both teams, the shipped scenarios, the old playbook,
 both cost models, with and without the rulebook) and turns each :class:`FrameResult` into plain
-data, floats exact. ``tests/test_frames_pinned.py`` compares them with
+data, floats exact. ``tests/rules/test_frames_pinned.py`` compares them with
 ``tests/data/pinned_frames.json.gz``, written by this script from the code before the speed
 work::
 
-    python tests/frames_fixture.py            # rewrite the fixture (only on purpose)
-    python tests/frames_fixture.py --check    # compare, print the first differences
+    python tests/rules/frames_fixture.py            # rewrite the fixture (only on purpose)
+    python tests/rules/frames_fixture.py --check    # compare, print the first differences
 
 Rewrite it only when a change of results is intended, and say so in the commit.
 """

@@ -2,12 +2,12 @@
 
 Run from the repository root (not collected by pytest)::
 
-    python tests/fuzz_long.py                      # 20,000 inputs per target (minutes)
-    python tests/fuzz_long.py --examples 2000      # a shorter campaign
-    python tests/fuzz_long.py --hostile            # each hostile file: load, frames, steps
-    python tests/fuzz_long.py --calibrate          # time per step of the slowest kinds of work
+    python tests/rules/fuzz_long.py                  # 20,000 inputs per target (minutes)
+    python tests/rules/fuzz_long.py --examples 2000  # a shorter campaign
+    python tests/rules/fuzz_long.py --hostile        # each hostile file: load, frames, steps
+    python tests/rules/fuzz_long.py --calibrate      # time per step of the slowest kinds of work
 
-The campaign runs the checks of ``tests/test_fuzz.py`` (nothing but RuleError comes out of
+The campaign runs the checks of ``tests/rules/test_fuzz.py`` (nothing but RuleError comes out of
 the loaders, the compiler and the evaluator) on many more inputs, with a fresh random seed
 each run, and prints how many inputs each target got, how they ended, the slowest input and
 the process's peak memory. It exits 1 on the first input that breaks a property, printing it.
@@ -94,7 +94,7 @@ def fuzz(n: int) -> None:
     campaign("expressions: generated", expressions(), check_expression, n)
     campaign("expressions: token soup", token_soup, check_expression, n)
     campaign("expressions: any text", st.text(max_size=80), check_expression, n)
-    print(f"sandbox escape attempts refused: {len(ESCAPES)} (tests/test_fuzz.py)")
+    print(f"sandbox escape attempts refused: {len(ESCAPES)} (tests/rules/test_fuzz.py)")
 
 
 def hostile() -> None:

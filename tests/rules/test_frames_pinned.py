@@ -1,6 +1,6 @@
 """The frames the code decided before the speed work, decided again: identical to the bit.
 
-``tests/frames_fixture.py`` builds 800 frames on fixed worlds (the full-frame benchmark's,
+``tests/rules/frames_fixture.py`` builds 800 frames on fixed worlds (the full-frame benchmark's,
 random legal worlds of both divisions for both teams, the shipped scenarios and sequences;
 the shipped and the old playbook; ``cost: distance`` and ``cost: time``; with and without the
 rulebook) and the work each sampled world charged to the budget. Roles, targets, tasks,

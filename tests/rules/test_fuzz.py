@@ -4,7 +4,7 @@ Hypothesis feeds the YAML loader, the playbook loader, the scenario loader and t
 compiler and evaluator with broken, mutated and generated input. Whatever comes in, the only
 exception that may come out is :class:`RuleError` (with a location where there is one), every
 evaluation stays inside the frame's work budget, and memory does not run away. The campaign
-here is sized for CI (well under a minute); ``python tests/fuzz_long.py`` runs the same checks
+here is sized for CI (well under a minute); ``python tests/rules/fuzz_long.py`` runs the same checks
 with many more inputs and prints the figures.
 """
 
