@@ -30,6 +30,7 @@ import gc
 import hmac
 import http
 import ipaddress
+import logging
 import os
 import re
 import secrets
@@ -252,6 +253,7 @@ def install(server: viser.ViserServer, access: Access) -> None:
     connect callbacks before it reads from a connection.
     """
     ws = websocket_server(server)
+    quiet_handshake_errors(ws)
     if getattr(ws.process_request, "rolecall_guard", False):
         return
     checked: weakref.WeakSet[ws_server.ServerConnection] = weakref.WeakSet()
@@ -266,6 +268,43 @@ def install(server: viser.ViserServer, access: Access) -> None:
     infra.on_client_connect(backstop)
     infra.disconnect_all_clients()
     no_share_links(server)
+
+
+class OneLineHandshakeErrors(logging.Filter):
+    """Turns a failed opening handshake's traceback into one line naming the peer.
+
+    A port scan (connect, then close) or anything that is not HTTP makes ``websockets`` log
+    "opening handshake failed" with a 30-line chained traceback; nothing went wrong on the
+    board, so one line says who and what instead. viser hides these lines only after its
+    first page request, which is why the board filters them itself.
+    """
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.msg != "opening handshake failed" or not record.exc_info:
+            return True
+        exc: BaseException | None = record.exc_info[1]
+        reasons: list[str] = []
+        while exc is not None and len(reasons) < 3:
+            reasons.append(str(exc))
+            exc = exc.__cause__
+        connection = getattr(record, "websocket", None)
+        peer = getattr(connection, "remote_address", None)
+        who = f"{peer[0]}:{peer[1]}" if isinstance(peer, tuple) and len(peer) >= 2 else "a peer"
+        record.msg = "rolecall: a connection from %s sent no valid request (%s)"
+        record.args = (who, "; ".join(r for r in reasons if r) or "closed")
+        record.exc_info = None
+        record.exc_text = None
+        return True
+
+
+def quiet_handshake_errors(ws: ws_server.Server) -> None:
+    """Logs each failed opening handshake of ``ws`` in one line (see
+    :class:`OneLineHandshakeErrors`); adding it twice adds it once."""
+    logger = getattr(ws.logger, "logger", ws.logger)
+    if isinstance(logger, logging.Logger) and not any(
+        isinstance(f, OneLineHandshakeErrors) for f in logger.filters
+    ):
+        logger.addFilter(OneLineHandshakeErrors())
 
 
 def no_share_links(server: viser.ViserServer) -> None:
@@ -380,6 +419,7 @@ __all__ = [
     "MAX_UPLOAD",
     "TOKEN_ENV",
     "Access",
+    "OneLineHandshakeErrors",
     "UploadBudget",
     "chosen_token",
     "guarded",
@@ -389,6 +429,7 @@ __all__ = [
     "new_token",
     "no_share_links",
     "over_budget",
+    "quiet_handshake_errors",
     "refusal",
     "upload_charge",
     "valid_token",
