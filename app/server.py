@@ -167,14 +167,22 @@ class App:
 
         @self.server.on_client_disconnect
         def _(client: viser.ClientHandle) -> None:
-            self.notices.forget(client.client_id)
-            self.presence.left(client.client_id)
+            self.forget_client(client.client_id)
 
         self._worker: threading.Thread | None = None
         if worker:
             self._worker = threading.Thread(target=self._run, name="rolecall-frames", daemon=True)
             self._worker.start()
         self.request_frame()
+
+    def forget_client(self, client_id: int) -> None:
+        """Lets go of everything the board kept for a page that went: its notices, its place
+        on the "on this board" line, its camera fit and a drag it left unfinished."""
+        self.notices.forget(client_id)
+        self.presence.left(client_id)
+        self.scene.camera_for.pop(client_id, None)
+        for key in [k for k in list(self._grab) if k[0] == client_id]:
+            self._grab.pop(key, None)
 
     @property
     def url(self) -> str:

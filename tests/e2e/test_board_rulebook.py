@@ -90,10 +90,10 @@ def red_pixels(img: np.ndarray, board: Any, around: Vec, radius: float = 0.35) -
     return int((np.linalg.norm(patch - np.array(VIOLATION_RGB), axis=2) < 30).sum())
 
 
-def tinted(img: np.ndarray, board: Any, inside: Vec, outside: Vec) -> np.ndarray | None:
-    """``img`` if the zone's fill shows at ``inside`` against the grass at ``outside``."""
+def tinted(img: np.ndarray, board: Any, inside: Vec, outside: Vec) -> list[np.ndarray]:
+    """``[img]`` if the zone's fill shows at ``inside`` against the grass at ``outside``."""
     tint = pixel(img, board, inside) - pixel(img, board, outside)
-    return img if np.linalg.norm(tint) > 12 else None
+    return [img] if np.linalg.norm(tint) > 12 else []
 
 
 def show(board: Any, referee: str) -> None:
@@ -116,7 +116,7 @@ def test_zones_are_drawn_faint_under_stop_and_the_box_hides_them(
     show(board, "stop")
     ball = board.session.world.ball.pos
     inside, outside = ball + Vec(0.25, 0.3), ball + Vec(0.25, 0.75)
-    img = wait_until(
+    (img,) = wait_until(
         lambda: tinted(canvas_image(page), board, inside, outside), what="the page to draw zones"
     )
     grass = pixel(img, board, outside)  # the page's grass (three.js shades the box's colour)

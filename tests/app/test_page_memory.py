@@ -1,0 +1,70 @@
+"""A page that goes leaves nothing of itself on the board (issue 23: memory per websocket).
+
+The board keeps a little for each page (its name on the "on this board" line, its camera fit,
+its error notices, its unfinished uploads); all of it goes when the page disconnects, so
+pages that come and go all day cost nothing lasting.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+import rolecall.rules as rules
+from rolecall.app.guard import MAX_UPLOAD
+from rolecall.app.server import App, serve
+
+from tests.app.pages import open_page
+from tests.support import wait_until
+
+
+@pytest.fixture
+def board(tmp_path: Path) -> Iterator[App]:
+    (tmp_path / "playbook.yaml").write_text(rules.default_playbook_text())
+    app = serve(
+        rules=tmp_path / "playbook.yaml",
+        tests=tmp_path / "tests",
+        port=0,
+        block=False,
+        worker=False,
+    )
+    yield app
+    app.stop()
+
+
+def kept_for_pages(app: App) -> dict[str, int]:
+    """How many things the board keeps for pages, by kind."""
+    return {
+        "connected": len(app.server.get_clients()),
+        "names": len(app.presence.pages),
+        "camera fits": len(app.scene.camera_for),
+        "error notices": app.notices.errors_shown(),
+        "uploads": len(app.server.gui._current_file_upload_states),
+    }
+
+
+def test_pages_that_come_and_go_leave_nothing_kept_for_them(board: App) -> None:
+    nothing = dict.fromkeys(kept_for_pages(board), 0)
+    for _ in range(5):
+        page = open_page(board)
+        wait_until(lambda: board.scene.camera_for and board.presence.pages, "the page's fit")
+        page.upload("Upload rules", "big.yaml", b"#" * (MAX_UPLOAD + 1))  # an error notice
+        page.note("Upload refused")
+        page.upload("Upload rules", "half.yaml", b"#" * MAX_UPLOAD, parts_sent=1)
+        wait_until(lambda: board.server.gui._current_file_upload_states, "an unfinished upload")
+        assert all(kept_for_pages(board).values()), kept_for_pages(board)
+        page.close()
+        wait_until(
+            lambda: kept_for_pages(board) == nothing,
+            lambda: f"the board to let go of the page: {kept_for_pages(board)}",
+        )
+
+
+def test_a_page_that_goes_leaves_the_others_theirs(board: App) -> None:
+    stays, goes = open_page(board), open_page(board)
+    wait_until(lambda: len(board.scene.camera_for) == 2, "both pages fitted")
+    goes.close()
+    wait_until(lambda: len(board.presence.pages) == 1, "one page left")
+    assert len(board.scene.camera_for) == 1 and len(board.server.get_clients()) == 1
+    stays.close()
