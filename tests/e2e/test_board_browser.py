@@ -60,7 +60,7 @@ def page(browser: Any, board: Any) -> Iterator[Any]:
     # The board fits the camera to the canvas once the browser reports it. Projection uses the
     # camera the browser reports, so what matters is that it has stopped moving.
     wait_until(lambda: client.client_id in board.scene.camera_for, what="camera fit")
-    wait_until(lambda: camera_still(client), timeout=40.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=40.0, what="camera to settle")
     yield pg
     context.close()
 
@@ -92,7 +92,7 @@ def test_mouse_drag_of_ball_changes_assignment(page: Any, board: Any) -> None:
     for k in range(1, 7):
         f = k / 6
         page.mouse.move(box["x"] + u0 + (u1 - u0) * f, box["y"] + v0 + (v1 - v0) * f, steps=2)
-        page_frames(page)
+        page_frames(page, 1)
     page.mouse.up()
     wait_until(
         lambda: position_of(board.session.world, Entity.ball()).dist(target) < 0.05,

@@ -59,7 +59,7 @@ def rule_page(browser: Any, rule_board: Any) -> Iterator[Any]:
     wait_until(lambda: len(rule_board.server.get_clients()) == 1, what="client connected")
     client = next(iter(rule_board.server.get_clients().values()))
     wait_until(lambda: client.client_id in rule_board.scene.camera_for, what="camera fit")
-    wait_until(lambda: camera_still(client), timeout=40.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=40.0, what="camera to settle")
     page.add_style_tag(content="[class*=Notification] { display: none !important; }")
     yield page
     context.close()

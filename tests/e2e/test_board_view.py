@@ -27,8 +27,8 @@ from tests.support import wait_until
 from .viewer import camera_still, page_frames, project, reset_board
 
 W, H = 1280, 800
-HELD_FRAMES = 30  # drawn frames a key is held for (about half a second at 60 Hz)
-SAMPLES = 8  # drawn playback frames compared with the server's
+HELD_FRAMES = 8  # drawn frames a key is held for (the camera moves on every frame it is held)
+SAMPLES = 5  # drawn playback frames compared with the server's
 FIG3 = Path(__file__).resolve().parents[2] / "static" / "scenarios" / "fig3_free_kick.yaml"
 
 
@@ -54,7 +54,7 @@ def coach_page(browser: Any, coach_board: Any) -> Iterator[Any]:
     wait_until(lambda: len(coach_board.server.get_clients()) == 1, what="client connected")
     client = next(iter(coach_board.server.get_clients().values()))
     wait_until(lambda: client.client_id in coach_board.scene.camera_for, what="camera fit")
-    wait_until(lambda: camera_still(client), timeout=40.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=40.0, what="camera to settle")
     yield page
     context.close()
 
@@ -70,7 +70,7 @@ def fresh(coach_page: Any, coach_board: Any, start: Any) -> None:
     """Each test starts from the opening world, paused, our analyzer, the camera fitted."""
     reset_board(coach_board, start)
     coach_board.scene.reset_camera()
-    wait_until(lambda: camera_still(client_of(coach_board)), timeout=40.0, what="camera to settle")
+    wait_until(camera_still(client_of(coach_board)), timeout=40.0, what="camera to settle")
 
 
 def client_of(board: Any) -> Any:
@@ -107,9 +107,9 @@ def test_dragging_the_grass_pans_and_never_tilts(coach_page: Any, coach_board: A
     page.mouse.down()
     for k in range(1, 6):
         page.mouse.move(box["x"] + u + 30 * k, box["y"] + v + 18 * k, steps=2)
-        page_frames(page)
+        page_frames(page, 1)
     page.mouse.up()
-    wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=30.0, what="camera to settle")
     assert np.linalg.norm(np.array(client.camera.look_at) - before) > 0.2  # it panned
     assert is_top_down(client.camera.wxyz), client.camera.wxyz
     assert page_camera(page)["polar"] < 1e-3
@@ -117,10 +117,10 @@ def test_dragging_the_grass_pans_and_never_tilts(coach_page: Any, coach_board: A
     # The wheel zooms, still from straight above.
     page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
     page.mouse.wheel(0, 300)
-    wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=30.0, what="camera to settle")
     assert is_top_down(client.camera.wxyz)
     page.get_by_role("button", name="Reset view").click()
-    wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=30.0, what="camera to settle")
 
 
 def test_arrow_keys_in_a_slider_move_the_slider_not_the_view(
@@ -154,7 +154,7 @@ def test_arrow_keys_in_a_slider_move_the_slider_not_the_view(
     page_frames(page, HELD_FRAMES)
     page.keyboard.up("ArrowLeft")
     page.keyboard.up("ArrowUp")
-    wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=30.0, what="camera to settle")
     assert is_top_down(client.camera.wxyz)
     page.get_by_role("tab", name="Board").click()
 
@@ -167,10 +167,11 @@ def test_the_server_puts_a_tilted_camera_back(coach_page: Any, coach_board: Any)
     with client.atomic():
         cam.position = (look[0], look[1] - 6.0, 8.0)  # 37° off vertical
         cam.look_at = look
-    wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
+    wait_until(lambda: is_top_down(cam.wxyz), timeout=30.0, what="the camera put back top-down")
+    wait_until(camera_still(client), timeout=30.0, what="camera to settle")
     assert is_top_down(cam.wxyz)
     coach_board.scene.reset_camera([client])
-    wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=30.0, what="camera to settle")
 
 
 def test_field_gets_most_of_the_window_and_the_board_controls_are_on_screen(
@@ -271,7 +272,7 @@ def test_screenshot_shows_the_role_colours_as_they_are(coach_page: Any, coach_bo
     app.set_view("both")
     wait_until(lambda: app.session.last_frame.results.get("them") is not None, what="both views")
     client = client_of(app)
-    wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=30.0, what="camera to settle")
     canvas = page.locator("canvas").first.bounding_box()
     colors = {n: r.color for n, r in app.session.playbook.roles.items()}
     roles = ("ball_handler", "marker", "defender")

@@ -212,7 +212,7 @@ def board_page(browser: Any, board: Any) -> Iterator[Any]:
     wait_until(lambda: len(board.server.get_clients()) == 1, what="client connected")
     client = next(iter(board.server.get_clients().values()))
     wait_until(lambda: client.client_id in board.scene.camera_for, what="camera fit")
-    wait_until(lambda: camera_still(client), timeout=40.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=40.0, what="camera to settle")
     yield page
     context.close()
 
@@ -235,7 +235,7 @@ def test_a_shift_drag_from_a_robot_sets_its_velocity_and_the_page_draws_the_arro
     for k in range(1, 6):
         f = k / 5
         page.mouse.move(box["x"] + u0 + (u1 - u0) * f, box["y"] + v0 + (v1 - v0) * f, steps=2)
-        page_frames(page)
+        page_frames(page, 1)
     page.mouse.up()
     page.keyboard.up("Shift")
     expected = offset / ARROW_SECONDS

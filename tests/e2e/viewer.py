@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -15,10 +16,12 @@ def status_text(page: Any) -> str:
     return str(page.locator("body").inner_text())
 
 
-def camera_still(client: Any, quiet: float = 0.5) -> bool:
-    """Whether the camera has not moved for ``quiet`` seconds (neither the page nor the server
-    changed it since): a condition for :func:`tests.support.wait_until`, it does not block."""
-    return time.time() - client.camera.update_timestamp >= quiet
+def camera_still(client: Any, quiet: float = 0.5) -> Callable[[], bool]:
+    """A condition for :func:`tests.support.wait_until`: the camera has not moved (neither the
+    page nor the server changed it) for ``quiet`` seconds, counted from this call at the
+    earliest, so a camera change still on its way has had time to arrive."""
+    start = time.time()
+    return lambda: time.time() - max(start, client.camera.update_timestamp) >= quiet
 
 
 def project(board: Any, point: Vec, z: float) -> tuple[float, float]:
