@@ -7,30 +7,17 @@ pages that come and go all day cost nothing lasting.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from pathlib import Path
-
 import pytest
-import rolecall.rules as rules
 from rolecall.app.guard import MAX_UPLOAD
-from rolecall.app.server import App, serve
+from rolecall.app.server import App
 
 from tests.app.pages import open_page
 from tests.support import wait_until
 
 
 @pytest.fixture
-def board(tmp_path: Path) -> Iterator[App]:
-    (tmp_path / "playbook.yaml").write_text(rules.default_playbook_text())
-    app = serve(
-        rules=tmp_path / "playbook.yaml",
-        tests=tmp_path / "tests",
-        port=0,
-        block=False,
-        worker=False,
-    )
-    yield app
-    app.stop()
+def board(quiet_board: App) -> App:
+    return quiet_board
 
 
 def kept_for_pages(app: App) -> dict[str, int]:

@@ -7,13 +7,10 @@ upload is refused with a notice, and what it held is freed when it disconnects.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from pathlib import Path
-
 import pytest
 import rolecall.rules as rules
 from rolecall.app.guard import MAX_UPLOAD, UploadBudget
-from rolecall.app.server import App, serve
+from rolecall.app.server import App
 
 from tests.app.pages import Page, open_page
 from tests.support import wait_until
@@ -23,17 +20,8 @@ HALF = MAX_UPLOAD // 2  # one of viser's 512 KB parts
 
 
 @pytest.fixture
-def board(tmp_path: Path) -> Iterator[App]:
-    (tmp_path / "playbook.yaml").write_text(rules.default_playbook_text())
-    app = serve(
-        rules=tmp_path / "playbook.yaml",
-        tests=tmp_path / "tests",
-        port=0,
-        block=False,
-        worker=False,
-    )
-    yield app
-    app.stop()
+def board(quiet_board: App) -> App:
+    return quiet_board
 
 
 def held(app: App) -> int:

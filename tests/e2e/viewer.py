@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from typing import Any
 
-import numpy as np
+from rolecall.app.bench.browser import project as canvas_point
 from rolecall.rules.geometry import Vec
 
 
@@ -25,23 +24,10 @@ def camera_still(client: Any, quiet: float = 0.5) -> Callable[[], bool]:
 
 
 def project(board: Any, point: Vec, z: float) -> tuple[float, float]:
-    """Screen position (CSS pixels in the canvas) of a world point, from the client's camera."""
+    """Screen position (CSS pixels in the canvas) of a world point, from the camera the
+    board's page reported (the benches' projection)."""
     client = next(iter(board.server.get_clients().values()))
-    cam = client.camera
-    w, x, y, zq = cam.wxyz
-    # Rotation matrix of the camera (OpenCV convention: +z forward, +y down, +x right).
-    r = np.array(
-        [
-            [1 - 2 * (y * y + zq * zq), 2 * (x * y - w * zq), 2 * (x * zq + w * y)],
-            [2 * (x * y + w * zq), 1 - 2 * (x * x + zq * zq), 2 * (y * zq - w * x)],
-            [2 * (x * zq - w * y), 2 * (y * zq + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-    pc = r.T @ (np.array([point.x, point.y, z]) - np.asarray(cam.position))
-    fy = (cam.image_height / 2) / math.tan(cam.fov / 2)
-    u = fy * pc[0] / pc[2] + cam.image_width / 2
-    v = fy * pc[1] / pc[2] + cam.image_height / 2
-    return float(u), float(v)
+    return canvas_point(client, point, z)
 
 
 FRAMES_JS = """(n) => new Promise((done) => {
