@@ -6,9 +6,14 @@ another (shared texts live in :mod:`tests.cases`, the browser helpers in ``tests
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
+
+ROOT = Path(__file__).resolve().parent.parent
 
 POLL = 0.02  # seconds between two looks at the condition
 
@@ -45,3 +50,14 @@ def wait_until(
 def wait_for(cond: Callable[[], Any], timeout: float = 10.0) -> bool:
     """Whether ``cond`` became true within ``timeout`` seconds (for ``assert wait_for(...)``)."""
     return bool(poll(cond, timeout))
+
+
+def rolecall(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
+    """``python -m rolecall ARGS`` in a fresh process (text output captured, 2 minutes at most)."""
+    return subprocess.run(
+        [sys.executable, "-m", "rolecall", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )

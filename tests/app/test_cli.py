@@ -10,16 +10,7 @@ from pathlib import Path
 from rolecall.rules import load_scenario
 
 from tests.conftest import ROOT, SCENARIOS
-
-
-def rolecall(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "rolecall", *args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+from tests.support import rolecall
 
 
 def test_check_passes_on_the_shipped_scenarios() -> None:

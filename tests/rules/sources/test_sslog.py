@@ -13,8 +13,6 @@ import gzip
 import json
 import math
 import struct
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -25,8 +23,8 @@ from rolecall.rules.sources.gzseek import GzipReader
 from rolecall.rules.sources.synth import CARDED, Synth, truth, write_log
 from rolecall.rules.testing.check import run_scenario
 
-from tests.conftest import ROOT
 from tests.rules.sources.packets import ROBOTS, detection, geometry, referee, tracker
+from tests.support import rolecall
 
 T0 = 1_700_000_000 * 10**9  # receive time of the first record, ns
 
@@ -434,16 +432,6 @@ def test_times_read_as_seconds_or_minutes() -> None:
 
 
 # -- the command line ----------------------------------------------------------------------------
-
-
-def rolecall(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "rolecall", *args],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
 
 
 @pytest.fixture(scope="module")

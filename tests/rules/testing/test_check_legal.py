@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -15,16 +13,7 @@ from rolecall.rules.testing.sampling import sample_frames
 
 from tests.cases import CLOSE_MARKER, WORLD
 from tests.conftest import ROOT
-
-
-def rolecall(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "rolecall", *args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+from tests.support import rolecall
 
 
 def test_check_fails_an_illegal_frame_naming_line_rule_robot_and_distance(tmp_path: Path) -> None:
