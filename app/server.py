@@ -164,6 +164,10 @@ class App:
             self.scene.reset_camera([client])
             self.scene.fit_when_known(client)
             self.presence.joined(client)
+            # viser runs connect and disconnect callbacks on a thread pool: a page that went
+            # while this ran may have been forgotten already, and joined again just now.
+            if client.client_id not in self.server.get_clients():
+                self.forget_client(client.client_id)
 
         @self.server.on_client_disconnect
         def _(client: viser.ClientHandle) -> None:
@@ -180,7 +184,10 @@ class App:
         on the "on this board" line, its camera fit and a drag it left unfinished."""
         self.notices.forget(client_id)
         self.presence.left(client_id)
-        self.scene.camera_for.pop(client_id, None)
+        connected = self.server.get_clients()
+        fits = self.scene.camera_for  # a camera report handled after the page went refits it:
+        for cid in [c for c in list(fits) if c == client_id or c not in connected]:
+            fits.pop(cid, None)  # so every page that goes takes any such leftovers along
         for key in [k for k in list(self._grab) if k[0] == client_id]:
             self._grab.pop(key, None)
 

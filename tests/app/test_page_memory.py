@@ -55,3 +55,14 @@ def test_a_page_that_goes_leaves_the_others_theirs(board: App) -> None:
     wait_until(lambda: len(board.presence.pages) == 1, "one page left")
     assert len(board.scene.camera_for) == 1 and len(board.server.get_clients()) == 1
     stays.close()
+
+
+def test_pages_that_close_at_once_are_not_kept_as_connected(board: App) -> None:
+    """A page that closes while the board still greets it (a port scan, a reload storm)."""
+    for _ in range(30):
+        open_page(board).close()
+    wait_until(lambda: not board.server.get_clients(), "every page to disconnect")
+    wait_until(
+        lambda: not board.presence.pages and not board.scene.camera_for,
+        lambda: f"the board to let go of them: {kept_for_pages(board)}",
+    )
