@@ -164,17 +164,32 @@ class App:
             self.scene.reset_camera([client])
             self.scene.fit_when_known(client)
             self.presence.joined(client)
+            # viser runs connect and disconnect callbacks on a thread pool: a page that went
+            # while this ran may have been forgotten already, and joined again just now.
+            if client.client_id not in self.server.get_clients():
+                self.forget_client(client.client_id)
 
         @self.server.on_client_disconnect
         def _(client: viser.ClientHandle) -> None:
-            self.notices.forget(client.client_id)
-            self.presence.left(client.client_id)
+            self.forget_client(client.client_id)
 
         self._worker: threading.Thread | None = None
         if worker:
             self._worker = threading.Thread(target=self._run, name="rolecall-frames", daemon=True)
             self._worker.start()
         self.request_frame()
+
+    def forget_client(self, client_id: int) -> None:
+        """Lets go of everything the board kept for a page that went: its notices, its place
+        on the "on this board" line, its camera fit and a drag it left unfinished."""
+        self.notices.forget(client_id)
+        self.presence.left(client_id)
+        connected = self.server.get_clients()
+        fits = self.scene.camera_for  # a camera report handled after the page went refits it:
+        for cid in [c for c in list(fits) if c == client_id or c not in connected]:
+            fits.pop(cid, None)  # so every page that goes takes any such leftovers along
+        for key in [k for k in list(self._grab) if k[0] == client_id]:
+            self._grab.pop(key, None)
 
     @property
     def url(self) -> str:
@@ -185,15 +200,11 @@ class App:
         query = f"/?token={self.access.token}" if self.access.token else ""
         return f"http://{host}:{self.port}{query}"
 
-    def _upload_refused(self, client_id: int, name: str, size: int) -> None:
+    def _upload_refused(self, client_id: int, name: str, why: str) -> None:
         client = self.server.get_clients().get(client_id)
         if client is not None:
             self.notices.notify(
-                client,
-                "Upload refused",
-                f"{name or 'the file'} is {size:,} bytes; the limit is {guard.MAX_UPLOAD:,}.",
-                error=True,
-                topic="files",
+                client, "Upload refused", f"{name or 'the file'}: {why}.", error=True, topic="files"
             )
 
     # -- input ------------------------------------------------------------------------------

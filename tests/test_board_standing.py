@@ -15,7 +15,8 @@ from rolecall.app.scene.rulebook_layer import (
 )
 from rolecall.rules import Vec
 
-from tests.test_rulebook_board import CLOSE, COLORS
+from tests.cases import CLOSE
+from tests.cases import RULEBOOK_COLORS as COLORS
 
 
 def frame_with(playbook: rules.Playbook, referee: str, robot: int, pos: Vec) -> Frame:

@@ -10,7 +10,7 @@ from rolecall.rules import Planner, load_playbook, load_scenario
 from rolecall.rules.motion import MotionLimits, speed_profile
 
 from tests.conftest import ROOT
-from tests.test_check_legal import rolecall as run
+from tests.support import rolecall as run
 
 MOVING = ROOT / "static" / "scenarios" / "counter_press_moving.yaml"
 FIG3 = ROOT / "static" / "scenarios" / "fig3_free_kick.yaml"

@@ -10,7 +10,7 @@ from rolecall.app.panel.rulebook_readout import rulebook_markdown
 from rolecall.rules import Planner, load_scenario, parse_playbook, parse_scenario
 from rolecall.rules.testing.check import run_scenario
 
-from tests.test_check_legal import rolecall
+from tests.support import rolecall
 
 RULES = """roles:
   keeper: {color: "#111111"}

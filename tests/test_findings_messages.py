@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 from rolecall.rules import RuleError, parse_scenario
 
-from tests.test_check_legal import rolecall
+from tests.support import rolecall
 
 RULES = """roles:
   keeper: {color: "#111111"}

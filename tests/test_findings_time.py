@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from tests.conftest import ROOT
-from tests.test_check_legal import rolecall
+from tests.support import rolecall
 
 SEQ = ROOT / "static" / "scenarios" / "fig6_sequence.yaml"
 SECOND = "roles: {0: keeper, 1: ball_handler, 2: marker, 3: defender, 4: clearer, 5: defender}}"

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from tests.pages import wait_until
+from tests.support import wait_until
 
 
 @pytest.fixture(scope="module")

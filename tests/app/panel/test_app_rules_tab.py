@@ -30,9 +30,10 @@ from rolecall.app.server import App, build_session, serve
 from rolecall.rules import RuleError
 from rolecall.rules.testing.lint import Finding, lint_playbook
 
-from tests.pages import open_page, wait_until
+from tests.app.pages import open_page
+from tests.support import wait_until
 
-STATIC = Path(__file__).resolve().parents[1] / "static" / "scenarios"
+STATIC = Path(__file__).resolve().parents[3] / "static" / "scenarios"
 SHIPPED = rules.default_playbook_text()
 # A string where a number belongs that only shows when it runs (a literal '0.15' is refused at
 # load: tests/test_findings_types.py).

@@ -4,7 +4,7 @@ Hypothesis feeds the YAML loader, the playbook loader, the scenario loader and t
 compiler and evaluator with broken, mutated and generated input. Whatever comes in, the only
 exception that may come out is :class:`RuleError` (with a location where there is one), every
 evaluation stays inside the frame's work budget, and memory does not run away. The campaign
-here is sized for CI (well under a minute); ``python tests/fuzz_long.py`` runs the same checks
+here is sized for CI (well under a minute); ``python tests/rules/fuzz_long.py`` runs the same checks
 with many more inputs and prints the figures.
 """
 
@@ -31,7 +31,7 @@ from rolecall.rules.playbook import default_playbook_text
 from rolecall.rules.world import DIVISION_A, WORLD_NAMES, Ball, Robot, Team
 from rolecall.rules.yamlsrc import parse_yaml
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIO_TEXTS = [p.read_text() for p in sorted((ROOT / "static" / "scenarios").glob("*.yaml"))]
 PLAYBOOK_TEXT = default_playbook_text()
 LOC = Location("fuzz.yaml", 3, 7)
