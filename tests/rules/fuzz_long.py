@@ -29,7 +29,7 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests" / "rules"))
-sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "tests" / "rules" / "sources"))
 
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
@@ -200,7 +200,8 @@ from rolecall.rules import RuleError  # noqa: E402
 
 
 def sources(n: int) -> None:
-    """The checks of ``tests/test_fuzz_sources.py`` on ``n`` logs and ``20 n`` live packets."""
+    """The checks of ``tests/rules/sources/test_fuzz_sources.py`` on ``n`` logs and ``20 n`` live
+    packets."""
     import random
     import tempfile
 

@@ -36,7 +36,7 @@ from tests.support import wait_until
 STATIC = Path(__file__).resolve().parents[3] / "static" / "scenarios"
 SHIPPED = rules.default_playbook_text()
 # A string where a number belongs that only shows when it runs (a literal '0.15' is refused at
-# load: tests/test_findings_types.py).
+# load: tests/rules/expr/test_findings_types.py).
 BAD = (
     "      - role: defender\n        at: toward(ball.pos, our_goal, side(field.center + (0, 1)))\n"
 )

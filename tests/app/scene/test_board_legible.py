@@ -34,7 +34,7 @@ from rolecall.app.scene.field import (
 )
 from rolecall.rules import FIELD_PRESETS, Vec, dump_scenario, parse_scenario
 
-SCENARIOS = Path(__file__).resolve().parents[1] / "static" / "scenarios"
+SCENARIOS = Path(__file__).resolve().parents[3] / "static" / "scenarios"
 
 
 def hue(rgb: tuple[int, int, int]) -> float:
