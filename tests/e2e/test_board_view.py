@@ -10,7 +10,6 @@
 from __future__ import annotations
 
 import math
-import time
 from collections import deque
 from collections.abc import Iterator
 from pathlib import Path
@@ -23,9 +22,13 @@ from rolecall.app.scene.camera import is_top_down
 from rolecall.app.scene.field import hex_to_rgb
 from rolecall.rules import Vec
 
-from .test_board_browser import camera_still, project, wait_until
+from tests.support import wait_until
+
+from .viewer import camera_still, page_frames, project, reset_board
 
 W, H = 1280, 800
+HELD_FRAMES = 8  # drawn frames a key is held for (the camera moves on every frame it is held)
+SAMPLES = 5  # drawn playback frames compared with the server's
 FIG3 = Path(__file__).resolve().parents[2] / "static" / "scenarios" / "fig3_free_kick.yaml"
 
 
@@ -51,9 +54,23 @@ def coach_page(browser: Any, coach_board: Any) -> Iterator[Any]:
     wait_until(lambda: len(coach_board.server.get_clients()) == 1, what="client connected")
     client = next(iter(coach_board.server.get_clients().values()))
     wait_until(lambda: client.client_id in coach_board.scene.camera_for, what="camera fit")
-    wait_until(lambda: camera_still(client), timeout=40.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=40.0, what="camera to settle")
     yield page
     context.close()
+
+
+@pytest.fixture(scope="module")
+def start(coach_board: Any) -> Any:
+    """The scenario the module's board opened with (taken before any test edits it)."""
+    return coach_board.session.scenario
+
+
+@pytest.fixture(autouse=True)
+def fresh(coach_page: Any, coach_board: Any, start: Any) -> None:
+    """Each test starts from the opening world, paused, our analyzer, the camera fitted."""
+    reset_board(coach_board, start)
+    coach_board.scene.reset_camera()
+    wait_until(camera_still(client_of(coach_board)), timeout=40.0, what="camera to settle")
 
 
 def client_of(board: Any) -> Any:
@@ -90,9 +107,9 @@ def test_dragging_the_grass_pans_and_never_tilts(coach_page: Any, coach_board: A
     page.mouse.down()
     for k in range(1, 6):
         page.mouse.move(box["x"] + u + 30 * k, box["y"] + v + 18 * k, steps=2)
-        time.sleep(0.05)
+        page_frames(page, 1)
     page.mouse.up()
-    wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=30.0, what="camera to settle")
     assert np.linalg.norm(np.array(client.camera.look_at) - before) > 0.2  # it panned
     assert is_top_down(client.camera.wxyz), client.camera.wxyz
     assert page_camera(page)["polar"] < 1e-3
@@ -100,10 +117,10 @@ def test_dragging_the_grass_pans_and_never_tilts(coach_page: Any, coach_board: A
     # The wheel zooms, still from straight above.
     page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
     page.mouse.wheel(0, 300)
-    wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=30.0, what="camera to settle")
     assert is_top_down(client.camera.wxyz)
     page.get_by_role("button", name="Reset view").click()
-    wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=30.0, what="camera to settle")
 
 
 def test_arrow_keys_in_a_slider_move_the_slider_not_the_view(
@@ -120,12 +137,12 @@ def test_arrow_keys_in_a_slider_move_the_slider_not_the_view(
     for _ in range(26):
         page.keyboard.press("ArrowRight")
     page.keyboard.down("ArrowLeft")  # held, as the camera's key handler expects
-    time.sleep(0.6)
+    page_frames(page, HELD_FRAMES)
     page.keyboard.up("ArrowLeft")
     wait_until(
         lambda: coach_board.panels.timeline.margin.value != margin, what="the slider to move"
     )
-    time.sleep(0.5)
+    page_frames(page, HELD_FRAMES)  # time for a camera that moved to say so
     assert np.allclose(client.camera.wxyz, wxyz, atol=1e-6)
     assert np.allclose(client.camera.position, pos, atol=1e-6)
     assert page_camera(page) == pytest.approx(cam, abs=1e-6)
@@ -134,10 +151,10 @@ def test_arrow_keys_in_a_slider_move_the_slider_not_the_view(
     page.locator("canvas").first.focus()
     page.keyboard.down("ArrowLeft")
     page.keyboard.down("ArrowUp")
-    time.sleep(0.8)
+    page_frames(page, HELD_FRAMES)
     page.keyboard.up("ArrowLeft")
     page.keyboard.up("ArrowUp")
-    wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=30.0, what="camera to settle")
     assert is_top_down(client.camera.wxyz)
     page.get_by_role("tab", name="Board").click()
 
@@ -150,10 +167,11 @@ def test_the_server_puts_a_tilted_camera_back(coach_page: Any, coach_board: Any)
     with client.atomic():
         cam.position = (look[0], look[1] - 6.0, 8.0)  # 37° off vertical
         cam.look_at = look
-    wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
+    wait_until(lambda: is_top_down(cam.wxyz), timeout=30.0, what="the camera put back top-down")
+    wait_until(camera_still(client), timeout=30.0, what="camera to settle")
     assert is_top_down(cam.wxyz)
     coach_board.scene.reset_camera([client])
-    wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=30.0, what="camera to settle")
 
 
 def test_field_gets_most_of_the_window_and_the_board_controls_are_on_screen(
@@ -194,12 +212,15 @@ def test_playback_frames_show_one_instant(coach_page: Any, coach_board: Any) -> 
     app.session.set_playback(loop=True)  # the board opens 2 s before the end: keep playing
     app.session.play()
     app.request_frame()
-    time.sleep(8.0)
+    wait_until(
+        lambda: page.evaluate("() => window.__rolecallSampler.samples.length") >= SAMPLES,
+        timeout=60.0,
+        what=f"{SAMPLES} drawn frames whose lines changed",
+    )
     app.session.playback.playing = False
     app.session.set_playback(loop=False)
     samples = page.evaluate("() => window.__rolecallSampler.samples")
     drawn = list(app.scene.drawn)
-    assert len(samples) >= 5, f"only {len(samples)} frames changed lines in 8 s"
     keys = {name: team for team in ("us", "them") for name in [f"/analysis/{team}/lines"]}
 
     def pieces_of(d: Any) -> np.ndarray:
@@ -253,12 +274,19 @@ def test_screenshot_shows_the_role_colours_as_they_are(coach_page: Any, coach_bo
     app.set_view("both")
     wait_until(lambda: app.session.last_frame.results.get("them") is not None, what="both views")
     client = client_of(app)
-    wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
-    time.sleep(1.5)
+    wait_until(camera_still(client), timeout=30.0, what="camera to settle")
     canvas = page.locator("canvas").first.bounding_box()
-    png = page.screenshot(clip=canvas)
     colors = {n: r.color for n, r in app.session.playbook.roles.items()}
-    for role in ("ball_handler", "marker", "defender"):
+    roles = ("ball_handler", "marker", "defender")
+    png = b""
+
+    def all_on_screen() -> bool:  # once the page draws Fig. 3, every colour is there
+        nonlocal png
+        png = page.screenshot(clip=canvas)
+        return all(colour_pixels(png, hex_to_rgb(colors[role])) > 40 for role in roles)
+
+    wait_until(all_on_screen, what="the role colours on screen as themselves")
+    for role in roles:
         rgb = hex_to_rgb(colors[role])
         assert colour_pixels(png, rgb) > 40, f"{role} {colors[role]} not on screen as itself"
     # ... and not the washed-out pastel three.js made of it before.
