@@ -43,7 +43,7 @@ class TaskInfo:
     role: str
     point: Vec
     priority: int
-    source: PointSource | None = field(default=None, compare=False)
+    source: PointSource | None = field(default=None, compare=False, repr=False)
 
     def __init__(
         self, key: str, role: str, point: Vec, priority: int, source: PointSource | None = None
