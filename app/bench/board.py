@@ -27,7 +27,7 @@ from ..board.session import TEAMS, TeamName
 from ..scene.field import FieldScene
 from ..scene.rulebook_layer import RulebookLayer, clear_zone_cache, zone_geometry
 from .frame import jitter, random_world
-from .table import Table, render, to_json
+from .table import Table, print_tables, render
 
 CASES: tuple[tuple[str, str, bool], ...] = (
     ("stop, all moving", "stop", True),
@@ -280,14 +280,8 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Command line: print the table (as text, or with ``--json`` as JSON)."""
     args = _parser().parse_args(argv)
-    result = tables(argv)
-    if args.json:
-        print(to_json(result))
-        return 0
-    print(format_motion(result["board_motion"]))
-    print()
-    print(format_table(result["board"]))
-    return 0
+    formats = {"board_motion": format_motion, "board": format_table}
+    return print_tables(tables(argv), formats, as_json=args.json)
 
 
 if __name__ == "__main__":

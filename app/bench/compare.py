@@ -22,7 +22,7 @@ from ...rules.review.compare import compare_log
 from ...rules.review.logs import analyze_log
 from ...rules.sources.match import MatchLog
 from ...rules.sources.synth import Synth, write_log
-from .table import Table, as_measured_all, parse_cell, render, to_json
+from .table import Table, as_measured_all, parse_cell, print_tables, render
 
 MATCH_SECONDS = 600.0
 RATE = 10.0
@@ -124,9 +124,7 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Command line: print the table (as text, or with ``--json`` as JSON)."""
     args = _parser().parse_args(argv)
-    result = tables(argv)
-    print(to_json(result) if args.json else format_table(result["compare"]))
-    return 0
+    return print_tables(tables(argv), {"compare": format_table}, as_json=args.json)
 
 
 if __name__ == "__main__":

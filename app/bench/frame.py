@@ -22,7 +22,7 @@ from ...rules.planner import Planner
 from ...rules.playbook import Playbook, load_playbook
 from ...rules.world import DIVISION_A, Ball, Robot, Team, World
 from .solver import field_costs
-from .table import Table, render, to_json
+from .table import Table, print_tables, render
 
 REFEREES = (
     "normal_start",
@@ -289,14 +289,8 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Command line: print both tables (as text, or with ``--json`` as JSON)."""
     args = _parser().parse_args(argv)
-    result = tables(argv)
-    if args.json:
-        print(to_json(result))
-        return 0
-    print(format_table(result["frame"]))
-    print()
-    print(format_cost_models(result["frame_cost_models"]))
-    return 0
+    formats = {"frame": format_table, "frame_cost_models": format_cost_models}
+    return print_tables(tables(argv), formats, as_json=args.json)
 
 
 if __name__ == "__main__":

@@ -22,7 +22,7 @@ from ...rules.playbook import load_playbook
 from ...rules.review.logs import analyze_log
 from ...rules.sources.match import MatchLog
 from ...rules.sources.synth import Synth, write_log
-from .table import Table, as_measured_all, parse_cell, render, to_json
+from .table import Table, as_measured_all, parse_cell, print_tables, render
 
 HALF_FRAMES = 40_000
 """About a half at 60 Hz, stoppages included (11 min)."""
@@ -289,14 +289,8 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Command line: print the table (as text, or with ``--json`` as JSON)."""
     args = _parser().parse_args(argv)
-    result = tables(argv)
-    if args.json:
-        print(to_json(result))
-        return 0
-    print(format_table(result["logs"]))
-    print()
-    print(format_report_table(result["logs_report"]))
-    return 0
+    formats = {"logs": format_table, "logs_report": format_report_table}
+    return print_tables(tables(argv), formats, as_json=args.json)
 
 
 if __name__ == "__main__":

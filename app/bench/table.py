@@ -62,6 +62,21 @@ def to_json(tables: Mapping[str, Table]) -> str:
     return json.dumps({k: t.as_dict() for k, t in tables.items()}, indent=2, allow_nan=False)
 
 
+def print_tables(
+    tables: Mapping[str, Table],
+    formats: Mapping[str, Callable[[Table], str]],
+    *,
+    as_json: bool,
+) -> int:
+    """A bench module's output: ``tables`` as JSON, or each named table as its text (in the
+    order of ``formats``, a blank line between two). Returns the exit status (0)."""
+    if as_json:
+        print(to_json(tables))
+        return 0
+    print("\n\n".join(fmt(tables[name]) for name, fmt in formats.items()))
+    return 0
+
+
 Format = str | Callable[[Mapping[str, Cell]], str]
 """How a column prints: a format spec for its number (``".2f"``) or a function of the whole row."""
 
