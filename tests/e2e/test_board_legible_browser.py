@@ -26,6 +26,7 @@ from rolecall.rules import Vec, parse_scenario
 
 from .test_board_browser import camera_still, project, wait_until
 from .test_board_view import free_grass
+from .viewer import reset_board
 
 W, H = 1280, 800
 FIG3 = Path(__file__).resolve().parents[2] / "static" / "scenarios" / "fig3_free_kick.yaml"
@@ -40,6 +41,19 @@ def app() -> Iterator[Any]:
         yield board
     finally:
         board.stop()
+
+
+@pytest.fixture(scope="module")
+def start(app: Any) -> Any:
+    """The scenario the module's board opened with (taken before any test edits it)."""
+    return app.session.scenario
+
+
+@pytest.fixture(autouse=True)
+def fresh(app: Any, start: Any) -> None:
+    """Each test starts from the opening world, paused, our analyzer shown: no result
+    depends on the order the tests run in."""
+    reset_board(app, start)
 
 
 @pytest.fixture(scope="module")

@@ -89,11 +89,23 @@ def test_the_timeline_charts_follow_playback_in_seconds_and_frames(
             what=lambda: f"charts in seconds: {page.evaluate(CHARTS_JS)}",
         )
 
-        app.session.seek(0.5)  # back to near the start: the frames run back
+        # Back to near the start and play again: the clock ran back, so the charts show the new
+        # run of time alone, in seconds (no line joins it to the run before).
+        app.session.seek(0.5)
         app.request_frame()
+        page.get_by_role("button", name="play", exact=True).click()
+        wait_until(lambda: app.session.playback.time > 1.5, timeout=60.0, what="playback again")
+        page.get_by_role("button", name="pause", exact=True).click()
+
+        def new_run_in_seconds() -> bool:
+            charts = page.evaluate(CHARTS_JS)
+            return charts_draw_their_data(page, TIME_LABEL) and all(
+                c["first"] >= 0.4 and c["last"] < 7.0 for c in charts
+            )
+
         wait_until(
-            lambda: charts_draw_their_data(page, FRAME_LABEL),
-            what=lambda: f"charts in frames again: {page.evaluate(CHARTS_JS)}",
+            new_run_in_seconds,
+            what=lambda: f"the new run in seconds: {page.evaluate(CHARTS_JS)}",
         )
         assert not errors, errors
     finally:
