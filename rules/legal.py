@@ -18,7 +18,6 @@ returns the results in the world's frame.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING
 
 from .analyzer import Analysis, TaskInfo
 from .geometry import Vec
@@ -36,13 +35,9 @@ from .sslrules.rulebook import (
     legal_point,
     no_rules,
     place_targets,
-    standing,
     zones,
 )
 from .world import World
-
-if TYPE_CHECKING:
-    from .planner import FrameResult
 
 
 @dataclass(frozen=True, init=False)
@@ -338,7 +333,7 @@ def _at(t: TaskInfo, point: Vec) -> TaskInfo:
     return t if t.point == point else TaskInfo(t.key, t.role, point, t.priority, t.source)
 
 
-def _mirror_violation(v: Violation) -> Violation:
+def mirror_violation(v: Violation) -> Violation:
     return replace(v, point=v.point.mirrored())
 
 
@@ -346,30 +341,9 @@ def _mirrored(f: LegalFrame) -> LegalFrame:
     return LegalFrame(
         {k: m.mirrored() for k, m in f.moves.items()},
         {r: m.mirrored() for r, m in f.holding.items()},
-        [_mirror_violation(v) for v in f.violations],
-        [_mirror_violation(v) for v in f.unresolved],
+        [mirror_violation(v) for v in f.violations],
+        [mirror_violation(v) for v in f.unresolved],
         tuple(z.mirrored() for z in f.zones),
         {r: p.mirrored() for r, p in f.targets.items()},
-        [_mirror_violation(v) for v in f.blocked],
+        [mirror_violation(v) for v in f.blocked],
     )
-
-
-def standing_robots(world: World, frame: FrameResult) -> list[Violation]:
-    """The analysed team's robots that stand in a zone of ``frame``'s command now (they must
-    leave), in the world's frame: see :func:`rules.sslrules.rulebook.standing`.
-
-    Args:
-        world: The world the frame was decided on (as given to :meth:`Planner.step`).
-        frame: The frame (its zones and play state; none without the rulebook).
-    """
-    if not frame.zones or frame.play is None:
-        return []
-    mirror = frame.team == "them"
-    seen = world.for_team(frame.team)
-    team = seen.us
-    keeper = team.keeper_id if frame.stand_in_keeper is None else frame.stand_in_keeper
-    robots = [(r.id, r.pos, r.id == keeper) for r in team.robots]
-    zs = [z.mirrored() for z in frame.zones] if mirror else list(frame.zones)
-    play = frame.play.mirrored() if mirror else frame.play
-    out = standing(seen, robots, play, zs)
-    return [_mirror_violation(v) for v in out] if mirror else out

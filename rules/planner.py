@@ -17,11 +17,11 @@ from ..assign import Hysteresis, HysteresisStep
 from .analyzer import Analysis, DecisionState, TaskInfo, analyze
 from .errors import RuleError
 from .geometry import Vec
-from .legal import LegalFrame, Legalizer, Move
+from .legal import LegalFrame, Legalizer, Move, mirror_violation
 from .motion import time_to_reach
 from .playbook import Playbook
 from .sslrules.inplay import PlayState
-from .sslrules.rulebook import Violation, Zone
+from .sslrules.rulebook import Violation, Zone, standing
 from .world import TEAMS, Team, World
 
 
@@ -369,3 +369,24 @@ def _at(t: TaskInfo, point: Vec) -> TaskInfo:
 
 def _restore(t: TaskInfo, mirror: bool) -> TaskInfo:
     return TaskInfo(t.key, t.role, t.point.mirrored(), t.priority, t.source) if mirror else t
+
+
+def standing_robots(world: World, frame: FrameResult) -> list[Violation]:
+    """The analysed team's robots that stand in a zone of ``frame``'s command now (they must
+    leave), in the world's frame: see :func:`rules.sslrules.rulebook.standing`.
+
+    Args:
+        world: The world the frame was decided on (as given to :meth:`Planner.step`).
+        frame: The frame (its zones and play state; none without the rulebook).
+    """
+    if not frame.zones or frame.play is None:
+        return []
+    mirror = frame.team == "them"
+    seen = world.for_team(frame.team)
+    team = seen.us
+    keeper = team.keeper_id if frame.stand_in_keeper is None else frame.stand_in_keeper
+    robots = [(r.id, r.pos, r.id == keeper) for r in team.robots]
+    zs = [z.mirrored() for z in frame.zones] if mirror else list(frame.zones)
+    play = frame.play.mirrored() if mirror else frame.play
+    out = standing(seen, robots, play, zs)
+    return [mirror_violation(v) for v in out] if mirror else out

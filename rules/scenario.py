@@ -107,7 +107,7 @@ class Expectation:
         legal: ``True``/None: the coach's points must break no SSL rule (judged before
             legalisation); ``False``: the scenario means to show an illegal frame.
         standing_clear: ``True``: no robot of the analysed team stands in a zone of the
-            command now (:func:`rules.legal.standing_robots`); ``False``: one does (it must
+            command now (:func:`rules.planner.standing_robots`); ``False``: one does (it must
             leave); None: not checked.
     """
 

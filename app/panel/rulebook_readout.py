@@ -11,7 +11,7 @@ from pathlib import Path
 
 from ...rules import FrameResult, World
 from ...rules.errors import PointSource
-from ...rules.legal import standing_robots
+from ...rules.planner import standing_robots
 from ...rules.sslrules.rulebook import RULES, spoken
 from ..scene.rulebook_style import VIOLATION_HEX, drawn_zones
 

@@ -19,7 +19,7 @@ What is drawn, per analysed team in view (everything comes from the frame's
   legalisation), and on every point that still does after it: a mark on the field, never
   mistaken for a robot (a robot standing there shows through the cross and the gaps);
 * **robots in a zone now**: a solid red ring around each robot that stands where the command
-  forbids (it must leave; :func:`rolecall.rules.legal.standing_robots`).
+  forbids (it must leave; :func:`rolecall.rules.planner.standing_robots`).
 
 The zones' geometry is computed once per set of zones (:func:`zone_geometry`, cached: the zones
 hold the command's shapes and the ball's position), and :class:`RulebookLayer` sends a layer to
@@ -38,7 +38,7 @@ import numpy as np
 import viser
 
 from ...rules import FieldGeometry, FrameResult, Vec
-from ...rules.legal import standing_robots
+from ...rules.planner import standing_robots
 from ...rules.shapes import Shape
 from ...rules.sslrules.rulebook import Zone
 from ..board.history import Frame

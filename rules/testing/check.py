@@ -23,9 +23,8 @@ from typing import Any
 
 from ..costs import robot_costs
 from ..errors import EvalError, Location, RuleError, hint
-from ..legal import standing_robots
 from ..motion import MotionLimits
-from ..planner import FrameResult, Planner
+from ..planner import FrameResult, Planner, standing_robots
 from ..playbook import Playbook, load_playbook
 from ..scenario import Expectation, NotAScenario, Scenario, load_scenario
 from ..sslrules.inplay import BallInPlay, PlayState

@@ -12,7 +12,7 @@ from rolecall.rules import Planner, Vec, parse_scenario
 from rolecall.rules.errors import Location
 from rolecall.rules.expr import compile_expr
 from rolecall.rules.expr.library import FUNCTIONS
-from rolecall.rules.legal import standing_robots
+from rolecall.rules.planner import standing_robots
 from rolecall.rules.scenario import load_scenario
 from rolecall.rules.shapes import Disc, Outside, place
 from rolecall.rules.sslrules.rulebook import OPPONENT_DISTANCE, SPACING
