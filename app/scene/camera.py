@@ -149,6 +149,16 @@ def is_top_down(wxyz: np.ndarray, *, tolerance: float = TILT_TOLERANCE) -> bool:
     return tilt <= tolerance and roll <= tolerance
 
 
+ASPECT_TOLERANCE = 0.01
+"""Relative change of a canvas's width:height that counts as a new shape (a resolution change
+rounds each side to whole pixels, about 0.3 % at half resolution)."""
+
+
+def same_shape(a: float, b: float) -> bool:
+    """True when two canvas aspect ratios are one shape at different resolutions."""
+    return a > 0 and b > 0 and abs(a - b) <= ASPECT_TOLERANCE * a
+
+
 class TopDownCamera:
     """Fits every client's camera over the field and keeps it top-down.
 
@@ -166,15 +176,20 @@ class TopDownCamera:
         server._websock_server.queue_message(viser_messages.RunJavascriptMessage(TOP_DOWN_JS))
 
     def attach(self, client: viser.ClientHandle) -> None:
-        """Fits ``client`` now and whenever its canvas changes size; keeps it top-down."""
-        size: list[tuple[int, int]] = []
+        """Fits ``client`` now and whenever its canvas changes shape; keeps it top-down.
+
+        The page reports its canvas in device pixels, which the viewer's adaptive resolution
+        scales while the coach pans on a slow machine: a change of scale alone is no resize
+        (refitting then threw the coach's pan away mid-drag), a change of shape is.
+        """
+        aspect: list[float] = []
         self.fit([client])
 
         @client.camera.on_update
         def _(cam: viser.CameraHandle) -> None:
-            now = (cam.image_width, cam.image_height)
-            if not size or size[0] != now:  # first report, a resize, the panel docking
-                size[:] = [now]
+            now = cam.image_width / cam.image_height if cam.image_height > 0 else 0.0
+            if not aspect or not same_shape(aspect[0], now):  # first report, the panel docking
+                aspect[:] = [now]
                 self.fit([client])
                 return
             self.correct(client)

@@ -24,9 +24,17 @@ from rolecall.app.board.session import Entity
 from rolecall.app.scene.camera import MIN_HEIGHT
 from rolecall.rules import Vec, parse_scenario
 
-from .test_board_browser import camera_still, project, wait_until
-from .test_board_view import free_grass
-from .viewer import reset_board
+from tests.support import wait_until
+
+from .viewer import (
+    board_caught_up,
+    camera_still,
+    free_grass,
+    page_caught_up,
+    page_frames,
+    project,
+    reset_board,
+)
 
 W, H = 1280, 800
 FIG3 = Path(__file__).resolve().parents[2] / "static" / "scenarios" / "fig3_free_kick.yaml"
@@ -68,7 +76,7 @@ def page(browser: Any, app: Any) -> Iterator[Any]:
     wait_until(lambda: len(app.server.get_clients()) == 1, what="client connected")
     client = next(iter(app.server.get_clients().values()))
     wait_until(lambda: client.client_id in app.scene.camera_for, what="camera fit")
-    wait_until(lambda: camera_still(client), timeout=40.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=40.0, what="camera to settle")
     yield pg
     context.close()
 
@@ -79,10 +87,11 @@ def client_of(app: Any) -> Any:
 
 def settled_shot(page: Any, app: Any) -> Any:
     app.request_frame(fit_camera=True)
-    time.sleep(1.0)
-    wait_until(lambda: camera_still(client_of(app)), timeout=40.0, what="camera to settle")
+    board_caught_up(app)
+    page_caught_up(page, client_of(app))
+    wait_until(camera_still(client_of(app)), timeout=40.0, what="camera to settle")
     page.add_style_tag(content="[class*=Notification] { display: none !important; }")
-    time.sleep(1.0)
+    page_frames(page, 2)
     box = page.locator("canvas").first.bounding_box()
     return measure(page.screenshot(), app, canvas_origin=(box["x"], box["y"]))
 
@@ -123,7 +132,7 @@ def test_a_ball_placements_target_is_dragged_on_the_board(page: Any, app: Any) -
         return d is not None and any(e.kind == "placement" for e, *_ in d.instances)
 
     wait_until(drawn, what="the placement target drawn")
-    time.sleep(1.0)
+    page_caught_up(page, client_of(app))
     box = page.locator("canvas").first.bounding_box()
     goal = Vec(target.x * 0.5, target.y * 0.5)
     u0, v0 = project(app, target, 0.008)
@@ -133,7 +142,7 @@ def test_a_ball_placements_target_is_dragged_on_the_board(page: Any, app: Any) -
     for k in range(1, 8):
         f = k / 7
         page.mouse.move(box["x"] + u0 + (u1 - u0) * f, box["y"] + v0 + (v1 - v0) * f, steps=2)
-        time.sleep(0.05)
+        page_frames(page, 1)
     page.mouse.up()
 
     def placed() -> float:
@@ -159,13 +168,13 @@ def test_keys_zoom_within_the_wheels_limits(page: Any, app: Any) -> None:
     page.locator("canvas").first.focus()
     start = distance(page)
     page.keyboard.down("KeyQ")
-    time.sleep(2.0)
+    time.sleep(2.0)  # held for 2 s: the keys zoom per second, not per drawn frame
     page.keyboard.up("KeyQ")
     assert distance(page) < start - 0.2  # Q zooms in
     page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
     for _ in range(6):  # the wheel, all the way in: its closest zoom
         page.mouse.wheel(0, -1500)
-        time.sleep(0.3)
+        page_frames(page, 2)
     wheel = distance(page)
     page.locator("canvas").first.focus()
     page.keyboard.down("KeyQ")  # Q past the wheel's closest: no further
@@ -173,7 +182,7 @@ def test_keys_zoom_within_the_wheels_limits(page: Any, app: Any) -> None:
     page.keyboard.up("KeyQ")
     near = distance(page)
     assert near >= MIN_HEIGHT - 0.01 and near >= min(wheel, MIN_HEIGHT + 0.5) - 0.01
-    time.sleep(1.0)
+    wait_until(camera_still(client), timeout=30.0, what="the page to report its camera")
     assert float(np.array(client.camera.position)[2]) >= MIN_HEIGHT - 0.05
     page.keyboard.down("KeyE")
     time.sleep(3.0)
@@ -182,7 +191,7 @@ def test_keys_zoom_within_the_wheels_limits(page: Any, app: Any) -> None:
     assert far > near + 0.2  # E zooms out
     assert far <= float(page.evaluate("() => window.__viserMutable.cameraControl.maxDistance"))
     page.get_by_role("button", name="Reset view").click()
-    wait_until(lambda: camera_still(client), timeout=30.0, what="camera to settle")
+    wait_until(camera_still(client), timeout=30.0, what="camera to settle")
 
 
 def test_the_timeline_reads_seconds_and_playback_stops_at_the_end(page: Any, app: Any) -> None:
@@ -194,7 +203,7 @@ def test_the_timeline_reads_seconds_and_playback_stops_at_the_end(page: Any, app
     page.get_by_role("button", name="play").click()
     wait_until(lambda: not s.playback.playing, timeout=30.0, what="playback to stop at the end")
     assert s.playback.time == pytest.approx(s.duration)
-    time.sleep(1.5)  # the charts redraw once the frames stop
+    board_caught_up(app)  # the charts redraw once the frames stop
     with app.server.atomic():
         app.panels.timeline.redraw()
     xs = np.asarray(app.panels.timeline.scores_plot.data[0])
@@ -208,9 +217,11 @@ def test_the_timeline_reads_seconds_and_playback_stops_at_the_end(page: Any, app
     page.get_by_label("Loop").check()
     wait_until(lambda: s.playback.loop, what="Loop ticked")
     page.get_by_label("Loop").uncheck()
+    drawn = app.frames_drawn
     app.panels.timeline.set_hysteresis(margin=0.0)
     app.panels.timeline.set_hysteresis(margin=0.3)
-    time.sleep(1.0)
+    assert app.wait_frame(drawn + 1, timeout=20.0), "the new margin drew no frame"
+    wait_until(lambda: app.session.margin == 0.3 and not app.session._replay_due, what="re-decided")
     assert len(s.history) == n  # paused: the margin re-decides, no frame is added
     s.set_playback(speed=1.0)
     page.get_by_role("tab", name="Board").click()
@@ -228,7 +239,7 @@ def test_drags_leave_no_console_error_of_ours(page: Any, app: Any) -> None:
     page.mouse.move(box["x"] + u0 + 40, box["y"] + v0 + 10, steps=5)
     page.mouse.up()
     page.keyboard.up("Shift")
-    time.sleep(1.0)
+    page_caught_up(page, client_of(app))
     ours = [e for e in page.errors if "passive event listener" not in e]
     assert ours == []
     # viser's own: reported upstream with static/repro_passive_listener.py (see the README).

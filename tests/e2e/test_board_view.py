@@ -24,7 +24,7 @@ from rolecall.rules import Vec
 
 from tests.support import wait_until
 
-from .viewer import camera_still, page_frames, project, reset_board
+from .viewer import camera_still, free_grass, page_caught_up, page_frames, project, reset_board
 
 W, H = 1280, 800
 HELD_FRAMES = 8  # drawn frames a key is held for (the camera moves on every frame it is held)
@@ -71,6 +71,7 @@ def fresh(coach_page: Any, coach_board: Any, start: Any) -> None:
     reset_board(coach_board, start)
     coach_board.scene.reset_camera()
     wait_until(camera_still(client_of(coach_board)), timeout=40.0, what="camera to settle")
+    page_caught_up(coach_page, client_of(coach_board))  # the fit is on the page, not on its way
 
 
 def client_of(board: Any) -> Any:
@@ -86,21 +87,10 @@ def page_camera(page: Any) -> dict[str, float]:
     )
 
 
-def free_grass(board: Any) -> Vec:
-    """A point on the field far from every robot and the ball."""
-    w = board.session.world
-    taken = [r.pos for t in (w.us, w.them) for r in t.all_robots] + [w.ball.pos]
-    spots = [
-        Vec(x * w.field.half_length * 0.8, y * w.field.half_width * 0.8)
-        for x in np.linspace(-1, 1, 9)
-        for y in np.linspace(-1, 1, 7)
-    ]
-    return max(spots, key=lambda p: min(p.dist(q) for q in taken))
-
-
 def test_dragging_the_grass_pans_and_never_tilts(coach_page: Any, coach_board: Any) -> None:
     page, client = coach_page, client_of(coach_board)
     before = np.array(client.camera.look_at)
+    corrected = coach_board.scene.camera.corrections  # a page still loading may report a tilt
     box = page.locator("canvas").first.bounding_box()
     u, v = project(coach_board, free_grass(coach_board), 0.0)
     page.mouse.move(box["x"] + u, box["y"] + v)
@@ -109,11 +99,16 @@ def test_dragging_the_grass_pans_and_never_tilts(coach_page: Any, coach_board: A
         page.mouse.move(box["x"] + u + 30 * k, box["y"] + v + 18 * k, steps=2)
         page_frames(page, 1)
     page.mouse.up()
+
+    def panned() -> float:
+        return float(np.linalg.norm(np.array(client.camera.look_at) - before))
+
+    # it panned (the page's report can come late under load: wait for it, then for the calm)
+    wait_until(lambda: panned() > 0.2, timeout=30.0, what=lambda: f"a pan: moved {panned():.2f} m")
     wait_until(camera_still(client), timeout=30.0, what="camera to settle")
-    assert np.linalg.norm(np.array(client.camera.look_at) - before) > 0.2  # it panned
     assert is_top_down(client.camera.wxyz), client.camera.wxyz
     assert page_camera(page)["polar"] < 1e-3
-    assert coach_board.scene.camera.corrections == 0  # the page's own lock held
+    assert coach_board.scene.camera.corrections == corrected  # the page's own lock held
     # The wheel zooms, still from straight above.
     page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
     page.mouse.wheel(0, 300)

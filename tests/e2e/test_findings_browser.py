@@ -11,8 +11,9 @@ from typing import Any
 import pytest
 from rolecall.rules import default_playbook_text
 
+from tests.support import wait_until
+
 from .conftest import free_port
-from .test_board_browser import wait_until
 
 SHIPPED = default_playbook_text()
 

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
 from rolecall.app.bench.browser import project as canvas_point
 from rolecall.rules.geometry import Vec
+from viser import _messages as viser_messages
+
+_SYNC = itertools.count(1)
 
 
 def status_text(page: Any) -> str:
@@ -21,6 +26,34 @@ def camera_still(client: Any, quiet: float = 0.5) -> Callable[[], bool]:
     earliest, so a camera change still on its way has had time to arrive."""
     start = time.time()
     return lambda: time.time() - max(start, client.camera.update_timestamp) >= quiet
+
+
+def page_caught_up(page: Any, client: Any, timeout: float = 30.0) -> None:
+    """Returns once the page has applied every message the server queued for ``client`` before
+    this call (a camera fit, a scene update) and drawn two frames after it.
+
+    The page applies messages in the order they were sent, once per drawn frame; a marker sent
+    behind them shows when it got there. Under load a fit can reach the page seconds late and
+    put back a pan the test has just made, which no wait on the server's side can see.
+    """
+    token = next(_SYNC)
+    client._websock_connection.queue_message(
+        viser_messages.RunJavascriptMessage(source=f"window.__rolecallSync = {token};")
+    )
+    page.wait_for_function("(t) => window.__rolecallSync >= t", arg=token, timeout=timeout * 1000)
+    page_frames(page, 2)
+
+
+def free_grass(board: Any) -> Vec:
+    """A point on the field far from every robot and the ball."""
+    w = board.session.world
+    taken = [r.pos for t in (w.us, w.them) for r in t.all_robots] + [w.ball.pos]
+    spots = [
+        Vec(x * w.field.half_length * 0.8, y * w.field.half_width * 0.8)
+        for x in np.linspace(-1, 1, 9)
+        for y in np.linspace(-1, 1, 7)
+    ]
+    return max(spots, key=lambda p: min(p.dist(q) for q in taken))
 
 
 def project(board: Any, point: Vec, z: float) -> tuple[float, float]:
