@@ -450,7 +450,7 @@ def _minimax(
     if first is None:
         raise _infeasible(c.shape)
     if (tb == "sum" or tb == "sum_squares") and c.dtype == np.float64:
-        fast = _certified_least_sum(f, lo, first, squares=tb == "sum_squares")
+        fast = _certified_least_sum(f, lo, hi, first, squares=tb == "sum_squares")
         if fast is not None:
             return fast
     b, rows, cols = _bottleneck(c, h, first)
@@ -512,6 +512,7 @@ def least_sum_assignment(
 def _certified_least_sum(
     f: NDArray[np.float64],
     lo: float,
+    hi: float,
     first: tuple[NDArray[np.intp], NDArray[np.intp]],
     *,
     squares: bool,
@@ -551,8 +552,8 @@ def _certified_least_sum(
     q_exp = _Q_BITS - 2 * bits - 2
     if q_exp < 24:  # too few bits left to separate anything but a clear winner
         return None
-    q = np.where(f <= b, f, _INF)
     if squares:  # scaled to |x| <= 1 first (no overflow: pairs above b are +inf already)
+        q = np.where(f <= b, f, _INF)
         e = -math.frexp(bound)[1]
         if -1022 <= e <= 1023:
             q *= math.ldexp(1.0, e)
@@ -561,14 +562,26 @@ def _certified_least_sum(
         np.square(q, out=q)
         wmax = 1.0
         err = 4.0 * 2.0**-53 + 4.0 * _TINY
+        p = q_exp - math.frexp(wmax)[1]
+        if -1022 <= p <= 1023:
+            q *= math.ldexp(1.0, p)
+        else:
+            np.ldexp(q, p, out=q)
     else:
-        wmax = bound
         err = 0.0  # float64 input: scaling by a power of two is exact but for underflow
-    p = q_exp - math.frexp(wmax)[1]
-    if -1022 <= p <= 1023:
-        q *= math.ldexp(1.0, p)
-    else:
-        np.ldexp(q, p, out=q)
+        p = q_exp - math.frexp(bound)[1]
+        if -1022 <= p <= 1023 and math.frexp(hi)[1] + p <= 1023:
+            # Scaled first, the pairs above b then set to +inf: the same numbers as the other
+            # way round (the scaling is exact per entry), in two array operations fewer; no
+            # finite entry overflows, as the largest stays below 2**1023.
+            q = f * math.ldexp(1.0, p)
+            np.putmask(q, f > b, _INF)
+        else:
+            q = np.where(f <= b, f, _INF)
+            if -1022 <= p <= 1023:
+                q *= math.ldexp(1.0, p)
+            else:
+                np.ldexp(q, p, out=q)
     eps = math.ldexp(err, p) + (_TINY if p < 0 else 0.0)
     if not eps < 0.25:
         return None
@@ -579,9 +592,9 @@ def _certified_least_sum(
     assert sol is not None  # ``first`` is feasible under this mask
     r2, c2 = sol
     r_list, c_list = r2.tolist(), c2.tolist()
-    if (i, j) not in zip(r_list, c_list, strict=True):
-        return None  # some assignment avoids the pair: the bottleneck is below b
-    qr[r2, c2] += 2.0
+    if (c_list[i] != j) if m <= n else (i, j) not in zip(r_list, c_list, strict=True):
+        return None  # some assignment avoids the pair (rows are 0..m-1 unless m > n)
+    np.add.at(qr, (r2, c2), 2.0)  # no pair twice: qr[r2, c2] += 2.0, in less time
     check = _solve(qr)
     assert check is not None
     if check[1].tolist() == c_list and (m <= n or check[0].tolist() == r_list):
