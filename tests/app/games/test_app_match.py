@@ -24,6 +24,7 @@ from rolecall.rules.sources.synth import Synth, write_log
 from rolecall.rules.testing.check import run_scenario
 
 from tests.app.pages import open_page
+from tests.support import match_board
 
 DURATION = 70.0
 
@@ -36,20 +37,7 @@ def match_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def board(match_log: Path, tmp_path: Path, **match: object) -> App:
-    rules_file = tmp_path / "playbook.yaml"
-    rules_file.write_text(rules.default_playbook_text(), encoding="utf-8")
-    app = serve(
-        rules=rules_file,
-        tests=tmp_path / "tests",
-        port=0,
-        block=False,
-        worker=False,
-        log=match_log,
-        match=dict(match),
-    )
-    assert isinstance(app.source, MatchPlayer)
-    assert app.source.wait_ready()
-    app.work()
+    app: App = match_board(match_log, tmp_path, **match)
     return app
 
 

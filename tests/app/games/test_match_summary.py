@@ -9,11 +9,11 @@ from pathlib import Path
 import pytest
 import rolecall.rules as rules
 from rolecall.app.games.match_panel import moment_options, summary_markdown
-from rolecall.app.games.match_source import MatchPlayer
-from rolecall.app.server import serve
 from rolecall.rules.review.report import match_report
 from rolecall.rules.sources import MatchLog
 from rolecall.rules.sources.synth import Synth, write_log
+
+from tests.support import match_board
 
 
 @pytest.fixture(scope="module")
@@ -26,21 +26,9 @@ def match_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_the_panel_summarises_the_log_and_jumps_to_its_moments(
     match_log: Path, tmp_path: Path, playbook: rules.Playbook
 ) -> None:
-    rules_file = tmp_path / "playbook.yaml"
-    rules_file.write_text(rules.default_playbook_text(), encoding="utf-8")
-    app = serve(
-        rules=rules_file,
-        tests=tmp_path / "tests",
-        port=0,
-        block=False,
-        worker=False,
-        log=match_log,
-        match={"at": 1.0},
-    )
+    app = match_board(match_log, tmp_path, at=1.0)
     try:
         player = app.source
-        assert isinstance(player, MatchPlayer) and player.wait_ready()
-        app.work()
         panel = app.match_panel  # type: ignore[attr-defined]
         assert player.summary_status in ("running", "ready")
         seen_progress = summary_markdown(player)

@@ -12,8 +12,6 @@ from pathlib import Path
 
 import pytest
 import rolecall.rules as rules
-from rolecall.app.games.match_source import MatchPlayer
-from rolecall.app.server import serve
 from rolecall.rules.review.ball_in_play import LogPlay
 from rolecall.rules.review.cut import cut_scenario
 from rolecall.rules.review.logs import analyze_log
@@ -22,6 +20,7 @@ from rolecall.rules.sources import MatchLog
 from rolecall.rules.testing.check import play_states, run_scenario, run_timeline
 
 from tests import kicked_log
+from tests.support import match_board
 
 
 @pytest.fixture(scope="module")
@@ -116,21 +115,9 @@ def test_a_stretch_cut_replays_as_the_match_did(log_path: Path, playbook: rules.
 
 
 def test_the_board_shows_what_the_analysis_says(log_path: Path, tmp_path: Path) -> None:
-    rules_file = tmp_path / "playbook.yaml"
-    rules_file.write_text(rules.default_playbook_text(), encoding="utf-8")
-    app = serve(
-        rules=rules_file,
-        tests=tmp_path / "tests",
-        port=0,
-        block=False,
-        worker=False,
-        log=log_path,
-        match={"at": 10.0, "lead_in": 0.5},
-    )
+    app = match_board(log_path, tmp_path, at=10.0, lead_in=0.5)
     try:
         player = app.source
-        assert isinstance(player, MatchPlayer) and player.wait_ready()
-        app.work()
         seen: list[tuple[float, bool]] = []
         # jump past the kick (the lead-in starts after it) and play on: the board's tracker
         # alone would start afresh at the jump and hold the free kick for ever
