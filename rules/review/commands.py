@@ -39,13 +39,19 @@ class ProgressBar:
         self._last = -1.0
         self.t0 = time.perf_counter()
 
-    def __call__(self, done: int, total: int) -> None:
+    def due(self, done: int, total: int) -> bool:
+        """Whether to draw now: on a terminal, at most ten times a second and at the end."""
         if not self.tty:
-            return
+            return False
         now = time.perf_counter()
         if now - self._last < 0.1 and done < total:
-            return
+            return False
         self._last = now
+        return True
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self.due(done, total):
+            return
         frac = done / total if total else 1.0
         bar = "#" * int(frac * 30)
         self.stream.write(

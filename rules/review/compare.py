@@ -585,12 +585,8 @@ class FrameProgress(ProgressBar):
     """``compare`` progress in frames on a terminal (``\r``-updated); silent elsewhere."""
 
     def __call__(self, done: int, total: int) -> None:
-        if not self.tty:
+        if not self.due(done, total):
             return
-        now = time.perf_counter()
-        if now - self._last < 0.1 and done < total:
-            return
-        self._last = now
         of = f"/{total}" if total else ""
         self.stream.write(f"\r{self.label}: {done}{of} frames")
         self.stream.flush()
