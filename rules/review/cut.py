@@ -21,7 +21,7 @@ from ..playbook import Playbook
 from ..scenario import Scenario, dump_scenario, dump_sequence, parse_scenario
 from ..sources.match import MatchLog
 from ..sslrules.inplay import FREE_KICKS, PREPARES, BallInPlay, PlayState
-from ..testing.check import play_states, run_frames
+from ..testing.check import between_times, play_states, run_frames
 from ..testing.expectations import expectation
 from .ball_in_play import LogPlay
 from .logs import format_time
@@ -154,12 +154,8 @@ def _statements(
     tracker = BallInPlay()
     frames = scenario.keyframes
     for i, kf in enumerate(frames):
-        if step is not None and i > 0:
-            prev = frames[i - 1].t
-            n = math.ceil((kf.t - prev) / step - 1e-9)
-            for k in range(1, n):
-                t = prev + k * step
-                tracker.update(scenario.world_at(t), t)
+        for t in between_times(scenario, i, step):
+            tracker.update(scenario.world_at(t), t)
         trial = copy.copy(tracker)
         if trial.update(kf.world, kf.t).in_play == states[i].in_play:
             tracker = trial

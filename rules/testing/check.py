@@ -334,6 +334,18 @@ def _error_text(err: RuleError) -> str:
 # Running scenarios
 
 
+def between_times(scenario: Scenario, index: int, step: float | None) -> list[float]:
+    """The times check runs between keyframe ``index - 1`` and keyframe ``index`` of
+    ``scenario`` (every ``step`` seconds, the keyframes themselves left out; none when
+    ``step`` is None or ``index`` is 0): the one schedule :func:`run_timeline` and ``cut``
+    share."""
+    if step is None or index == 0:
+        return []
+    prev = scenario.keyframes[index - 1].t
+    n = math.ceil((scenario.keyframes[index].t - prev) / step - 1e-9)
+    return [prev + k * step for k in range(1, n)]
+
+
 def run_timeline(
     scenario: Scenario, playbook: Playbook, team: str = "us", *, step: float | None = None
 ) -> Iterator[tuple[float, int | None, FrameResult]]:
@@ -356,13 +368,9 @@ def run_timeline(
     frames = scenario.keyframes
     tracker = BallInPlay()  # the frames between keyframes move the ball too
     for i, kf in enumerate(frames):
-        if step is not None and i > 0:
-            prev = frames[i - 1].t
-            n = math.ceil((kf.t - prev) / step - 1e-9)
-            for k in range(1, n):
-                t = prev + k * step
-                w = scenario.world_at(t)
-                yield t, None, planner.step(w, play=tracker.update(w, t))
+        for t in between_times(scenario, i, step):
+            w = scenario.world_at(t)
+            yield t, None, planner.step(w, play=tracker.update(w, t))
         play = tracker.update(kf.world, kf.t, ball_in_play=kf.ball_in_play)
         yield kf.t, i, planner.step(kf.world, play=play)
 
