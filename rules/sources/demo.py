@@ -34,7 +34,7 @@ import numpy as np
 
 from .records import MESSAGE_REFEREE_2013, MESSAGE_VISION_2014, MESSAGE_VISION_TRACKER_2020
 from .ssl_log_pb2 import BLUE, YELLOW, Referee, SSL_WrapperPacket, TrackerWrapperPacket
-from .synth import START_NS, geometry_packet
+from .synth import START_NS, add_tracked_ball, add_tracked_robot, geometry_packet, log_ns
 from .writer import LogWriter
 
 RATE = 60.0
@@ -714,7 +714,7 @@ def records(seed: int = 0, *, cameras: int = 4) -> Iterator[tuple[int, int, byte
     for k, tick in enumerate(ticks(seed)):
         t = tick.t
         if tick.referee is not None:
-            yield _ns(t), MESSAGE_REFEREE_2013, tick.referee.SerializeToString()
+            yield log_ns(t), MESSAGE_REFEREE_2013, tick.referee.SerializeToString()
         objs = tick.yellow + tick.blue
         n_yellow = len(tick.yellow)
         xs = np.array([o[1] for o in objs] + [tick.ball[0]])
@@ -739,10 +739,10 @@ def records(seed: int = 0, *, cameras: int = 4) -> Iterator[tuple[int, int, byte
                     (yellow if j < n_yellow else blue).add(
                         confidence=0.9, robot_id=o[0], x=cx[j], y=cy[j], orientation=o[3]
                     )
-            yield _ns(tc + 0.005), MESSAGE_VISION_2014, w.SerializeToString()
-        yield _ns(t + 0.012), MESSAGE_VISION_TRACKER_2020, _tracker(k, tick)
+            yield log_ns(tc + 0.005), MESSAGE_VISION_2014, w.SerializeToString()
+        yield log_ns(t + 0.012), MESSAGE_VISION_TRACKER_2020, _tracker(k, tick)
         if k % 120 == 0:
-            yield _ns(t + 0.013), MESSAGE_VISION_2014, geo
+            yield log_ns(t + 0.013), MESSAGE_VISION_2014, geo
 
 
 def _tracker(k: int, tick: Tick) -> bytes:
@@ -750,23 +750,11 @@ def _tracker(k: int, tick: Tick) -> bytes:
     f = p.tracked_frame
     f.frame_number = k
     f.timestamp = tick.t
-    bx, by, bvx, bvy = tick.ball
-    b = f.balls.add()
-    b.pos.x, b.pos.y, b.pos.z = bx, by, 0.0
-    b.vel.x, b.vel.y, b.vel.z = bvx, bvy, 0.0
+    add_tracked_ball(f, *tick.ball)
     for team, robots in ((YELLOW, tick.yellow), (BLUE, tick.blue)):
-        for rid, x, y, o, vx, vy in robots:
-            r = f.robots.add()
-            r.robot_id.id = rid
-            r.robot_id.team = team
-            r.pos.x, r.pos.y = x, y
-            r.orientation = o
-            r.vel.x, r.vel.y = vx, vy
+        for robot in robots:
+            add_tracked_robot(f, robot[0], team, *robot[1:])
     return p.SerializeToString()
-
-
-def _ns(t: float) -> int:
-    return START_NS + round(t * 1e9)
 
 
 def write_demo(path: str | os.PathLike[str], *, seed: int = 0) -> int:

@@ -15,6 +15,7 @@ import os
 import random
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any
 
 from .records import MESSAGE_REFEREE_2013, MESSAGE_VISION_2014, MESSAGE_VISION_TRACKER_2020
 from .ssl_log_pb2 import BLUE, YELLOW, Referee, SSL_WrapperPacket, TrackerWrapperPacket
@@ -170,7 +171,11 @@ def records(synth: Synth) -> Iterator[tuple[int, int, bytes]]:
     for k in range(n):
         base = k * period
         if k % ref_every == 0:
-            yield _ns(base), MESSAGE_REFEREE_2013, referee_packet(base, synth).SerializeToString()
+            yield (
+                log_ns(base),
+                MESSAGE_REFEREE_2013,
+                referee_packet(base, synth).SerializeToString(),
+            )
         for cam in range(synth.cameras):
             t = base + cam * 0.002
             objs = truth(t, synth)
@@ -190,12 +195,12 @@ def records(synth: Synth) -> Iterator[tuple[int, int, bytes]]:
                 else:
                     lst = d.robots_yellow if kind == "yellow" else d.robots_blue
                     lst.add(confidence=0.9, robot_id=rid, x=xm, y=ym, orientation=o)
-            yield _ns(t + 0.003), MESSAGE_VISION_2014, w.SerializeToString()
+            yield log_ns(t + 0.003), MESSAGE_VISION_2014, w.SerializeToString()
         frame_no += 1
         if synth.tracker:
-            yield _ns(base + 0.008), MESSAGE_VISION_TRACKER_2020, _tracker(base, synth)
+            yield log_ns(base + 0.008), MESSAGE_VISION_TRACKER_2020, _tracker(base, synth)
         if k % 120 == 0:
-            yield _ns(base + 0.009), MESSAGE_VISION_2014, geo
+            yield log_ns(base + 0.009), MESSAGE_VISION_2014, geo
 
 
 def _tracker(t: float, synth: Synth) -> bytes:
@@ -209,20 +214,33 @@ def _tracker(t: float, synth: Synth) -> bytes:
         nx, ny, _ = later.get(key, (x, y, o))
         vx, vy = (nx - x) / 0.01, (ny - y) / 0.01
         if key[0] == "ball":
-            b = f.balls.add()
-            b.pos.x, b.pos.y, b.pos.z = x, y, 0.0
-            b.vel.x, b.vel.y, b.vel.z = vx, vy, 0.0
+            add_tracked_ball(f, x, y, vx, vy)
         else:
-            r = f.robots.add()
-            r.robot_id.id = key[1]
-            r.robot_id.team = YELLOW if key[0] == "yellow" else BLUE
-            r.pos.x, r.pos.y = x, y
-            r.orientation = o
-            r.vel.x, r.vel.y = vx, vy
+            add_tracked_robot(f, key[1], YELLOW if key[0] == "yellow" else BLUE, x, y, o, vx, vy)
     return p.SerializeToString()
 
 
-def _ns(t: float) -> int:
+def add_tracked_ball(f: Any, x: float, y: float, vx: float, vy: float) -> None:
+    """Adds a ball on the grass to tracked frame ``f`` (also the demo match's writer)."""
+    b = f.balls.add()
+    b.pos.x, b.pos.y, b.pos.z = x, y, 0.0
+    b.vel.x, b.vel.y, b.vel.z = vx, vy, 0.0
+
+
+def add_tracked_robot(
+    f: Any, rid: int, team: int, x: float, y: float, o: float, vx: float, vy: float
+) -> None:
+    """Adds robot ``rid`` of ``team`` (``YELLOW``/``BLUE``) to tracked frame ``f``."""
+    r = f.robots.add()
+    r.robot_id.id = rid
+    r.robot_id.team = team
+    r.pos.x, r.pos.y = x, y
+    r.orientation = o
+    r.vel.x, r.vel.y = vx, vy
+
+
+def log_ns(t: float) -> int:
+    """Receive time in ns of the synthetic logs' second ``t`` (``START_NS`` is second 0)."""
     return START_NS + round(t * 1e9)
 
 
