@@ -40,6 +40,7 @@ from ..shapes import (
     defense_area,
     nearest_outside,
     place,
+    screen,
 )
 from ..world import Ball, FieldGeometry, Robot, Team
 from .budget import sort_steps
@@ -680,10 +681,12 @@ def _mark(f: FieldGeometry, robot: Any, p: Any, d: Any, avoid: Any) -> Vec:
         if n == 0:
             dx, dy, n = 1.0, 0.0, 1.0
     spot = new_vec(o.x + dx / n * dist, o.y + dy / n * dist)
-    shapes = _shapes(avoid, "avoid")
-    if not shapes or _free(spot.x, spot.y, shapes):
+    if avoid is None:
+        return spot
+    keep = _avoid(avoid, "avoid")
+    if keep.free(spot.x, spot.y):
         return spot  # free: the usual case
-    on = on_circle(float(o.x), float(o.y), dist, spot, shapes)
+    on = on_circle(float(o.x), float(o.y), dist, spot, keep.shapes)
     return spot if on is None else on
 
 
@@ -703,24 +706,6 @@ def on_circle(cx: float, cy: float, r: float, spot: Vec, shapes: list[Shape]) ->
                 ):
                     best = (d2, qx, qy)
     return None if best is None else new_vec(best[1], best[2])
-
-
-def _free(x: float, y: float, shapes: list[Shape]) -> bool:
-    """Whether (x, y) is outside every shape: a box test first where a shape has one."""
-    for s in shapes:
-        if type(s) is Disc:
-            if math.hypot(x - s.cx, y - s.cy) < s.radius - TOL:
-                return False
-            continue
-        box = s.bounds()
-        if box is not None and not (box[0] <= x <= box[1] and box[2] <= y <= box[3]):
-            continue
-        core = s.core()
-        if core is not None and core[0] <= x <= core[1] and core[2] <= y <= core[3]:
-            continue
-        if s.distance(x, y) < -TOL:
-            return False
-    return True
 
 
 @_register("midpoint(a, b)", "The point halfway between a and b.")
@@ -885,6 +870,52 @@ def _shapes(x: Any, arg: str) -> list[Shape]:
     raise FunctionError(f"expected a shape or a list of shapes for '{arg}', got {show(x)}", arg)
 
 
+class _Avoid:
+    """A list of shapes the library was given (``avoid=``, ``shapes``), checked, with a fast test
+    of whether a point is outside all of them: the discs' centres and limits unpacked, every
+    other shape behind its box screen (:func:`rules.shapes.screen`).
+
+    A frame evaluates an ``avoid=`` list once and hands the same list to every ``mark`` and
+    ``spread`` that names it (ten markers' ``mark(..., avoid=clear_of_keeper)`` in the shipped
+    playbook): :func:`_avoid` keeps the last one made, for the same list object. Values of the
+    language are never changed once made, so the same object has the same shapes.
+    """
+
+    __slots__ = ("discs", "shapes", "source", "tests")
+
+    def __init__(self, source: Any, shapes: list[Shape]) -> None:
+        self.source = source  # held: its id cannot be reused while this is the last one
+        self.shapes = shapes
+        self.discs = tuple((s.cx, s.cy, s.radius - TOL) for s in shapes if type(s) is Disc)
+        self.tests = tuple(screen(s) for s in shapes if type(s) is not Disc)
+
+    def free(self, x: float, y: float) -> bool:
+        """Whether (x, y) is outside every shape (on a boundary counts as outside)."""
+        hypot = math.hypot
+        for cx, cy, lim in self.discs:
+            if hypot(x - cx, y - cy) < lim:
+                return False
+        for inside in self.tests:  # noqa: SIM110 (a plain loop: called per point)
+            if inside(x, y):
+                return False
+        return True
+
+
+_LAST_AVOID: list[_Avoid | None] = [None]
+"""The last :class:`_Avoid` made (one slot: read and replaced whole, safe across threads)."""
+
+
+def _avoid(x: Any, arg: str) -> _Avoid:
+    """:func:`_shapes` of ``x`` with its outside test, made once for the same list object."""
+    last = _LAST_AVOID[0]
+    if last is not None and last.source is x and type(x) is list:
+        return last
+    made = _Avoid(x, _shapes(x, arg))
+    if type(x) is list:
+        _LAST_AVOID[0] = made
+    return made
+
+
 def _length(x: Any, arg: str) -> float:
     if type(x) is float and x >= 0.0 and x - x == 0.0:  # a finite distance: the usual case
         return x
@@ -1009,7 +1040,7 @@ def _spread_work(args: Sequence[Any]) -> int:
 )
 def _outside(p: Any, shapes: Any) -> Vec:
     q = _point(p, "p")
-    found = nearest_outside(q, _shapes(shapes, "shapes"))
+    found = nearest_outside(q, _avoid(shapes, "shapes").shapes)
     if not found[1]:
         raise FunctionError("no point outside every shape was found near p", "shapes")
     return new_vec(float(found[0][0]), float(found[0][1]))
@@ -1025,7 +1056,7 @@ def _outside(p: Any, shapes: Any) -> Vec:
 def _spread(points: Any, gap: Any, avoid: Any) -> list[Vec]:
     pts = [x if type(x) is Vec else _point(x, "points") for x in _list(points, "points")]
     g = _length(gap, "gap")
-    placed = place(pts, _shapes(avoid, "avoid"), gap=g)
+    placed = place(pts, _avoid(avoid, "avoid").shapes, gap=g)
     if not all(pl.found for pl in placed):
         raise FunctionError("spread found no free place for a point", "points")
     return [pl.point if type(pl.point) is Vec else new_vec(*map(float, pl.point)) for pl in placed]

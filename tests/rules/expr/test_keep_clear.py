@@ -108,3 +108,26 @@ def test_bad_shapes_are_located_errors() -> None:
     assert "must be a distance of 0 or more metres" in err("circle((0, 0), -1)")
     assert "the normal must be a non-zero vector" in err("half_plane((0, 0), (0, 0))")
     assert "shrinks the field to nothing" in err("off_field(-10)")
+
+
+def test_each_avoid_list_is_obeyed_when_one_expression_uses_several() -> None:
+    # Every mark() sees its own list's shapes, also when calls alternate between two lists and
+    # between a list and a single shape (the library reuses its check of the last list only for
+    # that very list).
+    text = (
+        "[mark((0, 0), (1, 0), 1, avoid=a), mark((0, 0), (1, 0), 1, avoid=b),"
+        " mark((0, 0), (1, 0), 1, avoid=a), mark((0, 0), (1, 0), 1, avoid=b[0]),"
+        " mark((0, 0), (1, 0), 1, avoid=[])]"
+    )
+    with_a = [circle_shape((1.0, 0.0), 0.2)]
+    with_b = [circle_shape((1.0, 0.0), 0.5)]
+    got = ev(text, a=with_a, b=with_b)
+    for q, r in zip(got, [0.2, 0.5, 0.2, 0.5, 0.0], strict=True):
+        assert math.hypot(q.x, q.y) == pytest.approx(1.0)  # still 1 m from the marked robot
+        assert math.hypot(q.x - 1.0, q.y) >= r - 1e-9  # outside its own list's circle
+    assert near(got[4], (1.0, 0.0))  # nothing to avoid: the spot itself
+    assert got[1] != got[0]  # the larger circle moved it further
+
+
+def circle_shape(center: tuple[float, float], radius: float) -> Any:
+    return ev(f"circle({center}, {radius})")
