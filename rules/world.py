@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Literal
+from typing import Any, ClassVar, Final, Literal
 
 from .geometry import ZERO, Vec
 
@@ -180,7 +180,7 @@ DIVISION_B = FieldGeometry()
 FIELD_PRESETS: dict[str, FieldGeometry] = {"division_a": DIVISION_A, "division_b": DIVISION_B}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Robot:
     """One robot.
 
@@ -202,6 +202,25 @@ class Robot:
     available: bool = True
     orientation: float | None = None
 
+    def __init__(
+        self,
+        id: int,
+        pos: Vec,
+        vel: Vec = ZERO,
+        available: bool = True,
+        orientation: float | None = None,
+    ) -> None:
+        # Frozen: each field is set once, here, through __dict__ (the generated __init__
+        # does it with object.__setattr__; see the note above rules.shapes.Disc): a log's
+        # every frame builds its robots, teams, ball and world anew, and the other team's
+        # analyzer their mirror images.
+        d = self.__dict__
+        d["id"] = id
+        d["pos"] = pos
+        d["vel"] = vel
+        d["available"] = available
+        d["orientation"] = orientation
+
     def mirrored(self) -> Robot:
         o = self.orientation
         if o is not None:
@@ -209,7 +228,7 @@ class Robot:
         return Robot(self.id, self.pos.mirrored(), self.vel.mirrored(), self.available, o)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Team:
     """One team.
 
@@ -228,8 +247,14 @@ class Team:
     all_robots: tuple[Robot, ...] = ()
     _available: tuple[Robot, ...] = field(init=False, repr=False, compare=False)
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "_available", tuple(r for r in self.all_robots if r.available))
+    def __init__(
+        self, color: str, keeper_id: int | None = None, all_robots: tuple[Robot, ...] = ()
+    ) -> None:
+        d = self.__dict__  # frozen: set once, here (see Robot.__init__)
+        d["color"] = color
+        d["keeper_id"] = keeper_id
+        d["all_robots"] = all_robots
+        d["_available"] = tuple(r for r in all_robots if r.available)
 
     @property
     def robots(self) -> list[Robot]:
@@ -264,7 +289,7 @@ class Team:
         return Team(self.color, self.keeper_id, tuple(r.mirrored() for r in self.all_robots))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Ball:
     """The ball. ``pos`` in metres, ``vel`` in m/s."""
 
@@ -273,11 +298,21 @@ class Ball:
     pos: Vec = ZERO
     vel: Vec = ZERO
 
+    def __init__(self, pos: Vec = ZERO, vel: Vec = ZERO) -> None:
+        d = self.__dict__  # frozen: set once, here (see Robot.__init__)
+        d["pos"] = pos
+        d["vel"] = vel
+
     def mirrored(self) -> Ball:
         return Ball(self.pos.mirrored(), self.vel.mirrored())
 
 
-@dataclass(frozen=True)
+_NO_US: Final = Team("yellow")
+_NO_THEM: Final = Team("blue")
+_NO_BALL: Final = Ball()
+
+
+@dataclass(frozen=True, init=False)
 class World:
     """Everything the analyzer sees in one frame, from our team's point of view.
 
@@ -296,6 +331,23 @@ class World:
     them: Team = Team("blue")
     ball: Ball = Ball()
     placement: Vec | None = None
+
+    def __init__(
+        self,
+        field: FieldGeometry = DIVISION_B,
+        referee: str = "normal_start",
+        us: Team = _NO_US,
+        them: Team = _NO_THEM,
+        ball: Ball = _NO_BALL,
+        placement: Vec | None = None,
+    ) -> None:
+        d = self.__dict__  # frozen: set once, here (see Robot.__init__)
+        d["field"] = field
+        d["referee"] = referee
+        d["us"] = us
+        d["them"] = them
+        d["ball"] = ball
+        d["placement"] = placement
 
     def mirrored(self) -> World:
         """The same situation seen by the other team, so that it defends negative x."""

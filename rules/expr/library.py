@@ -1040,7 +1040,7 @@ def _spread_work(args: Sequence[Any]) -> int:
 )
 def _outside(p: Any, shapes: Any) -> Vec:
     q = _point(p, "p")
-    found = nearest_outside(q, _avoid(shapes, "shapes").shapes)
+    found = nearest_outside(q, _shapes(shapes, "shapes"))
     if not found[1]:
         raise FunctionError("no point outside every shape was found near p", "shapes")
     return new_vec(float(found[0][0]), float(found[0][1]))
@@ -1056,7 +1056,7 @@ def _outside(p: Any, shapes: Any) -> Vec:
 def _spread(points: Any, gap: Any, avoid: Any) -> list[Vec]:
     pts = [x if type(x) is Vec else _point(x, "points") for x in _list(points, "points")]
     g = _length(gap, "gap")
-    placed = place(pts, _avoid(avoid, "avoid").shapes, gap=g)
+    placed = place(pts, _shapes(avoid, "avoid"), gap=g)
     if not all(pl.found for pl in placed):
         raise FunctionError("spread found no free place for a point", "points")
     return [pl.point if type(pl.point) is Vec else new_vec(*map(float, pl.point)) for pl in placed]

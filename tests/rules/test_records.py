@@ -15,9 +15,10 @@ from rolecall.rules.legal import Move
 from rolecall.rules.shapes import Both, Box, Capsule, Disc, HalfPlane, Outside
 from rolecall.rules.sslrules.inplay import PlayState
 from rolecall.rules.sslrules.rulebook import Target, Violation, Zone
+from rolecall.rules.world import Ball, Robot, Team, World
 
 RECORDS = [Both, Box, Capsule, Disc, HalfPlane, Outside, Move, Zone, Target, Violation]
-RECORDS += [TaskInfo, HysteresisStep, PlayState]
+RECORDS += [TaskInfo, HysteresisStep, PlayState, Robot, Team, Ball, World]
 
 
 @pytest.mark.parametrize("cls", RECORDS, ids=lambda c: c.__name__)
@@ -46,3 +47,20 @@ def test_records_stay_frozen_equal_by_value_and_rebuildable() -> None:
     assert repr(TaskInfo("k", "r", Vec(0.0, 1.0), 2)) == (
         "TaskInfo(key='k', role='r', point=Vec(x=0.0, y=1.0), priority=2)"
     )
+
+
+def test_world_records_stay_frozen_and_replace_recomputes_a_teams_available_robots() -> None:
+    out = Robot(2, Vec(1.0, 0.0), available=False)
+    team = Team("blue", 1, (Robot(1, Vec(0.0, 0.0)), out))
+    assert [r.id for r in team.robots] == [1]
+    back = dataclasses.replace(team, all_robots=(Robot(1, Vec(0.0, 0.0)), Robot(2, Vec(1, 0))))
+    assert [r.id for r in back.robots] == [1, 2]  # derived from the new robots, not copied
+    world = World(us=team, ball=Ball(Vec(0.5, 0.5)))
+    assert world == World(us=team, ball=Ball(Vec(0.5, 0.5))) and hash(world) == hash(
+        World(us=team, ball=Ball(Vec(0.5, 0.5)))
+    )
+    assert world.them == Team("blue") == World().them and world.placement is None
+    for record, name in ((out, "pos"), (team, "color"), (world.ball, "vel"), (world, "us")):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(record, name, None)
+    assert world.mirrored().mirrored() == world
