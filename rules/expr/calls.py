@@ -117,6 +117,8 @@ def lazy_thunk(sub: Fn, steps: int, loc: Location) -> Fn:
 
         return key
 
+    make.sub = sub  # type: ignore[attr-defined]  # for call_closure's own map(...) closures
+    make.steps = steps  # type: ignore[attr-defined]
     return make
 
 
@@ -233,6 +235,9 @@ def call_closure(
         t0, t1 = thunks
         if name == "dist":  # the commonest call of a frame: a closure of its own
             return _dist2(impl, t0, t1, loc, arg_locs)
+        point_of = getattr(getattr(t1, "sub", None), "fixed_point", None)
+        if name == "map" and point_of is not None:
+            return _map_dist(impl, t0, t1, point_of, loc, arg_locs)
 
         def call2(scope: Mapping[str, Any]) -> Any:
             a = t0(scope)
@@ -465,7 +470,30 @@ def _dist2(
                     return r
             return rest(scope, a, b)
 
+    def pos_of(root: Mapping[str, Any]) -> Vec | None:
+        """The second point of dist(it, ball.pos) in ``root``, or None when unusual."""
+        try:
+            obj = root[bname]
+        except KeyError:
+            return None
+        if type(obj) is Ball or type(obj) is Robot:
+            b = obj.pos
+            if type(b) is Vec:
+                return b
+        return None
+
     name = getattr(t1, "reads_name", None)
+
+    def named(root: Mapping[str, Any]) -> Vec | None:
+        """The second point of dist(it, our_goal) in ``root``, or None when unusual."""
+        try:
+            b = root[name]  # type: ignore[index]
+        except KeyError:
+            return None
+        tb = type(b)
+        pb = b if tb is Vec else b.pos if tb is Robot or tb is Ball else None
+        return pb if type(pb) is Vec else None
+
     if first_it and name is not None and name != "it":
         # dist(it, our_goal): both arguments read here; a missing name by its closure
 
@@ -501,8 +529,10 @@ def _dist2(
         return _checked(r, (a, b), scope.budget, loc, "dist")  # type: ignore[attr-defined]
 
     if first_it and attr is not None and attr[2] == _POS_OWNERS and not attr[1]:
+        dist_it_pos.fixed_point = pos_of  # type: ignore[attr-defined]  # for map(...)
         return dist_it_pos
     if first_it and name is not None and name != "it":
+        dist_it_name.fixed_point = named  # type: ignore[attr-defined]
         return dist_it_name
 
     def dist2(scope: Mapping[str, Any]) -> Any:
@@ -526,3 +556,59 @@ def _dist2(
         return _checked(r, (a, b), scope.budget, loc, "dist")  # type: ignore[attr-defined]
 
     return dist2
+
+
+def _map_dist(
+    impl: Callable[..., Any],
+    t0: Fn,
+    t1: Fn,
+    point_of: Callable[[Mapping[str, Any]], Vec | None],
+    loc: Location,
+    arg_locs: dict[str | None, Location],
+) -> Fn:
+    """``map(items, to=dist(it, p))`` with ``p`` the same for every item (``ball.pos``, a
+    name): call2's closure, with ``p`` read once and the distances computed here. The same
+    steps are paid (the list's size, then each item's ``to=``, then the list made) and the same
+    values given; anything unusual (an empty list, an item not a point, a value not finite, a
+    special form's scope) goes call2's way, with nothing paid twice."""
+    steps = t1.steps  # type: ignore[attr-defined]
+    hypot = math.hypot
+
+    def generic(scope: Mapping[str, Any], a: Any, paid: bool) -> Any:
+        b = t1(scope)
+        if not paid and type(a) in _SIZED:
+            scope.budget.spend(sizes((a, b)), loc)  # type: ignore[attr-defined]
+        try:
+            r = impl(a, b)
+        except Exception as e:
+            raise _convert(e, "map", loc, arg_locs) from None
+        return _checked(r, (a, b), scope.budget, loc, "map")  # type: ignore[attr-defined]
+
+    def map_dist(scope: Mapping[str, Any]) -> Any:
+        a = t0(scope)
+        budget = scope.budget  # type: ignore[attr-defined]
+        if type(a) is not list or not a or type(scope) is ItScope or type(budget) is not Budget:
+            return generic(scope, a, False)
+        n = len(a)
+        budget.spend(n, loc)  # sizes((a, key)): the list's items
+        pb = point_of(scope)  # where the first item's to= would read it
+        if pb is None:
+            return generic(scope, a, True)
+        bx, by = pb
+        out = []
+        for item in a:
+            ti = type(item)
+            pa = item if ti is Vec else item.pos if ti is Robot or ti is Ball else None
+            if type(pa) is not Vec:
+                return generic(scope, a, True)
+            r = hypot(pa.x - bx, pa.y - by)
+            if r - r != 0.0:
+                return generic(scope, a, True)
+            out.append(r)
+        budget.left -= n * steps  # each item's to= (lazy_thunk's key), at once
+        if budget.left < 0:
+            raise budget.error(loc)
+        budget.spend(copy_steps(n), loc)  # the list it made (_checked)
+        return out
+
+    return map_dist

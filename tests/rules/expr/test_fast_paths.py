@@ -141,3 +141,29 @@ def test_operators_answer_as_the_operator_functions(symbol: str) -> None:
                 assert type(got[1]) is type(want[1]) and repr(got[1]) == repr(want[1]), (a, b)
             else:
                 assert got == want, (a, b)
+
+
+
+class _OtherBudget(Budget):
+    """A budget of another type: every closure takes its general way with it."""
+
+
+def _steps(text: str, scope: dict[str, Any], budget: Budget) -> int:
+    names = set(BASE) | set(scope)
+    start = budget.left
+    compile_expr(text, location=LOC, names=names)(BudgetScope({**BASE, **scope}, budget))
+    return start - budget.left
+
+
+@pytest.mark.parametrize("to", ["dist(it, ball.pos)", "dist(it, g)", "dist(it, ball)"])
+@pytest.mark.parametrize("n", [1, 4, 40])
+def test_a_map_of_distances_pays_and_gives_what_the_general_closures_do(to: str, n: int) -> None:
+    # A map of distances to one point has a closure of its own; with a budget of another type
+    # it takes the general way (each item's to= evaluated and paid on its own).
+    scope = {"robots": [Robot(i % 16, Vec(0.1 * i, 0.2)) for i in range(n)]}
+    text = f"map(robots, to={to})"
+    assert _steps(text, scope, Budget()) == _steps(text, scope, _OtherBudget()) > 0
+    general = compile_expr(text, location=LOC, names=set(BASE))(
+        BudgetScope({**BASE, **scope}, _OtherBudget())
+    )
+    assert _run(text, scope) == ("value", general)
