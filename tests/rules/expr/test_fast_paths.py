@@ -143,7 +143,6 @@ def test_operators_answer_as_the_operator_functions(symbol: str) -> None:
                 assert got == want, (a, b)
 
 
-
 class _OtherBudget(Budget):
     """A budget of another type: every closure takes its general way with it."""
 
