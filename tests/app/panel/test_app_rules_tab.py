@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import threading
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -49,16 +48,6 @@ def with_string_argument() -> tuple[str, int, int]:
     text = SHIPPED[:end] + BAD + SHIPPED[end:]
     i = text.index("side(field.center")
     return text, text.count("\n", 0, i) + 1, i - text.rfind("\n", 0, i)
-
-
-@pytest.fixture
-def app(tmp_path: Path) -> Iterator[App]:
-    rules_file = tmp_path / "playbook.yaml"
-    rules_file.write_text(SHIPPED, encoding="utf-8")
-    a = serve(rules=rules_file, tests=tmp_path / "tests", port=0, block=False, worker=False)
-    a.process()
-    yield a
-    a.stop()
 
 
 # -- the lint on Apply -------------------------------------------------------------------------

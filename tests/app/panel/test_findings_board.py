@@ -4,26 +4,12 @@ rules, numbered, with two lines either side."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from pathlib import Path
-
-import pytest
 import rolecall.rules as rules
 from rolecall.app.panel.excerpt import error_excerpt
-from rolecall.app.server import App, serve
+from rolecall.app.server import App
 from rolecall.rules import Location, RuleError
 
 SHIPPED = rules.default_playbook_text()
-
-
-@pytest.fixture
-def app(tmp_path: Path) -> Iterator[App]:
-    rules_file = tmp_path / "playbook.yaml"
-    rules_file.write_text(SHIPPED, encoding="utf-8")
-    a = serve(rules=rules_file, tests=tmp_path / "tests", port=0, block=False, worker=False)
-    a.process()
-    yield a
-    a.stop()
 
 
 def test_the_excerpt_numbers_the_failing_line_and_its_neighbours() -> None:
