@@ -10,9 +10,11 @@ playback.
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -100,13 +102,21 @@ def candidate(req: LabelRequest, choice: int, gap: float) -> Box:
     return Box.around(c, req.width, req.height)
 
 
-def _candidate_offsets(gap: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per candidate (ring-major, as :func:`candidate`): direction x, y and ring radius."""
+@lru_cache(maxsize=16)
+def _candidates(gap: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per candidate (ring-major, as :func:`candidate`): direction x, y, ring radius, and the
+    preference cost (near ring, first directions); read-only, one set per gap."""
+    nd = len(DIRECTIONS)
+    n = nd * len(RINGS)
     dirs = np.array(DIRECTIONS * len(RINGS), dtype=float)
-    radius = np.repeat(np.array(RINGS, dtype=float) * gap, len(DIRECTIONS))
+    radius = np.repeat(np.array(RINGS, dtype=float) * gap, nd)
     diagonal = (dirs[:, 0] != 0) & (dirs[:, 1] != 0)
     radius = np.where(diagonal, radius / math.sqrt(2.0), radius)
-    return dirs[:, 0], dirs[:, 1], radius
+    preference = 0.02 * (np.arange(n) % nd) + 0.3 * (np.arange(n) // nd)
+    out = (dirs[:, 0].copy(), dirs[:, 1].copy(), radius, preference)
+    for a in out:
+        a.setflags(write=False)
+    return out
 
 
 def _overlap(boxes: np.ndarray, others: np.ndarray) -> np.ndarray:
@@ -133,8 +143,7 @@ def place_labels(
     Each label takes the cheapest of its candidates (:func:`candidate`): overlap with labels
     already placed counts 10 per label area, with obstacles 4, outside ``bounds`` 10, plus a
     small preference for the near ring and the first directions, and a bonus for last frame's
-    choice. Candidates are scored together with numpy (a frame places 22 labels in about a
-    millisecond); the labels themselves go one after the other, most crowded first.
+    choice. See :func:`place_boxes`, which does the work on arrays.
 
     Args:
         requests: The labels (sizes in metres).
@@ -150,30 +159,218 @@ def place_labels(
         raise ValueError("gap must be a positive number")
     if not requests:
         return {}
-    previous = previous or {}
+    choices, boxes = place_boxes(
+        [r.key for r in requests],
+        np.array([(r.anchor.x, r.anchor.y) for r in requests], dtype=float),
+        np.array([r.width for r in requests], dtype=float),
+        np.array([r.height for r in requests], dtype=float),
+        centres=np.array([(c.x, c.y) for c, _ in obstacles], dtype=float).reshape(-1, 2),
+        radii=np.array([r for _, r in obstacles], dtype=float),
+        bounds=bounds,
+        gap=gap,
+        previous=previous,
+    )
     nd = len(DIRECTIONS)
-    n = nd * len(RINGS)
-    dx, dy, radius = _candidate_offsets(gap)
-    preference = 0.02 * (np.arange(n) % nd) + 0.3 * (np.arange(n) // nd)
-    if obstacles:
-        centres = np.array([(c.x, c.y) for c, _ in obstacles], dtype=float)
-        radii = np.array([r for _, r in obstacles], dtype=float)
-        solid = np.column_stack([centres - radii[:, None], centres + radii[:, None]])
-    else:
-        centres = np.zeros((0, 2))
-        solid = np.zeros((0, 4))
+    return {
+        r.key: Placement(Box(*(float(v) for v in box)), int(c), int(c) >= nd)
+        for r, c, box in zip(requests, choices, boxes, strict=True)
+    }
 
-    # Every label's candidates at once (labels × candidates × x0 y0 x1 y1), and the part of
-    # their cost that does not depend on the order: obstacles, bounds, preference, last spot.
-    anchors = np.array([(r.anchor.x, r.anchor.y) for r in requests], dtype=float)
-    w = np.array([r.width for r in requests], dtype=float)[:, None]
-    h = np.array([r.height for r in requests], dtype=float)[:, None]
-    cx = anchors[:, :1] + dx[None] * (radius[None] + w / 2)
-    cy = anchors[:, 1:] + dy[None] * (radius[None] + h / 2)
-    boxes = np.stack([cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2], axis=2)
-    area = w * h
-    flat = boxes.reshape(-1, 4)
-    base = 4.0 * _overlap(flat, solid).sum(axis=1).reshape(len(requests), n) / area
+
+def place_boxes(
+    keys: Sequence[Hashable],
+    anchors: np.ndarray,
+    widths: np.ndarray,
+    heights: np.ndarray,
+    *,
+    centres: np.ndarray,
+    radii: np.ndarray,
+    bounds: Box,
+    gap: float,
+    previous: Mapping[Hashable, int] | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`place_labels` on arrays: the choice (candidate index) and box of every label.
+
+    The labels go one after the other, most crowded first, each taking its cheapest candidate
+    given the labels placed before it. Most labels keep last frame's spot, and most of those
+    spots are among the three preferred ones: such a label, if its kept spot's cost (obstacles,
+    bounds, and the kept labels placed before it, all checked in one array operation) is below
+    every other candidate's least possible cost (its preference), stays without its other
+    candidates being scored. Only the others are scored in full. The result is the same as
+    scoring every candidate of every label.
+
+    Args:
+        keys: Each label's key (stable across frames, looked up in ``previous``).
+        anchors: ``(n, 2)`` robot positions the labels belong to.
+        widths: ``(n,)`` label widths.
+        heights: ``(n,)`` label heights.
+        centres: ``(m, 2)`` obstacle centres (robots, the ball).
+        radii: ``(m,)`` obstacle radii.
+        bounds: The area labels must stay inside.
+        gap: Distance from the anchor to the near edge of a label on the first ring (> 0).
+        previous: Last frame's choice per key.
+
+    Returns:
+        ``(choices, boxes)``: ``(n,)`` ints (``>= len(DIRECTIONS)``: a leader line) and
+        ``(n, 4)`` boxes ``x0 y0 x1 y1``.
+    """
+    count = len(keys)
+    n = len(DIRECTIONS) * len(RINGS)
+    dx, dy, radius, preference = _candidates(gap)
+    m = len(centres)
+    solid = np.column_stack([centres - radii[:, None], centres + radii[:, None]])
+    area = widths * heights
+    kept_list = [-1] * count
+    if previous:
+        for i, key in enumerate(keys):
+            kept = previous.get(key)
+            if kept is not None and 0 <= kept < n:
+                kept_list[i] = kept
+    kept_of = np.array(kept_list)
+    d = np.hypot(
+        anchors[:, None, 0] - centres[None, :, 0], anchors[:, None, 1] - centres[None, :, 1]
+    )
+    crowding = np.count_nonzero(d < 4 * gap + widths[:, None], axis=1)
+    order = np.argsort(-crowding, kind="stable")  # most crowded first, then as asked
+    rank = np.empty(count, dtype=int)
+    rank[order] = np.arange(count)
+
+    # Every label on its kept spot (the first candidate if none), placed in that order: each
+    # spot's cost, with the labels before it (summed in placement order, as one by one does).
+    kk = np.maximum(kept_of, 0)
+    half_w, half_h = widths / 2, heights / 2
+    cx = anchors[:, 0] + dx[kk] * (radius[kk] + half_w)
+    cy = anchors[:, 1] + dy[kk] * (radius[kk] + half_h)
+    spots = np.column_stack([cx - half_w, cy - half_h, cx + half_w, cy + half_h])
+    over = _overlap(spots, np.concatenate([solid, spots[order]]))
+    spot_base = 4.0 * over[:, :m].sum(axis=1) / area
+    inside_w = np.clip(
+        np.minimum(spots[:, 2], bounds.x1) - np.maximum(spots[:, 0], bounds.x0), 0, None
+    )
+    inside_h = np.clip(
+        np.minimum(spots[:, 3], bounds.y1) - np.maximum(spots[:, 1], bounds.y0), 0, None
+    )
+    spot_base += 10.0 * (area - inside_w * inside_h) / area
+    spot_base += preference[kk]
+    spot_base -= 0.05  # stay put unless another spot is clearly better
+    labels = np.where(np.arange(count)[None] < rank[:, None], over[:, m:], 0.0)
+    hit = np.cumsum(labels, axis=1)[:, -1] if count else np.zeros(0)
+    cost = spot_base + 10.0 * hit / area
+
+    def stays(which: np.ndarray, cost: np.ndarray) -> np.ndarray:
+        """Whether each label ``which`` (at ``cost`` on its kept spot) keeps its spot: it
+        costs less than every candidate before it and no more than every one after it. Only
+        the candidates whose preference is below that cost can cost as little (every other
+        part of a cost is an area, never negative): only those are scored."""
+        kept = kept_of[which]
+        out = (kept >= 0) & (cost < _floor(n)[kk[which]])
+        doubt = np.flatnonzero((kept >= 0) & ~out)
+        if len(doubt) == 0:
+            return out
+        # Few labels (those kept on a spot of lower preference): one by one, in plain floats.
+        pref = preference.tolist()
+        for j, c in zip(doubt.tolist(), cost[doubt].tolist(), strict=True):
+            i, k = int(which[j]), int(kept[j])
+            below = above = math.inf
+            for cand in range(bisect.bisect_right(pref, c + 1e-9)):
+                if cand != k:
+                    base = _base_of(i, cand)
+                    if cand < k:
+                        below = min(below, base)
+                    else:
+                        above = min(above, base)
+            out[j] = c < below and c <= above
+        return out
+
+    solid_rows = solid.tolist()
+    anchor_rows = anchors.tolist()
+    wl, hl = widths.tolist(), heights.tolist()
+    dxl, dyl, radl = dx.tolist(), dy.tolist(), radius.tolist()
+
+    def _base_of(i: int, cand: int) -> float:
+        """Label ``i``'s candidate ``cand``'s order-free cost, as :func:`_base` computes it."""
+        w, h = wl[i], hl[i]
+        cx = anchor_rows[i][0] + dxl[cand] * (radl[cand] + w / 2)
+        cy = anchor_rows[i][1] + dyl[cand] * (radl[cand] + h / 2)
+        x0, y0, x1, y1 = cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2
+        hits = []
+        for a0, b0, a1, b1 in solid_rows:
+            ow = min(x1, a1) - max(x0, a0)
+            oh = min(y1, b1) - max(y0, b0)
+            if ow > 0 and oh > 0:
+                hits.append(ow * oh)
+        if len(hits) > 2:  # numpy's order of summation, as for every candidate at once
+            box = np.array([[[x0, y0, x1, y1]]])
+            return float(_base(box, np.array([[w * h]]), solid, bounds, preference[cand])[0, 0])
+        area_i = w * h
+        inside_w = max(min(x1, bounds.x1) - max(x0, bounds.x0), 0.0)
+        inside_h = max(min(y1, bounds.y1) - max(y0, bounds.y0), 0.0)
+        return (
+            4.0 * sum(hits) / area_i + 10.0 * (area_i - inside_w * inside_h) / area_i + pref_l[cand]
+        )
+
+    pref_l = preference.tolist()
+
+    everyone = np.arange(count)
+    sure = stays(everyone, cost)
+    if sure.all():
+        return kept_of, spots
+
+    # The others one by one, in order, against what was placed before them; a label that
+    # moves changes what the labels after it overlap: those are checked again.
+    choices = kept_of.copy()
+    out = spots.copy()
+    placed = spots[order]
+    pending = np.flatnonzero(~sure[order]).tolist()
+    while pending:
+        pos = pending.pop(0)
+        i = int(order[pos])
+        kept = kept_list[i]
+        every = _boxes(anchors[i : i + 1], widths[i : i + 1, None], heights[i : i + 1, None],
+                       dx[None], dy[None], radius[None])  # fmt: skip
+        row = _base(every, area[i : i + 1, None], solid, bounds, preference[None])[0]
+        if kept >= 0:
+            row[kept] -= 0.05
+        choice = _choose(row, kept, spots[i], float(area[i]), placed[:pos], every[0])
+        choices[i] = choice
+        if choice == kept:
+            continue
+        out[i] = placed[pos] = every[0, choice]
+        rest = order[pos + 1 :]
+        if not sure[rest].any():
+            continue
+        # Label i moved: the labels after it were sure only of the kept spots before them.
+        later = _overlap(spots[rest], placed)
+        later[np.arange(count)[None] >= np.arange(pos + 1, count)[:, None]] = 0.0
+        sure[rest] = stays(
+            rest, spot_base[rest] + 10.0 * np.cumsum(later, axis=1)[:, -1] / area[rest]
+        )
+        pending = [p for p in range(pos + 1, count) if not sure[order[p]]]
+    return choices, out
+
+
+def _boxes(
+    anchors: np.ndarray,
+    w: np.ndarray,
+    h: np.ndarray,
+    dx: np.ndarray,
+    dy: np.ndarray,
+    radius: np.ndarray,
+) -> np.ndarray:
+    """Candidate boxes ``(labels, candidates, 4)`` of labels ``w`` × ``h`` (``(labels, 1)``) at
+    ``anchors``, for candidate directions and radii broadcast against them."""
+    cx = anchors[:, :1] + dx * (radius + w / 2)
+    cy = anchors[:, 1:] + dy * (radius + h / 2)
+    return np.stack([cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2], axis=2)
+
+
+def _base(
+    boxes: np.ndarray, area: np.ndarray, solid: np.ndarray, bounds: Box, preference: np.ndarray
+) -> np.ndarray:
+    """The cost of candidate boxes ``(labels, candidates, 4)`` that does not depend on the
+    order: obstacles covered (4 per label area), area outside ``bounds`` (10), preference."""
+    labels, cands = boxes.shape[:2]
+    base = 4.0 * _overlap(boxes.reshape(-1, 4), solid).sum(axis=1).reshape(labels, cands) / area
     inside_w = np.clip(
         np.minimum(boxes[..., 2], bounds.x1) - np.maximum(boxes[..., 0], bounds.x0), 0, None
     )
@@ -181,50 +378,43 @@ def place_labels(
         np.minimum(boxes[..., 3], bounds.y1) - np.maximum(boxes[..., 1], bounds.y0), 0, None
     )
     base += 10.0 * (area - inside_w * inside_h) / area
-    base += preference[None]
-    kept_of = np.full(len(requests), -1)
-    for i, req in enumerate(requests):
-        kept = previous.get(req.key)
-        if kept is not None and 0 <= kept < n:
-            base[i, kept] -= 0.05  # stay put unless another spot is clearly better
-            kept_of[i] = kept
-    # A kept spot whose cost, overlaps with the labels placed before it included, is still no
-    # more than every other candidate's cost without them is the cheapest: no need to score
-    # the others against those labels.
-    masked = base.copy()
-    rows = np.flatnonzero(kept_of >= 0)
-    masked[rows, kept_of[rows]] = np.inf
-    before = np.where(np.arange(n)[None] < kept_of[:, None], masked, np.inf).min(axis=1)
-    after = np.where(np.arange(n)[None] > kept_of[:, None], masked, np.inf).min(axis=1)
+    base += preference
+    return base
 
-    d = np.hypot(
-        anchors[:, None, 0] - centres[None, :, 0], anchors[:, None, 1] - centres[None, :, 1]
-    )
-    crowding = np.count_nonzero(d < 4 * gap + w, axis=1)
-    order = sorted(range(len(requests)), key=lambda i: (-int(crowding[i]), i))
-    placed: list[tuple[float, float, float, float]] = []
-    out: dict[Hashable, Placement] = {}
-    for i in order:
-        req = requests[i]
-        kept = int(kept_of[i])
-        choice = -1
-        if kept >= 0:
-            x0, y0, x1, y1 = (float(v) for v in boxes[i, kept])
-            hit = 0.0
-            for a0, b0, a1, b1 in placed:
-                ow = min(x1, a1) - max(x0, a0)
-                oh = min(y1, b1) - max(y0, b0)
-                if ow > 0 and oh > 0:
-                    hit += ow * oh
-            cost = float(base[i, kept]) + 10.0 * hit / float(area[i, 0])
-            if cost < before[i] and cost <= after[i]:
-                choice = kept
-        if choice < 0:
-            cost_all = base[i].copy()
-            if placed:
-                cost_all += 10.0 * _overlap(boxes[i], np.array(placed)).sum(axis=1) / area[i, 0]
-            choice = int(np.argmin(cost_all))
-        box = Box(*(float(v) for v in boxes[i, choice]))
-        placed.append((box.x0, box.y0, box.x1, box.y1))
-        out[req.key] = Placement(box, choice, choice >= nd)
+
+@lru_cache(maxsize=4)
+def _floor(n: int) -> np.ndarray:
+    """Per candidate ``k``: a cost below which ``k``, when kept, is sure to be chosen.
+
+    A kept spot is chosen while it costs less than every candidate before it and no more than
+    every one after it; no candidate costs less than its preference (every other part of a
+    cost is an area, never negative), so below the least preference of the others (less a
+    margin for rounding) the kept spot is chosen without scoring them.
+    """
+    nd = len(DIRECTIONS)
+    preference = 0.02 * (np.arange(n) % nd) + 0.3 * (np.arange(n) // nd)
+    out = np.array([np.delete(preference, k).min() - 1e-9 for k in range(n)])
+    out.setflags(write=False)
     return out
+
+
+def _choose(
+    row: np.ndarray, kept: int, spot: np.ndarray, area: float, placed: np.ndarray, every: np.ndarray
+) -> int:
+    """One label's choice given every candidate's order-free cost ``row`` (candidate boxes
+    ``every``) and the boxes ``placed`` before it: the kept spot while it costs less than any
+    candidate before it and no more than any after it without the placed labels, else the
+    cheapest candidate with them."""
+    if kept >= 0:
+        before = row[:kept].min() if kept else np.inf
+        after = row[kept + 1 :].min() if kept + 1 < len(row) else np.inf
+        hit = 0.0
+        if len(placed):
+            hit = float(np.cumsum(_overlap(spot[None], placed)[0])[-1])
+        cost = float(row[kept]) + 10.0 * hit / area
+        if cost < before and cost <= after:
+            return kept
+    cost_all = row.copy()
+    if len(placed):
+        cost_all += 10.0 * _overlap(every, placed).sum(axis=1) / area
+    return int(np.argmin(cost_all))
