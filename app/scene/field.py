@@ -37,7 +37,7 @@ from ..board.velocity import velocity_arrows
 from ..board.world_edits import is_placement
 from .camera import CAMERA_FOV, TopDownCamera, top_down_camera
 from .ghosts import GhostLayer
-from .labels import Box, LabelRequest, place_labels
+from .labels import DIRECTIONS, Box, place_boxes
 from .strokefont import text_segments, text_width
 
 RGB = tuple[int, int, int]
@@ -422,6 +422,48 @@ def _text_width(text: str, height: float, squeeze: float) -> float:
     return text_width(text, height, squeeze=squeeze)
 
 
+@lru_cache(maxsize=256)
+def text_block(
+    texts: tuple[str, ...], height: float, squeeze: float = 1.0
+) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
+    """Several texts' strokes (:func:`text_array`) one after the other: the ``(N, 2, 2)``
+    strokes, per stroke the index of its text, and each text's number of strokes (cached,
+    read-only: adding each text's position to its strokes places them all at once)."""
+    parts = [text_array(t, height, squeeze) for t in texts]
+    counts = tuple(len(x) for x in parts)
+    strokes = np.concatenate(parts) if parts else _NO_SEGS
+    owner = np.repeat(np.arange(len(texts)), counts)
+    for arr in (strokes, owner):
+        arr.setflags(write=False)
+    return strokes, owner, counts
+
+
+@lru_cache(maxsize=256)
+def _repeated(colors: tuple[RGB, ...], counts: tuple[int, ...]) -> np.ndarray:
+    """``colors[i]`` ``counts[i]`` times each, as ``(sum(counts), 3)`` bytes (cached, read-only)."""
+    out = np.repeat(np.array(colors, np.uint8).reshape(-1, 3), counts, axis=0)
+    out.setflags(write=False)
+    return out
+
+
+@lru_cache(maxsize=64)
+def _robot(team: TeamName, robot_id: int) -> Entity:
+    return Entity.robot(team, robot_id)
+
+
+@lru_cache(maxsize=8)
+def _style(f: FieldGeometry) -> TextStyle:
+    return TextStyle.for_field(f)
+
+
+@lru_cache(maxsize=64)
+def _obstacle_radii(robots: int) -> np.ndarray:
+    """The ball's halo, then a role disc per robot: what labels keep clear of (read-only)."""
+    out = np.array([HALO_RADIUS] + [DISC_RADIUS] * robots, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
 def _unit_circle(n: int) -> np.ndarray:
     a = np.linspace(0.0, 2 * np.pi, n + 1)
     pts = np.column_stack([np.cos(a), np.sin(a)])
@@ -448,22 +490,18 @@ def dashed_array(
     """
     d = ends - starts
     length = np.hypot(d[:, 0], d[:, 1])
-    keep = length > 1e-9
     period = dash + gap
-    counts = np.where(keep, np.ceil(length / period).astype(int), 0)
+    counts = np.where(length > 1e-9, np.ceil(length / period).astype(int), 0)
     seg = np.repeat(np.arange(len(starts)), counts)
     if len(seg) == 0:
         return _NO_SEGS, seg
-    first = np.cumsum(counts) - counts
-    k = np.arange(len(seg)) - np.repeat(first, counts)
+    k = np.arange(len(seg)) - np.repeat(np.cumsum(counts) - counts, counts)
     s = k * period
-    e = np.minimum(s + dash, length[seg])
-    short = length[seg] < period
-    e = np.where(short, length[seg], e)
-    u = d[seg] / length[seg, None]
-    a = starts[seg] + u * s[:, None]
-    b = starts[seg] + u * e[:, None]
-    return np.stack([a, b], axis=1), seg
+    ls = length[seg]
+    e = np.where(ls < period, ls, np.minimum(s + dash, ls))
+    u = d[seg] / ls[:, None]
+    a = starts[seg]
+    return np.stack([a + u * s[:, None], a + u * e[:, None]], axis=1), seg
 
 
 def draw(
@@ -475,6 +513,9 @@ def draw(
 ) -> Drawing:
     """Everything the board draws for ``frame`` (pure, so tests can check what a frame shows).
 
+    Per-robot text (numbers, role names) is laid out once per set of texts and moved with
+    one array addition per frame; labels are placed by :func:`.labels.place_boxes`.
+
     Args:
         frame: The processed frame.
         view: The teams whose analysis is drawn.
@@ -482,72 +523,60 @@ def draw(
         previous: Last frame's label spots (keeps labels still while their spot stays clear).
     """
     world = frame.world
-    style = TextStyle.for_field(world.field)
+    style = _style(world.field)
     d = Drawing()
-    role_of: dict[Entity, tuple[str, RGB]] = {}
+    role_of: dict[tuple[TeamName, int], tuple[str, RGB]] = {}
     for team in TEAMS:
         result = frame.results.get(team)
         if team not in view or result is None:
             continue
-        ov = overlay_for(world, team, result, role_colors)
-        if ov.lines:
-            ends = np.array(ov.lines, dtype=np.float64)
-            colors = np.array(ov.line_colors, dtype=np.uint8)
-        else:
-            ends, colors = np.zeros((0, 2, 2)), _NO_RGB
-        if team == "them":
-            ends, which = dashed_array(ends[:, 0], ends[:, 1])
-            colors = (colors[which].astype(np.float64) * 0.8).astype(np.uint8)
-        d.line_points[team], d.line_colors[team] = ends, colors
-        robots = {r.id: r.pos for r in team_of(world, team).all_robots}
-        idle = np.array([robots[rid] for rid in ov.idle if rid in robots], dtype=np.float64)
-        d.idle_rings[team] = circles(idle.reshape(-1, 2), DISC_RADIUS)
-        d.markers[team] = (ov.task_points, ov.task_colors)
-        for rid, role in ov.roles.items():
-            role_of[Entity.robot(team, rid)] = (role, hex_to_rgb(role_colors.get(role, "#999999")))
+        _draw_analysis(d, world, team, result, role_colors, role_of)
 
     # Discs: role discs first (under), then bodies, the ball's halo and the ball.
     bodies: list[tuple[Entity, Vec, float, float, RGB]] = []
-    requests: list[LabelRequest] = []
-    obstacles: list[tuple[Vec, float]] = [(world.ball.pos, HALO_RADIUS)]
-    label_team: dict[Entity, tuple[RGB, TeamName]] = {}
-    id_parts: list[np.ndarray] = []
-    id_rgbs: list[RGB] = []
-    id_counts: list[int] = []
+    positions: list[Vec] = []
+    numbers: list[str] = []
+    keys: list[Entity] = []
+    label_at: list[int] = []
+    label_of: list[tuple[RGB, TeamName]] = []
+    texts: list[str] = []
+    widths: list[float] = []
     headings: list[tuple[float, float, float, float]] = []
     keepers: list[Vec] = []
     for team in TEAMS:
         t = team_of(world, team)
         team_rgb = TEAM_RGB.get(t.color, IDLE_RGB)
+        shown_team = team in view
         for r in t.all_robots:
-            e = Entity.robot(team, r.id)
-            body_rgb = team_rgb if r.available else OUT_RGB
-            bodies.append((e, r.pos, ROBOT_RADIUS, ROBOT_HEIGHT, body_rgb))
-            obstacles.append((r.pos, DISC_RADIUS))
-            glyph = text_array(str(r.id), ID_HEIGHT, ID_SQUEEZE)
-            id_parts.append(glyph + r.pos)
-            id_rgbs.append(ID_RGB)
-            id_counts.append(len(glyph))
+            e = _robot(team, r.id)
+            pos = r.pos
+            bodies.append(
+                (e, pos, ROBOT_RADIUS, ROBOT_HEIGHT, team_rgb if r.available else OUT_RGB)
+            )
+            positions.append(pos)
+            numbers.append(str(r.id))
             if r.orientation is not None:
                 o = r.orientation
                 headings.append(
-                    (r.pos.x, r.pos.y, r.pos.x + math.cos(o) * ROBOT_RADIUS,
-                     r.pos.y + math.sin(o) * ROBOT_RADIUS)
+                    (pos.x, pos.y, pos.x + math.cos(o) * ROBOT_RADIUS,
+                     pos.y + math.sin(o) * ROBOT_RADIUS)
                 )  # fmt: skip
             if r.id == t.keeper_id:
-                keepers.append(r.pos)
-            shown = role_of.get(e)
-            if shown is None and not r.available and team in view:
+                keepers.append(pos)
+            shown = role_of.get((team, r.id))
+            if shown is None and not r.available and shown_team:
                 shown = ("out", OUT_RGB)
             if shown is None:
                 continue
             role, rgb = shown
-            d.instances.append((e, r.pos, DISC_RADIUS, 0.012, rgb))
+            d.instances.append((e, pos, DISC_RADIUS, 0.012, rgb))
             text = role_text(role)
             d.labels[e] = text
-            label_team[e] = (rgb, team)
-            w = _text_width(text, style.height, style.squeeze) + 2 * style.pad
-            requests.append(LabelRequest(e, r.pos, w, style.height + 2 * style.pad))
+            keys.append(e)
+            label_at.append(len(positions) - 1)
+            label_of.append((rgb, team))
+            texts.append(text)
+            widths.append(_text_width(text, style.height, style.squeeze) + 2 * style.pad)
     if world.placement is not None and is_placement(world.referee):
         # The ball-placement target, a piece to drag: a flat ring round a light disc.
         d.instances.append((Entity.placement(), world.placement, PLACEMENT_RADIUS, 0.006, BALL_RGB))
@@ -555,9 +584,11 @@ def draw(
             (Entity.placement(), world.placement, PLACEMENT_RADIUS * 0.7, 0.008, PLACEMENT_RGB)
         )
     d.instances += bodies
-    if id_parts:
-        d.ids = np.concatenate(id_parts)
-        d.id_colors = np.repeat(np.array(id_rgbs, np.uint8), id_counts, axis=0)
+    at = np.array(positions, dtype=np.float64).reshape(-1, 2)
+    if positions:
+        strokes, owner, _ = text_block(tuple(numbers), ID_HEIGHT, ID_SQUEEZE)
+        d.ids = strokes + at[owner][:, None, :]
+        d.id_colors = _repeated((ID_RGB,), (len(strokes),))
     if headings:
         d.headings = np.array(headings, dtype=np.float64).reshape(-1, 2, 2)
     d.keepers = circles(np.array(keepers, dtype=np.float64).reshape(-1, 2), ROBOT_RADIUS * 0.75)
@@ -565,62 +596,121 @@ def draw(
     ball = world.ball.pos
     d.instances.append((Entity.ball(), ball, HALO_RADIUS, 0.008, HALO_RGB))
     d.instances.append((Entity.ball(), ball, BALL_RADIUS * 1.4, 0.045, BALL_RGB))
+    if keys:
+        centres = np.concatenate([np.array([ball], dtype=np.float64), at])
+        _draw_labels(d, world.field, style, keys, at[label_at], label_of, texts, widths,
+                     centres, previous)  # fmt: skip
+    return d
 
-    f = world.field
+
+def _draw_analysis(
+    d: Drawing,
+    world: World,
+    team: TeamName,
+    result: FrameResult,
+    role_colors: Mapping[str, str],
+    role_of: dict[tuple[TeamName, int], tuple[str, RGB]],
+) -> None:
+    """One analysed team's role lines, idle rings and task markers into ``d``; its robots'
+    roles and colours into ``role_of``."""
+    ov = overlay_for(world, team, result, role_colors)
+    if ov.lines:
+        ends = np.array(ov.lines, dtype=np.float64)
+        colors = np.array(ov.line_colors, dtype=np.uint8)
+    else:
+        ends, colors = np.zeros((0, 2, 2)), _NO_RGB
+    if team == "them":
+        ends, which = dashed_array(ends[:, 0], ends[:, 1])
+        colors = (colors[which].astype(np.float64) * 0.8).astype(np.uint8)
+    d.line_points[team], d.line_colors[team] = ends, colors
+    if ov.idle:
+        robots = {r.id: r.pos for r in team_of(world, team).all_robots}
+        idle = np.array([robots[rid] for rid in ov.idle if rid in robots], dtype=np.float64)
+        d.idle_rings[team] = circles(idle.reshape(-1, 2), DISC_RADIUS)
+    else:
+        d.idle_rings[team] = _NO_SEGS
+    d.markers[team] = (ov.task_points, ov.task_colors)
+    for rid, role in ov.roles.items():
+        role_of[(team, rid)] = (role, hex_to_rgb(role_colors.get(role, "#999999")))
+
+
+def _draw_labels(
+    d: Drawing,
+    f: FieldGeometry,
+    style: TextStyle,
+    keys: list[Entity],
+    anchors: np.ndarray,
+    label_of: list[tuple[RGB, TeamName]],
+    texts: list[str],
+    widths: list[float],
+    centres: np.ndarray,
+    previous: Mapping[Hashable, int] | None,
+) -> None:
+    """The role labels into ``d``: placed clear of each other and of ``centres`` (the ball,
+    then every robot), their plates, text and leader lines."""
     bounds = Box(
         -f.half_length - f.boundary,
         -f.half_width - f.boundary,
         f.half_length + f.boundary,
         f.half_width + f.boundary,
     )
-    placed = place_labels(
-        requests, obstacles=obstacles, bounds=bounds, gap=style.gap, previous=previous
+    choices, boxes = place_boxes(
+        keys,
+        anchors,
+        np.array(widths, dtype=float),
+        np.full(len(keys), style.height + 2 * style.pad),
+        centres=centres,
+        radii=_obstacle_radii(len(centres) - 1),
+        bounds=bounds,
+        gap=style.gap,
+        previous=previous,
     )
-    text_parts: list[np.ndarray] = []
-    text_rgbs: list[RGB] = []
-    text_counts: list[int] = []
-    edges: list[Box] = []
+    inks: list[RGB] = []
+    theirs: list[int] = []
     leaders: list[tuple[float, float, float, float]] = []
     leader_rgbs: list[RGB] = []
-    for req in requests:
-        p = placed[req.key]
-        assert isinstance(req.key, Entity)
-        rgb, team = label_team[req.key]
+    nd = len(DIRECTIONS)
+    for k, (key, choice, row, (rgb, team)) in enumerate(
+        zip(keys, choices.tolist(), boxes.tolist(), label_of, strict=True)
+    ):
         ink, plate = label_colors(rgb, team)
-        d.choices[req.key] = p.choice
-        d.plates.append((p.box, plate))
-        d.label_colors[req.key] = (ink, plate)
+        box = Box(*row)
+        d.choices[key] = choice
+        d.plates.append((box, plate))
+        d.label_colors[key] = (ink, plate)
+        inks.append(ink)
         if team == "them":
-            edges.append(p.box)
-        glyph = text_array(d.labels[req.key], style.height, style.squeeze)
-        text_parts.append(glyph + p.box.center)
-        text_rgbs.append(ink)
-        text_counts.append(len(glyph))
-        if p.leader:
-            near = p.box.nearest(req.anchor)
-            u = near - req.anchor
+            theirs.append(k)
+        if choice >= nd:  # a leader line from the role disc's edge to the plate
+            anchor = Vec(float(anchors[k, 0]), float(anchors[k, 1]))
+            near = box.nearest(anchor)
+            u = near - anchor
             if u.norm > DISC_RADIUS:
-                a = req.anchor + u / u.norm * DISC_RADIUS
+                a = anchor + u / u.norm * DISC_RADIUS
                 leaders.append((a.x, a.y, near.x, near.y))
                 leader_rgbs.append(rgb)
-    if text_parts:
-        d.text = np.concatenate(text_parts)
-        d.text_colors = np.repeat(np.array(text_rgbs, np.uint8), text_counts, axis=0)
+    strokes, owner, counts = text_block(tuple(texts), style.height, style.squeeze)
+    middle = np.column_stack([(boxes[:, 0] + boxes[:, 2]) / 2, (boxes[:, 1] + boxes[:, 3]) / 2])
+    d.text = strokes + middle[owner][:, None, :]
+    d.text_colors = _repeated(tuple(inks), counts)
     if leaders:
         d.leaders = np.array(leaders, dtype=np.float64).reshape(-1, 2, 2)
         d.leader_colors = np.array(leader_rgbs, np.uint8)
-    if d.plates:
-        d.plate_fills = plate_segments([b for b, _ in d.plates])
-        d.plate_colors = np.array([rgb for _, rgb in d.plates], np.uint8)
-    if edges:
-        d.plate_edges = plate_segments(edges)
-    return d
+    d.plate_fills = plate_segments(boxes)
+    d.plate_colors = _repeated(tuple(p for _, p in d.plates), (1,) * len(d.plates))
+    if theirs:
+        d.plate_edges = plate_segments(boxes[theirs])
 
 
-def plate_segments(boxes: Sequence[Box]) -> np.ndarray:
-    """Each box as the segment that, drawn as thick as the box is tall with round ends,
-    covers it: along its middle, half a height in from either end."""
-    b = np.array([(x.x0, x.y0, x.x1, x.y1) for x in boxes], dtype=np.float64)
+def plate_segments(boxes: Sequence[Box] | np.ndarray) -> np.ndarray:
+    """Each box (a :class:`Box`, or a row ``x0 y0 x1 y1``) as the segment that, drawn as thick
+    as the box is tall with round ends, covers it: along its middle, half a height in from
+    either end."""
+    b = (
+        boxes
+        if isinstance(boxes, np.ndarray)
+        else np.array([(x.x0, x.y0, x.x1, x.y1) for x in boxes], dtype=np.float64)
+    )
     inset = (b[:, 3] - b[:, 1]) / 2
     yc = (b[:, 1] + b[:, 3]) / 2
     x0 = np.minimum(b[:, 0] + inset, (b[:, 0] + b[:, 2]) / 2)
