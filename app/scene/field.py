@@ -128,6 +128,18 @@ def hex_to_rgb(color: str) -> RGB:
         return IDLE_RGB
 
 
+def _linear_table() -> np.ndarray:
+    c = np.arange(256, dtype=np.float64) / 255.0
+    lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    out = np.asarray(np.round(lin * 255.0), dtype=np.uint8)
+    out.setflags(write=False)
+    return out
+
+
+_LINEAR = _linear_table()
+"""sRGB byte → linear-light byte, for every byte (what :func:`linear_rgb` looks up)."""
+
+
 def linear_rgb(colors: np.ndarray | Sequence[RGB]) -> np.ndarray:
     """sRGB bytes to linear-light bytes, for colours three.js reads as linear.
 
@@ -138,9 +150,7 @@ def linear_rgb(colors: np.ndarray | Sequence[RGB]) -> np.ndarray:
     for. Uniform colours (a node's single ``color``) are converted by three.js itself and must
     not go through this.
     """
-    c = np.asarray(colors, dtype=np.float64) / 255.0
-    lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
-    return np.asarray(np.round(lin * 255.0), dtype=np.uint8)
+    return _LINEAR[np.asarray(colors, dtype=np.uint8)]
 
 
 def darker(rgb: RGB, k: float = 0.7) -> RGB:
@@ -699,7 +709,7 @@ def _draw_labels(
     d.plate_fills = plate_segments(boxes)
     d.plate_colors = _repeated(tuple(p for _, p in d.plates), (1,) * len(d.plates))
     if theirs:
-        d.plate_edges = plate_segments(boxes[theirs])
+        d.plate_edges = d.plate_fills[theirs]
 
 
 def plate_segments(boxes: Sequence[Box] | np.ndarray) -> np.ndarray:
@@ -711,11 +721,14 @@ def plate_segments(boxes: Sequence[Box] | np.ndarray) -> np.ndarray:
         if isinstance(boxes, np.ndarray)
         else np.array([(x.x0, x.y0, x.x1, x.y1) for x in boxes], dtype=np.float64)
     )
-    inset = (b[:, 3] - b[:, 1]) / 2
-    yc = (b[:, 1] + b[:, 3]) / 2
-    x0 = np.minimum(b[:, 0] + inset, (b[:, 0] + b[:, 2]) / 2)
-    x1 = np.maximum(b[:, 2] - inset, (b[:, 0] + b[:, 2]) / 2)
-    return np.stack([np.column_stack([x0, yc]), np.column_stack([x1, yc])], axis=1)
+    x0, y0, x1, y1 = b.T
+    inset = (y1 - y0) / 2
+    mid = (x0 + x1) / 2
+    out = np.empty((len(b), 2, 2))
+    out[:, 0, 0] = np.minimum(x0 + inset, mid)
+    out[:, 1, 0] = np.maximum(x1 - inset, mid)
+    out[:, :, 1] = ((y0 + y1) / 2)[:, None]
+    return out
 
 
 # -- the scene --------------------------------------------------------------------------------
@@ -746,6 +759,29 @@ def _frame_key(
         if (r := frame.results.get(team)) is not None
     )
     return (frame.world, view, tuple(role_colors.items()), decided)
+
+
+_HIDDEN_POINT = np.array([[0.0, 0.0, HIDDEN_Z]], np.float32)
+_HIDDEN_POINT.setflags(write=False)
+
+
+@lru_cache(maxsize=64)
+def _marker_colors(colors: tuple[RGB, ...]) -> np.ndarray:
+    """Task markers' colours as ``(N, 3)`` bytes (cached, read-only)."""
+    out = np.array(colors, np.uint8).reshape(-1, 3)
+    out.setflags(write=False)
+    return out
+
+
+@lru_cache(maxsize=64)
+def _instance_looks(looks: tuple[tuple[float, float, RGB], ...]) -> tuple[np.ndarray, np.ndarray]:
+    """Scales and linearised colours of the pieces' instances, from each one's (radius,
+    height, colour) (cached, read-only: a frame whose pieces look as before reuses them)."""
+    scales = np.array([(r, r, h) for r, h, _ in looks], np.float32).reshape(-1, 3)
+    colors = linear_rgb(np.array([rgb for *_, rgb in looks], np.uint8).reshape(-1, 3))
+    for arr in (scales, colors):
+        arr.setflags(write=False)
+    return scales, colors
 
 
 def _identity(n: int) -> np.ndarray:
@@ -877,6 +913,10 @@ class FieldScene:
         )
         self.text = sc.add_line_segments("/labels/text", empty, segment_colors([]), thickness=0.02)
         self._sent: dict[tuple[str, str], np.ndarray] = {}
+        self._source: dict[tuple[str, str], tuple[Any, float]] = {}
+        """Per node and property, the drawing's array (and height) it was last built from
+        (held, so never another's): the same array again needs neither building nor
+        comparing."""
         self._key: tuple[Any, ...] | None = None
         self.skipped = 0
         """Frames whose drawing was the last one's (nothing sent)."""
@@ -983,10 +1023,10 @@ class FieldScene:
                 self._send(
                     markers, "points", np.array([(p.x, p.y, Z_MARKERS) for p in pts], np.float32)
                 )
-                self._send(markers, "colors", np.array(cols, np.uint8))  # point clouds: sRGB
+                self._send(markers, "colors", _marker_colors(tuple(cols)))  # point clouds: sRGB
             else:
-                self._send(markers, "points", np.array([[0.0, 0.0, HIDDEN_Z]], np.float32))
-                self._send(markers, "colors", np.array([IDLE_RGB], np.uint8))
+                self._send(markers, "points", _HIDDEN_POINT)
+                self._send(markers, "colors", _marker_colors((IDLE_RGB,)))
             for node in (
                 self.casings[team],
                 self.analysis_lines[team],
@@ -1003,13 +1043,21 @@ class FieldScene:
     def forget_sent(self) -> None:
         """Forgets what the page has: the next frame is sent whole (a benchmark's baseline)."""
         self._sent.clear()
+        self._source.clear()
         self._key = None
 
     def _send(self, node: Any, prop: str, value: np.ndarray) -> None:
         """Sets ``node.prop`` to ``value`` unless the page already has exactly that."""
         k = (node.name, prop)
         sent = self._sent.get(k)
-        if sent is not None and sent.shape == value.shape and np.array_equal(sent, value):
+        if sent is value:
+            return
+        if (  # the same bytes: what was sent was built like this, same shape and type
+            sent is not None
+            and sent.shape == value.shape
+            and sent.dtype == value.dtype
+            and sent.tobytes() == value.tobytes()
+        ):
             return
         self._sent[k] = value
         setattr(node, prop, value)
@@ -1018,8 +1066,7 @@ class FieldScene:
         n = len(items)
         pos = np.zeros((n, 3), np.float32)
         pos[:, :2] = [c for _, c, _, _, _ in items]
-        scales = np.array([(r, r, h) for _, _, r, h, _ in items], np.float32)
-        colors = linear_rgb([rgb for *_, rgb in items])
+        scales, colors = _instance_looks(tuple((r, h, rgb) for _, _, r, h, rgb in items))
         self._entities = [e for e, *_ in items]
         self.robots = {
             e: i for i, (e, _, r, _, _) in enumerate(items) if e.kind == "robot" and r < DISC_RADIUS
@@ -1039,10 +1086,21 @@ class FieldScene:
         colors: np.ndarray | Sequence[RGB] | None = None,
     ) -> None:
         """Sets a line layer's segments (and per-segment colours) where they changed; empty
-        stays hidden."""
-        self._send(node, "points", to_points(segs, z))
-        if colors is not None:
+        stays hidden. The very array (or list) the last frame sent needs no look."""
+        if not self._same_source(node.name, "points", segs, z):
+            self._send(node, "points", to_points(segs, z))
+        if colors is not None and not self._same_source(node.name, "colors", colors, len(segs)):
             self._send(node, "colors", segment_colors(colors if len(segs) else []))
+
+    def _same_source(self, name: str, prop: str, source: Any, extra: float) -> bool:
+        """Whether ``name.prop`` was last built from this very ``source`` object (with the same
+        ``extra``: a height, a count), and the page has it; remembers it otherwise."""
+        key = (name, prop)
+        last = self._source.get(key)
+        if last is not None and last[0] is source and last[1] == extra and key in self._sent:
+            return True
+        self._source[key] = (source, extra)
+        return False
 
     # -- camera -----------------------------------------------------------------------------
 
