@@ -367,6 +367,10 @@ _NO_SEGS: np.ndarray = np.zeros((0, 2, 2))
 _NO_SEGS.setflags(write=False)
 _NO_RGB: np.ndarray = np.zeros((0, 3), np.uint8)
 _NO_RGB.setflags(write=False)
+_NO_XY: np.ndarray = np.zeros((0, 2))
+_NO_XY.setflags(write=False)
+_NO_BOXES: np.ndarray = np.zeros((0, 4))
+_NO_BOXES.setflags(write=False)
 
 
 @dataclass
@@ -378,9 +382,15 @@ class Drawing:
     segment; :attr:`lines` gives the role lines as :class:`Vec` pairs for readers.
     """
 
-    instances: list[tuple[Entity, Vec, float, float, RGB]] = field(default_factory=list)
-    """(entity, centre, radius, height, colour) of every disc: role discs, bodies, halo, ball."""
-    plates: list[tuple[Box, RGB]] = field(default_factory=list)
+    piece_entities: tuple[Entity, ...] = ()
+    """The entity of every disc (pieces): role discs, the placement target, bodies, halo, ball."""
+    piece_xy: np.ndarray = field(default_factory=lambda: _NO_XY)
+    """``(N, 2)`` centre of every disc."""
+    piece_looks: tuple[tuple[float, float, RGB], ...] = ()
+    """(radius, height, colour) of every disc."""
+    plate_boxes: np.ndarray = field(default_factory=lambda: _NO_BOXES)
+    """``(N, 4)`` each label's plate, ``x0 y0 x1 y1``."""
+    plate_rgbs: tuple[RGB, ...] = ()
     plate_fills: np.ndarray = field(default_factory=lambda: _NO_SEGS)
     """Each plate as one segment along its middle, drawn as wide as the plate is tall (a line
     is drawn in its exact colour, unlit, where a lit mesh came out 11 % darker)."""
@@ -408,6 +418,25 @@ class Drawing:
     arrows: list[Segment] = field(default_factory=list)
     """Velocity arrows (:mod:`.velocity`), coloured by team (the ball's orange)."""
     arrow_colors: list[RGB] = field(default_factory=list)
+
+    @property
+    def instances(self) -> list[tuple[Entity, Vec, float, float, RGB]]:
+        """(entity, centre, radius, height, colour) of every disc: role discs, bodies, halo,
+        ball."""
+        return [
+            (e, Vec(x, y), r, h, rgb)
+            for e, (x, y), (r, h, rgb) in zip(
+                self.piece_entities, self.piece_xy.tolist(), self.piece_looks, strict=True
+            )
+        ]
+
+    @property
+    def plates(self) -> list[tuple[Box, RGB]]:
+        """Each label's plate and its colour."""
+        return [
+            (Box(*row), rgb)
+            for row, rgb in zip(self.plate_boxes.tolist(), self.plate_rgbs, strict=True)
+        ]
 
     @property
     def lines(self) -> dict[TeamName, list[Segment]]:
@@ -514,6 +543,119 @@ def dashed_array(
     return np.stack([a + u * s[:, None], a + u * e[:, None]], axis=1), seg
 
 
+@dataclass(frozen=True)
+class _Layout:
+    """What a frame's pieces, numbers and labels are, apart from where they are: the same for
+    every frame with the same robots, roles, colours and view (cached, see :func:`_layout`).
+
+    Rows index the frame's points: every robot in order (ours, then theirs), then the
+    placement target, then the ball.
+    """
+
+    rows: np.ndarray
+    """Per piece, the row of its centre."""
+    entities: tuple[Entity, ...]
+    looks: tuple[tuple[float, float, RGB], ...]
+    numbers: tuple[str, ...]
+    keeper_rows: np.ndarray
+    labels: dict[Entity, str]
+    label_keys: tuple[Entity, ...]
+    label_rows: np.ndarray
+    label_rgbs: tuple[RGB, ...]
+    """Each label's role colour (its leader line's)."""
+    texts: tuple[str, ...]
+    widths: np.ndarray
+    label_colors: dict[Entity, tuple[RGB, RGB]]
+    inks: tuple[RGB, ...]
+    plates: tuple[RGB, ...]
+    theirs: np.ndarray
+    """The labels on the opponents' dark plates (they get an edge)."""
+
+
+TeamShape = tuple[TeamName, str, int | None, tuple[tuple[int, bool], ...], bool, tuple[Any, ...]]
+"""(team, colour, keeper id, (id, available) of every robot, analysis shown, roles)."""
+
+
+@lru_cache(maxsize=64)
+def _layout(teams: tuple[TeamShape, ...], placing: bool, style: TextStyle) -> _Layout:
+    """The layout of frames whose teams look like ``teams`` (see :class:`_Layout`)."""
+    n = sum(len(t[3]) for t in teams)
+    discs: list[tuple[int, Entity, tuple[float, float, RGB]]] = []
+    bodies: list[tuple[int, Entity, tuple[float, float, RGB]]] = []
+    numbers: list[str] = []
+    keepers: list[int] = []
+    labels: dict[Entity, str] = {}
+    keys: list[Entity] = []
+    label_rows: list[int] = []
+    label_rgbs: list[RGB] = []
+    texts: list[str] = []
+    widths: list[float] = []
+    label_cols: dict[Entity, tuple[RGB, RGB]] = {}
+    theirs: list[int] = []
+    row = 0
+    for team, color, keeper_id, robots, shown_team, roles in teams:
+        role_of = dict(roles)
+        team_rgb = TEAM_RGB.get(color, IDLE_RGB)
+        for rid, available in robots:
+            e = _robot(team, rid)
+            bodies.append(
+                (row, e, (ROBOT_RADIUS, ROBOT_HEIGHT, team_rgb if available else OUT_RGB))
+            )
+            numbers.append(str(rid))
+            if rid == keeper_id:
+                keepers.append(row)
+            shown = role_of.get(rid)
+            if shown is None and not available and shown_team:
+                shown = ("out", OUT_RGB)
+            if shown is not None:
+                role, rgb = shown
+                discs.append((row, e, (DISC_RADIUS, 0.012, rgb)))
+                text = role_text(role)
+                labels[e] = text
+                if team == "them":
+                    theirs.append(len(keys))
+                keys.append(e)
+                label_rows.append(row)
+                label_rgbs.append(rgb)
+                texts.append(text)
+                widths.append(_text_width(text, style.height, style.squeeze) + 2 * style.pad)
+                label_cols[e] = label_colors(rgb, team)
+            row += 1
+    pieces = list(discs)
+    if placing:  # the ball-placement target, a piece to drag: a flat ring round a light disc
+        pieces.append((n, Entity.placement(), (PLACEMENT_RADIUS, 0.006, BALL_RGB)))
+        pieces.append((n, Entity.placement(), (PLACEMENT_RADIUS * 0.7, 0.008, PLACEMENT_RGB)))
+    pieces += bodies
+    pieces.append((n + 1, Entity.ball(), (HALO_RADIUS, 0.008, HALO_RGB)))
+    pieces.append((n + 1, Entity.ball(), (BALL_RADIUS * 1.4, 0.045, BALL_RGB)))
+    arrays = [
+        np.array([r for r, _, _ in pieces], dtype=int),
+        np.array(keepers, dtype=int),
+        np.array(label_rows, dtype=int),
+        np.array(widths, dtype=float),
+        np.array(theirs, dtype=int),
+    ]
+    for arr in arrays:
+        arr.setflags(write=False)
+    return _Layout(
+        rows=arrays[0],
+        entities=tuple(e for _, e, _ in pieces),
+        looks=tuple(look for _, _, look in pieces),
+        numbers=tuple(numbers),
+        keeper_rows=arrays[1],
+        labels=labels,
+        label_keys=tuple(keys),
+        label_rows=arrays[2],
+        label_rgbs=tuple(label_rgbs),
+        texts=tuple(texts),
+        widths=arrays[3],
+        label_colors=label_cols,
+        inks=tuple(ink for ink, _ in label_cols.values()),
+        plates=tuple(plate for _, plate in label_cols.values()),
+        theirs=arrays[4],
+    )
+
+
 def draw(
     frame: Frame,
     *,
@@ -523,8 +665,10 @@ def draw(
 ) -> Drawing:
     """Everything the board draws for ``frame`` (pure, so tests can check what a frame shows).
 
-    Per-robot text (numbers, role names) is laid out once per set of texts and moved with
-    one array addition per frame; labels are placed by :func:`.labels.place_boxes`.
+    What the pieces, numbers and labels are (entities, colours, texts, sizes) is laid out once
+    per set of robots, roles and view (:func:`_layout`); a frame adds where they are: one
+    array of points, the robots' numbers and role names moved with one array addition each,
+    the labels placed by :func:`.labels.place_boxes`.
 
     Args:
         frame: The processed frame.
@@ -535,81 +679,47 @@ def draw(
     world = frame.world
     style = _style(world.field)
     d = Drawing()
-    role_of: dict[tuple[TeamName, int], tuple[str, RGB]] = {}
+    shapes: list[TeamShape] = []
+    points: list[Vec] = []
+    headings: list[tuple[float, float, float, float]] = []
     for team in TEAMS:
         result = frame.results.get(team)
-        if team not in view or result is None:
-            continue
-        _draw_analysis(d, world, team, result, role_colors, role_of)
-
-    # Discs: role discs first (under), then bodies, the ball's halo and the ball.
-    bodies: list[tuple[Entity, Vec, float, float, RGB]] = []
-    positions: list[Vec] = []
-    numbers: list[str] = []
-    keys: list[Entity] = []
-    label_at: list[int] = []
-    label_of: list[tuple[RGB, TeamName]] = []
-    texts: list[str] = []
-    widths: list[float] = []
-    headings: list[tuple[float, float, float, float]] = []
-    keepers: list[Vec] = []
-    for team in TEAMS:
+        roles: tuple[Any, ...] = ()
+        if team in view and result is not None:
+            roles = _draw_analysis(d, world, team, result, role_colors)
         t = team_of(world, team)
-        team_rgb = TEAM_RGB.get(t.color, IDLE_RGB)
-        shown_team = team in view
-        for r in t.all_robots:
-            e = _robot(team, r.id)
-            pos = r.pos
-            bodies.append(
-                (e, pos, ROBOT_RADIUS, ROBOT_HEIGHT, team_rgb if r.available else OUT_RGB)
-            )
-            positions.append(pos)
-            numbers.append(str(r.id))
+        robots = t.all_robots
+        shapes.append(
+            (team, t.color, t.keeper_id, tuple((r.id, r.available) for r in robots),
+             team in view, roles)
+        )  # fmt: skip
+        for r in robots:
+            points.append(r.pos)
             if r.orientation is not None:
-                o = r.orientation
+                o, pos = r.orientation, r.pos
                 headings.append(
                     (pos.x, pos.y, pos.x + math.cos(o) * ROBOT_RADIUS,
                      pos.y + math.sin(o) * ROBOT_RADIUS)
                 )  # fmt: skip
-            if r.id == t.keeper_id:
-                keepers.append(pos)
-            shown = role_of.get((team, r.id))
-            if shown is None and not r.available and shown_team:
-                shown = ("out", OUT_RGB)
-            if shown is None:
-                continue
-            role, rgb = shown
-            d.instances.append((e, pos, DISC_RADIUS, 0.012, rgb))
-            text = role_text(role)
-            d.labels[e] = text
-            keys.append(e)
-            label_at.append(len(positions) - 1)
-            label_of.append((rgb, team))
-            texts.append(text)
-            widths.append(_text_width(text, style.height, style.squeeze) + 2 * style.pad)
-    if world.placement is not None and is_placement(world.referee):
-        # The ball-placement target, a piece to drag: a flat ring round a light disc.
-        d.instances.append((Entity.placement(), world.placement, PLACEMENT_RADIUS, 0.006, BALL_RGB))
-        d.instances.append(
-            (Entity.placement(), world.placement, PLACEMENT_RADIUS * 0.7, 0.008, PLACEMENT_RGB)
-        )
-    d.instances += bodies
-    at = np.array(positions, dtype=np.float64).reshape(-1, 2)
-    if positions:
-        strokes, owner, _ = text_block(tuple(numbers), ID_HEIGHT, ID_SQUEEZE)
+    placing = world.placement is not None and is_placement(world.referee)
+    lay = _layout(tuple(shapes), placing, style)
+    ball = world.ball.pos
+    points.append(world.placement if placing and world.placement is not None else ball)
+    points.append(ball)
+    xy = np.array(points, dtype=np.float64)
+    at = xy[:-2]
+    d.piece_entities, d.piece_xy, d.piece_looks = lay.entities, xy[lay.rows], lay.looks
+    d.labels = dict(lay.labels)
+    if len(at):
+        strokes, owner, _ = text_block(lay.numbers, ID_HEIGHT, ID_SQUEEZE)
         d.ids = strokes + at[owner][:, None, :]
         d.id_colors = _repeated((ID_RGB,), (len(strokes),))
     if headings:
         d.headings = np.array(headings, dtype=np.float64).reshape(-1, 2, 2)
-    d.keepers = circles(np.array(keepers, dtype=np.float64).reshape(-1, 2), ROBOT_RADIUS * 0.75)
+    d.keepers = circles(at[lay.keeper_rows], ROBOT_RADIUS * 0.75)
     d.arrows, d.arrow_colors = velocity_arrows(world, TEAM_RGB, BALL_RGB)
-    ball = world.ball.pos
-    d.instances.append((Entity.ball(), ball, HALO_RADIUS, 0.008, HALO_RGB))
-    d.instances.append((Entity.ball(), ball, BALL_RADIUS * 1.4, 0.045, BALL_RGB))
-    if keys:
-        centres = np.concatenate([np.array([ball], dtype=np.float64), at])
-        _draw_labels(d, world.field, style, keys, at[label_at], label_of, texts, widths,
-                     centres, previous)  # fmt: skip
+    if lay.label_keys:
+        _draw_labels(d, world.field, style, lay, at, xy[-1:], previous)
     return d
 
 
@@ -619,10 +729,9 @@ def _draw_analysis(
     team: TeamName,
     result: FrameResult,
     role_colors: Mapping[str, str],
-    role_of: dict[tuple[TeamName, int], tuple[str, RGB]],
-) -> None:
-    """One analysed team's role lines, idle rings and task markers into ``d``; its robots'
-    roles and colours into ``role_of``."""
+) -> tuple[tuple[int, tuple[str, RGB]], ...]:
+    """One analysed team's role lines, idle rings and task markers into ``d``; returns its
+    robots' roles and their colours, ``(robot id, (role, colour))``."""
     ov = overlay_for(world, team, result, role_colors)
     if ov.lines:
         ends = np.array(ov.lines, dtype=np.float64)
@@ -640,76 +749,68 @@ def _draw_analysis(
     else:
         d.idle_rings[team] = _NO_SEGS
     d.markers[team] = (ov.task_points, ov.task_colors)
-    for rid, role in ov.roles.items():
-        role_of[(team, rid)] = (role, hex_to_rgb(role_colors.get(role, "#999999")))
+    return tuple(
+        (rid, (role, hex_to_rgb(role_colors.get(role, "#999999"))))
+        for rid, role in ov.roles.items()
+    )
 
 
 def _draw_labels(
     d: Drawing,
     f: FieldGeometry,
     style: TextStyle,
-    keys: list[Entity],
-    anchors: np.ndarray,
-    label_of: list[tuple[RGB, TeamName]],
-    texts: list[str],
-    widths: list[float],
-    centres: np.ndarray,
+    lay: _Layout,
+    at: np.ndarray,
+    ball: np.ndarray,
     previous: Mapping[Hashable, int] | None,
 ) -> None:
-    """The role labels into ``d``: placed clear of each other and of ``centres`` (the ball,
-    then every robot), their plates, text and leader lines."""
+    """The role labels into ``d``: placed clear of each other, the ball and every robot
+    (``at``), their plates, text and leader lines."""
     bounds = Box(
         -f.half_length - f.boundary,
         -f.half_width - f.boundary,
         f.half_length + f.boundary,
         f.half_width + f.boundary,
     )
+    anchors = at[lay.label_rows]
     choices, boxes = place_boxes(
-        keys,
+        lay.label_keys,
         anchors,
-        np.array(widths, dtype=float),
-        np.full(len(keys), style.height + 2 * style.pad),
-        centres=centres,
-        radii=_obstacle_radii(len(centres) - 1),
+        lay.widths,
+        np.full(len(lay.label_keys), style.height + 2 * style.pad),
+        centres=np.concatenate([ball, at]),
+        radii=_obstacle_radii(len(at)),
         bounds=bounds,
         gap=style.gap,
         previous=previous,
     )
-    inks: list[RGB] = []
-    theirs: list[int] = []
+    chosen = choices.tolist()
+    d.choices = dict(zip(lay.label_keys, chosen, strict=True))
+    d.label_colors = dict(lay.label_colors)
+    d.plate_boxes, d.plate_rgbs = boxes, lay.plates
     leaders: list[tuple[float, float, float, float]] = []
     leader_rgbs: list[RGB] = []
     nd = len(DIRECTIONS)
-    for k, (key, choice, row, (rgb, team)) in enumerate(
-        zip(keys, choices.tolist(), boxes.tolist(), label_of, strict=True)
-    ):
-        ink, plate = label_colors(rgb, team)
-        box = Box(*row)
-        d.choices[key] = choice
-        d.plates.append((box, plate))
-        d.label_colors[key] = (ink, plate)
-        inks.append(ink)
-        if team == "them":
-            theirs.append(k)
+    for k, choice in enumerate(chosen):
         if choice >= nd:  # a leader line from the role disc's edge to the plate
             anchor = Vec(float(anchors[k, 0]), float(anchors[k, 1]))
-            near = box.nearest(anchor)
+            near = Box(*boxes[k].tolist()).nearest(anchor)
             u = near - anchor
             if u.norm > DISC_RADIUS:
                 a = anchor + u / u.norm * DISC_RADIUS
                 leaders.append((a.x, a.y, near.x, near.y))
-                leader_rgbs.append(rgb)
-    strokes, owner, counts = text_block(tuple(texts), style.height, style.squeeze)
+                leader_rgbs.append(lay.label_rgbs[k])
+    strokes, owner, counts = text_block(lay.texts, style.height, style.squeeze)
     middle = np.column_stack([(boxes[:, 0] + boxes[:, 2]) / 2, (boxes[:, 1] + boxes[:, 3]) / 2])
     d.text = strokes + middle[owner][:, None, :]
-    d.text_colors = _repeated(tuple(inks), counts)
+    d.text_colors = _repeated(lay.inks, counts)
     if leaders:
         d.leaders = np.array(leaders, dtype=np.float64).reshape(-1, 2, 2)
         d.leader_colors = np.array(leader_rgbs, np.uint8)
     d.plate_fills = plate_segments(boxes)
-    d.plate_colors = _repeated(tuple(p for _, p in d.plates), (1,) * len(d.plates))
-    if theirs:
-        d.plate_edges = d.plate_fills[theirs]
+    d.plate_colors = _repeated(lay.plates, (1,) * len(lay.plates))
+    if len(lay.theirs):
+        d.plate_edges = d.plate_fills[lay.theirs]
 
 
 def plate_segments(boxes: Sequence[Box] | np.ndarray) -> np.ndarray:
@@ -822,6 +923,7 @@ class FieldScene:
         """The last frame drawn; a browser test that matches what the page drew against the
         frames gives it a longer memory (``scene.drawn = deque(maxlen=300)``)."""
         self._entities: list[Entity] = []
+        self._piece_source: tuple[Entity, ...] | None = None
         self._dragging: dict[int, Entity] = {}
         self._choices: dict[Hashable, int] = {}
         self.camera = TopDownCamera(server)
@@ -1001,7 +1103,7 @@ class FieldScene:
         self.set_field(frame.world.field)
         d = draw(frame, view=view, role_colors=role_colors, previous=self._choices)
         self._choices = d.choices
-        self._set_instances(d.instances)
+        self._set_instances(d)
         self._segments(self.plates, d.plate_fills, Z_PLATES, d.plate_colors)
         self._segments(self.text, d.text, Z_TEXT, d.text_colors)
         self._segments(self.plate_edges, d.plate_edges, Z_PLATES - 0.004)
@@ -1062,15 +1164,21 @@ class FieldScene:
         self._sent[k] = value
         setattr(node, prop, value)
 
-    def _set_instances(self, items: Sequence[tuple[Entity, Vec, float, float, RGB]]) -> None:
-        n = len(items)
+    def _set_instances(self, d: Drawing) -> None:
+        n = len(d.piece_entities)
         pos = np.zeros((n, 3), np.float32)
-        pos[:, :2] = [c for _, c, _, _, _ in items]
-        scales, colors = _instance_looks(tuple((r, h, rgb) for _, _, r, h, rgb in items))
-        self._entities = [e for e, *_ in items]
-        self.robots = {
-            e: i for i, (e, _, r, _, _) in enumerate(items) if e.kind == "robot" and r < DISC_RADIUS
-        }
+        pos[:, :2] = d.piece_xy
+        scales, colors = _instance_looks(d.piece_looks)
+        if d.piece_entities is not self._piece_source:  # a new layout: who is where
+            self._piece_source = d.piece_entities
+            self._entities = list(d.piece_entities)
+            self.robots = {
+                e: i
+                for i, (e, (r, _, _)) in enumerate(
+                    zip(d.piece_entities, d.piece_looks, strict=True)
+                )
+                if e.kind == "robot" and r < DISC_RADIUS
+            }
         node = self.pieces
         if len(node.batched_positions) != n:
             node.batched_wxyzs = _identity(n)

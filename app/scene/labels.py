@@ -121,12 +121,10 @@ def _candidates(gap: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndar
 
 def _overlap(boxes: np.ndarray, others: np.ndarray) -> np.ndarray:
     """Area each of ``boxes`` (n × 4: x0 y0 x1 y1) shares with each of ``others`` (m × 4)."""
-    w = np.minimum(boxes[:, None, 2], others[None, :, 2]) - np.maximum(
-        boxes[:, None, 0], others[None, :, 0]
+    wh = np.minimum(boxes[:, None, 2:], others[None, :, 2:]) - np.maximum(
+        boxes[:, None, :2], others[None, :, :2]
     )
-    h = np.minimum(boxes[:, None, 3], others[None, :, 3]) - np.maximum(
-        boxes[:, None, 1], others[None, :, 1]
-    )
+    w, h = wh[..., 0], wh[..., 1]
     return np.where((w > 0) & (h > 0), w * h, 0.0)
 
 
@@ -218,7 +216,8 @@ def place_boxes(
     n = len(DIRECTIONS) * len(RINGS)
     dx, dy, radius, preference = _candidates(gap)
     m = len(centres)
-    solid = np.column_stack([centres - radii[:, None], centres + radii[:, None]])
+    reach = radii[:, None]
+    solid = np.concatenate([centres - reach, centres + reach], axis=1)
     area = widths * heights
     kept_list = [-1] * count
     if previous:
@@ -227,9 +226,8 @@ def place_boxes(
             if kept is not None and 0 <= kept < n:
                 kept_list[i] = kept
     kept_of = np.array(kept_list)
-    d = np.hypot(
-        anchors[:, None, 0] - centres[None, :, 0], anchors[:, None, 1] - centres[None, :, 1]
-    )
+    apart = anchors[:, None, :] - centres[None, :, :]
+    d = np.hypot(apart[..., 0], apart[..., 1])
     crowding = np.count_nonzero(d < 4 * gap + widths[:, None], axis=1)
     order = np.argsort(-crowding, kind="stable")  # most crowded first, then as asked
     rank = np.empty(count, dtype=int)
@@ -238,19 +236,18 @@ def place_boxes(
     # Every label on its kept spot (the first candidate if none), placed in that order: each
     # spot's cost, with the labels before it (summed in placement order, as one by one does).
     kk = np.maximum(kept_of, 0)
-    half_w, half_h = widths / 2, heights / 2
-    cx = anchors[:, 0] + dx[kk] * (radius[kk] + half_w)
-    cy = anchors[:, 1] + dy[kk] * (radius[kk] + half_h)
-    spots = np.column_stack([cx - half_w, cy - half_h, cx + half_w, cy + half_h])
+    half = np.column_stack([widths, heights]) / 2
+    centre = anchors + np.column_stack([dx, dy])[kk] * (radius[kk, None] + half)
+    spots = np.concatenate([centre - half, centre + half], axis=1)
     over = _overlap(spots, np.concatenate([solid, spots[order]]))
     spot_base = 4.0 * over[:, :m].sum(axis=1) / area
-    inside_w = np.clip(
-        np.minimum(spots[:, 2], bounds.x1) - np.maximum(spots[:, 0], bounds.x0), 0, None
+    inside = np.clip(
+        np.minimum(spots[:, 2:], (bounds.x1, bounds.y1))
+        - np.maximum(spots[:, :2], (bounds.x0, bounds.y0)),
+        0,
+        None,
     )
-    inside_h = np.clip(
-        np.minimum(spots[:, 3], bounds.y1) - np.maximum(spots[:, 1], bounds.y0), 0, None
-    )
-    spot_base += 10.0 * (area - inside_w * inside_h) / area
+    spot_base += 10.0 * (area - inside[:, 0] * inside[:, 1]) / area
     spot_base += preference[kk]
     spot_base -= 0.05  # stay put unless another spot is clearly better
     labels = np.where(np.arange(count)[None] < rank[:, None], over[:, m:], 0.0)
@@ -283,6 +280,19 @@ def place_boxes(
         return out
 
     solid_rows = solid.tolist()
+    near: dict[int, list[list[float]]] = {}
+    reach = 2 * float(radius.max())
+
+    def near_of(i: int) -> list[list[float]]:
+        """The obstacles any candidate of label ``i`` can touch (no point of a candidate box
+        is further from the anchor than twice the outer ring plus the box's width and
+        height)."""
+        rows = near.get(i)
+        if rows is None:
+            close = d[i] < reach + widths[i] + heights[i] + radii * 1.5
+            rows = near[i] = [solid_rows[j] for j in np.flatnonzero(close).tolist()]
+        return rows
+
     anchor_rows = anchors.tolist()
     wl, hl = widths.tolist(), heights.tolist()
     dxl, dyl, radl = dx.tolist(), dy.tolist(), radius.tolist()
@@ -294,7 +304,7 @@ def place_boxes(
         cy = anchor_rows[i][1] + dyl[cand] * (radl[cand] + h / 2)
         x0, y0, x1, y1 = cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2
         hits = []
-        for a0, b0, a1, b1 in solid_rows:
+        for a0, b0, a1, b1 in near_of(i):
             ow = min(x1, a1) - max(x0, a0)
             oh = min(y1, b1) - max(y0, b0)
             if ow > 0 and oh > 0:
