@@ -216,8 +216,8 @@ def place_boxes(
     n = len(DIRECTIONS) * len(RINGS)
     dx, dy, radius, preference = _candidates(gap)
     m = len(centres)
-    reach = radii[:, None]
-    solid = np.concatenate([centres - reach, centres + reach], axis=1)
+    r = radii[:, None]
+    solid = np.concatenate([centres - r, centres + r], axis=1)
     area = widths * heights
     kept_list = [-1] * count
     if previous:
@@ -281,7 +281,7 @@ def place_boxes(
 
     solid_rows = solid.tolist()
     near: dict[int, list[list[float]]] = {}
-    reach = 2 * float(radius.max())
+    span = 2 * float(radius.max())
 
     def near_of(i: int) -> list[list[float]]:
         """The obstacles any candidate of label ``i`` can touch (no point of a candidate box
@@ -289,7 +289,7 @@ def place_boxes(
         height)."""
         rows = near.get(i)
         if rows is None:
-            close = d[i] < reach + widths[i] + heights[i] + radii * 1.5
+            close = d[i] < span + widths[i] + heights[i] + radii * 1.5
             rows = near[i] = [solid_rows[j] for j in np.flatnonzero(close).tolist()]
         return rows
 
