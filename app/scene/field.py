@@ -276,13 +276,13 @@ def to_points(segments: np.ndarray | Sequence[Segment] | Sequence[Stroke], z: fl
 
     No segments gives one hidden segment under the grass (viser needs at least one).
     """
-    arr = np.zeros((max(len(segments), 1), 2, 3), dtype=np.float32)
-    if len(segments):
-        xy = np.asarray(segments, dtype=np.float32)
-        arr[:, :, :2] = xy
-        arr[:, :, 2] = z
-    else:
+    if not len(segments):
+        arr = np.zeros((1, 2, 3), dtype=np.float32)
         arr[0, :, 2] = HIDDEN_Z
+        return arr
+    arr = np.empty((len(segments), 2, 3), dtype=np.float32)
+    arr[:, :, :2] = segments
+    arr[:, :, 2] = z
     return arr
 
 
@@ -531,16 +531,28 @@ def dashed_array(
     length = np.hypot(d[:, 0], d[:, 1])
     period = dash + gap
     counts = np.where(length > 1e-9, np.ceil(length / period).astype(int), 0)
-    seg = np.repeat(np.arange(len(starts)), counts)
+    seg, s = _dash_starts(counts.tobytes(), period)
     if len(seg) == 0:
         return _NO_SEGS, seg
-    k = np.arange(len(seg)) - np.repeat(np.cumsum(counts) - counts, counts)
-    s = k * period
     ls = length[seg]
     e = np.where(ls < period, ls, np.minimum(s + dash, ls))
     u = d[seg] / ls[:, None]
     a = starts[seg]
     return np.stack([a + u * s[:, None], a + u * e[:, None]], axis=1), seg
+
+
+@lru_cache(maxsize=256)
+def _dash_starts(counts: bytes, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per dash of segments cut into ``counts`` dashes each (as bytes): its segment, and
+    where it starts along it (cached, read-only: the counts change only as a trip crosses a
+    whole number of periods)."""
+    n = np.frombuffer(counts, dtype=int)
+    seg = np.repeat(np.arange(len(n)), n)
+    k = np.arange(len(seg)) - np.repeat(np.cumsum(n) - n, n)
+    s = k * period
+    for arr in (seg, s):
+        arr.setflags(write=False)
+    return seg, s
 
 
 @dataclass(frozen=True)
@@ -730,29 +742,67 @@ def _draw_analysis(
     result: FrameResult,
     role_colors: Mapping[str, str],
 ) -> tuple[tuple[int, tuple[str, RGB]], ...]:
-    """One analysed team's role lines, idle rings and task markers into ``d``; returns its
-    robots' roles and their colours, ``(robot id, (role, colour))``."""
-    ov = overlay_for(world, team, result, role_colors)
-    if ov.lines:
-        ends = np.array(ov.lines, dtype=np.float64)
-        colors = np.array(ov.line_colors, dtype=np.uint8)
-    else:
-        ends, colors = np.zeros((0, 2, 2)), _NO_RGB
+    """One analysed team's role lines, idle rings and task markers into ``d`` (what
+    :func:`overlay_for` gives, as arrays); returns its robots' roles and their colours,
+    ``(robot id, (role, colour))``."""
+    robots = {r.id: r.pos for r in team_of(world, team).all_robots}
+    roles = {int(k): str(v) for k, v in result.roles.items()}
+    targets = result.targets
+    flat: list[tuple[float, float, float, float]] = []
+    hexes: list[str] = []
+    for rid, target in sorted(targets.items()):
+        pos = robots.get(rid)
+        if pos is not None:
+            flat.append((pos.x, pos.y, target.x, target.y))
+            hexes.append(role_colors.get(roles.get(rid, ""), "#999999"))
+    ends = np.array(flat, dtype=np.float64).reshape(-1, 2, 2)
+    colors = _hex_rows(tuple(hexes))
     if team == "them":
         ends, which = dashed_array(ends[:, 0], ends[:, 1])
-        colors = (colors[which].astype(np.float64) * 0.8).astype(np.uint8)
+        colors = _dimmed(colors, which.tobytes())
     d.line_points[team], d.line_colors[team] = ends, colors
-    if ov.idle:
-        robots = {r.id: r.pos for r in team_of(world, team).all_robots}
-        idle = np.array([robots[rid] for rid in ov.idle if rid in robots], dtype=np.float64)
-        d.idle_rings[team] = circles(idle.reshape(-1, 2), DISC_RADIUS)
-    else:
-        d.idle_rings[team] = _NO_SEGS
-    d.markers[team] = (ov.task_points, ov.task_colors)
-    return tuple(
-        (rid, (role, hex_to_rgb(role_colors.get(role, "#999999"))))
-        for rid, role in ov.roles.items()
+    idle = sorted(rid for rid in roles if rid not in targets and rid in robots)
+    d.idle_rings[team] = (
+        circles(np.array([robots[rid] for rid in idle], dtype=np.float64), DISC_RADIUS)
+        if idle
+        else _NO_SEGS
     )
+    tasks = list(result.tasks)
+    if result.keeper_task is not None:
+        tasks.append(result.keeper_task)
+    d.markers[team] = (
+        [t.point for t in tasks],
+        [hex_to_rgb(role_colors.get(t.role, "#999999")) for t in tasks],
+    )
+    return tuple(
+        (rid, (role, hex_to_rgb(role_colors.get(role, "#999999")))) for rid, role in roles.items()
+    )
+
+
+@lru_cache(maxsize=256)
+def _hex_rows(hexes: tuple[str, ...]) -> np.ndarray:
+    """``(N, 3)`` bytes of ``#rrggbb`` colours (cached, read-only)."""
+    out = np.array([hex_to_rgb(h) for h in hexes], dtype=np.uint8).reshape(-1, 3)
+    out.setflags(write=False)
+    return out
+
+
+_DIMMED: dict[tuple[int, bytes], tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _dimmed(colors: np.ndarray, which: bytes) -> np.ndarray:
+    """The opponents' dashes' colours: each dash its line's colour (``which``: the line of
+    each dash, as bytes), darker; the last few asked are kept (read-only)."""
+    key = (id(colors), which)
+    hit = _DIMMED.get(key)
+    if hit is not None and hit[0] is colors:
+        return hit[1]
+    out = (colors[np.frombuffer(which, dtype=np.intp)].astype(np.float64) * 0.8).astype(np.uint8)
+    out.setflags(write=False)
+    if len(_DIMMED) > 64:
+        _DIMMED.clear()
+    _DIMMED[key] = (colors, out)
+    return out
 
 
 def _draw_labels(
