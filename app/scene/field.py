@@ -538,7 +538,10 @@ def dashed_array(
     e = np.where(ls < period, ls, np.minimum(s + dash, ls))
     u = d[seg] / ls[:, None]
     a = starts[seg]
-    return np.stack([a + u * s[:, None], a + u * e[:, None]], axis=1), seg
+    out = np.empty((len(seg), 2, 2))
+    out[:, 0] = a + u * s[:, None]
+    out[:, 1] = a + u * e[:, None]
+    return out, seg
 
 
 @lru_cache(maxsize=256)
@@ -851,7 +854,7 @@ def _draw_labels(
                 leaders.append((a.x, a.y, near.x, near.y))
                 leader_rgbs.append(lay.label_rgbs[k])
     strokes, owner, counts = text_block(lay.texts, style.height, style.squeeze)
-    middle = np.column_stack([(boxes[:, 0] + boxes[:, 2]) / 2, (boxes[:, 1] + boxes[:, 3]) / 2])
+    middle = (boxes[:, :2] + boxes[:, 2:]) / 2
     d.text = strokes + middle[owner][:, None, :]
     d.text_colors = _repeated(lay.inks, counts)
     if leaders:

@@ -236,23 +236,23 @@ def place_boxes(
     # Every label on its kept spot (the first candidate if none), placed in that order: each
     # spot's cost, with the labels before it (summed in placement order, as one by one does).
     kk = np.maximum(kept_of, 0)
-    half = np.column_stack([widths, heights]) / 2
-    centre = anchors + np.column_stack([dx, dy])[kk] * (radius[kk, None] + half)
+    half = np.empty((count, 2))
+    half[:, 0], half[:, 1] = widths, heights
+    half /= 2
+    centre = anchors + _directions(gap)[kk] * (radius[kk, None] + half)
     spots = np.concatenate([centre - half, centre + half], axis=1)
     over = _overlap(spots, np.concatenate([solid, spots[order]]))
     spot_base = 4.0 * over[:, :m].sum(axis=1) / area
-    inside = np.clip(
+    inside = np.maximum(
         np.minimum(spots[:, 2:], (bounds.x1, bounds.y1))
         - np.maximum(spots[:, :2], (bounds.x0, bounds.y0)),
-        0,
-        None,
+        0.0,
     )
     spot_base += 10.0 * (area - inside[:, 0] * inside[:, 1]) / area
     spot_base += preference[kk]
     spot_base -= 0.05  # stay put unless another spot is clearly better
     labels = np.where(np.arange(count)[None] < rank[:, None], over[:, m:], 0.0)
-    hit = np.cumsum(labels, axis=1)[:, -1] if count else np.zeros(0)
-    cost = spot_base + 10.0 * hit / area
+    cost = spot_base + 10.0 * _in_order(labels) / area
 
     def stays(which: np.ndarray, cost: np.ndarray) -> np.ndarray:
         """Whether each label ``which`` (at ``cost`` on its kept spot) keeps its spot: it
@@ -352,9 +352,7 @@ def place_boxes(
         # Label i moved: the labels after it were sure only of the kept spots before them.
         later = _overlap(spots[rest], placed)
         later[np.arange(count)[None] >= np.arange(pos + 1, count)[:, None]] = 0.0
-        sure[rest] = stays(
-            rest, spot_base[rest] + 10.0 * np.cumsum(later, axis=1)[:, -1] / area[rest]
-        )
+        sure[rest] = stays(rest, spot_base[rest] + 10.0 * _in_order(later) / area[rest])
         pending = [p for p in range(pos + 1, count) if not sure[order[p]]]
     return choices, out
 
@@ -381,15 +379,36 @@ def _base(
     order: obstacles covered (4 per label area), area outside ``bounds`` (10), preference."""
     labels, cands = boxes.shape[:2]
     base = 4.0 * _overlap(boxes.reshape(-1, 4), solid).sum(axis=1).reshape(labels, cands) / area
-    inside_w = np.clip(
-        np.minimum(boxes[..., 2], bounds.x1) - np.maximum(boxes[..., 0], bounds.x0), 0, None
+    inside_w = np.maximum(
+        np.minimum(boxes[..., 2], bounds.x1) - np.maximum(boxes[..., 0], bounds.x0), 0.0
     )
-    inside_h = np.clip(
-        np.minimum(boxes[..., 3], bounds.y1) - np.maximum(boxes[..., 1], bounds.y0), 0, None
+    inside_h = np.maximum(
+        np.minimum(boxes[..., 3], bounds.y1) - np.maximum(boxes[..., 1], bounds.y0), 0.0
     )
     base += 10.0 * (area - inside_w * inside_h) / area
     base += preference
     return base
+
+
+@lru_cache(maxsize=16)
+def _directions(gap: float) -> np.ndarray:
+    """Per candidate, its direction ``(x, y)`` (read-only)."""
+    dx, dy, _, _ = _candidates(gap)
+    out = np.column_stack([dx, dy])
+    out.setflags(write=False)
+    return out
+
+
+def _in_order(overlaps: np.ndarray) -> np.ndarray:
+    """Each row's sum, added left to right as one label after the other would (the areas are
+    never negative: a row with none is 0, and only rows with some are added in Python)."""
+    out = overlaps.sum(axis=1)
+    for i in np.flatnonzero(out).tolist():
+        total = 0.0
+        for v in overlaps[i].tolist():
+            total += v
+        out[i] = total
+    return out
 
 
 @lru_cache(maxsize=4)
