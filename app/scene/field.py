@@ -465,16 +465,17 @@ def _text_width(text: str, height: float, squeeze: float) -> float:
 def text_block(
     texts: tuple[str, ...], height: float, squeeze: float = 1.0
 ) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
-    """Several texts' strokes (:func:`text_array`) one after the other: the ``(N, 2, 2)``
-    strokes, per stroke the index of its text, and each text's number of strokes (cached,
-    read-only: adding each text's position to its strokes places them all at once)."""
+    """Several texts' strokes (:func:`text_array`) one after the other: their ``(2N, 2)``
+    end points (two per stroke), per end point the index of its text, and each text's number
+    of strokes (cached, read-only: adding each text's position to its points places them all
+    at once, ``(points + at[owner]).reshape(-1, 2, 2)``)."""
     parts = [text_array(t, height, squeeze) for t in texts]
     counts = tuple(len(x) for x in parts)
-    strokes = np.concatenate(parts) if parts else _NO_SEGS
-    owner = np.repeat(np.arange(len(texts)), counts)
-    for arr in (strokes, owner):
+    points = np.concatenate(parts).reshape(-1, 2) if parts else _NO_SEGS.reshape(-1, 2)
+    owner = np.repeat(np.arange(len(texts)), [2 * c for c in counts])
+    for arr in (points, owner):
         arr.setflags(write=False)
-    return strokes, owner, counts
+    return points, owner, counts
 
 
 @lru_cache(maxsize=256)
@@ -726,9 +727,9 @@ def draw(
     d.piece_entities, d.piece_xy, d.piece_looks = lay.entities, xy[lay.rows], lay.looks
     d.labels = dict(lay.labels)
     if len(at):
-        strokes, owner, _ = text_block(lay.numbers, ID_HEIGHT, ID_SQUEEZE)
-        d.ids = strokes + at[owner][:, None, :]
-        d.id_colors = _repeated((ID_RGB,), (len(strokes),))
+        ends, owner, _ = text_block(lay.numbers, ID_HEIGHT, ID_SQUEEZE)
+        d.ids = (ends + at[owner]).reshape(-1, 2, 2)
+        d.id_colors = _repeated((ID_RGB,), (len(ends) // 2,))
     if headings:
         d.headings = np.array(headings, dtype=np.float64).reshape(-1, 2, 2)
     d.keepers = circles(at[lay.keeper_rows], ROBOT_RADIUS * 0.75)
@@ -853,9 +854,9 @@ def _draw_labels(
                 a = anchor + u / u.norm * DISC_RADIUS
                 leaders.append((a.x, a.y, near.x, near.y))
                 leader_rgbs.append(lay.label_rgbs[k])
-    strokes, owner, counts = text_block(lay.texts, style.height, style.squeeze)
+    ends, owner, counts = text_block(lay.texts, style.height, style.squeeze)
     middle = (boxes[:, :2] + boxes[:, 2:]) / 2
-    d.text = strokes + middle[owner][:, None, :]
+    d.text = (ends + middle[owner]).reshape(-1, 2, 2)
     d.text_colors = _repeated(lay.inks, counts)
     if leaders:
         d.leaders = np.array(leaders, dtype=np.float64).reshape(-1, 2, 2)

@@ -121,10 +121,10 @@ def _candidates(gap: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndar
 
 def _overlap(boxes: np.ndarray, others: np.ndarray) -> np.ndarray:
     """Area each of ``boxes`` (n × 4: x0 y0 x1 y1) shares with each of ``others`` (m × 4)."""
-    wh = np.minimum(boxes[:, None, 2:], others[None, :, 2:]) - np.maximum(
-        boxes[:, None, :2], others[None, :, :2]
-    )
-    w, h = wh[..., 0], wh[..., 1]
+    b = boxes.reshape(-1, 4).T[:, :, None]  # each coordinate a column, the others a row:
+    o = np.ascontiguousarray(others.T)[:, None, :]  # every operation runs along a row
+    w = np.minimum(b[2], o[2]) - np.maximum(b[0], o[0])
+    h = np.minimum(b[3], o[3]) - np.maximum(b[1], o[1])
     return np.where((w > 0) & (h > 0), w * h, 0.0)
 
 
@@ -226,9 +226,10 @@ def place_boxes(
             if kept is not None and 0 <= kept < n:
                 kept_list[i] = kept
     kept_of = np.array(kept_list)
-    apart = anchors[:, None, :] - centres[None, :, :]
-    d = np.hypot(apart[..., 0], apart[..., 1])
-    crowding = np.count_nonzero(d < 4 * gap + widths[:, None], axis=1)
+    d = np.hypot(
+        anchors[:, 0, None] - centres[None, :, 0], anchors[:, 1, None] - centres[None, :, 1]
+    )
+    crowding = (d < 4 * gap + widths[:, None]).sum(axis=1)
     order = np.argsort(-crowding, kind="stable")  # most crowded first, then as asked
     rank = np.empty(count, dtype=int)
     rank[order] = np.arange(count)
