@@ -104,10 +104,17 @@ def motion_frames(playbook: Playbook, motion: str, *, n: int, seed: int = 11) ->
     ]
 
 
-def measure_motion(playbook: Playbook, *, frames: int = 200) -> list[tuple[str, float, float]]:
-    """Rows ``(case, scene µs per frame, full redraw µs per frame)`` (medians): the scene as the
-    board runs it, and the same frames with the scene made to send every layer anew each frame
-    (:meth:`FieldScene.forget_sent`), in the same process, alternating frame by frame."""
+MotionRow = tuple[str, float, float, float, float]
+"""(case, scene µs, full redraw µs, of the scene the drawing's µs, property assignments)."""
+
+
+def measure_motion(playbook: Playbook, *, frames: int = 200) -> list[MotionRow]:
+    """Rows ``(case, scene µs per frame, full redraw µs per frame, draw µs, assignments per
+    frame)`` (medians; assignments a mean): the scene as the board runs it, and the same frames
+    with the scene made to send every layer anew each frame (:meth:`FieldScene.forget_sent`),
+    in the same process, alternating frame by frame. Draw = the scene's :func:`draw` alone
+    (building the frame's geometry; 0 when no frame drew), the rest of the scene column is
+    sending it; assignments = viser property assignments of the scene per frame."""
     with contextlib.redirect_stdout(io.StringIO()):  # one server each: their node names clash
         server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
         other = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
@@ -118,12 +125,16 @@ def measure_motion(playbook: Playbook, *, frames: int = 200) -> list[tuple[str, 
             fs = motion_frames(playbook, motion, n=frames)
             inc = FieldScene(server, fs[0].world, on_drag=_no_drag)
             full = FieldScene(other, fs[0].world, on_drag=_no_drag)
-            t_inc, t_full = [], []
+            t_inc, t_full, t_draw = [], [], []
+            skipped, sends = inc.skipped, inc.sends
             for f in fs:
                 t0 = time.perf_counter()
                 with server.atomic():
                     inc.update(f, view=TEAMS, role_colors=colors)
                 t1 = time.perf_counter()
+                if inc.skipped == skipped:
+                    t_draw.append(inc.draw_seconds)
+                skipped = inc.skipped
                 full.forget_sent()
                 with other.atomic():
                     full.update(f, view=TEAMS, role_colors=colors)
@@ -131,7 +142,13 @@ def measure_motion(playbook: Playbook, *, frames: int = 200) -> list[tuple[str, 
                 t_inc.append(t1 - t0)
                 t_full.append(t2 - t1)
             rows.append(
-                (label, statistics.median(t_inc[1:]) * 1e6, statistics.median(t_full[1:]) * 1e6)
+                (
+                    label,
+                    statistics.median(t_inc[1:]) * 1e6,
+                    statistics.median(t_full[1:]) * 1e6,
+                    statistics.median(t_draw[1:]) * 1e6 if len(t_draw) > 1 else 0.0,
+                    (inc.sends - sends) / len(fs),
+                )
             )
     finally:
         with contextlib.redirect_stdout(io.StringIO()):
@@ -140,7 +157,7 @@ def measure_motion(playbook: Playbook, *, frames: int = 200) -> list[tuple[str, 
     return rows
 
 
-def motion_table(rows: list[tuple[str, float, float]]) -> Table:
+def motion_table(rows: list[MotionRow]) -> Table:
     """:func:`measure_motion`'s rows as a :class:`~.table.Table` (what the text and JSON print)."""
     out = Table(
         "Scene per frame by what changed, both analyzers, Division A, 11 a side (goal: all "
@@ -149,17 +166,22 @@ def motion_table(rows: list[tuple[str, float, float]]) -> Table:
         notes=[
             "scene = FieldScene.update as the board runs it (a frame that draws as the last one "
             "sends nothing; a layer is sent only when it changed); full redraw = the same frames "
-            "with every layer sent anew, in the same process, alternating frame by frame."
+            "with every layer sent anew, in the same process, alternating frame by frame.",
+            "Of the scene: draw() (building the geometry) "
+            + ", ".join(f"{r[0]} {r[3] / 1e3:.3f} ms" for r in rows)
+            + "; the rest is sending it: "
+            + ", ".join(f"{r[0]} {r[4]:.1f}" for r in rows)
+            + " property assignments per frame, each a message viser queues.",
         ],
     )
-    for label, inc, full in rows:
+    for label, inc, full, *_ in rows:
         out.add(
             {"case": label, "scene": inc / 1e3, "full redraw": full / 1e3, "scene/full": inc / full}
         )
     return out
 
 
-def format_motion(rows: list[tuple[str, float, float]] | Table) -> str:
+def format_motion(rows: list[MotionRow] | Table) -> str:
     """The scene-by-motion table as text."""
     data = rows if isinstance(rows, Table) else motion_table(rows)
     return render(data, {"scene": ".3f", "full redraw": ".3f", "scene/full": ".2f"})

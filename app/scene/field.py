@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 from collections import deque
 from collections.abc import Awaitable, Callable, Coroutine, Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -1076,6 +1077,10 @@ class FieldScene:
         self._key: tuple[Any, ...] | None = None
         self.skipped = 0
         """Frames whose drawing was the last one's (nothing sent)."""
+        self.sends = 0
+        """Property assignments made so far (each queues one message to the page)."""
+        self.draw_seconds = 0.0
+        """How long the last drawn frame's :func:`draw` took (the rest of an update sends)."""
         self._bind()
         self.set_field(world.field)
 
@@ -1155,7 +1160,9 @@ class FieldScene:
             return self.last
         self._key = key
         self.set_field(frame.world.field)
+        t0 = time.perf_counter()
         d = draw(frame, view=view, role_colors=role_colors, previous=self._choices)
+        self.draw_seconds = time.perf_counter() - t0
         self._choices = d.choices
         self._set_instances(d)
         self._segments(self.plates, d.plate_fills, Z_PLATES, d.plate_colors)
@@ -1216,6 +1223,7 @@ class FieldScene:
         ):
             return
         self._sent[k] = value
+        self.sends += 1
         setattr(node, prop, value)
 
     def _set_instances(self, d: Drawing) -> None:
