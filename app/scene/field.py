@@ -532,28 +532,28 @@ def dashed_array(
     d = ends - starts
     length = np.hypot(d[:, 0], d[:, 1])
     period = dash + gap
-    counts = np.where(length > 1e-9, np.ceil(length / period).astype(int), 0)
-    seg, s = _dash_starts(counts.tobytes(), period)
+    counts = tuple(math.ceil(x / period) if x > 1e-9 else 0 for x in length.tolist())
+    seg, s = _dash_starts(counts, period)
     if len(seg) == 0:
         return _NO_SEGS, seg
     ls = length[seg]
     e = np.where(ls < period, ls, np.minimum(s + dash, ls))
-    u = d[seg] / ls[:, None]
-    a = starts[seg]
     out = np.empty((len(seg), 2, 2))
-    out[:, 0] = a + u * s[:, None]
-    out[:, 1] = a + u * e[:, None]
+    for axis in (0, 1):  # x, then y: each a plain run of numbers (no axis of 2 to loop over)
+        u = d[:, axis][seg] / ls
+        a = starts[:, axis][seg]
+        out[:, 0, axis] = a + u * s
+        out[:, 1, axis] = a + u * e
     return out, seg
 
 
 @lru_cache(maxsize=256)
-def _dash_starts(counts: bytes, period: float) -> tuple[np.ndarray, np.ndarray]:
-    """Per dash of segments cut into ``counts`` dashes each (as bytes): its segment, and
-    where it starts along it (cached, read-only: the counts change only as a trip crosses a
-    whole number of periods)."""
-    n = np.frombuffer(counts, dtype=int)
-    seg = np.repeat(np.arange(len(n)), n)
-    k = np.arange(len(seg)) - np.repeat(np.cumsum(n) - n, n)
+def _dash_starts(counts: tuple[int, ...], period: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per dash of segments cut into ``counts`` dashes each: its segment, and where it starts
+    along it (cached, read-only: the counts change only as a trip crosses a whole number of
+    periods)."""
+    seg = np.repeat(np.arange(len(counts)), counts)
+    k = np.array([i for c in counts for i in range(c)], dtype=int)
     s = k * period
     for arr in (seg, s):
         arr.setflags(write=False)
