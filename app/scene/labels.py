@@ -229,20 +229,26 @@ def place_boxes(
     d = np.hypot(
         anchors[:, 0, None] - centres[None, :, 0], anchors[:, 1, None] - centres[None, :, 1]
     )
-    crowding = (d < 4 * gap + widths[:, None]).sum(axis=1)
-    order = np.argsort(-crowding, kind="stable")  # most crowded first, then as asked
-    rank = np.empty(count, dtype=int)
-    rank[order] = np.arange(count)
 
-    # Every label on its kept spot (the first candidate if none), placed in that order: each
-    # spot's cost, with the labels before it (summed in placement order, as one by one does).
+    def placement_order() -> tuple[np.ndarray, np.ndarray]:
+        """The labels in the order they are placed (most crowded first, then as asked), and
+        each label's place in it."""
+        crowding = (d < 4 * gap + widths[:, None]).sum(axis=1)
+        order = np.argsort(-crowding, kind="stable")
+        rank = np.empty(count, dtype=int)
+        rank[order] = np.arange(count)
+        return order, rank
+
+    # Every label on its kept spot (the first candidate if none), placed in order: each spot's
+    # cost, with the labels before it (summed in placement order, as one by one does). Kept
+    # spots that overlap no other (the rule: labels do not overlap) cost the same in any order.
     kk = np.maximum(kept_of, 0)
     half = np.empty((count, 2))
     half[:, 0], half[:, 1] = widths, heights
     half /= 2
     centre = anchors + _directions(gap)[kk] * (radius[kk, None] + half)
     spots = np.concatenate([centre - half, centre + half], axis=1)
-    over = _overlap(spots, np.concatenate([solid, spots[order]]))
+    over = _overlap(spots, np.concatenate([solid, spots]))
     spot_base = 4.0 * over[:, :m].sum(axis=1) / area
     inside = np.maximum(
         np.minimum(spots[:, 2:], (bounds.x1, bounds.y1))
@@ -252,8 +258,15 @@ def place_boxes(
     spot_base += 10.0 * (area - inside[:, 0] * inside[:, 1]) / area
     spot_base += preference[kk]
     spot_base -= 0.05  # stay put unless another spot is clearly better
-    labels = np.where(np.arange(count)[None] < rank[:, None], over[:, m:], 0.0)
-    cost = spot_base + 10.0 * _in_order(labels) / area
+    ordered: tuple[np.ndarray, np.ndarray] | None = None
+    pairs = over[:, m:]
+    if np.count_nonzero(pairs) > count:  # some kept spots overlap (each overlaps itself)
+        ordered = placement_order()
+        order, rank = ordered
+        labels = np.where(np.arange(count)[None] < rank[:, None], pairs[:, order], 0.0)
+        cost = spot_base + 10.0 * _in_order(labels) / area
+    else:
+        cost = spot_base
 
     def stays(which: np.ndarray, cost: np.ndarray) -> np.ndarray:
         """Whether each label ``which`` (at ``cost`` on its kept spot) keeps its spot: it
@@ -326,6 +339,7 @@ def place_boxes(
     sure = stays(everyone, cost)
     if sure.all():
         return kept_of, spots
+    order, _ = ordered or placement_order()
 
     # The others one by one, in order, against what was placed before them; a label that
     # moves changes what the labels after it overlap: those are checked again.
