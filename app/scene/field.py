@@ -723,7 +723,7 @@ def draw(
     ball = world.ball.pos
     points.append(world.placement if placing and world.placement is not None else ball)
     points.append(ball)
-    xy = np.array(points, dtype=np.float64)
+    xy = _floats(points, 2)
     at = xy[:-2]
     d.piece_entities, d.piece_xy, d.piece_looks = lay.entities, xy[lay.rows], lay.looks
     d.labels = dict(lay.labels)
@@ -732,7 +732,7 @@ def draw(
         d.ids = (ends + at[owner]).reshape(-1, 2, 2)
         d.id_colors = _repeated((ID_RGB,), (len(ends) // 2,))
     if headings:
-        d.headings = np.array(headings, dtype=np.float64).reshape(-1, 2, 2)
+        d.headings = _floats(headings, 4).reshape(-1, 2, 2)
     d.keepers = circles(at[lay.keeper_rows], ROBOT_RADIUS * 0.75)
     d.arrows, d.arrow_colors = velocity_arrows(world, TEAM_RGB, BALL_RGB)
     if lay.label_keys:
@@ -760,7 +760,7 @@ def _draw_analysis(
         if pos is not None:
             flat.append((pos.x, pos.y, target.x, target.y))
             hexes.append(role_colors.get(roles.get(rid, ""), "#999999"))
-    ends = np.array(flat, dtype=np.float64).reshape(-1, 2, 2)
+    ends = _floats(flat, 4).reshape(-1, 2, 2)
     colors = _hex_rows(tuple(hexes))
     if team == "them":
         ends, which = dashed_array(ends[:, 0], ends[:, 1])
@@ -782,6 +782,13 @@ def _draw_analysis(
     return tuple(
         (rid, (role, hex_to_rgb(role_colors.get(role, "#999999")))) for rid, role in roles.items()
     )
+
+
+def _floats(rows: Sequence[Sequence[float]], width: int) -> np.ndarray:
+    """Rows of ``width`` floats (points as :class:`Vec`, tuples) as an ``(N, width)`` array;
+    reading them as one run of floats is several times faster than ``np.array`` on tuples."""
+    flat = np.fromiter(itertools.chain.from_iterable(rows), np.float64, len(rows) * width)
+    return flat.reshape(-1, width)
 
 
 @lru_cache(maxsize=256)
@@ -1183,9 +1190,10 @@ class FieldScene:
             pts, cols = d.markers.get(team, ([], []))
             markers = self.task_markers[team]
             if pts:
-                self._send(
-                    markers, "points", np.array([(p.x, p.y, Z_MARKERS) for p in pts], np.float32)
-                )
+                xyz = np.empty((len(pts), 3), np.float32)
+                xyz[:, :2] = _floats(pts, 2)
+                xyz[:, 2] = Z_MARKERS
+                self._send(markers, "points", xyz)
                 self._send(markers, "colors", _marker_colors(tuple(cols)))  # point clouds: sRGB
             else:
                 self._send(markers, "points", _HIDDEN_POINT)
