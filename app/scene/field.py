@@ -466,14 +466,17 @@ def _text_width(text: str, height: float, squeeze: float) -> float:
 def text_block(
     texts: tuple[str, ...], height: float, squeeze: float = 1.0
 ) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
-    """Several texts' strokes (:func:`text_array`) one after the other: their ``(2N, 2)``
-    end points (two per stroke), per end point the index of its text, and each text's number
-    of strokes (cached, read-only: adding each text's position to its points places them all
-    at once, ``(points + at[owner]).reshape(-1, 2, 2)``)."""
+    """Several texts' strokes (:func:`text_array`) one after the other: their ``4N``
+    coordinates (``x0 y0 x1 y1`` per stroke), per coordinate the index of its text's matching
+    coordinate in a ``(texts, 2)`` array of positions, flattened, and each text's number of
+    strokes (cached, read-only: adding each text's position to its strokes places them all at
+    once, ``(coords + at.ravel()[owner]).reshape(-1, 2, 2)``, one run of numbers)."""
     parts = [text_array(t, height, squeeze) for t in texts]
     counts = tuple(len(x) for x in parts)
-    points = np.concatenate(parts).reshape(-1, 2) if parts else _NO_SEGS.reshape(-1, 2)
-    owner = np.repeat(np.arange(len(texts)), [2 * c for c in counts])
+    points = np.concatenate(parts).ravel() if parts else _NO_SEGS.ravel()
+    owner = np.repeat(np.arange(len(texts)) * 2, [4 * c for c in counts]) + np.tile(
+        [0, 1], 2 * sum(counts)
+    )
     for arr in (points, owner):
         arr.setflags(write=False)
     return points, owner, counts
@@ -728,9 +731,9 @@ def draw(
     d.piece_entities, d.piece_xy, d.piece_looks = lay.entities, xy[lay.rows], lay.looks
     d.labels = dict(lay.labels)
     if len(at):
-        ends, owner, _ = text_block(lay.numbers, ID_HEIGHT, ID_SQUEEZE)
-        d.ids = (ends + at[owner]).reshape(-1, 2, 2)
-        d.id_colors = _repeated((ID_RGB,), (len(ends) // 2,))
+        ends, owner, counts = text_block(lay.numbers, ID_HEIGHT, ID_SQUEEZE)
+        d.ids = (ends + at.ravel()[owner]).reshape(-1, 2, 2)
+        d.id_colors = _repeated((ID_RGB,), (sum(counts),))
     if headings:
         d.headings = _floats(headings, 4).reshape(-1, 2, 2)
     d.keepers = circles(at[lay.keeper_rows], ROBOT_RADIUS * 0.75)
@@ -864,7 +867,7 @@ def _draw_labels(
                 leader_rgbs.append(lay.label_rgbs[k])
     ends, owner, counts = text_block(lay.texts, style.height, style.squeeze)
     middle = (boxes[:, :2] + boxes[:, 2:]) / 2
-    d.text = (ends + middle[owner]).reshape(-1, 2, 2)
+    d.text = (ends + middle.ravel()[owner]).reshape(-1, 2, 2)
     d.text_colors = _repeated(lay.inks, counts)
     if leaders:
         d.leaders = np.array(leaders, dtype=np.float64).reshape(-1, 2, 2)
