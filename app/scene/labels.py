@@ -296,6 +296,7 @@ def place_boxes(
     solid_rows = solid.tolist()
     near: dict[int, list[list[float]]] = {}
     span = 2 * float(radius.max())
+    corner = radii * 1.5  # an obstacle's square reaches out to its corner, under 1.5 radii
 
     def near_of(i: int) -> list[list[float]]:
         """The obstacles any candidate of label ``i`` can touch (no point of a candidate box
@@ -303,7 +304,7 @@ def place_boxes(
         height)."""
         rows = near.get(i)
         if rows is None:
-            close = d[i] < span + widths[i] + heights[i] + radii * 1.5
+            close = d[i] - corner < span + wl[i] + hl[i]
             rows = near[i] = [solid_rows[j] for j in np.flatnonzero(close).tolist()]
         return rows
 
