@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 from collections import deque
 from collections.abc import Awaitable, Callable, Coroutine, Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -37,7 +38,7 @@ from ..board.velocity import velocity_arrows
 from ..board.world_edits import is_placement
 from .camera import CAMERA_FOV, TopDownCamera, top_down_camera
 from .ghosts import GhostLayer
-from .labels import Box, LabelRequest, place_labels
+from .labels import DIRECTIONS, Box, place_boxes
 from .strokefont import text_segments, text_width
 
 RGB = tuple[int, int, int]
@@ -128,6 +129,18 @@ def hex_to_rgb(color: str) -> RGB:
         return IDLE_RGB
 
 
+def _linear_table() -> np.ndarray:
+    c = np.arange(256, dtype=np.float64) / 255.0
+    lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    out = np.asarray(np.round(lin * 255.0), dtype=np.uint8)
+    out.setflags(write=False)
+    return out
+
+
+_LINEAR = _linear_table()
+"""sRGB byte → linear-light byte, for every byte (what :func:`linear_rgb` looks up)."""
+
+
 def linear_rgb(colors: np.ndarray | Sequence[RGB]) -> np.ndarray:
     """sRGB bytes to linear-light bytes, for colours three.js reads as linear.
 
@@ -138,9 +151,7 @@ def linear_rgb(colors: np.ndarray | Sequence[RGB]) -> np.ndarray:
     for. Uniform colours (a node's single ``color``) are converted by three.js itself and must
     not go through this.
     """
-    c = np.asarray(colors, dtype=np.float64) / 255.0
-    lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
-    return np.asarray(np.round(lin * 255.0), dtype=np.uint8)
+    return _LINEAR[np.asarray(colors, dtype=np.uint8)]
 
 
 def darker(rgb: RGB, k: float = 0.7) -> RGB:
@@ -266,13 +277,13 @@ def to_points(segments: np.ndarray | Sequence[Segment] | Sequence[Stroke], z: fl
 
     No segments gives one hidden segment under the grass (viser needs at least one).
     """
-    arr = np.zeros((max(len(segments), 1), 2, 3), dtype=np.float32)
-    if len(segments):
-        xy = np.asarray(segments, dtype=np.float32)
-        arr[:, :, :2] = xy
-        arr[:, :, 2] = z
-    else:
+    if not len(segments):
+        arr = np.zeros((1, 2, 3), dtype=np.float32)
         arr[0, :, 2] = HIDDEN_Z
+        return arr
+    arr = np.empty((len(segments), 2, 3), dtype=np.float32)
+    arr[:, :, :2] = segments
+    arr[:, :, 2] = z
     return arr
 
 
@@ -357,6 +368,10 @@ _NO_SEGS: np.ndarray = np.zeros((0, 2, 2))
 _NO_SEGS.setflags(write=False)
 _NO_RGB: np.ndarray = np.zeros((0, 3), np.uint8)
 _NO_RGB.setflags(write=False)
+_NO_XY: np.ndarray = np.zeros((0, 2))
+_NO_XY.setflags(write=False)
+_NO_BOXES: np.ndarray = np.zeros((0, 4))
+_NO_BOXES.setflags(write=False)
 
 
 @dataclass
@@ -368,9 +383,15 @@ class Drawing:
     segment; :attr:`lines` gives the role lines as :class:`Vec` pairs for readers.
     """
 
-    instances: list[tuple[Entity, Vec, float, float, RGB]] = field(default_factory=list)
-    """(entity, centre, radius, height, colour) of every disc: role discs, bodies, halo, ball."""
-    plates: list[tuple[Box, RGB]] = field(default_factory=list)
+    piece_entities: tuple[Entity, ...] = ()
+    """The entity of every disc (pieces): role discs, the placement target, bodies, halo, ball."""
+    piece_xy: np.ndarray = field(default_factory=lambda: _NO_XY)
+    """``(N, 2)`` centre of every disc."""
+    piece_looks: tuple[tuple[float, float, RGB], ...] = ()
+    """(radius, height, colour) of every disc."""
+    plate_boxes: np.ndarray = field(default_factory=lambda: _NO_BOXES)
+    """``(N, 4)`` each label's plate, ``x0 y0 x1 y1``."""
+    plate_rgbs: tuple[RGB, ...] = ()
     plate_fills: np.ndarray = field(default_factory=lambda: _NO_SEGS)
     """Each plate as one segment along its middle, drawn as wide as the plate is tall (a line
     is drawn in its exact colour, unlit, where a lit mesh came out 11 % darker)."""
@@ -400,6 +421,25 @@ class Drawing:
     arrow_colors: list[RGB] = field(default_factory=list)
 
     @property
+    def instances(self) -> list[tuple[Entity, Vec, float, float, RGB]]:
+        """(entity, centre, radius, height, colour) of every disc: role discs, bodies, halo,
+        ball."""
+        return [
+            (e, Vec(x, y), r, h, rgb)
+            for e, (x, y), (r, h, rgb) in zip(
+                self.piece_entities, self.piece_xy.tolist(), self.piece_looks, strict=True
+            )
+        ]
+
+    @property
+    def plates(self) -> list[tuple[Box, RGB]]:
+        """Each label's plate and its colour."""
+        return [
+            (Box(*row), rgb)
+            for row, rgb in zip(self.plate_boxes.tolist(), self.plate_rgbs, strict=True)
+        ]
+
+    @property
     def lines(self) -> dict[TeamName, list[Segment]]:
         """Each drawn team's role lines (dashes for theirs) as :class:`Vec` pairs."""
         return {
@@ -420,6 +460,52 @@ def text_array(text: str, height: float, squeeze: float = 1.0) -> np.ndarray:
 @lru_cache(maxsize=2048)
 def _text_width(text: str, height: float, squeeze: float) -> float:
     return text_width(text, height, squeeze=squeeze)
+
+
+@lru_cache(maxsize=256)
+def text_block(
+    texts: tuple[str, ...], height: float, squeeze: float = 1.0
+) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
+    """Several texts' strokes (:func:`text_array`) one after the other: their ``4N``
+    coordinates (``x0 y0 x1 y1`` per stroke), per coordinate the index of its text's matching
+    coordinate in a ``(texts, 2)`` array of positions, flattened, and each text's number of
+    strokes (cached, read-only: adding each text's position to its strokes places them all at
+    once, ``(coords + at.ravel()[owner]).reshape(-1, 2, 2)``, one run of numbers)."""
+    parts = [text_array(t, height, squeeze) for t in texts]
+    counts = tuple(len(x) for x in parts)
+    points = np.concatenate(parts).ravel() if parts else _NO_SEGS.ravel()
+    owner = np.repeat(np.arange(len(texts)) * 2, [4 * c for c in counts]) + np.tile(
+        [0, 1], 2 * sum(counts)
+    )
+    for arr in (points, owner):
+        arr.setflags(write=False)
+    return points, owner, counts
+
+
+@lru_cache(maxsize=256)
+def _repeated(colors: tuple[RGB, ...], counts: tuple[int, ...]) -> np.ndarray:
+    """``colors[i]`` ``counts[i]`` times each, as ``(sum(counts), 3)`` bytes (cached, read-only)."""
+    out = np.repeat(np.array(colors, np.uint8).reshape(-1, 3), counts, axis=0)
+    out.setflags(write=False)
+    return out
+
+
+@lru_cache(maxsize=64)
+def _robot(team: TeamName, robot_id: int) -> Entity:
+    return Entity.robot(team, robot_id)
+
+
+@lru_cache(maxsize=8)
+def _style(f: FieldGeometry) -> TextStyle:
+    return TextStyle.for_field(f)
+
+
+@lru_cache(maxsize=64)
+def _obstacle_radii(robots: int) -> np.ndarray:
+    """The ball's halo, then a role disc per robot: what labels keep clear of (read-only)."""
+    out = np.array([HALO_RADIUS] + [DISC_RADIUS] * robots, dtype=float)
+    out.setflags(write=False)
+    return out
 
 
 def _unit_circle(n: int) -> np.ndarray:
@@ -448,22 +534,146 @@ def dashed_array(
     """
     d = ends - starts
     length = np.hypot(d[:, 0], d[:, 1])
-    keep = length > 1e-9
     period = dash + gap
-    counts = np.where(keep, np.ceil(length / period).astype(int), 0)
-    seg = np.repeat(np.arange(len(starts)), counts)
+    counts = tuple(math.ceil(x / period) if x > 1e-9 else 0 for x in length.tolist())
+    seg, s = _dash_starts(counts, period)
     if len(seg) == 0:
         return _NO_SEGS, seg
-    first = np.cumsum(counts) - counts
-    k = np.arange(len(seg)) - np.repeat(first, counts)
+    ls = length[seg]
+    e = np.where(ls < period, ls, np.minimum(s + dash, ls))
+    out = np.empty((len(seg), 2, 2))
+    for axis in (0, 1):  # x, then y: each a plain run of numbers (no axis of 2 to loop over)
+        u = d[:, axis][seg] / ls
+        a = starts[:, axis][seg]
+        out[:, 0, axis] = a + u * s
+        out[:, 1, axis] = a + u * e
+    return out, seg
+
+
+@lru_cache(maxsize=256)
+def _dash_starts(counts: tuple[int, ...], period: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per dash of segments cut into ``counts`` dashes each: its segment, and where it starts
+    along it (cached, read-only: the counts change only as a trip crosses a whole number of
+    periods)."""
+    seg = np.repeat(np.arange(len(counts)), counts)
+    k = np.array([i for c in counts for i in range(c)], dtype=int)
     s = k * period
-    e = np.minimum(s + dash, length[seg])
-    short = length[seg] < period
-    e = np.where(short, length[seg], e)
-    u = d[seg] / length[seg, None]
-    a = starts[seg] + u * s[:, None]
-    b = starts[seg] + u * e[:, None]
-    return np.stack([a, b], axis=1), seg
+    for arr in (seg, s):
+        arr.setflags(write=False)
+    return seg, s
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """What a frame's pieces, numbers and labels are, apart from where they are: the same for
+    every frame with the same robots, roles, colours and view (cached, see :func:`_layout`).
+
+    Rows index the frame's points: every robot in order (ours, then theirs), then the
+    placement target, then the ball.
+    """
+
+    rows: np.ndarray
+    """Per piece, the row of its centre."""
+    entities: tuple[Entity, ...]
+    looks: tuple[tuple[float, float, RGB], ...]
+    numbers: tuple[str, ...]
+    keeper_rows: np.ndarray
+    labels: dict[Entity, str]
+    label_keys: tuple[Entity, ...]
+    label_rows: np.ndarray
+    label_rgbs: tuple[RGB, ...]
+    """Each label's role colour (its leader line's)."""
+    texts: tuple[str, ...]
+    widths: np.ndarray
+    label_colors: dict[Entity, tuple[RGB, RGB]]
+    inks: tuple[RGB, ...]
+    plates: tuple[RGB, ...]
+    theirs: np.ndarray
+    """The labels on the opponents' dark plates (they get an edge)."""
+
+
+TeamShape = tuple[TeamName, str, int | None, tuple[tuple[int, bool], ...], bool, tuple[Any, ...]]
+"""(team, colour, keeper id, (id, available) of every robot, analysis shown, roles)."""
+
+
+@lru_cache(maxsize=64)
+def _layout(teams: tuple[TeamShape, ...], placing: bool, style: TextStyle) -> _Layout:
+    """The layout of frames whose teams look like ``teams`` (see :class:`_Layout`)."""
+    n = sum(len(t[3]) for t in teams)
+    discs: list[tuple[int, Entity, tuple[float, float, RGB]]] = []
+    bodies: list[tuple[int, Entity, tuple[float, float, RGB]]] = []
+    numbers: list[str] = []
+    keepers: list[int] = []
+    labels: dict[Entity, str] = {}
+    keys: list[Entity] = []
+    label_rows: list[int] = []
+    label_rgbs: list[RGB] = []
+    texts: list[str] = []
+    widths: list[float] = []
+    label_cols: dict[Entity, tuple[RGB, RGB]] = {}
+    theirs: list[int] = []
+    row = 0
+    for team, color, keeper_id, robots, shown_team, roles in teams:
+        role_of = dict(roles)
+        team_rgb = TEAM_RGB.get(color, IDLE_RGB)
+        for rid, available in robots:
+            e = _robot(team, rid)
+            bodies.append(
+                (row, e, (ROBOT_RADIUS, ROBOT_HEIGHT, team_rgb if available else OUT_RGB))
+            )
+            numbers.append(str(rid))
+            if rid == keeper_id:
+                keepers.append(row)
+            shown = role_of.get(rid)
+            if shown is None and not available and shown_team:
+                shown = ("out", OUT_RGB)
+            if shown is not None:
+                role, rgb = shown
+                discs.append((row, e, (DISC_RADIUS, 0.012, rgb)))
+                text = role_text(role)
+                labels[e] = text
+                if team == "them":
+                    theirs.append(len(keys))
+                keys.append(e)
+                label_rows.append(row)
+                label_rgbs.append(rgb)
+                texts.append(text)
+                widths.append(_text_width(text, style.height, style.squeeze) + 2 * style.pad)
+                label_cols[e] = label_colors(rgb, team)
+            row += 1
+    pieces = list(discs)
+    if placing:  # the ball-placement target, a piece to drag: a flat ring round a light disc
+        pieces.append((n, Entity.placement(), (PLACEMENT_RADIUS, 0.006, BALL_RGB)))
+        pieces.append((n, Entity.placement(), (PLACEMENT_RADIUS * 0.7, 0.008, PLACEMENT_RGB)))
+    pieces += bodies
+    pieces.append((n + 1, Entity.ball(), (HALO_RADIUS, 0.008, HALO_RGB)))
+    pieces.append((n + 1, Entity.ball(), (BALL_RADIUS * 1.4, 0.045, BALL_RGB)))
+    arrays = [
+        np.array([r for r, _, _ in pieces], dtype=int),
+        np.array(keepers, dtype=int),
+        np.array(label_rows, dtype=int),
+        np.array(widths, dtype=float),
+        np.array(theirs, dtype=int),
+    ]
+    for arr in arrays:
+        arr.setflags(write=False)
+    return _Layout(
+        rows=arrays[0],
+        entities=tuple(e for _, e, _ in pieces),
+        looks=tuple(look for _, _, look in pieces),
+        numbers=tuple(numbers),
+        keeper_rows=arrays[1],
+        labels=labels,
+        label_keys=tuple(keys),
+        label_rows=arrays[2],
+        label_rgbs=tuple(label_rgbs),
+        texts=tuple(texts),
+        widths=arrays[3],
+        label_colors=label_cols,
+        inks=tuple(ink for ink, _ in label_cols.values()),
+        plates=tuple(plate for _, plate in label_cols.values()),
+        theirs=arrays[4],
+    )
 
 
 def draw(
@@ -475,6 +685,11 @@ def draw(
 ) -> Drawing:
     """Everything the board draws for ``frame`` (pure, so tests can check what a frame shows).
 
+    What the pieces, numbers and labels are (entities, colours, texts, sizes) is laid out once
+    per set of robots, roles and view (:func:`_layout`); a frame adds where they are: one
+    array of points, the robots' numbers and role names moved with one array addition each,
+    the labels placed by :func:`.labels.place_boxes`.
+
     Args:
         frame: The processed frame.
         view: The teams whose analysis is drawn.
@@ -482,150 +697,204 @@ def draw(
         previous: Last frame's label spots (keeps labels still while their spot stays clear).
     """
     world = frame.world
-    style = TextStyle.for_field(world.field)
+    style = _style(world.field)
     d = Drawing()
-    role_of: dict[Entity, tuple[str, RGB]] = {}
+    shapes: list[TeamShape] = []
+    points: list[Vec] = []
+    headings: list[tuple[float, float, float, float]] = []
     for team in TEAMS:
         result = frame.results.get(team)
-        if team not in view or result is None:
-            continue
-        ov = overlay_for(world, team, result, role_colors)
-        if ov.lines:
-            ends = np.array(ov.lines, dtype=np.float64)
-            colors = np.array(ov.line_colors, dtype=np.uint8)
-        else:
-            ends, colors = np.zeros((0, 2, 2)), _NO_RGB
-        if team == "them":
-            ends, which = dashed_array(ends[:, 0], ends[:, 1])
-            colors = (colors[which].astype(np.float64) * 0.8).astype(np.uint8)
-        d.line_points[team], d.line_colors[team] = ends, colors
-        robots = {r.id: r.pos for r in team_of(world, team).all_robots}
-        idle = np.array([robots[rid] for rid in ov.idle if rid in robots], dtype=np.float64)
-        d.idle_rings[team] = circles(idle.reshape(-1, 2), DISC_RADIUS)
-        d.markers[team] = (ov.task_points, ov.task_colors)
-        for rid, role in ov.roles.items():
-            role_of[Entity.robot(team, rid)] = (role, hex_to_rgb(role_colors.get(role, "#999999")))
-
-    # Discs: role discs first (under), then bodies, the ball's halo and the ball.
-    bodies: list[tuple[Entity, Vec, float, float, RGB]] = []
-    requests: list[LabelRequest] = []
-    obstacles: list[tuple[Vec, float]] = [(world.ball.pos, HALO_RADIUS)]
-    label_team: dict[Entity, tuple[RGB, TeamName]] = {}
-    id_parts: list[np.ndarray] = []
-    id_rgbs: list[RGB] = []
-    id_counts: list[int] = []
-    headings: list[tuple[float, float, float, float]] = []
-    keepers: list[Vec] = []
-    for team in TEAMS:
+        roles: tuple[Any, ...] = ()
+        if team in view and result is not None:
+            roles = _draw_analysis(d, world, team, result, role_colors)
         t = team_of(world, team)
-        team_rgb = TEAM_RGB.get(t.color, IDLE_RGB)
-        for r in t.all_robots:
-            e = Entity.robot(team, r.id)
-            body_rgb = team_rgb if r.available else OUT_RGB
-            bodies.append((e, r.pos, ROBOT_RADIUS, ROBOT_HEIGHT, body_rgb))
-            obstacles.append((r.pos, DISC_RADIUS))
-            glyph = text_array(str(r.id), ID_HEIGHT, ID_SQUEEZE)
-            id_parts.append(glyph + r.pos)
-            id_rgbs.append(ID_RGB)
-            id_counts.append(len(glyph))
+        robots = t.all_robots
+        shapes.append(
+            (team, t.color, t.keeper_id, tuple((r.id, r.available) for r in robots),
+             team in view, roles)
+        )  # fmt: skip
+        for r in robots:
+            points.append(r.pos)
             if r.orientation is not None:
-                o = r.orientation
+                o, pos = r.orientation, r.pos
                 headings.append(
-                    (r.pos.x, r.pos.y, r.pos.x + math.cos(o) * ROBOT_RADIUS,
-                     r.pos.y + math.sin(o) * ROBOT_RADIUS)
+                    (pos.x, pos.y, pos.x + math.cos(o) * ROBOT_RADIUS,
+                     pos.y + math.sin(o) * ROBOT_RADIUS)
                 )  # fmt: skip
-            if r.id == t.keeper_id:
-                keepers.append(r.pos)
-            shown = role_of.get(e)
-            if shown is None and not r.available and team in view:
-                shown = ("out", OUT_RGB)
-            if shown is None:
-                continue
-            role, rgb = shown
-            d.instances.append((e, r.pos, DISC_RADIUS, 0.012, rgb))
-            text = role_text(role)
-            d.labels[e] = text
-            label_team[e] = (rgb, team)
-            w = _text_width(text, style.height, style.squeeze) + 2 * style.pad
-            requests.append(LabelRequest(e, r.pos, w, style.height + 2 * style.pad))
-    if world.placement is not None and is_placement(world.referee):
-        # The ball-placement target, a piece to drag: a flat ring round a light disc.
-        d.instances.append((Entity.placement(), world.placement, PLACEMENT_RADIUS, 0.006, BALL_RGB))
-        d.instances.append(
-            (Entity.placement(), world.placement, PLACEMENT_RADIUS * 0.7, 0.008, PLACEMENT_RGB)
-        )
-    d.instances += bodies
-    if id_parts:
-        d.ids = np.concatenate(id_parts)
-        d.id_colors = np.repeat(np.array(id_rgbs, np.uint8), id_counts, axis=0)
-    if headings:
-        d.headings = np.array(headings, dtype=np.float64).reshape(-1, 2, 2)
-    d.keepers = circles(np.array(keepers, dtype=np.float64).reshape(-1, 2), ROBOT_RADIUS * 0.75)
-    d.arrows, d.arrow_colors = velocity_arrows(world, TEAM_RGB, BALL_RGB)
+    placing = world.placement is not None and is_placement(world.referee)
+    lay = _layout(tuple(shapes), placing, style)
     ball = world.ball.pos
-    d.instances.append((Entity.ball(), ball, HALO_RADIUS, 0.008, HALO_RGB))
-    d.instances.append((Entity.ball(), ball, BALL_RADIUS * 1.4, 0.045, BALL_RGB))
+    points.append(world.placement if placing and world.placement is not None else ball)
+    points.append(ball)
+    xy = _floats(points, 2)
+    at = xy[:-2]
+    d.piece_entities, d.piece_xy, d.piece_looks = lay.entities, xy[lay.rows], lay.looks
+    d.labels = dict(lay.labels)
+    if len(at):
+        ends, owner, counts = text_block(lay.numbers, ID_HEIGHT, ID_SQUEEZE)
+        d.ids = (ends + at.ravel()[owner]).reshape(-1, 2, 2)
+        d.id_colors = _repeated((ID_RGB,), (sum(counts),))
+    if headings:
+        d.headings = _floats(headings, 4).reshape(-1, 2, 2)
+    d.keepers = circles(at[lay.keeper_rows], ROBOT_RADIUS * 0.75)
+    d.arrows, d.arrow_colors = velocity_arrows(world, TEAM_RGB, BALL_RGB)
+    if lay.label_keys:
+        _draw_labels(d, world.field, style, lay, at, xy[-1:], previous)
+    return d
 
-    f = world.field
+
+def _draw_analysis(
+    d: Drawing,
+    world: World,
+    team: TeamName,
+    result: FrameResult,
+    role_colors: Mapping[str, str],
+) -> tuple[tuple[int, tuple[str, RGB]], ...]:
+    """One analysed team's role lines, idle rings and task markers into ``d`` (what
+    :func:`overlay_for` gives, as arrays); returns its robots' roles and their colours,
+    ``(robot id, (role, colour))``."""
+    robots = {r.id: r.pos for r in team_of(world, team).all_robots}
+    roles = {int(k): str(v) for k, v in result.roles.items()}
+    targets = result.targets
+    flat: list[tuple[float, float, float, float]] = []
+    hexes: list[str] = []
+    for rid, target in sorted(targets.items()):
+        pos = robots.get(rid)
+        if pos is not None:
+            flat.append((pos.x, pos.y, target.x, target.y))
+            hexes.append(role_colors.get(roles.get(rid, ""), "#999999"))
+    ends = _floats(flat, 4).reshape(-1, 2, 2)
+    colors = _hex_rows(tuple(hexes))
+    if team == "them":
+        ends, which = dashed_array(ends[:, 0], ends[:, 1])
+        colors = _dimmed(colors, which.tobytes())
+    d.line_points[team], d.line_colors[team] = ends, colors
+    idle = sorted(rid for rid in roles if rid not in targets and rid in robots)
+    d.idle_rings[team] = (
+        circles(np.array([robots[rid] for rid in idle], dtype=np.float64), DISC_RADIUS)
+        if idle
+        else _NO_SEGS
+    )
+    tasks = list(result.tasks)
+    if result.keeper_task is not None:
+        tasks.append(result.keeper_task)
+    d.markers[team] = (
+        [t.point for t in tasks],
+        [hex_to_rgb(role_colors.get(t.role, "#999999")) for t in tasks],
+    )
+    return tuple(
+        (rid, (role, hex_to_rgb(role_colors.get(role, "#999999")))) for rid, role in roles.items()
+    )
+
+
+def _floats(rows: Sequence[Sequence[float]], width: int) -> np.ndarray:
+    """Rows of ``width`` floats (points as :class:`Vec`, tuples) as an ``(N, width)`` array;
+    reading them as one run of floats is several times faster than ``np.array`` on tuples."""
+    flat = np.fromiter(itertools.chain.from_iterable(rows), np.float64, len(rows) * width)
+    return flat.reshape(-1, width)
+
+
+@lru_cache(maxsize=256)
+def _hex_rows(hexes: tuple[str, ...]) -> np.ndarray:
+    """``(N, 3)`` bytes of ``#rrggbb`` colours (cached, read-only)."""
+    out = np.array([hex_to_rgb(h) for h in hexes], dtype=np.uint8).reshape(-1, 3)
+    out.setflags(write=False)
+    return out
+
+
+_DIMMED: dict[tuple[int, bytes], tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _dimmed(colors: np.ndarray, which: bytes) -> np.ndarray:
+    """The opponents' dashes' colours: each dash its line's colour (``which``: the line of
+    each dash, as bytes), darker; the last few asked are kept (read-only)."""
+    key = (id(colors), which)
+    hit = _DIMMED.get(key)
+    if hit is not None and hit[0] is colors:
+        return hit[1]
+    out = (colors[np.frombuffer(which, dtype=np.intp)].astype(np.float64) * 0.8).astype(np.uint8)
+    out.setflags(write=False)
+    if len(_DIMMED) > 64:
+        _DIMMED.clear()
+    _DIMMED[key] = (colors, out)
+    return out
+
+
+def _draw_labels(
+    d: Drawing,
+    f: FieldGeometry,
+    style: TextStyle,
+    lay: _Layout,
+    at: np.ndarray,
+    ball: np.ndarray,
+    previous: Mapping[Hashable, int] | None,
+) -> None:
+    """The role labels into ``d``: placed clear of each other, the ball and every robot
+    (``at``), their plates, text and leader lines."""
     bounds = Box(
         -f.half_length - f.boundary,
         -f.half_width - f.boundary,
         f.half_length + f.boundary,
         f.half_width + f.boundary,
     )
-    placed = place_labels(
-        requests, obstacles=obstacles, bounds=bounds, gap=style.gap, previous=previous
+    anchors = at[lay.label_rows]
+    choices, boxes = place_boxes(
+        lay.label_keys,
+        anchors,
+        lay.widths,
+        np.full(len(lay.label_keys), style.height + 2 * style.pad),
+        centres=np.concatenate([ball, at]),
+        radii=_obstacle_radii(len(at)),
+        bounds=bounds,
+        gap=style.gap,
+        previous=previous,
     )
-    text_parts: list[np.ndarray] = []
-    text_rgbs: list[RGB] = []
-    text_counts: list[int] = []
-    edges: list[Box] = []
+    chosen = choices.tolist()
+    d.choices = dict(zip(lay.label_keys, chosen, strict=True))
+    d.label_colors = dict(lay.label_colors)
+    d.plate_boxes, d.plate_rgbs = boxes, lay.plates
     leaders: list[tuple[float, float, float, float]] = []
     leader_rgbs: list[RGB] = []
-    for req in requests:
-        p = placed[req.key]
-        assert isinstance(req.key, Entity)
-        rgb, team = label_team[req.key]
-        ink, plate = label_colors(rgb, team)
-        d.choices[req.key] = p.choice
-        d.plates.append((p.box, plate))
-        d.label_colors[req.key] = (ink, plate)
-        if team == "them":
-            edges.append(p.box)
-        glyph = text_array(d.labels[req.key], style.height, style.squeeze)
-        text_parts.append(glyph + p.box.center)
-        text_rgbs.append(ink)
-        text_counts.append(len(glyph))
-        if p.leader:
-            near = p.box.nearest(req.anchor)
-            u = near - req.anchor
+    nd = len(DIRECTIONS)
+    for k, choice in enumerate(chosen):
+        if choice >= nd:  # a leader line from the role disc's edge to the plate
+            anchor = Vec(float(anchors[k, 0]), float(anchors[k, 1]))
+            near = Box(*boxes[k].tolist()).nearest(anchor)
+            u = near - anchor
             if u.norm > DISC_RADIUS:
-                a = req.anchor + u / u.norm * DISC_RADIUS
+                a = anchor + u / u.norm * DISC_RADIUS
                 leaders.append((a.x, a.y, near.x, near.y))
-                leader_rgbs.append(rgb)
-    if text_parts:
-        d.text = np.concatenate(text_parts)
-        d.text_colors = np.repeat(np.array(text_rgbs, np.uint8), text_counts, axis=0)
+                leader_rgbs.append(lay.label_rgbs[k])
+    ends, owner, counts = text_block(lay.texts, style.height, style.squeeze)
+    middle = (boxes[:, :2] + boxes[:, 2:]) / 2
+    d.text = (ends + middle.ravel()[owner]).reshape(-1, 2, 2)
+    d.text_colors = _repeated(lay.inks, counts)
     if leaders:
         d.leaders = np.array(leaders, dtype=np.float64).reshape(-1, 2, 2)
         d.leader_colors = np.array(leader_rgbs, np.uint8)
-    if d.plates:
-        d.plate_fills = plate_segments([b for b, _ in d.plates])
-        d.plate_colors = np.array([rgb for _, rgb in d.plates], np.uint8)
-    if edges:
-        d.plate_edges = plate_segments(edges)
-    return d
+    d.plate_fills = plate_segments(boxes)
+    d.plate_colors = _repeated(lay.plates, (1,) * len(lay.plates))
+    if len(lay.theirs):
+        d.plate_edges = d.plate_fills[lay.theirs]
 
 
-def plate_segments(boxes: Sequence[Box]) -> np.ndarray:
-    """Each box as the segment that, drawn as thick as the box is tall with round ends,
-    covers it: along its middle, half a height in from either end."""
-    b = np.array([(x.x0, x.y0, x.x1, x.y1) for x in boxes], dtype=np.float64)
-    inset = (b[:, 3] - b[:, 1]) / 2
-    yc = (b[:, 1] + b[:, 3]) / 2
-    x0 = np.minimum(b[:, 0] + inset, (b[:, 0] + b[:, 2]) / 2)
-    x1 = np.maximum(b[:, 2] - inset, (b[:, 0] + b[:, 2]) / 2)
-    return np.stack([np.column_stack([x0, yc]), np.column_stack([x1, yc])], axis=1)
+def plate_segments(boxes: Sequence[Box] | np.ndarray) -> np.ndarray:
+    """Each box (a :class:`Box`, or a row ``x0 y0 x1 y1``) as the segment that, drawn as thick
+    as the box is tall with round ends, covers it: along its middle, half a height in from
+    either end."""
+    b = (
+        boxes
+        if isinstance(boxes, np.ndarray)
+        else np.array([(x.x0, x.y0, x.x1, x.y1) for x in boxes], dtype=np.float64)
+    )
+    x0, y0, x1, y1 = b.T
+    inset = (y1 - y0) / 2
+    mid = (x0 + x1) / 2
+    out = np.empty((len(b), 2, 2))
+    out[:, 0, 0] = np.minimum(x0 + inset, mid)
+    out[:, 1, 0] = np.maximum(x1 - inset, mid)
+    out[:, :, 1] = ((y0 + y1) / 2)[:, None]
+    return out
 
 
 # -- the scene --------------------------------------------------------------------------------
@@ -656,6 +925,29 @@ def _frame_key(
         if (r := frame.results.get(team)) is not None
     )
     return (frame.world, view, tuple(role_colors.items()), decided)
+
+
+_HIDDEN_POINT = np.array([[0.0, 0.0, HIDDEN_Z]], np.float32)
+_HIDDEN_POINT.setflags(write=False)
+
+
+@lru_cache(maxsize=64)
+def _marker_colors(colors: tuple[RGB, ...]) -> np.ndarray:
+    """Task markers' colours as ``(N, 3)`` bytes (cached, read-only)."""
+    out = np.array(colors, np.uint8).reshape(-1, 3)
+    out.setflags(write=False)
+    return out
+
+
+@lru_cache(maxsize=64)
+def _instance_looks(looks: tuple[tuple[float, float, RGB], ...]) -> tuple[np.ndarray, np.ndarray]:
+    """Scales and linearised colours of the pieces' instances, from each one's (radius,
+    height, colour) (cached, read-only: a frame whose pieces look as before reuses them)."""
+    scales = np.array([(r, r, h) for r, h, _ in looks], np.float32).reshape(-1, 3)
+    colors = linear_rgb(np.array([rgb for *_, rgb in looks], np.uint8).reshape(-1, 3))
+    for arr in (scales, colors):
+        arr.setflags(write=False)
+    return scales, colors
 
 
 def _identity(n: int) -> np.ndarray:
@@ -696,6 +988,7 @@ class FieldScene:
         """The last frame drawn; a browser test that matches what the page drew against the
         frames gives it a longer memory (``scene.drawn = deque(maxlen=300)``)."""
         self._entities: list[Entity] = []
+        self._piece_source: tuple[Entity, ...] | None = None
         self._dragging: dict[int, Entity] = {}
         self._choices: dict[Hashable, int] = {}
         self.camera = TopDownCamera(server)
@@ -787,9 +1080,17 @@ class FieldScene:
         )
         self.text = sc.add_line_segments("/labels/text", empty, segment_colors([]), thickness=0.02)
         self._sent: dict[tuple[str, str], np.ndarray] = {}
+        self._source: dict[tuple[str, str], tuple[Any, float]] = {}
+        """Per node and property, the drawing's array (and height) it was last built from
+        (held, so never another's): the same array again needs neither building nor
+        comparing."""
         self._key: tuple[Any, ...] | None = None
         self.skipped = 0
         """Frames whose drawing was the last one's (nothing sent)."""
+        self.sends = 0
+        """Property assignments made so far (each queues one message to the page)."""
+        self.draw_seconds = 0.0
+        """How long the last drawn frame's :func:`draw` took (the rest of an update sends)."""
         self._bind()
         self.set_field(world.field)
 
@@ -869,9 +1170,11 @@ class FieldScene:
             return self.last
         self._key = key
         self.set_field(frame.world.field)
+        t0 = time.perf_counter()
         d = draw(frame, view=view, role_colors=role_colors, previous=self._choices)
+        self.draw_seconds = time.perf_counter() - t0
         self._choices = d.choices
-        self._set_instances(d.instances)
+        self._set_instances(d)
         self._segments(self.plates, d.plate_fills, Z_PLATES, d.plate_colors)
         self._segments(self.text, d.text, Z_TEXT, d.text_colors)
         self._segments(self.plate_edges, d.plate_edges, Z_PLATES - 0.004)
@@ -890,13 +1193,14 @@ class FieldScene:
             pts, cols = d.markers.get(team, ([], []))
             markers = self.task_markers[team]
             if pts:
-                self._send(
-                    markers, "points", np.array([(p.x, p.y, Z_MARKERS) for p in pts], np.float32)
-                )
-                self._send(markers, "colors", np.array(cols, np.uint8))  # point clouds: sRGB
+                xyz = np.empty((len(pts), 3), np.float32)
+                xyz[:, :2] = _floats(pts, 2)
+                xyz[:, 2] = Z_MARKERS
+                self._send(markers, "points", xyz)
+                self._send(markers, "colors", _marker_colors(tuple(cols)))  # point clouds: sRGB
             else:
-                self._send(markers, "points", np.array([[0.0, 0.0, HIDDEN_Z]], np.float32))
-                self._send(markers, "colors", np.array([IDLE_RGB], np.uint8))
+                self._send(markers, "points", _HIDDEN_POINT)
+                self._send(markers, "colors", _marker_colors((IDLE_RGB,)))
             for node in (
                 self.casings[team],
                 self.analysis_lines[team],
@@ -913,27 +1217,41 @@ class FieldScene:
     def forget_sent(self) -> None:
         """Forgets what the page has: the next frame is sent whole (a benchmark's baseline)."""
         self._sent.clear()
+        self._source.clear()
         self._key = None
 
     def _send(self, node: Any, prop: str, value: np.ndarray) -> None:
         """Sets ``node.prop`` to ``value`` unless the page already has exactly that."""
         k = (node.name, prop)
         sent = self._sent.get(k)
-        if sent is not None and sent.shape == value.shape and np.array_equal(sent, value):
+        if sent is value:
+            return
+        if (  # the same bytes: what was sent was built like this, same shape and type
+            sent is not None
+            and sent.shape == value.shape
+            and sent.dtype == value.dtype
+            and sent.tobytes() == value.tobytes()
+        ):
             return
         self._sent[k] = value
+        self.sends += 1
         setattr(node, prop, value)
 
-    def _set_instances(self, items: Sequence[tuple[Entity, Vec, float, float, RGB]]) -> None:
-        n = len(items)
+    def _set_instances(self, d: Drawing) -> None:
+        n = len(d.piece_entities)
         pos = np.zeros((n, 3), np.float32)
-        pos[:, :2] = [c for _, c, _, _, _ in items]
-        scales = np.array([(r, r, h) for _, _, r, h, _ in items], np.float32)
-        colors = linear_rgb([rgb for *_, rgb in items])
-        self._entities = [e for e, *_ in items]
-        self.robots = {
-            e: i for i, (e, _, r, _, _) in enumerate(items) if e.kind == "robot" and r < DISC_RADIUS
-        }
+        pos[:, :2] = d.piece_xy
+        scales, colors = _instance_looks(d.piece_looks)
+        if d.piece_entities is not self._piece_source:  # a new layout: who is where
+            self._piece_source = d.piece_entities
+            self._entities = list(d.piece_entities)
+            self.robots = {
+                e: i
+                for i, (e, (r, _, _)) in enumerate(
+                    zip(d.piece_entities, d.piece_looks, strict=True)
+                )
+                if e.kind == "robot" and r < DISC_RADIUS
+            }
         node = self.pieces
         if len(node.batched_positions) != n:
             node.batched_wxyzs = _identity(n)
@@ -949,10 +1267,21 @@ class FieldScene:
         colors: np.ndarray | Sequence[RGB] | None = None,
     ) -> None:
         """Sets a line layer's segments (and per-segment colours) where they changed; empty
-        stays hidden."""
-        self._send(node, "points", to_points(segs, z))
-        if colors is not None:
+        stays hidden. The very array (or list) the last frame sent needs no look."""
+        if not self._same_source(node.name, "points", segs, z):
+            self._send(node, "points", to_points(segs, z))
+        if colors is not None and not self._same_source(node.name, "colors", colors, len(segs)):
             self._send(node, "colors", segment_colors(colors if len(segs) else []))
+
+    def _same_source(self, name: str, prop: str, source: Any, extra: float) -> bool:
+        """Whether ``name.prop`` was last built from this very ``source`` object (with the same
+        ``extra``: a height, a count), and the page has it; remembers it otherwise."""
+        key = (name, prop)
+        last = self._source.get(key)
+        if last is not None and last[0] is source and last[1] == extra and key in self._sent:
+            return True
+        self._source[key] = (source, extra)
+        return False
 
     # -- camera -----------------------------------------------------------------------------
 
