@@ -23,10 +23,11 @@ tie-break. The lexicographic tie-break is the classic lexicographic bottleneck a
 
 How this module searches (all steps are calls into scipy's C code):
 
-1. One linear sum assignment on the *heuristic* weights ``x**32`` (``x`` = costs shifted and
-   scaled to ``[0, 1]``; an order-preserving map that makes large costs dominate) yields a
-   feasible assignment whose bottleneck ``b`` is an upper bound; on field-like distances it is
-   already optimal about 97 % of the time.
+1. One linear sum assignment on *heuristic* weights (``x`` = costs shifted and scaled to
+   ``[0, 1]``, an order-preserving map that makes large costs dominate: ``exp(400 x)`` for
+   the ``"sum"`` and ``"sum_squares"`` tie-breaks on float64 input, ``x**32`` otherwise)
+   yields a feasible assignment whose bottleneck ``b`` is an upper bound; on field-like
+   distances it is already optimal about 99.9 % (``exp``) or 99 % (``x**32``) of the time.
 2. *Descent*: solve again with every pair of cost ``>= b`` forbidden (``+inf``). If that is
    infeasible, ``b`` is optimal (a proof, not a guess: no assignment avoids all pairs ``>= b``).
    Otherwise its bottleneck is a strictly smaller new ``b``; repeat. After a few steps the search
@@ -47,9 +48,11 @@ input, tie-break ``"sum"`` or ``"sum_squares"``): one integer solve on the pairs
 heuristic's ``b``, with the heuristic's pair at ``b`` made dearer than any difference of
 sums, *decides* both questions. If its answer keeps that pair, no assignment avoids it, so
 ``b`` is optimal, and the answer is the least sum among all assignments of bottleneck ``b``;
-the usual proof solve then makes it exact. Three solves instead of four, on about 98.5 % of
-field-distance matrices (11 × 11); anything else (ties at ``b``, a better bottleneck, a failed
-proof, magnitudes that leave too few bits) takes the steps above.
+the usual proof solve then makes it exact. Three solves instead of four; up to 9 pairs the
+first of them already tries the heuristic's own answer as the one to prove, which decides
+in two solves when it is the least sum (most small matrices). Anything else (ties at ``b``,
+a better bottleneck, a failed proof, magnitudes that leave too few bits) takes the steps
+above, and decides as they would have.
 
 Exactness. Nothing is decided by an epsilon: thresholds are matrix values, feasibility is
 decided on boolean masks of the exact input, and the tie-break objective is compared as an
@@ -69,6 +72,7 @@ return a tie-break solution or a tighter bound, so the linear sum assignment is 
 
 from __future__ import annotations
 
+import functools
 import math
 import sys
 from typing import Any, Final, NamedTuple
@@ -93,15 +97,16 @@ TIEBREAKS: Final = ("sum", "sum_squares", "lexicographic", "none")
 
 _INF: Final = math.inf
 _POWER: Final = 32  # heuristic exponent: x**32 makes the largest costs dominate the sum
+_STEEP: Final = 400.0  # exponent scale of _steep_heuristic: weights up to e**400
 _MAX_DESCENT: Final = 3  # descent steps before switching to bisection
 _EXACT_LIMIT: Final = 2**48  # float64 integer weights stay exact well below 2**53
 _FLOAT_EXACT_INT: Final = 2**53  # every integer of at most this magnitude is a float64
 _MAX_INT: Final = int(sys.float_info.max)  # integers beyond float64's range are refused
 _TINY: Final = 2.0**-1074  # smallest subnormal: bound on the error of an underflow
 _Q_BITS: Final = 47  # integer tie-break weights stay below 2**(_Q_BITS - ceil(log2 N))
-
-_MIN: Final = np.minimum.reduce
-_MAX: Final = np.maximum.reduce
+_SHORTCUT_PAIRS: Final = 9  # _certified_least_sum tries the heuristic's answer up to this size
+_TWO: Final = np.array(2.0)  # 0-d arrays: added to a matrix in less time than Python floats
+_FOUR: Final = np.array(4.0)
 
 Matrix = NDArray[Any]
 """A validated cost matrix: float64, or int64/uint64/object (Python ints and floats) when
@@ -285,27 +290,38 @@ def prepare_cost(
         ValueError: As :func:`validate_cost`; a shape other than ``shape``; every entry
             ``+inf`` (no feasible assignment).
     """
+    return PreparedCost(*_prepare(cost, shape, what))
+
+
+def _prepare(
+    cost: ArrayLike, shape: tuple[int, int] | None = None, what: str = ""
+) -> tuple[Matrix, NDArray[np.float64], float, float]:
+    """:func:`prepare_cost` as a plain tuple (what :func:`minimax_assignment` unpacks)."""
     c = _convert(cost)
     f = c if c.dtype == np.float64 else np.asarray(c, dtype=np.float64)
-    lo = float(_MIN(f, axis=None)) if c.size else 0.0  # f.min() without its Python wrapper
-    if c.size and not lo > -_INF:  # NaN propagates through min; -inf would be the min
+    if not c.size:
+        if shape is not None and c.shape != shape:
+            raise ValueError(f"cost has shape {c.shape}, expected {shape}{what}")
+        return c, f, 0.0, 0.0
+    # f.min() in a third of the time: argmin is cheaper than a reduction on small arrays, and
+    # it finds a NaN first too (then lo is NaN)
+    lo = f.item(f.argmin())
+    if not lo > -_INF:  # NaN propagates through min; -inf would be the min
         _raise_bad_value(f)
     if shape is not None and c.shape != shape:
         raise ValueError(f"cost has shape {c.shape}, expected {shape}{what}")
-    if not c.size:
-        return PreparedCost(c, f, 0.0, 0.0)
-    return PreparedCost(c, f, *_finite_range(f, lo))
-
-
-def _finite_range(c: NDArray[np.float64], lo: float) -> tuple[float, float]:
-    """Smallest and largest finite entries, given ``lo = c.min()`` (no NaN, no -inf)."""
-    hi = float(_MAX(c, axis=None))
+    hi = f.item(f.argmax())  # f.max(), as lo
     if hi == _INF:
-        finite = c[c < _INF]
-        if finite.size == 0:
-            raise _infeasible(c.shape)
-        lo, hi = float(finite.min()), float(finite.max())
-    return lo, hi
+        lo, hi = _finite_range(f)
+    return c, f, lo, hi
+
+
+def _finite_range(c: NDArray[np.float64]) -> tuple[float, float]:
+    """Smallest and largest finite entries of ``c`` (no NaN, no -inf, some +inf)."""
+    finite = c[c < _INF]
+    if finite.size == 0:
+        raise _infeasible(c.shape)
+    return float(finite.min()), float(finite.max())
 
 
 def _scale(lo: float, hi: float) -> float:
@@ -324,6 +340,29 @@ def _heuristic(c: NDArray[np.float64], lo: float, hi: float) -> NDArray[np.float
     if span > 0.0:
         x /= span
     return np.power(x, _POWER, out=x)
+
+
+def _steep_heuristic(c: NDArray[np.float64], lo: float, hi: float) -> NDArray[np.float64]:
+    """``exp(K x)``, ``x = (c - lo) / (hi - lo)`` in ``[0, 1]``: :func:`_heuristic`'s role, sharper.
+
+    With ``K = 400`` (weights up to ``e**400 ~ 5e173``, sums far from overflow) the largest
+    costs dominate far more than under ``x**32``: on field distances the first solve has the
+    optimal bottleneck about 99.9 % of the time instead of 99 %, and the two array operations
+    cost less than one ``np.power``. A guess only, as :func:`_heuristic`.
+    """
+    if lo >= 0.0 and hi > 0.0:
+        k = _STEEP / hi  # +inf only for subnormal hi
+        if k < _INF:
+            x = c * k  # in [0, K] (up to rounding); +inf stays +inf
+            return np.exp(x, out=x)
+    s = _scale(lo, hi)
+    if s == 0.0:
+        return c
+    x = c / s - lo / s  # in [0, 2] for finite entries, +inf stays +inf
+    span = hi / s - lo / s
+    if span > 0.0:
+        x *= _STEEP / span
+    return np.exp(x, out=x)
 
 
 def _solve(w: NDArray[np.float64]) -> tuple[NDArray[np.intp], NDArray[np.intp]] | None:
@@ -425,7 +464,7 @@ def minimax_assignment(
         ([0, 1], [0, 1])
     """
     tb = validate_tiebreak(tiebreak)
-    return _minimax(*prepare_cost(cost), tb)
+    return _minimax(*_prepare(cost), tb)
 
 
 def minimax_prepared(
@@ -445,19 +484,29 @@ def _minimax(
     """:func:`minimax_assignment` of a matrix :func:`prepare_cost` gave (and a valid tie-break)."""
     if c.size == 0:
         return _empty()
-    h = _heuristic(f, lo, hi)
+    fast = (tb == "sum" or tb == "sum_squares") and c.dtype == np.float64
+    # "none" keeps the x**32 heuristic: its answer (any optimum) is the descent's, so the
+    # heuristic chooses it; every other answer is decided exactly, whatever the heuristic.
+    h = _steep_heuristic(f, lo, hi) if fast else _heuristic(f, lo, hi)
     first = _solve(h)
     if first is None:
         raise _infeasible(c.shape)
-    if (tb == "sum" or tb == "sum_squares") and c.dtype == np.float64:
-        fast = _certified_least_sum(f, lo, hi, first, squares=tb == "sum_squares")
-        if fast is not None:
-            return fast
+    if fast:
+        certified = _certified_least_sum(f, lo, hi, first, squares=tb == "sum_squares")
+        if certified is not None:
+            return certified
     b, rows, cols = _bottleneck(c, h, first)
     if tb == "none":
         return rows, cols
     if tb == "lexicographic":
         return _lexicographic(c, b)
+    if fast and b == 0.0 and lo == 0.0:
+        # Every allowed cost is 0: _least_sum returns the bottleneck's assignment as it is,
+        # the one the x**32 heuristic leads to (as before the steep heuristic).
+        h = _heuristic(f, lo, hi)
+        first = _solve(h)
+        assert first is not None
+        b, rows, cols = _bottleneck(c, h, first)
     return _least_sum(c, f, b, lo, (rows, cols), squares=tb == "sum_squares")
 
 
@@ -517,39 +566,131 @@ def _certified_least_sum(
     *,
     squares: bool,
 ) -> tuple[NDArray[np.intp], NDArray[np.intp]] | None:
-    """The ``"sum"`` / ``"sum_squares"`` answer in two more solves, or None to take the long way.
+    """The ``"sum"`` / ``"sum_squares"`` answer in one or two more solves, or None.
 
     The common case on field distances (float64 input): the heuristic solve ``first`` already
     has the optimal bottleneck ``b``, and its pair ``(i, j)`` at ``b`` is in every assignment
-    of cost ``<= b`` (as when no other pair costs exactly ``b``). Then one integer solve
-    decides the bottleneck *and* the tie-break, and one more proves it, instead of a
-    bottleneck proof, a tie-break solve and its proof (:func:`_bottleneck`, :func:`_least_sum`).
+    of cost ``<= b`` (as when no other pair costs exactly ``b``). Then integer solves decide
+    the bottleneck *and* the tie-break, instead of a bottleneck proof, a tie-break solve and its
+    proof (:func:`_bottleneck`, :func:`_least_sum`).
 
     The weights: ``Q = rint(w * 2**p)`` on the pairs with cost ``<= b`` (``w`` the costs or
     their squares, ``+inf`` above ``b``), ``|Q| <= 2**(K - 2L - 2)`` (``K`` = ``_Q_BITS``,
     ``L = ceil(log2 N)``), and ``BIG = 2**(K - L - 1)`` added on ``(i, j)``. Every entry stays
     below ``2**(K - L)``, where scipy's solver computes exactly (see :func:`_least_sum`). Any
-    two assignments' ``Q`` sums differ by at most ``2 N 2**(K - 2L - 2) < BIG``, so a least
-    assignment ``A`` avoids ``(i, j)`` whenever some assignment of cost ``<= b`` does (then
-    the bottleneck is below ``b``, or another pair also costs ``b``: None). If ``A`` uses it,
-    no assignment within ``<= b`` avoids it, so ``b`` is optimal (a proof, as the descent's
-    infeasible solve is) and every assignment of bottleneck ``b`` holds ``(i, j)`` and its
-    ``BIG``: ``A`` is the least ``Q`` among them. The second solve adds 2 on
-    ``A``'s pairs: if ``A`` stays optimal it is the unique exact optimum (:func:`_least_sum`'s
-    argument, the rounding error of ``Q`` being at most ``1/2`` plus ``eps < 1/4``). Any
-    doubt (ties at ``b``, a better bottleneck, a failed proof, magnitudes that leave too few
-    bits): None.
+    two assignments' ``Q`` sums differ by at most ``2 N 2**(K - 2L - 2) = BIG``, by at most
+    ``BIG / 2`` when ``Q >= 0`` (squares, or costs ``>= 0``).
+
+    The proof: a candidate ``A`` that holds ``(i, j)`` is solved with 2 added on its pairs
+    (``M = Q + BIG + 2 [A]``). If ``A`` stays optimal, (1) every assignment ``B`` of cost
+    ``<= b`` holds ``(i, j)``: one without it would cost at most ``Q(B) + 2 (n - 1)``, below
+    ``A``'s ``Q(A) + BIG + 2 n``; so ``b`` is optimal (a proof, as the descent's infeasible
+    solve is); and (2) every other ``B`` of bottleneck ``b`` has ``Q(B) - Q(A) >= 2 k``,
+    ``k = |A \\ B|``, so ``A`` is the unique exact optimum (:func:`_least_sum`'s argument, the
+    rounding error of ``Q`` being at most ``1/2`` plus ``eps < 1/4``).
+
+    Two ways to a candidate. The two-solve certificate: ``A`` = the least ``Q + BIG`` if it
+    holds ``(i, j)``, then its proof. The shortcut, for at most :data:`_SHORTCUT_PAIRS` pairs
+    and ``Q >= 0``: ``first`` itself is the candidate, so one solve decides when the heuristic's
+    answer is already the least sum (on field distances: 94 % of 3 × 3 matrices, 42 % of
+    8 × 8, 21 % of 11 × 11, hence the limit). If not, that solve's answer ``A'`` is the least
+    ``Q + BIG`` but for differences of at most ``2 n``; if it holds ``(i, j)`` it is proved
+    without undoing the first ``+2``: ``M' = M + 4 [A']`` keeps ``A'`` optimal only if every
+    ``B`` has ``Q(B) - Q(A') >= 4 k - 2 |B ∩ A \\ A'| >= 2 k`` (and ``B`` without ``(i, j)``
+    cannot win: ``Q(B) - Q(A') <= BIG / 2 < BIG - 2 n``). If ``A'`` avoids ``(i, j)`` so does
+    every least ``Q + BIG`` (an avoiding ``B`` beats every holding one by more than ``2 n``):
+    the certificate would fail too. Otherwise (near ties) the two-solve certificate decides.
+    Whenever the shortcut proves an answer it is the unique exact optimum, so every decision
+    is the one the two-solve certificate and the long way make.
+
+    Any doubt (ties at ``b``, a better bottleneck, a failed proof, magnitudes that leave too
+    few bits): None.
     """
     rows, cols = first
-    vals = f[rows, cols].tolist()
-    b = max(vals)
-    k = vals.index(b)
+    m, n = f.shape
+    wide = m <= n  # then rows are 0..m-1 and an assignment is its columns
+    flat = _flat_index(m, n, rows, cols)
+    vals = f.take(flat)
+    k = int(vals.argmax())  # the first largest
+    b = vals.item(k)
     bound = max(abs(lo), abs(b))
     if bound == 0.0:
         return None
-    m, n = f.shape
     bits = (max(m, n) - 1).bit_length()
-    q_exp = _Q_BITS - 2 * bits - 2
+    q = _integer_weights(f, lo, hi, b, bound, _Q_BITS - 2 * bits - 2, squares=squares)
+    if q is None:
+        return None
+    i, j = int(rows[k]), int(cols[k])
+    q[i, j] += math.ldexp(1.0, _Q_BITS - bits - 1)
+    qf = q.reshape(-1)  # q is a new C-contiguous array: a view
+    if min(m, n) <= _SHORTCUT_PAIRS and (squares or lo >= 0.0):
+        qf[flat] += _TWO
+        sol = _solve(q)
+        assert sol is not None  # ``first`` is feasible under this mask
+        s_cols = sol[1].tolist()
+        s_rows = s_cols if wide else sol[0].tolist()
+        if s_cols == cols.tolist() and (wide or s_rows == rows.tolist()):
+            return first
+        if not _holds(s_rows, s_cols, i, j, wide):
+            return None  # an assignment of cost <= b avoids (i, j)
+        flat_s = _flat_index(m, n, *sol)
+        qf[flat_s] += _FOUR
+        check = _solve(q)
+        assert check is not None
+        if check[1].tolist() == s_cols and (wide or check[0].tolist() == s_rows):
+            return sol
+        qf[flat] -= _TWO  # exact (integers below 2**53): Q + BIG again
+        qf[flat_s] -= _FOUR
+    sol = _solve(q)
+    assert sol is not None
+    s_cols = sol[1].tolist()
+    s_rows = s_cols if wide else sol[0].tolist()
+    if not _holds(s_rows, s_cols, i, j, wide):
+        return None  # some assignment avoids the pair
+    qf[_flat_index(m, n, *sol)] += _TWO
+    check = _solve(q)
+    assert check is not None
+    if check[1].tolist() == s_cols and (wide or check[0].tolist() == s_rows):
+        return sol
+    return None
+
+
+def _flat_index(m: int, n: int, rows: NDArray[np.intp], cols: NDArray[np.intp]) -> NDArray[np.intp]:
+    """Flat (row-major) indices of the pairs ``(rows[k], cols[k])`` of an ``m × n`` matrix."""
+    if m <= n:  # rows are 0..m-1 (scipy's convention)
+        return _row_starts(m, n) + cols
+    return rows * n + cols
+
+
+@functools.lru_cache(maxsize=64)
+def _row_starts(m: int, n: int) -> NDArray[np.intp]:
+    starts = np.arange(0, m * n, n, dtype=np.intp)
+    starts.flags.writeable = False
+    return starts
+
+
+def _holds(rows: list[int], cols: list[int], i: int, j: int, wide: bool) -> bool:
+    """Whether the assignment ``(rows, cols)`` pairs row ``i`` with column ``j``."""
+    if wide:
+        return cols[i] == j
+    return (i, j) in zip(rows, cols, strict=True)
+
+
+def _integer_weights(
+    f: NDArray[np.float64],
+    lo: float,
+    hi: float,
+    b: float,
+    bound: float,
+    q_exp: int,
+    *,
+    squares: bool,
+) -> NDArray[np.float64] | None:
+    """``rint(w * 2**p)`` with ``|.| <= 2**q_exp`` on the pairs ``f <= b``, +inf above.
+
+    ``w`` is ``f`` or its square, ``bound >= |f|`` on those pairs (> 0). None if the rounding
+    error could reach 1/4 beyond the rint's 1/2 or ``q_exp`` leaves too few bits.
+    """
     if q_exp < 24:  # too few bits left to separate anything but a clear winner
         return None
     if squares:  # scaled to |x| <= 1 first (no overflow: pairs above b are +inf already)
@@ -560,9 +701,8 @@ def _certified_least_sum(
         else:
             np.ldexp(q, e, out=q)
         np.square(q, out=q)
-        wmax = 1.0
         err = 4.0 * 2.0**-53 + 4.0 * _TINY
-        p = q_exp - math.frexp(wmax)[1]
+        p = q_exp - 1  # the largest square is below 1 = 2**0: frexp(1.0)[1] = 1
         if -1022 <= p <= 1023:
             q *= math.ldexp(1.0, p)
         else:
@@ -585,21 +725,7 @@ def _certified_least_sum(
     eps = math.ldexp(err, p) + (_TINY if p < 0 else 0.0)
     if not eps < 0.25:
         return None
-    qr = np.rint(q, out=q)
-    i, j = int(rows[k]), int(cols[k])
-    qr[i, j] += math.ldexp(1.0, _Q_BITS - bits - 1)
-    sol = _solve(qr)
-    assert sol is not None  # ``first`` is feasible under this mask
-    r2, c2 = sol
-    r_list, c_list = r2.tolist(), c2.tolist()
-    if (c_list[i] != j) if m <= n else (i, j) not in zip(r_list, c_list, strict=True):
-        return None  # some assignment avoids the pair (rows are 0..m-1 unless m > n)
-    np.add.at(qr, (r2, c2), 2.0)  # no pair twice: qr[r2, c2] += 2.0, in less time
-    check = _solve(qr)
-    assert check is not None
-    if check[1].tolist() == c_list and (m <= n or check[0].tolist() == r_list):
-        return r2, c2
-    return None
+    return np.rint(q, out=q)
 
 
 def _least_sum(

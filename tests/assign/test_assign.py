@@ -121,6 +121,7 @@ def test_bisection_and_descent_paths_agree(tiebreak: str, monkeypatch: pytest.Mo
         monkeypatch.setattr(solver, "_MAX_DESCENT", max_descent)
         if plain:
             monkeypatch.setattr(solver, "_heuristic", lambda c, lo, hi: c)
+            monkeypatch.setattr(solver, "_steep_heuristic", lambda c, lo, hi: c)
         for trial in range(300):
             cost = _random_instance(rng, trial % 6)
             _agree(cost, tiebreak)
