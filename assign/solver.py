@@ -105,8 +105,6 @@ _MAX_INT: Final = int(sys.float_info.max)  # integers beyond float64's range are
 _TINY: Final = 2.0**-1074  # smallest subnormal: bound on the error of an underflow
 _Q_BITS: Final = 47  # integer tie-break weights stay below 2**(_Q_BITS - ceil(log2 N))
 _SHORTCUT_PAIRS: Final = 9  # _certified_least_sum tries the heuristic's answer up to this size
-_TWO: Final = np.array(2.0)  # 0-d arrays: added to a matrix in less time than Python floats
-_FOUR: Final = np.array(4.0)
 
 Matrix = NDArray[Any]
 """A validated cost matrix: float64, or int64/uint64/object (Python ints and floats) when
@@ -485,16 +483,16 @@ def _minimax(
     if c.size == 0:
         return _empty()
     fast = (tb == "sum" or tb == "sum_squares") and c.dtype == np.float64
+    if fast:
+        certified = _fast_least_sum(f, lo, hi, squares=tb == "sum_squares")
+        if certified is not None:
+            return certified
     # "none" keeps the x**32 heuristic: its answer (any optimum) is the descent's, so the
     # heuristic chooses it; every other answer is decided exactly, whatever the heuristic.
     h = _steep_heuristic(f, lo, hi) if fast else _heuristic(f, lo, hi)
     first = _solve(h)
     if first is None:
         raise _infeasible(c.shape)
-    if fast:
-        certified = _certified_least_sum(f, lo, hi, first, squares=tb == "sum_squares")
-        if certified is not None:
-            return certified
     b, rows, cols = _bottleneck(c, h, first)
     if tb == "none":
         return rows, cols
@@ -508,6 +506,31 @@ def _minimax(
         assert first is not None
         b, rows, cols = _bottleneck(c, h, first)
     return _least_sum(c, f, b, lo, (rows, cols), squares=tb == "sum_squares")
+
+
+def _fast_least_sum(
+    f: NDArray[np.float64], lo: float, hi: float, *, squares: bool
+) -> tuple[NDArray[np.intp], NDArray[np.intp]] | None:
+    """The common case of ``"sum"`` / ``"sum_squares"`` on float64: heuristic solve, then
+    :func:`_certified_least_sum`; None when that cannot decide (the long way then does).
+
+    With more agents than tasks it all runs on the transpose (tasks as rows: every row is
+    assigned, as :func:`_certified_least_sum` needs), and the answer is turned back.
+
+    Raises:
+        ValueError: No feasible assignment.
+    """
+    m, n = f.shape
+    g = f if m <= n else np.ascontiguousarray(f.T)
+    first = _solve(_steep_heuristic(g, lo, hi))
+    if first is None:
+        raise _infeasible(f.shape)
+    certified = _certified_least_sum(g, lo, hi, first, squares=squares)
+    if certified is None or m <= n:
+        return certified
+    agents = certified[1]
+    order = agents.argsort()
+    return agents[order], order
 
 
 def least_sum_assignment(
@@ -606,74 +629,58 @@ def _certified_least_sum(
     Any doubt (ties at ``b``, a better bottleneck, a failed proof, magnitudes that leave too
     few bits): None.
     """
-    rows, cols = first
     m, n = f.shape
-    wide = m <= n  # then rows are 0..m-1 and an assignment is its columns
-    flat = _flat_index(m, n, rows, cols)
-    vals = f.take(flat)
-    k = int(vals.argmax())  # the first largest
-    b = vals.item(k)
+    cols = first[1]
+    vals = f.take(cols, axis=1).diagonal()  # f[i, cols[i]]
+    i = int(vals.argmax())  # the first largest
+    b = vals.item(i)
     bound = max(abs(lo), abs(b))
     if bound == 0.0:
         return None
-    bits = (max(m, n) - 1).bit_length()
+    bits = (n - 1).bit_length()
     q = _integer_weights(f, lo, hi, b, bound, _Q_BITS - 2 * bits - 2, squares=squares)
     if q is None:
         return None
-    i, j = int(rows[k]), int(cols[k])
-    q[i, j] += math.ldexp(1.0, _Q_BITS - bits - 1)
-    qf = q.reshape(-1)  # q is a new C-contiguous array: a view
-    if min(m, n) <= _SHORTCUT_PAIRS and (squares or lo >= 0.0):
-        qf[flat] += _TWO
+    c_list = cols.tolist()
+    j = c_list[i]
+    q.reshape(-1)[i * n + j] += math.ldexp(1.0, _Q_BITS - bits - 1)  # q is new: a view
+    twos = _scaled_identity(n, 2)
+    if m <= _SHORTCUT_PAIRS and (squares or lo >= 0.0):
+        np.add(q, twos.take(cols, axis=0), out=q)
         sol = _solve(q)
         assert sol is not None  # ``first`` is feasible under this mask
         s_cols = sol[1].tolist()
-        s_rows = s_cols if wide else sol[0].tolist()
-        if s_cols == cols.tolist() and (wide or s_rows == rows.tolist()):
+        if s_cols == c_list:
             return first
-        if not _holds(s_rows, s_cols, i, j, wide):
+        if s_cols[i] != j:
             return None  # an assignment of cost <= b avoids (i, j)
-        flat_s = _flat_index(m, n, *sol)
-        qf[flat_s] += _FOUR
+        fours = _scaled_identity(n, 4).take(sol[1], axis=0)
+        np.add(q, fours, out=q)
         check = _solve(q)
         assert check is not None
-        if check[1].tolist() == s_cols and (wide or check[0].tolist() == s_rows):
+        if check[1].tolist() == s_cols:
             return sol
-        qf[flat] -= _TWO  # exact (integers below 2**53): Q + BIG again
-        qf[flat_s] -= _FOUR
+        q -= fours  # exact (integers below 2**53): Q + BIG again
+        q -= twos.take(cols, axis=0)
     sol = _solve(q)
     assert sol is not None
     s_cols = sol[1].tolist()
-    s_rows = s_cols if wide else sol[0].tolist()
-    if not _holds(s_rows, s_cols, i, j, wide):
+    if s_cols[i] != j:
         return None  # some assignment avoids the pair
-    qf[_flat_index(m, n, *sol)] += _TWO
+    np.add(q, twos.take(sol[1], axis=0), out=q)
     check = _solve(q)
     assert check is not None
-    if check[1].tolist() == s_cols and (wide or check[0].tolist() == s_rows):
+    if check[1].tolist() == s_cols:
         return sol
     return None
 
 
-def _flat_index(m: int, n: int, rows: NDArray[np.intp], cols: NDArray[np.intp]) -> NDArray[np.intp]:
-    """Flat (row-major) indices of the pairs ``(rows[k], cols[k])`` of an ``m × n`` matrix."""
-    if m <= n:  # rows are 0..m-1 (scipy's convention)
-        return _row_starts(m, n) + cols
-    return rows * n + cols
-
-
 @functools.lru_cache(maxsize=64)
-def _row_starts(m: int, n: int) -> NDArray[np.intp]:
-    starts = np.arange(0, m * n, n, dtype=np.intp)
-    starts.flags.writeable = False
-    return starts
-
-
-def _holds(rows: list[int], cols: list[int], i: int, j: int, wide: bool) -> bool:
-    """Whether the assignment ``(rows, cols)`` pairs row ``i`` with column ``j``."""
-    if wide:
-        return cols[i] == j
-    return (i, j) in zip(rows, cols, strict=True)
+def _scaled_identity(n: int, d: int) -> NDArray[np.float64]:
+    """``d * eye(n)``, read-only: its rows ``cols`` add ``d`` on the pairs ``(i, cols[i])``."""
+    eye = np.eye(n) * float(d)
+    eye.flags.writeable = False
+    return eye
 
 
 def _integer_weights(
@@ -693,7 +700,23 @@ def _integer_weights(
     """
     if q_exp < 24:  # too few bits left to separate anything but a clear winner
         return None
-    if squares:  # scaled to |x| <= 1 first (no overflow: pairs above b are +inf already)
+    if not squares:
+        p = q_exp - math.frexp(bound)[1]
+        if -1022 <= p <= 1023 and math.frexp(hi)[1] + p <= 1023:
+            # Scaled first, the pairs above b then set to +inf: the same numbers as the other
+            # way round (the scaling is exact per entry), in two array operations fewer; no
+            # finite entry overflows, as the largest stays below 2**1023. The only error is
+            # an underflow (p < 0): eps = _TINY < 1/4.
+            q = f * math.ldexp(1.0, p)
+            np.putmask(q, f > b, _INF)
+            return np.rint(q, out=q)
+        err = 0.0  # float64 input: scaling by a power of two is exact but for underflow
+        q = np.where(f <= b, f, _INF)
+        if -1022 <= p <= 1023:
+            q *= math.ldexp(1.0, p)
+        else:
+            np.ldexp(q, p, out=q)
+    else:  # scaled to |x| <= 1 first (no overflow: pairs above b are +inf already)
         q = np.where(f <= b, f, _INF)
         e = -math.frexp(bound)[1]
         if -1022 <= e <= 1023:
@@ -707,21 +730,6 @@ def _integer_weights(
             q *= math.ldexp(1.0, p)
         else:
             np.ldexp(q, p, out=q)
-    else:
-        err = 0.0  # float64 input: scaling by a power of two is exact but for underflow
-        p = q_exp - math.frexp(bound)[1]
-        if -1022 <= p <= 1023 and math.frexp(hi)[1] + p <= 1023:
-            # Scaled first, the pairs above b then set to +inf: the same numbers as the other
-            # way round (the scaling is exact per entry), in two array operations fewer; no
-            # finite entry overflows, as the largest stays below 2**1023.
-            q = f * math.ldexp(1.0, p)
-            np.putmask(q, f > b, _INF)
-        else:
-            q = np.where(f <= b, f, _INF)
-            if -1022 <= p <= 1023:
-                q *= math.ldexp(1.0, p)
-            else:
-                np.ldexp(q, p, out=q)
     eps = math.ldexp(err, p) + (_TINY if p < 0 else 0.0)
     if not eps < 0.25:
         return None
