@@ -643,7 +643,7 @@ def _certified_least_sum(
         return None
     c_list = cols.tolist()
     j = c_list[i]
-    q.reshape(-1)[i * n + j] += math.ldexp(1.0, _Q_BITS - bits - 1)  # q is new: a view
+    q[i, j] += math.ldexp(1.0, _Q_BITS - bits - 1)
     twos = _scaled_identity(n, 2)
     if m <= _SHORTCUT_PAIRS and (squares or lo >= 0.0):
         np.add(q, twos.take(cols, axis=0), out=q)
