@@ -112,6 +112,17 @@ def _score(values: list[Any]) -> tuple[float, float]:
     return float(max(values)), math.fsum(values)
 
 
+def _hint(present: list[tuple[int, int]], m: int, n: int) -> tuple[range, list[int]] | None:
+    """The held pairs as the solver's hint ``(rows, cols)`` when they pair every agent (and
+    there are at least as many tasks): then they are probably this frame's optimum too, which
+    one integer solve proves (:func:`assign.solver.minimax_prepared`; never a different answer).
+    """
+    if len(present) != m or m > n or m == 0:
+        return None
+    by_row = dict(present)
+    return range(m), [by_row[i] for i in range(m)]
+
+
 def _check_unique(ids: list[Hashable], what: str) -> dict[Hashable, int]:
     index = {key: i for i, key in enumerate(ids)}
     if len(index) == len(ids):
@@ -237,11 +248,18 @@ class Hysteresis:
         prepared = self._prepared(cost, m, n)
         c = prepared.exact
 
+        present: list[tuple[int, int]] = []  # held pairs whose agent and task are both here
+        for agent, task in self._current.items():
+            i, j = agent_index.get(agent), task_index.get(task)
+            if i is not None and j is not None:
+                present.append((i, j))
         if optimum is not None:
             row_list, col_list = [int(i) for i in optimum[0]], [int(j) for j in optimum[1]]
         else:
             if self._method is None:
-                rows, cols = minimax_prepared(prepared, tiebreak=self._tiebreak)
+                rows, cols = minimax_prepared(
+                    prepared, tiebreak=self._tiebreak, hint=_hint(present, m, n)
+                )
             else:
                 rows, cols = solve(self._method, c)
             row_list, col_list = rows.tolist(), cols.tolist()
@@ -249,11 +267,7 @@ class Hysteresis:
         opt_b, opt_t = _score([cl[i][j] for i, j in zip(row_list, col_list, strict=True)])
         optimal = {agent_list[i]: task_list[j] for i, j in zip(row_list, col_list, strict=True)}
 
-        kept: dict[int, int] = {}
-        for agent, task in self._current.items():
-            i, j = agent_index.get(agent), task_index.get(task)
-            if i is not None and j is not None and cl[i][j] < math.inf:
-                kept[i] = j
+        kept = {i: j for i, j in present if cl[i][j] < math.inf}
         held_pairs = self._held_candidate(c, kept)
 
         if held_pairs is None or not self._enabled:

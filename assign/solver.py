@@ -75,6 +75,7 @@ from __future__ import annotations
 import functools
 import math
 import sys
+from collections.abc import Sequence
 from typing import Any, Final, NamedTuple
 
 import numpy as np
@@ -466,25 +467,47 @@ def minimax_assignment(
 
 
 def minimax_prepared(
-    prepared: PreparedCost, *, tiebreak: str = "sum"
+    prepared: PreparedCost,
+    *,
+    tiebreak: str = "sum",
+    hint: tuple[Sequence[int], Sequence[int]] | None = None,
 ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     """:func:`minimax_assignment` of a matrix :func:`prepare_cost` validated (not again).
+
+    Args:
+        prepared: The matrix, as :func:`prepare_cost` made it.
+        tiebreak: As :func:`minimax_assignment`.
+        hint: An assignment ``(rows, cols)`` that is probably the answer, e.g. the previous
+            frame's (:class:`assign.Hysteresis` passes the pairs it holds). A guess only: it
+            never changes the answer (a ``"sum"`` / ``"sum_squares"`` answer is unique when
+            it is proved, and anything unproved is solved as without a hint), but when it is
+            the answer one integer solve proves it, instead of three. Used with more tasks
+            than agents or as many, float64 costs and those two tie-breaks.
 
     Raises:
         ValueError: An unknown tie-break, or no feasible assignment.
     """
-    return _minimax(*prepared, validate_tiebreak(tiebreak))
+    return _minimax(*prepared, validate_tiebreak(tiebreak), hint)
 
 
 def _minimax(
-    c: Matrix, f: NDArray[np.float64], lo: float, hi: float, tb: str
+    c: Matrix,
+    f: NDArray[np.float64],
+    lo: float,
+    hi: float,
+    tb: str,
+    hint: tuple[Sequence[int], Sequence[int]] | None = None,
 ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     """:func:`minimax_assignment` of a matrix :func:`prepare_cost` gave (and a valid tie-break)."""
     if c.size == 0:
         return _empty()
     fast = (tb == "sum" or tb == "sum_squares") and c.dtype == np.float64
     if fast:
-        certified = _fast_least_sum(f, lo, hi, squares=tb == "sum_squares")
+        certified = None
+        if hint is not None:
+            certified = _hinted_least_sum(f, lo, hi, hint, squares=tb == "sum_squares")
+        if certified is None:
+            certified = _fast_least_sum(f, lo, hi, squares=tb == "sum_squares")
         if certified is not None:
             return certified
     # "none" keeps the x**32 heuristic: its answer (any optimum) is the descent's, so the
@@ -506,6 +529,30 @@ def _minimax(
         assert first is not None
         b, rows, cols = _bottleneck(c, h, first)
     return _least_sum(c, f, b, lo, (rows, cols), squares=tb == "sum_squares")
+
+
+def _hinted_least_sum(
+    f: NDArray[np.float64],
+    lo: float,
+    hi: float,
+    hint: tuple[Sequence[int], Sequence[int]],
+    *,
+    squares: bool,
+) -> tuple[NDArray[np.intp], NDArray[np.intp]] | None:
+    """:func:`_certified_least_sum` with ``hint`` as the first guess (no heuristic solve), or
+    None if it is not a full assignment of an ``m × n`` matrix with ``m <= n`` or is not proved.
+    """
+    m, n = f.shape
+    rows, cols = hint
+    if m > n or len(rows) != m or len(cols) != m:
+        return None
+    col_list = [int(j) for j in cols]
+    if [int(i) for i in rows] != list(range(m)) or min(col_list) < 0 or max(col_list) >= n:
+        return None
+    guess = np.array(col_list, dtype=np.intp)
+    return _certified_least_sum(
+        f, lo, hi, (np.arange(m, dtype=np.intp), guess), squares=squares, shortcut=True
+    )
 
 
 def _fast_least_sum(
@@ -588,6 +635,7 @@ def _certified_least_sum(
     first: tuple[NDArray[np.intp], NDArray[np.intp]],
     *,
     squares: bool,
+    shortcut: bool = False,
 ) -> tuple[NDArray[np.intp], NDArray[np.intp]] | None:
     """The ``"sum"`` / ``"sum_squares"`` answer in one or two more solves, or None.
 
@@ -635,7 +683,7 @@ def _certified_least_sum(
     i = int(vals.argmax())  # the first largest
     b = vals.item(i)
     bound = max(abs(lo), abs(b))
-    if bound == 0.0:
+    if bound == 0.0 or not b < _INF:  # +inf: a hint with a forbidden pair
         return None
     bits = (n - 1).bit_length()
     q = _integer_weights(f, lo, hi, b, bound, _Q_BITS - 2 * bits - 2, squares=squares)
@@ -645,10 +693,11 @@ def _certified_least_sum(
     j = c_list[i]
     q[i, j] += math.ldexp(1.0, _Q_BITS - bits - 1)
     twos = _scaled_identity(n, 2)
-    if m <= _SHORTCUT_PAIRS and (squares or lo >= 0.0):
+    if (shortcut or m <= _SHORTCUT_PAIRS) and (squares or lo >= 0.0):
         np.add(q, twos.take(cols, axis=0), out=q)
         sol = _solve(q)
-        assert sol is not None  # ``first`` is feasible under this mask
+        if sol is None:  # a hint that is not an assignment
+            return None
         s_cols = sol[1].tolist()
         if s_cols == c_list:
             return first
@@ -663,7 +712,8 @@ def _certified_least_sum(
         q -= fours  # exact (integers below 2**53): Q + BIG again
         q -= twos.take(cols, axis=0)
     sol = _solve(q)
-    assert sol is not None
+    if sol is None:  # a hint that is not an assignment
+        return None
     s_cols = sol[1].tolist()
     if s_cols[i] != j:
         return None  # some assignment avoids the pair

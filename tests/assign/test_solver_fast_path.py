@@ -116,3 +116,49 @@ def test_shortcut_decides_small_field_matrices_in_two_solves(
         assert sorted(c[got].tolist()) == sorted(c[expected].tolist())
         two += calls["n"] == 2
     assert two >= 80  # the heuristic's answer is proved by one integer solve
+
+
+@pytest.mark.parametrize("tiebreak", ["sum", "sum_squares"])
+def test_a_hint_never_changes_the_answer(tiebreak: str) -> None:
+    """The answer itself, a near miss, another assignment, garbage: the same decisions."""
+    rng = np.random.default_rng(5)
+    for c in _instances(6, 500):
+        m, n = c.shape
+        try:
+            prepared = solver.prepare_cost(c)
+            rows, cols = solver.minimax_prepared(prepared, tiebreak=tiebreak)
+        except ValueError:
+            continue
+        expected = (rows.tolist(), cols.tolist())
+        swapped = cols.tolist()
+        if len(swapped) >= 2:
+            swapped[0], swapped[1] = swapped[1], swapped[0]
+        hints = [
+            (rows.tolist(), cols.tolist()),
+            (range(m), swapped),
+            (range(m), rng.permutation(max(m, n))[:m].tolist()),
+            (range(m), [0] * m),  # not an assignment
+            ([0], [n]),  # out of range
+        ]
+        for hint in hints:
+            got = solver.minimax_prepared(prepared, tiebreak=tiebreak, hint=hint)
+            assert (got[0].tolist(), got[1].tolist()) == expected, (c.tolist(), hint)
+
+
+def test_a_right_hint_is_proved_by_one_solve(monkeypatch: pytest.MonkeyPatch) -> None:
+    calls = {"n": 0}
+    solve = solver._solve
+
+    def counting(w: np.ndarray) -> object:
+        calls["n"] += 1
+        return solve(w)
+
+    rng = np.random.default_rng(7)
+    costs = [_field(rng, 10, 10) for _ in range(50)]
+    answers = [minimax_assignment(c) for c in costs]
+    monkeypatch.setattr(solver, "_solve", counting)
+    for c, (rows, cols) in zip(costs, answers, strict=True):
+        calls["n"] = 0
+        got = solver.minimax_prepared(solver.prepare_cost(c), hint=(rows, cols))
+        assert got[1].tolist() == cols.tolist()
+        assert calls["n"] == 1
