@@ -168,6 +168,7 @@ class Hysteresis:
         self.enabled = enabled
         self._method = None if method is None else validate_method(method)
         self._current: dict[Hashable, Hashable] = {}
+        self._ids: dict[str, tuple[list[Hashable], dict[Hashable, int]]] = {}
 
     @property
     def margin(self) -> float:
@@ -242,8 +243,8 @@ class Hysteresis:
                 entries, or no feasible assignment at all.
         """
         agent_list, task_list = list(agents), list(tasks)
-        agent_index = _check_unique(agent_list, "agent")
-        task_index = _check_unique(task_list, "task")
+        agent_index = self._index(agent_list, "agent")
+        task_index = self._index(task_list, "task")
         m, n = len(agent_list), len(task_list)
         prepared = self._prepared(cost, m, n)
         c = prepared.exact
@@ -270,16 +271,26 @@ class Hysteresis:
         kept = {i: j for i, j in present if cl[i][j] < math.inf}
         held_pairs = self._held_candidate(c, kept)
 
-        if held_pairs is None or not self._enabled:
-            take_optimum = True
+        if (
+            held_pairs is not None
+            and held_pairs == dict(zip(row_list, col_list, strict=True))
+            and (row_list == sorted(row_list))
+        ):
+            # The held candidate is the optimum (the steady state): equal scores never switch,
+            # and the held assignment, in row order, is ``optimal`` itself.
+            take_optimum, switched = True, False
+        elif held_pairs is None or not self._enabled:
+            take_optimum, switched = True, None
         else:
             held_b, held_t = _score([cl[i][j] for i, j in held_pairs.items()])
             take_optimum = held_b - opt_b > self._margin or held_t - opt_t > self._margin
+            switched = None
 
         if take_optimum:
             assignment = optimal
             bottleneck, total = opt_b, opt_t
-            switched = any(optimal.get(agent_list[i]) != task_list[j] for i, j in kept.items())
+            if switched is None:
+                switched = any(optimal.get(agent_list[i]) != task_list[j] for i, j in kept.items())
             held = False
         else:
             assert held_pairs is not None
@@ -289,8 +300,12 @@ class Hysteresis:
             switched = False
             held = assignment != optimal
 
-        refilled = tuple(
-            agent_list[i] for i in range(m) if i not in kept and agent_list[i] in assignment
+        refilled = (
+            ()
+            if len(kept) == m  # every agent kept its pair
+            else tuple(
+                agent_list[i] for i in range(m) if i not in kept and agent_list[i] in assignment
+            )
         )
         self._current = dict(assignment)
         return HysteresisStep(
@@ -304,6 +319,15 @@ class Hysteresis:
             held=held,
             refilled=refilled,
         )
+
+    def _index(self, ids: list[Hashable], what: str) -> dict[Hashable, int]:
+        """:func:`_check_unique`, remembered for the ids of the last frame (usually the same)."""
+        last = self._ids.get(what)
+        if last is not None and last[0] == ids:
+            return last[1]
+        index = _check_unique(ids, what)
+        self._ids[what] = (ids, index)
+        return index
 
     @staticmethod
     def _prepared(cost: ArrayLike, m: int, n: int) -> PreparedCost:

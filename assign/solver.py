@@ -544,15 +544,20 @@ def _hinted_least_sum(
     """
     m, n = f.shape
     rows, cols = hint
-    if m > n or len(rows) != m or len(cols) != m:
+    if m > n or len(cols) != m:
         return None
-    col_list = [int(j) for j in cols]
-    if [int(i) for i in rows] != list(range(m)) or min(col_list) < 0 or max(col_list) >= n:
+    if not (rows == range(m) if type(rows) is range else list(rows) == list(range(m))):
         return None
-    guess = np.array(col_list, dtype=np.intp)
-    return _certified_least_sum(
-        f, lo, hi, (np.arange(m, dtype=np.intp), guess), squares=squares, shortcut=True
-    )
+    guess = np.asarray(cols, dtype=np.intp)
+    if guess.shape != (m,):
+        return None
+    try:  # a column out of range raises in the first take; a negative one only wraps
+        certified = _certified_least_sum(f, lo, hi, (guess, guess), squares=squares, shortcut=True)
+    except IndexError:
+        return None
+    if certified is not None and certified[0] is guess:  # the hint itself: rows 0..m-1
+        return np.arange(m, dtype=np.intp), guess
+    return certified
 
 
 def _fast_least_sum(
