@@ -72,7 +72,6 @@ return a tie-break solution or a tighter bound, so the linear sum assignment is 
 
 from __future__ import annotations
 
-import functools
 import math
 import sys
 from collections.abc import Sequence
@@ -97,6 +96,7 @@ __all__ = [
 TIEBREAKS: Final = ("sum", "sum_squares", "lexicographic", "none")
 
 _INF: Final = math.inf
+_F64: Final = np.dtype(np.float64)
 _POWER: Final = 32  # heuristic exponent: x**32 makes the largest costs dominate the sum
 _STEEP: Final = 400.0  # exponent scale of _steep_heuristic: weights up to e**400
 _MAX_DESCENT: Final = 3  # descent steps before switching to bisection
@@ -296,8 +296,11 @@ def _prepare(
     cost: ArrayLike, shape: tuple[int, int] | None = None, what: str = ""
 ) -> tuple[Matrix, NDArray[np.float64], float, float]:
     """:func:`prepare_cost` as a plain tuple (what :func:`minimax_assignment` unpacks)."""
-    c = _convert(cost)
-    f = c if c.dtype == np.float64 else np.asarray(c, dtype=np.float64)
+    if type(cost) is np.ndarray and cost.dtype is _F64 and cost.ndim == 2:
+        c = f = cost  # the common case, as _convert's own fast path
+    else:
+        c = _convert(cost)
+        f = c if c.dtype == np.float64 else np.asarray(c, dtype=np.float64)
     if not c.size:
         if shape is not None and c.shape != shape:
             raise ValueError(f"cost has shape {c.shape}, expected {shape}{what}")
@@ -691,9 +694,16 @@ def _certified_least_sum(
     if bound == 0.0 or not b < _INF:  # +inf: a hint with a forbidden pair
         return None
     bits = (n - 1).bit_length()
-    q = _integer_weights(f, lo, hi, b, bound, _Q_BITS - 2 * bits - 2, squares=squares)
-    if q is None:
-        return None
+    q_exp = _Q_BITS - 2 * bits - 2
+    p = q_exp - math.frexp(bound)[1]
+    if not squares and q_exp >= 24 and -1022 <= p <= 1023 and math.frexp(hi)[1] + p <= 1023:
+        q = f * math.ldexp(1.0, p)  # _integer_weights' common case, inline
+        np.putmask(q, f > b, _INF)
+        np.rint(q, out=q)
+    else:
+        q = _integer_weights(f, lo, hi, b, bound, q_exp, squares=squares)  # type: ignore[assignment]
+        if q is None:
+            return None
     c_list = cols.tolist()
     j = c_list[i]
     q[i, j] += math.ldexp(1.0, _Q_BITS - bits - 1)
@@ -730,11 +740,19 @@ def _certified_least_sum(
     return None
 
 
-@functools.lru_cache(maxsize=64)
+_IDENTITIES: dict[tuple[int, int], NDArray[np.float64]] = {}
+
+
 def _scaled_identity(n: int, d: int) -> NDArray[np.float64]:
-    """``d * eye(n)``, read-only: its rows ``cols`` add ``d`` on the pairs ``(i, cols[i])``."""
+    """``d * eye(n)``, read-only (cached): its rows ``cols`` add ``d`` on ``(i, cols[i])``."""
+    try:
+        return _IDENTITIES[n, d]
+    except KeyError:
+        pass
     eye = np.eye(n) * float(d)
     eye.flags.writeable = False
+    if len(_IDENTITIES) < 256:
+        _IDENTITIES[n, d] = eye
     return eye
 
 
