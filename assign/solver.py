@@ -687,9 +687,9 @@ def _certified_least_sum(
     """
     m, n = f.shape
     cols = first[1]
-    vals = f.take(cols, axis=1).diagonal()  # f[i, cols[i]]
-    i = int(vals.argmax())  # the first largest
-    b = vals.item(i)
+    vals = f.take(cols, axis=1).diagonal().tolist()  # f[i, cols[i]]
+    b = max(vals)
+    i = vals.index(b)  # the first largest
     bound = max(abs(lo), abs(b))
     if bound == 0.0 or not b < _INF:  # +inf: a hint with a forbidden pair
         return None
