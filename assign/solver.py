@@ -50,9 +50,13 @@ sums, *decides* both questions. If its answer keeps that pair, no assignment avo
 ``b`` is optimal, and the answer is the least sum among all assignments of bottleneck ``b``;
 the usual proof solve then makes it exact. Three solves instead of four; up to 9 pairs the
 first of them already tries the heuristic's own answer as the one to prove, which decides
-in two solves when it is the least sum (most small matrices). Anything else (ties at ``b``,
-a better bottleneck, a failed proof, magnitudes that leave too few bits) takes the steps
-above, and decides as they would have.
+in two solves when it is the least sum (most small matrices). With a *hint*
+(:func:`minimax_prepared`; the hysteresis passes the pairs it holds, usually this frame's
+answer too) the hint takes the heuristic's place: one solve when it is the answer. Anything
+else (ties at ``b``, a better bottleneck, a failed proof, magnitudes that leave too few bits)
+takes the steps above. No decision depends on which way found it: a proved answer is the
+unique optimum, and whatever is not proved is solved the long way, as without these
+shortcuts (``tests/assign/test_solver_fast_path.py`` checks it, layouts included).
 
 Exactness. Nothing is decided by an epsilon: thresholds are matrix values, feasibility is
 decided on boolean masks of the exact input, and the tie-break objective is compared as an
@@ -682,6 +686,12 @@ def _certified_least_sum(
     Whenever the shortcut proves an answer it is the unique exact optimum, so every decision
     is the one the two-solve certificate and the long way make.
 
+    ``first`` may also be a hint (:func:`_hinted_least_sum`, ``shortcut=True``): any column per
+    row, its bottleneck pair taken as ``(i, j)``; the arguments above hold for it as they stand,
+    and a guess that is not an assignment is never returned (no solve returns it) or at worst
+    makes the first solve infeasible (None).
+
+    Preconditions: ``m <= n`` (every row assigned: an assignment is its columns, ``first[1]``).
     Any doubt (ties at ``b``, a better bottleneck, a failed proof, magnitudes that leave too
     few bits): None.
     """
