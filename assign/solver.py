@@ -508,7 +508,7 @@ def _minimax(
     """:func:`minimax_assignment` of a matrix :func:`prepare_cost` gave (and a valid tie-break)."""
     if c.size == 0:
         return _empty()
-    fast = (tb == "sum" or tb == "sum_squares") and c.dtype == np.float64
+    fast = (tb == "sum" or tb == "sum_squares") and (c.dtype is _F64 or c.dtype == np.float64)
     if fast:
         certified = None
         if hint is not None:
@@ -706,7 +706,9 @@ def _certified_least_sum(
     bits = (n - 1).bit_length()
     q_exp = _Q_BITS - 2 * bits - 2
     p = q_exp - math.frexp(bound)[1]
-    if not squares and q_exp >= 24 and -1022 <= p <= 1023 and math.frexp(hi)[1] + p <= 1023:
+    # hi * 2**-900 <= bound implies frexp(hi)[1] + p <= 947 (no finite entry overflows) without
+    # a second frexp; if the product underflows, hi < 2**-122 and the sum is at most 998.
+    if not squares and q_exp >= 24 and -1022 <= p <= 1023 and hi * 2.0**-900 <= bound:
         q = f * math.ldexp(1.0, p)  # _integer_weights' common case, inline
         np.putmask(q, f > b, _INF)
         np.rint(q, out=q)
