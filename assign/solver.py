@@ -705,11 +705,21 @@ def _certified_least_sum(
         return None
     bits = (n - 1).bit_length()
     q_exp = _Q_BITS - 2 * bits - 2
-    p = q_exp - math.frexp(bound)[1]
+    e = math.frexp(bound)[1]
+    p = q_exp - e
     # hi * 2**-900 <= bound implies frexp(hi)[1] + p <= 947 (no finite entry overflows) without
     # a second frexp; if the product underflows, hi < 2**-122 and the sum is at most 998.
     if not squares and q_exp >= 24 and -1022 <= p <= 1023 and hi * 2.0**-900 <= bound:
         q = f * math.ldexp(1.0, p)  # _integer_weights' common case, inline
+        np.putmask(q, f > b, _INF)
+        np.rint(q, out=q)
+    elif squares and q_exp >= 24 and 0 <= e <= 511 and hi < 2.0**511:
+        # Every finite |x| < 2**511: no square overflows. bound >= 1/2 (e >= 0): the rounded
+        # squares are scaled by at most 2**(q_exp - 1), so RN(x**2) * 2**(q_exp - 1 - 2e)
+        # errs within _integer_weights' bound (2**-53 relative, a subnormal's 2**-1074, the
+        # down-scaling's underflow), in one array operation fewer than its scaled square.
+        q = np.square(f)
+        q *= math.ldexp(1.0, q_exp - 1 - 2 * e)
         np.putmask(q, f > b, _INF)
         np.rint(q, out=q)
     else:
