@@ -469,7 +469,7 @@ def minimax_assignment(
         >>> rows.tolist(), cols.tolist()
         ([0, 1], [0, 1])
     """
-    tb = validate_tiebreak(tiebreak)
+    tb = tiebreak if type(tiebreak) is str and tiebreak == "sum" else validate_tiebreak(tiebreak)
     return _minimax(*_prepare(cost), tb)
 
 
@@ -742,8 +742,7 @@ def _certified_least_sum(
             return None  # an assignment of cost <= b avoids (i, j)
         fours = _scaled_identity(n, 4).take(sol[1], axis=0)
         np.add(q, fours, out=q)
-        check = _solve(q)
-        assert check is not None
+        check = linear_sum_assignment(q)  # feasible: sol is
         if check[1].tolist() == s_cols:
             return sol
         q -= fours  # exact (integers below 2**53): Q + BIG again
@@ -755,8 +754,7 @@ def _certified_least_sum(
     if s_cols[i] != j:
         return None  # some assignment avoids the pair
     np.add(q, twos.take(sol[1], axis=0), out=q)
-    check = _solve(q)
-    assert check is not None
+    check = linear_sum_assignment(q)  # feasible: sol is
     if check[1].tolist() == s_cols:
         return sol
     return None

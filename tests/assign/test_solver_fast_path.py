@@ -99,13 +99,13 @@ def test_shortcut_decides_small_field_matrices_in_two_solves(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     calls = {"n": 0}
-    solve = solver._solve
+    solve = solver.linear_sum_assignment
 
     def counting(w: np.ndarray) -> object:
         calls["n"] += 1
         return solve(w)
 
-    monkeypatch.setattr(solver, "_solve", counting)
+    monkeypatch.setattr(solver, "linear_sum_assignment", counting)
     rng = np.random.default_rng(3)
     two = 0
     for _ in range(100):
@@ -147,7 +147,7 @@ def test_a_hint_never_changes_the_answer(tiebreak: str) -> None:
 
 def test_a_right_hint_is_proved_by_one_solve(monkeypatch: pytest.MonkeyPatch) -> None:
     calls = {"n": 0}
-    solve = solver._solve
+    solve = solver.linear_sum_assignment
 
     def counting(w: np.ndarray) -> object:
         calls["n"] += 1
@@ -156,7 +156,7 @@ def test_a_right_hint_is_proved_by_one_solve(monkeypatch: pytest.MonkeyPatch) ->
     rng = np.random.default_rng(7)
     costs = [_field(rng, 10, 10) for _ in range(50)]
     answers = [minimax_assignment(c) for c in costs]
-    monkeypatch.setattr(solver, "_solve", counting)
+    monkeypatch.setattr(solver, "linear_sum_assignment", counting)
     for c, (rows, cols) in zip(costs, answers, strict=True):
         calls["n"] = 0
         got = solver.minimax_prepared(solver.prepare_cost(c), hint=(rows, cols))
