@@ -510,11 +510,12 @@ def _minimax(
         return _empty()
     fast = (tb == "sum" or tb == "sum_squares") and (c.dtype is _F64 or c.dtype == np.float64)
     if fast:
+        squares = tb == "sum_squares"
         certified = None
         if hint is not None:
-            certified = _hinted_least_sum(f, lo, hi, hint, squares=tb == "sum_squares")
+            certified = _hinted_least_sum(f, lo, hi, hint, squares=squares)
         if certified is None:
-            certified = _fast_least_sum(f, lo, hi, squares=tb == "sum_squares")
+            certified = _fast_least_sum(f, lo, hi, squares=squares)
         if certified is not None:
             return certified
     # "none" keeps the x**32 heuristic: its answer (any optimum) is the descent's, so the
@@ -581,9 +582,10 @@ def _fast_least_sum(
     """
     m, n = f.shape
     g = f if m <= n else np.ascontiguousarray(f.T)
-    first = _solve(_steep_heuristic(g, lo, hi))
-    if first is None:
-        raise _infeasible(f.shape)
+    try:  # _solve, inline
+        first = linear_sum_assignment(_steep_heuristic(g, lo, hi))
+    except ValueError:
+        raise _infeasible(f.shape) from None
     certified = _certified_least_sum(g, lo, hi, first, squares=squares)
     if certified is None or m <= n:
         return certified
@@ -710,8 +712,11 @@ def _certified_least_sum(
     # hi * 2**-900 <= bound implies frexp(hi)[1] + p <= 947 (no finite entry overflows) without
     # a second frexp; if the product underflows, hi < 2**-122 and the sum is at most 998.
     if not squares and q_exp >= 24 and -1022 <= p <= 1023 and hi * 2.0**-900 <= bound:
-        q = f * math.ldexp(1.0, p)  # _integer_weights' common case, inline
-        np.putmask(q, f > b, _INF)
+        scale = _POWERS_OF_TWO.get(p)
+        if scale is None:
+            scale = _power_of_two(p)
+        q = f * scale  # _integer_weights' common case, inline
+        np.putmask(q, f > b, _INF_0D)
         np.rint(q, out=q)
     elif squares and q_exp >= 24 and 0 <= e <= 511 and hi < 2.0**511:
         # Every finite |x| < 2**511: no square overflows. bound >= 1/2 (e >= 0): the rounded
@@ -729,7 +734,9 @@ def _certified_least_sum(
     c_list = cols.tolist()
     j = c_list[i]
     q[i, j] += math.ldexp(1.0, _Q_BITS - bits - 1)
-    twos = _scaled_identity(n, 2)
+    twos = _IDENTITIES.get((n, 2))
+    if twos is None:
+        twos = _scaled_identity(n, 2)
     if (shortcut or m <= _SHORTCUT_PAIRS) and (squares or lo >= 0.0):
         np.add(q, twos.take(cols, axis=0), out=q)
         sol = _solve(q)
@@ -747,8 +754,9 @@ def _certified_least_sum(
             return sol
         q -= fours  # exact (integers below 2**53): Q + BIG again
         q -= twos.take(cols, axis=0)
-    sol = _solve(q)
-    if sol is None:  # a hint that is not an assignment
+    try:  # _solve, inline
+        sol = linear_sum_assignment(q)
+    except ValueError:  # a hint that is not an assignment
         return None
     s_cols = sol[1].tolist()
     if s_cols[i] != j:
@@ -761,6 +769,21 @@ def _certified_least_sum(
 
 
 _IDENTITIES: dict[tuple[int, int], NDArray[np.float64]] = {}
+_POWERS_OF_TWO: dict[int, NDArray[np.float64]] = {}
+_INF_0D: Final = np.array(_INF)  # 0-d arrays: numpy applies them faster than Python floats
+_INF_0D.flags.writeable = False
+
+
+def _power_of_two(p: int) -> NDArray[np.float64]:
+    """``2.0**p`` as a read-only 0-d array (cached; ``-1022 <= p <= 1023``)."""
+    try:
+        return _POWERS_OF_TWO[p]
+    except KeyError:
+        pass
+    x = np.array(math.ldexp(1.0, p))
+    x.flags.writeable = False
+    _POWERS_OF_TWO[p] = x
+    return x
 
 
 def _scaled_identity(n: int, d: int) -> NDArray[np.float64]:
