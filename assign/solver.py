@@ -351,15 +351,20 @@ def _heuristic(c: NDArray[np.float64], lo: float, hi: float) -> NDArray[np.float
 def _steep_heuristic(c: NDArray[np.float64], lo: float, hi: float) -> NDArray[np.float64]:
     """``exp(K x)``, ``x = (c - lo) / (hi - lo)`` in ``[0, 1]``: :func:`_heuristic`'s role, sharper.
 
-    With ``K = 400`` (weights up to ``e**400 ~ 5e173``, sums far from overflow) the largest
+    With ``K`` about 400 (weights up to ``e**512 ~ 2e222``, sums far from overflow) the largest
     costs dominate far more than under ``x**32``: on field distances the first solve has the
     optimal bottleneck about 99.9 % of the time instead of 99 %, and the two array operations
-    cost less than one ``np.power``. A guess only, as :func:`_heuristic`.
+    cost less than one ``np.power``. Non-negative costs are scaled by the power of two that
+    puts ``hi`` in ``[256, 512)`` (``K`` in that range: a cached scale, faster to apply). A
+    guess only, as :func:`_heuristic`.
     """
     if lo >= 0.0 and hi > 0.0:
-        k = _STEEP / hi  # +inf only for subnormal hi
-        if k < _INF:
-            x = c * k  # in [0, K] (up to rounding); +inf stays +inf
+        p = 9 - math.frexp(hi)[1]  # hi * 2**p in [256, 512)
+        if p <= 1023:  # hi is not below 2**-1014
+            scale = _POWERS_OF_TWO.get(p)
+            if scale is None:
+                scale = _power_of_two(p)
+            x = c * scale  # in [0, 512); +inf stays +inf
             return np.exp(x, out=x)
     s = _scale(lo, hi)
     if s == 0.0:
