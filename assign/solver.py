@@ -338,14 +338,21 @@ def _heuristic(c: NDArray[np.float64], lo: float, hi: float) -> NDArray[np.float
     """Order-preserving weights that make the largest costs dominate a sum (a guess only)."""
     if lo >= 0.0 and 1e-6 <= hi <= 1e6:
         return np.power(c, _POWER)
+    x = _unit_range(c, lo, hi)
+    return c if x is None else np.power(x, _POWER, out=x)
+
+
+def _unit_range(c: NDArray[np.float64], lo: float, hi: float) -> NDArray[np.float64] | None:
+    """``(c - lo) / (hi - lo)`` (a new array), in ``[0, 1]`` for finite entries, without
+    overflow at any magnitude; +inf stays +inf. None if every finite entry is 0."""
     s = _scale(lo, hi)
     if s == 0.0:
-        return c
+        return None
     x = c / s - lo / s  # in [0, 2] for finite entries, +inf stays +inf
     span = hi / s - lo / s
     if span > 0.0:
         x /= span
-    return np.power(x, _POWER, out=x)
+    return x
 
 
 def _steep_heuristic(c: NDArray[np.float64], lo: float, hi: float) -> NDArray[np.float64]:
@@ -366,14 +373,11 @@ def _steep_heuristic(c: NDArray[np.float64], lo: float, hi: float) -> NDArray[np
                 scale = _power_of_two(p)
             x = c * scale  # in [0, 512); +inf stays +inf
             return np.exp(x, out=x)
-    s = _scale(lo, hi)
-    if s == 0.0:
+    unit = _unit_range(c, lo, hi)
+    if unit is None:
         return c
-    x = c / s - lo / s  # in [0, 2] for finite entries, +inf stays +inf
-    span = hi / s - lo / s
-    if span > 0.0:
-        x *= _STEEP / span
-    return np.exp(x, out=x)
+    unit *= _STEEP
+    return np.exp(unit, out=unit)
 
 
 def _solve(w: NDArray[np.float64]) -> tuple[NDArray[np.intp], NDArray[np.intp]] | None:
