@@ -23,10 +23,11 @@ tie-break. The lexicographic tie-break is the classic lexicographic bottleneck a
 
 How this module searches (all steps are calls into scipy's C code):
 
-1. One linear sum assignment on the *heuristic* weights ``x**32`` (``x`` = costs shifted and
-   scaled to ``[0, 1]``; an order-preserving map that makes large costs dominate) yields a
-   feasible assignment whose bottleneck ``b`` is an upper bound; on field-like distances it is
-   already optimal about 97 % of the time.
+1. One linear sum assignment on *heuristic* weights (``x`` = costs shifted and scaled to
+   ``[0, 1]``, an order-preserving map that makes large costs dominate: ``exp(400 x)`` for
+   the ``"sum"`` and ``"sum_squares"`` tie-breaks on float64 input, ``x**32`` otherwise)
+   yields a feasible assignment whose bottleneck ``b`` is an upper bound; on field-like
+   distances it is already optimal about 99.9 % (``exp``) or 99 % (``x**32``) of the time.
 2. *Descent*: solve again with every pair of cost ``>= b`` forbidden (``+inf``). If that is
    infeasible, ``b`` is optimal (a proof, not a guess: no assignment avoids all pairs ``>= b``).
    Otherwise its bottleneck is a strictly smaller new ``b``; repeat. After a few steps the search
@@ -47,9 +48,15 @@ input, tie-break ``"sum"`` or ``"sum_squares"``): one integer solve on the pairs
 heuristic's ``b``, with the heuristic's pair at ``b`` made dearer than any difference of
 sums, *decides* both questions. If its answer keeps that pair, no assignment avoids it, so
 ``b`` is optimal, and the answer is the least sum among all assignments of bottleneck ``b``;
-the usual proof solve then makes it exact. Three solves instead of four, on about 98.5 % of
-field-distance matrices (11 × 11); anything else (ties at ``b``, a better bottleneck, a failed
-proof, magnitudes that leave too few bits) takes the steps above.
+the usual proof solve then makes it exact. Three solves instead of four; up to 9 pairs the
+first of them already tries the heuristic's own answer as the one to prove, which decides
+in two solves when it is the least sum (most small matrices). With a *hint*
+(:func:`minimax_prepared`; the hysteresis passes the pairs it holds, usually this frame's
+answer too) the hint takes the heuristic's place: one solve when it is the answer. Anything
+else (ties at ``b``, a better bottleneck, a failed proof, magnitudes that leave too few bits)
+takes the steps above. No decision depends on which way found it: a proved answer is the
+unique optimum, and whatever is not proved is solved the long way, as without these
+shortcuts (``tests/assign/test_solver_fast_path.py`` checks it, layouts included).
 
 Exactness. Nothing is decided by an epsilon: thresholds are matrix values, feasibility is
 decided on boolean masks of the exact input, and the tie-break objective is compared as an
@@ -71,6 +78,7 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Sequence
 from typing import Any, Final, NamedTuple
 
 import numpy as np
@@ -92,16 +100,16 @@ __all__ = [
 TIEBREAKS: Final = ("sum", "sum_squares", "lexicographic", "none")
 
 _INF: Final = math.inf
+_F64: Final = np.dtype(np.float64)
 _POWER: Final = 32  # heuristic exponent: x**32 makes the largest costs dominate the sum
+_STEEP: Final = 400.0  # exponent scale of _steep_heuristic: weights up to e**400
 _MAX_DESCENT: Final = 3  # descent steps before switching to bisection
 _EXACT_LIMIT: Final = 2**48  # float64 integer weights stay exact well below 2**53
 _FLOAT_EXACT_INT: Final = 2**53  # every integer of at most this magnitude is a float64
 _MAX_INT: Final = int(sys.float_info.max)  # integers beyond float64's range are refused
 _TINY: Final = 2.0**-1074  # smallest subnormal: bound on the error of an underflow
 _Q_BITS: Final = 47  # integer tie-break weights stay below 2**(_Q_BITS - ceil(log2 N))
-
-_MIN: Final = np.minimum.reduce
-_MAX: Final = np.maximum.reduce
+_SHORTCUT_PAIRS: Final = 9  # _certified_least_sum tries the heuristic's answer up to this size
 
 Matrix = NDArray[Any]
 """A validated cost matrix: float64, or int64/uint64/object (Python ints and floats) when
@@ -285,27 +293,41 @@ def prepare_cost(
         ValueError: As :func:`validate_cost`; a shape other than ``shape``; every entry
             ``+inf`` (no feasible assignment).
     """
-    c = _convert(cost)
-    f = c if c.dtype == np.float64 else np.asarray(c, dtype=np.float64)
-    lo = float(_MIN(f, axis=None)) if c.size else 0.0  # f.min() without its Python wrapper
-    if c.size and not lo > -_INF:  # NaN propagates through min; -inf would be the min
+    return PreparedCost(*_prepare(cost, shape, what))
+
+
+def _prepare(
+    cost: ArrayLike, shape: tuple[int, int] | None = None, what: str = ""
+) -> tuple[Matrix, NDArray[np.float64], float, float]:
+    """:func:`prepare_cost` as a plain tuple (what :func:`minimax_assignment` unpacks)."""
+    if type(cost) is np.ndarray and cost.dtype is _F64 and cost.ndim == 2:
+        c = f = cost  # the common case, as _convert's own fast path
+    else:
+        c = _convert(cost)
+        f = c if c.dtype == np.float64 else np.asarray(c, dtype=np.float64)
+    if not c.size:
+        if shape is not None and c.shape != shape:
+            raise ValueError(f"cost has shape {c.shape}, expected {shape}{what}")
+        return c, f, 0.0, 0.0
+    # f.min() in a third of the time: argmin is cheaper than a reduction on small arrays, and
+    # it finds a NaN first too (then lo is NaN)
+    lo = f.item(f.argmin())
+    if not lo > -_INF:  # NaN propagates through min; -inf would be the min
         _raise_bad_value(f)
     if shape is not None and c.shape != shape:
         raise ValueError(f"cost has shape {c.shape}, expected {shape}{what}")
-    if not c.size:
-        return PreparedCost(c, f, 0.0, 0.0)
-    return PreparedCost(c, f, *_finite_range(f, lo))
-
-
-def _finite_range(c: NDArray[np.float64], lo: float) -> tuple[float, float]:
-    """Smallest and largest finite entries, given ``lo = c.min()`` (no NaN, no -inf)."""
-    hi = float(_MAX(c, axis=None))
+    hi = f.item(f.argmax())  # f.max(), as lo
     if hi == _INF:
-        finite = c[c < _INF]
-        if finite.size == 0:
-            raise _infeasible(c.shape)
-        lo, hi = float(finite.min()), float(finite.max())
-    return lo, hi
+        lo, hi = _finite_range(f)
+    return c, f, lo, hi
+
+
+def _finite_range(c: NDArray[np.float64]) -> tuple[float, float]:
+    """Smallest and largest finite entries of ``c`` (no NaN, no -inf, some +inf)."""
+    finite = c[c < _INF]
+    if finite.size == 0:
+        raise _infeasible(c.shape)
+    return float(finite.min()), float(finite.max())
 
 
 def _scale(lo: float, hi: float) -> float:
@@ -316,14 +338,46 @@ def _heuristic(c: NDArray[np.float64], lo: float, hi: float) -> NDArray[np.float
     """Order-preserving weights that make the largest costs dominate a sum (a guess only)."""
     if lo >= 0.0 and 1e-6 <= hi <= 1e6:
         return np.power(c, _POWER)
+    x = _unit_range(c, lo, hi)
+    return c if x is None else np.power(x, _POWER, out=x)
+
+
+def _unit_range(c: NDArray[np.float64], lo: float, hi: float) -> NDArray[np.float64] | None:
+    """``(c - lo) / (hi - lo)`` (a new array), in ``[0, 1]`` for finite entries, without
+    overflow at any magnitude; +inf stays +inf. None if every finite entry is 0."""
     s = _scale(lo, hi)
     if s == 0.0:
-        return c
+        return None
     x = c / s - lo / s  # in [0, 2] for finite entries, +inf stays +inf
     span = hi / s - lo / s
     if span > 0.0:
         x /= span
-    return np.power(x, _POWER, out=x)
+    return x
+
+
+def _steep_heuristic(c: NDArray[np.float64], lo: float, hi: float) -> NDArray[np.float64]:
+    """``exp(K x)``, ``x = (c - lo) / (hi - lo)`` in ``[0, 1]``: :func:`_heuristic`'s role, sharper.
+
+    With ``K`` about 400 (weights up to ``e**512 ~ 2e222``, sums far from overflow) the largest
+    costs dominate far more than under ``x**32``: on field distances the first solve has the
+    optimal bottleneck about 99.9 % of the time instead of 99 %, and the two array operations
+    cost less than one ``np.power``. Non-negative costs are scaled by the power of two that
+    puts ``hi`` in ``[256, 512)`` (``K`` in that range: a cached scale, faster to apply). A
+    guess only, as :func:`_heuristic`.
+    """
+    if lo >= 0.0 and hi > 0.0:
+        p = 9 - math.frexp(hi)[1]  # hi * 2**p in [256, 512)
+        if p <= 1023:  # hi is not below 2**-1014
+            scale = _POWERS_OF_TWO.get(p)
+            if scale is None:
+                scale = _power_of_two(p)
+            x = c * scale  # in [0, 512); +inf stays +inf
+            return np.exp(x, out=x)
+    unit = _unit_range(c, lo, hi)
+    if unit is None:
+        return c
+    unit *= _STEEP
+    return np.exp(unit, out=unit)
 
 
 def _solve(w: NDArray[np.float64]) -> tuple[NDArray[np.intp], NDArray[np.intp]] | None:
@@ -424,41 +478,129 @@ def minimax_assignment(
         >>> rows.tolist(), cols.tolist()
         ([0, 1], [0, 1])
     """
-    tb = validate_tiebreak(tiebreak)
-    return _minimax(*prepare_cost(cost), tb)
+    tb = tiebreak if type(tiebreak) is str and tiebreak == "sum" else validate_tiebreak(tiebreak)
+    return _minimax(*_prepare(cost), tb)
 
 
 def minimax_prepared(
-    prepared: PreparedCost, *, tiebreak: str = "sum"
+    prepared: PreparedCost,
+    *,
+    tiebreak: str = "sum",
+    hint: tuple[Sequence[int], Sequence[int]] | None = None,
 ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     """:func:`minimax_assignment` of a matrix :func:`prepare_cost` validated (not again).
+
+    Args:
+        prepared: The matrix, as :func:`prepare_cost` made it.
+        tiebreak: As :func:`minimax_assignment`.
+        hint: An assignment ``(rows, cols)`` that is probably the answer, e.g. the previous
+            frame's (:class:`assign.Hysteresis` passes the pairs it holds). A guess only: it
+            never changes the answer (a ``"sum"`` / ``"sum_squares"`` answer is unique when
+            it is proved, and anything unproved is solved as without a hint), but when it is
+            the answer one integer solve proves it, instead of three. Used with more tasks
+            than agents or as many, float64 costs and those two tie-breaks.
 
     Raises:
         ValueError: An unknown tie-break, or no feasible assignment.
     """
-    return _minimax(*prepared, validate_tiebreak(tiebreak))
+    return _minimax(*prepared, validate_tiebreak(tiebreak), hint)
 
 
 def _minimax(
-    c: Matrix, f: NDArray[np.float64], lo: float, hi: float, tb: str
+    c: Matrix,
+    f: NDArray[np.float64],
+    lo: float,
+    hi: float,
+    tb: str,
+    hint: tuple[Sequence[int], Sequence[int]] | None = None,
 ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     """:func:`minimax_assignment` of a matrix :func:`prepare_cost` gave (and a valid tie-break)."""
     if c.size == 0:
         return _empty()
-    h = _heuristic(f, lo, hi)
+    fast = (tb == "sum" or tb == "sum_squares") and (c.dtype is _F64 or c.dtype == np.float64)
+    if fast:
+        squares = tb == "sum_squares"
+        certified = None
+        if hint is not None:
+            certified = _hinted_least_sum(f, lo, hi, hint, squares=squares)
+        if certified is None:
+            certified = _fast_least_sum(f, lo, hi, squares=squares)
+        if certified is not None:
+            return certified
+    # "none" keeps the x**32 heuristic: its answer (any optimum) is the descent's, so the
+    # heuristic chooses it; every other answer is decided exactly, whatever the heuristic.
+    h = _steep_heuristic(f, lo, hi) if fast else _heuristic(f, lo, hi)
     first = _solve(h)
     if first is None:
         raise _infeasible(c.shape)
-    if (tb == "sum" or tb == "sum_squares") and c.dtype == np.float64:
-        fast = _certified_least_sum(f, lo, hi, first, squares=tb == "sum_squares")
-        if fast is not None:
-            return fast
     b, rows, cols = _bottleneck(c, h, first)
     if tb == "none":
         return rows, cols
     if tb == "lexicographic":
         return _lexicographic(c, b)
+    if fast and b == 0.0 and lo == 0.0:
+        # Every allowed cost is 0: _least_sum returns the bottleneck's assignment as it is,
+        # the one the x**32 heuristic leads to (as before the steep heuristic).
+        h = _heuristic(f, lo, hi)
+        first = _solve(h)
+        assert first is not None
+        b, rows, cols = _bottleneck(c, h, first)
     return _least_sum(c, f, b, lo, (rows, cols), squares=tb == "sum_squares")
+
+
+def _hinted_least_sum(
+    f: NDArray[np.float64],
+    lo: float,
+    hi: float,
+    hint: tuple[Sequence[int], Sequence[int]],
+    *,
+    squares: bool,
+) -> tuple[NDArray[np.intp], NDArray[np.intp]] | None:
+    """:func:`_certified_least_sum` with ``hint`` as the first guess (no heuristic solve), or
+    None if it is not a full assignment of an ``m × n`` matrix with ``m <= n`` or is not proved.
+    """
+    m, n = f.shape
+    rows, cols = hint
+    if m > n or len(cols) != m:
+        return None
+    if not (rows == range(m) if type(rows) is range else list(rows) == list(range(m))):
+        return None
+    guess = np.asarray(cols, dtype=np.intp)
+    if guess.shape != (m,):
+        return None
+    try:  # a column out of range raises in the first take; a negative one only wraps
+        certified = _certified_least_sum(f, lo, hi, (guess, guess), squares=squares, shortcut=True)
+    except IndexError:
+        return None
+    if certified is not None and certified[0] is guess:  # the hint itself: rows 0..m-1
+        return np.arange(m, dtype=np.intp), guess
+    return certified
+
+
+def _fast_least_sum(
+    f: NDArray[np.float64], lo: float, hi: float, *, squares: bool
+) -> tuple[NDArray[np.intp], NDArray[np.intp]] | None:
+    """The common case of ``"sum"`` / ``"sum_squares"`` on float64: heuristic solve, then
+    :func:`_certified_least_sum`; None when that cannot decide (the long way then does).
+
+    With more agents than tasks it all runs on the transpose (tasks as rows: every row is
+    assigned, as :func:`_certified_least_sum` needs), and the answer is turned back.
+
+    Raises:
+        ValueError: No feasible assignment.
+    """
+    m, n = f.shape
+    g = f if m <= n else np.ascontiguousarray(f.T)
+    try:  # _solve, inline
+        first = linear_sum_assignment(_steep_heuristic(g, lo, hi))
+    except ValueError:
+        raise _infeasible(f.shape) from None
+    certified = _certified_least_sum(g, lo, hi, first, squares=squares)
+    if certified is None or m <= n:
+        return certified
+    agents = certified[1]
+    order = agents.argsort()
+    return agents[order], order
 
 
 def least_sum_assignment(
@@ -516,43 +658,190 @@ def _certified_least_sum(
     first: tuple[NDArray[np.intp], NDArray[np.intp]],
     *,
     squares: bool,
+    shortcut: bool = False,
 ) -> tuple[NDArray[np.intp], NDArray[np.intp]] | None:
-    """The ``"sum"`` / ``"sum_squares"`` answer in two more solves, or None to take the long way.
+    """The ``"sum"`` / ``"sum_squares"`` answer in one or two more solves, or None.
 
     The common case on field distances (float64 input): the heuristic solve ``first`` already
     has the optimal bottleneck ``b``, and its pair ``(i, j)`` at ``b`` is in every assignment
-    of cost ``<= b`` (as when no other pair costs exactly ``b``). Then one integer solve
-    decides the bottleneck *and* the tie-break, and one more proves it, instead of a
-    bottleneck proof, a tie-break solve and its proof (:func:`_bottleneck`, :func:`_least_sum`).
+    of cost ``<= b`` (as when no other pair costs exactly ``b``). Then integer solves decide
+    the bottleneck *and* the tie-break, instead of a bottleneck proof, a tie-break solve and its
+    proof (:func:`_bottleneck`, :func:`_least_sum`).
 
     The weights: ``Q = rint(w * 2**p)`` on the pairs with cost ``<= b`` (``w`` the costs or
     their squares, ``+inf`` above ``b``), ``|Q| <= 2**(K - 2L - 2)`` (``K`` = ``_Q_BITS``,
     ``L = ceil(log2 N)``), and ``BIG = 2**(K - L - 1)`` added on ``(i, j)``. Every entry stays
     below ``2**(K - L)``, where scipy's solver computes exactly (see :func:`_least_sum`). Any
-    two assignments' ``Q`` sums differ by at most ``2 N 2**(K - 2L - 2) < BIG``, so a least
-    assignment ``A`` avoids ``(i, j)`` whenever some assignment of cost ``<= b`` does (then
-    the bottleneck is below ``b``, or another pair also costs ``b``: None). If ``A`` uses it,
-    no assignment within ``<= b`` avoids it, so ``b`` is optimal (a proof, as the descent's
-    infeasible solve is) and every assignment of bottleneck ``b`` holds ``(i, j)`` and its
-    ``BIG``: ``A`` is the least ``Q`` among them. The second solve adds 2 on
-    ``A``'s pairs: if ``A`` stays optimal it is the unique exact optimum (:func:`_least_sum`'s
-    argument, the rounding error of ``Q`` being at most ``1/2`` plus ``eps < 1/4``). Any
-    doubt (ties at ``b``, a better bottleneck, a failed proof, magnitudes that leave too few
-    bits): None.
+    two assignments' ``Q`` sums differ by at most ``2 N 2**(K - 2L - 2) = BIG``, by at most
+    ``BIG / 2`` when ``Q >= 0`` (squares, or costs ``>= 0``).
+
+    The proof: a candidate ``A`` that holds ``(i, j)`` is solved with 2 added on its pairs
+    (``M = Q + BIG + 2 [A]``). If ``A`` stays optimal, (1) every assignment ``B`` of cost
+    ``<= b`` holds ``(i, j)``: one without it would cost at most ``Q(B) + 2 (n - 1)``, below
+    ``A``'s ``Q(A) + BIG + 2 n``; so ``b`` is optimal (a proof, as the descent's infeasible
+    solve is); and (2) every other ``B`` of bottleneck ``b`` has ``Q(B) - Q(A) >= 2 k``,
+    ``k = |A \\ B|``, so ``A`` is the unique exact optimum (:func:`_least_sum`'s argument, the
+    rounding error of ``Q`` being at most ``1/2`` plus ``eps < 1/4``).
+
+    Two ways to a candidate. The two-solve certificate: ``A`` = the least ``Q + BIG`` if it
+    holds ``(i, j)``, then its proof. The shortcut, for at most :data:`_SHORTCUT_PAIRS` pairs
+    and ``Q >= 0``: ``first`` itself is the candidate, so one solve decides when the heuristic's
+    answer is already the least sum (on field distances: 94 % of 3 × 3 matrices, 42 % of
+    8 × 8, 21 % of 11 × 11, hence the limit). If not, that solve's answer ``A'`` is the least
+    ``Q + BIG`` but for differences of at most ``2 n``; if it holds ``(i, j)`` it is proved
+    without undoing the first ``+2``: ``M' = M + 4 [A']`` keeps ``A'`` optimal only if every
+    ``B`` has ``Q(B) - Q(A') >= 4 k - 2 |B ∩ A \\ A'| >= 2 k`` (and ``B`` without ``(i, j)``
+    cannot win: ``Q(B) - Q(A') <= BIG / 2 < BIG - 2 n``). If ``A'`` avoids ``(i, j)`` so does
+    every least ``Q + BIG`` (an avoiding ``B`` beats every holding one by more than ``2 n``):
+    the certificate would fail too. Otherwise (near ties) the two-solve certificate decides.
+    Whenever the shortcut proves an answer it is the unique exact optimum, so every decision
+    is the one the two-solve certificate and the long way make.
+
+    ``first`` may also be a hint (:func:`_hinted_least_sum`, ``shortcut=True``): any column per
+    row, its bottleneck pair taken as ``(i, j)``; the arguments above hold for it as they stand,
+    and a guess that is not an assignment is never returned (no solve returns it) or at worst
+    makes the first solve infeasible (None).
+
+    Preconditions: ``m <= n`` (every row assigned: an assignment is its columns, ``first[1]``).
+    Any doubt (ties at ``b``, a better bottleneck, a failed proof, magnitudes that leave too
+    few bits): None.
     """
-    rows, cols = first
-    vals = f[rows, cols].tolist()
-    b = max(vals)
-    k = vals.index(b)
-    bound = max(abs(lo), abs(b))
-    if bound == 0.0:
-        return None
     m, n = f.shape
-    bits = (max(m, n) - 1).bit_length()
+    cols = first[1]
+    vals = f.take(cols, axis=1).diagonal().tolist()  # f[i, cols[i]]
+    b = max(vals)
+    i = vals.index(b)  # the first largest
+    bound = max(abs(lo), abs(b))
+    if bound == 0.0 or not b < _INF:  # +inf: a hint with a forbidden pair
+        return None
+    bits = (n - 1).bit_length()
     q_exp = _Q_BITS - 2 * bits - 2
+    e = math.frexp(bound)[1]
+    p = q_exp - e
+    # hi * 2**-900 <= bound implies frexp(hi)[1] + p <= 947 (no finite entry overflows) without
+    # a second frexp; if the product underflows, hi < 2**-122 and the sum is at most 998.
+    if not squares and q_exp >= 24 and -1022 <= p <= 1023 and hi * 2.0**-900 <= bound:
+        scale = _POWERS_OF_TWO.get(p)
+        if scale is None:
+            scale = _power_of_two(p)
+        q = f * scale  # _integer_weights' common case, inline
+        np.putmask(q, f > b, _INF_0D)
+        np.rint(q, out=q)
+    elif squares and q_exp >= 24 and 0 <= e <= 511 and hi < 2.0**511:
+        # Every finite |x| < 2**511: no square overflows. bound >= 1/2 (e >= 0): the rounded
+        # squares are scaled by at most 2**(q_exp - 1), so RN(x**2) * 2**(q_exp - 1 - 2e)
+        # errs within _integer_weights' bound (2**-53 relative, a subnormal's 2**-1074, the
+        # down-scaling's underflow), in one array operation fewer than its scaled square.
+        q = np.square(f)
+        q *= math.ldexp(1.0, q_exp - 1 - 2 * e)
+        np.putmask(q, f > b, _INF)
+        np.rint(q, out=q)
+    else:
+        q = _integer_weights(f, lo, hi, b, bound, q_exp, squares=squares)  # type: ignore[assignment]
+        if q is None:
+            return None
+    c_list = cols.tolist()
+    j = c_list[i]
+    q[i, j] += math.ldexp(1.0, _Q_BITS - bits - 1)
+    twos = _IDENTITIES.get((n, 2))
+    if twos is None:
+        twos = _scaled_identity(n, 2)
+    if (shortcut or m <= _SHORTCUT_PAIRS) and (squares or lo >= 0.0):
+        np.add(q, twos.take(cols, axis=0), out=q)
+        sol = _solve(q)
+        if sol is None:  # a hint that is not an assignment
+            return None
+        s_cols = sol[1].tolist()
+        if s_cols == c_list:
+            return first
+        if s_cols[i] != j:
+            return None  # an assignment of cost <= b avoids (i, j)
+        fours = _scaled_identity(n, 4).take(sol[1], axis=0)
+        np.add(q, fours, out=q)
+        check = linear_sum_assignment(q)  # feasible: sol is
+        if check[1].tolist() == s_cols:
+            return sol
+        q -= fours  # exact (integers below 2**53): Q + BIG again
+        q -= twos.take(cols, axis=0)
+    try:  # _solve, inline
+        sol = linear_sum_assignment(q)
+    except ValueError:  # a hint that is not an assignment
+        return None
+    s_cols = sol[1].tolist()
+    if s_cols[i] != j:
+        return None  # some assignment avoids the pair
+    np.add(q, twos.take(sol[1], axis=0), out=q)
+    check = linear_sum_assignment(q)  # feasible: sol is
+    if check[1].tolist() == s_cols:
+        return sol
+    return None
+
+
+_IDENTITIES: dict[tuple[int, int], NDArray[np.float64]] = {}
+_POWERS_OF_TWO: dict[int, NDArray[np.float64]] = {}
+_INF_0D: Final = np.array(_INF)  # 0-d arrays: numpy applies them faster than Python floats
+_INF_0D.flags.writeable = False
+
+
+def _power_of_two(p: int) -> NDArray[np.float64]:
+    """``2.0**p`` as a read-only 0-d array (cached; ``-1022 <= p <= 1023``)."""
+    try:
+        return _POWERS_OF_TWO[p]
+    except KeyError:
+        pass
+    x = np.array(math.ldexp(1.0, p))
+    x.flags.writeable = False
+    _POWERS_OF_TWO[p] = x
+    return x
+
+
+def _scaled_identity(n: int, d: int) -> NDArray[np.float64]:
+    """``d * eye(n)``, read-only (cached): its rows ``cols`` add ``d`` on ``(i, cols[i])``."""
+    try:
+        return _IDENTITIES[n, d]
+    except KeyError:
+        pass
+    eye = np.eye(n) * float(d)
+    eye.flags.writeable = False
+    if len(_IDENTITIES) < 256:
+        _IDENTITIES[n, d] = eye
+    return eye
+
+
+def _integer_weights(
+    f: NDArray[np.float64],
+    lo: float,
+    hi: float,
+    b: float,
+    bound: float,
+    q_exp: int,
+    *,
+    squares: bool,
+) -> NDArray[np.float64] | None:
+    """``rint(w * 2**p)`` with ``|.| <= 2**q_exp`` on the pairs ``f <= b``, +inf above.
+
+    ``w`` is ``f`` or its square, ``bound >= |f|`` on those pairs (> 0). None if the rounding
+    error could reach 1/4 beyond the rint's 1/2 or ``q_exp`` leaves too few bits.
+    """
     if q_exp < 24:  # too few bits left to separate anything but a clear winner
         return None
-    if squares:  # scaled to |x| <= 1 first (no overflow: pairs above b are +inf already)
+    if not squares:
+        p = q_exp - math.frexp(bound)[1]
+        if -1022 <= p <= 1023 and math.frexp(hi)[1] + p <= 1023:
+            # Scaled first, the pairs above b then set to +inf: the same numbers as the other
+            # way round (the scaling is exact per entry), in two array operations fewer; no
+            # finite entry overflows, as the largest stays below 2**1023. The only error is
+            # an underflow (p < 0): eps = _TINY < 1/4.
+            q = f * math.ldexp(1.0, p)
+            np.putmask(q, f > b, _INF)
+            return np.rint(q, out=q)
+        err = 0.0  # float64 input: scaling by a power of two is exact but for underflow
+        q = np.where(f <= b, f, _INF)
+        if -1022 <= p <= 1023:
+            q *= math.ldexp(1.0, p)
+        else:
+            np.ldexp(q, p, out=q)
+    else:  # scaled to |x| <= 1 first (no overflow: pairs above b are +inf already)
         q = np.where(f <= b, f, _INF)
         e = -math.frexp(bound)[1]
         if -1022 <= e <= 1023:
@@ -560,46 +849,16 @@ def _certified_least_sum(
         else:
             np.ldexp(q, e, out=q)
         np.square(q, out=q)
-        wmax = 1.0
         err = 4.0 * 2.0**-53 + 4.0 * _TINY
-        p = q_exp - math.frexp(wmax)[1]
+        p = q_exp - 1  # the largest square is below 1 = 2**0: frexp(1.0)[1] = 1
         if -1022 <= p <= 1023:
             q *= math.ldexp(1.0, p)
         else:
             np.ldexp(q, p, out=q)
-    else:
-        err = 0.0  # float64 input: scaling by a power of two is exact but for underflow
-        p = q_exp - math.frexp(bound)[1]
-        if -1022 <= p <= 1023 and math.frexp(hi)[1] + p <= 1023:
-            # Scaled first, the pairs above b then set to +inf: the same numbers as the other
-            # way round (the scaling is exact per entry), in two array operations fewer; no
-            # finite entry overflows, as the largest stays below 2**1023.
-            q = f * math.ldexp(1.0, p)
-            np.putmask(q, f > b, _INF)
-        else:
-            q = np.where(f <= b, f, _INF)
-            if -1022 <= p <= 1023:
-                q *= math.ldexp(1.0, p)
-            else:
-                np.ldexp(q, p, out=q)
     eps = math.ldexp(err, p) + (_TINY if p < 0 else 0.0)
     if not eps < 0.25:
         return None
-    qr = np.rint(q, out=q)
-    i, j = int(rows[k]), int(cols[k])
-    qr[i, j] += math.ldexp(1.0, _Q_BITS - bits - 1)
-    sol = _solve(qr)
-    assert sol is not None  # ``first`` is feasible under this mask
-    r2, c2 = sol
-    r_list, c_list = r2.tolist(), c2.tolist()
-    if (c_list[i] != j) if m <= n else (i, j) not in zip(r_list, c_list, strict=True):
-        return None  # some assignment avoids the pair (rows are 0..m-1 unless m > n)
-    np.add.at(qr, (r2, c2), 2.0)  # no pair twice: qr[r2, c2] += 2.0, in less time
-    check = _solve(qr)
-    assert check is not None
-    if check[1].tolist() == c_list and (m <= n or check[0].tolist() == r_list):
-        return r2, c2
-    return None
+    return np.rint(q, out=q)
 
 
 def _least_sum(
