@@ -115,6 +115,13 @@ Stroke = tuple[tuple[float, float], tuple[float, float]]
 # -- colours ----------------------------------------------------------------------------------
 
 
+_RECENT = 8
+"""How many of the last layouts, text blocks and colour runs the scene keeps (each keyed on
+what a frame shows: robots, roles, texts, dash counts). A frame nearly always shows what the
+one before did, and the roles a match switches through are many: a larger cache would only
+grow (a text block is 16-25 kB) while playback goes on."""
+
+
 @lru_cache(maxsize=1024)
 def hex_to_rgb(color: str) -> RGB:
     """``"#rrggbb"`` (or ``"#rgb"``) to an RGB tuple; grey for anything else."""
@@ -258,16 +265,19 @@ def goal_segments(field: FieldGeometry) -> list[Segment]:
 def dashed(segments: Iterable[Segment], dash: float = DASH, gap: float = DASH_GAP) -> list[Segment]:
     """Each segment cut into dashes ``dash`` long with ``gap`` between them (from its start)."""
     out: list[Segment] = []
+    new = tuple.__new__  # Vec(x, y) without the named tuple's Python-level __new__
+    hypot = math.hypot
     for a, b in segments:
-        d = b - a
-        length = d.norm
+        ax, ay = a
+        dx, dy = b[0] - ax, b[1] - ay  # b - a, then its length and direction: Vec's own sums
+        length = hypot(dx, dy)
         if length < 1e-9:
             continue
-        u = d / length
+        ux, uy = dx / length, dy / length
         s = 0.0
         while s < length:
             e = min(s + dash, length)
-            out.append((a + u * s, a + u * e))
+            out.append((new(Vec, (ax + ux * s, ay + uy * s)), new(Vec, (ax + ux * e, ay + uy * e))))
             s = e + gap
     return out
 
@@ -281,8 +291,21 @@ def to_points(segments: np.ndarray | Sequence[Segment] | Sequence[Stroke], z: fl
         arr = np.zeros((1, 2, 3), dtype=np.float32)
         arr[0, :, 2] = HIDDEN_Z
         return arr
-    arr = np.empty((len(segments), 2, 3), dtype=np.float32)
-    arr[:, :, :2] = segments
+    n = len(segments)
+    arr = np.empty((n, 2, 3), dtype=np.float32)
+    if type(segments) is list:  # pairs of points: flattened in one pass, then cast as numpy would
+        try:
+            flat = np.fromiter(
+                itertools.chain.from_iterable(itertools.chain.from_iterable(segments)),
+                dtype=np.float64,
+                count=4 * n,
+            )
+        except (TypeError, ValueError):
+            arr[:, :, :2] = segments
+        else:
+            arr[:, :, :2] = flat.reshape(n, 2, 2)
+    else:
+        arr[:, :, :2] = segments
     arr[:, :, 2] = z
     return arr
 
@@ -462,7 +485,7 @@ def _text_width(text: str, height: float, squeeze: float) -> float:
     return text_width(text, height, squeeze=squeeze)
 
 
-@lru_cache(maxsize=256)
+@lru_cache(maxsize=_RECENT)
 def text_block(
     texts: tuple[str, ...], height: float, squeeze: float = 1.0
 ) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
@@ -482,7 +505,7 @@ def text_block(
     return points, owner, counts
 
 
-@lru_cache(maxsize=256)
+@lru_cache(maxsize=_RECENT)
 def _repeated(colors: tuple[RGB, ...], counts: tuple[int, ...]) -> np.ndarray:
     """``colors[i]`` ``counts[i]`` times each, as ``(sum(counts), 3)`` bytes (cached, read-only)."""
     out = np.repeat(np.array(colors, np.uint8).reshape(-1, 3), counts, axis=0)
@@ -550,7 +573,7 @@ def dashed_array(
     return out, seg
 
 
-@lru_cache(maxsize=256)
+@lru_cache(maxsize=_RECENT)
 def _dash_starts(counts: tuple[int, ...], period: float) -> tuple[np.ndarray, np.ndarray]:
     """Per dash of segments cut into ``counts`` dashes each: its segment, and where it starts
     along it (cached, read-only: the counts change only as a trip crosses a whole number of
@@ -596,7 +619,7 @@ TeamShape = tuple[TeamName, str, int | None, tuple[tuple[int, bool], ...], bool,
 """(team, colour, keeper id, (id, available) of every robot, analysis shown, roles)."""
 
 
-@lru_cache(maxsize=64)
+@lru_cache(maxsize=_RECENT)
 def _layout(teams: tuple[TeamShape, ...], placing: bool, style: TextStyle) -> _Layout:
     """The layout of frames whose teams look like ``teams`` (see :class:`_Layout`)."""
     n = sum(len(t[3]) for t in teams)
@@ -794,7 +817,7 @@ def _floats(rows: Sequence[Sequence[float]], width: int) -> np.ndarray:
     return flat.reshape(-1, width)
 
 
-@lru_cache(maxsize=256)
+@lru_cache(maxsize=_RECENT)
 def _hex_rows(hexes: tuple[str, ...]) -> np.ndarray:
     """``(N, 3)`` bytes of ``#rrggbb`` colours (cached, read-only)."""
     out = np.array([hex_to_rgb(h) for h in hexes], dtype=np.uint8).reshape(-1, 3)
@@ -939,7 +962,7 @@ def _marker_colors(colors: tuple[RGB, ...]) -> np.ndarray:
     return out
 
 
-@lru_cache(maxsize=64)
+@lru_cache(maxsize=_RECENT)
 def _instance_looks(looks: tuple[tuple[float, float, RGB], ...]) -> tuple[np.ndarray, np.ndarray]:
     """Scales and linearised colours of the pieces' instances, from each one's (radius,
     height, colour) (cached, read-only: a frame whose pieces look as before reuses them)."""

@@ -29,6 +29,7 @@ look-up and sends nothing.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -95,16 +96,20 @@ ZONE_LINE_RGB: RGB = faint(ZONE_RGB, 0.5)
 """A zone's outline: half amber, half grass."""
 
 
+@lru_cache(maxsize=16)
+def _unit_circle(n: int) -> tuple[tuple[float, float], ...]:
+    """``(cos, sin)`` of ``2 pi k / n`` for ``k = 0 .. n`` (the ring's corners, made once)."""
+    return tuple(
+        (math.cos(2 * math.pi * k / n), math.sin(2 * math.pi * k / n)) for k in range(n + 1)
+    )
+
+
 def ring(center: Vec, radius: float, n: int = 32) -> list[Segment]:
     """A circle around ``center`` as ``n`` segments."""
-    pts = [
-        Vec(
-            center.x + radius * math.cos(2 * math.pi * k / n),
-            center.y + radius * math.sin(2 * math.pi * k / n),
-        )
-        for k in range(n + 1)
-    ]
-    return [(pts[k], pts[k + 1]) for k in range(n)]
+    cx, cy = center.x, center.y
+    new = tuple.__new__  # Vec(x, y) without the named tuple's Python-level __new__
+    pts = [new(Vec, (cx + radius * c, cy + radius * s)) for c, s in _unit_circle(n)]
+    return list(itertools.pairwise(pts))
 
 
 def loop(points: Sequence[Vec]) -> list[Segment]:

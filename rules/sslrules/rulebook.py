@@ -654,10 +654,11 @@ def standing(
     targets = [Target(p, rid, None, keeper) for rid, p, keeper in robots]
     cats = categories(world, targets, play)
     out: list[Violation] = []
+    inside = [screen(z.shape) for z in zs]  # a box test first: most robots are far from most zones
     for t, cat in zip(targets, cats, strict=True):
         x, y = float(t.point[0]), float(t.point[1])
-        for z in zs:
-            if cat in z.who and z.shape.distance(x, y) < -1e-9:
+        for z, within in zip(zs, inside, strict=True):
+            if cat in z.who and within(x, y):
                 depth = -z.shape.distance(x, y)
                 where, must = _STANDS[z.rule]
                 out.append(
