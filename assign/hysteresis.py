@@ -271,26 +271,21 @@ class Hysteresis:
         kept = {i: j for i, j in present if cl[i][j] < math.inf}
         held_pairs = self._held_candidate(c, kept)
 
-        if (
-            held_pairs is not None
-            and held_pairs == dict(zip(row_list, col_list, strict=True))
-            and (row_list == sorted(row_list))
-        ):
-            # The held candidate is the optimum (the steady state): equal scores never switch,
-            # and the held assignment, in row order, is ``optimal`` itself.
-            take_optimum, switched = True, False
-        elif held_pairs is None or not self._enabled:
-            take_optimum, switched = True, None
+        # The steady state: the held candidate is the optimum itself (taking it switches nothing
+        # and is what holding would give), so its scores need no second look.
+        steady = row_list == sorted(row_list) and held_pairs == dict(
+            zip(row_list, col_list, strict=True)
+        )  # (in row order, as holding gives it)
+        if held_pairs is None or not self._enabled or steady:
+            take_optimum = True
         else:
             held_b, held_t = _score([cl[i][j] for i, j in held_pairs.items()])
             take_optimum = held_b - opt_b > self._margin or held_t - opt_t > self._margin
-            switched = None
 
         if take_optimum:
             assignment = optimal
             bottleneck, total = opt_b, opt_t
-            if switched is None:
-                switched = any(optimal.get(agent_list[i]) != task_list[j] for i, j in kept.items())
+            switched = any(optimal.get(agent_list[i]) != task_list[j] for i, j in kept.items())
             held = False
         else:
             assert held_pairs is not None
@@ -300,12 +295,8 @@ class Hysteresis:
             switched = False
             held = assignment != optimal
 
-        refilled = (
-            ()
-            if len(kept) == m  # every agent kept its pair
-            else tuple(
-                agent_list[i] for i in range(m) if i not in kept and agent_list[i] in assignment
-            )
+        refilled = tuple(
+            agent_list[i] for i in range(m) if i not in kept and agent_list[i] in assignment
         )
         self._current = dict(assignment)
         return HysteresisStep(

@@ -148,7 +148,7 @@ def validate_cost(cost: ArrayLike) -> Matrix:
 
 
 def _convert(cost: ArrayLike) -> Matrix:
-    if type(cost) is np.ndarray and cost.dtype == np.float64 and cost.ndim == 2:
+    if type(cost) is np.ndarray and cost.dtype is _F64 and cost.ndim == 2:
         return cost  # fast path: nothing to convert
     if not isinstance(cost, np.ndarray):
         try:
@@ -300,11 +300,8 @@ def _prepare(
     cost: ArrayLike, shape: tuple[int, int] | None = None, what: str = ""
 ) -> tuple[Matrix, NDArray[np.float64], float, float]:
     """:func:`prepare_cost` as a plain tuple (what :func:`minimax_assignment` unpacks)."""
-    if type(cost) is np.ndarray and cost.dtype is _F64 and cost.ndim == 2:
-        c = f = cost  # the common case, as _convert's own fast path
-    else:
-        c = _convert(cost)
-        f = c if c.dtype == np.float64 else np.asarray(c, dtype=np.float64)
+    c = _convert(cost)
+    f = c if c.dtype is _F64 or c.dtype == np.float64 else np.asarray(c, dtype=np.float64)
     if not c.size:
         if shape is not None and c.shape != shape:
             raise ValueError(f"cost has shape {c.shape}, expected {shape}{what}")
@@ -368,10 +365,7 @@ def _steep_heuristic(c: NDArray[np.float64], lo: float, hi: float) -> NDArray[np
     if lo >= 0.0 and hi > 0.0:
         p = 9 - math.frexp(hi)[1]  # hi * 2**p in [256, 512)
         if p <= 1023:  # hi is not below 2**-1014
-            scale = _POWERS_OF_TWO.get(p)
-            if scale is None:
-                scale = _power_of_two(p)
-            x = c * scale  # in [0, 512); +inf stays +inf
+            x = c * _power_of_two(p)  # in [0, 512); +inf stays +inf
             return np.exp(x, out=x)
     unit = _unit_range(c, lo, hi)
     if unit is None:
@@ -478,8 +472,7 @@ def minimax_assignment(
         >>> rows.tolist(), cols.tolist()
         ([0, 1], [0, 1])
     """
-    tb = tiebreak if type(tiebreak) is str and tiebreak == "sum" else validate_tiebreak(tiebreak)
-    return _minimax(*_prepare(cost), tb)
+    return _minimax(*_prepare(cost), validate_tiebreak(tiebreak))
 
 
 def minimax_prepared(
@@ -591,10 +584,9 @@ def _fast_least_sum(
     """
     m, n = f.shape
     g = f if m <= n else np.ascontiguousarray(f.T)
-    try:  # _solve, inline
-        first = linear_sum_assignment(_steep_heuristic(g, lo, hi))
-    except ValueError:
-        raise _infeasible(f.shape) from None
+    first = _solve(_steep_heuristic(g, lo, hi))
+    if first is None:
+        raise _infeasible(f.shape)
     certified = _certified_least_sum(g, lo, hi, first, squares=squares)
     if certified is None or m <= n:
         return certified
@@ -716,36 +708,13 @@ def _certified_least_sum(
         return None
     bits = (n - 1).bit_length()
     q_exp = _Q_BITS - 2 * bits - 2
-    e = math.frexp(bound)[1]
-    p = q_exp - e
-    # hi * 2**-900 <= bound implies frexp(hi)[1] + p <= 947 (no finite entry overflows) without
-    # a second frexp; if the product underflows, hi < 2**-122 and the sum is at most 998.
-    if not squares and q_exp >= 24 and -1022 <= p <= 1023 and hi * 2.0**-900 <= bound:
-        scale = _POWERS_OF_TWO.get(p)
-        if scale is None:
-            scale = _power_of_two(p)
-        q = f * scale  # _integer_weights' common case, inline
-        np.putmask(q, f > b, _INF_0D)
-        np.rint(q, out=q)
-    elif squares and q_exp >= 24 and 0 <= e <= 511 and hi < 2.0**511:
-        # Every finite |x| < 2**511: no square overflows. bound >= 1/2 (e >= 0): the rounded
-        # squares are scaled by at most 2**(q_exp - 1), so RN(x**2) * 2**(q_exp - 1 - 2e)
-        # errs within _integer_weights' bound (2**-53 relative, a subnormal's 2**-1074, the
-        # down-scaling's underflow), in one array operation fewer than its scaled square.
-        q = np.square(f)
-        q *= math.ldexp(1.0, q_exp - 1 - 2 * e)
-        np.putmask(q, f > b, _INF)
-        np.rint(q, out=q)
-    else:
-        q = _integer_weights(f, lo, hi, b, bound, q_exp, squares=squares)  # type: ignore[assignment]
-        if q is None:
-            return None
+    q = _integer_weights(f, lo, hi, b, bound, q_exp, squares=squares)
+    if q is None:
+        return None
     c_list = cols.tolist()
     j = c_list[i]
     q[i, j] += math.ldexp(1.0, _Q_BITS - bits - 1)
-    twos = _IDENTITIES.get((n, 2))
-    if twos is None:
-        twos = _scaled_identity(n, 2)
+    twos = _scaled_identity(n, 2)
     if (shortcut or m <= _SHORTCUT_PAIRS) and (squares or lo >= 0.0):
         np.add(q, twos.take(cols, axis=0), out=q)
         sol = _solve(q)
@@ -763,9 +732,8 @@ def _certified_least_sum(
             return sol
         q -= fours  # exact (integers below 2**53): Q + BIG again
         q -= twos.take(cols, axis=0)
-    try:  # _solve, inline
-        sol = linear_sum_assignment(q)
-    except ValueError:  # a hint that is not an assignment
+    sol = _solve(q)
+    if sol is None:  # a hint that is not an assignment
         return None
     s_cols = sol[1].tolist()
     if s_cols[i] != j:
@@ -785,10 +753,9 @@ _INF_0D.flags.writeable = False
 
 def _power_of_two(p: int) -> NDArray[np.float64]:
     """``2.0**p`` as a read-only 0-d array (cached; ``-1022 <= p <= 1023``)."""
-    try:
-        return _POWERS_OF_TWO[p]
-    except KeyError:
-        pass
+    x = _POWERS_OF_TWO.get(p)
+    if x is not None:
+        return x
     x = np.array(math.ldexp(1.0, p))
     x.flags.writeable = False
     _POWERS_OF_TWO[p] = x
@@ -797,10 +764,9 @@ def _power_of_two(p: int) -> NDArray[np.float64]:
 
 def _scaled_identity(n: int, d: int) -> NDArray[np.float64]:
     """``d * eye(n)``, read-only (cached): its rows ``cols`` add ``d`` on ``(i, cols[i])``."""
-    try:
-        return _IDENTITIES[n, d]
-    except KeyError:
-        pass
+    eye = _IDENTITIES.get((n, d))
+    if eye is not None:
+        return eye
     eye = np.eye(n) * float(d)
     eye.flags.writeable = False
     if len(_IDENTITIES) < 256:
@@ -825,15 +791,18 @@ def _integer_weights(
     """
     if q_exp < 24:  # too few bits left to separate anything but a clear winner
         return None
+    e = math.frexp(bound)[1]
     if not squares:
-        p = q_exp - math.frexp(bound)[1]
-        if -1022 <= p <= 1023 and math.frexp(hi)[1] + p <= 1023:
+        p = q_exp - e
+        # hi * 2**-900 <= bound implies frexp(hi)[1] + p <= 947 without a second frexp (if
+        # the product underflows, hi < 2**-122 and the sum is at most 998).
+        if -1022 <= p <= 1023 and (hi * 2.0**-900 <= bound or math.frexp(hi)[1] + p <= 1023):
             # Scaled first, the pairs above b then set to +inf: the same numbers as the other
             # way round (the scaling is exact per entry), in two array operations fewer; no
             # finite entry overflows, as the largest stays below 2**1023. The only error is
             # an underflow (p < 0): eps = _TINY < 1/4.
-            q = f * math.ldexp(1.0, p)
-            np.putmask(q, f > b, _INF)
+            q = f * _power_of_two(p)
+            np.putmask(q, f > b, _INF_0D)
             return np.rint(q, out=q)
         err = 0.0  # float64 input: scaling by a power of two is exact but for underflow
         q = np.where(f <= b, f, _INF)
@@ -841,13 +810,21 @@ def _integer_weights(
             q *= math.ldexp(1.0, p)
         else:
             np.ldexp(q, p, out=q)
+    elif 0 <= e <= 511 and hi < 2.0**511:
+        # Every finite |x| < 2**511: no square overflows. bound >= 1/2 (e >= 0): the rounded
+        # squares are scaled by at most 2**(q_exp - 1), so RN(x**2) * 2**(q_exp - 1 - 2e)
+        # errs within the bound below (2**-53 relative, a subnormal's 2**-1074, the
+        # down-scaling's underflow), in one array operation fewer than the scaled square.
+        q = np.square(f)
+        q *= math.ldexp(1.0, q_exp - 1 - 2 * e)
+        np.putmask(q, f > b, _INF)
+        return np.rint(q, out=q)
     else:  # scaled to |x| <= 1 first (no overflow: pairs above b are +inf already)
         q = np.where(f <= b, f, _INF)
-        e = -math.frexp(bound)[1]
-        if -1022 <= e <= 1023:
-            q *= math.ldexp(1.0, e)
+        if -1022 <= -e <= 1023:
+            q *= math.ldexp(1.0, -e)
         else:
-            np.ldexp(q, e, out=q)
+            np.ldexp(q, -e, out=q)
         np.square(q, out=q)
         err = 4.0 * 2.0**-53 + 4.0 * _TINY
         p = q_exp - 1  # the largest square is below 1 = 2**0: frexp(1.0)[1] = 1
