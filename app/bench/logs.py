@@ -120,13 +120,40 @@ def _report_in_child(path: str) -> tuple[float, float, float]:
     return wall, cpu, max(peak - before, 0) / 1024.0
 
 
+def _spin(n: int) -> int:
+    """Pure-Python busy work (the floor's task): nothing shared, nothing read or written."""
+    s = 0
+    for i in range(n):
+        s += i * i % 7
+    return s
+
+
+def _floor(tasks: int, seconds: float) -> dict[int, float]:
+    """Wall seconds of ``tasks`` busy tasks of about ``seconds`` each, with 1 and 2 workers.
+
+    The same process pool as ``--jobs``, with work that shares nothing: what this machine's
+    cores give two processes at once (on a shared or virtual machine often well under 2x),
+    the floor the folder's ``--jobs 2`` speed-up is read against.
+    """
+    w0 = time.perf_counter()
+    _spin(200_000)
+    n = max(int(200_000 * seconds / max(time.perf_counter() - w0, 1e-6)), 1)
+    out = {}
+    for jobs in (1, 2):
+        w0 = time.perf_counter()
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            list(pool.map(_spin, [n] * tasks))
+        out[jobs] = time.perf_counter() - w0
+    return out
+
+
 def measure_report(
     seconds: float = REPORT_SECONDS, logs: int = FOLDER_LOGS
 ) -> list[tuple[str, ...]]:
     """Rows ``(step, match, wall s, cpu s, peak MB, × real time by wall and by cpu, ratio)``: the
-    report of one
-    match of ``seconds`` (in a fresh process, so its peak memory is its own), then a folder of
-    ``logs`` matches with ``--jobs 1`` and ``--jobs 2``."""
+    report of one match of ``seconds`` (in a fresh process, so its peak memory is its own), then
+    a folder of ``logs`` matches with ``--jobs 1`` and ``--jobs 2``, then the machine's floor:
+    ``logs`` busy tasks as long as one match each, with 1 and 2 workers (:func:`_floor`)."""
     from ...rules.review.report_run import run_report
 
     rows: list[tuple[str, ...]] = []
@@ -176,6 +203,20 @@ def measure_report(
                     "1.0x" if jobs == 1 else f"{times[1][0] / wall:.2f}x",
                 )
             )
+        spun = _floor(logs, times[1][0] / logs)
+        for jobs in (1, 2):
+            rows.append(
+                (
+                    f"floor: busy tasks, --jobs {jobs}",
+                    f"{logs} x {spun[1] / logs:.1f} s",
+                    f"{spun[jobs]:.1f}",
+                    "",
+                    "",
+                    "",
+                    "",
+                    "1.0x" if jobs == 1 else f"{spun[1] / spun[2]:.2f}x",
+                )
+            )
     return rows
 
 
@@ -202,7 +243,9 @@ def report_table(rows: list[tuple[str, ...]]) -> Table:
         notes=[
             "peak MB: the resident memory the report added to a fresh process (ru_maxrss); the "
             "folder rows: wall time of the whole folder (cpu: this process's own, the workers' "
-            f"not counted); this machine has {os.cpu_count()} cores."
+            f"not counted); this machine has {os.cpu_count()} cores. floor: the same pool running "
+            "pure-Python busy tasks that share nothing, as long as the folder's logs each: what "
+            "two processes at once get from this machine, the most --jobs 2 can reach here."
         ],
     )
     for r in rows:
