@@ -529,6 +529,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from .bench import compare as compare_bench
     from .bench import frame as rules_bench
     from .bench import logs as log_bench
+    from .bench import playback as playback_bench
     from .bench import solver as assign_bench
     from .bench.table import to_json
 
@@ -537,6 +538,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         (rules_bench, ["--frames", "100" if args.quick else "400"]),
         (board_bench, ["--frames", "60" if args.quick else "200"]),
         (log_bench, ["--quick"] if args.quick else []),
+        (playback_bench, ["--frames", "120" if args.quick else "600"]),
         (compare_bench, ["--quick"] if args.quick else []),
     )
     if args.json:  # one object, a key per table, from the same data the text prints

@@ -371,9 +371,20 @@ def _restore(t: TaskInfo, mirror: bool) -> TaskInfo:
     return TaskInfo(t.key, t.role, t.point.mirrored(), t.priority, t.source) if mirror else t
 
 
+_STANDING_KEPT = 4
+"""Answers :func:`standing_robots` keeps: both teams' frames, asked by the board's layer and its
+read-out in one round."""
+_STANDING: list[tuple[tuple[World, FrameResult, tuple[Violation, ...]], ...]] = [()]
+"""One slot: the last answers, newest last (read and replaced whole: safe across threads)."""
+
+
 def standing_robots(world: World, frame: FrameResult) -> list[Violation]:
     """The analysed team's robots that stand in a zone of ``frame``'s command now (they must
     leave), in the world's frame: see :func:`rules.sslrules.rulebook.standing`.
+
+    The board asks twice a round for each team (the ring on the field, the line in the
+    read-out): the answer for the same world and frame objects (both never change once made)
+    is computed once, so the two always agree.
 
     Args:
         world: The world the frame was decided on (as given to :meth:`Planner.step`).
@@ -381,12 +392,21 @@ def standing_robots(world: World, frame: FrameResult) -> list[Violation]:
     """
     if not frame.zones or frame.play is None:
         return []
+    kept = _STANDING[0]
+    for w, f, answer in kept:
+        if w is world and f is frame:
+            return list(answer)
+    out = _standing_robots(world, frame, frame.play)
+    _STANDING[0] = (*kept[1 - _STANDING_KEPT :], (world, frame, tuple(out)))
+    return out
+
+
+def _standing_robots(world: World, frame: FrameResult, play: PlayState) -> list[Violation]:
     mirror = frame.team == "them"
     seen = world.for_team(frame.team)
     team = seen.us
     keeper = team.keeper_id if frame.stand_in_keeper is None else frame.stand_in_keeper
     robots = [(r.id, r.pos, r.id == keeper) for r in team.robots]
     zs = [z.mirrored() for z in frame.zones] if mirror else list(frame.zones)
-    play = frame.play.mirrored() if mirror else frame.play
-    out = standing(seen, robots, play, zs)
+    out = standing(seen, robots, play.mirrored() if mirror else play, zs)
     return [mirror_violation(v) for v in out] if mirror else out

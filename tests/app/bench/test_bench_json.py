@@ -8,7 +8,7 @@ from types import ModuleType
 
 import pytest
 from rolecall.app import cli
-from rolecall.app.bench import board, compare, frame, logs, solver
+from rolecall.app.bench import board, compare, frame, logs, playback, solver
 from rolecall.app.bench.table import Table, to_json
 
 SMALL: dict[str, list[str]] = {  # the quick modes, cut further so the test stays short
@@ -16,6 +16,7 @@ SMALL: dict[str, list[str]] = {  # the quick modes, cut further so the test stay
     "frame": ["--frames", "3"],
     "board": ["--frames", "4"],
     "logs": ["--quick", "--frames", "120", "--report-seconds", "6"],
+    "playback": ["--frames", "40"],
     "compare": ["--seconds", "3"],
 }
 
@@ -23,7 +24,7 @@ SMALL: dict[str, list[str]] = {  # the quick modes, cut further so the test stay
 def _small(monkeypatch: pytest.MonkeyPatch) -> dict[str, list[list[str]]]:
     """Each bench's ``tables`` run on :data:`SMALL`'s input; returns what the command asked for."""
     asked: dict[str, list[list[str]]] = {}
-    for module in (solver, frame, board, logs, compare):
+    for module in (solver, frame, board, logs, playback, compare):
         name = module.__name__.rpartition(".")[2]
         real: Callable[[list[str] | None], dict[str, Table]] = module.tables
 
@@ -57,6 +58,7 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
         "board",
         "logs",
         "logs_report",
+        "playback",
         "compare",
     ]
     assert asked == {  # the quick modes, as the text tables run them
@@ -64,6 +66,7 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
         "frame": [["--frames", "100"]],
         "board": [["--frames", "60"]],
         "logs": [["--quick"]],
+        "playback": [["--frames", "120"]],
         "compare": [["--quick"]],
     }
     for key, data in out.items():
@@ -81,6 +84,12 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
     assert [r["case"] for r in out["board"]["rows"]] == [c[0] for c in board.CASES]
     analysis = [r for r in out["logs"]["rows"] if r["step"] == "analysis, our team"]
     assert analysis and analysis[0]["frames"] == 120 and analysis[0]["vs real time"] > 0
+    parts = {r["part"]: r for r in out["playback"]["rows"]}
+    whole = parts.pop("the whole round")
+    assert len(parts) == 3 and whole["of budget"] == pytest.approx(
+        whole["median"] / playback.BUDGET_MS
+    )
+    assert sum(r["median"] for r in parts.values()) == pytest.approx(whole["median"], rel=0.5)
 
 
 _RUNS: dict[str, dict[str, object]] = {}
@@ -103,6 +112,7 @@ def _json_of(module: ModuleType) -> dict[str, object]:
         (board, "board", board.format_table),
         (logs, "logs", logs.format_table),
         (logs, "logs_report", logs.format_report_table),
+        (playback, "playback", playback.format_table),
         (solver, "solver", solver.format_table),
         (compare, "compare", compare.format_table),
     ],

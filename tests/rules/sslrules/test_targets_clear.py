@@ -214,6 +214,26 @@ def test_a_robot_standing_in_the_ball_circle_is_named_with_how_far_in() -> None:
     assert standing_robots(w, Planner(rules.load_playbook(), team="them").step(w)) == []
 
 
+def test_standing_answers_follow_their_world_and_frame() -> None:
+    """Asked again (the board's ring, then its read-out) the answer is the same; a new frame or
+    world is judged afresh, never given an answer kept for another (both teams, in turns)."""
+    w = world(STAND)
+    ours = Planner(rules.load_playbook())
+    theirs = Planner(rules.load_playbook(), team="them")
+    first, their_first = ours.step(w), theirs.step(w)
+    (v,) = standing_robots(w, first)
+    assert standing_robots(w, their_first) == []
+    assert standing_robots(w, first) == [v]  # asked again: the same
+    moved = world(STAND.replace("5: [0.1, 0.3]", "5: [-1, 2]"))
+    assert standing_robots(moved, ours.step(moved)) == []  # a new world: judged afresh
+    assert standing_robots(w, ours.step(w)) == [v]  # the robot back in: named again
+    got = standing_robots(w, first)
+    got.clear()  # a caller's list is its own: the next answer is whole
+    assert standing_robots(w, first) == [v]
+    # their side sees our world mirrored, the same object every time they ask
+    assert w.mirrored() is w.mirrored() and w.mirrored().mirrored() == w
+
+
 def test_standing_clear_in_check_and_analyze(tmp_path) -> None:  # type: ignore[no-untyped-def]
     f = tmp_path / "stand.yaml"
     f.write_text(STAND + "expect:\n  standing_clear: true\n")
