@@ -350,27 +350,15 @@ class World:
         d["placement"] = placement
 
     def mirrored(self) -> World:
-        """The same situation seen by the other team, so that it defends negative x.
-
-        Made once per world and kept (a world never changes): their planner, the rulebook's
-        rings and the read-out all ask for it in one frame.
-        """
-        d = self.__dict__
-        m = d.get("_mirrored")
-        if m is None:
-            m = d["_mirrored"] = World(
-                field=self.field,
-                referee=mirror_referee(self.referee),
-                us=self.them.mirrored(),
-                them=self.us.mirrored(),
-                ball=self.ball.mirrored(),
-                placement=None if self.placement is None else self.placement.mirrored(),
-            )
-        return m
-
-    def __getstate__(self) -> dict[str, Any]:
-        """What pickling keeps: the fields, not the kept mirror (made again when asked)."""
-        return {k: v for k, v in self.__dict__.items() if k != "_mirrored"}
+        """The same situation seen by the other team, so that it defends negative x."""
+        return World(
+            field=self.field,
+            referee=mirror_referee(self.referee),
+            us=self.them.mirrored(),
+            them=self.us.mirrored(),
+            ball=self.ball.mirrored(),
+            placement=None if self.placement is None else self.placement.mirrored(),
+        )
 
     def expression_names(self) -> dict[str, Any]:
         """The values of :data:`WORLD_NAMES` in this world, as rule expressions see them."""

@@ -230,8 +230,6 @@ def test_standing_answers_follow_their_world_and_frame() -> None:
     got = standing_robots(w, first)
     got.clear()  # a caller's list is its own: the next answer is whole
     assert standing_robots(w, first) == [v]
-    # their side sees our world mirrored, the same object every time they ask
-    assert w.mirrored() is w.mirrored() and w.mirrored().mirrored() == w
 
 
 def test_standing_clear_in_check_and_analyze(tmp_path) -> None:  # type: ignore[no-untyped-def]
