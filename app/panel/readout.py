@@ -7,7 +7,6 @@ dropdown's options: text only, no viser.
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -192,9 +191,13 @@ LINT_SHOWN = 12
 """Findings the Rules tab lists at most (the rest are counted)."""
 
 
+_MD_ESCAPES = str.maketrans({c: "\\" + c for c in "\\`*_[]|#<>"})
+"""Markdown's special characters, each behind a backslash (one pass over the text)."""
+
+
 def _md_escape(text: str) -> str:
     """``text`` shown literally in markdown (no emphasis, links, tables or HTML from it)."""
-    return re.sub(r"([\\`*_\[\]|#<>])", r"\\\1", text)
+    return text.translate(_MD_ESCAPES)
 
 
 def finding_line(f: Finding) -> str:

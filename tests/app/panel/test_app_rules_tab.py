@@ -252,6 +252,9 @@ def test_lint_markdown_escapes_and_limits() -> None:
     assert text.count("\n- ") == 13 and "… and 2 more" in text
     assert finding_line(findings[0]) == "coach.yaml:3:7: bad `x` *here* (in situation 'a', when)"
     assert lint_markdown(None) == "<small>Lint: running…</small>"
+    # every markdown special character stays literal: no link, table, heading, tag or emphasis
+    odd = lint_markdown([Finding(loc, r"[a](b) | #h <b> _u_ \ ok")])
+    assert r"coach.yaml:3:7: \[a\](b) \| \#h \<b\> \_u\_ \\ ok" in odd
 
 
 # -- uploads: scenarios and Sumatra snapshots ----------------------------------------------------
