@@ -60,6 +60,80 @@ def test_nan_never_reaches_the_world(session: Session) -> None:
     assert all(math.isfinite(v) for v in sanitized(bad).ball.pos)
 
 
+def test_a_clean_world_is_shown_as_it_is_and_any_flaw_is_fixed() -> None:
+    """A log's worlds are already clean: shown as they are. One flaw anywhere (a NaN, an
+    infinity, a robot or ball beyond the run-off area, an orientation that is not finite) is
+    fixed, and every other robot is kept as it was."""
+    import dataclasses
+    import random
+
+    rng = random.Random(5)
+    f = rules.DIVISION_A
+    hx, hy = f.half_length + f.boundary, f.half_width + f.boundary
+    flaws = [math.nan, math.inf, -math.inf]  # never finite; off the field by axis below
+    for trial in range(300):
+
+        def robots(color: str) -> rules.Team:
+            rs = [
+                rules.Robot(
+                    i,
+                    Vec(rng.uniform(-hx, hx), rng.uniform(-hy, hy)),
+                    Vec(rng.uniform(-3, 3), rng.uniform(-3, 3)),
+                    orientation=rng.choice([None, rng.uniform(-3.2, 3.2)]),
+                )
+                for i in range(11)
+            ]
+            return rules.Team(color, 0, tuple(rs))
+
+        w = rules.World(
+            field=f,
+            us=robots("yellow"),
+            them=robots("blue"),
+            ball=rules.Ball(Vec(rng.uniform(-hx, hx), rng.uniform(-hy, hy))),
+        )
+        assert sanitized(w) is w  # clean: as it is
+        if trial % 3 == 0:  # a flaw in a robot's position, velocity or orientation
+            team = rng.choice(["us", "them"])
+            t = getattr(w, team)
+            k = rng.randrange(11)
+            r = t.all_robots[k]
+            what = rng.choice(["x", "y", "vx", "orientation"])
+            off = {"x": [hx + 0.5, -hx - 2.0], "y": [hy + 0.01, -hy - 1.0]}.get(what, [])
+            bad = rng.choice([*off, *flaws])
+            r = {
+                "x": dataclasses.replace(r, pos=Vec(bad, r.pos.y)),
+                "y": dataclasses.replace(r, pos=Vec(r.pos.x, bad)),
+                "vx": dataclasses.replace(r, vel=Vec(bad, 0.0)),
+                "orientation": dataclasses.replace(r, orientation=bad),
+            }[what]
+            robots_now = list(t.all_robots)
+            robots_now[k] = r
+            w = dataclasses.replace(
+                w, **{team: dataclasses.replace(t, all_robots=tuple(robots_now))}
+            )
+        elif trial % 3 == 1:  # a flaw in the ball
+            w = dataclasses.replace(w, ball=rules.Ball(Vec(rng.choice([*flaws, hx + 1.0]), 0.0)))
+        else:
+            continue
+        got = sanitized(w)
+        assert got is not w
+        for team in (got.us, got.them):
+            for r in team.all_robots:
+                assert -hx <= r.pos.x <= hx and -hy <= r.pos.y <= hy
+                assert math.isfinite(r.vel.x) and math.isfinite(r.vel.y)
+                assert r.orientation is None or math.isfinite(r.orientation)
+        assert -hx <= got.ball.pos.x <= hx and math.isfinite(got.ball.pos.y)
+        assert sanitized(got) is got  # fixed once, clean after
+        # what had no flaw is kept as it was
+        same = [
+            (a, b)
+            for ta, tb in ((w.us, got.us), (w.them, got.them))
+            for a, b in zip(ta.all_robots, tb.all_robots, strict=True)
+        ]
+        flawed = sum(1 for a, b in same if a != b)
+        assert flawed <= 1
+
+
 def test_moving_a_robot_that_does_not_exist_is_refused(session: Session) -> None:
     assert session.move(Entity.robot("us", 15), Vec(0.0, 0.0)) is None
 
