@@ -86,18 +86,24 @@ def with_velocity(world: World, entity: Entity, vel: Vec) -> World:
 def arrow(center: Vec, vel: Vec, start_radius: float) -> list[Segment]:
     """An arrow for a piece at ``center`` moving at ``vel``: a shaft from the piece's edge to
     ``center + vel * ARROW_SECONDS`` and a two-stroke head; empty below ``MIN_ARROW_SPEED``."""
-    speed = vel.norm
+    vx, vy = vel
+    speed = math.hypot(vx, vy)
     if not (math.isfinite(speed) and speed >= MIN_ARROW_SPEED):
         return []
-    u = vel / speed
-    tip = center + vel * ARROW_SECONDS
+    # plain floats, the same operations as the Vec arithmetic they stand for (a board draws
+    # 23 arrows a frame)
+    cx, cy = center
+    ux, uy = vx / speed, vy / speed
+    tx, ty = cx + vx * ARROW_SECONDS, cy + vy * ARROW_SECONDS
+    tip = Vec(tx, ty)
     length = speed * ARROW_SECONDS
-    start = center + u * min(start_radius, length * 0.5)
+    k = min(start_radius, length * 0.5)
     head = min(HEAD_LENGTH, length / 3)
-    segs: list[Segment] = [(start, tip)]
+    back = math.atan2(-uy, -ux)
+    segs: list[Segment] = [(Vec(cx + ux * k, cy + uy * k), tip)]
     for sign in (1.0, -1.0):
-        a = math.atan2(-u.y, -u.x) + sign * HEAD_ANGLE
-        segs.append((tip, tip + Vec(math.cos(a), math.sin(a)) * head))
+        a = back + sign * HEAD_ANGLE
+        segs.append((tip, Vec(tx + math.cos(a) * head, ty + math.sin(a) * head)))
     return segs
 
 

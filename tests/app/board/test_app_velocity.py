@@ -18,6 +18,8 @@ import rolecall.rules as rules
 from rolecall.app.board.session import Entity, Session, default_world
 from rolecall.app.board.velocity import (
     ARROW_SECONDS,
+    HEAD_ANGLE,
+    HEAD_LENGTH,
     MIN_ARROW_SPEED,
     arrow,
     velocity_from_pointer,
@@ -66,6 +68,28 @@ def test_the_arrow_tip_follows_the_pointer() -> None:
     assert len(segs) == 3  # shaft and a two-stroke head
     for a, b in segs[1:]:
         assert a == tip and b.dist(tip) > 0 and b.dist(center) < tip.dist(center)
+
+
+@pytest.mark.parametrize(
+    ("vx", "vy"), [(2.0, 0.0), (-1.5, 0.0), (0.0, 3.0), (0.0, -0.4), (1.2, -2.1), (0.15, 0.05)]
+)
+def test_the_arrow_head_is_two_equal_strokes_either_side_of_the_shaft(vx: float, vy: float) -> None:
+    """Along an axis too, the head's strokes are as long as each other, HEAD_ANGLE either side
+    of the way back along the shaft, and the shaft starts at the piece's edge."""
+    center = Vec(0.4, -0.3)
+    (start, tip), (a1, b1), (a2, b2) = arrow(center, Vec(vx, vy), ROBOT_RADIUS)
+    speed = math.hypot(vx, vy)
+    assert tip == pytest.approx((0.4 + vx * ARROW_SECONDS, -0.3 + vy * ARROW_SECONDS))
+    assert a1 == a2 == tip
+    head = min(HEAD_LENGTH, speed * ARROW_SECONDS / 3)
+    back = math.atan2(-vy, -vx)
+    turns = []
+    for b in (b1, b2):
+        assert b.dist(tip) == pytest.approx(head)
+        turn = math.atan2(b.y - tip.y, b.x - tip.x) - back
+        turns.append(math.remainder(turn, 2 * math.pi))
+    assert sorted(turns) == pytest.approx([-HEAD_ANGLE, HEAD_ANGLE])
+    assert start.dist(center) == pytest.approx(min(ROBOT_RADIUS, speed * ARROW_SECONDS / 2))
 
 
 def test_back_on_the_piece_means_standing_still_and_speeds_are_capped() -> None:
