@@ -27,6 +27,7 @@ from .logindex import LogIndex, Progress, TrackerSource, build_index
 from .messages import (
     PayloadError,
     classify_unknown,
+    detection_views,
     parse_tracker,
     parse_wrapper,
     tracker_names,
@@ -358,11 +359,16 @@ class MatchLog:
                     if note is not None:
                         self._report(LogProblem(offset, note))
             elif mtype in (MESSAGE_VISION_2014, MESSAGE_VISION_2010):
-                msg = parse_wrapper(payload)
-                if msg.HasField("detection"):
+                seen = detection_views(payload)  # SSL-Vision's own layout, read directly
+                if seen is not None:
+                    note = merger.add_views(*seen, received)
+                else:
+                    msg = parse_wrapper(payload)
+                    if not msg.HasField("detection"):
+                        return
                     note = merger.add(msg.detection, received)
-                    if note is not None:
-                        self._report(LogProblem(offset, note))
+                if note is not None:
+                    self._report(LogProblem(offset, note))
         except PayloadError as exc:
             self._report(LogProblem(offset, f"{MESSAGE_NAMES[mtype]} record skipped: {exc}"))
 

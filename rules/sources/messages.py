@@ -8,6 +8,9 @@ fields the reader relies on.
 from __future__ import annotations
 
 import math
+import re
+import struct
+from collections.abc import Iterable
 
 from google.protobuf.message import DecodeError
 
@@ -64,6 +67,102 @@ _FIELD_PARTS = (
     "penalty_area_width",
     "center_circle_radius",
 )
+
+
+RobotView = tuple[float, int, float, float, float]
+"""One robot detection: ``(confidence, robot_id, x, y, orientation)`` (mm, rad); the id is -1
+and the orientation NaN where the message leaves them out."""
+Detection = tuple[int, float, Iterable[RobotView], Iterable[RobotView], list[tuple[float, ...]]]
+"""A detection frame: ``(camera_id, t_capture, yellow robots, blue robots, balls)``, each ball
+``(confidence, x, y)``."""
+
+# The wire layout SSL-Vision writes (fields in order, each once): the wrapper's detection
+# (field 1) and nothing else, frame_number, t_capture, t_sent, camera_id (ids < 128), balls,
+# yellow robots, blue robots, t_capture_camera. Robots hold confidence, robot_id (< 128), x, y
+# and orientation, and maybe pixel_x, pixel_y and height (not read); balls confidence, area, x,
+# y, z, pixel_x, pixel_y.
+_HEAD = re.compile(
+    rb"\x0a([\x80-\xff]{0,2}[\x00-\x7f])(?:\x08[\x80-\xff]{0,3}[\x00-\x7f])?"
+    rb"\x11(.{8})(?:\x19.{8})?\x20([\x00-\x7f])",
+    re.S,
+)
+_ROBOTS = {
+    tag: [
+        (
+            re.compile(
+                rb"(?:" + tag + rb"\x16\x0d.{4}\x10[\x00-\x7f]\x1d.{4}\x25.{4}\x2d.{4})+", re.S
+            ),
+            struct.Struct("<3xfxBxfxfxf"),
+        ),
+        (
+            re.compile(
+                rb"(?:" + tag + rb"\x25\x0d.{4}\x10[\x00-\x7f]\x1d.{4}\x25.{4}\x2d.{4}"
+                rb"\x35.{4}\x3d.{4}\x45.{4})+",
+                re.S,
+            ),
+            struct.Struct("<3xfxBxfxfxf15x"),
+        ),
+    ]
+    for tag in (b"\x32", b"\x3a")
+}
+_BALL = re.compile(
+    rb"\x0d(.{4})(?:\x10[\x80-\xff]{0,3}[\x00-\x7f])?\x1d(.{4})\x25(.{4})(?:\x2d.{4})?"
+    rb"(?:\x35.{4})?(?:\x3d.{4})?",
+    re.S,
+)
+_TAIL = re.compile(rb"(?:\x41.{8})?", re.S)
+_FLOAT = struct.Struct("<f")
+_PAIR = struct.Struct("<ff")
+_DOUBLE = struct.Struct("<d")
+
+
+def detection_views(payload: bytes) -> Detection | None:
+    """The detection frame of a vision payload written the way SSL-Vision writes it, read
+    straight from its bytes; None for any other payload (parse it with :func:`parse_wrapper`).
+
+    What it returns is what :func:`parse_wrapper` would give for such a payload (every field it
+    accepts is there once, in order, with the values protobuf reads), without building the
+    message: a log holds millions of these.
+    """
+    m = _HEAD.match(payload)
+    if m is None:
+        return None
+    size = 0
+    for i, byte in enumerate(m.group(1)):
+        size |= (byte & 0x7F) << (7 * i)
+    end = len(payload)
+    if 1 + len(m.group(1)) + size != end:
+        return None  # more than the detection frame (a geometry too), or cut short
+    t = _DOUBLE.unpack(m.group(2))[0]
+    if not math.isfinite(t):
+        return None
+    pos = m.end()
+    balls: list[tuple[float, ...]] = []
+    while pos < end and payload[pos] == 0x2A:
+        n = payload[pos + 1] if pos + 1 < end else 0x80
+        stop = pos + 2 + n
+        b = _BALL.fullmatch(payload, pos + 2, stop) if n < 0x80 and stop <= end else None
+        if b is None:
+            return None
+        balls.append((_FLOAT.unpack(b.group(1))[0], *_PAIR.unpack(b.group(2) + b.group(3))))
+        pos = stop
+    teams: list[Iterable[RobotView]] = []
+    for tag in (b"\x32", b"\x3a"):
+        views: Iterable[RobotView] = ()
+        if pos < end and payload[pos] == tag[0]:
+            for pattern, layout in _ROBOTS[tag]:
+                run = pattern.match(payload, pos)
+                if run is not None:
+                    views = layout.iter_unpack(run.group())
+                    pos = run.end()
+                    break
+            else:
+                return None
+        teams.append(views)
+    tail = _TAIL.match(payload, pos)
+    if tail is None or tail.end() != end:
+        return None
+    return m.group(3)[0], t, teams[0], teams[1], balls
 
 
 def parse_referee(payload: bytes) -> Referee:

@@ -30,11 +30,13 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
 from ..world import MAX_ROBOT_ID
-from .ssl_log_pb2 import BLUE, YELLOW, SSL_DetectionFrame, TrackedFrame
+from .messages import RobotView
+from .ssl_log_pb2 import BLUE, YELLOW, SSL_DetectionFrame, SSL_DetectionRobot, TrackedFrame
 
 MAX_CAMERA = 15
 """Camera ids above this are refused (the league's largest fields use 8 cameras)."""
@@ -66,7 +68,7 @@ class Seen(NamedTuple):
     confidence: float = 1.0
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class VisionSnapshot:
     """Everything vision sees at time ``t`` (seconds, the vision or tracker clock).
 
@@ -82,6 +84,21 @@ class VisionSnapshot:
     blue: dict[int, Seen] = field(default_factory=dict)
     ball: Seen | None = None
 
+    def __init__(
+        self,
+        t: float,
+        yellow: dict[int, Seen] | None = None,
+        blue: dict[int, Seen] | None = None,
+        ball: Seen | None = None,
+    ) -> None:
+        # Frozen: each field is set once, here, through __dict__ (as rolecall.rules.world's
+        # records do): a log makes one snapshot per frame.
+        d = self.__dict__
+        d["t"] = t
+        d["yellow"] = {} if yellow is None else yellow
+        d["blue"] = {} if blue is None else blue
+        d["ball"] = ball
+
     def team(self, color: str) -> dict[int, Seen]:
         return self.yellow if color == "yellow" else self.blue
 
@@ -93,41 +110,50 @@ def _finite(*values: float) -> bool:
 class _Velocity:
     """Finite-difference velocities: each snapshot's positions against an earlier one's.
 
-    Keeps the positions of the snapshots of the last ``window`` seconds (a few dozen small
-    dicts); an object's velocity is its displacement since the oldest of them that saw it.
+    Keeps the merged objects of the snapshots of the last ``window`` seconds (a few dozen small
+    dicts, ``key: (seen at, x, y, ...)``); an object's velocity is its displacement since the
+    oldest of them that saw it (:meth:`base`, then :func:`_velocity` per object).
     """
 
     __slots__ = ("_hist", "window")
 
     def __init__(self, window: float) -> None:
         self.window = window
-        self._hist: deque[tuple[float, dict[int, tuple[float, float]]]] = deque()
+        self._hist: deque[tuple[float, dict[int, tuple[float, ...]]]] = deque()
 
-    def push(self, t: float, pos: dict[int, tuple[float, float]]) -> dict[int, tuple[float, float]]:
-        """Records the positions at ``t``; returns the velocities of those with a history."""
+    def base(self, t: float) -> tuple[dict[int, tuple[float, ...]], float] | None:
+        """Forgets what is older than needed at ``t``; the objects velocities at ``t`` are
+        measured against and the seconds since them, or None when there are none."""
         h = self._hist
         while len(h) > 1 and t - h[1][0] >= self.window:
             h.popleft()
-        vel: dict[int, tuple[float, float]] = {}
         if h:
             t0, old = h[0]
             dt = t - t0
             if 0.02 <= dt <= 3 * self.window:
-                top = MAX_SPEED * dt
-                for key, (x, y) in pos.items():
-                    p0 = old.get(key)
-                    if p0 is not None:
-                        dx, dy = x - p0[0], y - p0[1]
-                        d2 = dx * dx + dy * dy
-                        if d2 > top * top:  # a jump, not a drive: cut to the top speed
-                            k = top / math.sqrt(d2)
-                            dx, dy = dx * k, dy * k
-                        vel[key] = (dx / dt, dy / dt)
-        h.append((t, pos))
-        return vel
+                return old, dt
+        return None
+
+    def record(self, t: float, objects: dict[int, tuple[float, ...]]) -> None:
+        """Keeps the objects seen at ``t`` (not changed afterwards)."""
+        self._hist.append((t, objects))
+
+
+def _velocity(x: float, y: float, p0: tuple[float, ...], dt: float) -> tuple[float, float]:
+    """The velocity from ``p0`` (``(seen at, x, y, ...)``) to ``(x, y)`` in ``dt`` seconds, a
+    jump beyond :data:`MAX_SPEED` cut to it (a jump, not a drive)."""
+    dx, dy = x - p0[1], y - p0[2]
+    top = MAX_SPEED * dt
+    d2 = dx * dx + dy * dy
+    if d2 > top * top:
+        k = top / math.sqrt(d2)
+        dx, dy = dx * k, dy * k
+    return dx / dt, dy / dt
 
 
 _BALL = -1  # the ball's key among robot keys (team * 16 + id)
+_View = tuple[float, float, float, float, float]
+_new = tuple.__new__  # a NamedTuple made without its Python-level __new__
 
 
 class CameraMerger:
@@ -157,8 +183,9 @@ class CameraMerger:
         self._forget_objects()
 
     def _forget_objects(self) -> None:
-        # camera id -> (capture time, {team * 16 + id: (confidence, x, y, orientation)}, balls)
-        self._cams: dict[int, tuple[float, dict[int, tuple[float, float, float, float]], list]] = {}
+        # camera id -> (capture time, {team * 16 + id: (w * x, w * y, w, orientation,
+        # confidence)}, balls), the weight w the confidence (at least 1e-6): what a merge adds up
+        self._cams: dict[int, tuple[float, dict[int, _View], list]] = {}
         self._t = -math.inf
         self._mem: dict[int, tuple[float, float, float, float, float]] = {}
         self._ball: tuple[float, Seen] | None = None
@@ -183,46 +210,71 @@ class CameraMerger:
         Returns:
             None, or what was refused or skipped (the frame, or some of its detections).
         """
-        cam = frame.camera_id
+        return self.add_views(
+            frame.camera_id,
+            frame.t_capture,
+            _robot_views(frame.robots_yellow),
+            _robot_views(frame.robots_blue),
+            [(b.confidence, b.x, b.y) for b in frame.balls],
+            received,
+        )
+
+    def add_views(
+        self,
+        cam: int,
+        t: float,
+        yellow: Iterable[RobotView],
+        blue: Iterable[RobotView],
+        balls: list[tuple[float, ...]],
+        received: float | None = None,
+    ) -> str | None:
+        """:meth:`add` for a frame already read (:func:`~.messages.detection_views`'s tuple).
+
+        Args:
+            cam: ``camera_id``.
+            t: ``t_capture``.
+            yellow: ``(confidence, robot_id, x, y, orientation)`` per yellow detection (mm, rad;
+                robot_id -1 and orientation NaN where the message has none).
+            blue: The same for blue.
+            balls: ``(confidence, x, y)`` per ball (mm).
+            received: As for :meth:`add`.
+        """
         if cam > MAX_CAMERA:
             return f"vision frame from camera {cam} refused (ids go up to {MAX_CAMERA})"
-        t = frame.t_capture
         note: str | None = None
         if received is not None:
             checked = self._clock(cam, t, received)
             if isinstance(checked, str):
                 return checked
             t, note = checked
-        robots: dict[int, tuple[float, float, float, float]] = {}
+        robots: dict[int, _View] = {}
         no_id = outside = 0
         lx, ly = _MAX_MM_X, _MAX_MM_Y
-        for base, detections in ((0, frame.robots_yellow), (16, frame.robots_blue)):
-            for r in detections:
-                rid, x, y, c = r.robot_id, r.x, r.y, r.confidence
+        for base, detections in ((0, yellow), (16, blue)):
+            for c, rid, x, y, o in detections:
                 # Range checks are false for NaN too.
                 if not (-lx <= x <= lx and -ly <= y <= ly and 0.0 <= c <= 1.0):
                     outside += 1
                     continue
                 if rid > MAX_ROBOT_ID:
                     continue
-                if not rid and not r.HasField("robot_id"):
+                if rid < 0:
                     no_id += 1
                     continue
                 key = base + rid
                 prev = robots.get(key)
-                if prev is None or c > prev[0]:
-                    o = r.orientation
-                    if o - o != 0 or (not o and not r.HasField("orientation")):
+                if prev is None or c > prev[4]:
+                    if o - o != 0:
                         o = math.nan  # unknown
-                    robots[key] = (c, x * 0.001, y * 0.001, o)
-        balls = []
-        for b in frame.balls:
-            x, y, c = b.x, b.y, b.confidence
+                    w = c if c > 0 else 1e-6
+                    robots[key] = (w * (x * 0.001), w * (y * 0.001), w, o, c)
+        cam_balls = []
+        for c, x, y in balls:
             if -lx <= x <= lx and -ly <= y <= ly and 0.0 <= c <= 1.0:
-                balls.append((c, x * 0.001, y * 0.001))
+                cam_balls.append((c, x * 0.001, y * 0.001))
             else:
                 outside += 1
-        self._cams[cam] = (t, robots, balls)
+        self._cams[cam] = (t, robots, cam_balls)
         if t > self._t:
             self._t = t
         if no_id or outside:
@@ -288,54 +340,62 @@ class CameraMerger:
         if now == self._snap_t:
             return self._snapshot
         cut = now - self.fresh
-        acc: dict[int, list[float]] = {}
-        balls: list[tuple[float, float, float]] = []
         silent = now - FORGET
-        for cam, (t, robots, cam_balls) in list(self._cams.items()):
+        # Each robot's views added up over the current cameras, in the cameras' order.
+        acc: dict[int, _View] | None = None
+        balls: list[tuple[float, float, float]] = []
+        dead: list[int] = []
+        for cam, (t, robots, cam_balls) in self._cams.items():
             if t < cut:
                 if t < silent:
-                    del self._cams[cam]
-                    self._clocks.pop(cam, None)
+                    dead.append(cam)
                 continue
             if cam_balls:
                 balls += cam_balls
-            for key, (c, x, y, o) in robots.items():
-                w = c if c > 0 else 1e-6
-                a = acc.get(key)
+            if acc is None:
+                acc = dict(robots)
+                continue
+            get = acc.get
+            for key, v in robots.items():
+                a = get(key)
                 if a is None:
-                    acc[key] = [w * x, w * y, w, o, c]
+                    acc[key] = v
+                elif v[4] > a[4]:  # the most confident view's orientation
+                    acc[key] = (a[0] + v[0], a[1] + v[1], a[2] + v[2], v[3], v[4])
                 else:
-                    a[0] += w * x
-                    a[1] += w * y
-                    a[2] += w
-                    if c > a[4]:
-                        a[3], a[4] = o, c
+                    acc[key] = (a[0] + v[0], a[1] + v[1], a[2] + v[2], a[3], a[4])
+        for cam in dead:
+            del self._cams[cam]
+            self._clocks.pop(cam, None)
+        # key -> (seen at, x, y, orientation, confidence): the current views' weighted mean,
+        # else the last one for ``hold`` seconds.
         mem = self._mem
-        for key, (sx, sy, sw, o, c) in acc.items():
-            mem[key] = (now, sx / sw, sy / sw, o, c)
+        if acc is not None:
+            for key, (sx, sy, sw, o, c) in acc.items():
+                mem[key] = (now, sx / sw, sy / sw, o, c)
         gone = now - self.hold
-        positions: dict[int, tuple[float, float]] = {}
         for key in [k for k, m in mem.items() if m[0] < gone]:
             del mem[key]
-        for key, m in mem.items():
-            positions[key] = (m[1], m[2])
         ball = self._merge_ball(now, balls)
+        objects: dict[int, tuple[float, ...]] = dict(mem)
         if ball is not None and self._ball is not None and self._ball[0] == now:
-            positions[_BALL] = (ball.x, ball.y)
-        vel = self._vel.push(now, positions)
+            objects[_BALL] = (now, ball.x, ball.y)
+        base = self._vel.base(now)
+        self._vel.record(now, objects)
+        old, dt = base if base is not None else ({}, 0.0)
         yellow: dict[int, Seen] = {}
         blue: dict[int, Seen] = {}
-        zero = (0.0, 0.0)
-        for key in sorted(mem):
-            _seen, x, y, o, c = mem[key]
-            vx, vy = vel.get(key, zero)
-            s = Seen(x, y, vx, vy, None if o != o else o, c)
+        for key, (_seen, x, y, o, c) in sorted(mem.items()):
+            p0 = old.get(key)
+            vx, vy = (0.0, 0.0) if p0 is None else _velocity(x, y, p0, dt)
+            s = _new(Seen, (x, y, vx, vy, None if o != o else o, c))
             if key < 16:
                 yellow[key] = s
             else:
                 blue[key - 16] = s
-        if ball is not None and _BALL in vel:
-            ball = ball._replace(vx=vel[_BALL][0], vy=vel[_BALL][1])
+        if ball is not None and _BALL in objects and _BALL in old:
+            vx, vy = _velocity(ball.x, ball.y, old[_BALL], dt)
+            ball = _new(Seen, (ball.x, ball.y, vx, vy, ball.orientation, ball.confidence))
             self._ball = (self._ball[0], ball) if self._ball is not None else None
         self._snap_t = now
         self._snapshot = VisionSnapshot(now, yellow, blue, ball)
@@ -345,23 +405,43 @@ class CameraMerger:
         last = self._ball
         if not balls:
             return None if last is None else last[1]
-        if last is not None and now - last[0] <= self.hold:
+        if len(balls) == 1:
+            best = balls[0]  # nearest the last ball and the most confident alike
+        elif last is not None and now - last[0] <= self.hold:
             lx, ly = last[1].x, last[1].y
             best = min(balls, key=lambda b: (b[1] - lx) ** 2 + (b[2] - ly) ** 2)
             if (best[1] - lx) ** 2 + (best[2] - ly) ** 2 > 1.0:
-                best = max(balls, key=lambda b: b[0])
+                best = max(balls, key=_confidence)
         else:
-            best = max(balls, key=lambda b: b[0])
+            best = max(balls, key=_confidence)
         sx = sy = sw = 0.0
+        bx, by = best[1], best[2]
         for c, x, y in balls:
-            if (x - best[1]) ** 2 + (y - best[2]) ** 2 <= 0.0225:
+            if (x - bx) ** 2 + (y - by) ** 2 <= 0.0225:
                 w = c if c > 0 else 1e-6
                 sx += w * x
                 sy += w * y
                 sw += w
-        ball = Seen(sx / sw, sy / sw, 0.0, 0.0, None, best[0])
+        ball = _new(Seen, (sx / sw, sy / sw, 0.0, 0.0, None, best[0]))
         self._ball = (now, ball)
         return ball
+
+
+def _robot_views(detections: Iterable[SSL_DetectionRobot]) -> Iterator[RobotView]:
+    """Each detection as :meth:`CameraMerger.add_views` takes it (presence read off the message:
+    a proto2 field left out reads as 0)."""
+    for r in detections:
+        rid = r.robot_id
+        if not rid and not r.HasField("robot_id"):
+            rid = -1
+        o = r.orientation
+        if not o and not r.HasField("orientation"):
+            o = math.nan
+        yield r.confidence, rid, r.x, r.y, o
+
+
+def _confidence(b: tuple[float, float, float]) -> float:
+    return b[0]
 
 
 class TrackerView:

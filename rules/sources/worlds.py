@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import fields, replace
+from typing import NamedTuple
 
 from ..geometry import ZERO, Vec
 from ..world import DIVISION_A, DIVISION_B, FIELD_PRESETS, Ball, FieldGeometry, Robot, Team, World
@@ -71,15 +72,11 @@ def _same(a: FieldGeometry, b: FieldGeometry) -> bool:
 
 
 def _robots(
-    seen: dict[int, Seen], field: FieldGeometry, flip: bool, keeper: int | None, allowed: int
+    seen: dict[int, Seen], bounds: _Bounds, flip: bool, keeper: int | None, allowed: int
 ) -> tuple[Robot, ...]:
-    hx = field.half_length + field.boundary
-    hy = field.half_width + field.boundary
-    lim_x, lim_y = hx + CARRIED, hy + CARRIED
+    hx, hy, lim_x, lim_y, half_width, max_robots = bounds
     robots: list[Robot] = []
-    confidence: dict[int, float] = {}
-    for rid, s in seen.items():  # sorted by id
-        x, y, vx, vy, o = s.x, s.y, s.vx, s.vy, s.orientation
+    for rid, (x, y, vx, vy, o, _c) in seen.items():  # sorted by id
         if flip:
             x, y, vx, vy = 0.0 - x, 0.0 - y, 0.0 - vx, 0.0 - vy
             if o is not None:
@@ -90,21 +87,72 @@ def _robots(
             x = hx if x > 0 else -hx
         if y > hy or y < -hy:
             y = hy if y > 0 else -hy
-        robots.append(Robot(rid, Vec(x, y), Vec(vx, vy), True, o))
-        confidence[rid] = s.confidence
-    if len(robots) > field.max_robots:
-        ranked = sorted(robots, key=lambda r: (r.id != keeper, -confidence[r.id], r.id))
-        keep = {r.id for r in ranked[: field.max_robots]}
+        robots.append(Robot(rid, _new(Vec, (x, y)), _new(Vec, (vx, vy)), True, o))
+    if len(robots) > max_robots:
+        ranked = sorted(robots, key=lambda r: (r.id != keeper, -seen[r.id].confidence, r.id))
+        keep = {r.id for r in ranked[:max_robots]}
         robots = [r for r in robots if r.id in keep]
     if len(robots) > allowed:
         # Extra robots leave at the halfway line over a touch line: the nearest ones are out.
         candidates = sorted(
             (r for r in robots if r.id != keeper),
-            key=lambda r: (math.hypot(r.pos.x, abs(r.pos.y) - field.half_width), r.id),
+            key=lambda r: (math.hypot(r.pos.x, abs(r.pos.y) - half_width), r.id),
         )
         out = {r.id for r in candidates[: len(robots) - allowed]}
         robots = [replace(r, available=False) if r.id in out else r for r in robots]
     return tuple(robots)
+
+
+_Bounds = tuple[float, float, float, float, float, int]
+"""A field's ``(hx, hy, lim_x, lim_y, half_width, max_robots)``: the boundary's half sizes, those
+grown by :data:`CARRIED`, the playing area's half width and the robots a team fields."""
+_new = tuple.__new__  # a Vec made without its Python-level __new__
+
+
+class _Setting(NamedTuple):
+    """What a world takes from the referee state, the field and our colour (not from vision)."""
+
+    flip: bool
+    bounds: _Bounds
+    us: tuple[str, int | None, int]  # colour, keeper, robots allowed
+    them: tuple[str, int | None, int]
+    command: str
+    placement: Vec | None
+
+
+_last_setting: tuple[RefereeState | None, FieldGeometry, str, _Setting] | None = None
+
+
+def _setting(referee: RefereeState | None, field: FieldGeometry, us: str) -> _Setting:
+    """The :class:`_Setting` of a world: the last one again while they are the same objects (a
+    log's frames share their referee state between its messages)."""
+    global _last_setting
+    last = _last_setting  # one read: a live feed's thread may build worlds meanwhile
+    if last is not None and last[0] is referee and last[1] is field and last[2] == us:
+        return last[3]
+    flip = defends_positive(us, referee)
+    hx = field.half_length + field.boundary
+    hy = field.half_width + field.boundary
+    bounds = (hx, hy, hx + CARRIED, hy + CARRIED, field.half_width, field.max_robots)
+
+    def team(color: str) -> tuple[str, int | None, int]:
+        if referee is None:
+            return color, None, field.max_robots
+        info = referee.team(color)
+        return color, info.goalkeeper, info.allowed_robots(field.max_robots)
+
+    command = "normal_start" if referee is None else command_for(referee.command, us)
+    placement = None
+    if (
+        referee is not None
+        and command.startswith("ball_placement")
+        and referee.designated_position is not None
+    ):
+        px, py = referee.designated_position
+        placement = Vec(0.0 - px, 0.0 - py) if flip else Vec(px, py)
+    setting = _Setting(flip, bounds, team(us), team(other(us)), command, placement)
+    _last_setting = (referee, field, us, setting)
+    return setting
 
 
 def build_world(
@@ -123,40 +171,18 @@ def build_world(
         field: The field.
         us: Our colour.
     """
-    them = other(us)
-    flip = defends_positive(us, referee)
-    keepers = {
-        c: (referee.team(c).goalkeeper if referee is not None else None) for c in ("yellow", "blue")
-    }
-
-    def team(color: str) -> Team:
-        allowed = field.max_robots
-        if referee is not None:
-            allowed = referee.team(color).allowed_robots(field.max_robots)
-        keeper = keepers[color]
-        return Team(color, keeper, _robots(snapshot.team(color), field, flip, keeper, allowed))
-
-    ball = Ball()
+    flip, bounds, ours, theirs, command, placement = _setting(referee, field, us)
+    teams = []
+    for color, keeper, allowed in (ours, theirs):
+        seen = snapshot.yellow if color == "yellow" else snapshot.blue
+        teams.append(Team(color, keeper, _robots(seen, bounds, flip, keeper, allowed)))
     b = snapshot.ball
-    if b is not None:
-        hx = field.half_length + field.boundary
-        hy = field.half_width + field.boundary
+    if b is None:
+        ball = Ball(ZERO)
+    else:
+        hx, hy = bounds[0], bounds[1]
         x, y, vx, vy = (0.0 - b.x, 0.0 - b.y, 0.0 - b.vx, 0.0 - b.vy) if flip else b[:4]
-        ball = Ball(Vec(min(max(x, -hx), hx), min(max(y, -hy), hy)), Vec(vx, vy))
-    command = "normal_start" if referee is None else command_for(referee.command, us)
-    placement = None
-    if (
-        referee is not None
-        and command.startswith("ball_placement")
-        and referee.designated_position is not None
-    ):
-        px, py = referee.designated_position
-        placement = Vec(0.0 - px, 0.0 - py) if flip else Vec(px, py)
+        ball = Ball(_new(Vec, (min(max(x, -hx), hx), min(max(y, -hy), hy))), _new(Vec, (vx, vy)))
     return World(
-        field=field,
-        referee=command,
-        us=team(us),
-        them=team(them),
-        ball=ball if b is not None else Ball(ZERO),
-        placement=placement,
+        field=field, referee=command, us=teams[0], them=teams[1], ball=ball, placement=placement
     )
