@@ -293,6 +293,7 @@ class MatchLog:
                 end=ix.data_end,
                 clock=Clock(int(ix.cp_times[c]), int(ix.cp_shifts[c])) if ci > 0 else None,
             )
+        direct = merger.add_views if isinstance(merger, CameraMerger) else None
         ref = ix.referee
         ref_times = self._ref_times
         ri = -1
@@ -323,7 +324,17 @@ class MatchLog:
                 if k >= n_frames:
                     return
                 grid = t0 + round(k * step_ns)
-            self._apply(merger, ev.type, ev.offset, ev.payload, uuid, (ts - ix.start_ns) * 1e-9)
+            received = (ts - ix.start_ns) * 1e-9
+            if direct is not None and (
+                ev.type == MESSAGE_VISION_2014 or ev.type == MESSAGE_VISION_2010
+            ):
+                seen = detection_views(ev.payload)  # the common case, without _apply's dispatch
+                if seen is not None:
+                    note = direct(*seen, received)
+                    if note is not None:
+                        self._report(LogProblem(ev.offset, note))
+                    continue
+            self._apply(merger, ev.type, ev.offset, ev.payload, uuid, received)
         while k < n_frames:
             grid = t0 + round(k * step_ns)
             while ri + 1 < len(ref_times) and ref_times[ri + 1] <= grid:

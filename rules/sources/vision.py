@@ -383,11 +383,21 @@ class CameraMerger:
         base = self._vel.base(now)
         self._vel.record(now, objects)
         old, dt = base if base is not None else ({}, 0.0)
+        top = MAX_SPEED * dt
+        top2 = top * top
         yellow: dict[int, Seen] = {}
         blue: dict[int, Seen] = {}
         for key, (_seen, x, y, o, c) in sorted(mem.items()):
             p0 = old.get(key)
-            vx, vy = (0.0, 0.0) if p0 is None else _velocity(x, y, p0, dt)
+            if p0 is None:
+                vx = vy = 0.0
+            else:  # _velocity, inline (the snapshot's one loop over every robot)
+                dx, dy = x - p0[1], y - p0[2]
+                d2 = dx * dx + dy * dy
+                if d2 > top2:
+                    k = top / math.sqrt(d2)
+                    dx, dy = dx * k, dy * k
+                vx, vy = dx / dt, dy / dt
             s = _new(Seen, (x, y, vx, vy, None if o != o else o, c))
             if key < 16:
                 yellow[key] = s
