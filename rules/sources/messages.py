@@ -81,23 +81,37 @@ Detection = tuple[int, float, Iterable[RobotView], Iterable[RobotView], list[tup
 # yellow robots, blue robots, t_capture_camera. Robots hold confidence, robot_id (< 128), x, y
 # and orientation, and maybe pixel_x, pixel_y and height (not read); balls confidence, area, x,
 # y, z, pixel_x, pixel_y.
-_HEAD = re.compile(
+_HEAD_BYTES = (
     rb"\x0a([\x80-\xff]{0,2}[\x00-\x7f])(?:\x08[\x80-\xff]{0,3}[\x00-\x7f])?"
-    rb"\x11(.{8})(?:\x19.{8})?\x20([\x00-\x7f])",
+    rb"\x11(........)(?:\x19........)?\x20([\x00-\x7f])"
+)
+_HEAD = re.compile(_HEAD_BYTES, re.S)
+_ROBOT_BYTES = rb"\x16\x0d....\x10[\x00-\x7f]\x1d....\x25....\x2d...."
+_FRAME = re.compile(
+    _HEAD_BYTES
+    + rb"((?:\x2a\x14\x0d....\x1d....\x25....\x2d....)*)"
+    + rb"((?:\x32"
+    + _ROBOT_BYTES
+    + rb")*)((?:\x3a"
+    + _ROBOT_BYTES
+    + rb")*)(?:\x41........)?",
     re.S,
 )
+"""The whole frame in one match when no robot or ball has pixel fields (nor a ball its area)."""
+_BALLS = struct.Struct("<3xfxfxf5x")
+_ROBOT = struct.Struct("<3xfxBxfxfxf")
 _ROBOTS = {
     tag: [
         (
             re.compile(
-                rb"(?:" + tag + rb"\x16\x0d.{4}\x10[\x00-\x7f]\x1d.{4}\x25.{4}\x2d.{4})+", re.S
+                rb"(?:" + tag + rb"\x16\x0d....\x10[\x00-\x7f]\x1d....\x25....\x2d....)+", re.S
             ),
-            struct.Struct("<3xfxBxfxfxf"),
+            _ROBOT,
         ),
         (
             re.compile(
-                rb"(?:" + tag + rb"\x25\x0d.{4}\x10[\x00-\x7f]\x1d.{4}\x25.{4}\x2d.{4}"
-                rb"\x35.{4}\x3d.{4}\x45.{4})+",
+                rb"(?:" + tag + rb"\x25\x0d....\x10[\x00-\x7f]\x1d....\x25....\x2d...."
+                rb"\x35....\x3d....\x45....)+",
                 re.S,
             ),
             struct.Struct("<3xfxBxfxfxf15x"),
@@ -106,14 +120,23 @@ _ROBOTS = {
     for tag in (b"\x32", b"\x3a")
 }
 _BALL = re.compile(
-    rb"\x0d(.{4})(?:\x10[\x80-\xff]{0,3}[\x00-\x7f])?\x1d(.{4})\x25(.{4})(?:\x2d.{4})?"
-    rb"(?:\x35.{4})?(?:\x3d.{4})?",
+    rb"\x0d(....)(?:\x10[\x80-\xff]{0,3}[\x00-\x7f])?\x1d(....)\x25(....)(?:\x2d....)?"
+    rb"(?:\x35....)?(?:\x3d....)?",
     re.S,
 )
-_TAIL = re.compile(rb"(?:\x41.{8})?", re.S)
+_TAIL = re.compile(rb"(?:\x41........)?", re.S)
 _FLOAT = struct.Struct("<f")
 _PAIR = struct.Struct("<ff")
 _DOUBLE = struct.Struct("<d")
+
+
+def _varint(data: bytes) -> int:
+    """The value of a varint of one to three bytes."""
+    if len(data) == 1:
+        return data[0]
+    if len(data) == 2:
+        return (data[0] & 0x7F) | (data[1] << 7)
+    return (data[0] & 0x7F) | ((data[1] & 0x7F) << 7) | (data[2] << 14)
 
 
 def detection_views(payload: bytes) -> Detection | None:
@@ -124,14 +147,23 @@ def detection_views(payload: bytes) -> Detection | None:
     accepts is there once, in order, with the values protobuf reads), without building the
     message: a log holds millions of these.
     """
+    m = _FRAME.fullmatch(payload)
+    if m is not None:
+        size, capture, cam, ball_bytes, yellow, blue = m.group(1, 2, 3, 4, 5, 6)
+        t = _DOUBLE.unpack(capture)[0]
+        if _varint(size) + len(size) + 1 == len(payload) and t - t == 0:  # finite
+            return (
+                cam[0],
+                t,
+                _ROBOT.iter_unpack(yellow),
+                _ROBOT.iter_unpack(blue),
+                list(_BALLS.iter_unpack(ball_bytes)),
+            )
     m = _HEAD.match(payload)
     if m is None:
         return None
-    size = 0
-    for i, byte in enumerate(m.group(1)):
-        size |= (byte & 0x7F) << (7 * i)
     end = len(payload)
-    if 1 + len(m.group(1)) + size != end:
+    if _varint(m.group(1)) + m.end(1) != end:
         return None  # more than the detection frame (a geometry too), or cut short
     t = _DOUBLE.unpack(m.group(2))[0]
     if not math.isfinite(t):

@@ -248,21 +248,22 @@ class CameraMerger:
                 return checked
             t, note = checked
         robots: dict[int, _View] = {}
+        get = robots.get
         no_id = outside = 0
-        lx, ly = _MAX_MM_X, _MAX_MM_Y
+        lx, ly, low_x, low_y, top_id = _MAX_MM_X, _MAX_MM_Y, -_MAX_MM_X, -_MAX_MM_Y, MAX_ROBOT_ID
         for base, detections in ((0, yellow), (16, blue)):
             for c, rid, x, y, o in detections:
                 # Range checks are false for NaN too.
-                if not (-lx <= x <= lx and -ly <= y <= ly and 0.0 <= c <= 1.0):
+                if not (low_x <= x <= lx and low_y <= y <= ly and 0.0 <= c <= 1.0):
                     outside += 1
                     continue
-                if rid > MAX_ROBOT_ID:
+                if rid > top_id:
                     continue
                 if rid < 0:
                     no_id += 1
                     continue
                 key = base + rid
-                prev = robots.get(key)
+                prev = get(key)
                 if prev is None or c > prev[4]:
                     if o - o != 0:
                         o = math.nan  # unknown
@@ -270,7 +271,7 @@ class CameraMerger:
                     robots[key] = (w * (x * 0.001), w * (y * 0.001), w, o, c)
         cam_balls = []
         for c, x, y in balls:
-            if -lx <= x <= lx and -ly <= y <= ly and 0.0 <= c <= 1.0:
+            if low_x <= x <= lx and low_y <= y <= ly and 0.0 <= c <= 1.0:
                 cam_balls.append((c, x * 0.001, y * 0.001))
             else:
                 outside += 1
@@ -387,8 +388,9 @@ class CameraMerger:
         top2 = top * top
         yellow: dict[int, Seen] = {}
         blue: dict[int, Seen] = {}
+        before = old.get
         for key, (_seen, x, y, o, c) in sorted(mem.items()):
-            p0 = old.get(key)
+            p0 = before(key)
             if p0 is None:
                 vx = vy = 0.0
             else:  # _velocity, inline (the snapshot's one loop over every robot)

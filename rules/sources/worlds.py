@@ -75,19 +75,22 @@ def _robots(
     seen: dict[int, Seen], bounds: _Bounds, flip: bool, keeper: int | None, allowed: int
 ) -> tuple[Robot, ...]:
     hx, hy, lim_x, lim_y, half_width, max_robots = bounds
+    low_x, low_y = -hx, -hy
     robots: list[Robot] = []
+    append = robots.append
     for rid, (x, y, vx, vy, o, _c) in seen.items():  # sorted by id
         if flip:
             x, y, vx, vy = 0.0 - x, 0.0 - y, 0.0 - vx, 0.0 - vy
             if o is not None:
                 o = math.remainder(o + math.pi, math.tau)
-        if x > lim_x or x < -lim_x or y > lim_y or y < -lim_y:
-            continue
-        if x > hx or x < -hx:
-            x = hx if x > 0 else -hx
-        if y > hy or y < -hy:
-            y = hy if y > 0 else -hy
-        robots.append(Robot(rid, _new(Vec, (x, y)), _new(Vec, (vx, vy)), True, o))
+        if not (low_x <= x <= hx and low_y <= y <= hy):  # off the field, maybe carried
+            if x > lim_x or x < -lim_x or y > lim_y or y < -lim_y:
+                continue
+            if x > hx or x < -hx:
+                x = hx if x > 0 else -hx
+            if y > hy or y < -hy:
+                y = hy if y > 0 else -hy
+        append(Robot(rid, _new(Vec, (x, y)), _new(Vec, (vx, vy)), True, o))
     if len(robots) > max_robots:
         ranked = sorted(robots, key=lambda r: (r.id != keeper, -seen[r.id].confidence, r.id))
         keep = {r.id for r in ranked[:max_robots]}
