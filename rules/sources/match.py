@@ -57,7 +57,7 @@ damaged log read again may count a problem twice, but memory does not grow."""
 """Seconds of data read before a requested time, so every camera has reported."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class LogFrame:
     """One time step of a match.
 
@@ -72,6 +72,15 @@ class LogFrame:
     world: World
     referee: RefereeState | None
     snapshot: VisionSnapshot
+
+    def __init__(
+        self, t: float, world: World, referee: RefereeState | None, snapshot: VisionSnapshot
+    ) -> None:
+        d = self.__dict__  # frozen: set once, here (as rolecall.rules.world's records do)
+        d["t"] = t
+        d["world"] = world
+        d["referee"] = referee
+        d["snapshot"] = snapshot
 
 
 @dataclass(frozen=True)

@@ -151,7 +151,8 @@ def detection_views(payload: bytes) -> Detection | None:
     if m is not None:
         size, capture, cam, ball_bytes, yellow, blue = m.group(1, 2, 3, 4, 5, 6)
         t = _DOUBLE.unpack(capture)[0]
-        if _varint(size) + len(size) + 1 == len(payload) and t - t == 0:  # finite
+        n = (size[0] & 0x7F) | (size[1] << 7) if len(size) == 2 else _varint(size)
+        if n + len(size) + 1 == len(payload) and t - t == 0:  # t finite
             return (
                 cam[0],
                 t,

@@ -212,7 +212,7 @@ def read_index_record(fh: BinaryIO, size: int) -> tuple[int, int, int] | None:
     return start, start + RECORD_HEADER_SIZE, n_bytes // 8
 
 
-@dataclass
+@dataclass(slots=True)
 class ScanEvent:
     """One record met by :func:`scan`: its offset, receive time, type and (maybe) payload.
 
@@ -331,6 +331,7 @@ def scan(
     ck = clock if clock is not None else Clock()
     pos = rd.pos
     read_types = _READ_TYPES
+    back = BACK_NS
     while end is None or pos < end:
         head = rd.read(RECORD_HEADER_SIZE)
         if not head:
@@ -366,7 +367,8 @@ def scan(
             pos = found
             continue
         eff = ts + ck.shift
-        if timed and not ck.in_line(ts):
+        last = ck.last  # Clock.in_line, inline (once per record)
+        if timed and (ts <= 0 if last is None else not (-back < last - eff < back)):
             payload = rd.read(size)
             if len(payload) < size:
                 problems(_truncated(pos, mtype, size, len(payload)))
