@@ -312,8 +312,12 @@ class MatchLog:
             WARMUP * 1e9
         )  # snapshots before start too, so velocities are known at once
         last_ts = -(2**63)
+        start_ns = ix.start_ns
+        vision_types = (MESSAGE_VISION_2014, MESSAGE_VISION_2010)
+        views = detection_views
         for ev in records:
-            if ev.payload is None:
+            payload = ev.payload
+            if payload is None:
                 continue
             ts = ev.timestamp if ev.timestamp > last_ts else last_ts
             last_ts = ts
@@ -333,17 +337,15 @@ class MatchLog:
                 if k >= n_frames:
                     return
                 grid = t0 + round(k * step_ns)
-            received = (ts - ix.start_ns) * 1e-9
-            if direct is not None and (
-                ev.type == MESSAGE_VISION_2014 or ev.type == MESSAGE_VISION_2010
-            ):
-                seen = detection_views(ev.payload)  # the common case, without _apply's dispatch
+            received = (ts - start_ns) * 1e-9
+            if direct is not None and ev.type in vision_types:
+                seen = views(payload)  # the common case, without _apply's dispatch
                 if seen is not None:
                     note = direct(*seen, received)
                     if note is not None:
                         self._report(LogProblem(ev.offset, note))
                     continue
-            self._apply(merger, ev.type, ev.offset, ev.payload, uuid, received)
+            self._apply(merger, ev.type, ev.offset, payload, uuid, received)
         while k < n_frames:
             grid = t0 + round(k * step_ns)
             while ri + 1 < len(ref_times) and ref_times[ri + 1] <= grid:

@@ -389,7 +389,8 @@ class CameraMerger:
         yellow: dict[int, Seen] = {}
         blue: dict[int, Seen] = {}
         before = old.get
-        for key, (_seen, x, y, o, c) in sorted(mem.items()):
+        for key in sorted(mem):  # (ints sort faster than the items)
+            _seen, x, y, o, c = mem[key]
             p0 = before(key)
             if p0 is None:
                 vx = vy = 0.0
