@@ -103,10 +103,6 @@ class VisionSnapshot:
         return self.yellow if color == "yellow" else self.blue
 
 
-def _finite(*values: float) -> bool:
-    return all(math.isfinite(v) for v in values)
-
-
 class _Velocity:
     """Finite-difference velocities: each snapshot's positions against an earlier one's.
 
@@ -508,26 +504,33 @@ class TrackerView:
         yellow: dict[int, Seen] = {}
         blue: dict[int, Seen] = {}
         skipped = 0
+        top2 = MAX_SPEED * MAX_SPEED
         for r in frame.robots:
-            rid = r.robot_id.id
-            team = r.robot_id.team
-            x, y = r.pos.x, r.pos.y
+            ident, pos = r.robot_id, r.pos  # each submessage read once
+            rid, team, x, y = ident.id, ident.team, pos.x, pos.y
             if not (-MAX_X <= x <= MAX_X and -MAX_Y <= y <= MAX_Y) or team not in (YELLOW, BLUE):
                 skipped += 1
                 continue
             if rid > MAX_ROBOT_ID:
                 continue
-            vx, vy = (r.vel.x, r.vel.y) if r.HasField("vel") else (0.0, 0.0)
-            if not (vx * vx + vy * vy <= MAX_SPEED * MAX_SPEED):  # NaN too
+            vx = vy = 0.0
+            if r.HasField("vel"):
+                vel = r.vel
+                vx, vy = vel.x, vel.y
+            if not (vx * vx + vy * vy <= top2):  # NaN too
                 vx = vy = 0.0
-            o = r.orientation if r.HasField("orientation") and _finite(r.orientation) else None
-            (yellow if team == YELLOW else blue)[rid] = Seen(x, y, vx, vy, o)
+            o = r.orientation if r.HasField("orientation") else None
+            if o is not None and not math.isfinite(o):
+                o = None
+            (yellow if team == YELLOW else blue)[rid] = _new(Seen, (x, y, vx, vy, o, 1.0))
         for b in frame.balls:
-            x, y = b.pos.x, b.pos.y
+            pos = b.pos
+            x, y = pos.x, pos.y
             if -MAX_X <= x <= MAX_X and -MAX_Y <= y <= MAX_Y:
                 vx, vy = (b.vel.x, b.vel.y) if b.HasField("vel") else (0.0, 0.0)
-                ok = vx * vx + vy * vy <= MAX_SPEED * MAX_SPEED
-                self._ball = Seen(x, y, vx, vy) if ok else Seen(x, y)
+                if not vx * vx + vy * vy <= top2:
+                    vx = vy = 0.0
+                self._ball = _new(Seen, (x, y, vx, vy, None, 1.0))
                 break
             skipped += 1
         self._snapshot = VisionSnapshot(
