@@ -27,6 +27,7 @@ from .logindex import LogIndex, Progress, TrackerSource, build_index
 from .messages import (
     PayloadError,
     classify_unknown,
+    detection_views,
     parse_tracker,
     parse_wrapper,
     tracker_names,
@@ -56,7 +57,7 @@ damaged log read again may count a problem twice, but memory does not grow."""
 """Seconds of data read before a requested time, so every camera has reported."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class LogFrame:
     """One time step of a match.
 
@@ -71,6 +72,15 @@ class LogFrame:
     world: World
     referee: RefereeState | None
     snapshot: VisionSnapshot
+
+    def __init__(
+        self, t: float, world: World, referee: RefereeState | None, snapshot: VisionSnapshot
+    ) -> None:
+        d = self.__dict__  # frozen: set once, here (as rolecall.rules.world's records do)
+        d["t"] = t
+        d["world"] = world
+        d["referee"] = referee
+        d["snapshot"] = snapshot
 
 
 @dataclass(frozen=True)
@@ -292,6 +302,7 @@ class MatchLog:
                 end=ix.data_end,
                 clock=Clock(int(ix.cp_times[c]), int(ix.cp_shifts[c])) if ci > 0 else None,
             )
+        direct = merger.add_views if isinstance(merger, CameraMerger) else None
         ref = ix.referee
         ref_times = self._ref_times
         ri = -1
@@ -301,8 +312,12 @@ class MatchLog:
             WARMUP * 1e9
         )  # snapshots before start too, so velocities are known at once
         last_ts = -(2**63)
+        start_ns = ix.start_ns
+        vision_types = (MESSAGE_VISION_2014, MESSAGE_VISION_2010)
+        views = detection_views
         for ev in records:
-            if ev.payload is None:
+            payload = ev.payload
+            if payload is None:
                 continue
             ts = ev.timestamp if ev.timestamp > last_ts else last_ts
             last_ts = ts
@@ -322,7 +337,15 @@ class MatchLog:
                 if k >= n_frames:
                     return
                 grid = t0 + round(k * step_ns)
-            self._apply(merger, ev.type, ev.offset, ev.payload, uuid, (ts - ix.start_ns) * 1e-9)
+            received = (ts - start_ns) * 1e-9
+            if direct is not None and ev.type in vision_types:
+                seen = views(payload)  # the common case, without _apply's dispatch
+                if seen is not None:
+                    note = direct(*seen, received)
+                    if note is not None:
+                        self._report(LogProblem(ev.offset, note))
+                    continue
+            self._apply(merger, ev.type, ev.offset, payload, uuid, received)
         while k < n_frames:
             grid = t0 + round(k * step_ns)
             while ri + 1 < len(ref_times) and ref_times[ri + 1] <= grid:
@@ -358,11 +381,16 @@ class MatchLog:
                     if note is not None:
                         self._report(LogProblem(offset, note))
             elif mtype in (MESSAGE_VISION_2014, MESSAGE_VISION_2010):
-                msg = parse_wrapper(payload)
-                if msg.HasField("detection"):
+                seen = detection_views(payload)  # SSL-Vision's own layout, read directly
+                if seen is not None:
+                    note = merger.add_views(*seen, received)
+                else:
+                    msg = parse_wrapper(payload)
+                    if not msg.HasField("detection"):
+                        return
                     note = merger.add(msg.detection, received)
-                    if note is not None:
-                        self._report(LogProblem(offset, note))
+                if note is not None:
+                    self._report(LogProblem(offset, note))
         except PayloadError as exc:
             self._report(LogProblem(offset, f"{MESSAGE_NAMES[mtype]} record skipped: {exc}"))
 
