@@ -32,7 +32,14 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from ..world import DIVISION_A, FieldGeometry, World
-from .messages import PayloadError, parse_referee, parse_tracker, parse_wrapper, tracker_names
+from .messages import (
+    PayloadError,
+    detection_views,
+    parse_referee,
+    parse_tracker,
+    parse_wrapper,
+    tracker_names,
+)
 from .referee import COLORS, RefereeState, referee_state
 from .trackers import safe_text
 from .vision import CameraMerger, TrackerView, VisionSnapshot
@@ -423,16 +430,23 @@ class LiveFeed:
                 self._referee = referee_state(parse_referee(data))
                 self.stats.referee += 1
             elif kind == "vision":
-                msg = parse_wrapper(data)
-                self.stats.vision += 1
-                if msg.HasField("geometry") and self._fixed_field is None:
-                    size = msg.geometry.field
-                    if size.HasField("field_length"):
-                        self.field = field_from_geometry(size)
-                if not msg.HasField("detection") or not isinstance(self._merger, CameraMerger):
-                    return None
-                if not self._merged(self._merger.add(msg.detection, now), where):
-                    return None
+                merger = self._merger
+                seen = detection_views(data) if isinstance(merger, CameraMerger) else None
+                if seen is not None:  # SSL-Vision's own layout, read directly (as logs are)
+                    self.stats.vision += 1
+                    if not self._merged(merger.add_views(*seen, now), where):
+                        return None
+                else:
+                    msg = parse_wrapper(data)
+                    self.stats.vision += 1
+                    if msg.HasField("geometry") and self._fixed_field is None:
+                        size = msg.geometry.field
+                        if size.HasField("field_length"):
+                            self.field = field_from_geometry(size)
+                    if not msg.HasField("detection") or not isinstance(merger, CameraMerger):
+                        return None
+                    if not self._merged(merger.add(msg.detection, now), where):
+                        return None
             elif kind == "tracker":
                 trk = parse_tracker(data)
                 if not isinstance(self._merger, TrackerView):

@@ -18,13 +18,14 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from packets import referee
 from rolecall.rules.sources import LogWriter, MatchLog
 from rolecall.rules.sources import ssl_log_pb2 as pb
 from rolecall.rules.sources.messages import detection_views, parse_wrapper
 from rolecall.rules.sources.records import MESSAGE_REFEREE_2013, MESSAGE_VISION_2014
 from rolecall.rules.sources.synth import START_NS, Synth, records
 from rolecall.rules.sources.vision import CameraMerger
+
+from tests.rules.sources.packets import referee
 
 
 def bits(o: Any) -> Any:
@@ -250,6 +251,46 @@ def test_the_live_path_merges_as_the_log_path(tmp_path: Path) -> None:
         assert note_a == note_b
         assert bits(a.snapshot()) == bits(b.snapshot())
     assert fast > 100
+
+
+def test_the_live_feed_reads_the_bytes_as_protobuf_would(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``serve --live`` reads SSL-Vision's frames from their bytes too: a feed given the same
+    packets at the same moments gives the same frames, bit for bit, as one made to parse every
+    packet with protobuf; damaged packets are refused alike and counted alike."""
+    from rolecall.rules.sources import live
+
+    class Clock:
+        t = 1000.0
+
+        def monotonic(self) -> float:
+            return self.t
+
+    clock = Clock()
+    monkeypatch.setattr(live, "time", clock)
+    packets = [
+        p for _, mtype, p in irregular_records(4, seconds=3.0) if mtype == MESSAGE_VISION_2014
+    ]
+    rng = random.Random(9)
+    packets = [p[: rng.randrange(len(p))] if k % 37 == 0 else p for k, p in enumerate(packets)]
+
+    def run(plain: bool) -> tuple[list[Any], Any]:
+        if plain:
+            monkeypatch.setattr(live, "detection_views", lambda payload: None)
+        else:
+            monkeypatch.setattr(live, "detection_views", detection_views)
+        clock.t = 1000.0
+        feed = live.LiveFeed()
+        out = []
+        for k, payload in enumerate(packets):
+            clock.t = 1000.0 + k / 240
+            frame = feed.feed("vision", payload, sender="10.0.0.9:10006")
+            out.append(None if frame is None else bits((frame.world, frame.snapshot)))
+        return out, (feed.stats.vision, feed.stats.refused, dict(feed.stats.reasons))
+
+    fast, plain = run(plain=False), run(plain=True)
+    assert fast == plain
+    assert sum(f is not None for f in fast[0]) > 100
+    assert sum(1 for p in packets if detection_views(p) is not None) > 100  # the bytes path ran
 
 
 # -- what the merge does -----------------------------------------------------------------------
