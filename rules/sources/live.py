@@ -431,10 +431,11 @@ class LiveFeed:
                 self.stats.referee += 1
             elif kind == "vision":
                 merger = self._merger
-                seen = detection_views(data) if isinstance(merger, CameraMerger) else None
-                if seen is not None:  # SSL-Vision's own layout, read directly (as logs are)
+                camera = merger if isinstance(merger, CameraMerger) else None
+                seen = None if camera is None else detection_views(data)
+                if camera is not None and seen is not None:  # SSL-Vision's layout, read directly
                     self.stats.vision += 1
-                    if not self._merged(merger.add_views(*seen, now), where):
+                    if not self._merged(camera.add_views(*seen, now), where):
                         return None
                 else:
                     msg = parse_wrapper(data)
