@@ -23,7 +23,7 @@ import math
 import statistics
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -62,8 +62,18 @@ def eleven_a_side_sequence(seconds: float = 12.0, step: float = 1.5, seed: int =
     return 'name: "11 a side"\nfield: division_a\nframes:\n' + "\n".join(frames) + "\n"
 
 
-def project(client: Any, p: Vec, z: float) -> tuple[float, float]:
-    """Canvas position (CSS px) of a field point, from the camera the page reported."""
+def project(client: Any, p: Vec, z: float, *, canvas: Mapping[str, float]) -> tuple[float, float]:
+    """Canvas position (CSS px) of a field point, from the camera the page reported.
+
+    Args:
+        client: The page's viser client (its camera: pose, fov, drawing-buffer size).
+        p: The field point.
+        z: Its height above the grass.
+        canvas: The canvas's box on the page (Playwright's ``bounding_box()``): the camera
+            reports its drawing buffer in device pixels, which viser's adaptive resolution
+            shrinks below the CSS size while frames are slow, so positions are scaled to
+            the canvas's CSS width.
+    """
     cam = client.camera
     w, x, y, zq = cam.wxyz
     r = np.array(
@@ -77,7 +87,8 @@ def project(client: Any, p: Vec, z: float) -> tuple[float, float]:
     fy = (cam.image_height / 2) / math.tan(cam.fov / 2)
     u = fy * pc[0] / pc[2] + cam.image_width / 2
     v = fy * pc[1] / pc[2] + cam.image_height / 2
-    return float(u), float(v)  # device pixels: CSS pixels at the headless ratio of 1
+    scale = float(canvas["width"]) / cam.image_width
+    return float(u) * scale, float(v) * scale
 
 
 def _wait(cond: Callable[[], bool], timeout: float) -> bool:
@@ -119,8 +130,8 @@ def _latencies(page: Any, client: Any, grab: Callable[[], Vec], drags: int) -> l
         page.evaluate("() => { window.__rolecallSampler.latencies = []; }")
         start = grab()
         target = start + Vec(0.8 if k % 2 == 0 else -0.8, 0.4)
-        u0, v0 = project(client, start, 0.02)
-        u1, v1 = project(client, target, 0.02)
+        u0, v0 = project(client, start, 0.02, canvas=box)
+        u1, v1 = project(client, target, 0.02, canvas=box)
         page.mouse.move(box["x"] + u0, box["y"] + v0)
         page.mouse.down()
         page.mouse.move(box["x"] + (u0 + u1) / 2, box["y"] + (v0 + v1) / 2, steps=2)

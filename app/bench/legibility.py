@@ -5,12 +5,14 @@ last drawing are projected through the page's camera onto the screenshot, and th
 there are read. A label's contrast is that of the plate's own colour (the commonest pixel
 inside it) against its most distinct text pixels (the 99th percentile, so a stray pixel does
 not count); a robot's digit height is the height of the white strokes drawn on it (the digits
-are white over a dark casing, so they form their own blobs of white).
+are white over a dark casing, so they form their own blobs of white), cut half-way from
+the casing to white so that a blurred stroke measures as tall as a sharp one.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from io import BytesIO
 from typing import Any
@@ -19,7 +21,7 @@ import numpy as np
 from scipy import ndimage
 
 from ...rules import Vec
-from ..scene.field import ID_HEIGHT, RGB, Z_IDS, Z_PLATES, contrast
+from ..scene.field import ID_CASING_RGB, ID_HEIGHT, RGB, Z_IDS, Z_PLATES, contrast
 from .browser import project
 
 
@@ -59,25 +61,44 @@ class Legibility:
         )
 
 
-def pixels_per_metre(client: Any) -> float:
-    """Screen pixels per field metre at the grass, for a camera looking straight down."""
-    a = project(client, Vec(0.0, 0.0), 0.0)
-    b = project(client, Vec(1.0, 0.0), 0.0)
+WHITE_MIN = (255 + max(ID_CASING_RGB)) // 2
+"""A digit's pixels: brighter than half-way from the casing to white (every channel), the
+edge of a stroke at any resolution: viser draws at a lower one while frames are slow and
+the screenshot scales it up, which blurs a stroke but keeps its half-way height."""
+
+
+def digit_height(window: np.ndarray) -> float | None:
+    """The height (pixels) of the tallest white stroke in ``window`` (``(h, w, 3)`` RGB around
+    one robot's number), or None if it shows none taller than 2 pixels."""
+    white = (window.min(axis=2) > WHITE_MIN) & (window.max(axis=2) - window.min(axis=2) < 40)
+    blobs, n = ndimage.label(white)
+    heights = [s[0].stop - s[0].start for s in ndimage.find_objects(blobs) if s is not None]
+    tall = [h for h in heights if h > 2]
+    return float(max(tall)) if n and tall else None
+
+
+def pixels_per_metre(client: Any, canvas: Mapping[str, float]) -> float:
+    """Screen pixels (CSS) per field metre at the grass, for a camera looking straight down
+    (``canvas``: the canvas's box on the page)."""
+    a = project(client, Vec(0.0, 0.0), 0.0, canvas=canvas)
+    b = project(client, Vec(1.0, 0.0), 0.0, canvas=canvas)
     return math.hypot(b[0] - a[0], b[1] - a[1])
 
 
-def measure(png: bytes, app: Any, *, canvas_origin: tuple[float, float] = (0.0, 0.0)) -> Legibility:
-    """Reads ``app``'s last drawn frame off ``png`` (a screenshot of its only page)."""
+def measure(png: bytes, app: Any, *, canvas: Mapping[str, float]) -> Legibility:
+    """Reads ``app``'s last drawn frame off ``png`` (a screenshot of its only page at a
+    device pixel ratio of 1, whose canvas is at ``canvas``: Playwright's ``bounding_box()``).
+    """
     from PIL import Image
 
     img = np.asarray(Image.open(BytesIO(png)).convert("RGB")).astype(np.int16)
     client = next(iter(app.server.get_clients().values()))
     d = app.scene.last
-    ox, oy = canvas_origin
+    ox, oy = float(canvas["x"]), float(canvas["y"])
     labels: list[LabelReading] = []
     for (box, _), text in zip(d.plates, d.labels.values(), strict=True):
-        u0, v0 = project(client, Vec(box.x0, box.y1), Z_PLATES)
-        u1, v1 = project(client, Vec(box.x1, box.y0), Z_PLATES)
+        u0, v0 = project(client, Vec(box.x0, box.y1), Z_PLATES, canvas=canvas)
+        u1, v1 = project(client, Vec(box.x1, box.y0), Z_PLATES, canvas=canvas)
         x0, x1 = sorted((u0 + ox, u1 + ox))
         y0, y1 = sorted((v0 + oy, v1 + oy))
         # Inside the plate, clear of its edge (theirs have a light one).
@@ -97,23 +118,16 @@ def measure(png: bytes, app: Any, *, canvas_origin: tuple[float, float] = (0.0, 
         ink = tuple(int(c) for c in colors[ink_i])
         labels.append(LabelReading(text, plate, ink, level))  # type: ignore[arg-type]
     digits: dict[str, float] = {}
-    half = max(8, int(ID_HEIGHT * pixels_per_metre(client)))
-    white = (img.min(axis=2) > 200) & (img.max(axis=2) - img.min(axis=2) < 40)
+    half = max(8, int(ID_HEIGHT * pixels_per_metre(client, canvas)))
     for e, c, r, *_ in d.instances:
         if e.kind != "robot" or r >= 0.1:
             continue
-        u, v = project(client, c, Z_IDS)
+        u, v = project(client, c, Z_IDS, canvas=canvas)
         u, v = round(u + ox), round(v + oy)
-        win = white[max(v - half, 0) : v + half, max(u - half, 0) : u + half]
-        blobs, n = ndimage.label(win)
-        if n == 0:
-            continue
-        near = [
-            s for s in ndimage.find_objects(blobs) if s is not None and s[0].stop - s[0].start > 2
-        ]
-        if near:
-            digits[e.label] = float(max(s[0].stop - s[0].start for s in near))
+        height = digit_height(img[max(v - half, 0) : v + half, max(u - half, 0) : u + half])
+        if height is not None:
+            digits[e.label] = height
     return Legibility(labels, digits)
 
 
-__all__ = ["LabelReading", "Legibility", "measure", "pixels_per_metre"]
+__all__ = ["LabelReading", "Legibility", "digit_height", "measure", "pixels_per_metre"]

@@ -48,7 +48,7 @@ def _shoot(page: Any, app: Any, path: Path) -> str:
     png = page.screenshot()
     _save(png, path, palette=True)
     box = page.locator("canvas").first.bounding_box()
-    reading = measure(png, app, canvas_origin=(box["x"], box["y"]))
+    reading = measure(png, app, canvas=box)
     return f"{path.name}: {reading.summary()}"
 
 

@@ -85,8 +85,8 @@ def test_mouse_drag_of_ball_changes_assignment(page: Any, board: Any) -> None:
     box = page.locator("canvas").first.bounding_box()
     # Grab the halo a few cm off the ball's centre: the grab offset must be kept.
     grab, z = Vec(0.06, 0.03), 0.015
-    u0, v0 = project(board, start + grab, z)
-    u1, v1 = project(board, target + grab, z)
+    u0, v0 = project(board, start + grab, z, box)
+    u1, v1 = project(board, target + grab, z, box)
     page.mouse.move(box["x"] + u0, box["y"] + v0)
     page.mouse.down()
     for k in range(1, 7):
@@ -163,7 +163,7 @@ def test_screenshot_shows_task_markers_in_role_colours(
         nonlocal image, missing
         page.screenshot(path=str(shot))
         image = iio.imread(shot)[..., :3].astype(int)
-        missing = markers_not_shown(image, board, frame, (box["x"], box["y"]))
+        missing = markers_not_shown(image, board, frame, box)
         return not missing
 
     image = np.zeros((0, 0, 3), int)
@@ -176,9 +176,7 @@ def hex_rgb(color: str) -> np.ndarray:
     return np.array([int(color[i : i + 2], 16) for i in (1, 3, 5)])
 
 
-def markers_not_shown(
-    image: np.ndarray, board: Any, frame: Any, origin: tuple[float, float]
-) -> list[str]:
+def markers_not_shown(image: np.ndarray, board: Any, frame: Any, canvas: Any) -> list[str]:
     """The task markers of ``frame`` that the screenshot does not show in their role's colour.
 
     Looks within 7 px of each task point drawn for both teams; points a robot or the ball
@@ -192,8 +190,8 @@ def markers_not_shown(
         for task in result.tasks:
             if any(task.point.dist(p) < 0.25 for p in pieces):
                 continue
-            u, v = project(board, task.point, 0.02)
-            x, y = round(origin[0] + u), round(origin[1] + v)
+            u, v = project(board, task.point, 0.02, canvas)
+            x, y = round(canvas["x"] + u), round(canvas["y"] + v)
             patch = image[max(y - 7, 0) : y + 8, max(x - 7, 0) : x + 8]
             want = hex_rgb(colors[task.role])
             checked += 1

@@ -93,7 +93,7 @@ def settled_shot(page: Any, app: Any) -> Any:
     page.add_style_tag(content="[class*=Notification] { display: none !important; }")
     page_frames(page, 2)
     box = page.locator("canvas").first.bounding_box()
-    return measure(page.screenshot(), app, canvas_origin=(box["x"], box["y"]))
+    return measure(page.screenshot(), app, canvas=box)
 
 
 def test_labels_read_at_4_5_to_1_and_numbers_are_12_px(page: Any, app: Any) -> None:
@@ -135,8 +135,8 @@ def test_a_ball_placements_target_is_dragged_on_the_board(page: Any, app: Any) -
     page_caught_up(page, client_of(app))
     box = page.locator("canvas").first.bounding_box()
     goal = Vec(target.x * 0.5, target.y * 0.5)
-    u0, v0 = project(app, target, 0.008)
-    u1, v1 = project(app, goal, 0.008)
+    u0, v0 = project(app, target, 0.008, box)
+    u1, v1 = project(app, goal, 0.008, box)
     page.mouse.move(box["x"] + u0, box["y"] + v0)
     page.mouse.down()
     for k in range(1, 8):
@@ -232,7 +232,7 @@ def test_drags_leave_no_console_error_of_ours(page: Any, app: Any) -> None:
     robot = app.session.world.us.robot(2)
     assert robot is not None
     box = page.locator("canvas").first.bounding_box()
-    u0, v0 = project(app, robot.pos, 0.15)
+    u0, v0 = project(app, robot.pos, 0.15, box)
     page.mouse.move(box["x"] + u0, box["y"] + v0)
     page.keyboard.down("Shift")
     page.mouse.down()

@@ -75,15 +75,15 @@ def canvas_image(page: Any) -> np.ndarray:
 
 def pixel(img: np.ndarray, board: Any, p: Vec) -> np.ndarray:
     """The mean colour of the 5×5 pixels around the field point ``p``."""
-    u, v = project(board, p, 0.0)
+    u, v = project(board, p, 0.0, {"width": img.shape[1]})
     x, y = round(u), round(v)
     return np.asarray(img[y - 2 : y + 3, x - 2 : x + 3].reshape(-1, 3).mean(axis=0))
 
 
 def red_pixels(img: np.ndarray, board: Any, around: Vec, radius: float = 0.35) -> int:
     """Pixels of the violation red within ``radius`` metres of ``around``."""
-    u0, v0 = project(board, around, 0.0)
-    u1, _ = project(board, around + Vec(radius, 0.0), 0.0)
+    u0, v0 = project(board, around, 0.0, {"width": img.shape[1]})
+    u1, _ = project(board, around + Vec(radius, 0.0), 0.0, {"width": img.shape[1]})
     r = int(abs(u1 - u0)) + 2
     x, y = round(u0), round(v0)
     patch = img[max(y - r, 0) : y + r, max(x - r, 0) : x + r]

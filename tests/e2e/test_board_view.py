@@ -92,7 +92,7 @@ def test_dragging_the_grass_pans_and_never_tilts(coach_page: Any, coach_board: A
     before = np.array(client.camera.look_at)
     corrected = coach_board.scene.camera.corrections  # a page still loading may report a tilt
     box = page.locator("canvas").first.bounding_box()
-    u, v = project(coach_board, free_grass(coach_board), 0.0)
+    u, v = project(coach_board, free_grass(coach_board), 0.0, box)
     page.mouse.move(box["x"] + u, box["y"] + v)
     page.mouse.down()
     for k in range(1, 6):
@@ -179,7 +179,7 @@ def test_field_gets_most_of_the_window_and_the_board_controls_are_on_screen(
     # The whole field (with run-off) is inside the canvas.
     f = coach_board.session.world.field
     for corner in (Vec(-f.half_length, -f.half_width), Vec(f.half_length, f.half_width)):
-        u, v = project(coach_board, corner, 0.0)
+        u, v = project(coach_board, corner, 0.0, canvas)
         assert 0 <= u <= canvas["width"] and 0 <= v <= canvas["height"], (corner, u, v)
     for name in ("Analyzer shown", "Referee", "Division", "Robot"):
         box = page.get_by_text(name, exact=True).first.bounding_box()

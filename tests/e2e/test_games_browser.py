@@ -227,8 +227,8 @@ def test_a_shift_drag_from_a_robot_sets_its_velocity_and_the_page_draws_the_arro
     offset = Vec(0.9, 0.45)
     z = ROBOT_HEIGHT  # the grab point is on the robot's top
     box = page.locator("canvas").first.bounding_box()
-    u0, v0 = project(board, start, z)
-    u1, v1 = project(board, start + offset, z)
+    u0, v0 = project(board, start, z, box)
+    u1, v1 = project(board, start + offset, z, box)
     page.mouse.move(box["x"] + u0, box["y"] + v0)
     page.keyboard.down("Shift")
     page.mouse.down()

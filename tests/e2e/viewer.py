@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import itertools
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -56,11 +56,13 @@ def free_grass(board: Any) -> Vec:
     return max(spots, key=lambda p: min(p.dist(q) for q in taken))
 
 
-def project(board: Any, point: Vec, z: float) -> tuple[float, float]:
+def project(board: Any, point: Vec, z: float, canvas: Mapping[str, float]) -> tuple[float, float]:
     """Screen position (CSS pixels in the canvas) of a world point, from the camera the
-    board's page reported (the benches' projection)."""
+    board's page reported (the benches' projection); ``canvas`` is the canvas's box on the
+    page (its CSS width, which the reported drawing buffer shrinks below at low frame rates).
+    """
     client = next(iter(board.server.get_clients().values()))
-    return canvas_point(client, point, z)
+    return canvas_point(client, point, z, canvas=canvas)
 
 
 FRAMES_JS = """(n) => new Promise((done) => {
