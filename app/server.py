@@ -183,10 +183,7 @@ class App:
         """Lets go of everything the board kept for a page that went: its notices, its place
         on the "on this board" line, its camera fit and a drag it left unfinished."""
         self.notices.forget(client_id)
-        connected = self.server.get_clients()
-        fits = self.scene.camera_for  # a camera report handled after the page went refits it:
-        for cid in [c for c in list(fits) if c == client_id or c not in connected]:
-            fits.pop(cid, None)  # so every page that goes takes any such leftovers along
+        self.scene.camera.forget(client_id)
         for key in [k for k in list(self._grab) if k[0] == client_id]:
             self._grab.pop(key, None)
         self.presence.left(client_id)  # last: a page shown as gone has left nothing behind

@@ -171,7 +171,7 @@ class TopDownCamera:
         self.field: FieldGeometry | None = None
         self.fitted: dict[int, tuple[tuple[float, float, float], tuple[float, float, float]]] = {}
         self.corrections = 0
-        self._lock = threading.Lock()
+        self._lock = threading.RLock()
         # Persistent: viser replays it to every page that connects later.
         server._websock_server.queue_message(viser_messages.RunJavascriptMessage(TOP_DOWN_JS))
 
@@ -199,23 +199,34 @@ class TopDownCamera:
         field = self.field
         if field is None:
             return
-        pos, look = top_down_camera(field)
+        default = top_down_camera(field)
         init = self.server.initial_camera
-        init.position, init.look_at, init.fov, init.up = pos, look, CAMERA_FOV, (0.0, 0.0, 1.0)
+        init.position, init.look_at = default
+        init.fov, init.up = CAMERA_FOV, (0.0, 0.0, 1.0)
         for client in clients if clients is not None else self.server.get_clients().values():
-            cam = client.camera
-            known = cam.update_timestamp != 0.0 and cam.image_height > 0 and cam.image_width > 0
-            if known:
-                pos, look = top_down_camera(field, aspect=cam.image_width / cam.image_height)
-            with client.atomic():
-                cam.fov = CAMERA_FOV
-                cam.up_direction = (0.0, 0.0, 1.0)
-                cam.position = pos
-                cam.look_at = look
+            with self._lock:  # with forget(): a page that has gone is never fitted again
+                if client.client_id not in self.server.get_clients():
+                    continue  # its last camera report, handled after it went
+                cam = client.camera
+                known = cam.update_timestamp != 0.0 and cam.image_height > 0 and cam.image_width > 0
+                pos, look = default  # a page whose canvas is not known yet: the default shape
                 if known:
-                    cam.max_orbit_distance = max(pos[2] * MAX_ZOOM_OUT, MIN_HEIGHT * 2)
-                    cam.min_orbit_distance = MIN_HEIGHT
-            self.fitted[client.client_id] = (pos, look)
+                    pos, look = top_down_camera(field, aspect=cam.image_width / cam.image_height)
+                with client.atomic():
+                    cam.fov = CAMERA_FOV
+                    cam.up_direction = (0.0, 0.0, 1.0)
+                    cam.position = pos
+                    cam.look_at = look
+                    if known:
+                        cam.max_orbit_distance = max(pos[2] * MAX_ZOOM_OUT, MIN_HEIGHT * 2)
+                        cam.min_orbit_distance = MIN_HEIGHT
+                self.fitted[client.client_id] = (pos, look)
+
+    def forget(self, client_id: int) -> None:
+        """Drops the fit of a page that went (viser has already let go of it: a camera
+        report of it handled later fits nothing)."""
+        with self._lock:
+            self.fitted.pop(client_id, None)
 
     def correct(self, client: viser.ClientHandle) -> bool:
         """Puts a tilted or rolled camera back above the point it looks at; True if it did."""

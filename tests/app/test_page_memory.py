@@ -66,3 +66,15 @@ def test_pages_that_close_at_once_are_not_kept_as_connected(board: App) -> None:
         lambda: not board.presence.pages and not board.scene.camera_for,
         lambda: f"the board to let go of them: {kept_for_pages(board)}",
     )
+
+
+def test_a_camera_report_handled_after_its_page_went_fits_nothing(board: App) -> None:
+    """viser hands camera reports to a thread pool: the last one of a page can be handled
+    after the page went and the board let go of it."""
+    page = open_page(board)
+    wait_until(lambda: board.scene.camera_for, "the page's fit")
+    (client,) = board.server.get_clients().values()
+    page.close()
+    wait_until(lambda: not board.presence.pages and not board.scene.camera_for, "the page gone")
+    board.scene.camera.fit([client])  # what its late report does
+    assert not board.scene.camera_for

@@ -55,6 +55,7 @@ def camera() -> Iterator[tuple[TopDownCamera, Client]]:
         top = TopDownCamera(server)
         top.field = FieldGeometry()
         client = Client()
+        server.get_clients = lambda: {client.client_id: client}  # type: ignore[method-assign,assignment,return-value]
         top.attach(client)  # type: ignore[arg-type]
         client.camera.report(740, 700)
         yield top, client
