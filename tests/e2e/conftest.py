@@ -7,25 +7,14 @@ Without Chromium or playwright these tests skip (install: ``apt-get install chro
 from __future__ import annotations
 
 import os
-import shutil
 import socket
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
+from rolecall.app.bench.chromium import CHROMIUM, CHROMIUM_ARGS, chromium_path
 
-CHROMIUM = os.environ.get("ROLECALL_CHROMIUM", "/usr/lib/chromium/chromium")
-CHROMIUM_ARGS = [
-    "--headless=new",
-    "--no-sandbox",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
 INSTALL_HINT = (
     "browser tests need Chromium and playwright: "
     "`apt-get install chromium` and `pip install playwright`"
@@ -37,7 +26,7 @@ def _missing() -> str | None:
         import playwright.sync_api  # noqa: F401
     except ImportError:
         return "playwright is not installed; " + INSTALL_HINT
-    if not (os.path.exists(CHROMIUM) or shutil.which("chromium")):
+    if chromium_path() is None:
         return f"no Chromium at {CHROMIUM}; " + INSTALL_HINT
     return None
 
@@ -57,9 +46,8 @@ def browser() -> Iterator[Any]:
         pytest.skip(reason)
     from playwright.sync_api import sync_playwright
 
-    executable = CHROMIUM if os.path.exists(CHROMIUM) else shutil.which("chromium")
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS, headless=True)
+    with sync_playwright() as p:  # the benches' Chromium, with the same flags
+        b = p.chromium.launch(executable_path=chromium_path(), args=CHROMIUM_ARGS, headless=True)
         yield b
         b.close()
 
