@@ -12,6 +12,7 @@ Tests make an app without the worker (``worker=False``) and drive it frame by fr
 
 from __future__ import annotations
 
+import gc
 import math
 import sys
 import threading
@@ -489,6 +490,21 @@ def build_session(
     return session
 
 
+def settle_heap() -> None:
+    """Sets what the board has loaded to last (imports, rules, a log's index) aside from the
+    garbage collector: collected once, then frozen (:func:`gc.freeze`).
+
+    The collector's oldest generation walks every object the process holds, a 60-90 ms pause
+    with the board and a match loaded: four or five frames late at 60 Hz, every half minute
+    of play. Frozen, it walks only what came after (the timeline, the frames on show); frozen
+    objects are still freed when nothing refers to them, only cycles among them are not, and
+    the board made them once. For the long-running board (``rolecall serve``), not for a
+    board a test or a bench starts and stops in its own process.
+    """
+    gc.collect()
+    gc.freeze()
+
+
 def serve(
     *,
     rules: Path | None = None,
@@ -564,6 +580,7 @@ def serve(
             flush=True,
         )
     if block:
+        settle_heap()
         try:
             while True:
                 time.sleep(3600)

@@ -13,10 +13,12 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import io
 import statistics
 import tempfile
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 from ...rules import default_playbook_text
@@ -31,17 +33,59 @@ SUMMARY_WAIT_S = 120.0
 """Longest wait for the board's match summary (a child process) before the rounds are timed."""
 
 
-def measure(frames: int = 600) -> list[dict[str, float | str]]:
+class Pauses:
+    """The garbage collector's pauses (ms) while it is :meth:`watching`, by generation."""
+
+    def __init__(self) -> None:
+        self.by_generation: dict[int, list[float]] = {0: [], 1: [], 2: []}
+        self._start = 0.0
+
+    def _callback(self, phase: str, info: dict[str, int]) -> None:
+        if phase == "start":
+            self._start = time.perf_counter()
+        else:
+            ms = (time.perf_counter() - self._start) * 1000.0
+            self.by_generation[info["generation"]].append(ms)
+
+    @contextlib.contextmanager
+    def watching(self) -> Iterator[Pauses]:
+        gc.callbacks.append(self._callback)
+        try:
+            yield self
+        finally:
+            gc.callbacks.remove(self._callback)
+
+    def note(self) -> str:
+        """One line: how many pauses, the longest, and the oldest generation's."""
+        every = [ms for p in self.by_generation.values() for ms in p]
+        oldest = self.by_generation[2]
+        longest = f", the longest {max(every):.1f} ms" if every else ""
+        old = f", the longest {max(oldest):.1f} ms" if oldest else ""
+        return (
+            f"garbage collector during the timed rounds (inside the parts above): {len(every)} "
+            f"pauses{longest}; {len(oldest)} of the oldest generation{old}. What the board "
+            "loaded is frozen first, as rolecall serve does (app.server.settle_heap)."
+        )
+
+
+def measure(frames: int = 600) -> tuple[list[dict[str, float | str]], Pauses]:
     """Times ``frames`` rounds of the board playing a synthetic match at 60 Hz.
 
-    Returns one dict per part (``part``, ``median``, ``p90`` in ms, ``of budget``: the median
-    as a fraction of :data:`BUDGET_MS`): the match source's part of the round (the next frame
-    read, merged and built), the frame (both analyzers, the timeline, the scene, the rulebook
-    layer and the panels: :attr:`App.frame_ms`, which the board measures itself), the rest,
-    and the whole round.
+    What the board loaded is first frozen out of the collector's way, as ``rolecall serve``
+    does (:func:`~rolecall.app.server.settle_heap`), and let go of after the rounds.
+
+    Returns:
+        The rows, and the collector's pauses during the rounds. One row per part (``part``;
+        ``median``, ``p90``, ``p99`` and ``max`` in ms; ``of budget``: the median as a
+        fraction of :data:`BUDGET_MS`; ``late``: in how many of the ``rounds`` timed it alone
+        took longer than the budget): the match source's part of the round (the next frame
+        read, merged and built), the frame (both analyzers, the timeline, the scene, the
+        rulebook layer and the panels: :attr:`App.frame_ms`, which the board measures itself),
+        the rest, and the whole round. At 60 Hz a round over the budget is a frame late: the
+        tail says how often the coach would see one.
     """
     from ..games.match_source import MatchPlayer  # the app only when this bench runs
-    from ..server import serve
+    from ..server import serve, settle_heap
 
     with tempfile.TemporaryDirectory(prefix="rolecall-bench-") as tmp:
         folder = Path(tmp)
@@ -88,19 +132,23 @@ def measure(frames: int = 600) -> list[dict[str, float | str]]:
             frame: list[float] = []
             rest: list[float] = []
             whole: list[float] = []
-            for _ in range(frames):
-                drawn_before = app.frames_drawn
-                w0 = time.perf_counter()
-                app.work(dt=dt)
-                total = (time.perf_counter() - w0) * 1000.0
-                if app.frames_drawn == drawn_before:
-                    continue  # nothing new this round (the match's end)
-                drawn = app.frame_ms or 0.0  # set by every frame drawn
-                whole.append(total)
-                read.append(spent[0])
-                frame.append(drawn)
-                rest.append(max(total - spent[0] - drawn, 0.0))
+            settle_heap()
+            pauses = Pauses()
+            with pauses.watching():
+                for _ in range(frames):
+                    drawn_before = app.frames_drawn
+                    w0 = time.perf_counter()
+                    app.work(dt=dt)
+                    total = (time.perf_counter() - w0) * 1000.0
+                    if app.frames_drawn == drawn_before:
+                        continue  # nothing new this round (the match's end)
+                    drawn = app.frame_ms or 0.0  # set by every frame drawn
+                    whole.append(total)
+                    read.append(spent[0])
+                    frame.append(drawn)
+                    rest.append(max(total - spent[0] - drawn, 0.0))
         finally:
+            gc.unfreeze()  # back to the collector (a bench's process goes on to other work)
             with contextlib.redirect_stdout(quiet):
                 app.stop()
     if len(whole) < frames // 2:
@@ -113,24 +161,47 @@ def measure(frames: int = 600) -> list[dict[str, float | str]]:
         ("the whole round", whole),
     ):
         med = statistics.median(values)
-        p90 = statistics.quantiles(values, n=10)[-1]
-        out.append({"part": part, "median": med, "p90": p90, "of budget": med / BUDGET_MS})
-    return out
+        cuts = statistics.quantiles(values, n=100, method="inclusive")  # within the samples
+        out.append(
+            {
+                "part": part,
+                "median": med,
+                "p90": cuts[89],
+                "p99": cuts[98],
+                "max": max(values),
+                "of budget": med / BUDGET_MS,
+                "late": float(sum(v > BUDGET_MS for v in values)),
+                "rounds": float(len(values)),
+            }
+        )
+    return out, pauses
 
 
-def table(rows: list[dict[str, float | str]], frames: int) -> Table:
-    """The measured parts as a :class:`~.table.Table` (what text and JSON print)."""
+def table(rows: list[dict[str, float | str]], frames: int, pauses: Pauses | None = None) -> Table:
+    """The measured parts as a :class:`~.table.Table` (what text and JSON print), with a note
+    of the collector's ``pauses`` when given."""
     out = Table(
         f"The board playing a match at {RATE:.0f} Hz (serve --log, both analyzers shown, "
         f"{frames} rounds, no browser): one round against the {BUDGET_MS:.1f} ms a frame has",
-        {"part": "", "median": "ms", "p90": "ms", "of budget": "%"},
+        {
+            "part": "",
+            "median": "ms",
+            "p90": "ms",
+            "p99": "ms",
+            "max": "ms",
+            "of budget": "%",
+            "late": "rounds",
+            "rounds": "",
+        },
         notes=[
             "match source = MatchPlayer.advance (the next frame read from the log); frame = "
             "App.frame_ms, as the board measures it and its status line shows it; the rest = "
             "the round's other work, mostly viser queueing the round's messages when its "
             "atomic block ends. of budget = median / "
             f"{BUDGET_MS:.1f} ms: the share of one core the server needs to keep up at "
-            f"{RATE:.0f} Hz."
+            f"{RATE:.0f} Hz; late = rounds (of those timed) in which the part alone took longer "
+            f"than {BUDGET_MS:.1f} ms: each a frame shown late.",
+            *([pauses.note()] if pauses is not None else []),
         ],
     )
     for r in rows:
@@ -140,7 +211,18 @@ def table(rows: list[dict[str, float | str]], frames: int) -> Table:
 
 def format_table(data: Table) -> str:
     """The table as text (from :func:`table`'s data)."""
-    return render(data, {"median": ".2f", "p90": ".2f", "of budget": ".0%"})
+    return render(
+        data,
+        {
+            "median": ".2f",
+            "p90": ".2f",
+            "p99": ".2f",
+            "max": ".2f",
+            "of budget": ".0%",
+            "late": lambda r: f"{r['late']:.0f} of {r['rounds']:.0f}",
+        },
+        hide=("rounds",),
+    )
 
 
 def tables(argv: list[str] | None = None) -> dict[str, Table]:
@@ -148,7 +230,8 @@ def tables(argv: list[str] | None = None) -> dict[str, Table]:
     args = _parser().parse_args(argv)
     if args.frames < 20:
         _parser().error("--frames must be at least 20")
-    return {"playback": table(measure(args.frames), args.frames)}
+    rows, pauses = measure(args.frames)
+    return {"playback": table(rows, args.frames, pauses)}
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -90,6 +90,10 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
         whole["median"] / playback.BUDGET_MS
     )
     assert sum(r["median"] for r in parts.values()) == pytest.approx(whole["median"], rel=0.5)
+    for r in out["playback"]["rows"]:  # the tail, and how many rounds a frame came late
+        assert r["median"] <= r["p90"] <= r["p99"] <= r["max"], r
+        assert 0 <= r["late"] <= r["rounds"] >= 20, r
+    assert max(r["late"] for r in parts.values()) <= whole["late"]  # a part late: the round too
 
 
 _RUNS: dict[str, dict[str, object]] = {}
