@@ -44,6 +44,7 @@ DEFAULT_SIZES: tuple[tuple[int, int], ...] = (
 )
 FIELD = (12.0, 9.0)  # Division A playing area, metres
 _DIRECT_LIMIT = 400_000  # run the exhaustive method directly up to this many orderings
+_CHUNK = 6  # matrices per timing sample (see _median_us)
 _LEX_LIMIT = 200  # lexicographic: ~levels/L solves with L = 4 at 1000 x 1000 (minutes)
 
 
@@ -111,28 +112,39 @@ def _median_us(
     repeats: int,
     inner: int,
 ) -> float:
-    """Median over ``repeats × inner`` passes of the mean time per call over ``matrices``.
+    """Median time per call over ``repeats × inner`` passes through ``matrices``.
 
     Each pass calls ``fn`` once per matrix in turn (a new matrix every call, as frames are),
-    so no method profits from solving the very same matrix again and again.
+    so no method profits from solving the very same matrix again and again; a sample is the
+    mean over :data:`_CHUNK` consecutive matrices, so that a burst of load on the shared
+    machine spoils few samples.
     """
     samples = []
     for _ in range(repeats * inner):
-        start = time.perf_counter()
-        for c in matrices:
-            fn(c)
-        samples.append((time.perf_counter() - start) / len(matrices) * 1e6)
+        for k in range(0, len(matrices), _CHUNK):
+            part = matrices[k : k + _CHUNK]
+            start = time.perf_counter()
+            for c in part:
+                fn(c)
+            samples.append((time.perf_counter() - start) / len(part) * 1e6)
     return statistics.median(samples)
 
 
-def _plan(m: int, n: int, quick: bool) -> tuple[int, int]:
-    """(number of matrices, calls per timing sample) for a size."""
+def _plan(m: int, n: int, quick: bool) -> tuple[int, int, int]:
+    """(number of matrices, passes over them per repeat, matrices for the exhaustive method).
+
+    Up to 11 × 11 every timing pass goes through many distinct matrices: over a handful cycled
+    again and again the CPU learns scipy's branches, and an 11 × 11 ``linear_sum_assignment``
+    then takes about half the time it takes on a matrix it has not just seen (2.8 against
+    5.2 µs over 6 and over 60 matrices, interleaved in one process; ours gains far less), which
+    is neither how a frame calls it nor the floor the ratio means.
+    """
     k = max(m, n)
     if k <= 11:
-        return (6, 10) if quick else (20, 20)
+        return (60, 1, 1) if quick else (200, 2, 5)
     if k <= 100:
-        return (2, 1) if quick else (5, 2)
-    return 1, 1
+        return (2, 1, 1) if quick else (5, 2, 1)
+    return 1, 1, 1
 
 
 def run_benchmark(
@@ -162,7 +174,7 @@ def run_benchmark(
     per_ordering = _per_ordering_us(rng, repeats=repeats, quick=quick)
     rows = []
     for m, n in shapes:
-        count, inner = _plan(m, n, quick)
+        count, inner, exhaustive_count = _plan(m, n, quick)
         reps = repeats if max(m, n) < 1000 else min(repeats, 3)
         mats = [field_costs(m, n, rng) for _ in range(count)]
         notes: list[str] = []
@@ -187,7 +199,7 @@ def run_benchmark(
         if orderings <= _DIRECT_LIMIT:
             exh: float | None = _median_us(
                 exhaustive_assignment,
-                mats[: max(1, count // 4)],
+                mats[:exhaustive_count],
                 repeats=1 if quick else 2,
                 inner=1,
             )
@@ -266,8 +278,10 @@ def table(rows: Sequence[BenchRow]) -> Table:
         "Solver: minimax assignment vs scipy's plain LSA vs the exhaustive method",
         units,
         notes=[
-            "Median microseconds per call on field-like distances (12 x 9 m, fixed seed). "
-            "scipy LSA = plain linear_sum_assignment (minimum sum: an easier problem, a floor).",
+            "Median microseconds per call on field-like distances (12 x 9 m, fixed seed); up to "
+            "11x11 each pass solves 60 (--quick) or 200 distinct matrices in turn, as frames "
+            "bring new ones. scipy LSA = plain linear_sum_assignment (minimum sum: an easier "
+            "problem, a floor).",
             "Exhaustive = the ETDP's method (every ordering, vectorised numpy), tie-break sum; "
             "'~' = extrapolated: time per ordering measured at 9x9 (8x8 with --quick) times the "
             "number of orderings m!/(m-n)!.",
