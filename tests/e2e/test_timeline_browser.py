@@ -96,11 +96,13 @@ def test_the_timeline_charts_follow_playback_in_seconds_and_frames(
         page.get_by_role("button", name="play", exact=True).click()
         wait_until(lambda: app.session.playback.time > 1.5, timeout=60.0, what="playback again")
         page.get_by_role("button", name="pause", exact=True).click()
+        wait_until(lambda: not app.session.playback.playing, what="the board to pause")
+        stopped = app.session.playback.time  # under load the click can come late, or at the end
 
-        def new_run_in_seconds() -> bool:
+        def new_run_in_seconds() -> bool:  # from where it was sent back to where it stopped
             charts = page.evaluate(CHARTS_JS)
             return charts_draw_their_data(page, TIME_LABEL) and all(
-                c["first"] >= 0.4 and c["last"] < 7.0 for c in charts
+                c["first"] >= 0.4 and stopped - 0.2 <= c["last"] <= stopped + 1e-6 for c in charts
             )
 
         wait_until(
