@@ -32,17 +32,10 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from ..world import DIVISION_A, FieldGeometry, World
-from .messages import (
-    PayloadError,
-    detection_views,
-    parse_referee,
-    parse_tracker,
-    parse_wrapper,
-    tracker_names,
-)
+from .messages import PayloadError, parse_referee, parse_tracker, tracker_names
 from .referee import COLORS, RefereeState, referee_state
 from .trackers import safe_text
-from .vision import CameraMerger, TrackerView, VisionSnapshot
+from .vision import CameraMerger, TrackerView, VisionSnapshot, add_vision
 from .worlds import build_world, field_from_geometry
 
 MAX_DATAGRAM = 65535
@@ -431,23 +424,12 @@ class LiveFeed:
                 self.stats.referee += 1
             elif kind == "vision":
                 merger = self._merger
-                camera = merger if isinstance(merger, CameraMerger) else None
-                seen = None if camera is None else detection_views(data)
-                if camera is not None and seen is not None:  # SSL-Vision's layout, read directly
-                    self.stats.vision += 1
-                    if not self._merged(camera.add_views(*seen, now), where):
-                        return None
-                else:
-                    msg = parse_wrapper(data)
-                    self.stats.vision += 1
-                    if msg.HasField("geometry") and self._fixed_field is None:
-                        size = msg.geometry.field
-                        if size.HasField("field_length"):
-                            self.field = field_from_geometry(size)
-                    if not msg.HasField("detection") or not isinstance(merger, CameraMerger):
-                        return None
-                    if not self._merged(merger.add(msg.detection, now), where):
-                        return None
+                got = add_vision(merger if isinstance(merger, CameraMerger) else None, data, now)
+                self.stats.vision += 1
+                if got.geometry is not None and self._fixed_field is None:
+                    self.field = field_from_geometry(got.geometry)
+                if not got.detection or not self._merged(got.note, where):
+                    return None
             elif kind == "tracker":
                 trk = parse_tracker(data)
                 if not isinstance(self._merger, TrackerView):

@@ -24,14 +24,7 @@ import numpy as np
 from ..world import DIVISION_A, FieldGeometry, World
 from .gzseek import GzipReader
 from .logindex import LogIndex, Progress, TrackerSource, build_index
-from .messages import (
-    PayloadError,
-    classify_unknown,
-    detection_views,
-    parse_tracker,
-    parse_wrapper,
-    tracker_names,
-)
+from .messages import VISION_TYPES, PayloadError, classify_unknown, parse_tracker, tracker_names
 from .records import (
     MESSAGE_NAMES,
     MESSAGE_UNKNOWN,
@@ -46,7 +39,7 @@ from .records import (
 )
 from .referee import COLORS, RefereeState
 from .trackers import choose_tracker
-from .vision import CameraMerger, TrackerView, VisionSnapshot
+from .vision import CameraMerger, TrackerView, VisionSnapshot, add_vision
 from .worlds import build_world
 
 SOURCES = ("auto", "vision", "tracker")
@@ -302,7 +295,7 @@ class MatchLog:
                 end=ix.data_end,
                 clock=Clock(int(ix.cp_times[c]), int(ix.cp_shifts[c])) if ci > 0 else None,
             )
-        direct = merger.add_views if isinstance(merger, CameraMerger) else None
+        camera = merger if isinstance(merger, CameraMerger) else None
         ref = ix.referee
         ref_times = self._ref_times
         ri = -1
@@ -313,8 +306,7 @@ class MatchLog:
         )  # snapshots before start too, so velocities are known at once
         last_ts = -(2**63)
         start_ns = ix.start_ns
-        vision_types = (MESSAGE_VISION_2014, MESSAGE_VISION_2010)
-        views = detection_views
+        vision_types = VISION_TYPES
         for ev in records:
             payload = ev.payload
             if payload is None:
@@ -338,13 +330,15 @@ class MatchLog:
                     return
                 grid = t0 + round(k * step_ns)
             received = (ts - start_ns) * 1e-9
-            if direct is not None and ev.type in vision_types:
-                seen = views(payload)  # the common case, without _apply's dispatch
-                if seen is not None:
-                    note = direct(*seen, received)
-                    if note is not None:
-                        self._report(LogProblem(ev.offset, note))
-                    continue
+            if camera is not None and ev.type in vision_types:
+                # The common case, without _apply's dispatch on the record type.
+                try:
+                    note = add_vision(camera, payload, received).note
+                except PayloadError as exc:
+                    note = _skipped(ev.type, exc)
+                if note is not None:
+                    self._report(LogProblem(ev.offset, note))
+                continue
             self._apply(merger, ev.type, ev.offset, payload, uuid, received)
         while k < n_frames:
             grid = t0 + round(k * step_ns)
@@ -380,19 +374,12 @@ class MatchLog:
                     note = merger.add(trk.tracked_frame, received)
                     if note is not None:
                         self._report(LogProblem(offset, note))
-            elif mtype in (MESSAGE_VISION_2014, MESSAGE_VISION_2010):
-                seen = detection_views(payload)  # SSL-Vision's own layout, read directly
-                if seen is not None:
-                    note = merger.add_views(*seen, received)
-                else:
-                    msg = parse_wrapper(payload)
-                    if not msg.HasField("detection"):
-                        return
-                    note = merger.add(msg.detection, received)
+            elif mtype in VISION_TYPES:
+                note = add_vision(merger, payload, received).note
                 if note is not None:
                     self._report(LogProblem(offset, note))
         except PayloadError as exc:
-            self._report(LogProblem(offset, f"{MESSAGE_NAMES[mtype]} record skipped: {exc}"))
+            self._report(LogProblem(offset, _skipped(mtype, exc)))
 
     def frame_at(self, t: float, *, us: str = "yellow") -> LogFrame:
         """The frame at ``t`` seconds (clamped to the log)."""
@@ -415,6 +402,11 @@ class MatchLog:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _skipped(mtype: int, exc: PayloadError) -> str:
+    """The problem filed for a record whose payload was refused."""
+    return f"{MESSAGE_NAMES[mtype]} record skipped: {exc}"
 
 
 def open_log(path: str | os.PathLike[str], **options: object) -> MatchLog:

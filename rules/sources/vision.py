@@ -35,8 +35,15 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 from ..world import MAX_ROBOT_ID
-from .messages import RobotView
-from .ssl_log_pb2 import BLUE, YELLOW, SSL_DetectionFrame, SSL_DetectionRobot, TrackedFrame
+from .messages import RobotView, detection_views, parse_wrapper
+from .ssl_log_pb2 import (
+    BLUE,
+    YELLOW,
+    SSL_DetectionFrame,
+    SSL_DetectionRobot,
+    SSL_GeometryFieldSize,
+    TrackedFrame,
+)
 
 MAX_CAMERA = 15
 """Camera ids above this are refused (the league's largest fields use 8 cameras)."""
@@ -434,6 +441,67 @@ class CameraMerger:
         ball = _new(Seen, (sx / sw, sy / sw, 0.0, 0.0, None, best[0]))
         self._ball = (now, ball)
         return ball
+
+
+class VisionPacket(NamedTuple):
+    """What :func:`add_vision` made of one vision packet."""
+
+    detection: bool
+    """The packet held a detection frame, and it went to the merger."""
+    note: str | None
+    """What the merger said of that frame (:meth:`CameraMerger.add_views`'s answer)."""
+    geometry: SSL_GeometryFieldSize | None
+    """The field size the packet carried (protobuf's way only: SSL-Vision's detection frames
+    come alone), or None."""
+
+
+_ADDED = VisionPacket(True, None, None)
+_NOTHING = VisionPacket(False, None, None)
+
+
+def add_vision(
+    merger: CameraMerger | None, payload: bytes, received: float | None = None
+) -> VisionPacket:
+    """Reads one SSL-Vision packet (an ``SSL_WrapperPacket``'s bytes) into ``merger``: the one
+    place the log reader and the live feed decide how a vision packet is read.
+
+    - **The bytes way:** a packet laid out as SSL-Vision writes it (a detection frame and nothing
+      else, its fields in order; :func:`~.messages.detection_views`) is read straight from its
+      bytes and given to :meth:`CameraMerger.add_views`: the same views, to the bit, that
+      protobuf would give, without building the message.
+    - **Protobuf's way:** every other packet (another writer's field order, pixel fields the
+      bytes way does not know, a packet with field geometry, a damaged one), and every packet
+      when ``merger`` is None, is parsed by :func:`~.messages.parse_wrapper`; its detection
+      frame, if any, goes to :meth:`CameraMerger.add`, its field size comes back.
+
+    Refusals come two ways: a packet protobuf refuses (it does not parse, its detection frame
+    lacks ``camera_id`` or ``t_capture``, its geometry is no SSL field) raises
+    :class:`~.messages.PayloadError` and changes nothing; a frame the merger refuses (a camera id
+    out of range, a capture time off its camera's clock) or trims (detections without an id or
+    off the field) comes back as :attr:`VisionPacket.note`, as :meth:`CameraMerger.add` says it.
+
+    Args:
+        merger: Where detection frames go; None to read the packet for its geometry only (a
+            feed shown from a tracker).
+        payload: The packet's bytes.
+        received: The receive time, as for :meth:`CameraMerger.add`.
+
+    Raises:
+        PayloadError: Protobuf's way refused the packet.
+    """
+    if merger is not None:
+        seen = detection_views(payload)
+        if seen is not None:
+            note = merger.add_views(*seen, received)
+            return _ADDED if note is None else VisionPacket(True, note, None)
+    msg = parse_wrapper(payload)
+    size = msg.geometry.field if msg.HasField("geometry") else None
+    if size is not None and not size.HasField("field_length"):
+        size = None
+    if merger is None or not msg.HasField("detection"):
+        return _NOTHING if size is None else VisionPacket(False, None, size)
+    note = merger.add(msg.detection, received)
+    return _ADDED if note is None and size is None else VisionPacket(True, note, size)
 
 
 def _robot_views(detections: Iterable[SSL_DetectionRobot]) -> Iterator[RobotView]:

@@ -257,7 +257,7 @@ def test_the_live_feed_reads_the_bytes_as_protobuf_would(monkeypatch: pytest.Mon
     """``serve --live`` reads SSL-Vision's frames from their bytes too: a feed given the same
     packets at the same moments gives the same frames, bit for bit, as one made to parse every
     packet with protobuf; damaged packets are refused alike and counted alike."""
-    from rolecall.rules.sources import live
+    from rolecall.rules.sources import live, vision
 
     class Clock:
         t = 1000.0
@@ -275,9 +275,9 @@ def test_the_live_feed_reads_the_bytes_as_protobuf_would(monkeypatch: pytest.Mon
 
     def run(plain: bool) -> tuple[list[Any], Any]:
         if plain:
-            monkeypatch.setattr(live, "detection_views", lambda payload: None)
+            monkeypatch.setattr(vision, "detection_views", lambda payload: None)
         else:
-            monkeypatch.setattr(live, "detection_views", detection_views)
+            monkeypatch.setattr(vision, "detection_views", detection_views)
         clock.t = 1000.0
         feed = live.LiveFeed()
         out = []
