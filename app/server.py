@@ -29,6 +29,7 @@ from . import guard
 from .board.history import Frame
 from .board.places import Places
 from .board.session import Session
+from .board.standing import standing_in
 from .board.velocity import velocity_from_pointer
 from .board.world_edits import Entity, position_of
 from .games.live_panel import attach_live
@@ -381,21 +382,30 @@ class App:
             s.set_velocity(entity, d.pos, record=False, by=by)
         frame = s.step()
         colors = self.role_colors()
+        view = s.view_teams
+        # Judged once a round, for the board's red rings and the read-out's lines alike.
+        standing = standing_in(frame, view)
         with self.server.atomic():
             self.scene.ghosts.method = self.panels.compare_method  # Compare with
-            self.scene.update(frame, view=s.view_teams, role_colors=colors)
+            self.scene.update(frame, view=view, role_colors=colors)
             self.rulebook.update(
                 frame,
-                view=s.view_teams,
+                view=view,
                 role_colors=colors,
                 zones=bool(self.panels.board.show_zones.value),
+                standing=standing,
             )
             self.panels.update(frame)
             t1 = time.perf_counter()
             self.frame_ms = (t1 - t0) * 1000.0
             self.latency_ms = (t1 - since) * 1000.0 if since is not None else None
             self.panels.show_status(
-                frame, role_colors=colors, frame_ms=self.frame_ms, latency_ms=self.latency_ms
+                frame,
+                role_colors=colors,
+                frame_ms=self.frame_ms,
+                latency_ms=self.latency_ms,
+                view=view,
+                standing=standing,
             )
             if fit_camera:
                 self.scene.reset_camera()

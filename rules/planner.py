@@ -371,20 +371,12 @@ def _restore(t: TaskInfo, mirror: bool) -> TaskInfo:
     return TaskInfo(t.key, t.role, t.point.mirrored(), t.priority, t.source) if mirror else t
 
 
-_STANDING_KEPT = 4
-"""Answers :func:`standing_robots` keeps: both teams' frames, asked by the board's layer and its
-read-out in one round."""
-_STANDING: list[tuple[tuple[World, FrameResult, tuple[Violation, ...]], ...]] = [()]
-"""One slot: the last answers, newest last (read and replaced whole: safe across threads)."""
-
-
 def standing_robots(world: World, frame: FrameResult) -> list[Violation]:
     """The analysed team's robots that stand in a zone of ``frame``'s command now (they must
     leave), in the world's frame: see :func:`rules.sslrules.rulebook.standing`.
 
-    The board asks twice a round for each team (the ring on the field, the line in the
-    read-out): the answer for the same world and frame objects (both never change once made)
-    is computed once, so the two always agree.
+    A pure function, judged afresh on every call: a caller that shows the answer in several
+    places computes it once (the board: :func:`rolecall.app.board.standing.standing_in`).
 
     Args:
         world: The world the frame was decided on (as given to :meth:`Planner.step`).
@@ -392,13 +384,7 @@ def standing_robots(world: World, frame: FrameResult) -> list[Violation]:
     """
     if not frame.zones or frame.play is None:
         return []
-    kept = _STANDING[0]
-    for w, f, answer in kept:
-        if w is world and f is frame:
-            return list(answer)
-    out = _standing_robots(world, frame, frame.play)
-    _STANDING[0] = (*kept[1 - _STANDING_KEPT :], (world, frame, tuple(out)))
-    return out
+    return _standing_robots(world, frame, frame.play)
 
 
 def _standing_robots(world: World, frame: FrameResult, play: PlayState) -> list[Violation]:

@@ -8,7 +8,7 @@ server. The text shown is built by the pure functions of :mod:`.readout`.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import viser
@@ -16,6 +16,8 @@ import viser
 from ...assign.methods import METHODS
 from ..board.history import Frame
 from ..board.session import Session
+from ..board.standing import Standing
+from ..board.world_edits import TeamName
 from ..scene.field import PANEL_WIDTH
 from ..scene.ghosts import ghosts_for
 from .board_tab import BoardTab
@@ -111,17 +113,21 @@ class Panels:
         role_colors: Mapping[str, str],
         frame_ms: float | None,
         latency_ms: float | None,
+        view: Sequence[TeamName],
+        standing: Standing,
     ) -> None:
-        """Shows the analysis read-out of ``frame`` with its timing."""
+        """Shows the analysis read-out of ``frame`` with its timing, for the teams in ``view``
+        and the robots the round found standing in a zone (``standing``, the board's rings')."""
         self.status.content = analysis_markdown(
             frame,
-            view=self.session.view_teams,
+            view=view,
             role_colors=role_colors,
             frame_ms=frame_ms,
             latency_ms=latency_ms,
             play=self.session.play_tracker.info,
-            compare=compare_answers(frame, self.compare_method, self.session.view_teams),
+            compare=compare_answers(frame, self.compare_method, view),
             motion=self.session.playbook.motion,
+            standing=standing,
         )
 
 

@@ -18,6 +18,7 @@ from ...rules.testing.lint import Finding
 from ..board.ball_in_play import PlayInfo, play_markdown
 from ..board.history import Frame
 from ..board.rules_file import RulesFile
+from ..board.standing import Standing, standing_in
 from ..board.world_edits import TeamName, entities
 from .rulebook_readout import rulebook_markdown
 
@@ -109,6 +110,7 @@ def analysis_markdown(
     play: PlayInfo | None = None,
     compare: Mapping[str, MethodAnswer] | None = None,
     motion: Mapping[str, MotionLimits] | None = None,
+    standing: Standing | None = None,
 ) -> str:
     """The analysis read-out for ``frame`` (what the panel shows; also asserted by tests).
 
@@ -117,9 +119,14 @@ def analysis_markdown(
     beside minimax's, under the team's scores.
     ``motion``: the playbook's motion limits per team, for the speed profiles under
     ``cost: time``.
+    ``standing``: the robots standing in a zone now per team in view, as the round judged them
+    once for the read-out and the board's rings (:func:`~..board.standing.standing_in`); None
+    judges them here (a read-out made alone).
     """
     if frame is None:
         return "Waiting for the first frame…"
+    if standing is None:
+        standing = standing_in(frame, view)
     parts = [play_markdown(play)] if play is not None else []
     if frame.errors:  # first: they are why robots below stand idle
         parts.append(
@@ -134,7 +141,7 @@ def analysis_markdown(
             answer = None if compare is None else compare.get(team)
             if answer is not None:
                 parts.append(compare_markdown(result, answer))
-            parts.append(rulebook_markdown(result, frame.world))
+            parts.append(rulebook_markdown(result, standing.get(team, ())))
     timing = f"analysis {frame.analysis_ms:.1f} ms"
     if frame_ms is not None:
         timing = f"frame {frame_ms:.1f} ms · " + timing

@@ -7,12 +7,12 @@ in the *Analysis* read-out under each team's tasks.
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from pathlib import Path
 
-from ...rules import FrameResult, World
+from ...rules import FrameResult
 from ...rules.errors import PointSource
-from ...rules.planner import standing_robots
-from ...rules.sslrules.rulebook import RULES, spoken
+from ...rules.sslrules.rulebook import RULES, Violation, spoken
 from ..scene.rulebook_style import VIOLATION_HEX, drawn_zones
 
 MAX_ROWS = 12
@@ -46,14 +46,15 @@ def _more(rows: list[str], total: int) -> list[str]:
     return rows
 
 
-def rulebook_markdown(result: FrameResult, world: World | None = None) -> str:
+def rulebook_markdown(result: FrameResult, standing: Sequence[Violation] = ()) -> str:
     """The rulebook part of one team's read-out.
 
     The zones in force (the command's, faint on the board), the robots that stand in a zone now
-    (with ``world``, the world the frame was decided on: a solid red ring around the robot on
-    the board), then the coach's points that break a rule (a red cross in a dashed ring: rule,
-    robot, task key, how far in), those the legal point could not fix, and the points the
-    rulebook moved (the coach's faint, the legal one solid) with the reason.
+    (``standing``: the team's, as the round judged them for the board's solid red rings too,
+    :func:`~..board.standing.standing_in`), then the coach's points that break a rule (a red
+    cross in a dashed ring: rule, robot, task key, how far in), those the legal point could not
+    fix, and the points the rulebook moved (the coach's faint, the legal one solid) with the
+    reason.
     """
     play = result.play
     command = (play.rules_for or play.command) if play is not None else None
@@ -62,7 +63,7 @@ def rulebook_markdown(result: FrameResult, world: World | None = None) -> str:
     where = f" ({spoken(command)})" if command and play is not None and not play.in_play else ""
     head = f"Zones{where}: " + (", ".join(titles) if titles else "none")
     out = [head]
-    stand = [] if world is None else standing_robots(world, result)
+    stand = standing
     if stand:
         lines = [re.sub(r" \[\w+\]$", "", v.message) for v in stand[:MAX_ROWS]]
         if len(stand) > MAX_ROWS:

@@ -19,7 +19,8 @@ What is drawn, per analysed team in view (everything comes from the frame's
   legalisation), and on every point that still does after it: a mark on the field, never
   mistaken for a robot (a robot standing there shows through the cross and the gaps);
 * **robots in a zone now**: a solid red ring around each robot that stands where the command
-  forbids (it must leave; :func:`rolecall.rules.planner.standing_robots`).
+  forbids (it must leave): the round's answer (:func:`rolecall.app.board.standing.standing_in`),
+  the one the read-out names too.
 
 The zones' geometry is computed once per set of zones (:func:`zone_geometry`, cached: the zones
 hold the command's shapes and the ball's position), and :class:`RulebookLayer` sends a layer to
@@ -39,11 +40,11 @@ import numpy as np
 import viser
 
 from ...rules import FieldGeometry, FrameResult, Vec
-from ...rules.planner import standing_robots
 from ...rules.shapes import Shape
 from ...rules.sslrules.rulebook import Zone
 from ..board.history import Frame
 from ..board.session import TEAMS, TeamName, team_of
+from ..board.standing import Standing, standing_in
 from .field import (
     GROUND_RGB,
     HIDDEN_Z,
@@ -267,6 +268,7 @@ def rulebook_drawing(
     view: Sequence[TeamName],
     role_colors: Mapping[str, str],
     zones: bool = True,
+    standing: Standing | None = None,
 ) -> RulebookDrawing:
     """The rulebook's layers for ``frame`` (pure, so tests can check what a frame shows).
 
@@ -275,6 +277,9 @@ def rulebook_drawing(
         view: The teams whose analysis is drawn.
         role_colors: Role name → ``#rrggbb``.
         zones: Draw the zones (the Board tab's *Show zones*); moves and violations always are.
+        standing: The robots standing in a zone now, per team in view, as the round judged them
+            once for this layer and the read-out (:func:`~..board.standing.standing_in`);
+            None judges them here (a drawing made alone).
     """
     d = RulebookDrawing()
     results = frame.results
@@ -300,9 +305,11 @@ def rulebook_drawing(
             d.moves.append((robots[rid].pos, m.point))
             d.move_colors.append(faint(IDLE_RGB, 0.7))
             d.holding.append(m.point)
+    if standing is None:
+        standing = standing_in(frame, view)
     stands: set[tuple[TeamName, int]] = set()
-    for team, result in shown:
-        for v in standing_robots(frame.world, result):
+    for team, _ in shown:
+        for v in standing.get(team, ()):
             if v.robot is not None and (team, v.robot) not in stands:
                 stands.add((team, v.robot))
                 d.standing.append((team, v.robot, v.point))
@@ -398,9 +405,13 @@ class RulebookLayer:
         view: Iterable[TeamName],
         role_colors: Mapping[str, str],
         zones: bool = True,
+        standing: Standing | None = None,
     ) -> RulebookDrawing:
-        """Draws ``frame``'s rulebook layers (call inside ``server.atomic()``)."""
-        d = rulebook_drawing(frame, view=tuple(view), role_colors=role_colors, zones=zones)
+        """Draws ``frame``'s rulebook layers (call inside ``server.atomic()``); ``standing`` as
+        for :func:`rulebook_drawing`."""
+        d = rulebook_drawing(
+            frame, view=tuple(view), role_colors=role_colors, zones=zones, standing=standing
+        )
         self._set_zones(d.zones)
         self._set("moves", self.moves, d.moves, Z_RINGS, d.move_colors)
         self._set("violations", self.violations, d.violation_rings, Z_VIOLATIONS)

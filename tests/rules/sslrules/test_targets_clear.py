@@ -215,8 +215,8 @@ def test_a_robot_standing_in_the_ball_circle_is_named_with_how_far_in() -> None:
 
 
 def test_standing_answers_follow_their_world_and_frame() -> None:
-    """Asked again (the board's ring, then its read-out) the answer is the same; a new frame or
-    world is judged afresh, never given an answer kept for another (both teams, in turns)."""
+    """A pure function of its world and frame: asked again, the same answer; a new frame or
+    world judged on its own (both teams, in turns); the list returned is the caller's own."""
     w = world(STAND)
     ours = Planner(rules.load_playbook())
     theirs = Planner(rules.load_playbook(), team="them")
