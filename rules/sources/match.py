@@ -24,7 +24,14 @@ import numpy as np
 from ..world import DIVISION_A, FieldGeometry, World
 from .gzseek import GzipReader
 from .logindex import LogIndex, Progress, TrackerSource, build_index
-from .messages import VISION_TYPES, PayloadError, classify_unknown, parse_tracker, tracker_names
+from .messages import (
+    VISION_TYPES,
+    PayloadError,
+    classify_unknown,
+    detection_views,
+    parse_tracker,
+    tracker_names,
+)
 from .records import (
     MESSAGE_NAMES,
     MESSAGE_UNKNOWN,
@@ -39,7 +46,7 @@ from .records import (
 )
 from .referee import COLORS, RefereeState
 from .trackers import choose_tracker
-from .vision import CameraMerger, TrackerView, VisionSnapshot, add_vision
+from .vision import CameraMerger, TrackerView, VisionSnapshot, add_vision, add_with_protobuf
 from .worlds import build_world
 
 SOURCES = ("auto", "vision", "tracker")
@@ -296,6 +303,8 @@ class MatchLog:
                 clock=Clock(int(ix.cp_times[c]), int(ix.cp_shifts[c])) if ci > 0 else None,
             )
         camera = merger if isinstance(merger, CameraMerger) else None
+        direct = camera.add_views if camera is not None else None
+        views = detection_views
         ref = ix.referee
         ref_times = self._ref_times
         ri = -1
@@ -330,12 +339,17 @@ class MatchLog:
                     return
                 grid = t0 + round(k * step_ns)
             received = (ts - start_ns) * 1e-9
-            if camera is not None and ev.type in vision_types:
-                # The common case, without _apply's dispatch on the record type.
-                try:
-                    note = add_vision(camera, payload, received).note
-                except PayloadError as exc:
-                    note = _skipped(ev.type, exc)
+            if direct is not None and ev.type in vision_types:
+                # The common case, without _apply's dispatch on the record type: add_vision's
+                # two ways called here, in its order (one call fewer per record).
+                seen = views(payload)
+                if seen is not None:
+                    note = direct(*seen, received)
+                else:
+                    try:
+                        note = add_with_protobuf(camera, payload, received).note
+                    except PayloadError as exc:
+                        note = _skipped(ev.type, exc)
                 if note is not None:
                     self._report(LogProblem(ev.offset, note))
                 continue

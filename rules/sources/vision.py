@@ -480,6 +480,11 @@ def add_vision(
     out of range, a capture time off its camera's clock) or trims (detections without an id or
     off the field) comes back as :attr:`VisionPacket.note`, as :meth:`CameraMerger.add` says it.
 
+    The two ways are two pieces, :func:`~.messages.detection_views` (then
+    :meth:`CameraMerger.add_views`) and :func:`add_with_protobuf`: the log reader's loop
+    (:meth:`~.match.MatchLog.frames`) calls them itself, in this order, to save a call per
+    record (2-3 % of reading a log).
+
     Args:
         merger: Where detection frames go; None to read the packet for its geometry only (a
             feed shown from a tracker).
@@ -494,6 +499,17 @@ def add_vision(
         if seen is not None:
             note = merger.add_views(*seen, received)
             return _ADDED if note is None else VisionPacket(True, note, None)
+    return add_with_protobuf(merger, payload, received)
+
+
+def add_with_protobuf(
+    merger: CameraMerger | None, payload: bytes, received: float | None = None
+) -> VisionPacket:
+    """:func:`add_vision`'s protobuf way, for a packet the bytes way did not take.
+
+    Raises:
+        PayloadError: Protobuf refused the packet.
+    """
     msg = parse_wrapper(payload)
     size = msg.geometry.field if msg.HasField("geometry") else None
     if size is not None and not size.HasField("field_length"):
