@@ -590,8 +590,8 @@ def serve(
             flush=True,
         )
     if block:
-        settle_heap()
         try:
+            settle_heap()  # inside: a Ctrl-C while it runs stops the board as any other does
             while True:
                 time.sleep(3600)
         except KeyboardInterrupt:

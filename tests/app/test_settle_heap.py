@@ -6,6 +6,7 @@ from __future__ import annotations
 import subprocess
 import sys
 import textwrap
+import urllib.request
 from pathlib import Path
 
 import pytest
@@ -59,3 +60,21 @@ def test_a_settled_heap_leaves_the_collector_only_what_came_after() -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False
     )
     assert done.returncode == 0 and done.stdout.startswith("ok"), done.stderr
+
+
+def test_a_ctrl_c_while_the_heap_settles_stops_the_board_as_any_other(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """The collection takes a moment under load: a coach's Ctrl-C can land in it (CI's
+    install test sends one as soon as the page answers)."""
+
+    def interrupted() -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(server, "settle_heap", interrupted)
+    try:
+        app = server.serve(port=0, tests=tmp_path / "tests", worker=False)
+    except KeyboardInterrupt:  # the command would end in a traceback and exit code 130
+        pytest.fail("a Ctrl-C while the heap settled escaped serve()")
+    with pytest.raises(OSError):  # and it stopped: the port no longer answers
+        urllib.request.urlopen(app.url, timeout=5)
