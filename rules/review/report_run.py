@@ -3,11 +3,21 @@
 ``--log FILE`` writes one page (or, with ``--json``, prints the numbers); ``--log DIR`` reports
 every ``.log`` / ``.log.gz`` in the folder into an output folder, one page per match and an
 ``index.html``, with ``--jobs N`` worker processes. A progress bar shows on a terminal.
+
+With several jobs the folder's logs are handed out longest first (the largest file; a
+``.gz`` by the length it unpacks to), so the last one to finish is a short one and no core
+idles while the longest runs alone; the pages, the index and the JSON list stay in the
+folder's order, the same bytes as with one job. The playbook is the one already loaded
+(workers made by fork inherit it; others load it once each), and the parent's objects are
+frozen out of the garbage collector (:func:`gc.freeze`) while the workers run: a worker's
+collections would otherwise walk, and copy page by page, everything it inherited.
 """
 
 from __future__ import annotations
 
+import gc
 import json
+import struct
 import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
@@ -60,12 +70,43 @@ def report_one(
     return report
 
 
+_PLAYBOOK: dict[str | None, Playbook] = {}
+"""The playbook a folder is reported with, by its ``--rules``: set by the parent before its
+workers start (fork copies it into them), filled by a worker's first log otherwise."""
+
+
+def _playbook(rules: str | None) -> Playbook:
+    """The folder's playbook in this process, loaded at most once.
+
+    Raises:
+        RuleError: The rules file does not load.
+    """
+    playbook = _PLAYBOOK.get(rules)
+    if playbook is None:
+        playbook = _PLAYBOOK[rules] = load_playbook(rules)
+    return playbook
+
+
+def work_size(log: Path) -> int:
+    """How much a log holds, to hand out the longest first: its bytes, unpacked for a
+    ``.gz`` (the length gzip records at its end, modulo 4 GiB); 0 when it cannot be read."""
+    try:
+        size = log.stat().st_size
+        if log.name.endswith(".gz") and size >= 18:
+            with log.open("rb") as f:
+                f.seek(-4, 2)
+                return int(struct.unpack("<I", f.read(4))[0])
+    except OSError:
+        return 0
+    return size
+
+
 def _worker(
     path: str, out: str, rules: str | None, us: str, tracker: str | None, source: str
 ) -> dict[str, Any]:
     """One match of a folder, in a worker process: writes its page, returns its summary."""
     try:
-        playbook = load_playbook(rules)
+        playbook = _playbook(rules)
         report = report_one(path, playbook, us=us, rules=rules, tracker=tracker, source=source)
     except (LogFormatError, ValueError, RuleError, OSError) as exc:
         return {"log": Path(path).name, "error": str(exc)}
@@ -91,7 +132,9 @@ def run_report(
     stdout = out if out is not None else sys.stdout
     given = Path(path)
     if given.is_dir():
-        return _run_folder(given, us, rules, tracker, source, output, as_json, jobs, stdout)
+        return _run_folder(
+            given, playbook, us, rules, tracker, source, output, as_json, jobs, stdout
+        )
     bar = ProgressBar(f"reporting {given.name}", unit="s", scale=1.0)
     try:
         report = report_one(
@@ -120,6 +163,7 @@ def run_report(
 
 def _run_folder(
     folder: Path,
+    playbook: Playbook,
     us: str,
     rules: str | None,
     tracker: str | None,
@@ -142,16 +186,27 @@ def _run_folder(
     bar = ProgressBar(f"reporting {len(logs)} logs", unit="logs", scale=1.0)
     entries: list[dict[str, Any] | None] = [None] * len(logs)
     args = [(str(p), str(target / page_name(p)), rules, us, tracker, source) for p in logs]
-    if jobs <= 1:
-        for i, a in enumerate(args):
-            entries[i] = _worker(*a)
-            bar(i + 1, len(logs))
-    else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = {pool.submit(_worker, *a): i for i, a in enumerate(args)}
-            for done, fut in enumerate(as_completed(futures), 1):
-                entries[futures[fut]] = fut.result()
-                bar(done, len(logs))
+    _PLAYBOOK.clear()
+    _PLAYBOOK[rules] = playbook
+    try:
+        if jobs <= 1:
+            for i, a in enumerate(args):
+                entries[i] = _worker(*a)
+                bar(i + 1, len(logs))
+        else:
+            sizes = [work_size(p) for p in logs]
+            order = sorted(range(len(logs)), key=lambda i: -sizes[i])  # stable: ties by name
+            gc.freeze()
+            try:
+                with ProcessPoolExecutor(max_workers=min(jobs, len(logs))) as pool:
+                    futures = {pool.submit(_worker, *args[i]): i for i in order}
+                    for done, fut in enumerate(as_completed(futures), 1):
+                        entries[futures[fut]] = fut.result()
+                        bar(done, len(logs))
+            finally:
+                gc.unfreeze()
+    finally:
+        _PLAYBOOK.clear()
     bar.clear()
     got = [e for e in entries if e is not None]
     failed = [e for e in got if "error" in e]
@@ -168,4 +223,4 @@ def _run_folder(
     return 1 if failed else 0
 
 
-__all__ = ["logs_in", "page_name", "report_one", "run_report"]
+__all__ = ["logs_in", "page_name", "report_one", "run_report", "work_size"]
