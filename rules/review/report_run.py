@@ -161,6 +161,29 @@ def run_report(
     return 0
 
 
+def _in_workers(
+    args: list[tuple[str, str, str | None, str, str | None, str]],
+    sizes: list[int],
+    jobs: int,
+    entries: list[dict[str, Any] | None],
+    bar: ProgressBar,
+) -> None:
+    """Runs :func:`_worker` on each of ``args`` in ``jobs`` processes, the largest of ``sizes``
+    first, and puts each result at its own place in ``entries`` (the folder's order)."""
+    order = sorted(range(len(args)), key=lambda i: -sizes[i])  # stable: ties by name
+    frozen = gc.get_freeze_count()  # someone else's freeze is theirs to undo
+    gc.freeze()
+    try:
+        with ProcessPoolExecutor(max_workers=min(jobs, len(args))) as pool:
+            futures = {pool.submit(_worker, *args[i]): i for i in order}
+            for done, fut in enumerate(as_completed(futures), 1):
+                entries[futures[fut]] = fut.result()
+                bar(done, len(args))
+    finally:
+        if not frozen:
+            gc.unfreeze()
+
+
 def _run_folder(
     folder: Path,
     playbook: Playbook,
@@ -194,17 +217,7 @@ def _run_folder(
                 entries[i] = _worker(*a)
                 bar(i + 1, len(logs))
         else:
-            sizes = [work_size(p) for p in logs]
-            order = sorted(range(len(logs)), key=lambda i: -sizes[i])  # stable: ties by name
-            gc.freeze()
-            try:
-                with ProcessPoolExecutor(max_workers=min(jobs, len(logs))) as pool:
-                    futures = {pool.submit(_worker, *args[i]): i for i in order}
-                    for done, fut in enumerate(as_completed(futures), 1):
-                        entries[futures[fut]] = fut.result()
-                        bar(done, len(logs))
-            finally:
-                gc.unfreeze()
+            _in_workers(args, [work_size(p) for p in logs], jobs, entries, bar)
     finally:
         _PLAYBOOK.clear()
     bar.clear()

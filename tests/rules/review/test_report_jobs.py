@@ -6,6 +6,7 @@ is another order than the folder's: what comes back must still be in the folder'
 
 from __future__ import annotations
 
+import gc
 import gzip
 import io
 import json
@@ -83,6 +84,23 @@ def test_the_command_with_more_jobs_than_logs(folder: Path, tmp_path: Path) -> N
     one.mkdir()
     (one / "only.log").write_bytes((folder / "c_mid.log").read_bytes())
     out = tmp_path / "pages"
+    gc.unfreeze()  # as a fresh `rolecall report` starts (an earlier test may have frozen)
     assert main(["report", "--log", str(one), "-o", str(out), "--jobs", "4"]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["index.html", "only.html"]
     assert (out / "only.html").read_text(encoding="utf-8").count("<svg") >= 4
+    # the heap frozen while the workers ran is the collector's again afterwards ...
+    assert gc.get_freeze_count() == 0
+
+
+def test_a_freeze_made_before_is_left_alone(folder: Path, tmp_path: Path) -> None:
+    # ... but a process that froze its own heap (as serve does) keeps it frozen
+    one = tmp_path / "one"
+    one.mkdir()
+    (one / "only.log").write_bytes((folder / "a_short.log").read_bytes())
+    gc.freeze()
+    try:
+        frozen = gc.get_freeze_count()
+        assert main(["report", "--log", str(one), "-o", str(tmp_path / "p"), "--jobs", "2"]) == 0
+        assert gc.get_freeze_count() >= frozen > 0
+    finally:
+        gc.unfreeze()
