@@ -99,8 +99,8 @@ def test_a_freeze_made_before_is_left_alone(folder: Path, tmp_path: Path) -> Non
     (one / "only.log").write_bytes((folder / "a_short.log").read_bytes())
     gc.freeze()
     try:
-        frozen = gc.get_freeze_count()
+        assert gc.get_freeze_count() > 0
         assert main(["report", "--log", str(one), "-o", str(tmp_path / "p"), "--jobs", "2"]) == 0
-        assert gc.get_freeze_count() >= frozen > 0
+        assert gc.get_freeze_count() > 0  # unfrozen, it would be 0 (frozen objects may be freed)
     finally:
         gc.unfreeze()
