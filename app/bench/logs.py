@@ -180,6 +180,13 @@ def measure_report(
         for i in range(logs):
             write_log(folder / f"m{i}.log", Synth(duration=each, seed=i))
         playbook = load_playbook()
+        # one small report first, untimed: the first use of matplotlib's SVG backend and fonts
+        # (about 0.4 s) would otherwise be paid by --jobs 1 alone (the workers of --jobs 2,
+        # forked after it, inherit it warm)
+        warm = Path(tmp) / "warm.log"
+        write_log(warm, Synth(duration=2.0, cameras=1))
+        with contextlib.redirect_stderr(io.StringIO()):
+            run_report(str(warm), playbook, output=str(warm) + ".html", out=io.StringIO())
         times = {}
         for jobs in (1, 2):
             out = Path(tmp) / f"pages{jobs}"
