@@ -120,6 +120,12 @@ def _report_in_child(path: str) -> tuple[float, float, float]:
     return wall, cpu, max(peak - before, 0) / 1024.0
 
 
+def _children_cpu() -> float:
+    """User and system cpu seconds of this process's children that have ended."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def _spin(n: int) -> int:
     """Pure-Python busy work (the floor's task): nothing shared, nothing read or written."""
     s = 0
@@ -190,12 +196,13 @@ def measure_report(
         times = {}
         for jobs in (1, 2):
             out = Path(tmp) / f"pages{jobs}"
-            w0, c0 = time.perf_counter(), time.process_time()
+            w0, c0, k0 = time.perf_counter(), time.process_time(), _children_cpu()
             with contextlib.redirect_stderr(io.StringIO()):
                 code = run_report(str(folder), playbook, output=str(out), jobs=jobs)
             if code:
                 raise RuntimeError(f"rolecall report failed on {folder}")
-            times[jobs] = (time.perf_counter() - w0, time.process_time() - c0)
+            cpu = time.process_time() - c0 + _children_cpu() - k0  # the workers', once reaped
+            times[jobs] = (time.perf_counter() - w0, cpu)
         for jobs in (1, 2):
             wall, cpu = times[jobs]
             rows.append(
@@ -203,10 +210,10 @@ def measure_report(
                     f"report of a folder, --jobs {jobs}",
                     f"{logs} x {each / 60:.1f} min",
                     f"{wall:.1f}",
-                    f"{cpu:.1f}" if jobs == 1 else "",
+                    f"{cpu:.1f}",
                     "",
                     f"{logs * each / wall:.1f}x",
-                    f"{logs * each / cpu:.1f}x" if jobs == 1 else "",
+                    f"{logs * each / cpu:.1f}x",
                     "1.0x" if jobs == 1 else f"{times[1][0] / wall:.2f}x",
                 )
             )
@@ -249,8 +256,10 @@ def report_table(rows: list[tuple[str, ...]]) -> Table:
         dict(zip(REPORT_NAMES, REPORT_UNITS, strict=True)),
         notes=[
             "peak MB: the resident memory the report added to a fresh process (ru_maxrss); the "
-            "folder rows: wall time of the whole folder (cpu: this process's own, the workers' "
-            f"not counted); this machine has {os.cpu_count()} cores. floor: the same pool running "
+            "folder rows: wall time of the whole folder (cpu: this process's and, with --jobs "
+            "2, its workers' too: what --jobs 2 adds to --jobs 1's cpu is the work the pool "
+            "costs, which other programs on the machine do not inflate); this machine has "
+            f"{os.cpu_count()} cores. floor: the same pool running "
             "pure-Python busy tasks that share nothing, as long as the folder's logs each: what "
             "two processes at once get from this machine, the most --jobs 2 can reach here."
         ],

@@ -12,6 +12,8 @@ def test_the_report_benchmark_table_runs_small() -> None:
     one, folder1, folder2, floor1, floor2 = rows
     assert float(one[2]) > 0 and one[5].endswith("x")
     assert folder1[7] == "1.0x" and folder2[7].endswith("x")
+    # --jobs 2's cpu is its workers' too (the parent alone does next to nothing)
+    assert float(folder2[3]) > 0.5 * float(folder1[3]) > 0
     # the machine's floor: the same pool on busy work, beside the folder's speed-up
     assert "floor" in floor1[0] and floor1[7] == "1.0x"
     assert float(floor2[7].rstrip("x")) > 0 and float(floor1[2]) > 0
