@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -157,23 +156,25 @@ def role_lanes(frames: Iterable[FrameRecord], team: TeamName) -> RoleLanes:
     rows = records_of(frames, team)
     n = len(rows)
     x, x_label = frame_axis(frames)
-    robots = sorted({int(rid) for _, r in rows for rid in r.roles})
+    robots = sorted({int(rid) for rid in set().union(*(r.roles for _, r in rows))})
     series: list[tuple[int, str, np.ndarray]] = []
     changes: dict[int, int] = {}
     for rid in robots:
         held = [r.roles.get(rid) for _, r in rows]
-        lane: dict[str, np.ndarray] = {}
-        for k, role in enumerate(held):
-            if role is None:
-                continue
-            v = lane.setdefault(role, np.full(n, np.nan))
-            v[k] = rid
-            before = held[k - 1] if k > 0 else None
-            if before is not None and before != role:
-                lane[before][k] = rid  # the previous stretch reaches this frame
-        series += [(rid, role, lane[role]) for role in lane]
-        shown = [role for role in held if role is not None]
-        changes[rid] = sum(a != b for a, b in itertools.pairwise(shown))
+        order = [role for role in dict.fromkeys(held) if role is not None]  # first seen first
+        code: dict[str | None, int] = {role: i for i, role in enumerate(order)}
+        code[None] = -1
+        codes = np.fromiter(map(code.__getitem__, held), dtype=np.intp, count=n)
+        # A stretch also covers the frame where the robot's next role starts (not where it
+        # has none), so that a stretch of one frame still draws up to the next.
+        after = np.full(n, -1, dtype=np.intp)
+        after[1:] = np.where((codes[1:] >= 0) & (codes[1:] != codes[:-1]), codes[:-1], -1)
+        for i, role in enumerate(order):
+            v = np.full(n, np.nan)
+            v[(codes == i) | (after == i)] = rid
+            series.append((rid, role, v))
+        shown = codes[codes >= 0]
+        changes[rid] = int(np.count_nonzero(shown[1:] != shown[:-1]))
     return RoleLanes(x, robots, series, changes, x_label)
 
 
