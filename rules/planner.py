@@ -382,12 +382,9 @@ def standing_robots(world: World, frame: FrameResult) -> list[Violation]:
         world: The world the frame was decided on (as given to :meth:`Planner.step`).
         frame: The frame (its zones and play state; none without the rulebook).
     """
-    if not frame.zones or frame.play is None:
+    play = frame.play
+    if not frame.zones or play is None:
         return []
-    return _standing_robots(world, frame, frame.play)
-
-
-def _standing_robots(world: World, frame: FrameResult, play: PlayState) -> list[Violation]:
     mirror = frame.team == "them"
     seen = world.for_team(frame.team)
     team = seen.us

@@ -63,11 +63,10 @@ def rulebook_markdown(result: FrameResult, standing: Sequence[Violation] = ()) -
     where = f" ({spoken(command)})" if command and play is not None and not play.in_play else ""
     head = f"Zones{where}: " + (", ".join(titles) if titles else "none")
     out = [head]
-    stand = standing
-    if stand:
-        lines = [re.sub(r" \[\w+\]$", "", v.message) for v in stand[:MAX_ROWS]]
-        if len(stand) > MAX_ROWS:
-            lines.append(f"… {len(stand) - MAX_ROWS} more")
+    if standing:
+        lines = [re.sub(r" \[\w+\]$", "", v.message) for v in standing[:MAX_ROWS]]
+        if len(standing) > MAX_ROWS:
+            lines.append(f"… {len(standing) - MAX_ROWS} more")
         out.append(
             f'**<span style="color:{VIOLATION_HEX}">◯</span> In a zone now** (a robot, ringed '
             "red on the board):  \n" + "  \n".join(lines)
