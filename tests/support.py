@@ -66,23 +66,8 @@ def rolecall(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
 def match_board(log: Path, tmp_path: Path, **match: object) -> Any:
     """A board (no frame worker) playing ``log`` with the shipped playbook saved in
     ``tmp_path``, its match player ready and one round worked; ``match`` as ``serve(match=)``
-    takes it (``at``, ``lead_in``...). The caller stops it."""
-    import rolecall.rules as rules
-    from rolecall.app.games.match_source import MatchPlayer
-    from rolecall.app.server import serve
+    takes it (``at``, ``lead_in``...). The caller stops it. The playback bench's own
+    (:func:`rolecall.app.bench.playback.match_board`)."""
+    from rolecall.app.bench.playback import match_board as board
 
-    rules_file = tmp_path / "playbook.yaml"
-    rules_file.write_text(rules.default_playbook_text(), encoding="utf-8")
-    app = serve(
-        rules=rules_file,
-        tests=tmp_path / "tests",
-        port=0,
-        block=False,
-        worker=False,
-        log=log,
-        match=dict(match),
-    )
-    assert isinstance(app.source, MatchPlayer)
-    assert app.source.wait_ready()
-    app.work()
-    return app
+    return board(log, tmp_path, **match)

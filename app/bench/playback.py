@@ -20,10 +20,14 @@ import tempfile
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ...rules import default_playbook_text
 from ...rules.sources.synth import Synth, write_log
 from .table import Table, print_tables, render
+
+if TYPE_CHECKING:
+    from ..server import App
 
 RATE = 60.0
 """Frames per second of the playback (the issue's 60 Hz)."""
@@ -31,6 +35,30 @@ BUDGET_MS = 1000.0 / RATE
 """What one frame may take at that rate on one core."""
 SUMMARY_WAIT_S = 120.0
 """Longest wait for the board's match summary (a child process) before the rounds are timed."""
+
+
+def match_board(log: Path, folder: Path, **match: object) -> App:
+    """A board without its frame worker playing ``log`` (``serve --log``) with the shipped
+    playbook saved in ``folder``, its match player ready and one round worked: what this bench
+    and the tests drive round by round with :meth:`App.work`. ``match`` as ``serve(match=)``
+    takes it (``rate``, ``at``, ``stream``...). The caller stops it.
+
+    Raises:
+        RuntimeError: The board did not open the match.
+    """
+    from ..games.match_source import MatchPlayer
+    from ..server import serve
+
+    rules = folder / "playbook.yaml"
+    rules.write_text(default_playbook_text(), encoding="utf-8")
+    app = serve(
+        rules=rules, tests=folder / "tests", port=0, block=False, worker=False, log=log, match=match
+    )
+    if not isinstance(app.source, MatchPlayer) or not app.source.wait_ready():
+        app.stop()
+        raise RuntimeError(f"the board did not open the match {log}")
+    app.work()
+    return app
 
 
 class Pauses:
@@ -85,30 +113,18 @@ def measure(frames: int = 600) -> tuple[list[dict[str, float | str]], Pauses]:
         tail says how often the coach would see one.
     """
     from ..games.match_source import MatchPlayer  # the app only when this bench runs
-    from ..server import serve, settle_heap
+    from ..server import settle_heap
 
     with tempfile.TemporaryDirectory(prefix="rolecall-bench-") as tmp:
         folder = Path(tmp)
         log = folder / "match.log"
         write_log(log, Synth(duration=frames / RATE + 6.0))
-        rules = folder / "playbook.yaml"
-        rules.write_text(default_playbook_text(), encoding="utf-8")
         quiet = io.StringIO()  # the server's banner and the match's messages
         with contextlib.redirect_stdout(quiet), contextlib.redirect_stderr(quiet):
-            app = serve(
-                rules=rules,
-                tests=folder / "tests",
-                port=0,
-                block=False,
-                worker=False,
-                log=log,
-                match={"rate": RATE, "at": 2.0, "stream": quiet},
-            )
+            app = match_board(log, folder, rate=RATE, at=2.0, stream=quiet)
         try:
             player = app.source
-            if not isinstance(player, MatchPlayer) or not player.wait_ready():
-                raise RuntimeError("the board did not open the synthetic match")
-            app.work()
+            assert isinstance(player, MatchPlayer)  # match_board's own
             deadline = time.monotonic() + SUMMARY_WAIT_S
             while player.summary_status == "running" and time.monotonic() < deadline:
                 time.sleep(0.1)  # the summary's child process would share the cores
