@@ -20,7 +20,7 @@ from .playbook import Definition, Playbook, Situation, TaskSpec
 from .ranking import hysteresis_order
 from .sslrules.inplay import PlayState
 from .statics import StaticValue, need, static_values
-from .world import World
+from .world import Robot, World
 
 _Raw = tuple[str, str, Vec, PointSource | None]
 """One task found in a frame: key, role, point, where its point comes from."""
@@ -246,16 +246,19 @@ class Scope(dict[str, Any]):
         self.budget.spend(sort_steps(len(items)) + RANK_STEPS * len(items), by.location)
         ids = []
         for i, it in enumerate(items):
-            rid = getattr(it, "id", None)
+            rid = it.id if type(it) is Robot else getattr(it, "id", None)
             ids.append(("id", rid) if isinstance(rid, int) else _identity(it, i))
         previous = self._state.orders.get(d.name, [])
-        prev_pos = {key: i for i, key in enumerate(previous)}
-        newcomer = len(prev_pos)
-        last = [prev_pos.get(key, newcomer) for key in ids]
-        # Start from last frame's order (newcomers after, by metric), then let an item move
-        # ahead of another only when its metric is smaller by more than the margin.
-        start = sorted(range(len(items)), key=metric.__getitem__)
-        start.sort(key=last.__getitem__)  # stable: newcomers stay in metric order
+        if previous == ids and len(set(ids)) == len(ids):  # last frame's items, in its order
+            start = list(range(len(items)))
+        else:
+            prev_pos = {key: i for i, key in enumerate(previous)}
+            newcomer = len(prev_pos)
+            last = [prev_pos.get(key, newcomer) for key in ids]
+            # Start from last frame's order (newcomers after, by metric), then let an item
+            # move ahead of another only when its metric is smaller by more than the margin.
+            start = sorted(range(len(items)), key=metric.__getitem__)
+            start.sort(key=last.__getitem__)  # stable: newcomers stay in metric order
         order = hysteresis_order(start, metric, d.margin)
         self._state.orders[d.name] = [ids[i] for i in order]
         return [items[i] for i in order]

@@ -33,6 +33,16 @@ def hysteresis_order(start: Sequence[int], metric: Sequence[float], margin: floa
         The item indices in their new order: exactly what insertion sort with the test
         ``metric[j] < metric[i] - margin`` gives, in O(n log n) comparisons.
     """
+    # The usual frame: nobody beats the item just ahead of it by the margin, so every
+    # insertion stops where it starts (its first comparison is with that item).
+    prev = None
+    for j in start:
+        m = metric[j]
+        if prev is not None and m < prev - margin:
+            break
+        prev = m
+    else:
+        return list(start)
     head = len(metric)
     after = [-1] * (head + 1)  # linked list of the order; index ``head`` is its start
     shifted = [m - margin for m in metric]

@@ -399,6 +399,88 @@ def test_ranking_with_a_margin_is_exactly_the_insertion_rule(
     assert hysteresis_order(start, metric, margin) == insertion_order(start, metric, margin)
 
 
+@settings(max_examples=300, deadline=None)
+@given(
+    metric=st.lists(st.floats(0, 10, allow_nan=False), max_size=40),
+    noise=st.floats(0, 1, allow_nan=False),
+    margin=st.one_of(st.just(0.0), st.just(0.3), st.floats(0, 2, allow_nan=False)),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_a_ranking_that_barely_changes_is_still_exactly_the_insertion_rule(
+    metric: list[float], noise: float, margin: float, seed: int
+) -> None:
+    # The frame-to-frame case: last frame's order, the metrics moved a little since (where
+    # nobody overtakes, the order is returned as it came; a single overtake sorts).
+    rng = random.Random(seed)
+    start = sorted(range(len(metric)), key=metric.__getitem__)
+    moved = [m + rng.uniform(-noise, noise) for m in metric]
+    assert hysteresis_order(start, moved, margin) == insertion_order(start, moved, margin)
+
+
+def _ranked_as_written(
+    previous: list[object], ids: list[object], metric: list[float], margin: float
+) -> list[int]:
+    """The rank rule of rules/README.md, step by step: last frame's order (newcomers after, by
+    metric), then the insertion rule with the margin."""
+    where = {key: i for i, key in enumerate(previous)}
+    last = [where.get(key, len(where)) for key in ids]
+    start = sorted(range(len(ids)), key=metric.__getitem__)
+    start.sort(key=last.__getitem__)
+    return insertion_order(start, metric, margin)
+
+
+@pytest.mark.parametrize(
+    "items", ["them.field_players", "them.field_players + them.field_players[:2]"]
+)
+def test_a_ranking_follows_its_rule_frame_after_frame(items: str) -> None:
+    # Still frames (the order is last frame's), small moves and overtakes, and a list that
+    # holds the same robot twice (its two entries share an identity).
+    text = (
+        "roles:\n  a: {color: '#000000'}\nidle: a\ndefine:\n  order:\n"
+        f"    rank: {items}\n    by: dist(it, ball.pos)\n    margin: 0.3\n"
+        "situations:\n  - name: s\n    tasks:\n      - role: a\n        at: order[0].pos\n"
+    )
+    pb = parse_playbook(text)
+    state = DecisionState()
+    rng = random.Random(5)
+    w = random_world(rng, "normal_start")
+    previous: list[object] = []
+    for frame in range(300):
+        if frame % 3:  # two frames in three something moves; every third is still
+            w = jitter(w, rng, 0.3 if frame % 7 == 0 else 0.02)
+        robots = list(w.them.field_players)
+        robots += robots[:2] if "+" in items else []
+        ids: list[object] = [("id", r.id) for r in robots]
+        metric = [r.pos.dist(w.ball.pos) for r in robots]
+        want = [ids[i] for i in _ranked_as_written(previous, ids, metric, 0.3)]
+        a = analyze(pb, w, state=state)
+        assert not a.errors
+        assert state.orders["order"] == want, f"frame {frame}"
+        previous = want
+
+
+def test_a_ranking_that_lists_a_robot_twice_keeps_its_rule_on_a_still_frame() -> None:
+    # Robots 1 and 2 equally far from the ball, listed 1, 2, 1: the first frame keeps that
+    # order (a tie), and on the same world again the rule moves robot 1's first entry behind
+    # its second (both are remembered where the second one stood).
+    text = (
+        "roles:\n  a: {color: '#000000'}\nidle: a\ndefine:\n  order:\n"
+        "    rank: '[them.robots[0], them.robots[1], them.robots[0]]'\n"
+        "    by: dist(it, ball.pos)\n    margin: 0.3\n"
+        "situations:\n  - name: s\n    tasks:\n      - role: a\n        at: order[0].pos\n"
+    )
+    w = world({0: (-4.3, 0.0)}, {1: (1.0, 1.0), 2: (1.0, -1.0)}, (0.0, 0.0))
+    pb, state = parse_playbook(text), DecisionState()
+    ids: list[object] = [("id", 1), ("id", 2), ("id", 1)]
+    previous: list[object] = []
+    for _ in range(3):
+        analyze(pb, w, state=state)
+        want = [ids[i] for i in _ranked_as_written(previous, ids, [2**0.5] * 3, 0.3)]
+        assert state.orders["order"] == want
+        previous = want
+    assert previous == [("id", 2), ("id", 1), ("id", 1)]
+
+
 TEN_K = " + ".join(["range(1000)"] * 10)
 FLIP = f"""\
 roles:
