@@ -18,6 +18,7 @@ Implementations raise :class:`FunctionError` for bad input; the compiler turns i
 from __future__ import annotations
 
 import math
+from bisect import bisect_left, bisect_right
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from dataclasses import field as dataclass_field
@@ -686,26 +687,33 @@ def _mark(f: FieldGeometry, robot: Any, p: Any, d: Any, avoid: Any) -> Vec:
     keep = _avoid(avoid, "avoid")
     if keep.free(spot.x, spot.y):
         return spot  # free: the usual case
-    on = on_circle(float(o.x), float(o.y), dist, spot, keep.shapes)
+    cx, cy = float(o.x), float(o.y)
+    on = on_circle(cx, cy, dist, spot, keep.reaching(cx, cy, dist))
     return spot if on is None else on
 
 
-def on_circle(cx: float, cy: float, r: float, spot: Vec, shapes: list[Shape]) -> Vec | None:
+def on_circle(cx: float, cy: float, r: float, spot: Vec, reach: list[Shape]) -> Vec | None:
     """The point of the circle (cx, cy, r) nearest ``spot`` (a point of it) that is outside
-    every shape, or None when the whole circle is inside them: exactly, from the crossings of
-    the circle with the boundaries of the shapes that reach it."""
+    every shape of ``reach``, or None when the whole circle is inside them: exactly, from the
+    crossings of the circle with their boundaries. ``reach`` holds the shapes that reach the
+    circle (:meth:`_Avoid.reaching`); the others cannot change the answer."""
     ring = Circle(cx, cy, r)
-    reach = [sh for sh in shapes if sh.distance(cx, cy) < r + TOL]
-    best: tuple[float, float, float] | None = None
+    sx, sy = spot.x, spot.y
+    found: list[tuple[float, int, float, float]] = []  # (d2, the order they came in, x, y)
     for sh in reach:
         for c in sh.curves():
             for qx, qy in crossings(ring, c):
-                d2 = (qx - spot.x) ** 2 + (qy - spot.y) ** 2
-                if (best is None or d2 < best[0]) and all(
-                    o.distance(qx, qy) >= -TOL for o in reach
-                ):
-                    best = (d2, qx, qy)
-    return None if best is None else new_vec(best[1], best[2])
+                found.append(((qx - sx) ** 2 + (qy - sy) ** 2, len(found), qx, qy))
+    # Nearest first (the first found among equals, as the first legal one of least d2 always
+    # was): the first legal crossing is the answer, and every nearer one is checked only once.
+    found.sort()
+    for _, _, qx, qy in found:
+        for o in reach:
+            if o.distance(qx, qy) < -TOL:
+                break
+        else:
+            return new_vec(qx, qy)
+    return None
 
 
 @_register("midpoint(a, b)", "The point halfway between a and b.")
@@ -870,6 +878,10 @@ def _shapes(x: Any, arg: str) -> list[Shape]:
     raise FunctionError(f"expected a shape or a list of shapes for '{arg}', got {show(x)}", arg)
 
 
+_SLACK = 1e-6
+"""Metres added to a window of sorted x (a look-up, not a test): far more than rounding."""
+
+
 class _Avoid:
     """A list of shapes the library was given (``avoid=``, ``shapes``), checked, with a fast test
     of whether a point is outside all of them: the discs' centres and limits unpacked, every
@@ -881,24 +893,63 @@ class _Avoid:
     language are never changed once made, so the same object has the same shapes.
     """
 
-    __slots__ = ("discs", "shapes", "source", "tests")
+    __slots__ = ("_reach", "discs", "odd", "shapes", "source", "tests", "widest", "xs")
 
     def __init__(self, source: Any, shapes: list[Shape]) -> None:
         self.source = source  # held: its id cannot be reused while this is the last one
         self.shapes = shapes
-        self.discs = tuple((s.cx, s.cy, s.radius - TOL) for s in shapes if type(s) is Disc)
+        # The discs as (cx, cy, radius - TOL, index), sorted by their centres' x, so that a
+        # point is tested only against those within reach of it along x; a disc that is not
+        # finite (never from the language's own circle()) is tested for every point.
+        discs, odd = [], []
+        for k, sh in enumerate(shapes):
+            if type(sh) is Disc:
+                d = (sh.cx, sh.cy, sh.radius - TOL, k)
+                (discs if math.isfinite(sh.cx + sh.cy + sh.radius) else odd).append(d)
+        discs.sort()
+        self.discs = tuple(discs)
+        self.odd = tuple(odd)
+        self.xs = [d[0] for d in discs]
+        self.widest = max((d[2] for d in discs), default=0.0)
         self.tests = tuple(screen(s) for s in shapes if type(s) is not Disc)
+        self._reach = [(k, sh) for k, sh in enumerate(shapes) if type(sh) is not Disc]
 
     def free(self, x: float, y: float) -> bool:
         """Whether (x, y) is outside every shape (on a boundary counts as outside)."""
         hypot = math.hypot
-        for cx, cy, lim in self.discs:
+        w = self.widest + _SLACK
+        for cx, cy, lim, _ in self.discs[
+            bisect_left(self.xs, x - w) : bisect_right(self.xs, x + w)
+        ]:
+            if hypot(x - cx, y - cy) < lim:
+                return False
+        for cx, cy, lim, _ in self.odd:
             if hypot(x - cx, y - cy) < lim:
                 return False
         for inside in self.tests:  # noqa: SIM110 (a plain loop: called per point)
             if inside(x, y):
                 return False
         return True
+
+    def reaching(self, cx: float, cy: float, r: float) -> list[Shape]:
+        """The shapes, in their order, whose signed distance from (cx, cy) is below
+        ``r + TOL`` (those a circle of radius ``r`` about it reaches)."""
+        lim = r + TOL
+        shapes = self.shapes
+        if self.odd:  # every shape by its own distance
+            return [sh for sh in shapes if sh.distance(cx, cy) < lim]
+        hypot = math.hypot
+        w = self.widest + TOL + lim + _SLACK  # a disc reached: |cx - its x| < its radius + lim
+        near = [
+            k
+            for dx, dy, dlim, k in self.discs[
+                bisect_left(self.xs, cx - w) : bisect_right(self.xs, cx + w)
+            ]
+            if hypot(cx - dx, cy - dy) - shapes[k].radius < lim  # Disc.distance, inline
+        ]
+        near += [k for k, sh in self._reach if sh.distance(cx, cy) < lim]
+        near.sort()
+        return [shapes[k] for k in near]
 
 
 _LAST_AVOID: list[_Avoid | None] = [None]

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import random
 
 import pytest
 import rolecall.rules as rules
@@ -185,6 +186,76 @@ def test_mark_with_avoid_keeps_the_distance_and_the_rules() -> None:
     plain = ev("outside(toward(them.robots[0], ball.pos, 0.4), circle(ball.pos, 0.63))", W)
     # What moving the plain spot out of the circle did: 0.07 m from the opponent, inside it.
     assert isinstance(plain, Vec) and plain.dist(Vec(1, 1)) == pytest.approx(0.07)
+
+
+def _mark_as_first_written(
+    o: Vec, p: Vec, d: float, shapes: list[rules.shapes.Shape]
+) -> tuple[float, float]:
+    """mark(o, p, d, avoid=shapes) as the library first computed it: the spot free of every
+    shape, else the nearest crossing of the marking circle with a boundary of a shape that
+    reaches it, outside them all (the first found among equally near ones)."""
+    from rolecall.rules.shapes import TOL, Circle, crossings, screen
+
+    n = math.hypot(p.x - o.x, p.y - o.y)
+    sx, sy = o.x + (p.x - o.x) / n * d, o.y + (p.y - o.y) / n * d
+    discs = [s for s in shapes if type(s) is Disc]
+    others = [screen(s) for s in shapes if type(s) is not Disc]
+    if all(math.hypot(sx - s.cx, sy - s.cy) >= s.radius - TOL for s in discs) and not any(
+        inside(sx, sy) for inside in others
+    ):
+        return sx, sy
+    ring = Circle(o.x, o.y, d)
+    reach = [s for s in shapes if s.distance(o.x, o.y) < d + TOL]
+    best = None
+    for s in reach:
+        for c in s.curves():
+            for qx, qy in crossings(ring, c):
+                d2 = (qx - sx) ** 2 + (qy - sy) ** 2
+                if (best is None or d2 < best[0]) and all(
+                    r.distance(qx, qy) >= -TOL for r in reach
+                ):
+                    best = (d2, qx, qy)
+    return (sx, sy) if best is None else (best[1], best[2])
+
+
+def test_mark_with_avoid_gives_what_its_first_version_gave_on_crowded_fields() -> None:
+    # The library finds the discs near a point by their x and sorts the crossings before
+    # judging them (faster, the same answers): against the version that judged every shape
+    # and every crossing, on random crowds and on exactly symmetric ties.
+    from rolecall.rules.expr.library import _Avoid, _mark
+    from rolecall.rules.shapes import Box, HalfPlane
+
+    rng = random.Random(3)
+    f = rules.DIVISION_A
+    cases = 0
+    for trial in range(3000):
+        shapes: list[rules.shapes.Shape] = []
+        for _ in range(rng.randint(1, 24)):
+            kind = rng.random()
+            if kind < 0.7:
+                shapes.append(Disc(rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(0, 0.8)))
+            elif kind < 0.85:
+                x, y = rng.uniform(-3, 3), rng.uniform(-3, 3)
+                shapes.append(Box(x, x + rng.uniform(0, 1), y, y + rng.uniform(0, 1), 0.1))
+            else:
+                shapes.append(HalfPlane(1.0, 0.0, rng.uniform(-3, 3)))
+        o = Vec(rng.uniform(-2, 2), rng.uniform(-2, 2))
+        p = Vec(rng.uniform(-4, 4), rng.uniform(-4, 4))
+        if trial % 5 == 0:  # a disc on the line, centred on the spot: two equally near ways
+            p = Vec(o.x + 1.0, o.y)
+            shapes.insert(0, Disc(o.x + 0.4, o.y, 0.15))
+        want = _mark_as_first_written(o, p, 0.4, shapes)
+        got = _mark(f, o, p, 0.4, shapes)
+        assert (got.x, got.y) == want, trial
+        keep = _Avoid(shapes, shapes)
+        assert keep.reaching(o.x, o.y, 0.4) == [
+            s for s in shapes if s.distance(o.x, o.y) < 0.4 + 1e-9
+        ]
+        cases += (got.x, got.y) != (
+            o.x + (p.x - o.x) / p.dist(o) * 0.4,
+            o.y + (p.y - o.y) / p.dist(o) * 0.4,
+        )
+    assert cases > 300, "enough spots had to move"
 
 
 def test_mark_is_documented() -> None:
