@@ -124,7 +124,13 @@ def moved(world: World, entity: Entity, pos: Vec) -> World:
 
 
 def sanitized(world: World) -> World:
-    """``world`` with every non-finite position or velocity replaced (never NaN to the planner)."""
+    """``world`` with every non-finite position or velocity replaced (never NaN to the planner)
+    and every position kept on the field with its run-off area (:func:`clamp_to_field`).
+
+    A world that needs none of it (every frame of a log or the live feed) is returned as it is.
+    """
+    if _clean(world):
+        return world
 
     def fix(v: Vec, fallback: Vec) -> Vec:
         return v if finite(v) else fallback
@@ -149,6 +155,25 @@ def sanitized(world: World) -> World:
         clamp_to_field(world, fix(world.ball.pos, Vec(0.0, 0.0))), fix(world.ball.vel, Vec(0, 0))
     )
     return replace(world, us=fix_team(world.us), them=fix_team(world.them), ball=ball)
+
+
+def _clean(world: World) -> bool:
+    """Whether :func:`sanitized` would change nothing: every position finite and inside the
+    field with its run-off area, every velocity and orientation finite (NaN fails every
+    comparison, so it is never clean)."""
+    f = world.field
+    hx, hy = f.half_length + f.boundary, f.half_width + f.boundary
+    for team in (world.us, world.them):
+        for r in team.all_robots:
+            p, v, o = r.pos, r.vel, r.orientation
+            if not (-hx <= p.x <= hx and -hy <= p.y <= hy):
+                return False
+            if not (v.x - v.x == 0.0 and v.y - v.y == 0.0):
+                return False
+            if o is not None and o - o != 0.0:  # NaN and infinities
+                return False
+    p, v = world.ball.pos, world.ball.vel
+    return -hx <= p.x <= hx and -hy <= p.y <= hy and v.x - v.x == 0.0 and v.y - v.y == 0.0
 
 
 def default_world(field_name: str = "division_b") -> World:

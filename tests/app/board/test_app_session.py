@@ -60,10 +60,10 @@ def test_nan_never_reaches_the_world(session: Session) -> None:
     assert all(math.isfinite(v) for v in sanitized(bad).ball.pos)
 
 
-def test_any_flaw_of_a_shown_world_is_fixed_and_the_rest_kept() -> None:
-    """A clean world (every frame of a log or the live feed) is shown unchanged. One flaw
-    anywhere (a NaN, an infinity, a robot or ball beyond the run-off area, an orientation that
-    is not finite) is fixed, and every other robot is kept as it was."""
+def test_a_clean_world_is_shown_as_it_is_and_any_flaw_is_fixed() -> None:
+    """A log's worlds are already clean: shown as they are. One flaw anywhere (a NaN, an
+    infinity, a robot or ball beyond the run-off area, an orientation that is not finite) is
+    fixed, and every other robot is kept as it was."""
     import dataclasses
     import random
 
@@ -91,7 +91,7 @@ def test_any_flaw_of_a_shown_world_is_fixed_and_the_rest_kept() -> None:
             them=robots("blue"),
             ball=rules.Ball(Vec(rng.uniform(-hx, hx), rng.uniform(-hy, hy))),
         )
-        assert sanitized(w) == w  # clean: unchanged
+        assert sanitized(w) is w  # clean: as it is
         if trial % 3 == 0:  # a flaw in a robot's position, velocity or orientation
             team = rng.choice(["us", "them"])
             t = getattr(w, team)
@@ -116,14 +116,14 @@ def test_any_flaw_of_a_shown_world_is_fixed_and_the_rest_kept() -> None:
         else:
             continue
         got = sanitized(w)
-        assert got != w
+        assert got is not w
         for team in (got.us, got.them):
             for r in team.all_robots:
                 assert -hx <= r.pos.x <= hx and -hy <= r.pos.y <= hy
                 assert math.isfinite(r.vel.x) and math.isfinite(r.vel.y)
                 assert r.orientation is None or math.isfinite(r.orientation)
         assert -hx <= got.ball.pos.x <= hx and math.isfinite(got.ball.pos.y)
-        assert sanitized(got) == got  # fixed once, clean after
+        assert sanitized(got) is got  # fixed once, clean after
         # what had no flaw is kept as it was
         same = [
             (a, b)
