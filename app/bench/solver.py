@@ -112,22 +112,42 @@ def _median_us(
     repeats: int,
     inner: int,
 ) -> float:
-    """Median time per call over ``repeats × inner`` passes through ``matrices``.
+    """Median time per call over ``repeats × inner`` passes through ``matrices``
+    (:func:`_interleaved_us` with one method)."""
+    return _interleaved_us({"fn": fn}, matrices, repeats=repeats, inner=inner)["fn"]
 
-    Each pass calls ``fn`` once per matrix in turn (a new matrix every call, as frames are),
-    so no method profits from solving the very same matrix again and again; a sample is the
-    mean over :data:`_CHUNK` consecutive matrices, so that a burst of load on the shared
-    machine spoils few samples.
+
+def _interleaved_us(
+    fns: Mapping[str, Callable[[NDArray[np.float64]], object]],
+    matrices: Sequence[NDArray[np.float64]],
+    *,
+    repeats: int,
+    inner: int,
+) -> dict[str, float]:
+    """Median time per call of each method over ``repeats × inner`` passes through
+    ``matrices``, the methods' passes taking turns.
+
+    Each pass calls one method once per matrix in turn (a new matrix every call, as frames
+    are), so no method profits from solving the very same matrix again and again; a sample is
+    the mean over :data:`_CHUNK` consecutive matrices, so that a burst of load on the shared
+    machine spoils few samples. The methods go through the matrices one after the other,
+    starting each round with the next one, so that ours and the LSA floor share the machine's
+    state: a ratio of methods timed seconds apart read 7.3× in one run and 10.3× in the next
+    on the same code, as the virtual machine's speed moved between them.
     """
-    samples = []
-    for _ in range(repeats * inner):
-        for k in range(0, len(matrices), _CHUNK):
-            part = matrices[k : k + _CHUNK]
-            start = time.perf_counter()
-            for c in part:
-                fn(c)
-            samples.append((time.perf_counter() - start) / len(part) * 1e6)
-    return statistics.median(samples)
+    names = list(fns)
+    samples: dict[str, list[float]] = {name: [] for name in names}
+    for r in range(repeats * inner):
+        turn = r % len(names)
+        for name in names[turn:] + names[:turn]:
+            fn, out = fns[name], samples[name]
+            for k in range(0, len(matrices), _CHUNK):
+                part = matrices[k : k + _CHUNK]
+                start = time.perf_counter()
+                for c in part:
+                    fn(c)
+                out.append((time.perf_counter() - start) / len(part) * 1e6)
+    return {name: statistics.median(v) for name, v in samples.items()}
 
 
 def _plan(m: int, n: int, quick: bool) -> tuple[int, int, int]:
@@ -179,6 +199,9 @@ def run_benchmark(
         mats = [field_costs(m, n, rng) for _ in range(count)]
         notes: list[str] = []
         ours: dict[str, float | None] = {}
+        # Timed taking turns with the LSA floor: every tie-break but lexicographic above 11 × 11,
+        # which gets one repeat of its own (seconds a pass at 100 × 100).
+        paired: dict[str, Callable[[NDArray[np.float64]], object]] = {}
         for tb in TIEBREAKS:
             if tb == "lexicographic" and max(m, n) > _LEX_LIMIT:
                 ours[tb] = None
@@ -187,14 +210,17 @@ def run_benchmark(
                     "per 1000x1000 LSA + Bellman-Ford, i.e. thousands of solves (minutes)"
                 )
                 continue
-            lex_reps = 1 if tb == "lexicographic" and max(m, n) > 11 else reps
-            ours[tb] = _median_us(
-                functools.partial(minimax_assignment, tiebreak=tb),
-                mats,
-                repeats=lex_reps,
-                inner=inner,
-            )
-        lsa = _median_us(linear_sum_assignment, mats, repeats=reps, inner=inner)
+            solve = functools.partial(minimax_assignment, tiebreak=tb)
+            if tb == "lexicographic" and max(m, n) > 11:
+                ours[tb] = _median_us(solve, mats, repeats=1, inner=inner)
+            else:
+                paired[tb] = solve
+        timed = _interleaved_us(
+            {**paired, "lsa": linear_sum_assignment}, mats, repeats=reps, inner=inner
+        )
+        lsa = timed.pop("lsa")
+        ours.update(timed)
+        ours = {tb: ours[tb] for tb in TIEBREAKS}  # the table's column order
         orderings = count_orderings(m, n)
         if orderings <= _DIRECT_LIMIT:
             exh: float | None = _median_us(
@@ -280,8 +306,9 @@ def table(rows: Sequence[BenchRow]) -> Table:
         notes=[
             "Median microseconds per call on field-like distances (12 x 9 m, fixed seed); up to "
             "11x11 each pass solves 60 (--quick) or 200 distinct matrices in turn, as frames "
-            "bring new ones. scipy LSA = plain linear_sum_assignment (minimum sum: an easier "
-            "problem, a floor).",
+            "bring new ones; the tie-breaks' passes and scipy's take turns, so that they share "
+            "the machine's state. scipy LSA = plain linear_sum_assignment (minimum sum: an "
+            "easier problem, a floor).",
             "Exhaustive = the ETDP's method (every ordering, vectorised numpy), tie-break sum; "
             "'~' = extrapolated: time per ordering measured at 9x9 (8x8 with --quick) times the "
             "number of orderings m!/(m-n)!.",

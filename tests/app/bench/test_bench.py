@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from rolecall.app.bench import solver as bench
 
@@ -31,3 +32,24 @@ def test_main_rejects_bad_repeats(capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit):
         bench.main(["--repeats", "0"])
     assert "repeats" in capsys.readouterr().err
+
+
+def test_the_methods_and_the_floor_take_turns_through_the_matrices() -> None:
+    # ours and scipy's LSA are timed pass by pass in turn, each round starting with the next
+    # method: a change in the machine's speed then reaches both, not the ratio.
+    calls: list[tuple[str, int]] = []
+    mats = [np.full((2, 2), float(i)) for i in range(14)]
+
+    def method(name: str):  # type: ignore[no-untyped-def]
+        return lambda c: calls.append((name, int(c[0, 0])))
+
+    got = bench._interleaved_us(
+        {"a": method("a"), "b": method("b"), "c": method("c")}, mats, repeats=2, inner=2
+    )
+    assert set(got) == {"a", "b", "c"} and all(v > 0 for v in got.values())
+    passes = [calls[i : i + 14] for i in range(0, len(calls), 14)]
+    assert len(passes) == 12
+    for p in passes:  # a pass: one method, every matrix once, in order
+        assert {name for name, _ in p} == {p[0][0]} and [k for _, k in p] == list(range(14))
+    order = [p[0][0] for p in passes]
+    assert order == ["a", "b", "c", "b", "c", "a", "c", "a", "b", "a", "b", "c"]
