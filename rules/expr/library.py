@@ -898,13 +898,14 @@ class _Avoid:
     def __init__(self, source: Any, shapes: list[Shape]) -> None:
         self.source = source  # held: its id cannot be reused while this is the last one
         self.shapes = shapes
-        # The discs as (cx, cy, radius - TOL, index), sorted by their centres' x, so that a
-        # point is tested only against those within reach of it along x; a disc that is not
-        # finite (never from the language's own circle()) is tested for every point.
-        discs, odd = [], []
+        # The discs as (cx, cy, radius - TOL, index, radius), sorted by their centres' x, so
+        # that a point is tested only against those within reach of it along x; a disc that is
+        # not finite (never from the language's own circle()) is tested for every point.
+        discs: list[tuple[float, float, float, int, float]] = []
+        odd: list[tuple[float, float, float, int, float]] = []
         for k, sh in enumerate(shapes):
             if type(sh) is Disc:
-                d = (sh.cx, sh.cy, sh.radius - TOL, k)
+                d = (sh.cx, sh.cy, sh.radius - TOL, k, sh.radius)
                 (discs if math.isfinite(sh.cx + sh.cy + sh.radius) else odd).append(d)
         discs.sort()
         self.discs = tuple(discs)
@@ -918,12 +919,12 @@ class _Avoid:
         """Whether (x, y) is outside every shape (on a boundary counts as outside)."""
         hypot = math.hypot
         w = self.widest + _SLACK
-        for cx, cy, lim, _ in self.discs[
+        for cx, cy, lim, _, _ in self.discs[
             bisect_left(self.xs, x - w) : bisect_right(self.xs, x + w)
         ]:
             if hypot(x - cx, y - cy) < lim:
                 return False
-        for cx, cy, lim, _ in self.odd:
+        for cx, cy, lim, _, _ in self.odd:
             if hypot(x - cx, y - cy) < lim:
                 return False
         for inside in self.tests:  # noqa: SIM110 (a plain loop: called per point)
@@ -942,10 +943,10 @@ class _Avoid:
         w = self.widest + TOL + lim + _SLACK  # a disc reached: |cx - its x| < its radius + lim
         near = [
             k
-            for dx, dy, dlim, k in self.discs[
+            for dx, dy, _, k, radius in self.discs[
                 bisect_left(self.xs, cx - w) : bisect_right(self.xs, cx + w)
             ]
-            if hypot(cx - dx, cy - dy) - shapes[k].radius < lim  # Disc.distance, inline
+            if hypot(cx - dx, cy - dy) - radius < lim  # Disc.distance, inline
         ]
         near += [k for k, sh in self._reach if sh.distance(cx, cy) < lim]
         near.sort()
