@@ -159,21 +159,18 @@ def sanitized(world: World) -> World:
 
 def _clean(world: World) -> bool:
     """Whether :func:`sanitized` would change nothing: every position finite and inside the
-    field with its run-off area, every velocity and orientation finite (NaN fails every
-    comparison, so it is never clean)."""
+    field with its run-off area (what :func:`clamp_to_field` keeps), every velocity and
+    orientation finite (NaN fails every comparison, so it is never clean)."""
     f = world.field
-    hx, hy = f.half_length + f.boundary, f.half_width + f.boundary
     for team in (world.us, world.them):
         for r in team.all_robots:
-            p, v, o = r.pos, r.vel, r.orientation
-            if not (-hx <= p.x <= hx and -hy <= p.y <= hy):
+            o = r.orientation
+            if not (f.contains(r.pos, margin=f.boundary) and finite(r.vel)):
                 return False
-            if not (v.x - v.x == 0.0 and v.y - v.y == 0.0):
+            if o is not None and not math.isfinite(o):
                 return False
-            if o is not None and o - o != 0.0:  # NaN and infinities
-                return False
-    p, v = world.ball.pos, world.ball.vel
-    return -hx <= p.x <= hx and -hy <= p.y <= hy and v.x - v.x == 0.0 and v.y - v.y == 0.0
+    ball = world.ball
+    return f.contains(ball.pos, margin=f.boundary) and finite(ball.vel)
 
 
 def default_world(field_name: str = "division_b") -> World:
