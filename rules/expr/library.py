@@ -893,7 +893,7 @@ class _Avoid:
     language are never changed once made, so the same object has the same shapes.
     """
 
-    __slots__ = ("_reach", "discs", "odd", "shapes", "source", "tests", "widest", "xs")
+    __slots__ = ("discs", "odd", "others", "shapes", "source", "tests", "widest", "xs")
 
     def __init__(self, source: Any, shapes: list[Shape]) -> None:
         self.source = source  # held: its id cannot be reused while this is the last one
@@ -913,7 +913,7 @@ class _Avoid:
         self.xs = [d[0] for d in discs]
         self.widest = max((d[2] for d in discs), default=0.0)
         self.tests = tuple(screen(s) for s in shapes if type(s) is not Disc)
-        self._reach = [(k, sh) for k, sh in enumerate(shapes) if type(sh) is not Disc]
+        self.others = [(k, sh) for k, sh in enumerate(shapes) if type(sh) is not Disc]
 
     def free(self, x: float, y: float) -> bool:
         """Whether (x, y) is outside every shape (on a boundary counts as outside)."""
@@ -948,7 +948,7 @@ class _Avoid:
             ]
             if hypot(cx - dx, cy - dy) - radius < lim  # Disc.distance, inline
         ]
-        near += [k for k, sh in self._reach if sh.distance(cx, cy) < lim]
+        near += [k for k, sh in self.others if sh.distance(cx, cy) < lim]
         near.sort()
         return [shapes[k] for k in near]
 
