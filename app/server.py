@@ -508,8 +508,9 @@ def settle_heap() -> None:
     with the board and a match loaded: four or five frames late at 60 Hz, every half minute
     of play. Frozen, it walks only what came after (the timeline, the frames on show); frozen
     objects are still freed when nothing refers to them, only cycles among them are not, and
-    the board made them once. For the long-running board (``rolecall serve``), not for a
-    board a test or a bench starts and stops in its own process.
+    the board made them once. For the long-running board (``rolecall serve``); a process that
+    goes on to other work after a board (a test, the playback bench) lets go with
+    :func:`gc.unfreeze`.
     """
     gc.collect()
     gc.freeze()

@@ -44,7 +44,7 @@ DEFAULT_SIZES: tuple[tuple[int, int], ...] = (
 )
 FIELD = (12.0, 9.0)  # Division A playing area, metres
 _DIRECT_LIMIT = 400_000  # run the exhaustive method directly up to this many orderings
-_CHUNK = 6  # matrices per timing sample (see _median_us)
+_CHUNK = 6  # matrices per timing sample (see _interleaved_us)
 _LEX_LIMIT = 200  # lexicographic: ~levels/L solves with L = 4 at 1000 x 1000 (minutes)
 
 
@@ -155,9 +155,9 @@ def _plan(m: int, n: int, quick: bool) -> tuple[int, int, int]:
 
     Up to 11 × 11 every timing pass goes through many distinct matrices: over a handful cycled
     again and again the CPU learns scipy's branches, and an 11 × 11 ``linear_sum_assignment``
-    then takes about half the time it takes on a matrix it has not just seen (2.8 against
-    5.2 µs over 6 and over 60 matrices, interleaved in one process; ours gains far less), which
-    is neither how a frame calls it nor the floor the ratio means.
+    then takes about half the time it takes on a matrix it has not just seen (2.6 against
+    5.2 µs over 6 cycled and 120 distinct matrices, interleaved in one process; ours 30.3
+    against 36.6 µs), which is neither how a frame calls it nor the floor the ratio means.
     """
     k = max(m, n)
     if k <= 11:
