@@ -14,9 +14,11 @@ from __future__ import annotations
 
 import gc
 import math
+import signal
 import sys
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -543,7 +545,8 @@ def serve(
         port: TCP port (0 picks a free one).
         token: The token pages must bring (``?token=``); default: none on loopback, a new
             random one per start elsewhere.
-        block: Serve until interrupted; False returns the running app (``app.stop()``).
+        block: Serve until Ctrl-C or SIGTERM (:func:`serve_until_signalled`; the main thread
+            only); False returns the running app (``app.stop()``).
         worker: Run the frame worker (tests pass False and draw frames themselves).
         log: An SSL game log to show (``serve --log``): indexed while the board serves.
         match: Options of the log's :class:`~.match_source.MatchPlayer` (``us``, ``source``,
@@ -555,10 +558,13 @@ def serve(
 
     Raises:
         LogFormatError: ``log`` is not an SSL game log.
+        ValueError: Both ``log`` and ``live``, or ``block`` off the main thread.
         OSError: The board's port, or a socket of the live feed, cannot be bound.
     """
     if log is not None and live is not None:
         raise ValueError("show a match log or the live game, not both")
+    if block and threading.current_thread() is not threading.main_thread():
+        raise ValueError("serve(block=True) runs on the main thread: Ctrl-C and SIGTERM stop it")
     if log is not None:
         open_source(log).close()  # not a log: say so now, before serving
     session = build_session(rules, scenario, tests, waiting=log is not None or live is not None)
@@ -580,23 +586,71 @@ def serve(
     except BaseException:
         app.stop()
         raise
-    print(f"rolecall board at {app.url}", flush=True)
-    print(f"rules: {session.rules.describe()}", flush=True)
-    if not loopback:
-        print(
-            f"warning: serving on {host}: anyone who has this URL can edit the board and save "
-            f"the rules to {session.places.rules_file} and tests into {session.places.tests}. "
-            "Share it only with your team.",
-            file=sys.stderr,
-            flush=True,
-        )
-    if block:
-        try:
-            settle_heap()  # inside: a Ctrl-C while it runs stops the board as any other does
-            while True:
-                time.sleep(3600)
-        except KeyboardInterrupt:
-            pass
-        finally:
-            app.stop()
+
+    def announce() -> None:
+        print(f"rolecall board at {app.url}", flush=True)
+        print(f"rules: {session.rules.describe()}", flush=True)
+        if not loopback:
+            print(
+                f"warning: serving on {host}: anyone who has this URL can edit the board and "
+                f"save the rules to {session.places.rules_file} and tests into "
+                f"{session.places.tests}. Share it only with your team.",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    if not block:
+        announce()
+        return app
+
+    def ready() -> None:  # the URL only once Ctrl-C and SIGTERM stop the board cleanly
+        announce()
+        settle_heap()
+
+    try:
+        serve_until_signalled(ready)
+    finally:
+        app.stop()
     return app
+
+
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+"""What stops a blocking :func:`serve`: Ctrl-C, and ``kill``/a service manager's stop."""
+
+
+def serve_until_signalled(ready: Callable[[], None] | None = None, *, poll: float = 0.25) -> int:
+    """Blocks until Ctrl-C or SIGTERM arrives, then returns that signal's number.
+
+    The signals only set a flag here; they raise nothing. A ``KeyboardInterrupt`` raised
+    where Python happens to be when Ctrl-C lands is lost when that place is a finalizer
+    (``__del__``, a weakref callback, run by the collector): Python prints "Exception
+    ignored" and goes on, and a board that waited for the exception would serve on. The
+    collector runs whenever it likes, and :func:`settle_heap` runs it on purpose just as the
+    board comes up, which is when a script's first Ctrl-C comes. The previous handlers are
+    back when this returns.
+
+    Args:
+        ready: Called once the handlers are in place (the board prints its URL and settles
+            its heap): a signal while it runs is kept and ends the wait when it returns.
+        poll: How often the flag is looked at, in seconds.
+
+    Raises:
+        ValueError: Not called on the main thread (only it receives signals).
+    """
+    got: list[int] = []
+    stop = threading.Event()
+
+    def handler(signum: int, _frame: object) -> None:
+        got.append(signum)
+        stop.set()
+
+    previous = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
+    try:
+        if ready is not None:
+            ready()
+        while not stop.wait(poll):
+            pass
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+    return got[0]
