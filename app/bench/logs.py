@@ -32,6 +32,10 @@ FOLDER_LOGS = 4
 """Logs in the folder reported with one job and with two."""
 FOLDER_SECONDS = 60.0
 """Length of each of those logs."""
+GOAL_REAL_TIME = 40.0
+"""Issue 22's goal: each team's analysis at least this many times real time, on one core."""
+ANALYSES = ("analysis, our team", "analysis, their team")
+"""The rows the goal is about."""
 
 
 def _timed(fn: Callable[[], int]) -> tuple[int, float, float]:
@@ -289,7 +293,8 @@ def table(rows: list[tuple[str, ...]], frames: int) -> Table:
     """The measured rows as a :class:`~.table.Table` (what both the text and the JSON print)."""
     out = Table(
         f"Log analysis, synthetic match of {frames} frames at 60 Hz ({frames / 60:.0f} s of "
-        "play), 11 a side, 4 cameras merged (target: 20x real time)",
+        f"play), 11 a side, 4 cameras merged (goal: analysis at {GOAL_REAL_TIME:g}x real time or "
+        "faster)",
         dict(zip(NAMES, UNITS, strict=True)),
         notes=[
             "analysis = read + merge cameras + build the world + Planner.step (analyze, cost, "
@@ -300,7 +305,27 @@ def table(rows: list[tuple[str, ...]], frames: int) -> Table:
     )
     for r in rows:
         out.add({n: c if n == "step" else parse_cell(c) for n, c in zip(NAMES, r, strict=True)})
+    verdict = goal_verdict(rows)
+    if verdict:
+        out.notes.append(verdict)
     return out
+
+
+def goal_verdict(rows: list[tuple[str, ...]]) -> str:
+    """One line: each analysis row's speed by cpu against :data:`GOAL_REAL_TIME`, and whether
+    all of them meet it ("" when the rows hold no analysis)."""
+    speeds = [(r[0], r[-1]) for r in rows if r[0] in ANALYSES]
+    if not speeds:
+        return ""
+    # the cells as the table prints them, so that the note and the row say the same number
+    parts = ", ".join(f"{step.removeprefix('analysis, ')} {cell}" for step, cell in speeds)
+    met = True
+    for _, cell in speeds:
+        x = parse_cell(cell)
+        met = met and isinstance(x, int | float) and x >= GOAL_REAL_TIME
+    return f"against the goal of {GOAL_REAL_TIME:g}x real time (by cpu): {parts}: " + (
+        "met." if met else "NOT met."
+    )
 
 
 def format_table(rows: list[tuple[str, ...]] | Table, frames: int = HALF_FRAMES) -> str:

@@ -308,7 +308,8 @@ def table(rows: Sequence[BenchRow]) -> Table:
             "11x11 each pass solves 60 (--quick) or 200 distinct matrices in turn, as frames "
             "bring new ones; the tie-breaks' passes and scipy's take turns, so that they share "
             "the machine's state. scipy LSA = plain linear_sum_assignment (minimum sum: an "
-            "easier problem, a floor).",
+            "easier problem, a floor). ours/LSA = ours:sum / scipy LSA (issue 22's goal at "
+            "11x11: <= 10).",
             "Exhaustive = the ETDP's method (every ordering, vectorised numpy), tie-break sum; "
             "'~' = extrapolated: time per ordering measured at 9x9 (8x8 with --quick) times the "
             "number of orderings m!/(m-n)!.",
