@@ -618,8 +618,8 @@ STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 """What stops a blocking :func:`serve`: Ctrl-C, and ``kill``/a service manager's stop."""
 
 
-def serve_until_signalled(ready: Callable[[], None] | None = None, *, poll: float = 0.25) -> int:
-    """Blocks until Ctrl-C or SIGTERM arrives, then returns that signal's number.
+def serve_until_signalled(ready: Callable[[], None]) -> None:
+    """Calls ``ready``, then blocks until Ctrl-C or SIGTERM arrives.
 
     The signals only set a flag here; they raise nothing. A ``KeyboardInterrupt`` raised
     where Python happens to be when Ctrl-C lands is lost when that place is a finalizer
@@ -632,25 +632,20 @@ def serve_until_signalled(ready: Callable[[], None] | None = None, *, poll: floa
     Args:
         ready: Called once the handlers are in place (the board prints its URL and settles
             its heap): a signal while it runs is kept and ends the wait when it returns.
-        poll: How often the flag is looked at, in seconds.
 
     Raises:
         ValueError: Not called on the main thread (only it receives signals).
     """
-    got: list[int] = []
     stop = threading.Event()
 
-    def handler(signum: int, _frame: object) -> None:
-        got.append(signum)
+    def handler(_signum: int, _frame: object) -> None:
         stop.set()
 
     previous = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
     try:
-        if ready is not None:
-            ready()
-        while not stop.wait(poll):
+        ready()
+        while not stop.wait(0.25):  # a timed wait: the flag is looked at four times a second
             pass
     finally:
         for s, h in previous.items():
             signal.signal(s, h)
-    return got[0]
