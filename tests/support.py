@@ -61,13 +61,3 @@ def rolecall(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
         text=True,
         timeout=120,
     )
-
-
-def match_board(log: Path, tmp_path: Path, **match: object) -> Any:
-    """A board (no frame worker) playing ``log`` with the shipped playbook saved in
-    ``tmp_path``, its match player ready and one round worked; ``match`` as ``serve(match=)``
-    takes it (``at``, ``lead_in``...). The caller stops it. The playback bench's own
-    (:func:`rolecall.app.bench.playback.match_board`)."""
-    from rolecall.app.bench.playback import match_board as board
-
-    return board(log, tmp_path, **match)

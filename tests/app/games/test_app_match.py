@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 import rolecall.rules as rules
+from rolecall.app.bench.playback import match_board
 from rolecall.app.board.session import Entity
 from rolecall.app.games.match_panel import match_status
 from rolecall.app.games.match_source import MatchPlayer, cut_name
@@ -24,7 +25,6 @@ from rolecall.rules.sources.synth import Synth, write_log
 from rolecall.rules.testing.check import run_scenario
 
 from tests.app.pages import open_page
-from tests.support import match_board
 
 DURATION = 70.0
 

@@ -8,12 +8,11 @@ from pathlib import Path
 
 import pytest
 import rolecall.rules as rules
+from rolecall.app.bench.playback import match_board
 from rolecall.app.games.match_panel import moment_options, summary_markdown
 from rolecall.rules.review.report import match_report
 from rolecall.rules.sources import MatchLog
 from rolecall.rules.sources.synth import Synth, write_log
-
-from tests.support import match_board
 
 
 @pytest.fixture(scope="module")

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 import rolecall.rules as rules
+from rolecall.app.bench.playback import match_board
 from rolecall.rules.review.ball_in_play import LogPlay
 from rolecall.rules.review.cut import cut_scenario
 from rolecall.rules.review.logs import analyze_log
@@ -20,7 +21,6 @@ from rolecall.rules.sources import MatchLog
 from rolecall.rules.testing.check import play_states, run_scenario, run_timeline
 
 from tests import kicked_log
-from tests.support import match_board
 
 
 @pytest.fixture(scope="module")
