@@ -34,8 +34,8 @@ FOLDER_SECONDS = 60.0
 """Length of each of those logs."""
 GOAL_REAL_TIME = 40.0
 """Issue 22's goal: each team's analysis at least this many times real time, on one core."""
-ANALYSES = ("analysis, our team", "analysis, their team")
-"""The rows the goal is about."""
+ANALYSES = {"analysis, our team": "us", "analysis, their team": "them"}
+"""The analysis rows, by their step, and whose analyzer each times: the rows the goal is about."""
 
 
 def _timed(fn: Callable[[], int]) -> tuple[int, float, float]:
@@ -86,11 +86,9 @@ def measure(frames: int = HALF_FRAMES, *, rules: str | None = None) -> list[tupl
 
                 return run
 
-            for label, fn in (
-                ("worlds (read, merge, build)", worlds),
-                ("analysis, our team", analysis("us")),
-                ("analysis, their team", analysis("them")),
-            ):
+            steps = {"worlds (read, merge, build)": worlds}
+            steps.update({label: analysis(team) for label, team in ANALYSES.items()})
+            for label, fn in steps.items():
                 n, wall, cpu = _timed(fn)
                 rows.append(
                     (
@@ -319,10 +317,8 @@ def goal_verdict(rows: list[tuple[str, ...]]) -> str:
         return ""
     # the cells as the table prints them, so that the note and the row say the same number
     parts = ", ".join(f"{step.removeprefix('analysis, ')} {cell}" for step, cell in speeds)
-    met = True
-    for _, cell in speeds:
-        x = parse_cell(cell)
-        met = met and isinstance(x, int | float) and x >= GOAL_REAL_TIME
+    speeds_x = [parse_cell(cell) for _, cell in speeds]
+    met = all(isinstance(x, int | float) and x >= GOAL_REAL_TIME for x in speeds_x)
     return f"against the goal of {GOAL_REAL_TIME:g}x real time (by cpu): {parts}: " + (
         "met." if met else "NOT met."
     )
