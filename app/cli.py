@@ -527,6 +527,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return browser_bench.main(["--seconds", "6", "--drags", "3"] if args.quick else [])
     from .bench import board as board_bench
     from .bench import compare as compare_bench
+    from .bench import floor as floor_bench
     from .bench import frame as rules_bench
     from .bench import logs as log_bench
     from .bench import playback as playback_bench
@@ -536,6 +537,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     runs = (
         (assign_bench, ["--quick"] if args.quick else []),
         (rules_bench, ["--frames", "100" if args.quick else "400"]),
+        (floor_bench, ["--frames", "100" if args.quick else "400"]),
         (board_bench, ["--frames", "60" if args.quick else "200"]),
         (log_bench, ["--quick"] if args.quick else []),
         (playback_bench, ["--frames", "120" if args.quick else "600"]),

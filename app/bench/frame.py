@@ -94,7 +94,7 @@ LSA_BATCH = 8
 """Plain LSA calls timed after each frame (each on a new matrix); their mean is one sample."""
 
 
-def _lsa_sample(mats: list[NDArray[np.float64]]) -> float:
+def lsa_sample(mats: list[NDArray[np.float64]]) -> float:
     """Mean seconds per plain ``linear_sum_assignment`` call over ``mats``, called in turn."""
     t0 = time.perf_counter()
     for c in mats:
@@ -150,7 +150,7 @@ def measure_cost_models(playbook: Playbook, *, frames: int = 400, seed: int = 7)
                 t0 = time.perf_counter()
                 planner.step(w)
                 samples[name].append(time.perf_counter() - t0)
-            samples["lsa"].append(_lsa_sample(mats[k * LSA_BATCH : (k + 1) * LSA_BATCH]))
+            samples["lsa"].append(lsa_sample(mats[k * LSA_BATCH : (k + 1) * LSA_BATCH]))
         t_time = sorted(samples["time"])
         dist = statistics.median(samples["distance"]) * 1e6
         tm = statistics.median(t_time) * 1e6
@@ -182,6 +182,21 @@ _FORMATS: dict[str, str] = {
 def format_cost_models(table: Table) -> str:
     """The cost-model table as text."""
     return render(table, _FORMATS)
+
+
+def situation(
+    referee: str, *, frames: int, seed: int
+) -> tuple[list[World], list[NDArray[np.float64]]]:
+    """A situation's worlds (a random one, then each jittered from the one before, 2 cm a
+    frame; at a ball placement the point across the field) and the field-like 11 × 11
+    matrices its plain LSA samples solve (:data:`LSA_BATCH` a frame)."""
+    rng = random.Random(seed)
+    worlds = [random_world(rng, referee)]
+    for _ in range(frames - 1):
+        worlds.append(jitter(worlds[-1], rng, 0.02))
+    if referee.startswith("ball_placement"):  # a placement point across the field
+        worlds = [replace(w, placement=Vec(-w.ball.pos.x, w.ball.pos.y)) for w in worlds]
+    return worlds, lsa_matrices(rng, frames * LSA_BATCH)
 
 
 def measure(playbook: Playbook, *, frames: int = 400, seed: int = 7) -> Table:
@@ -218,13 +233,7 @@ def measure(playbook: Playbook, *, frames: int = 400, seed: int = 7) -> Table:
         ],
     )
     for referee in REFEREES:
-        rng = random.Random(seed)
-        worlds = [random_world(rng, referee)]
-        for _ in range(frames - 1):
-            worlds.append(jitter(worlds[-1], rng, 0.02))
-        if referee.startswith("ball_placement"):  # a placement point across the field
-            worlds = [replace(w, placement=Vec(-w.ball.pos.x, w.ball.pos.y)) for w in worlds]
-        mats = lsa_matrices(rng, frames * LSA_BATCH)
+        worlds, mats = situation(referee, frames=frames, seed=seed)
         state = DecisionState()
         planner = Planner(playbook)
         bare = Planner(playbook, rulebook=False)
@@ -241,7 +250,7 @@ def measure(playbook: Playbook, *, frames: int = 400, seed: int = 7) -> Table:
             t_bare.append(t2 - t1)
             t_full.append(t3 - t2)
             t_rule.append((t3 - t2) - (t2 - t1))
-            t_lsa.append(_lsa_sample(mats[k * LSA_BATCH : (k + 1) * LSA_BATCH]))
+            t_lsa.append(lsa_sample(mats[k * LSA_BATCH : (k + 1) * LSA_BATCH]))
         t_full.sort()
         full = statistics.median(t_full) * 1e6
         lsa = statistics.median(t_lsa) * 1e6

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import pytest
 from rolecall.app import cli
-from rolecall.app.bench import board, compare, frame, logs, solver
+from rolecall.app.bench import board, compare, floor, frame, logs, solver
 
 
 def test_rolecall_bench_calls_every_table(monkeypatch: pytest.MonkeyPatch) -> None:
     called: list[str] = []
-    for module in (solver, frame, board, logs, compare):
+    for module in (solver, frame, floor, board, logs, compare):
         name = module.__name__.rpartition(".")[2]
         monkeypatch.setattr(module, "main", lambda argv=None, name=name: called.append(name) or 0)
     assert cli.main(["bench", "--quick"]) == 0
-    assert called == ["solver", "frame", "board", "logs", "compare"]
+    assert called == ["solver", "frame", "floor", "board", "logs", "compare"]

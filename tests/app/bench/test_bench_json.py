@@ -8,12 +8,13 @@ from types import ModuleType
 
 import pytest
 from rolecall.app import cli
-from rolecall.app.bench import board, compare, frame, logs, playback, solver
+from rolecall.app.bench import board, compare, floor, frame, logs, playback, solver
 from rolecall.app.bench.table import Table, to_json
 
 SMALL: dict[str, list[str]] = {  # the quick modes, cut further so the test stays short
     "solver": ["--quick", "--repeats", "1"],
     "frame": ["--frames", "3"],
+    "floor": ["--frames", str(floor.WARMUP + 3)],
     "board": ["--frames", "4"],
     "logs": ["--quick", "--frames", "120", "--report-seconds", "6"],
     "playback": ["--frames", "40"],
@@ -24,7 +25,7 @@ SMALL: dict[str, list[str]] = {  # the quick modes, cut further so the test stay
 def _small(monkeypatch: pytest.MonkeyPatch) -> dict[str, list[list[str]]]:
     """Each bench's ``tables`` run on :data:`SMALL`'s input; returns what the command asked for."""
     asked: dict[str, list[list[str]]] = {}
-    for module in (solver, frame, board, logs, playback, compare):
+    for module in (solver, frame, floor, board, logs, playback, compare):
         name = module.__name__.rpartition(".")[2]
         real: Callable[[list[str] | None], dict[str, Table]] = module.tables
 
@@ -54,6 +55,7 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
         "solver",
         "frame",
         "frame_cost_models",
+        "frame_floor",
         "board_motion",
         "board",
         "logs",
@@ -64,6 +66,7 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
     assert asked == {  # the quick modes, as the text tables run them
         "solver": [["--quick"]],
         "frame": [["--frames", "100"]],
+        "floor": [["--frames", "100"]],
         "board": [["--frames", "60"]],
         "logs": [["--quick"]],
         "playback": [["--frames", "120"]],
@@ -81,6 +84,13 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
         assert r["x LSA"] == pytest.approx(r["frame"] / r["LSA"])
     for r in out["frame_cost_models"]["rows"]:
         assert r["time x LSA"] == pytest.approx(r["time"] / r["LSA"])
+    split = out["frame_floor"]["rows"]
+    assert [r["situation (referee)"] for r in split] == list(frame.REFEREES)
+    for r in split:  # the frame split in three; the floor is what no evaluator can remove
+        assert r["evaluator"] + r["library"] + r["rest"] == pytest.approx(r["frame"])
+        assert r["floor"] == pytest.approx(r["library"] + r["rest"])
+        assert r["floor x LSA"] == pytest.approx(r["floor"] / r["LSA"])
+        assert r["calls"] > 0  # the shipped playbook calls the library in every situation
     assert [r["case"] for r in out["board"]["rows"]] == [c[0] for c in board.CASES]
     analysis = [r for r in out["logs"]["rows"] if r["step"] == "analysis, our team"]
     assert analysis and analysis[0]["frames"] == 120 and analysis[0]["vs real time"] > 0
@@ -112,6 +122,7 @@ def _json_of(module: ModuleType) -> dict[str, object]:
     [
         (frame, "frame", frame.format_table),
         (frame, "frame_cost_models", frame.format_cost_models),
+        (floor, "frame_floor", floor.format_table),
         (board, "board_motion", board.format_motion),
         (board, "board", board.format_table),
         (logs, "logs", logs.format_table),
