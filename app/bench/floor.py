@@ -14,6 +14,10 @@ The split is what no faster evaluator can change: ``floor`` = library + rest is 
 evaluator that cost nothing would leave. It errs low: calls the evaluator computes in line
 (``dist`` of two points, ``min``/``max`` of two numbers) and the special forms (``map``,
 ``filter``, ...: they run the evaluator per item) count as the evaluator's.
+
+Two tables: the full-frame table's random worlds (:func:`measure`), and a synthetic match read
+from its log as ``rolecall analyze --log`` reads it, for each team (:func:`measure_log`), where
+the reader counts too.
 """
 
 from __future__ import annotations
@@ -22,18 +26,39 @@ import argparse
 import contextlib
 import dataclasses
 import statistics
+import tempfile
 import time
 from collections.abc import Callable, Iterator
+from pathlib import Path
 from typing import Any
 
 from ...rules.analyzer import DecisionState, analyze
 from ...rules.expr.library import FUNCTIONS
 from ...rules.planner import Planner
-from ...rules.playbook import load_playbook
+from ...rules.playbook import Playbook, load_playbook
+from ...rules.review.ball_in_play import LogPlay
+from ...rules.sources.match import MatchLog
+from ...rules.sources.referee import other
+from ...rules.sources.synth import Synth, write_log
+from ...rules.sslrules.inplay import PlayState
+from ...rules.world import World, mirror_referee
 from .frame import LSA_BATCH, REFEREES, lsa_sample, situation
-from .table import Table, print_tables, render
+from .logs import ANALYSES, GOAL_REAL_TIME
+from .table import Cell, Table, print_tables, render
 
-__all__ = ["Call", "main", "measure", "recording", "replay", "tables"]
+__all__ = [
+    "Call",
+    "main",
+    "measure",
+    "measure_log",
+    "reach_verdict",
+    "recording",
+    "replay",
+    "tables",
+]
+
+LOG_RATE = 60.0
+"""Frames per second of the match's analysis (``rolecall analyze --log``'s default)."""
 
 Call = tuple[Callable[..., Any], tuple[Any, ...], Any]
 """One recorded library call: the function's own implementation, its arguments, its result."""
@@ -170,7 +195,154 @@ def measure(rules: str | None = None, *, frames: int = 400, seed: int = 7) -> Ta
     return table
 
 
-_FORMATS: dict[str, str] = {"LSA": ".1f", "floor x LSA": ".0f"}
+def measure_log(rules: str | None = None, *, seconds: float = 60.0) -> Table:
+    """The split of a log frame for each team's analysis, on a synthetic match.
+
+    The match is read as ``rolecall analyze --log`` reads it (:func:`rules.review.logs.
+    analyze_log`), :data:`CHUNK` frames at a time; each chunk is then stepped by one planner
+    (what the analysis does with each world), analysed alone by a second, analysed by a
+    recording copy of the playbook (untimed), and the calls that copy made are replayed: the
+    four kinds of work take turns chunk by chunk, each a run of frames (the steady state the
+    log-analysis table times), so that the machine's load hits them alike.
+
+    Args:
+        rules: The rules file (None: the shipped playbook).
+        seconds: Length of the match (11 a side, four cameras, 60 Hz).
+    """
+    playbook = load_playbook(rules)
+    sink: list[list[Call]] = []
+    with recording(sink):
+        recorder = load_playbook(rules)
+    table = Table(
+        f"Where a log frame's time goes, synthetic match of {seconds:g} s at {LOG_RATE:g} Hz, "
+        f"11 a side, 4 cameras (goal: {GOAL_REAL_TIME:g}x real time)",
+        {
+            "analysis": "",
+            "frames": "",
+            "read": "µs",
+            "step": "µs",
+            "analyze": "µs",
+            "evaluator": "µs",
+            "library": "µs",
+            "floor": "µs",
+            "whole vs real time": "x",
+            "floor vs real time": "x",
+        },
+        notes=[
+            "read = the next world from the log (read, merge cameras, build); step = "
+            "Planner.step on it (analyze, rulebook, cost, assignment, hysteresis); whole = read "
+            "+ step; analyze = the analysis alone; library = "
+            "the library calls that analysis made, replayed alone; evaluator = analyze - "
+            "library; floor = read + step - evaluator: the frame if the expression evaluator "
+            f"cost nothing. Means per frame over the match, in chunks of {CHUNK} frames; vs "
+            f"real time = {LOG_RATE:g} Hz of play / the time a frame.",
+        ],
+    )
+    with tempfile.TemporaryDirectory(prefix="rolecall-bench-") as tmp:
+        path = Path(tmp) / "match.log"
+        write_log(path, Synth(duration=seconds, rate=LOG_RATE))
+        log = MatchLog.open(path)
+        try:
+            color = log.resolve_us("yellow")
+            play = LogPlay.track(log, us=color)
+            for label, team in ANALYSES.items():
+                us = _log_means(log, play, color, team, playbook, recorder, sink)
+                n = int(us.pop("frames"))
+                evaluator = us["analyze"] - us["library"]
+                whole = us["read"] + us["step"]
+                floor = whole - evaluator
+                real = 1e6 / LOG_RATE  # µs of play a frame
+                table.add(
+                    {
+                        "analysis": label.removeprefix("analysis, "),
+                        "frames": n,
+                        **us,
+                        "evaluator": evaluator,
+                        "floor": floor,
+                        "whole vs real time": real / whole,
+                        "floor vs real time": real / floor,
+                    }
+                )
+        finally:
+            log.close()
+    table.notes.append(reach_verdict(table.rows))
+    return table
+
+
+def reach_verdict(rows: list[dict[str, Cell]]) -> str:
+    """Whether the log goal is within reach of an evaluator that cost nothing: every team's
+    floor at or above :data:`GOAL_REAL_TIME`, quoting the rows' own cells."""
+    floors = [f"{r['analysis']} {r['floor vs real time']:.1f}x" for r in rows]
+    met = all(float(r["floor vs real time"] or 0.0) >= GOAL_REAL_TIME for r in rows)
+    return (
+        f"against the goal of {GOAL_REAL_TIME:g}x real time, with an evaluator that cost "
+        f"nothing: {', '.join(floors)}: {'within reach' if met else 'out of reach'}."
+    )
+
+
+CHUNK = 120
+"""Frames read, then stepped, then analysed, then replayed, in turn (2 s of play)."""
+
+
+def _log_means(
+    log: MatchLog,
+    play: LogPlay,
+    color: str,
+    team: str,
+    playbook: Playbook,
+    recorder: Playbook,
+    sink: list[list[Call]],
+) -> dict[str, float]:
+    """One team's µs a frame over the match: read, step, analyze, library (and ``frames``)."""
+    seen_by = color if team == "us" else other(color)
+    stepper, analyzer, rec = (Planner(pb) for pb in (playbook, playbook, recorder))
+    totals = dict.fromkeys(("read", "step", "analyze", "library"), 0.0)
+    frames = log.frames(rate=LOG_RATE, us=seen_by)
+    n = 0
+    while True:
+        chunk: list[tuple[World, PlayState]] = []
+        t0 = time.perf_counter()
+        for frame in frames:
+            world = frame.world
+            if team == "us":  # the play state as analyze_log gives it to its planner
+                state = play.state_at(frame.t, world.referee)
+            else:
+                state = play.state_at(frame.t, mirror_referee(world.referee)).mirrored()
+            chunk.append((world, state))
+            if len(chunk) == CHUNK:
+                break
+        t1 = time.perf_counter()
+        if not chunk:
+            break
+        for world, state in chunk:
+            stepper.step(world, play=state)
+        t2 = time.perf_counter()
+        for world, state in chunk:
+            analyzer.analyze(world, play=state)
+        t3 = time.perf_counter()
+        calls: list[Call] = []
+        sink.append(calls)
+        try:
+            for world, state in chunk:
+                rec.analyze(world, play=state)
+        finally:
+            sink.pop()
+        totals["library"] += replay(calls)
+        totals["read"] += t1 - t0
+        totals["step"] += t2 - t1
+        totals["analyze"] += t3 - t2
+        n += len(chunk)
+    means = {k: v / max(n, 1) * 1e6 for k, v in totals.items()}
+    means["frames"] = n
+    return means
+
+
+_FORMATS: dict[str, str] = {
+    "LSA": ".1f",
+    "floor x LSA": ".0f",
+    "whole vs real time": ".1f",
+    "floor vs real time": ".1f",
+}
 
 
 def format_table(table: Table) -> str:
@@ -179,12 +351,17 @@ def format_table(table: Table) -> str:
 
 
 def tables(argv: list[str] | None = None) -> dict[str, Table]:
-    """The table, keyed as ``rolecall bench --json`` has it."""
+    """Both tables, keyed as ``rolecall bench --json`` has them."""
     parser = _parser()
     args = parser.parse_args(argv)
     if args.frames <= WARMUP:
         parser.error(f"--frames must be more than the {WARMUP} warm-up frames")
-    return {"frame_floor": measure(args.rules, frames=args.frames)}
+    if not args.seconds > 0:
+        parser.error("--seconds must be more than 0")
+    return {
+        "frame_floor": measure(args.rules, frames=args.frames),
+        "frame_floor_log": measure_log(args.rules, seconds=args.seconds),
+    }
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -192,15 +369,19 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--frames", type=int, default=400, help="frames per situation (default 400)"
     )
+    parser.add_argument(
+        "--seconds", type=float, default=60.0, help="length of the synthetic match (default 60)"
+    )
     parser.add_argument("--rules", help="rules file (default: the shipped playbook)")
-    parser.add_argument("--json", action="store_true", help="print the table as JSON")
+    parser.add_argument("--json", action="store_true", help="print the tables as JSON")
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Command line: print the table (as text, or with ``--json`` as JSON)."""
+    """Command line: print both tables (as text, or with ``--json`` as JSON)."""
     args = _parser().parse_args(argv)
-    return print_tables(tables(argv), {"frame_floor": format_table}, as_json=args.json)
+    formats = {"frame_floor": format_table, "frame_floor_log": format_table}
+    return print_tables(tables(argv), formats, as_json=args.json)
 
 
 if __name__ == "__main__":

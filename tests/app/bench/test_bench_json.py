@@ -14,7 +14,7 @@ from rolecall.app.bench.table import Table, to_json
 SMALL: dict[str, list[str]] = {  # the quick modes, cut further so the test stays short
     "solver": ["--quick", "--repeats", "1"],
     "frame": ["--frames", "3"],
-    "floor": ["--frames", str(floor.WARMUP + 3)],
+    "floor": ["--frames", str(floor.WARMUP + 3), "--seconds", "3"],
     "board": ["--frames", "4"],
     "logs": ["--quick", "--frames", "120", "--report-seconds", "6"],
     "playback": ["--frames", "40"],
@@ -56,6 +56,7 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
         "frame",
         "frame_cost_models",
         "frame_floor",
+        "frame_floor_log",
         "board_motion",
         "board",
         "logs",
@@ -66,7 +67,7 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
     assert asked == {  # the quick modes, as the text tables run them
         "solver": [["--quick"]],
         "frame": [["--frames", "100"]],
-        "floor": [["--frames", "100"]],
+        "floor": [["--frames", "100", "--seconds", "20"]],
         "board": [["--frames", "60"]],
         "logs": [["--quick"]],
         "playback": [["--frames", "120"]],
@@ -91,6 +92,14 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
         assert r["floor"] == pytest.approx(r["library"] + r["rest"])
         assert r["floor x LSA"] == pytest.approx(r["floor"] / r["LSA"])
         assert r["calls"] > 0  # the shipped playbook calls the library in every situation
+    log_split = out["frame_floor_log"]["rows"]
+    assert [r["analysis"] for r in log_split] == ["our team", "their team"]
+    for r in log_split:  # 3 s at 60 Hz, read as analyze --log reads it
+        assert r["frames"] == 180
+        assert r["evaluator"] + r["library"] == pytest.approx(r["analyze"])
+        assert r["floor"] == pytest.approx(r["read"] + r["step"] - r["evaluator"])
+        assert r["whole vs real time"] == pytest.approx(1e6 / 60 / (r["read"] + r["step"]))
+        assert r["floor vs real time"] == pytest.approx(1e6 / 60 / r["floor"])
     assert [r["case"] for r in out["board"]["rows"]] == [c[0] for c in board.CASES]
     analysis = [r for r in out["logs"]["rows"] if r["step"] == "analysis, our team"]
     assert analysis and analysis[0]["frames"] == 120 and analysis[0]["vs real time"] > 0
@@ -123,6 +132,7 @@ def _json_of(module: ModuleType) -> dict[str, object]:
         (frame, "frame", frame.format_table),
         (frame, "frame_cost_models", frame.format_cost_models),
         (floor, "frame_floor", floor.format_table),
+        (floor, "frame_floor_log", floor.format_table),
         (board, "board_motion", board.format_motion),
         (board, "board", board.format_table),
         (logs, "logs", logs.format_table),

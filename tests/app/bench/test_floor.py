@@ -11,6 +11,7 @@ import random
 import pytest
 from rolecall.app.bench import floor
 from rolecall.app.bench.frame import random_world
+from rolecall.app.bench.table import Cell
 from rolecall.rules.analyzer import DecisionState, analyze
 from rolecall.rules.expr.library import FUNCTIONS
 from rolecall.rules.playbook import load_playbook, parse_playbook
@@ -78,3 +79,17 @@ def test_too_few_frames_to_time_are_refused_at_the_door(capsys: pytest.CaptureFi
     with pytest.raises(SystemExit) as exit_:
         floor.main(["--frames", str(floor.WARMUP)])
     assert exit_.value.code == 2 and "--frames must be more than" in capsys.readouterr().err
+
+
+def test_the_log_verdict_needs_every_team_at_the_goal_and_quotes_their_cells() -> None:
+    def rows(ours: float, theirs: float) -> list[dict[str, Cell]]:
+        return [
+            {"analysis": "our team", "floor vs real time": ours},
+            {"analysis": "their team", "floor vs real time": theirs},
+        ]
+
+    assert floor.reach_verdict(rows(40.0, 41.0)).endswith(
+        "our team 40.0x, their team 41.0x: within reach."
+    )
+    assert floor.reach_verdict(rows(39.9, 80.0)).endswith(": out of reach.")
+    assert "40x real time" in floor.reach_verdict(rows(1.0, 1.0))
