@@ -537,7 +537,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     runs = (
         (assign_bench, ["--quick"] if args.quick else []),
         (rules_bench, ["--frames", "100" if args.quick else "400"]),
-        (floor_bench, ["--frames", "100", "--seconds", "20"] if args.quick else []),
+        (floor_bench, ["--frames", "100", "--seconds", "10"] if args.quick else []),
         (board_bench, ["--frames", "60" if args.quick else "200"]),
         (log_bench, ["--quick"] if args.quick else []),
         (playback_bench, ["--frames", "120" if args.quick else "600"]),

@@ -37,6 +37,7 @@ from ...rules.expr.library import FUNCTIONS
 from ...rules.planner import Planner
 from ...rules.playbook import Playbook, load_playbook
 from ...rules.review.ball_in_play import LogPlay
+from ...rules.review.logs import analyze_log
 from ...rules.sources.match import MatchLog
 from ...rules.sources.referee import other
 from ...rules.sources.synth import Synth, write_log
@@ -195,15 +196,15 @@ def measure(rules: str | None = None, *, frames: int = 400, seed: int = 7) -> Ta
     return table
 
 
-def measure_log(rules: str | None = None, *, seconds: float = 60.0) -> Table:
+def measure_log(rules: str | None = None, *, seconds: float = 30.0) -> Table:
     """The split of a log frame for each team's analysis, on a synthetic match.
 
-    The match is read as ``rolecall analyze --log`` reads it (:func:`rules.review.logs.
-    analyze_log`), :data:`CHUNK` frames at a time; each chunk is then stepped by one planner
-    (what the analysis does with each world), analysed alone by a second, analysed by a
-    recording copy of the playbook (untimed), and the calls that copy made are replayed: the
-    four kinds of work take turns chunk by chunk, each a run of frames (the steady state the
-    log-analysis table times), so that the machine's load hits them alike.
+    The whole analysis is timed as the log-analysis table times it: ``analyze_log`` over the
+    match in one pass (:func:`rules.review.logs.analyze_log`, as ``rolecall analyze --log``
+    runs it), the least of a pass before the split and one after; reading alone likewise. The
+    split: the match's worlds, :data:`CHUNK` at a time, analysed alone by a planner (timed)
+    and by a recording copy of the playbook (untimed), whose calls are then replayed (timed),
+    the two taking turns chunk by chunk.
 
     Args:
         rules: The rules file (None: the shipped playbook).
@@ -219,8 +220,8 @@ def measure_log(rules: str | None = None, *, seconds: float = 60.0) -> Table:
         {
             "analysis": "",
             "frames": "",
+            "whole": "µs",
             "read": "µs",
-            "step": "µs",
             "analyze": "µs",
             "evaluator": "µs",
             "library": "µs",
@@ -229,13 +230,15 @@ def measure_log(rules: str | None = None, *, seconds: float = 60.0) -> Table:
             "floor vs real time": "x",
         },
         notes=[
-            "read = the next world from the log (read, merge cameras, build); step = "
-            "Planner.step on it (analyze, rulebook, cost, assignment, hysteresis); whole = read "
-            "+ step; analyze = the analysis alone; library = "
-            "the library calls that analysis made, replayed alone; evaluator = analyze - "
-            "library; floor = read + step - evaluator: the frame if the expression evaluator "
-            f"cost nothing. Means per frame over the match, in chunks of {CHUNK} frames; vs "
-            f"real time = {LOG_RATE:g} Hz of play / the time a frame.",
+            "whole = a frame of rolecall analyze --log (read, merge cameras, build the world, "
+            "Planner.step), read = reading alone: each a pass over the match, the least of one "
+            "before the split and one after; analyze = the analysis alone; library = the "
+            "library calls that analysis made, replayed alone; evaluator = analyze - library; "
+            "floor = whole - evaluator: the frame if the expression evaluator cost nothing. "
+            f"The split takes turns in chunks of {CHUNK} frames, with colder caches than a "
+            "steady run: if anything the evaluator looks larger and the floor smaller than "
+            f"they are. µs a frame (means); vs real time = {LOG_RATE:g} Hz of play / the time "
+            "a frame.",
         ],
     )
     with tempfile.TemporaryDirectory(prefix="rolecall-bench-") as tmp:
@@ -246,11 +249,22 @@ def measure_log(rules: str | None = None, *, seconds: float = 60.0) -> Table:
             color = log.resolve_us("yellow")
             play = LogPlay.track(log, us=color)
             for label, team in ANALYSES.items():
-                us = _log_means(log, play, color, team, playbook, recorder, sink)
-                n = int(us.pop("frames"))
+                seen_by = color if team == "us" else other(color)
+
+                def whole(team: str = team) -> int:
+                    return sum(1 for _ in analyze_log(log, playbook, team=team, play=play))
+
+                def read(seen_by: str = seen_by) -> int:
+                    return sum(1 for _ in log.frames(rate=LOG_RATE, us=seen_by))
+
+                before = {"whole": _timed(whole), "read": _timed(read)}
+                split = _split(log, play, seen_by, team, playbook, recorder, sink)
+                after = {"whole": _timed(whole), "read": _timed(read)}
+                n = before["whole"][0]
+                us = {k: min(before[k][1], after[k][1]) / n * 1e6 for k in before}
+                us.update({k: v / n * 1e6 for k, v in split.items()})
                 evaluator = us["analyze"] - us["library"]
-                whole = us["read"] + us["step"]
-                floor = whole - evaluator
+                floor = us["whole"] - evaluator
                 real = 1e6 / LOG_RATE  # µs of play a frame
                 table.add(
                     {
@@ -259,7 +273,7 @@ def measure_log(rules: str | None = None, *, seconds: float = 60.0) -> Table:
                         **us,
                         "evaluator": evaluator,
                         "floor": floor,
-                        "whole vs real time": real / whole,
+                        "whole vs real time": real / us["whole"],
                         "floor vs real time": real / floor,
                     }
                 )
@@ -280,28 +294,32 @@ def reach_verdict(rows: list[dict[str, Cell]]) -> str:
     )
 
 
-CHUNK = 120
-"""Frames read, then stepped, then analysed, then replayed, in turn (2 s of play)."""
+CHUNK = 8
+"""Frames analysed, then analysed by the recording copy and replayed, in turn (few, as in
+analyze --log, where a world is dropped once analysed: holding many costs the collector)."""
 
 
-def _log_means(
+def _timed(fn: Callable[[], int]) -> tuple[int, float]:
+    t0 = time.perf_counter()
+    n = fn()
+    return n, time.perf_counter() - t0
+
+
+def _split(
     log: MatchLog,
     play: LogPlay,
-    color: str,
+    seen_by: str,
     team: str,
     playbook: Playbook,
     recorder: Playbook,
     sink: list[list[Call]],
 ) -> dict[str, float]:
-    """One team's µs a frame over the match: read, step, analyze, library (and ``frames``)."""
-    seen_by = color if team == "us" else other(color)
-    stepper, analyzer, rec = (Planner(pb) for pb in (playbook, playbook, recorder))
-    totals = dict.fromkeys(("read", "step", "analyze", "library"), 0.0)
+    """Seconds over the match: the analysis alone and its library calls replayed."""
+    analyzer, rec = Planner(playbook), Planner(recorder)
+    totals = {"analyze": 0.0, "library": 0.0}
     frames = log.frames(rate=LOG_RATE, us=seen_by)
-    n = 0
     while True:
         chunk: list[tuple[World, PlayState]] = []
-        t0 = time.perf_counter()
         for frame in frames:
             world = frame.world
             if team == "us":  # the play state as analyze_log gives it to its planner
@@ -311,15 +329,12 @@ def _log_means(
             chunk.append((world, state))
             if len(chunk) == CHUNK:
                 break
-        t1 = time.perf_counter()
         if not chunk:
-            break
-        for world, state in chunk:
-            stepper.step(world, play=state)
-        t2 = time.perf_counter()
+            return totals
+        t0 = time.perf_counter()
         for world, state in chunk:
             analyzer.analyze(world, play=state)
-        t3 = time.perf_counter()
+        totals["analyze"] += time.perf_counter() - t0
         calls: list[Call] = []
         sink.append(calls)
         try:
@@ -328,13 +343,6 @@ def _log_means(
         finally:
             sink.pop()
         totals["library"] += replay(calls)
-        totals["read"] += t1 - t0
-        totals["step"] += t2 - t1
-        totals["analyze"] += t3 - t2
-        n += len(chunk)
-    means = {k: v / max(n, 1) * 1e6 for k, v in totals.items()}
-    means["frames"] = n
-    return means
 
 
 _FORMATS: dict[str, str] = {
@@ -370,7 +378,7 @@ def _parser() -> argparse.ArgumentParser:
         "--frames", type=int, default=400, help="frames per situation (default 400)"
     )
     parser.add_argument(
-        "--seconds", type=float, default=60.0, help="length of the synthetic match (default 60)"
+        "--seconds", type=float, default=30.0, help="length of the synthetic match (default 30)"
     )
     parser.add_argument("--rules", help="rules file (default: the shipped playbook)")
     parser.add_argument("--json", action="store_true", help="print the tables as JSON")

@@ -67,7 +67,7 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
     assert asked == {  # the quick modes, as the text tables run them
         "solver": [["--quick"]],
         "frame": [["--frames", "100"]],
-        "floor": [["--frames", "100", "--seconds", "20"]],
+        "floor": [["--frames", "100", "--seconds", "10"]],
         "board": [["--frames", "60"]],
         "logs": [["--quick"]],
         "playback": [["--frames", "120"]],
@@ -97,8 +97,8 @@ def test_bench_json_prints_one_object_with_a_key_per_table(
     for r in log_split:  # 3 s at 60 Hz, read as analyze --log reads it
         assert r["frames"] == 180
         assert r["evaluator"] + r["library"] == pytest.approx(r["analyze"])
-        assert r["floor"] == pytest.approx(r["read"] + r["step"] - r["evaluator"])
-        assert r["whole vs real time"] == pytest.approx(1e6 / 60 / (r["read"] + r["step"]))
+        assert r["floor"] == pytest.approx(r["whole"] - r["evaluator"])
+        assert r["whole vs real time"] == pytest.approx(1e6 / 60 / r["whole"])
         assert r["floor vs real time"] == pytest.approx(1e6 / 60 / r["floor"])
     assert [r["case"] for r in out["board"]["rows"]] == [c[0] for c in board.CASES]
     analysis = [r for r in out["logs"]["rows"] if r["step"] == "analysis, our team"]
