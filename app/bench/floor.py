@@ -5,15 +5,18 @@ Run with ``rolecall bench`` (after the full-frame tables) or ``python -m rolecal
 An analysis runs the playbook's expressions (the evaluator: :mod:`rules.expr`'s closures) and
 the library functions they call (``spread``, ``mark``, ``circle``, ``outside``, ...: plain
 Python on numbers and shapes, :mod:`rules.expr.library`). To split the two, a second copy of
-the playbook is compiled with every library function wrapped to record its arguments; on each
-frame that copy analyses the world, and the calls it made are then replayed alone, timed
-without the evaluator around them. The frame and the analysis are timed on the usual playbook,
-on the same worlds, in turn.
+the playbook is compiled with the library functions wrapped to record their arguments; that
+copy analyses the same worlds, and the calls it made are replayed alone, timed without the
+evaluator around them. The frame and the analysis are timed on the usual playbook, as the
+full-frame and log-analysis tables time them, in passes of their own.
 
 The split is what no faster evaluator can change: ``floor`` = library + rest is the frame an
-evaluator that cost nothing would leave. It errs low: calls the evaluator computes in line
-(``dist`` of two points, ``min``/``max`` of two numbers) and the special forms (``map``,
-``filter``, ...: they run the evaluator per item) count as the evaluator's.
+evaluator that cost nothing would leave. It errs low, in the goals' favour: the functions that
+take a special-form argument (``map``, ``filter``, ``min``, ``max``, ``sorted``, ``count``,
+``any``, ``all``: they run the evaluator per item) are not wrapped and count as the
+evaluator's, their own work included, as do the calls the evaluator computes in line (``dist``
+of two points, ``min``/``max`` of two numbers); the replay runs warm, each frame's calls one
+after the other (its loop adds well under a microsecond a frame).
 
 Two tables: the full-frame table's random worlds (:func:`measure`), and a synthetic match read
 from its log as ``rolecall analyze --log`` reads it, for each team (:func:`measure_log`), where
@@ -25,10 +28,11 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import functools
 import statistics
 import tempfile
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -76,7 +80,8 @@ def recording(sink: list[list[Call]]) -> Iterator[None]:
     the implementation and appends ``(impl, args, result)`` to ``sink[-1]`` (when ``sink`` is
     not empty: the caller appends a list per frame); the registry is restored when the block
     ends, however it ends. Playbooks compiled inside keep their wrappers (the compiled closures
-    hold them); every other playbook is untouched.
+    hold them); every other playbook is untouched. The registry is shared by the process: no
+    other thread may compile a playbook meanwhile (the bench runs on one).
     """
     saved = dict(FUNCTIONS)
 
@@ -107,8 +112,27 @@ def replay(calls: list[Call]) -> float:
     return time.perf_counter() - t0
 
 
+def record(
+    recorder: Planner, sink: list[list[Call]], worlds: Iterable[tuple[World, PlayState | None]]
+) -> list[list[Call]]:
+    """The library calls ``recorder`` (a planner on a playbook compiled in :func:`recording`
+    with ``sink``) makes analysing each world, a list per world."""
+    out: list[list[Call]] = []
+    for world, play in worlds:
+        sink.append([])
+        try:
+            recorder.analyze(world, play=play)
+        finally:
+            out.append(sink.pop())
+    return out
+
+
 def measure(rules: str | None = None, *, frames: int = 400, seed: int = 7) -> Table:
     """The split of the frame in each referee situation (medians over its frames).
+
+    Three passes over a situation's worlds: its library calls recorded (untimed); the analysis
+    and the frame timed in turn on each world, with the plain LSA samples beside them, as the
+    full-frame table times them; the recorded calls replayed, frame by frame.
 
     Args:
         rules: The rules file (None: the shipped playbook).
@@ -121,9 +145,7 @@ def measure(rules: str | None = None, *, frames: int = 400, seed: int = 7) -> Ta
     if frames <= WARMUP:
         raise ValueError(f"frames must be more than the {WARMUP} warm-up frames, got {frames}")
     playbook = load_playbook(rules)
-    sink: list[list[Call]] = []
-    with recording(sink):
-        recorder = load_playbook(rules)
+    recorder, sink = recording_playbook(rules)
     table = Table(
         "Where the frame's time goes: evaluator, library functions, the rest (default playbook,"
         " Division A, 11 a side)",
@@ -140,43 +162,36 @@ def measure(rules: str | None = None, *, frames: int = 400, seed: int = 7) -> Ta
             "calls": "",
         },
         notes=[
-            "frame = Planner.step with the rulebook (as in the full-frame table); analyze = the "
-            "analysis alone; library = the library calls that analysis made (spread, mark, "
-            "circle, outside, ...), replayed alone; evaluator = analyze - library; rest = frame "
-            "- analyze (rulebook, cost matrix, assignment, hysteresis); calls = library calls "
-            "a frame. Medians over each situation's frames, the three timed in turn on the "
-            "same worlds.",
+            "frame = Planner.step with the rulebook and analyze = the analysis alone, timed in "
+            "turn on the same worlds as in the full-frame table; library = the library calls "
+            "that analysis made (spread, mark, circle, outside, ...), recorded by a copy of the "
+            "playbook and replayed alone; evaluator = analyze - library; rest = frame - "
+            "analyze (rulebook, cost matrix, assignment, hysteresis); calls = library calls a "
+            "frame. Medians over each situation's frames.",
             "floor = library + rest: the frame if the expression evaluator cost nothing (it "
-            "errs low: calls the evaluator makes in line, dist of two points or min/max of "
-            "two numbers, and the special forms map/filter count as the evaluator's); "
-            "floor x LSA = floor / LSA (issue 22's goal for the frame: <= 100).",
+            "errs low: the functions with a special-form argument, map, filter, min, max, "
+            "sorted, count, any, all, and the calls the evaluator makes in line count as the "
+            "evaluator's); floor x LSA = floor / LSA (issue 22's goal for the frame: <= 100).",
         ],
     )
     for referee in REFEREES:
         worlds, mats = situation(referee, frames=frames, seed=seed)
+        calls = record(Planner(recorder), sink, ((w, None) for w in worlds))
         planner = Planner(playbook)
-        state, recorded_state = DecisionState(), DecisionState()
-        samples: dict[str, list[float]] = {k: [] for k in ("frame", "an", "lib", "lsa", "calls")}
+        state = DecisionState()
+        t_an, t_frame, t_lsa = [], [], []
         for k, w in enumerate(worlds):  # in turn: the machine's load hits them alike
-            sink.append([])
-            analyze(recorder, w, state=recorded_state)
-            calls = sink.pop()
             t0 = time.perf_counter()
             analyze(playbook, w, state=state)
             t1 = time.perf_counter()
             planner.step(w)
             t2 = time.perf_counter()
-            lib = replay(calls)
-            lsa = lsa_sample(mats[k * LSA_BATCH : (k + 1) * LSA_BATCH])
-            if k < WARMUP:
-                continue
-            samples["an"].append(t1 - t0)
-            samples["frame"].append(t2 - t1)
-            samples["lib"].append(lib)
-            samples["lsa"].append(lsa)
-            samples["calls"].append(len(calls))
+            t_an.append(t1 - t0)
+            t_frame.append(t2 - t1)
+            t_lsa.append(lsa_sample(mats[k * LSA_BATCH : (k + 1) * LSA_BATCH]))
+        t_lib = [replay(c) for c in calls]
         frame, an, lib, lsa = (
-            statistics.median(samples[k]) * 1e6 for k in ("frame", "an", "lib", "lsa")
+            statistics.median(t[WARMUP:]) * 1e6 for t in (t_frame, t_an, t_lib, t_lsa)
         )
         floor = lib + frame - an
         table.add(
@@ -190,30 +205,39 @@ def measure(rules: str | None = None, *, frames: int = 400, seed: int = 7) -> Ta
                 "floor": floor,
                 "LSA": lsa,
                 "floor x LSA": floor / lsa,
-                "calls": round(statistics.median(samples["calls"])),
+                "calls": round(statistics.median(len(c) for c in calls[WARMUP:])),
             }
         )
     return table
 
 
+def recording_playbook(rules: str | None) -> tuple[Playbook, list[list[Call]]]:
+    """The playbook compiled with recording library functions (:func:`recording`), and the
+    list its calls go to (what :func:`record` takes)."""
+    sink: list[list[Call]] = []
+    with recording(sink):
+        playbook = load_playbook(rules)
+    return playbook, sink
+
+
 def measure_log(rules: str | None = None, *, seconds: float = 30.0) -> Table:
     """The split of a log frame for each team's analysis, on a synthetic match.
 
-    The whole analysis is timed as the log-analysis table times it: ``analyze_log`` over the
-    match in one pass (:func:`rules.review.logs.analyze_log`, as ``rolecall analyze --log``
-    runs it), the least of a pass before the split and one after; reading alone likewise. The
-    split: the match's worlds, :data:`CHUNK` at a time, analysed alone by a planner (timed)
-    and by a recording copy of the playbook (untimed), whose calls are then replayed (timed),
-    the two taking turns chunk by chunk.
+    Passes over the match, each on its own as the log-analysis table times them: the whole
+    analysis as ``rolecall analyze --log`` runs it (:func:`rules.review.logs.analyze_log`),
+    the same frames read and analysed only (a planner's ``analyze``), read only; each the
+    least of a pass before the library's and one after. The library: the match's calls,
+    recorded by a copy of the playbook (untimed), replayed frame by frame.
 
     Args:
         rules: The rules file (None: the shipped playbook).
         seconds: Length of the match (11 a side, four cameras, 60 Hz).
+
+    Raises:
+        ValueError: A match too short for a frame.
     """
     playbook = load_playbook(rules)
-    sink: list[list[Call]] = []
-    with recording(sink):
-        recorder = load_playbook(rules)
+    recorder, sink = recording_playbook(rules)
     table = Table(
         f"Where a log frame's time goes, synthetic match of {seconds:g} s at {LOG_RATE:g} Hz, "
         f"11 a side, 4 cameras (goal: {GOAL_REAL_TIME:g}x real time)",
@@ -231,14 +255,13 @@ def measure_log(rules: str | None = None, *, seconds: float = 30.0) -> Table:
         },
         notes=[
             "whole = a frame of rolecall analyze --log (read, merge cameras, build the world, "
-            "Planner.step), read = reading alone: each a pass over the match, the least of one "
-            "before the split and one after; analyze = the analysis alone; library = the "
-            "library calls that analysis made, replayed alone; evaluator = analyze - library; "
-            "floor = whole - evaluator: the frame if the expression evaluator cost nothing. "
-            f"The split takes turns in chunks of {CHUNK} frames, with colder caches than a "
-            "steady run: if anything the evaluator looks larger and the floor smaller than "
-            f"they are. µs a frame (means); vs real time = {LOG_RATE:g} Hz of play / the time "
-            "a frame.",
+            "Planner.step); read = reading alone; analyze = a pass reading and analysing, less "
+            "read; each a pass over the match, the least of one before the library's and one "
+            "after; library = the library calls the analysis made, recorded by a copy of the "
+            "playbook and replayed alone; evaluator = analyze - library; floor = whole - "
+            "evaluator: the frame if the expression evaluator cost nothing (low, as in the "
+            f"table above). µs a frame; vs real time = {LOG_RATE:g} Hz of play / the time a "
+            "frame.",
         ],
     )
     with tempfile.TemporaryDirectory(prefix="rolecall-bench-") as tmp:
@@ -249,29 +272,33 @@ def measure_log(rules: str | None = None, *, seconds: float = 30.0) -> Table:
             color = log.resolve_us("yellow")
             play = LogPlay.track(log, us=color)
             for label, team in ANALYSES.items():
-                seen_by = color if team == "us" else other(color)
-
-                def whole(team: str = team) -> int:
-                    return sum(1 for _ in analyze_log(log, playbook, team=team, play=play))
-
-                def read(seen_by: str = seen_by) -> int:
-                    return sum(1 for _ in log.frames(rate=LOG_RATE, us=seen_by))
-
-                before = {"whole": _timed(whole), "read": _timed(read)}
-                split = _split(log, play, seen_by, team, playbook, recorder, sink)
-                after = {"whole": _timed(whole), "read": _timed(read)}
+                match = _Match(log, play, color, team)
+                passes: dict[str, Callable[[], int]] = {
+                    "whole": functools.partial(_whole, log, playbook, team, play),
+                    "analysis": functools.partial(match.analyse, playbook),
+                    "read": match.read,
+                }
+                before = {k: _timed(fn) for k, fn in passes.items()}
+                calls = record(Planner(recorder), sink, match.worlds())
+                library = sum(replay(c) for c in calls)
+                after = {k: _timed(fn) for k, fn in passes.items()}
                 n = before["whole"][0]
-                us = {k: min(before[k][1], after[k][1]) / n * 1e6 for k in before}
-                us.update({k: v / n * 1e6 for k, v in split.items()})
-                evaluator = us["analyze"] - us["library"]
+                if not n:
+                    raise ValueError(f"a match of {seconds:g} s has no frame at {LOG_RATE:g} Hz")
+                us = {k: min(before[k][1], after[k][1]) / n * 1e6 for k in passes}
+                analyze_us = us["analysis"] - us["read"]
+                evaluator = analyze_us - library / n * 1e6
                 floor = us["whole"] - evaluator
                 real = 1e6 / LOG_RATE  # µs of play a frame
                 table.add(
                     {
                         "analysis": label.removeprefix("analysis, "),
                         "frames": n,
-                        **us,
+                        "whole": us["whole"],
+                        "read": us["read"],
+                        "analyze": analyze_us,
                         "evaluator": evaluator,
+                        "library": library / n * 1e6,
                         "floor": floor,
                         "whole vs real time": real / us["whole"],
                         "floor vs real time": real / floor,
@@ -294,55 +321,45 @@ def reach_verdict(rows: list[dict[str, Cell]]) -> str:
     )
 
 
-CHUNK = 8
-"""Frames analysed, then analysed by the recording copy and replayed, in turn (few, as in
-analyze --log, where a world is dropped once analysed: holding many costs the collector)."""
-
-
 def _timed(fn: Callable[[], int]) -> tuple[int, float]:
     t0 = time.perf_counter()
     n = fn()
     return n, time.perf_counter() - t0
 
 
-def _split(
-    log: MatchLog,
-    play: LogPlay,
-    seen_by: str,
-    team: str,
-    playbook: Playbook,
-    recorder: Playbook,
-    sink: list[list[Call]],
-) -> dict[str, float]:
-    """Seconds over the match: the analysis alone and its library calls replayed."""
-    analyzer, rec = Planner(playbook), Planner(recorder)
-    totals = {"analyze": 0.0, "library": 0.0}
-    frames = log.frames(rate=LOG_RATE, us=seen_by)
-    while True:
-        chunk: list[tuple[World, PlayState]] = []
-        for frame in frames:
+class _Match:
+    """One team's view of the match: its worlds and play states as analyze_log gives them."""
+
+    def __init__(self, log: MatchLog, play: LogPlay, color: str, team: str) -> None:
+        self.log, self.play, self.team = log, play, team
+        self.seen_by = color if team == "us" else other(color)
+
+    def worlds(self) -> Iterator[tuple[World, PlayState]]:
+        play = self.play
+        for frame in self.log.frames(rate=LOG_RATE, us=self.seen_by):
             world = frame.world
-            if team == "us":  # the play state as analyze_log gives it to its planner
-                state = play.state_at(frame.t, world.referee)
+            if self.team == "us":  # as analyze_log gives them to its planner
+                yield world, play.state_at(frame.t, world.referee)
             else:
-                state = play.state_at(frame.t, mirror_referee(world.referee)).mirrored()
-            chunk.append((world, state))
-            if len(chunk) == CHUNK:
-                break
-        if not chunk:
-            return totals
-        t0 = time.perf_counter()
-        for world, state in chunk:
-            analyzer.analyze(world, play=state)
-        totals["analyze"] += time.perf_counter() - t0
-        calls: list[Call] = []
-        sink.append(calls)
-        try:
-            for world, state in chunk:
-                rec.analyze(world, play=state)
-        finally:
-            sink.pop()
-        totals["library"] += replay(calls)
+                yield world, play.state_at(frame.t, mirror_referee(world.referee)).mirrored()
+
+    def analyse(self, playbook: Playbook) -> int:
+        """Reads and analyses every frame (a planner of its own); the number of frames."""
+        planner = Planner(playbook)
+        n = 0
+        for world, state in self.worlds():
+            planner.analyze(world, play=state)
+            n += 1
+        return n
+
+    def read(self) -> int:
+        """Reads every frame; the number of frames."""
+        return sum(1 for _ in self.worlds())
+
+
+def _whole(log: MatchLog, playbook: Playbook, team: str, play: LogPlay) -> int:
+    """``rolecall analyze --log`` of the match for ``team``; the number of frames."""
+    return sum(1 for _ in analyze_log(log, playbook, team=team, play=play))
 
 
 _FORMATS: dict[str, str] = {

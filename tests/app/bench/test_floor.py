@@ -7,6 +7,10 @@ must catch them all, replay must redo the same work, and the library must be lef
 from __future__ import annotations
 
 import random
+import sys
+from collections.abc import Callable
+from functools import partial
+from types import FrameType
 
 import pytest
 from rolecall.app.bench import floor
@@ -14,6 +18,7 @@ from rolecall.app.bench.frame import random_world
 from rolecall.app.bench.table import Cell
 from rolecall.rules.analyzer import DecisionState, analyze
 from rolecall.rules.expr.library import FUNCTIONS
+from rolecall.rules.planner import Planner
 from rolecall.rules.playbook import load_playbook, parse_playbook
 
 
@@ -28,25 +33,62 @@ def test_recording_leaves_the_library_as_it_was_even_when_the_block_fails() -> N
     assert all(FUNCTIONS[name] is f for name, f in before.items())
 
 
-def test_the_recorded_calls_are_the_analysis_library_calls_and_replay_redoes_them() -> None:
-    sink: list[list[floor.Call]] = []
-    with floor.recording(sink):
-        recorder = load_playbook()
+def _library_calls(run: Callable[[], object]) -> list[str]:
+    """The library functions ``run`` calls from outside the library, in order, as the
+    interpreter sees them (``sys.setprofile``): independent of the recorder's wrappers. The
+    special forms (map, filter, ...) are the evaluator's: the calls their items make count."""
+    codes = {
+        f.impl.__code__: name for name, f in FUNCTIONS.items() if not any(p.lazy for p in f.params)
+    }
+    seen: list[str] = []
+    depth = [0]  # inside a library function: its own calls of others are its work
+
+    def profile(frame: FrameType, event: str, arg: object) -> None:
+        name = codes.get(frame.f_code)
+        if name is None:
+            return
+        if event == "call":
+            if depth[0] == 0:
+                seen.append(name)
+            depth[0] += 1
+        elif event == "return":
+            depth[0] -= 1
+
+    sys.setprofile(profile)
+    try:
+        run()
+    finally:
+        sys.setprofile(None)
+    return seen
+
+
+def test_the_recorder_catches_every_library_call_the_analysis_makes() -> None:
+    recorder, sink = floor.recording_playbook(None)
     plain = load_playbook()  # compiled outside: never records
+    names = {f.impl: name for name, f in FUNCTIONS.items()}
+    for seed, referee in enumerate(("stop", "direct_free_them", "normal_start")):
+        world = random_world(random.Random(seed), referee)
+        # the field's static definitions are evaluated once per playbook: both warmed first
+        analyze(plain, world, state=DecisionState())
+        floor.record(Planner(recorder), sink, [(world, None)])
+        seen = _library_calls(partial(analyze, plain, world, state=DecisionState()))
+        (calls,) = floor.record(Planner(recorder), sink, [(world, None)])
+        recorded = [names[impl] for impl, _, _ in calls]
+        assert recorded == seen, referee
+        assert {"spread", "mark", "circle"} <= set(recorded)
+        assert sink == []
+    assert floor.record(Planner(plain), sink, [(world, None)]) == [[]]  # never wrapped
+
+
+def test_replay_redoes_each_call_and_gives_what_the_analysis_got() -> None:
+    recorder, sink = floor.recording_playbook(None)
     world = random_world(random.Random(3), "stop")
-    sink.append([])
-    a = analyze(recorder, world, state=DecisionState())
-    calls = sink.pop()
-    assert a.tasks == analyze(plain, world, state=DecisionState()).tasks  # the same analysis
-    names = {f.name for f in FUNCTIONS.values() for impl, _, _ in calls if impl is f.impl}
-    assert {"spread", "mark", "circle"} <= names  # the stop situation's library work
-    assert sink == []
-    sink.append([])
-    analyze(plain, world, state=DecisionState())
-    assert sink.pop() == []
-    for impl, args, result in calls:  # replayed, each call gives what it gave in the analysis
+    (calls,) = floor.record(Planner(recorder), sink, [(world, None)])
+    for impl, args, result in calls:
         assert impl(*args) == result
-    assert floor.replay(calls) > 0.0
+    made: list[int] = []
+    fake: list[floor.Call] = [(made.append, (k,), None) for k in range(5)]
+    assert isinstance(floor.replay(fake), float) and made == [0, 1, 2, 3, 4]
 
 
 def test_a_playbook_that_calls_no_library_function_has_no_library_share() -> None:
