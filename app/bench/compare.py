@@ -12,8 +12,6 @@ from __future__ import annotations
 
 import argparse
 import tempfile
-import time
-from collections.abc import Callable
 from pathlib import Path
 
 from ...assign.methods import METHODS
@@ -23,16 +21,11 @@ from ...rules.review.logs import analyze_log
 from ...rules.sources.match import MatchLog
 from ...rules.sources.synth import Synth, write_log
 from .table import Table, as_measured_all, parse_cell, print_tables, render
+from .timing import timed
 
 MATCH_SECONDS = 600.0
 RATE = 10.0
 GOAL_SECONDS = 60.0
-
-
-def _timed(fn: Callable[[], int]) -> tuple[int, float, float]:
-    w0, c0 = time.perf_counter(), time.process_time()
-    n = fn()
-    return n, time.perf_counter() - w0, time.process_time() - c0
 
 
 def measure(seconds: float = MATCH_SECONDS, *, rules: str | None = None) -> list[tuple[str, ...]]:
@@ -54,7 +47,7 @@ def measure(seconds: float = MATCH_SECONDS, *, rules: str | None = None) -> list
                 ("planner alone (analyze --log)", planner),
                 (f"compare, {len(METHODS)} methods", full),
             ):
-                n, wall, cpu = _timed(fn)
+                n, wall, cpu = timed(fn)
                 rows.append(
                     (
                         label,

@@ -41,15 +41,15 @@ from ...rules.expr.library import FUNCTIONS
 from ...rules.planner import Planner
 from ...rules.playbook import Playbook, load_playbook
 from ...rules.review.ball_in_play import LogPlay
-from ...rules.review.logs import analyze_log
+from ...rules.review.logs import analyze_log, team_frames
 from ...rules.sources.match import MatchLog
-from ...rules.sources.referee import other
 from ...rules.sources.synth import Synth, write_log
 from ...rules.sslrules.inplay import PlayState
-from ...rules.world import World, mirror_referee
+from ...rules.world import World
 from .frame import LSA_BATCH, REFEREES, lsa_sample, situation
-from .logs import ANALYSES, GOAL_REAL_TIME
+from .logs import ANALYSES, GOAL_REAL_TIME, RATE
 from .table import Cell, Table, print_tables, render
+from .timing import timed
 
 __all__ = [
     "Call",
@@ -62,8 +62,8 @@ __all__ = [
     "tables",
 ]
 
-LOG_RATE = 60.0
-"""Frames per second of the match's analysis (``rolecall analyze --log``'s default)."""
+LOG_RATE = RATE
+"""Frames per second of the match's analysis (the log-analysis table's)."""
 
 Call = tuple[Callable[..., Any], tuple[Any, ...], Any]
 """One recorded library call: the function's own implementation, its arguments, its result."""
@@ -269,19 +269,18 @@ def measure_log(rules: str | None = None, *, seconds: float = 30.0) -> Table:
         write_log(path, Synth(duration=seconds, rate=LOG_RATE))
         log = MatchLog.open(path)
         try:
-            color = log.resolve_us("yellow")
-            play = LogPlay.track(log, us=color)
+            play = LogPlay.track(log, us=log.resolve_us("yellow"))
             for label, team in ANALYSES.items():
-                match = _Match(log, play, color, team)
                 passes: dict[str, Callable[[], int]] = {
                     "whole": functools.partial(_whole, log, playbook, team, play),
-                    "analysis": functools.partial(match.analyse, playbook),
-                    "read": match.read,
+                    "analysis": functools.partial(_analyse, log, playbook, team, play),
+                    "read": functools.partial(_read, log, team, play),
                 }
-                before = {k: _timed(fn) for k, fn in passes.items()}
-                calls = record(Planner(recorder), sink, match.worlds())
+                before = {k: timed(fn) for k, fn in passes.items()}
+                frames = team_frames(log, team=team, rate=LOG_RATE, play=play)
+                calls = record(Planner(recorder), sink, ((f.world, s) for f, s in frames))
                 library = sum(replay(c) for c in calls)
-                after = {k: _timed(fn) for k, fn in passes.items()}
+                after = {k: timed(fn) for k, fn in passes.items()}
                 n = before["whole"][0]
                 if not n:
                     raise ValueError(f"a match of {seconds:g} s has no frame at {LOG_RATE:g} Hz")
@@ -321,45 +320,24 @@ def reach_verdict(rows: list[dict[str, Cell]]) -> str:
     )
 
 
-def _timed(fn: Callable[[], int]) -> tuple[int, float]:
-    t0 = time.perf_counter()
-    n = fn()
-    return n, time.perf_counter() - t0
+def _analyse(log: MatchLog, playbook: Playbook, team: str, play: LogPlay) -> int:
+    """Reads and analyses every frame as ``team``'s analyzer sees it; the number of frames."""
+    planner = Planner(playbook)
+    n = 0
+    for frame, state in team_frames(log, team=team, rate=LOG_RATE, play=play):
+        planner.analyze(frame.world, play=state)
+        n += 1
+    return n
 
 
-class _Match:
-    """One team's view of the match: its worlds and play states as analyze_log gives them."""
-
-    def __init__(self, log: MatchLog, play: LogPlay, color: str, team: str) -> None:
-        self.log, self.play, self.team = log, play, team
-        self.seen_by = color if team == "us" else other(color)
-
-    def worlds(self) -> Iterator[tuple[World, PlayState]]:
-        play = self.play
-        for frame in self.log.frames(rate=LOG_RATE, us=self.seen_by):
-            world = frame.world
-            if self.team == "us":  # as analyze_log gives them to its planner
-                yield world, play.state_at(frame.t, world.referee)
-            else:
-                yield world, play.state_at(frame.t, mirror_referee(world.referee)).mirrored()
-
-    def analyse(self, playbook: Playbook) -> int:
-        """Reads and analyses every frame (a planner of its own); the number of frames."""
-        planner = Planner(playbook)
-        n = 0
-        for world, state in self.worlds():
-            planner.analyze(world, play=state)
-            n += 1
-        return n
-
-    def read(self) -> int:
-        """Reads every frame; the number of frames."""
-        return sum(1 for _ in self.worlds())
+def _read(log: MatchLog, team: str, play: LogPlay) -> int:
+    """Reads every frame as ``team``'s analyzer sees it; the number of frames."""
+    return sum(1 for _ in team_frames(log, team=team, rate=LOG_RATE, play=play))
 
 
 def _whole(log: MatchLog, playbook: Playbook, team: str, play: LogPlay) -> int:
     """``rolecall analyze --log`` of the match for ``team``; the number of frames."""
-    return sum(1 for _ in analyze_log(log, playbook, team=team, play=play))
+    return sum(1 for _ in analyze_log(log, playbook, team=team, rate=LOG_RATE, play=play))
 
 
 _FORMATS: dict[str, str] = {

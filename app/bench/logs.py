@@ -23,6 +23,7 @@ from ...rules.review.logs import analyze_log
 from ...rules.sources.match import MatchLog
 from ...rules.sources.synth import Synth, write_log
 from .table import Table, as_measured_all, parse_cell, print_tables, render
+from .timing import timed
 
 HALF_FRAMES = 40_000
 """About a half at 60 Hz, stoppages included (11 min)."""
@@ -32,27 +33,23 @@ FOLDER_LOGS = 4
 """Logs in the folder reported with one job and with two."""
 FOLDER_SECONDS = 60.0
 """Length of each of those logs."""
+RATE = 60.0
+"""Frames a second of the half's analysis (``rolecall analyze --log``'s default)."""
 GOAL_REAL_TIME = 40.0
 """Issue 22's goal: each team's analysis at least this many times real time, on one core."""
 ANALYSES = {"analysis, our team": "us", "analysis, their team": "them"}
 """The analysis rows, by their step, and whose analyzer each times: the rows the goal is about."""
 
 
-def _timed(fn: Callable[[], int]) -> tuple[int, float, float]:
-    w0, c0 = time.perf_counter(), time.process_time()
-    n = fn()
-    return n, time.perf_counter() - w0, time.process_time() - c0
-
-
 def measure(frames: int = HALF_FRAMES, *, rules: str | None = None) -> list[tuple[str, ...]]:
     """Rows ``(step, frames, wall s, cpu s, µs per frame, × real time by wall and by cpu)``."""
-    rate = 60.0
+    rate = RATE
     playbook = load_playbook(rules)
     rows: list[tuple[str, ...]] = []
     with tempfile.TemporaryDirectory(prefix="rolecall-bench-") as tmp:
         path = Path(tmp) / "half.log"
         synth = Synth(duration=frames / rate, rate=rate)
-        records, wall, cpu = _timed(lambda: write_log(path, synth))
+        records, wall, cpu = timed(lambda: write_log(path, synth))
         size = os.path.getsize(path)
         rows.append(
             (
@@ -71,7 +68,7 @@ def measure(frames: int = HALF_FRAMES, *, rules: str | None = None) -> list[tupl
             holder.append(MatchLog.open(path))
             return 0
 
-        _, wall, cpu = _timed(open_it)
+        _, wall, cpu = timed(open_it)
         rows.append((f"index ({size / 1e6:.0f} MB)", "", f"{wall:.2f}", f"{cpu:.2f}", "", "", ""))
         log = holder[0]
         try:
@@ -89,7 +86,7 @@ def measure(frames: int = HALF_FRAMES, *, rules: str | None = None) -> list[tupl
             steps = {"worlds (read, merge, build)": worlds}
             steps.update({label: analysis(team) for label, team in ANALYSES.items()})
             for label, fn in steps.items():
-                n, wall, cpu = _timed(fn)
+                n, wall, cpu = timed(fn)
                 rows.append(
                     (
                         label,

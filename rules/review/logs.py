@@ -12,6 +12,7 @@ from ..planner import FrameResult, Planner
 from ..playbook import Playbook
 from ..sources.match import LogFrame, MatchLog
 from ..sources.referee import other
+from ..sslrules.inplay import PlayState
 from ..testing.check import frame_record
 from ..world import mirror_referee
 from .ball_in_play import LogPlay
@@ -79,21 +80,41 @@ def analyze_log(
         ``(frame, result)``; ``frame.world`` is the world the analyzer saw (for ``them``,
         seen from their side).
     """
+    planner = Planner(playbook, team="us")
+    frames = team_frames(log, us=us, team=team, start=start, end=end, rate=rate, play=play)
+    for frame, state in frames:
+        result = planner.step(frame.world, play=state)
+        yield frame, result if team == "us" else _as_them(result)
+
+
+def team_frames(
+    log: MatchLog,
+    *,
+    us: str = "yellow",
+    team: str = "us",
+    start: float = 0.0,
+    end: float | None = None,
+    rate: float = 60.0,
+    play: LogPlay | None = None,
+) -> Iterator[tuple[LogFrame, PlayState]]:
+    """Every frame of the stretch as ``team``'s analyzer sees it, with the state of play from
+    its side: what :func:`analyze_log` gives its planner (arguments as there).
+
+    For ``team="them"`` the frames are built from their side (their colour as "us") and the
+    state is the match's, turned to their side.
+    """
     if team not in ("us", "them"):
         raise ValueError(f"team must be 'us' or 'them', not {team!r}")
     color = log.resolve_us(us)
     seen_by = color if team == "us" else other(color)
     if play is None or play.color != color:
         play = LogPlay.track(log, us=color, until=end)
-    planner = Planner(playbook, team="us")
     for frame in log.frames(start=start, end=end, rate=rate, us=seen_by):
-        world = frame.world
+        referee = frame.world.referee
         if team == "us":
-            result = planner.step(world, play=play.state_at(frame.t, world.referee))
-            yield frame, result
+            yield frame, play.state_at(frame.t, referee)
         else:
-            ours = play.state_at(frame.t, mirror_referee(world.referee)).mirrored()
-            yield frame, _as_them(planner.step(world, play=ours))
+            yield frame, play.state_at(frame.t, mirror_referee(referee)).mirrored()
 
 
 def _as_them(r: FrameResult) -> FrameResult:
